@@ -1,0 +1,89 @@
+cmake_minimum_required(VERSION 3.22)
+project(gyrocal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(GYROCAL_WERROR "Treat compiler warnings as errors" OFF)
+option(GYROCAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GYROCAL_TESTS "Build the test suite" ON)
+option(GYROCAL_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(GYROCAL_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(GYROCAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+find_package(tomlplusplus 3 REQUIRED)
+
+# core: the mathematics. Pure: Eigen and NLopt only, no files, terminal, clock or globals.
+add_library(gyrocal_core STATIC
+  core/axis.cpp
+  core/capture_stats.cpp
+  core/chi_square.cpp
+  core/fit.cpp
+  core/fit_nlopt.cpp
+  core/geometry.cpp
+  core/identifiability.cpp
+  core/model.cpp
+  core/observations.cpp
+  core/plan.cpp
+  core/reference_rate.cpp
+)
+target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)
+
+# io: sources, session storage, file formats and exporters.
+add_library(gyrocal_io STATIC
+  io/atomic_file.cpp
+  io/c_header.cpp
+  io/csv_reader.cpp
+  io/csv_writer.cpp
+  io/fit_json.cpp
+  io/plan_file.cpp
+  io/replay_source.cpp
+  io/session_store.cpp
+  io/sim_config.cpp
+  io/sim_source.cpp
+  io/source.cpp
+  io/source_spec.cpp
+)
+target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
+  tomlplusplus::tomlplusplus PkgConfig::HIDAPI)
+target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
+
+# app: composition (procedure, commands); main.cpp only calls into it.
+add_library(gyrocal_app STATIC
+  app/cli.cpp
+  app/procedure.cpp
+  app/text_report.cpp
+)
+target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11)
+
+add_executable(gyrocal app/main.cpp)
+target_link_libraries(gyrocal PRIVATE gyrocal_app)
+
+if(GYROCAL_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GYROCAL_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,206 @@
+#include "app/procedure.hpp"
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <vector>
+
+#include "core/capture_stats.hpp"
+#include "core/geometry.hpp"
+#include "core/observations.hpp"
+#include "io/csv_writer.hpp"
+#include "io/fit_json.hpp"
+#include "io/plan_file.hpp"
+
+namespace gyrocal {
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+namespace {
+// Half-written step files from a capture that was interrupted: the step is captured again.
+void remove_partial_files(const std::string& session_dir) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(session_dir) / "steps", ec))
+    if (entry.path().extension() == ".part") std::filesystem::remove(entry.path(), ec);
+}
+
+nlohmann::json device_json(const Source& source) {
+  const Channels ch = source.channels();
+  return {{"rate_hz", source.nominal_rate_hz()},
+          {"full_scale_dps", source.full_scale_dps()},
+          {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
+}
+}  // namespace
+
+Result<Procedure> Procedure::open(const ProcedureOptions& options) {
+  const bool resuming = SessionStore::exists(options.session_dir);
+  std::optional<SessionStore> store;
+  Plan plan;
+  std::string source_spec;
+  if (resuming) {
+    auto opened = SessionStore::open(options.session_dir);
+    if (!opened) return opened.error();
+    store.emplace(std::move(*opened));
+    plan = store->data().plan;
+    if (options.plan) {
+      auto asked = load_plan(*options.plan);
+      if (!asked) return asked.error();
+      if (plan_to_toml(*asked) != plan_to_toml(plan))
+        return bad_input("session " + options.session_dir + " was made with plan '" + plan.name +
+                         "', not " + *options.plan + ": resume without --plan, or start a new --session");
+    }
+    source_spec = store->data().source_spec;
+  } else {
+    auto loaded = load_plan(options.plan.value_or("default"));
+    if (!loaded) return loaded.error();
+    plan = *loaded;
+  }
+
+  auto source = open_source(options.source.value_or(resuming ? source_spec : "sim"));
+  if (!source) return source.error();
+  if (resuming && (*source)->spec() != source_spec)
+    return bad_input("session " + options.session_dir + " was captured from source '" + source_spec + "', not '" +
+                     (*source)->spec() + "': resume without --source, or start a new --session");
+  Status checked = (*source)->preflight(plan);
+  if (!checked) return checked.error();
+
+  std::optional<double> rpm = options.operator_rpm;
+  if (rpm && !(*rpm > 0 && *rpm < 1000)) return bad_input("--rpm must be between 0 and 1000");
+  if (!resuming) {
+    SessionData data;
+    data.gyrocal_version = GYROCAL_VERSION;
+    data.created_at = data.updated_at = utc_now_iso8601();
+    data.plan = plan;
+    data.source_spec = (*source)->spec();
+    data.operator_rpm = rpm;
+    auto created = SessionStore::create(options.session_dir, std::move(data));
+    if (!created) return created.error();
+    store.emplace(std::move(*created));
+  } else {
+    if (!rpm) rpm = store->data().operator_rpm;
+    remove_partial_files(options.session_dir);
+  }
+  return Procedure(std::move(*store), std::move(*source), resuming, rpm);
+}
+
+std::optional<size_t> Procedure::next_step() const {
+  const auto& steps = session_.data().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].status != StepStatus::kDone) return i;
+  return std::nullopt;
+}
+
+size_t Procedure::steps_done() const {
+  size_t n = 0;
+  for (const auto& s : session_.data().steps) n += s.status == StepStatus::kDone;
+  return n;
+}
+
+Status Procedure::redo(const std::string& step_id) {
+  StepRecord* record = session_.data().find(step_id);
+  if (!record) {
+    std::string ids;
+    for (const auto& s : plan().steps) ids += (ids.empty() ? "" : ", ") + s.id;
+    return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name + "' (steps: " + ids + ")");
+  }
+  *record = StepRecord{step_id};
+  session_.data().fit = nullptr;
+  session_.data().updated_at = utc_now_iso8601();
+  return session_.save();
+}
+
+Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) {
+  const Step& step = plan().steps.at(index);
+  Status began = source_->begin_step(plan(), step);
+  if (!began) return began.error();
+  const Channels channels = source_->channels();
+  CaptureStats stats({source_->nominal_rate_hz(), source_->full_scale_dps()}, channels);
+  std::optional<MagnetometerRateEstimator> magnetometer;
+  if (channels.mag && step.role != StepRole::kStatic) magnetometer.emplace(up_axis(step));
+
+  StepRecord record{step.id};
+  record.raw_file = session_.raw_file_for(step.id);
+  SampleCsvWriter writer;
+  Status opened = writer.open(session_.path_of(record.raw_file), channels);
+  if (!opened) return opened.error();
+
+  std::vector<Sample> buffer(4096);
+  StepProgress report{&step, index, plan().steps.size()};
+  double t0 = 0;
+  bool finished = false;
+  while (!finished) {
+    auto got = source_->read(buffer);
+    if (!got) return got.error();
+    if (*got == 0) break;
+    for (size_t i = 0; i < *got; ++i) {
+      const Sample& s = buffer[i];
+      if (report.samples == 0) t0 = s.t_s;
+      if (!source_->ends_steps_itself() && s.t_s - t0 >= step.duration_s) {
+        finished = true;
+        break;
+      }
+      stats.add(s);
+      if (magnetometer) magnetometer->add(s.t_s, s.mag);
+      Status written = writer.write(s);
+      if (!written) return written.error();
+      ++report.samples;
+      report.elapsed_s = s.t_s - t0;
+    }
+    if (progress) progress(report);
+  }
+  record.capture = stats.summary();
+  if (record.capture.n < 2)
+    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " + std::to_string(record.capture.n) +
+                                         " samples; a capture needs at least two"};
+  std::optional<MagnetometerRate> mag_rate;
+  if (magnetometer) {
+    mag_rate = magnetometer->estimate(&record.magnetometer_note);
+    record.magnetometer = mag_rate;
+  }
+  record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
+  Status committed = writer.commit();
+  if (!committed) return committed.error();
+
+  record.status = StepStatus::kDone;
+  record.captured_at = utc_now_iso8601();
+  SessionData& data = session_.data();
+  data.steps[index] = record;
+  if (data.device.empty() || data.device.is_null()) data.device = device_json(*source_);
+  data.fit = nullptr;
+  data.updated_at = record.captured_at;
+  Status saved = session_.save();
+  if (!saved) return saved.error();
+  return record;
+}
+
+Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) { return fit_session(session_, method, loss); }
+
+Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss loss) {
+  const Plan& plan = session.data().plan;
+  std::vector<CapturedStep> captured;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const StepRecord& r = session.data().steps[i];
+    if (r.status == StepStatus::kDone) captured.push_back({&plan.steps[i], r.capture, r.reference});
+  }
+  if (captured.empty()) return bad_input("session " + session.dir() + " has no captured steps to fit");
+  FitOptions options = fit_options_for(plan, captured);
+  options.method = method;
+  options.loss = loss;
+  auto report = fit_calibration(make_observations(captured), options);
+  if (!report) return report.error();
+  SessionData& data = session.data();
+  data.fit = fit_to_json(*report, data, report->trustworthy(plan.fit.p_value_min));
+  data.updated_at = utc_now_iso8601();
+  Status saved = session.save();
+  if (!saved) return saved.error();
+  return report;
+}
+
+}  // namespace gyrocal

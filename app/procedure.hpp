@@ -1,0 +1,67 @@
+// The calibration procedure: one object that both the non-interactive `run` and the wizard
+// drive, so that they can never disagree. It owns the session (created or resumed), the source
+// and the plan; it captures steps one at a time and fits what has been captured.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/fit.hpp"
+#include "io/session_store.hpp"
+#include "io/source.hpp"
+
+namespace gyrocal {
+
+struct ProcedureOptions {
+  std::string session_dir = "gyrocal-session";
+  std::optional<std::string> plan;    // path or "default"; a new session defaults to "default"
+  std::optional<std::string> source;  // spec; a new session defaults to "sim"
+  std::optional<double> operator_rpm; // a tachometer reading for every step
+};
+
+struct StepProgress {
+  const Step* step = nullptr;
+  size_t index = 0, count = 0;
+  double elapsed_s = 0;   // sample time since the step's first sample
+  int64_t samples = 0;
+};
+using ProgressFn = std::function<void(const StepProgress&)>;
+
+class Procedure {
+ public:
+  // Creates the session or resumes it. A resumed session keeps its plan and source; asking
+  // for different ones is an error (the steps already captured would not match).
+  static Result<Procedure> open(const ProcedureOptions& options);
+
+  const Plan& plan() const { return session_.data().plan; }
+  const SessionStore& session() const { return session_; }
+  bool resumed() const { return resumed_; }
+  // The first step not done, in plan order; empty when all are.
+  std::optional<size_t> next_step() const;
+  size_t steps_done() const;
+  // Marks a done step pending again, so that the next capture replaces it.
+  Status redo(const std::string& step_id);
+  Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
+  // Fits the done steps and stores the fit in the session.
+  Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
+  bool trustworthy(const FitReport& report) const { return report.trustworthy(plan().fit.p_value_min); }
+
+ private:
+  Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed, std::optional<double> rpm)
+      : session_(std::move(session)), source_(std::move(source)), resumed_(resumed), operator_rpm_(rpm) {}
+
+  SessionStore session_;
+  std::unique_ptr<Source> source_;
+  bool resumed_ = false;
+  std::optional<double> operator_rpm_;
+};
+
+// Fits a session's done steps and stores the fit in it (what `gyrocal fit` does).
+Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss loss);
+
+// Current UTC time, ISO 8601: the app's clock (core has none).
+std::string utc_now_iso8601();
+
+}  // namespace gyrocal

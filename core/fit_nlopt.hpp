@@ -1,0 +1,35 @@
+// The nonlinear path of fit_calibration: θ minimising Σ ρ(zᵢ) over the whitened residuals
+// z = L⁻¹·(y − K·T⁻¹·w − b) with Σ = L·Lᵀ fixed, ρ = z² (χ²) or Huber. Internal to core.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "core/fit.hpp"
+
+namespace gyrocal::detail {
+
+struct WhitenedObservation {
+  Eigen::Vector3d true_rate_dps;
+  Eigen::Vector3d mean_dps;
+  Eigen::Matrix3d whitener;  // L⁻¹
+};
+
+struct NloptOutcome {
+  ParamVector theta;
+  FitTermination termination = FitTermination::kConverged;
+  int evaluations = 0;
+  std::string message;
+};
+
+// Objective (2·Σρ, equal to χ² for the L2 loss) and its gradient; exposed for tests.
+double robust_objective(const std::vector<WhitenedObservation>& obs, const ParamVector& theta,
+                        FitLoss loss, double huber_delta, ParamVector* gradient);
+
+NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, const ParamVector& start,
+                               const FitOptions& options);
+
+// Huber weights min(1, δ/|z|) for the covariance of a robust fit (1 for L2).
+Eigen::Vector3d loss_weights(const Eigen::Vector3d& z, FitLoss loss, double huber_delta);
+
+}  // namespace gyrocal::detail

@@ -1,0 +1,62 @@
+// The gyroscope error model (the seed's equation):
+//
+//   w_meas = K · T⁻¹ · w + b
+//
+//   K = diag(kx, ky, kz)                       gains (dimensionless, raw °/s per true °/s)
+//       ┌  1     −α_yz   α_zy ┐
+//   T = │  α_xz   1     −α_zx │                 unit-diagonal non-orthogonality, angles in rad
+//       └ −α_xy   α_yx   1    ┘
+//   b = (bx, by, bz)                           biases in °/s
+//
+// M = K·T⁻¹ is the sensitivity matrix, a general 3×3 matrix, and C = M⁻¹ = T·K⁻¹ the
+// correction matrix: the calibrated rate is w = C·(w_meas − b). Because T has a unit
+// diagonal, C's diagonal is 1/k, so M → (K, α) is exact: k_j = 1 / C_jj and T = C·K.
+//
+// The parameter vector, wherever the 12 parameters appear together, is ordered
+//   θ = (kx, ky, kz, α_yz, α_zy, α_xz, α_zx, α_xy, α_yx, bx, by, bz).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <string_view>
+
+namespace gyrocal {
+
+inline constexpr int kParamCount = 12;
+using ParamVector = Eigen::Matrix<double, kParamCount, 1>;
+using ParamCovariance = Eigen::Matrix<double, kParamCount, kParamCount>;
+
+// Non-orthogonality angles in radians, named as in the seed's T matrix.
+struct Alpha {
+  double yz = 0, zy = 0, xz = 0, zx = 0, xy = 0, yx = 0;
+};
+inline constexpr std::array<std::string_view, 6> kAlphaNames = {"yz", "zy", "xz",
+                                                                 "zx", "xy", "yx"};
+// Names of θ's entries, in order, as they appear in messages.
+inline constexpr std::array<std::string_view, kParamCount> kParamNames = {
+    "gain kx",    "gain ky",    "gain kz",    "alpha yz", "alpha zy", "alpha xz",
+    "alpha zx",   "alpha xy",   "alpha yx",   "bias bx",  "bias by",  "bias bz"};
+
+struct CalibrationParams {
+  Eigen::Vector3d gain = Eigen::Vector3d::Ones();
+  Alpha alpha_rad;
+  Eigen::Vector3d bias_dps = Eigen::Vector3d::Zero();
+
+  static CalibrationParams identity() { return {}; }
+  static CalibrationParams from_vector(const ParamVector& theta);
+  ParamVector to_vector() const;
+};
+
+Eigen::Matrix3d misalignment_matrix(const Alpha& alpha_rad);  // T
+Eigen::Matrix3d sensitivity_matrix(const CalibrationParams& p);  // M = K·T⁻¹
+Eigen::Matrix3d correction_matrix(const CalibrationParams& p);   // C = T·K⁻¹
+
+// Exact inverse of sensitivity_matrix: the gains and angles whose K·T⁻¹ equals M.
+// M must be invertible with a positive-or-negative non-zero diagonal in M⁻¹.
+CalibrationParams decompose_sensitivity(const Eigen::Matrix3d& m, const Eigen::Vector3d& bias_dps);
+
+// What the sensor reports for a true rate w (noise-free), and the calibrated rate for a reading.
+Eigen::Vector3d apply_model(const CalibrationParams& p, const Eigen::Vector3d& true_rate_dps);
+Eigen::Vector3d calibrate(const CalibrationParams& p, const Eigen::Vector3d& measured_dps);
+
+}  // namespace gyrocal

@@ -1,0 +1,65 @@
+#include "core/observations.hpp"
+
+#include <cmath>
+
+#include "core/geometry.hpp"
+
+namespace gyrocal {
+
+ReferenceRate choose_reference_rate(const Plan& plan, const Step& step,
+                                    const std::optional<MagnetometerRate>& magnetometer,
+                                    std::optional<double> operator_rpm) {
+  ReferenceRate r;
+  if (step.role == StepRole::kStatic) return r;  // the platter is stopped: exactly zero
+  const double sign = direction_sign(plan.turntable.direction);
+  if (magnetometer) {
+    r.rate_about_up_dps = magnetometer->rate_about_up_dps;
+    r.std_dps = magnetometer->std_dps;
+    r.source = RateSource::kMagnetometer;
+    return r;
+  }
+  const double rel = plan.turntable.rpm_std_pct / 100;
+  if (step.rpm || operator_rpm) {
+    const double rpm = step.rpm ? *step.rpm : *operator_rpm;
+    r.rate_about_up_dps = sign * rpm * kDpsPerRpm;
+    r.source = RateSource::kOperator;
+  } else {
+    r.rate_about_up_dps = nominal_rate_about_up_dps(plan, step);
+    r.source = RateSource::kNominal;
+  }
+  r.std_dps = std::abs(r.rate_about_up_dps) * rel;
+  return r;
+}
+
+FitObservation make_observation(const Step& step, const CaptureSummary& capture, const ReferenceRate& reference) {
+  FitObservation o;
+  o.step_id = step.id;
+  o.role = step.role;
+  o.up = up_axis(step);
+  o.rate_about_up_dps = reference.rate_about_up_dps;
+  // Shared errors go to the fit as one scale term; only a per-step measurement is the step's own.
+  o.rate_std_dps = reference.source == RateSource::kMagnetometer ? reference.std_dps : 0.0;
+  o.mean_dps = capture.mean_dps;
+  o.sem_dps = capture.sem_dps;
+  return o;
+}
+
+std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps) {
+  std::vector<FitObservation> out;
+  for (const auto& s : steps) out.push_back(make_observation(*s.step, s.capture, s.reference));
+  return out;
+}
+
+FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& steps) {
+  FitOptions o;
+  o.placement_std_deg = plan.turntable.placement_std_deg;
+  o.p_value_min = plan.fit.p_value_min;
+  o.suspect_sigma = plan.fit.suspect_sigma;
+  for (const auto& s : steps)
+    if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&
+        s.reference.rate_about_up_dps != 0)
+      o.shared_rate_rel_std = plan.turntable.rpm_std_pct / 100;
+  return o;
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,69 @@
+#include "io/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace gyrocal {
+
+namespace {
+std::string os_error(const std::string& what, const std::string& path) {
+  return what + " " + path + ": " + std::strerror(errno);
+}
+
+Status sync_directory_of(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return io_error(os_error("cannot open directory", dir));
+  ::fsync(fd);
+  ::close(fd);
+  return ok_status();
+}
+}  // namespace
+
+Status write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string part = path + ".part";
+  const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return io_error(os_error("cannot create", part));
+  size_t written = 0;
+  while (written < content.size()) {
+    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      const Error e = io_error(os_error("cannot write", part));
+      ::close(fd);
+      return e;
+    }
+    written += static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) return io_error(os_error("cannot flush", part));
+  return commit_file(part, path);
+}
+
+Status commit_file(const std::string& part_path, const std::string& final_path) {
+  if (std::rename(part_path.c_str(), final_path.c_str()) != 0)
+    return io_error(os_error("cannot rename " + part_path + " to", final_path));
+  return sync_directory_of(final_path);
+}
+
+Status make_directories(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) return io_error("cannot create directory " + path + ": " + ec.message());
+  return ok_status();
+}
+
+Result<std::string> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return bad_input("cannot read " + path + ": " + std::strerror(errno));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,167 @@
+#include "io/csv_reader.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include "io/number_parse.hpp"
+
+namespace gyrocal {
+
+namespace {
+constexpr const char* kColumnNames[] = {"t", "gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz", "temp"};
+constexpr size_t kBufferSize = 1 << 20;
+
+std::string trim(std::string s) {
+  const auto first = s.find_first_not_of(" \t\"");
+  const auto last = s.find_last_not_of(" \t\"\r");
+  return first == std::string::npos ? "" : s.substr(first, last - first + 1);
+}
+}  // namespace
+
+Result<CsvSampleReader> CsvSampleReader::open(const std::string& path, const CsvReadOptions& options) {
+  CsvSampleReader r;
+  r.path_ = path;
+  r.options_ = options;
+  r.file_.reset(std::fopen(path.c_str(), "rb"));
+  if (!r.file_) return bad_input(path + ": cannot open: " + std::strerror(errno));
+  r.buffer_.resize(kBufferSize);
+  Status header = r.parse_header();
+  if (!header) return header.error();
+  return r;
+}
+
+Error CsvSampleReader::at_line(const std::string& message) const {
+  return bad_input(path_ + ":" + std::to_string(line_) + ": " + message);
+}
+
+// The next line without its terminator; false at the end of the file.
+bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
+  for (;;) {
+    const char* data = buffer_.data();
+    const void* nl = std::memchr(data + begin_, '\n', end_ - begin_);
+    if (nl || (eof_ && begin_ < end_)) {
+      begin = data + begin_;
+      end = nl ? static_cast<const char*>(nl) : data + end_;
+      begin_ = static_cast<size_t>(end - data) + (nl ? 1 : 0);
+      if (end > begin && end[-1] == '\r') --end;
+      ++line_;
+      return true;
+    }
+    if (eof_) return false;
+    // Move the partial line to the front and fill the rest; grow for lines longer than the buffer.
+    std::memmove(buffer_.data(), data + begin_, end_ - begin_);
+    end_ -= begin_;
+    begin_ = 0;
+    if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+    const size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
+    end_ += got;
+    if (got == 0) eof_ = true;
+  }
+}
+
+Status CsvSampleReader::parse_header() {
+  const char *b, *e;
+  do {
+    if (!next_line(b, e))
+      return bad_input(path_ + ": empty: expected a header row naming the columns, e.g. t,gx,gy,gz");
+  } while (b == e || *b == '#');
+  std::string line(b, e);
+  size_t start = 0;
+  for (;;) {
+    const size_t comma = line.find(',', start);
+    header_.push_back(trim(line.substr(start, comma - start)));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  field_count_ = header_.size();
+  field_column_.assign(field_count_, -1);
+  bool present[kColumnCount] = {};
+  for (size_t f = 0; f < field_count_; ++f) {
+    for (int c = 0; c < kColumnCount; ++c) {
+      if (header_[f] != kColumnNames[c]) continue;
+      if (present[c]) return at_line("column '" + header_[f] + "' appears twice");
+      present[c] = true;
+      field_column_[f] = c;
+    }
+  }
+  std::string names;
+  for (const auto& h : header_) names += (names.empty() ? "" : ",") + h;
+  has_t_ = present[kT];
+  if (!has_t_ && !options_.rate_hz)
+    return at_line("missing column 't' (time in s; the header names: " + names + "); add it, or give the sample rate");
+  for (int c : {kGx, kGy, kGz})
+    if (!present[c])
+      return at_line("missing column '" + std::string(kColumnNames[c]) + "' (°/s; the header names: " + names + ")");
+  auto group = [&](int a, const char* what) -> Result<bool> {
+    const int count = present[a] + present[a + 1] + present[a + 2];
+    if (count != 0 && count != 3)
+      return at_line(std::string("the ") + what + " needs all three columns " + kColumnNames[a] + "," +
+                     kColumnNames[a + 1] + "," + kColumnNames[a + 2]);
+    return count == 3;
+  };
+  auto accel = group(kAx, "accelerometer");
+  if (!accel) return accel.error();
+  auto mag = group(kMx, "magnetometer");
+  if (!mag) return mag.error();
+  channels_ = {*accel, *mag, present[kTemp]};
+  return ok_status();
+}
+
+Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
+  size_t field = 0;
+  const char* p = b;
+  for (;;) {
+    const char* comma = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(e - p)));
+    const char* field_end = comma ? comma : e;
+    if (field >= field_count_)
+      return at_line("more fields than the header's " + std::to_string(field_count_) + " columns");
+    const int column = field_column_[field];
+    if (column >= 0) {
+      const char* fb = p;
+      const char* fe = field_end;
+      while (fb < fe && (*fb == ' ' || *fb == '\t')) ++fb;
+      while (fe > fb && (fe[-1] == ' ' || fe[-1] == '\t')) --fe;
+      double x = 0;
+      if (!parse_double(fb, fe, x) || !std::isfinite(x)) {
+        const std::string text(fb, fe);
+        return at_line("column '" + std::string(kColumnNames[column]) + "' (field " + std::to_string(field + 1) +
+                       "): '" + text + "' is not a finite number");
+      }
+      switch (column) {
+        case kT: s.t_s = x; break;
+        case kGx: case kGy: case kGz: s.gyro_dps[column - kGx] = x; break;
+        case kAx: case kAy: case kAz: s.accel_g[column - kAx] = x; break;
+        case kMx: case kMy: case kMz: s.mag[column - kMx] = x; break;
+        case kTemp: s.temp_c = x; break;
+      }
+    }
+    ++field;
+    if (!comma) break;
+    p = comma + 1;
+  }
+  if (field < field_count_)
+    return at_line(std::to_string(field) + " fields, but the header has " + std::to_string(field_count_) + " columns");
+  if (!has_t_) s.t_s = static_cast<double>(rows_) / *options_.rate_hz;
+  if (rows_ > 0 && s.t_s < last_t_)
+    return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +
+                   std::to_string(last_t_) + " s)");
+  last_t_ = s.t_s;
+  ++rows_;
+  return ok_status();
+}
+
+Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
+  size_t n = 0;
+  const char *b, *e;
+  while (n < out.size() && next_line(b, e)) {
+    if (b == e || *b == '#') continue;
+    Status s = parse_row(b, e, out[n]);
+    if (!s) return s.error();
+    ++n;
+  }
+  if (n == 0 && std::ferror(file_.get())) return io_error(path_ + ": read error: " + std::strerror(errno));
+  return n;
+}
+
+}  // namespace gyrocal

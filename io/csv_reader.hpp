@@ -1,0 +1,62 @@
+// Reads sample CSV files (docs/csv.md): a header row names the columns — t (s), gx,gy,gz (°/s),
+// optional ax,ay,az (g), mx,my,mz (any unit), temp (°C); other columns are ignored; blank
+// lines and lines starting with '#' are skipped. Every error names the file, the line and the
+// column. Streaming: memory is one read buffer, whatever the file's length.
+#pragma once
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/result.hpp"
+#include "core/sample.hpp"
+
+namespace gyrocal {
+
+struct CsvReadOptions {
+  // When set, a file may lack the t column: sample i is at i / rate_hz.
+  std::optional<double> rate_hz;
+};
+
+class CsvSampleReader {
+ public:
+  static Result<CsvSampleReader> open(const std::string& path, const CsvReadOptions& options = {});
+
+  // Fills the front of out; 0 at the end of the file.
+  Result<size_t> read(std::span<Sample> out);
+  const Channels& channels() const { return channels_; }
+  const std::string& path() const { return path_; }
+  int64_t rows() const { return rows_; }
+
+ private:
+  enum Column : int { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMx, kMy, kMz, kTemp, kColumnCount };
+  CsvSampleReader() = default;
+  bool next_line(const char*& begin, const char*& end);
+  Status parse_header();
+  Status parse_row(const char* begin, const char* end, Sample& s);
+  Error at_line(const std::string& message) const;
+
+  struct FileCloser {
+    void operator()(std::FILE* f) const {
+      if (f) std::fclose(f);
+    }
+  };
+  std::unique_ptr<std::FILE, FileCloser> file_;
+  std::string path_;
+  CsvReadOptions options_;
+  std::vector<char> buffer_;
+  size_t begin_ = 0, end_ = 0;
+  bool eof_ = false;
+  int64_t line_ = 0, rows_ = 0;
+  std::vector<int> field_column_;  // for each field of a row: which Column, or −1
+  std::vector<std::string> header_;
+  size_t field_count_ = 0;
+  Channels channels_;
+  bool has_t_ = false;
+  double last_t_ = 0;
+};
+
+}  // namespace gyrocal

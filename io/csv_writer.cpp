@@ -1,0 +1,120 @@
+#include "io/csv_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+
+#include "io/atomic_file.hpp"
+
+namespace gyrocal {
+
+SampleCsvWriter::~SampleCsvWriter() { abandon(); }
+
+Status SampleCsvWriter::open(const std::string& final_path, const Channels& channels) {
+  abandon();
+  final_path_ = final_path;
+  part_path_ = final_path + ".part";
+  channels_ = channels;
+  fd_ = ::open(part_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) return io_error("cannot create " + part_path_ + ": " + std::strerror(errno));
+  buffer_.assign(1 << 20, '\0');
+  used_ = 0;
+  std::string header = "t,gx,gy,gz";
+  if (channels.accel) header += ",ax,ay,az";
+  if (channels.mag) header += ",mx,my,mz";
+  if (channels.temp) header += ",temp";
+  header += '\n';
+  std::memcpy(buffer_.data(), header.data(), header.size());
+  used_ = header.size();
+  return ok_status();
+}
+
+// Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit.
+void SampleCsvWriter::append_number(double x) {
+  char* out = buffer_.data() + used_;
+  if (!(std::abs(x) < 9e12)) {
+    const auto r = std::to_chars(out, out + 30, x);
+    used_ = static_cast<size_t>(r.ptr - buffer_.data());
+    return;
+  }
+  long long v = std::llround(x * 1e6);
+  if (v < 0) {
+    *out++ = '-';
+    v = -v;
+  }
+  const long long whole = v / 1000000;
+  long long frac = v % 1000000;
+  char digits[24];
+  int n = 0;
+  long long w = whole;
+  do {
+    digits[n++] = static_cast<char>('0' + w % 10);
+    w /= 10;
+  } while (w);
+  while (n) *out++ = digits[--n];
+  if (frac) {
+    *out++ = '.';
+    char f[6];
+    for (int i = 5; i >= 0; --i) {
+      f[i] = static_cast<char>('0' + frac % 10);
+      frac /= 10;
+    }
+    int len = 6;
+    while (f[len - 1] == '0') --len;
+    for (int i = 0; i < len; ++i) *out++ = f[i];
+  }
+  used_ = static_cast<size_t>(out - buffer_.data());
+}
+
+void SampleCsvWriter::append_row(const Sample& s) {
+  auto field = [&](double x) {
+    buffer_[used_++] = ',';
+    append_number(x);
+  };
+  append_number(s.t_s);
+  for (int i = 0; i < 3; ++i) field(s.gyro_dps[i]);
+  if (channels_.accel)
+    for (int i = 0; i < 3; ++i) field(s.accel_g[i]);
+  if (channels_.mag)
+    for (int i = 0; i < 3; ++i) field(s.mag[i]);
+  if (channels_.temp) field(s.temp_c);
+  buffer_[used_++] = '\n';
+}
+
+Status SampleCsvWriter::flush() {
+  size_t done = 0;
+  while (done < used_) {
+    const ssize_t n = ::write(fd_, buffer_.data() + done, used_ - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return io_error("cannot write " + part_path_ + ": " + std::strerror(errno));
+    }
+    done += static_cast<size_t>(n);
+  }
+  used_ = 0;
+  return ok_status();
+}
+
+Status SampleCsvWriter::commit() {
+  Status flushed = flush();
+  if (!flushed) return flushed;
+  if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
+    fd_ = -1;
+    return io_error("cannot flush " + part_path_ + ": " + std::strerror(errno));
+  }
+  fd_ = -1;
+  return commit_file(part_path_, final_path_);
+}
+
+void SampleCsvWriter::abandon() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  fd_ = -1;
+  ::unlink(part_path_.c_str());
+}
+
+}  // namespace gyrocal

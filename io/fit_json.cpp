@@ -1,0 +1,102 @@
+#include "io/fit_json.hpp"
+
+#include <cmath>
+
+namespace gyrocal {
+
+using nlohmann::json;
+
+namespace {
+json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+json mat(const Eigen::Matrix3d& m) {
+  json rows = json::array();
+  for (int r = 0; r < 3; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
+  return rows;
+}
+json alpha_json(const ParamVector& theta) {
+  json a = json::object();
+  for (int i = 0; i < 6; ++i) a[std::string(kAlphaNames[i])] = theta[3 + i];
+  return a;
+}
+json optional_number(const std::optional<double>& x) {
+  return x && std::isfinite(*x) ? json(*x) : json(nullptr);
+}
+json params_block(const ParamVector& theta) {
+  return {{"gain", vec(theta.segment<3>(0))}, {"alpha_rad", alpha_json(theta)}, {"bias_dps", vec(theta.segment<3>(9))}};
+}
+}  // namespace
+
+json fit_to_json(const FitReport& report, const SessionData& session, bool trustworthy) {
+  const ParamVector theta = report.params.to_vector();
+  json j = params_block(theta);
+  j["sensitivity_matrix"] = mat(report.sensitivity);
+  j["correction_matrix"] = mat(report.correction);
+  j["std"] = params_block(report.std);
+  json cov = json::array();
+  for (int r = 0; r < kParamCount; ++r) {
+    json row = json::array();
+    for (int c = 0; c < kParamCount; ++c) row.push_back(report.covariance(r, c));
+    cov.push_back(row);
+  }
+  j["covariance"] = cov;
+  j["residual"] = {{"rms_dps", report.rms_dps},
+                   {"sigma_dps", report.sigma_dps},
+                   {"chi2", report.chi2},
+                   {"dof", report.dof},
+                   {"p_value", optional_number(report.p_value)},
+                   {"covariance_scale", report.covariance_scale}};
+  j["loo_rms_dps"] = optional_number(report.loo_rms_dps);
+  j["validation_rms_dps"] = optional_number(report.validation_rms_dps);
+  j["suspect_steps"] = report.suspect_steps;
+  j["trustworthy"] = trustworthy;
+  j["method"] = to_string(report.method);
+  j["loss"] = to_string(report.loss);
+  j["message"] = report.message;
+  j["plan"] = session.plan.name;
+  j["source"] = session.source_spec;
+  json steps = json::array();
+  for (const StepRecord& s : session.steps) {
+    const Step* step = session.plan.find_step(s.id);
+    json e = {{"id", s.id}, {"status", to_string(s.status)}, {"role", to_string(step->role)}};
+    if (s.status != StepStatus::kPending) {
+      e["reference_rpm"] = s.reference.rpm();
+      e["rpm_source"] = to_string(s.reference.source);
+      e["mean_dps"] = vec(s.capture.mean_dps);
+      e["sem_dps"] = vec(s.capture.sem_dps);
+      e["n"] = s.capture.n;
+    }
+    for (const StepResidual& r : report.steps) {
+      if (r.step_id != s.id) continue;
+      e["residual_dps"] = vec(r.residual_dps);
+      e["sigma_dps"] = vec(r.sigma_dps);
+      e["chi2"] = r.chi2;
+      e["loo_residual_dps"] = r.loo_residual_dps ? vec(*r.loo_residual_dps) : json(nullptr);
+      e["loo_z"] = r.loo_z ? vec(*r.loo_z) : json(nullptr);
+    }
+    steps.push_back(e);
+  }
+  j["steps"] = steps;
+  return j;
+}
+
+Result<ExportedFit> fit_from_json(const json& j) {
+  if (!j.is_object() || !j.contains("gain")) return bad_input("the session has no fit yet: run `gyrocal fit --session DIR` first");
+  ExportedFit out;
+  out.json = j;
+  try {
+    auto read = [](const json& block) {
+      ParamVector theta;
+      for (int i = 0; i < 3; ++i) theta[i] = block.at("gain").at(i).get<double>();
+      for (int i = 0; i < 6; ++i) theta[3 + i] = block.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
+      for (int i = 0; i < 3; ++i) theta[9 + i] = block.at("bias_dps").at(i).get<double>();
+      return theta;
+    };
+    out.params = CalibrationParams::from_vector(read(j));
+    out.std = read(j.at("std"));
+  } catch (const json::exception& e) {
+    return bad_input(std::string("damaged fit in the session: ") + e.what());
+  }
+  return out;
+}
+
+}  // namespace gyrocal

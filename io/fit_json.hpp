@@ -1,0 +1,22 @@
+// The parameters JSON (docs/json.md): the contract `run --json`, `fit --json` and
+// `export --format json` share, and session.json's "fit".
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "core/fit.hpp"
+#include "io/session_store.hpp"
+
+namespace gyrocal {
+
+nlohmann::json fit_to_json(const FitReport& report, const SessionData& session, bool trustworthy);
+
+// Parameters back from that JSON (gain, alpha_rad, bias_dps, std), for exporters.
+struct ExportedFit {
+  CalibrationParams params;
+  ParamVector std = ParamVector::Zero();
+  nlohmann::json json;
+};
+Result<ExportedFit> fit_from_json(const nlohmann::json& j);
+
+}  // namespace gyrocal

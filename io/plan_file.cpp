@@ -1,0 +1,178 @@
+#include "io/plan_file.hpp"
+
+#include <fmt/format.h>
+
+#include <set>
+#include <toml++/toml.h>
+
+#include "io/atomic_file.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+std::string at(const std::string& origin, const toml::node& node) {
+  return origin + ":" + std::to_string(node.source().begin.line) + ": ";
+}
+
+Status only_keys(const toml::table& t, const std::set<std::string>& allowed, const std::string& origin,
+                 const std::string& section) {
+  for (const auto& [k, node] : t) {
+    if (allowed.count(std::string(k.str()))) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    return bad_input(at(origin, node) + "unknown key '" + std::string(k.str()) + "' in " + section +
+                     " (known: " + list + ")");
+  }
+  return ok_status();
+}
+
+Status read_number(const toml::table& t, const char* key, double& out, const std::string& origin) {
+  const toml::node* n = t.get(key);
+  if (!n) return ok_status();
+  const auto v = n->value<double>();
+  if (!v || n->is_boolean()) return bad_input(at(origin, *n) + key + " must be a number");
+  out = *v;
+  return ok_status();
+}
+
+Result<std::string> read_string(const toml::table& t, const char* key, const std::string& origin) {
+  const toml::node* n = t.get(key);
+  if (!n) return std::string();
+  const auto v = n->value<std::string>();
+  if (!v) return bad_input(at(origin, *n) + key + " must be a string");
+  return *v;
+}
+
+#define GYROCAL_TRY(expr)           \
+  do {                              \
+    Status s_ = (expr);             \
+    if (!s_) return s_.error();     \
+  } while (0)
+
+Result<Step> parse_step(const toml::table& t, const std::string& origin, size_t index) {
+  const std::string where = at(origin, t);
+  GYROCAL_TRY(only_keys(t, {"id", "principal", "secondary", "tilt_deg", "duration_s", "role", "rpm"}, origin,
+                        "[[step]] " + std::to_string(index + 1)));
+  Step step;
+  auto id = read_string(t, "id", origin);
+  if (!id) return id.error();
+  if (id->empty()) return bad_input(where + "[[step]] " + std::to_string(index + 1) + " needs an id");
+  step.id = *id;
+  for (const auto& [key, axis] : {std::pair{"principal", &step.principal}, std::pair{"secondary", &step.secondary}}) {
+    auto text = read_string(t, key, origin);
+    if (!text) return text.error();
+    if (text->empty()) return bad_input(where + "step '" + step.id + "' needs " + key + " (x, y, z, -x, -y or -z)");
+    const auto parsed = parse_axis(*text);
+    if (!parsed) return bad_input(at(origin, *t.get(key)) + key + " '" + *text + "' is not one of x, y, z, -x, -y, -z");
+    *axis = *parsed;
+  }
+  GYROCAL_TRY(read_number(t, "tilt_deg", step.tilt_deg, origin));
+  GYROCAL_TRY(read_number(t, "duration_s", step.duration_s, origin));
+  auto role = read_string(t, "role", origin);
+  if (!role) return role.error();
+  if (!role->empty()) {
+    const auto parsed = parse_step_role(*role);
+    if (!parsed) return bad_input(at(origin, *t.get("role")) + "role '" + *role + "' is not calibrate, validate or static");
+    step.role = *parsed;
+  }
+  if (t.contains("rpm")) {
+    double rpm = 0;
+    GYROCAL_TRY(read_number(t, "rpm", rpm, origin));
+    step.rpm = rpm;
+  }
+  return step;
+}
+
+}  // namespace
+
+Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
+  toml::table root;
+  try {
+    root = toml::parse(text, origin);
+  } catch (const toml::parse_error& e) {
+    return bad_input(origin + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  GYROCAL_TRY(only_keys(root, {"name", "turntable", "fit", "step"}, origin, "the plan"));
+  Plan plan;
+  plan.steps.clear();
+  auto name = read_string(root, "name", origin);
+  if (!name) return name.error();
+  plan.name = name->empty() ? "unnamed" : *name;
+  if (const toml::node* n = root.get("turntable")) {
+    const toml::table* t = n->as_table();
+    if (!t) return bad_input(at(origin, *n) + "turntable must be a table: [turntable]");
+    GYROCAL_TRY(only_keys(*t, {"rpm", "direction", "rpm_std_pct", "placement_std_deg"}, origin, "[turntable]"));
+    GYROCAL_TRY(read_number(*t, "rpm", plan.turntable.rpm, origin));
+    GYROCAL_TRY(read_number(*t, "rpm_std_pct", plan.turntable.rpm_std_pct, origin));
+    GYROCAL_TRY(read_number(*t, "placement_std_deg", plan.turntable.placement_std_deg, origin));
+    auto dir = read_string(*t, "direction", origin);
+    if (!dir) return dir.error();
+    if (!dir->empty()) {
+      const auto parsed = parse_direction(*dir);
+      if (!parsed) return bad_input(at(origin, *t->get("direction")) + "direction '" + *dir + "' is not cw or ccw");
+      plan.turntable.direction = *parsed;
+    }
+  }
+  if (const toml::node* n = root.get("fit")) {
+    const toml::table* t = n->as_table();
+    if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
+    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma"}, origin, "[fit]"));
+    GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
+    GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
+  }
+  if (const toml::node* n = root.get("step")) {
+    const toml::array* steps = n->as_array();
+    if (!steps) return bad_input(at(origin, *n) + "steps are written as [[step]] tables");
+    for (size_t i = 0; i < steps->size(); ++i) {
+      const toml::table* t = (*steps)[i].as_table();
+      if (!t) return bad_input(at(origin, (*steps)[i]) + "steps are written as [[step]] tables");
+      auto step = parse_step(*t, origin, i);
+      if (!step) return step.error();
+      plan.steps.push_back(*step);
+    }
+  }
+  Status valid = validate_plan(plan);
+  if (!valid) return bad_input(origin + ": " + valid.error().message);
+  return plan;
+}
+
+Result<Plan> load_plan(const std::string& path_or_default) {
+  if (path_or_default == "default") return default_plan();
+  auto text = read_file(path_or_default);
+  if (!text) return bad_input("plan " + path_or_default + ": " + text.error().message);
+  return parse_plan(*text, path_or_default);
+}
+
+std::string plan_to_toml(const Plan& plan) {
+  std::string s;
+  s += "# gyrocal plan: the turntable, the steps to capture and the thresholds that judge them.\n";
+  s += "# Format: docs/plan.md. Edit and pass with: gyrocal run --plan FILE\n";
+  s += fmt::format("name = \"{}\"\n\n", plan.name);
+  s += "[turntable]\n";
+  s += fmt::format("rpm = {}                 # nominal speed; 33.333 rpm = 200 deg/s\n", plan.turntable.rpm);
+  s += fmt::format("direction = \"{}\"           # seen from above; a record player turns cw\n",
+                   to_string(plan.turntable.direction));
+  s += fmt::format("rpm_std_pct = {}          # uncertainty of a nominal or operator rpm, percent\n",
+                   plan.turntable.rpm_std_pct);
+  s += fmt::format("placement_std_deg = {}    # how well a face and wedge sit, one sigma\n\n",
+                   plan.turntable.placement_std_deg);
+  s += "[fit]\n";
+  s += fmt::format("p_value_min = {}        # a chi-square p-value below this is not trustworthy\n",
+                   plan.fit.p_value_min);
+  s += fmt::format("suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
+                   plan.fit.suspect_sigma);
+  for (const Step& step : plan.steps) {
+    s += "\n[[step]]\n";
+    s += fmt::format("id = \"{}\"\n", step.id);
+    s += fmt::format("principal = \"{}\"         # axis up\n", step.principal.name());
+    s += fmt::format("secondary = \"{}\"         # axis the wedge tilts toward\n", step.secondary.name());
+    s += fmt::format("tilt_deg = {}\n", step.tilt_deg);
+    s += fmt::format("duration_s = {}\n", step.duration_s);
+    s += fmt::format("role = \"{}\"      # calibrate, validate or static\n", to_string(step.role));
+    if (step.rpm) s += fmt::format("rpm = {}\n", *step.rpm);
+  }
+  return s;
+}
+
+}  // namespace gyrocal

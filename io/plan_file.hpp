@@ -1,0 +1,20 @@
+// Plans as TOML files (docs/plan.md). Unknown keys are errors, so a typo never silently
+// falls back to a default; every error names the file and line.
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "core/plan.hpp"
+#include "core/result.hpp"
+
+namespace gyrocal {
+
+// `origin` names the text in errors (a path, or "<session>").
+Result<Plan> parse_plan(std::string_view toml_text, const std::string& origin);
+// "default" is the built-in plan; anything else is a path.
+Result<Plan> load_plan(const std::string& path_or_default);
+// A complete, commented TOML file that parse_plan reads back to the same plan.
+std::string plan_to_toml(const Plan& plan);
+
+}  // namespace gyrocal

@@ -1,0 +1,60 @@
+#include "io/replay_source.hpp"
+
+#include <filesystem>
+#include <vector>
+
+namespace gyrocal {
+
+Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
+  if (spec.address.empty())
+    return bad_input("source 'replay' needs a directory: replay:DIR (one <step-id>.csv per step)");
+  if (!std::filesystem::is_directory(spec.address))
+    return bad_input("source '" + spec.to_string() + "': " + spec.address + " is not a directory");
+  auto source = std::unique_ptr<ReplaySource>(new ReplaySource());
+  source->spec_ = spec.to_string();
+  source->dir_ = spec.address;
+  for (const auto& [key, value] : spec.options) {
+    auto x = spec_number(spec, key, value);
+    if (!x) return x.error();
+    if (key == "rate_hz") source->rate_hz_ = *x;
+    else if (key == "full_scale_dps") source->full_scale_dps_ = *x;
+    else return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key + "' (known: rate_hz, full_scale_dps)");
+  }
+  return std::unique_ptr<Source>(std::move(source));
+}
+
+std::string ReplaySource::step_path(const Step& step) const {
+  return (std::filesystem::path(dir_) / (step.id + ".csv")).string();
+}
+
+Status ReplaySource::preflight(const Plan& plan) {
+  std::vector<Sample> buffer(4096);
+  for (const Step& step : plan.steps) {
+    const std::string path = step_path(step);
+    if (!std::filesystem::exists(path))
+      return bad_input(path + ": not found; replay:" + dir_ + " needs one CSV per step, named <step-id>.csv");
+    auto reader = CsvSampleReader::open(path);
+    if (!reader) return reader.error();
+    for (;;) {
+      auto n = reader->read(buffer);
+      if (!n) return n.error();
+      if (*n == 0) break;
+    }
+    if (reader->rows() < 2) return bad_input(path + ": fewer than two data rows after the header");
+  }
+  return ok_status();
+}
+
+Status ReplaySource::begin_step(const Plan&, const Step& step) {
+  auto reader = CsvSampleReader::open(step_path(step));
+  if (!reader) return reader.error();
+  reader_.emplace(std::move(*reader));
+  return ok_status();
+}
+
+Result<size_t> ReplaySource::read(std::span<Sample> out) {
+  if (!reader_) return size_t{0};
+  return reader_->read(out);
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,34 @@
+// Source `replay:DIR`: recorded captures, one CSV per step named <step-id>.csv (csv_reader.hpp).
+// A session's own steps/ folder is such a directory, so any session can be replayed.
+#pragma once
+
+#include <optional>
+
+#include "io/csv_reader.hpp"
+#include "io/source.hpp"
+#include "io/source_spec.hpp"
+
+namespace gyrocal {
+
+class ReplaySource final : public Source {
+ public:
+  static Result<std::unique_ptr<Source>> open(const SourceSpec& spec);
+
+  std::string spec() const override { return spec_; }
+  Status preflight(const Plan& plan) override;
+  Status begin_step(const Plan& plan, const Step& step) override;
+  Result<size_t> read(std::span<Sample> out) override;
+  Channels channels() const override { return reader_ ? reader_->channels() : Channels{}; }
+  double nominal_rate_hz() const override { return rate_hz_; }
+  double full_scale_dps() const override { return full_scale_dps_; }
+  bool ends_steps_itself() const override { return true; }
+
+ private:
+  std::string step_path(const Step& step) const;
+
+  std::string spec_, dir_;
+  double rate_hz_ = 0, full_scale_dps_ = 2000;
+  std::optional<CsvSampleReader> reader_;
+};
+
+}  // namespace gyrocal

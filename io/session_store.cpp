@@ -1,0 +1,195 @@
+#include "io/session_store.hpp"
+
+#include <filesystem>
+
+#include "io/atomic_file.hpp"
+#include "io/plan_file.hpp"
+
+namespace gyrocal {
+
+using nlohmann::json;
+
+const char* to_string(StepStatus status) {
+  switch (status) {
+    case StepStatus::kPending: return "pending";
+    case StepStatus::kDone: return "done";
+    case StepStatus::kFailed: return "failed";
+  }
+  return "pending";
+}
+
+StepRecord* SessionData::find(const std::string& id) {
+  for (auto& s : steps)
+    if (s.id == id) return &s;
+  return nullptr;
+}
+
+namespace {
+
+json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+
+Eigen::Vector3d vec_from(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+
+CaptureSummary capture_from(const json& j) {
+  CaptureSummary c;
+  c.n = j.at("n").get<int64_t>();
+  c.duration_s = j.at("duration_s").get<double>();
+  c.rate_hz = j.at("rate_hz").get<double>();
+  c.gaps = j.at("gaps").get<int64_t>();
+  c.mean_dps = vec_from(j.at("mean_dps"));
+  c.std_dps = vec_from(j.at("std_dps"));
+  c.sem_dps = vec_from(j.at("sem_dps"));
+  for (int i = 0; i < 3; ++i) c.saturated[i] = j.at("saturated").at(i).get<int64_t>();
+  if (j.contains("temp_mean_c") && !j["temp_mean_c"].is_null()) c.temp_mean_c = j["temp_mean_c"].get<double>();
+  if (j.contains("accel_mean_g") && !j["accel_mean_g"].is_null()) c.accel_mean_g = vec_from(j["accel_mean_g"]);
+  return c;
+}
+
+RateSource rate_source_from(const std::string& s) {
+  if (s == "magnetometer") return RateSource::kMagnetometer;
+  if (s == "operator") return RateSource::kOperator;
+  return RateSource::kNominal;
+}
+
+StepStatus status_from(const std::string& s) {
+  if (s == "done") return StepStatus::kDone;
+  if (s == "failed") return StepStatus::kFailed;
+  return StepStatus::kPending;
+}
+
+json to_json_step(const StepRecord& s) {
+  json j = {{"id", s.id}, {"status", to_string(s.status)}};
+  if (s.status == StepStatus::kPending) return j;
+  j["capture"] = to_json(s.capture);
+  j["reference"] = to_json(s.reference);
+  if (s.magnetometer)
+    j["magnetometer"] = {{"rate_about_up_dps", s.magnetometer->rate_about_up_dps},
+                         {"std_dps", s.magnetometer->std_dps},
+                         {"circle_radius", s.magnetometer->circle_radius},
+                         {"noise", s.magnetometer->noise},
+                         {"turns", s.magnetometer->turns}};
+  if (!s.magnetometer_note.empty()) j["magnetometer_note"] = s.magnetometer_note;
+  j["raw_file"] = s.raw_file;
+  j["captured_at"] = s.captured_at;
+  return j;
+}
+
+StepRecord step_from(const json& j) {
+  StepRecord s;
+  s.id = j.at("id").get<std::string>();
+  s.status = status_from(j.at("status").get<std::string>());
+  if (s.status == StepStatus::kPending) return s;
+  s.capture = capture_from(j.at("capture"));
+  const json& r = j.at("reference");
+  s.reference.rate_about_up_dps = r.at("rate_about_up_dps").get<double>();
+  s.reference.std_dps = r.at("std_dps").get<double>();
+  s.reference.source = rate_source_from(r.at("source").get<std::string>());
+  if (j.contains("magnetometer")) {
+    const json& m = j["magnetometer"];
+    s.magnetometer = MagnetometerRate{m.at("rate_about_up_dps").get<double>(), m.at("std_dps").get<double>(),
+                                      m.at("circle_radius").get<double>(), m.at("noise").get<double>(),
+                                      m.at("turns").get<double>()};
+  }
+  s.magnetometer_note = j.value("magnetometer_note", "");
+  s.raw_file = j.value("raw_file", "");
+  s.captured_at = j.value("captured_at", "");
+  return s;
+}
+
+}  // namespace
+
+json to_json(const CaptureSummary& c) {
+  json j = {{"n", c.n},
+            {"duration_s", c.duration_s},
+            {"rate_hz", c.rate_hz},
+            {"gaps", c.gaps},
+            {"mean_dps", vec(c.mean_dps)},
+            {"std_dps", vec(c.std_dps)},
+            {"sem_dps", vec(c.sem_dps)},
+            {"saturated", json::array({c.saturated[0], c.saturated[1], c.saturated[2]})},
+            {"temp_mean_c", c.temp_mean_c ? json(*c.temp_mean_c) : json(nullptr)},
+            {"accel_mean_g", c.accel_mean_g ? vec(*c.accel_mean_g) : json(nullptr)}};
+  return j;
+}
+
+json to_json(const ReferenceRate& r) {
+  return {{"rate_about_up_dps", r.rate_about_up_dps},
+          {"std_dps", r.std_dps},
+          {"rpm", r.rpm()},
+          {"source", to_string(r.source)}};
+}
+
+bool SessionStore::exists(const std::string& dir) {
+  return std::filesystem::exists(std::filesystem::path(dir) / "session.json");
+}
+
+std::string SessionStore::path_of(const std::string& relative) const {
+  return (std::filesystem::path(dir_) / relative).string();
+}
+
+Result<SessionStore> SessionStore::create(const std::string& dir, SessionData data) {
+  Status made = make_directories((std::filesystem::path(dir) / "steps").string());
+  if (!made) return made.error();
+  SessionStore store;
+  store.dir_ = dir;
+  store.data_ = std::move(data);
+  if (store.data_.steps.empty())
+    for (const Step& step : store.data_.plan.steps) store.data_.steps.emplace_back(step.id);
+  Status saved = store.save();
+  if (!saved) return saved.error();
+  return store;
+}
+
+Status SessionStore::save() {
+  json j;
+  j["format"] = "gyrocal-session";
+  j["version"] = data_.version;
+  j["gyrocal_version"] = data_.gyrocal_version;
+  j["created_at"] = data_.created_at;
+  j["updated_at"] = data_.updated_at;
+  j["plan"] = {{"name", data_.plan.name}, {"toml", plan_to_toml(data_.plan)}};
+  j["source"] = data_.source_spec;
+  j["device"] = data_.device;
+  j["operator_rpm"] = data_.operator_rpm ? json(*data_.operator_rpm) : json(nullptr);
+  j["steps"] = json::array();
+  for (const auto& s : data_.steps) j["steps"].push_back(to_json_step(s));
+  j["fit"] = data_.fit;
+  return write_file_atomic(path_of("session.json"), j.dump(2) + "\n");
+}
+
+Result<SessionStore> SessionStore::open(const std::string& dir) {
+  const std::string path = (std::filesystem::path(dir) / "session.json").string();
+  auto text = read_file(path);
+  if (!text) return bad_input("session " + dir + ": no session.json (" + text.error().message + ")");
+  SessionStore store;
+  store.dir_ = dir;
+  try {
+    const json j = json::parse(*text);
+    if (j.value("format", "") != "gyrocal-session") return bad_input(path + ": not a gyrocal session file");
+    const int version = j.at("version").get<int>();
+    if (version > kSessionVersion)
+      return bad_input(path + ": session version " + std::to_string(version) + " is newer than this gyrocal reads (" +
+                       std::to_string(kSessionVersion) + "); update gyrocal");
+    SessionData& d = store.data_;
+    d.version = version;
+    d.gyrocal_version = j.value("gyrocal_version", "");
+    d.created_at = j.value("created_at", "");
+    d.updated_at = j.value("updated_at", "");
+    auto plan = parse_plan(j.at("plan").at("toml").get<std::string>(), path + " (plan)");
+    if (!plan) return plan.error();
+    d.plan = *plan;
+    d.source_spec = j.at("source").get<std::string>();
+    d.device = j.value("device", json::object());
+    if (j.contains("operator_rpm") && !j["operator_rpm"].is_null()) d.operator_rpm = j["operator_rpm"].get<double>();
+    for (const auto& s : j.at("steps")) d.steps.push_back(step_from(s));
+    d.fit = j.value("fit", json());
+    if (d.steps.size() != d.plan.steps.size()) return bad_input(path + ": the steps do not match the session's plan");
+    for (size_t i = 0; i < d.steps.size(); ++i)
+      if (d.steps[i].id != d.plan.steps[i].id) return bad_input(path + ": step '" + d.steps[i].id + "' is not in the plan");
+  } catch (const json::exception& e) {
+    return bad_input(path + ": damaged session file: " + e.what());
+  }
+  return store;
+}
+
+}  // namespace gyrocal

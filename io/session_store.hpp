@@ -1,0 +1,73 @@
+// A session directory (docs/session.md):
+//   DIR/session.json        versioned: plan, source, device, per-step summaries and status, fit
+//   DIR/steps/<id>.csv      each done step's raw samples (the replay format)
+// session.json is rewritten atomically after every change, and a step's samples are committed
+// before the step is marked done: a crash or kill -9 loses at most the step in progress.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/capture_stats.hpp"
+#include "core/plan.hpp"
+#include "core/reference_rate.hpp"
+#include "core/result.hpp"
+
+namespace gyrocal {
+
+inline constexpr int kSessionVersion = 1;
+
+enum class StepStatus { kPending, kDone, kFailed };
+const char* to_string(StepStatus status);
+
+struct StepRecord {
+  explicit StepRecord(std::string step_id = {}) : id(std::move(step_id)) {}
+
+  std::string id;
+  StepStatus status = StepStatus::kPending;
+  CaptureSummary capture;
+  ReferenceRate reference;
+  std::optional<MagnetometerRate> magnetometer;
+  std::string magnetometer_note;  // why no magnetometer rate, when there is none
+  std::string raw_file;           // relative to the session directory
+  std::string captured_at;
+};
+
+struct SessionData {
+  int version = kSessionVersion;
+  std::string gyrocal_version;
+  std::string created_at, updated_at;
+  Plan plan;
+  std::string source_spec;
+  nlohmann::json device = nlohmann::json::object();  // rate_hz, channels, full_scale_dps
+  std::optional<double> operator_rpm;                // --rpm given when the session was made
+  std::vector<StepRecord> steps;                     // one per plan step, in plan order
+  nlohmann::json fit;                                // null until fitted
+
+  StepRecord* find(const std::string& id);
+};
+
+class SessionStore {
+ public:
+  static bool exists(const std::string& dir);
+  static Result<SessionStore> create(const std::string& dir, SessionData data);
+  static Result<SessionStore> open(const std::string& dir);
+
+  Status save();
+  SessionData& data() { return data_; }
+  const SessionData& data() const { return data_; }
+  const std::string& dir() const { return dir_; }
+  std::string path_of(const std::string& relative) const;
+  std::string raw_file_for(const std::string& step_id) const { return "steps/" + step_id + ".csv"; }
+
+ private:
+  std::string dir_;
+  SessionData data_;
+};
+
+nlohmann::json to_json(const CaptureSummary& c);
+nlohmann::json to_json(const ReferenceRate& r);
+
+}  // namespace gyrocal

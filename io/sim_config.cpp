@@ -1,0 +1,139 @@
+#include "io/sim_config.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <functional>
+#include <toml++/toml.h>
+#include <vector>
+
+namespace gyrocal {
+
+namespace {
+
+struct Key {
+  const char* name;
+  std::function<void(SimConfig&, double)> set;
+};
+
+std::vector<Key> keys() {
+  auto field = [](double SimConfig::*f) { return [f](SimConfig& c, double v) { c.*f = v; }; };
+  auto flag = [](bool SimConfig::*f) { return [f](SimConfig& c, double v) { c.*f = v != 0; }; };
+  auto gain = [](int i) { return [i](SimConfig& c, double v) { c.truth.gain[i] = v; }; };
+  auto bias = [](int i) { return [i](SimConfig& c, double v) { c.truth.bias_dps[i] = v; }; };
+  auto tc = [](int i) { return [i](SimConfig& c, double v) { c.bias_tc_dps_per_c[i] = v; }; };
+  auto offset = [](int i) { return [i](SimConfig& c, double v) { c.mag_offset_ut[i] = v; }; };
+  auto alpha = [](double Alpha::*f) { return [f](SimConfig& c, double v) { c.truth.alpha_rad.*f = v; }; };
+  return {
+      {"seed", [](SimConfig& c, double v) { c.seed = static_cast<uint64_t>(v); }},
+      {"rate_hz", field(&SimConfig::rate_hz)},
+      {"kx", gain(0)}, {"ky", gain(1)}, {"kz", gain(2)},
+      {"alpha_yz", alpha(&Alpha::yz)}, {"alpha_zy", alpha(&Alpha::zy)}, {"alpha_xz", alpha(&Alpha::xz)},
+      {"alpha_zx", alpha(&Alpha::zx)}, {"alpha_xy", alpha(&Alpha::xy)}, {"alpha_yx", alpha(&Alpha::yx)},
+      {"bx", bias(0)}, {"by", bias(1)}, {"bz", bias(2)},
+      {"noise", field(&SimConfig::noise_dps_per_sqrt_hz)},
+      {"lsb_dps", field(&SimConfig::lsb_dps)},
+      {"truncate", flag(&SimConfig::truncate_to_int)},
+      {"bias_rw", field(&SimConfig::bias_rw_dps_per_sqrt_s)},
+      {"bias_tc_x", tc(0)}, {"bias_tc_y", tc(1)}, {"bias_tc_z", tc(2)},
+      {"temp_start_c", field(&SimConfig::temp_start_c)},
+      {"temp_rate_c_per_h", field(&SimConfig::temp_rate_c_per_h)},
+      {"rpm_error_pct", field(&SimConfig::rpm_error_pct)},
+      {"rpm_drift_pct_per_min", field(&SimConfig::rpm_drift_pct_per_min)},
+      {"ripple_rpm", field(&SimConfig::ripple_rpm)},
+      {"ripple_dps", field(&SimConfig::ripple_dps)},
+      {"placement_deg", field(&SimConfig::placement_deg)},
+      {"accel", flag(&SimConfig::accel)}, {"mag", flag(&SimConfig::mag)}, {"temp", flag(&SimConfig::temp)},
+      {"accel_noise_g", field(&SimConfig::accel_noise_g)},
+      {"mag_horizontal_ut", field(&SimConfig::mag_horizontal_ut)},
+      {"mag_vertical_ut", field(&SimConfig::mag_vertical_ut)},
+      {"mag_noise_ut", field(&SimConfig::mag_noise_ut)},
+      {"mag_offset_x", offset(0)}, {"mag_offset_y", offset(1)}, {"mag_offset_z", offset(2)},
+      {"full_scale_dps", field(&SimConfig::full_scale_dps)},
+      {"setup_s", field(&SimConfig::setup_s)},
+      {"realtime", flag(&SimConfig::realtime)},
+  };
+}
+
+std::string known_keys() {
+  std::string s;
+  for (const Key& k : keys()) s += (s.empty() ? "" : ", ") + std::string(k.name);
+  return s + ", tilt.STEP_ID, config";
+}
+
+Result<double> parse_value(const std::string& key, const std::string& value) {
+  if (value == "true" || value == "on" || value == "yes") return 1.0;
+  if (value == "false" || value == "off" || value == "no") return 0.0;
+  double x = 0;
+  const char* end = value.data() + value.size();
+  const auto [ptr, ec] = std::from_chars(value.data(), end, x);
+  if (ec != std::errc() || ptr != end || !std::isfinite(x))
+    return bad_input("sim option " + key + "='" + value + "' is not a number");
+  return x;
+}
+
+}  // namespace
+
+Status SimConfig::set(const std::string& key, const std::string& value) {
+  auto number = parse_value(key, value);
+  if (!number) return number.error();
+  if (key.rfind("tilt.", 0) == 0 && key.size() > 5) {
+    tilt_fault_deg[key.substr(5)] = *number;
+    return ok_status();
+  }
+  for (const Key& k : keys()) {
+    if (key == k.name) {
+      k.set(*this, *number);
+      if (!(rate_hz > 0)) return bad_input("sim option rate_hz must be > 0");
+      return ok_status();
+    }
+  }
+  return bad_input("unknown sim option '" + key + "'; the options are: " + known_keys());
+}
+
+Result<SimConfig> load_sim_config_file(const std::string& path, SimConfig config) {
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    return bad_input(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+  }
+  for (const auto& [k, node] : table) {
+    const std::string key(k.str());
+    const std::string where = path + ":" + std::to_string(node.source().begin.line) + ": ";
+    if (key == "tilt" && node.is_table()) {
+      for (const auto& [step, v] : *node.as_table()) {
+        const auto deg = v.value<double>();
+        if (!deg) return bad_input(where + "tilt." + std::string(step.str()) + " must be a number (degrees)");
+        config.tilt_fault_deg[std::string(step.str())] = *deg;
+      }
+      continue;
+    }
+    std::string text;
+    if (const auto b = node.value_exact<bool>()) text = *b ? "true" : "false";
+    else if (const auto d = node.value<double>()) text = std::to_string(*d);
+    else return bad_input(where + "sim option '" + key + "' must be a number or a boolean");
+    if (const auto* i = node.as_integer()) text = std::to_string(i->get());
+    Status s = config.set(key, text);
+    if (!s) return bad_input(where + s.error().message);
+  }
+  return config;
+}
+
+Result<SimConfig> sim_config_from_spec(const SourceSpec& spec) {
+  SimConfig config;
+  if (!spec.address.empty())
+    return bad_input("source '" + spec.to_string() + "': sim takes no address; options follow commas, e.g. sim,seed=3");
+  if (const auto it = spec.options.find("config"); it != spec.options.end()) {
+    auto loaded = load_sim_config_file(it->second, config);
+    if (!loaded) return loaded.error();
+    config = *loaded;
+  }
+  for (const auto& [key, value] : spec.options) {
+    if (key == "config") continue;
+    Status s = config.set(key, value);
+    if (!s) return bad_input("source '" + spec.to_string() + "': " + s.error().message);
+  }
+  return config;
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,52 @@
+// The simulated bench: the truth it hides and the faults it can show. Every field is a key of
+// the `sim` source spec and of its TOML form (`sim,config=FILE`; the spec's keys override the
+// file's). docs/sources.md lists them with units.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+#include "core/model.hpp"
+#include "core/result.hpp"
+#include "io/source_spec.hpp"
+
+namespace gyrocal {
+
+struct SimConfig {
+  uint64_t seed = 1;
+  double rate_hz = 50;
+  // The seed's fitted gains; small non-orthogonality; biases of a fraction of a °/s.
+  CalibrationParams truth{{0.990, 0.967, 0.987}, {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
+                          {0.0227, -0.0218, 0.0543}};
+  double noise_dps_per_sqrt_hz = 0.03;   // ITG-3200 rate noise density
+  double lsb_dps = 1.0 / 14.375;         // ITG-3200 LSB; 0 = no quantisation
+  bool truncate_to_int = false;          // firmware fault: float °/s cast to int
+  double bias_rw_dps_per_sqrt_s = 2e-4;  // bias random walk
+  Eigen::Vector3d bias_tc_dps_per_c{0.004, -0.003, 0.006};
+  double temp_start_c = 24;
+  double temp_rate_c_per_h = 1.5;
+  double rpm_error_pct = 0.3;            // the turntable's true speed against 33.333 rpm
+  double rpm_drift_pct_per_min = 0.02;
+  double ripple_rpm = 45;                // frequency of the motor's speed ripple
+  double ripple_dps = 0.4;               // its amplitude on the platter rate
+  double placement_deg = 0.1;            // random error of each placement (one σ)
+  bool accel = true, mag = true, temp = true;
+  double accel_noise_g = 0.003;
+  double mag_horizontal_ut = 22, mag_vertical_ut = -40;  // Earth's field, vertical down
+  double mag_noise_ut = 0.4;
+  Eigen::Vector3d mag_offset_ut{6, -3, 9};  // hard iron
+  double full_scale_dps = 2000;
+  double setup_s = 60;                   // time between steps (bias walk, temperature go on)
+  bool realtime = false;
+  std::map<std::string, double> tilt_fault_deg;  // step id → the tilt actually used
+
+  // Applies one key=value (spec or file); errors name the key and list the known ones.
+  Status set(const std::string& key, const std::string& value);
+};
+
+// From a parsed `sim` spec: config=FILE first, then the spec's own keys.
+Result<SimConfig> sim_config_from_spec(const SourceSpec& spec);
+Result<SimConfig> load_sim_config_file(const std::string& path, SimConfig base = {});
+
+}  // namespace gyrocal

@@ -1,0 +1,119 @@
+#include "io/sim_source.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include "core/geometry.hpp"
+
+namespace gyrocal {
+
+namespace {
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// A small rotation of u by `angle_rad` about a random axis perpendicular to it.
+Eigen::Vector3d perturb(const Eigen::Vector3d& u, double angle_rad, double azimuth_rad) {
+  Eigen::Vector3d any = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = u.cross(any).normalized();
+  const Eigen::Vector3d axis = std::cos(azimuth_rad) * e1 + std::sin(azimuth_rad) * u.cross(e1);
+  return Eigen::AngleAxisd(angle_rad, axis) * u;
+}
+}  // namespace
+
+SimSource::SimSource(SimConfig config, std::string spec)
+    : config_(std::move(config)), spec_(std::move(spec)), sensitivity_(sensitivity_matrix(config_.truth)) {}
+
+Status SimSource::begin_step(const Plan& plan, const Step& step) {
+  size_t index = 0;
+  double start_s = 0;
+  for (; index < plan.steps.size() && plan.steps[index].id != step.id; ++index)
+    start_s += plan.steps[index].duration_s + config_.setup_s;
+  uint64_t mix = config_.seed * 0x100000001b3ULL + index;
+  rng_ = Random(Random::splitmix64(mix));
+
+  step_start_s_ = start_s + config_.setup_s;
+  total_ = std::llround(step.duration_s * config_.rate_hz);
+  emitted_ = 0;
+
+  Step placed = step;
+  if (const auto it = config_.tilt_fault_deg.find(step.id); it != config_.tilt_fault_deg.end())
+    placed.tilt_deg = it->second;
+  const double placement_rad = config_.placement_deg * kDegToRad * rng_.normal();
+  up_true_ = perturb(up_axis(placed), placement_rad, 2 * std::numbers::pi * rng_.uniform()).normalized();
+
+  // R0 maps the sensor frame to the world with u → up; a random yaw about up.
+  const Eigen::Matrix3d to_up = Eigen::Quaterniond::FromTwoVectors(up_true_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(2 * std::numbers::pi * rng_.uniform(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  world_to_sensor0_ = (yaw * to_up).transpose();
+
+  rate_sign_ = step.role == StepRole::kStatic ? 0.0 : direction_sign(plan.turntable.direction);
+  omega_dps_ = step.rpm.value_or(plan.turntable.rpm) * kDpsPerRpm * (1 + config_.rpm_error_pct / 100);
+  ripple_phase_ = 2 * std::numbers::pi * rng_.uniform();
+  phase0_deg_ = 360 * rng_.uniform();
+  // The bias has wandered since the bench started: a draw for the time elapsed.
+  bias_walk_ = Eigen::Vector3d(rng_.normal(), rng_.normal(), rng_.normal()) *
+               config_.bias_rw_dps_per_sqrt_s * std::sqrt(step_start_s_);
+  wall_start_ = std::chrono::steady_clock::now();
+  return ok_status();
+}
+
+double SimSource::platter_rate_dps(double t) const {
+  if (rate_sign_ == 0) return 0;
+  const double f = config_.ripple_rpm / 60.0;
+  const double drift = 1 + config_.rpm_drift_pct_per_min / 100 * t / 60.0;
+  return rate_sign_ * (omega_dps_ * drift + config_.ripple_dps * std::sin(2 * std::numbers::pi * f * t + ripple_phase_));
+}
+
+double SimSource::platter_angle_deg(double t) const {
+  if (rate_sign_ == 0) return phase0_deg_;
+  const double w = 2 * std::numbers::pi * config_.ripple_rpm / 60.0;
+  const double k = config_.rpm_drift_pct_per_min / 100 / 60.0;
+  const double ripple = w > 0 ? config_.ripple_dps / w * (std::cos(ripple_phase_) - std::cos(w * t + ripple_phase_)) : 0;
+  return phase0_deg_ + rate_sign_ * (omega_dps_ * (t + 0.5 * k * t * t) + ripple);
+}
+
+double SimSource::measure_axis(double x) const {
+  if (config_.lsb_dps > 0) x = std::round(x / config_.lsb_dps) * config_.lsb_dps;
+  if (config_.truncate_to_int) x = std::trunc(x);
+  return std::clamp(x, -config_.full_scale_dps, config_.full_scale_dps);
+}
+
+Result<size_t> SimSource::read(std::span<Sample> out) {
+  const double dt = 1.0 / config_.rate_hz;
+  const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
+  const double walk = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt);
+  const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
+  // In real time, hand out a tenth of a second at a time, as a device would.
+  const size_t limit = config_.realtime ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz / 10)) : out.size();
+  size_t n = 0;
+  for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
+    const double t = static_cast<double>(emitted_) * dt;
+    Sample& s = out[n];
+    s.t_s = t;
+    const double temp_c = config_.temp_start_c + config_.temp_rate_c_per_h * (step_start_s_ + t) / 3600.0;
+    for (int i = 0; i < 3; ++i) bias_walk_[i] += walk * rng_.normal();
+    const Eigen::Vector3d bias = config_.truth.bias_dps + bias_walk_ + config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
+    const Eigen::Vector3d raw = sensitivity_ * (platter_rate_dps(t) * up_true_) + bias;
+    for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
+    if (config_.accel)
+      for (int i = 0; i < 3; ++i) s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
+    if (config_.mag) {
+      // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
+      const double psi = platter_angle_deg(t) * kDegToRad;
+      const double c = std::cos(psi), sn = std::sin(psi);
+      const Eigen::Vector3d rotated(c * field_world.x() + sn * field_world.y(),
+                                    -sn * field_world.x() + c * field_world.y(), field_world.z());
+      s.mag = world_to_sensor0_ * rotated + config_.mag_offset_ut;
+      for (int i = 0; i < 3; ++i) s.mag[i] += config_.mag_noise_ut * rng_.normal();
+    }
+    if (config_.temp) s.temp_c = temp_c;
+  }
+  if (config_.realtime && n > 0) {
+    const auto due = wall_start_ + std::chrono::duration<double>(static_cast<double>(emitted_) * dt);
+    std::this_thread::sleep_until(std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
+  }
+  return n;
+}
+
+}  // namespace gyrocal

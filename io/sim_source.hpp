@@ -1,0 +1,58 @@
+// Source `sim`: a turntable bench in software. It follows the plan's steps: for each it places
+// a virtual cube (the step's pose, plus a random placement error and any tilt fault), turns the
+// platter (speed error, drift, motor ripple) and reports what an IMU with the configured truth
+// would: gyro through K·T⁻¹ with bias (random walk, temperature drift), white noise,
+// quantisation, saturation and the optional float→int fault; gravity on the accelerometer;
+// the Earth's field turning on the magnetometer. Each step is a pure function of the seed and
+// the step's place in the plan, so a resumed run simulates exactly what an unbroken one would.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <chrono>
+
+#include "io/random.hpp"
+#include "io/sim_config.hpp"
+#include "io/source.hpp"
+
+namespace gyrocal {
+
+class SimSource final : public Source {
+ public:
+  SimSource(SimConfig config, std::string spec);
+
+  std::string spec() const override { return spec_; }
+  Status preflight(const Plan&) override { return ok_status(); }
+  Status begin_step(const Plan& plan, const Step& step) override;
+  Result<size_t> read(std::span<Sample> out) override;
+  Channels channels() const override { return {config_.accel, config_.mag, config_.temp}; }
+  double nominal_rate_hz() const override { return config_.rate_hz; }
+  double full_scale_dps() const override { return config_.full_scale_dps; }
+  bool ends_steps_itself() const override { return true; }
+
+  const SimConfig& config() const { return config_; }
+  // The true platter rate about up (°/s) at step time t, for tests.
+  double platter_rate_dps(double t_s) const;
+  const Eigen::Vector3d& true_up() const { return up_true_; }
+
+ private:
+  double platter_angle_deg(double t_s) const;
+  double measure_axis(double x) const;
+
+  SimConfig config_;
+  std::string spec_;
+  Random rng_{1};
+  Eigen::Matrix3d sensitivity_;
+  // Per step.
+  int64_t total_ = 0, emitted_ = 0;
+  double step_start_s_ = 0;  // bench time at the step's first sample
+  double rate_sign_ = 0;     // −1 cw, +1 ccw, 0 static
+  double omega_dps_ = 0;     // true mean platter speed
+  double ripple_phase_ = 0;
+  double phase0_deg_ = 0;
+  Eigen::Vector3d up_true_ = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix3d world_to_sensor0_ = Eigen::Matrix3d::Identity();  // R0ᵀ
+  Eigen::Vector3d bias_walk_ = Eigen::Vector3d::Zero();
+  std::chrono::steady_clock::time_point wall_start_;
+};
+
+}  // namespace gyrocal

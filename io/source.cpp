@@ -1,0 +1,22 @@
+#include "io/source.hpp"
+
+#include "io/replay_source.hpp"
+#include "io/sim_source.hpp"
+#include "io/source_spec.hpp"
+
+namespace gyrocal {
+
+Result<std::unique_ptr<Source>> open_source(const std::string& text) {
+  auto spec = parse_source_spec(text);
+  if (!spec) return spec.error();
+  if (spec->kind == "sim") {
+    auto config = sim_config_from_spec(*spec);
+    if (!config) return config.error();
+    return std::unique_ptr<Source>(std::make_unique<SimSource>(*config, spec->to_string()));
+  }
+  if (spec->kind == "replay") return ReplaySource::open(*spec);
+  return bad_input("source '" + text + "': unknown kind '" + spec->kind +
+                   "'; this build has: sim[,key=value...], replay:DIR");
+}
+
+}  // namespace gyrocal

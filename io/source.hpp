@@ -1,0 +1,42 @@
+// Sources turn the world into samples. Every kind (sim, replay, serial, hid) has this one small
+// interface and is chosen by a spec string (source_spec.hpp).
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+
+#include "core/plan.hpp"
+#include "core/result.hpp"
+#include "core/sample.hpp"
+
+namespace gyrocal {
+
+class Source {
+ public:
+  virtual ~Source() = default;
+
+  // The spec that reopens this source, canonical form (stored in the session).
+  virtual std::string spec() const = 0;
+  // Checks everything that can be checked before anything is captured or written (a replay
+  // reads all its files here), so that bad input stops a run before it touches a session.
+  virtual Status preflight(const Plan& plan) = 0;
+  // Prepares the capture of one step: a simulator places its virtual cube, a replay opens the
+  // step's file, a device does nothing.
+  virtual Status begin_step(const Plan& plan, const Step& step) = 0;
+  // Fills the front of `out` and returns how many samples it wrote. 0 means the step's data
+  // are complete (simulated and recorded sources end each step themselves).
+  virtual Result<size_t> read(std::span<Sample> out) = 0;
+
+  // Valid after begin_step.
+  virtual Channels channels() const = 0;
+  virtual double nominal_rate_hz() const = 0;  // 0 when unknown
+  virtual double full_scale_dps() const { return 2000; }
+  // Whether a step ends when the source says so (sim, replay) rather than by the plan's duration.
+  virtual bool ends_steps_itself() const = 0;
+};
+
+// Opens a source from its spec ("sim,seed=3", "replay:DIR", ...); bad specs name the fix.
+Result<std::unique_ptr<Source>> open_source(const std::string& spec);
+
+}  // namespace gyrocal
