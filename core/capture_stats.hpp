@@ -53,7 +53,7 @@ class RunningStats {
 class BlockingSem {
  public:
   static constexpr int kLevels = 40;
-  static constexpr int64_t kMinBlocks = 16;
+  static constexpr int64_t kMinBlocks = 12;
 
   void add(double x);
   double mean() const { return levels_[0].stats.mean(); }

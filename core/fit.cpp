@@ -101,6 +101,7 @@ struct LinearSolution {
   Eigen::Matrix3d m;
   Eigen::Vector3d b;
   Matrix12 beta_covariance;
+  std::vector<Eigen::Matrix3d> whiteners;  // the Σ⁻½ this solution minimises χ² under
 };
 
 // Generalised least squares on whitened rows: exact, by column-pivoting QR.
@@ -119,6 +120,7 @@ LinearSolution solve_gls(const std::vector<const FitObservation*>& obs,
   for (int r = 0; r < 3; ++r) s.m.row(r) = beta.segment<3>(3 * r).transpose();
   s.b = beta.segment<3>(9);
   s.beta_covariance = (a.transpose() * a).inverse();
+  s.whiteners = whiteners;
   return s;
 }
 
@@ -135,7 +137,8 @@ std::vector<Eigen::Matrix3d> whiteners_at(const std::vector<const FitObservation
   return w;
 }
 
-// The closed form: Σ depends on M only through the small rate terms, so two passes suffice.
+// The closed form: Σ depends on M only through the small rate terms, so two passes suffice;
+// the second pass's Σ (at the first pass's M) is the one the whole fit then uses.
 LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const FitOptions& options) {
   LinearSolution s = solve_gls(obs, whiteners_at(obs, Eigen::Matrix3d::Identity(), options));
   return solve_gls(obs, whiteners_at(obs, s.m, options));
@@ -233,7 +236,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   const LinearSolution linear = linear_fit(fitted, options);
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
   report.message = "closed-form generalised least squares";
-  std::vector<Eigen::Matrix3d> whiteners = whiteners_at(fitted, linear.m, options);
+  const std::vector<Eigen::Matrix3d>& whiteners = linear.whiteners;
 
   if (options.method == FitMethod::kNlopt) {
     std::vector<detail::WhitenedObservation> wobs;

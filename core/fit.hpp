@@ -58,7 +58,7 @@ struct FitOptions {
   double p_value_min = 0.001;
   double suspect_sigma = 4.0;
   int max_evaluations = 20000;
-  double xtol_rel = 1e-14;
+  double xtol_abs = 1e-10;          // NLopt's step tolerance, in standard errors of θ
 
   bool is_valid(std::string* error) const;
 };

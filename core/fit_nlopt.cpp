@@ -1,5 +1,6 @@
 #include "core/fit_nlopt.hpp"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <nlopt.hpp>
 
@@ -38,21 +39,38 @@ double robust_objective(const std::vector<WhitenedObservation>& obs, const Param
 }
 
 namespace {
+// The optimiser works in x = Lᵀ·(θ − θ0), where L·Lᵀ is the Gauss–Newton information matrix
+// at the start: in x the χ² is close to |x|², so a gain (felt through 200 °/s) and a bias
+// (felt through 1) are equally easy to move, and L-BFGS converges in a handful of steps.
 struct Context {
   const std::vector<WhitenedObservation>* obs;
   FitLoss loss;
   double delta;
+  ParamVector start;
+  Eigen::Matrix<double, kParamCount, kParamCount> l_inv_t;  // L⁻ᵀ
   int evaluations = 0;
+
+  ParamVector theta(const double* x) const { return start + l_inv_t * Eigen::Map<const ParamVector>(x); }
 };
 
 double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
   auto* ctx = static_cast<Context*>(data);
   ++ctx->evaluations;
-  const ParamVector theta = Eigen::Map<const ParamVector>(x, n);
   ParamVector g;
-  const double f = robust_objective(*ctx->obs, theta, ctx->loss, ctx->delta, grad ? &g : nullptr);
-  if (grad) Eigen::Map<ParamVector>(grad, n) = g;
+  const double f = robust_objective(*ctx->obs, ctx->theta(x), ctx->loss, ctx->delta, grad ? &g : nullptr);
+  if (grad) Eigen::Map<ParamVector>(grad, n) = ctx->l_inv_t.transpose() * g;
   return f;
+}
+
+Eigen::Matrix<double, kParamCount, kParamCount> information(const std::vector<WhitenedObservation>& obs,
+                                                            const ParamVector& theta) {
+  const CalibrationParams p = CalibrationParams::from_vector(theta);
+  Eigen::Matrix<double, kParamCount, kParamCount> info = Eigen::Matrix<double, kParamCount, kParamCount>::Zero();
+  for (const auto& o : obs) {
+    const Eigen::Matrix<double, 3, kParamCount> jw = o.whitener * prediction_jacobian(p, o.true_rate_dps);
+    info += jw.transpose() * jw;
+  }
+  return info;
 }
 }  // namespace
 
@@ -60,28 +78,44 @@ NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, cons
                                const FitOptions& options) {
   NloptOutcome out;
   out.theta = start;
-  Context ctx{&obs, options.loss, options.huber_delta};
-  nlopt::opt opt(nlopt::LD_LBFGS, kParamCount);
-  opt.set_min_objective(nlopt_objective, &ctx);
-  opt.set_xtol_rel(options.xtol_rel);
-  opt.set_ftol_rel(1e-15);
-  opt.set_maxeval(options.max_evaluations);
-  opt.set_vector_storage(40);
-  std::vector<double> x(start.data(), start.data() + kParamCount);
-  double f = 0;
-  try {
-    const nlopt::result r = opt.optimize(x, f);
-    out.termination = r == nlopt::MAXEVAL_REACHED ? FitTermination::kMaxEvaluations : FitTermination::kConverged;
-    out.message = r == nlopt::MAXEVAL_REACHED ? "NLopt stopped at the evaluation limit" : "NLopt converged";
-  } catch (const nlopt::roundoff_limited&) {
-    // At the optimum of a well-posed problem round-off is the only limit left: x is usable.
-    out.message = "NLopt converged to round-off";
-  } catch (const std::exception& e) {
-    out.termination = FitTermination::kFailure;
-    out.message = std::string("NLopt failed: ") + e.what();
+  // Far from the optimum the information matrix at the start is only an approximation of the
+  // curvature: restart from each result, with the preconditioner rebuilt there, until a run
+  // moves θ by less than the tolerance.
+  constexpr int kMaxRestarts = 8;
+  for (int round = 0; round < kMaxRestarts; ++round) {
+    Context ctx{&obs, options.loss, options.huber_delta, out.theta, {}};
+    const Eigen::LLT<Eigen::Matrix<double, kParamCount, kParamCount>> llt(information(obs, out.theta));
+    if (llt.info() != Eigen::Success) {
+      out.termination = FitTermination::kFailure;
+      out.message = "NLopt not started: the information matrix is singular";
+      return out;
+    }
+    ctx.l_inv_t = llt.matrixU().solve(Eigen::Matrix<double, kParamCount, kParamCount>::Identity());
+    nlopt::opt opt(nlopt::LD_LBFGS, kParamCount);
+    opt.set_min_objective(nlopt_objective, &ctx);
+    opt.set_xtol_abs(options.xtol_abs);  // in x, that is in standard errors of θ
+    opt.set_ftol_rel(1e-16);
+    opt.set_maxeval(std::max(1, options.max_evaluations - out.evaluations));
+    std::vector<double> x(kParamCount, 0.0);
+    double f = 0;
+    try {
+      const nlopt::result r = opt.optimize(x, f);
+      out.termination = r == nlopt::MAXEVAL_REACHED ? FitTermination::kMaxEvaluations : FitTermination::kConverged;
+      out.message = r == nlopt::MAXEVAL_REACHED ? "NLopt stopped at the evaluation limit" : "NLopt converged";
+    } catch (const nlopt::roundoff_limited&) {
+      // At the optimum of a well-posed problem round-off is the only limit left: x is usable.
+      out.termination = FitTermination::kConverged;
+      out.message = "NLopt converged to round-off";
+    } catch (const std::exception& e) {
+      out.termination = FitTermination::kFailure;
+      out.message = std::string("NLopt failed: ") + e.what();
+      return out;
+    }
+    out.theta = ctx.theta(x.data());
+    out.evaluations += ctx.evaluations;
+    const double moved = Eigen::Map<const ParamVector>(x.data()).cwiseAbs().maxCoeff();
+    if (moved < 1e3 * options.xtol_abs || out.termination == FitTermination::kMaxEvaluations) break;
   }
-  out.theta = Eigen::Map<const ParamVector>(x.data());
-  out.evaluations = ctx.evaluations;
   return out;
 }
 

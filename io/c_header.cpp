@@ -61,9 +61,9 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   s += "/* Correction matrix C (dimensionless), row-major: w[i] = sum_j C[i][j] * (raw[j] - b[j]). */\n";
   s += "static const float gyrocal_correction[3][3] = {\n";
   for (int r = 0; r < 3; ++r)
-    s += fmt::format("    {{{:.9g}f, {:.9g}f, {:.9g}f}}{}\n", c(r, 0), c(r, 1), c(r, 2), r < 2 ? "," : "");
+    s += fmt::format("    {{{:#.9g}f, {:#.9g}f, {:#.9g}f}}{}\n", c(r, 0), c(r, 1), c(r, 2), r < 2 ? "," : "");
   s += "};\n\n/* Bias b in deg/s, per sensor axis x, y, z. */\n";
-  s += fmt::format("static const float gyrocal_bias_dps[3] = {{{:.9g}f, {:.9g}f, {:.9g}f}};\n\n", b[0], b[1], b[2]);
+  s += fmt::format("static const float gyrocal_bias_dps[3] = {{{:#.9g}f, {:#.9g}f, {:#.9g}f}};\n\n", b[0], b[1], b[2]);
   s += "/* Calibrated rate (deg/s) from a raw reading (deg/s). `out` may alias `raw`. */\n";
   s += "static inline void gyrocal_apply(const float raw_dps[3], float out_dps[3]) {\n";
   s += "  const float d0 = raw_dps[0] - gyrocal_bias_dps[0];\n";

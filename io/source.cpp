@@ -12,7 +12,11 @@ Result<std::unique_ptr<Source>> open_source(const std::string& text) {
   if (spec->kind == "sim") {
     auto config = sim_config_from_spec(*spec);
     if (!config) return config.error();
-    return std::unique_ptr<Source>(std::make_unique<SimSource>(*config, spec->to_string()));
+    // Real-time pacing changes when samples arrive, not what they are: it is not part of the
+    // source's identity, so a session captured in real time resumes at full speed and back.
+    SourceSpec identity = *spec;
+    identity.options.erase("realtime");
+    return std::unique_ptr<Source>(std::make_unique<SimSource>(*config, identity.to_string()));
   }
   if (spec->kind == "replay") return ReplaySource::open(*spec);
   return bad_input("source '" + text + "': unknown kind '" + spec->kind +

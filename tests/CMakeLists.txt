@@ -1,1 +1,34 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+set(GYROCAL_UNIT_TESTS
+  test_axis_geometry
+  test_capture_stats
+  test_chi_square
+  test_csv
+  test_fit
+  test_model
+  test_plan_file
+  test_reference_rate
+  test_session_store
+  test_sim_source
+  test_source_spec
+)
+foreach(name ${GYROCAL_UNIT_TESTS})
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# Tests that run the real binary and, for the header, the real C and C++ compilers.
+foreach(name test_cli test_c_header)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    GYROCAL_BINARY="$<TARGET_FILE:gyrocal>"
+    GYROCAL_C_COMPILER="${CMAKE_C_COMPILER}"
+    GYROCAL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+    GYROCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} gyrocal)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

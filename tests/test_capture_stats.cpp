@@ -1,0 +1,133 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "core/capture_stats.hpp"
+
+namespace gyrocal {
+namespace {
+
+Sample at(double t, double x, double y = 0, double z = 0) {
+  Sample s;
+  s.t_s = t;
+  s.gyro_dps = {x, y, z};
+  return s;
+}
+
+TEST(CaptureStats, WhiteNoiseGivesTheTextbookStandardError) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0, 0.2);
+  CaptureStats stats({50});
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) stats.add(at(i / 50.0, 200 + noise(rng), noise(rng), -5 + noise(rng)));
+  const CaptureSummary s = stats.summary();
+  EXPECT_EQ(s.n, n);
+  EXPECT_NEAR(s.mean_dps.x(), 200, 0.005);
+  EXPECT_NEAR(s.std_dps.y(), 0.2, 0.003);
+  // Blocking takes the largest level: a little above 1/√n on average, never far below.
+  EXPECT_GT(s.sem_dps.z(), 0.9 * 0.2 / std::sqrt(n));
+  EXPECT_LT(s.sem_dps.z(), 1.6 * 0.2 / std::sqrt(n));
+  EXPECT_NEAR(s.rate_hz, 50, 1e-9);
+  EXPECT_EQ(s.gaps, 0);
+}
+
+TEST(CaptureStats, CorrelatedNoiseIsNotMistakenForIndependent) {
+  // AR(1) with ρ = 0.98: the mean's true standard error is √((1+ρ)/(1−ρ)) ≈ 9.95 × σ/√n.
+  // Over many repetitions the reported SEM must cover the actual scatter of the means.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise;
+  const double rho = 0.98;
+  const int n = 4000, runs = 200;
+  double scatter2 = 0, reported2 = 0;
+  for (int r = 0; r < runs; ++r) {
+    CaptureStats stats({50});
+    double x = noise(rng) / std::sqrt(1 - rho * rho);
+    for (int i = 0; i < n; ++i) {
+      x = rho * x + noise(rng);
+      stats.add(at(i / 50.0, x));
+    }
+    const auto s = stats.summary();
+    scatter2 += s.mean_dps.x() * s.mean_dps.x();
+    reported2 += s.sem_dps.x() * s.sem_dps.x();
+  }
+  const double ratio = std::sqrt(reported2 / scatter2);
+  EXPECT_GT(ratio, 0.8);
+  EXPECT_LT(ratio, 1.6);
+}
+
+TEST(CaptureStats, SpeedRippleDoesNotShrinkTheStandardError) {
+  // A 0.75 Hz ripple of 0.4 °/s over 20 s at 50 Hz, random phase, little white noise: the
+  // reported SEM must not be smaller than the scatter of the mean over phases.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
+  std::normal_distribution<double> noise(0, 0.02);
+  double scatter2 = 0, min_sem = 1e9;
+  const int runs = 200;
+  for (int r = 0; r < runs; ++r) {
+    CaptureStats stats({50});
+    const double p = phase(rng);
+    for (int i = 0; i < 1000; ++i) {
+      const double t = i / 50.0;
+      stats.add(at(t, 0.4 * std::sin(2 * std::numbers::pi * 0.75 * t + p) + noise(rng)));
+    }
+    const auto s = stats.summary();
+    scatter2 += s.mean_dps.x() * s.mean_dps.x();
+    min_sem = std::min(min_sem, s.sem_dps.x());
+  }
+  EXPECT_GT(min_sem, std::sqrt(scatter2 / runs));
+}
+
+TEST(CaptureStats, CountsMissingSamples) {
+  CaptureStats stats({100});
+  int64_t k = 0;
+  for (int i = 0; i < 1000; ++i) {
+    if (i == 300) k += 5;  // five samples lost
+    if (i == 700) k += 1;  // one lost
+    stats.add(at(static_cast<double>(k++) / 100.0, 0));
+  }
+  EXPECT_EQ(stats.summary().gaps, 6);
+}
+
+TEST(CaptureStats, EstimatesTheRateWhenNotDeclared) {
+  CaptureStats stats;
+  int64_t k = 0;
+  for (int i = 0; i < 500; ++i) {
+    if (i == 5 || i == 250) k += 2;
+    stats.add(at(static_cast<double>(k++) / 200.0, 0));
+  }
+  EXPECT_EQ(stats.summary().gaps, 4);
+}
+
+TEST(CaptureStats, CountsSaturatedReadingsPerAxis) {
+  CaptureOptions options;
+  options.nominal_rate_hz = 50;
+  options.full_scale_dps = 250;
+  CaptureStats stats(options);
+  for (int i = 0; i < 100; ++i) stats.add(at(i / 50.0, i < 10 ? 250 : 200, -250, 0));
+  const auto s = stats.summary();
+  EXPECT_EQ(s.saturated[0], 10);
+  EXPECT_EQ(s.saturated[1], 100);
+  EXPECT_EQ(s.saturated[2], 0);
+}
+
+TEST(CaptureStats, AveragesTemperatureAndGravityWhenPresent) {
+  Channels ch;
+  ch.accel = ch.temp = true;
+  CaptureStats stats({50}, ch);
+  for (int i = 0; i < 100; ++i) {
+    Sample s = at(i / 50.0, 0);
+    s.temp_c = 20 + i * 0.01;
+    s.accel_g = {0, 0, 1};
+    stats.add(s);
+  }
+  const auto s = stats.summary();
+  ASSERT_TRUE(s.temp_mean_c && s.accel_mean_g);
+  EXPECT_NEAR(*s.temp_mean_c, 20.495, 1e-9);
+  EXPECT_NEAR(s.accel_mean_g->z(), 1, 1e-12);
+  EXPECT_FALSE(CaptureStats().summary().temp_mean_c);
+}
+
+}  // namespace
+}  // namespace gyrocal

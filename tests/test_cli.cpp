@@ -1,0 +1,308 @@
+// End to end: the real binary, on the simulated bench and on replayed files.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "core/model.hpp"
+#include "io/plan_file.hpp"
+#include "io/sim_config.hpp"
+#include "test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+using nlohmann::json;
+using testing::run_command;
+using testing::TempDir;
+
+testing::CommandResult gyrocal(const std::string& args) { return run_command(std::string(GYROCAL_BINARY) + " " + args); }
+
+ParamVector theta_of(const json& j, const char* block = nullptr) {
+  const json& b = block ? j.at(block) : j;
+  ParamVector t;
+  for (int i = 0; i < 3; ++i) t[i] = b.at("gain").at(i).get<double>();
+  for (int i = 0; i < 6; ++i) t[3 + i] = b.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
+  for (int i = 0; i < 3; ++i) t[9 + i] = b.at("bias_dps").at(i).get<double>();
+  return t;
+}
+
+void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
+  const ParamVector truth = SimConfig{}.truth.to_vector();
+  const ParamVector z = (theta_of(fit) - truth).cwiseQuotient(theta_of(fit, "std"));
+  for (int i = 0; i < kParamCount; ++i) EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
+}
+
+std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
+  Plan plan = default_plan();
+  plan.name = "flipped";
+  for (size_t i = 0, n = plan.steps.size(); i < n; ++i) {
+    Step s = plan.steps[i];
+    s.id = "flip-" + s.id;
+    s.principal.sign = -1;
+    plan.steps.push_back(s);
+  }
+  for (Step& s : plan.steps) s.duration_s = duration_s;
+  const std::string path = dir / "flipped.toml";
+  testing::write_text(path, plan_to_toml(plan));
+  return path;
+}
+
+TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
+  for (int seed : {1, 2, 3, 4}) {
+    TempDir dir;
+    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --session " + dir / "s" + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json fit = json::parse(r.out);
+    expect_truth_within_4_sigma(fit, "seed " + std::to_string(seed));
+    EXPECT_EQ(fit["steps"].size(), 9u);
+    EXPECT_EQ(fit["steps"][0]["rpm_source"], "magnetometer");
+    EXPECT_NEAR(fit["steps"][0]["reference_rpm"].get<double>(), 33.333 * 1.003, 0.02);
+    EXPECT_TRUE(fit["validation_rms_dps"].is_null());
+    EXPECT_TRUE(fit["suspect_steps"].empty());
+  }
+}
+
+TEST(Cli, FlippedPlanRecoversTheTruthAndPinsTheBias) {
+  TempDir dir;
+  for (int seed : {5, 6}) {
+    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --plan " + flipped_plan_file(dir) +
+                           " --session " + dir / ("s" + std::to_string(seed)) + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json fit = json::parse(r.out);
+    expect_truth_within_4_sigma(fit, "flipped seed " + std::to_string(seed));
+    EXPECT_LT(fit["std"]["bias_dps"][0].get<double>(), 0.02);
+  }
+}
+
+TEST(Cli, WithoutMagnetometerTheNominalRpmIsUsedAndItsUncertaintyCarried) {
+  TempDir dir;
+  const auto r = gyrocal("run --source sim,mag=0 --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  EXPECT_EQ(fit["steps"][0]["rpm_source"], "nominal");
+  // The turntable runs 0.3 % fast: the gains absorb it, within the 0.5 % rpm uncertainty.
+  expect_truth_within_4_sigma(fit, "nominal rpm");
+  EXPECT_GT(fit["std"]["gain"][0].get<double>(), 0.004);
+  const auto op = gyrocal("run --source sim,mag=0 --rpm 33.433 --session " + dir / "op" + " --json");
+  ASSERT_EQ(op.exit_code, 0) << op.err;
+  EXPECT_EQ(json::parse(op.out)["steps"][0]["rpm_source"], "operator");
+}
+
+TEST(Cli, AWrongWedgeIsNamedAndTheFitIsNotTrusted) {
+  TempDir dir;
+  const auto r = gyrocal("run --source sim,tilt.x-z-45=40 --session " + dir / "s" + " --json");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  const json fit = json::parse(r.out);
+  ASSERT_EQ(fit["suspect_steps"].size(), 1u) << fit["suspect_steps"];
+  EXPECT_EQ(fit["suspect_steps"][0], "x-z-45");
+  EXPECT_FALSE(fit["trustworthy"].get<bool>());
+}
+
+TEST(Cli, NloptAndHuberPathsRun) {
+  TempDir dir;
+  const auto linear = gyrocal("run --source sim --session " + dir / "s" + " --json");
+  const auto nlopt = gyrocal("fit --session " + dir / "s" + " --method nlopt --json");
+  ASSERT_EQ(nlopt.exit_code, 0) << nlopt.err;
+  const ParamVector a = theta_of(json::parse(linear.out)), b = theta_of(json::parse(nlopt.out));
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-7);
+  const auto huber = gyrocal("fit --session " + dir / "s" + " --method nlopt --loss huber --json");
+  ASSERT_EQ(huber.exit_code, 0) << huber.err;
+  EXPECT_EQ(json::parse(huber.out)["loss"], "huber");
+  EXPECT_EQ(gyrocal("fit --session " + dir / "s" + " --loss huber").exit_code, 2);
+}
+
+TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
+  TempDir dir;
+  const std::string plan = flipped_plan_file(dir, 0.5);
+  // Half-second steps are too short for a trustworthy fit (exit 3 is fine): what matters is
+  // that the interrupted run ends exactly where the unbroken one does.
+  const auto unbroken = gyrocal("run --source sim,seed=8 --plan " + plan + " --session " + dir / "a" + " --json");
+  ASSERT_TRUE(unbroken.exit_code == 0 || unbroken.exit_code == 3) << unbroken.err;
+
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const std::string session = dir / ("b" + std::to_string(attempt));
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const std::string out = session + ".log";
+      ::freopen(out.c_str(), "w", stdout);
+      ::freopen("/dev/null", "w", stderr);
+      const std::string source = "sim,seed=8,realtime=1";
+      ::execl(GYROCAL_BINARY, GYROCAL_BINARY, "run", "--source", source.c_str(), "--plan", plan.c_str(), "--session",
+              session.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    // 18 steps of 0.5 s in real time: kill it somewhere in the middle of a step.
+    std::this_thread::sleep_for(std::chrono::milliseconds(attempt == 0 ? 2300 : 5150));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status));
+    const json partial = json::parse(testing::read_text(session + "/session.json"));
+    int done = 0;
+    for (const auto& s : partial["steps"]) done += s["status"] == "done";
+    EXPECT_GT(done, 0);
+    EXPECT_LT(done, 18);
+
+    const auto resumed = gyrocal("run --session " + session + " --json");
+    ASSERT_EQ(resumed.exit_code, unbroken.exit_code) << resumed.err;
+    const json a = json::parse(unbroken.out), b = json::parse(resumed.out);
+    EXPECT_EQ(theta_of(a), theta_of(b));
+    EXPECT_EQ(theta_of(a, "std"), theta_of(b, "std"));
+    for (const auto& s : b["steps"]) EXPECT_EQ(s["status"], "done");
+    for (const auto& e : std::filesystem::directory_iterator(session + "/steps"))
+      EXPECT_NE(e.path().extension(), ".part") << e.path();
+  }
+}
+
+TEST(Cli, ResumeKeepsThePlanAndSourceAndRedoRecaptures) {
+  TempDir dir;
+  const std::string s = dir / "s";
+  const auto first = gyrocal("run --source sim,seed=3 --session " + s + " --json");
+  ASSERT_EQ(first.exit_code, 0);
+  const auto again = gyrocal("run --session " + s + " --json");
+  ASSERT_EQ(again.exit_code, 0);
+  EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(again.out)));
+  const auto redo = gyrocal("run --session " + s + " --redo y-x-30 --json");
+  ASSERT_EQ(redo.exit_code, 0) << redo.err;
+  EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(redo.out)));  // the sim is deterministic
+
+  auto other_source = gyrocal("run --session " + s + " --source sim,seed=4");
+  EXPECT_EQ(other_source.exit_code, 2);
+  EXPECT_NE(other_source.err.find("resume without --source"), std::string::npos) << other_source.err;
+  auto other_plan = gyrocal("run --session " + s + " --plan " + flipped_plan_file(dir));
+  EXPECT_EQ(other_plan.exit_code, 2);
+  EXPECT_NE(other_plan.err.find("resume without --plan"), std::string::npos) << other_plan.err;
+  auto bad_redo = gyrocal("run --session " + s + " --redo nope");
+  EXPECT_EQ(bad_redo.exit_code, 2);
+  EXPECT_NE(bad_redo.err.find("no such step"), std::string::npos);
+}
+
+TEST(Cli, ReplayOfASessionReproducesItsFit) {
+  TempDir dir;
+  const auto sim = gyrocal("run --source sim,seed=2 --session " + dir / "a" + " --json");
+  ASSERT_EQ(sim.exit_code, 0);
+  const auto replay = gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  const json a = json::parse(sim.out), b = json::parse(replay.out);
+  const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+struct Corruption {
+  const char* name;
+  std::function<std::string(const std::string&)> edit;  // the file's text → the corrupted text
+  const char* message;
+};
+
+TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  auto line_start = [](const std::string& t, int line) {
+    size_t p = 0;
+    for (int i = 1; i < line; ++i) p = t.find('\n', p) + 1;
+    return p;
+  };
+  const std::vector<Corruption> cases = {
+      {"missing-column", [](const std::string& t) { return "t,gx,gy" + t.substr(t.find('\n')); }, "y-x-30.csv:1: missing column 'gz'"},
+      {"not-a-number",
+       [&](const std::string& t) {
+         std::string s = t;
+         const size_t p = line_start(s, 5);
+         return s.replace(p, s.find(',', p) - p, "12:30");
+       },
+       "y-x-30.csv:5: column 't' (field 1): '12:30' is not a finite number"},
+      {"nan",
+       [&](const std::string& t) {
+         std::string s = t;
+         const size_t p = s.find(',', line_start(s, 7)) + 1;
+         return s.replace(p, s.find(',', p) - p, "NaN");
+       },
+       "y-x-30.csv:7: column 'gx' (field 2): 'NaN' is not a finite number"},
+      {"backwards",
+       [&](const std::string& t) {
+         std::string s = t;
+         const size_t p = line_start(s, 9);
+         return s.replace(p, s.find(',', p) - p, "0.01");
+       },
+       "y-x-30.csv:9: column 't': time goes backwards"},
+      {"empty", [](const std::string&) { return std::string(); }, "y-x-30.csv: empty"},
+  };
+  for (const auto& c : cases) {
+    const std::string replay = dir / (std::string("replay-") + c.name);
+    std::filesystem::copy(dir / "a/steps", replay);
+    testing::write_text(replay + "/y-x-30.csv", c.edit(testing::read_text(replay + "/y-x-30.csv")));
+    const std::string session = dir / (std::string("s-") + c.name);
+    const auto r = gyrocal("run --source replay:" + replay + " --session " + session);
+    EXPECT_EQ(r.exit_code, 2) << c.name;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.name << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(session)) << c.name;
+  }
+  const std::string missing = dir / "replay-missing";
+  std::filesystem::copy(dir / "a/steps", missing);
+  std::filesystem::remove(missing + "/z-y-45.csv");
+  const auto r = gyrocal("run --source replay:" + missing + " --session " + dir / "s-missing");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
+}
+
+TEST(Cli, AnUnidentifiablePlanIsRefusedNamingTheParameters) {
+  TempDir dir;
+  Plan plan = default_plan();
+  plan.steps.resize(3);
+  testing::write_text(dir / "p.toml", plan_to_toml(plan));
+  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cannot identify"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gain ky"), std::string::npos) << r.err;
+}
+
+TEST(Cli, PlanShowPrintsAFileThatRunsAsThePlan) {
+  TempDir dir;
+  const auto shown = gyrocal("plan show");
+  ASSERT_EQ(shown.exit_code, 0);
+  testing::write_text(dir / "p.toml", shown.out);
+  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s" + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto bad = gyrocal("plan show --plan " + dir / "nope.toml");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
+TEST(Cli, ExportsJsonAndAHeaderThatCompiles) {
+  TempDir dir;
+  const auto run = gyrocal("run --session " + dir / "s" + " --json");
+  ASSERT_EQ(run.exit_code, 0);
+  const auto j = gyrocal("export --session " + dir / "s" + " --format json");
+  ASSERT_EQ(j.exit_code, 0);
+  EXPECT_EQ(theta_of(json::parse(j.out)), theta_of(json::parse(run.out)));
+  const auto h = gyrocal("export --session " + dir / "s" + " --format header -o " + dir / "cal.h");
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  testing::write_text(dir / "use.c", "#include \"cal.h\"\nint main(void) { float w[3] = {1, 2, 3}; gyrocal_apply(w, w); return w[0] > 0 ? 0 : 1; }\n");
+  const auto cc = run_command(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic " +
+                              dir / "use.c" + " -o " + dir / "use");
+  EXPECT_EQ(cc.exit_code, 0) << cc.err;
+  const auto no_fit = gyrocal("export --session " + dir / "none");
+  EXPECT_EQ(no_fit.exit_code, 2);
+}
+
+TEST(Cli, UsageErrorsAndVersion) {
+  EXPECT_EQ(gyrocal("run --bogus").exit_code, 2);
+  EXPECT_EQ(gyrocal("").exit_code, 2);
+  EXPECT_EQ(gyrocal("fit").exit_code, 2);
+  const auto v = gyrocal("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.out.find("gyrocal"), std::string::npos);
+  EXPECT_EQ(gyrocal("--help").exit_code, 0);
+  const auto bad_source = gyrocal("run --source nope --session /tmp/gyrocal-never");
+  EXPECT_EQ(bad_source.exit_code, 2);
+  EXPECT_NE(bad_source.err.find("unknown kind 'nope'"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists("/tmp/gyrocal-never"));
+}
+
+}  // namespace
+}  // namespace gyrocal

@@ -1,0 +1,158 @@
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <random>
+#include <vector>
+
+#include "io/csv_reader.hpp"
+#include "io/csv_writer.hpp"
+#include "io/number_parse.hpp"
+#include "test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+using testing::TempDir;
+using testing::write_text;
+
+TEST(NumberParse, AgreesWithStrtodEverywhere) {
+  std::mt19937_64 rng(1);
+  std::uniform_int_distribution<int> digits(1, 20), pos(0, 20), sign(0, 2);
+  for (int i = 0; i < 200000; ++i) {
+    std::string s;
+    const int kind = sign(rng);
+    if (kind == 1) s += '-';
+    if (kind == 2) s += '+';
+    const int n = digits(rng), dot = pos(rng);
+    for (int k = 0; k < n; ++k) {
+      if (k == dot) s += '.';
+      s += static_cast<char>('0' + rng() % 10);
+    }
+    if (i % 7 == 0) s += "e" + std::to_string(static_cast<int>(rng() % 40) - 20);
+    double ours = 0;
+    ASSERT_TRUE(parse_double(s.data(), s.data() + s.size(), ours)) << s;
+    EXPECT_EQ(ours, std::strtod(s.c_str(), nullptr)) << s;
+  }
+}
+
+TEST(NumberParse, RejectsWhatIsNotANumber) {
+  for (const std::string s : {"", "-", ".", "1.2.3", "abc", "1,5", "--1", "1e", "0x10"}) {
+    double x;
+    EXPECT_FALSE(parse_double(s.data(), s.data() + s.size(), x)) << s;
+  }
+}
+
+TEST(Csv, WriterAndReaderRoundTrip) {
+  TempDir dir;
+  const std::string path = dir / "step.csv";
+  Channels ch{true, true, true};
+  SampleCsvWriter writer;
+  ASSERT_TRUE(writer.open(path, ch).ok());
+  std::vector<Sample> written;
+  for (int i = 0; i < 50000; ++i) {
+    Sample s;
+    s.t_s = i * 0.02;
+    s.gyro_dps = {-200.123456 + i * 1e-6, 0.5, -1e-7};
+    s.accel_g = {0.999, -0.001, 0.0};
+    s.mag = {-22.5, 40, 1e13};
+    s.temp_c = 24.5;
+    written.push_back(s);
+    ASSERT_TRUE(writer.write(s).ok());
+  }
+  ASSERT_TRUE(writer.commit().ok());
+  EXPECT_FALSE(std::filesystem::exists(path + ".part"));
+  auto reader = CsvSampleReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().message;
+  EXPECT_TRUE(reader->channels().accel && reader->channels().mag && reader->channels().temp);
+  std::vector<Sample> read(written.size() + 10);
+  auto n = reader->read(read);
+  ASSERT_TRUE(n.ok());
+  ASSERT_EQ(*n, written.size());
+  for (size_t i = 0; i < written.size(); i += 997) {
+    EXPECT_NEAR(read[i].t_s, written[i].t_s, 5e-7);
+    EXPECT_NEAR(read[i].gyro_dps.x(), written[i].gyro_dps.x(), 5e-7);
+    EXPECT_EQ(read[i].gyro_dps.z(), 0.0);  // −1e-7 rounds to zero at six decimals
+    EXPECT_EQ(read[i].mag.z(), 1e13);
+    EXPECT_NEAR(read[i].temp_c, 24.5, 1e-12);
+  }
+}
+
+TEST(Csv, AbandonedWriterLeavesNothing) {
+  TempDir dir;
+  {
+    SampleCsvWriter writer;
+    ASSERT_TRUE(writer.open(dir / "x.csv", {}).ok());
+    ASSERT_TRUE(writer.write(Sample{}).ok());
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+}
+
+TEST(Csv, ToleratesCommentsBlankLinesExtraColumnsAndCrlf) {
+  TempDir dir;
+  write_text(dir / "a.csv", "# recorded on the bench\r\nt, gx ,gy,gz,board\r\n\r\n0,1,2,3,A\r\n0.5,4,5,6,B\r\n");
+  auto r = CsvSampleReader::open(dir / "a.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::vector<Sample> s(4);
+  ASSERT_EQ(*r->read(s), 2u);
+  EXPECT_EQ(s[1].gyro_dps, Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(s[1].t_s, 0.5);
+  EXPECT_FALSE(r->channels().mag);
+}
+
+TEST(Csv, SynthesisesTimeFromARate) {
+  TempDir dir;
+  write_text(dir / "a.csv", "gx,gy,gz\n1,2,3\n4,5,6\n");
+  EXPECT_FALSE(CsvSampleReader::open(dir / "a.csv").ok());
+  auto r = CsvSampleReader::open(dir / "a.csv", {100.0});
+  ASSERT_TRUE(r.ok());
+  std::vector<Sample> s(4);
+  ASSERT_EQ(*r->read(s), 2u);
+  EXPECT_EQ(s[1].t_s, 0.01);
+}
+
+// Every bad input names the file, the line and what to fix.
+struct BadCase {
+  const char* text;
+  const char* expected;
+};
+
+class CsvErrors : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(CsvErrors, NameFileLineAndColumn) {
+  TempDir dir;
+  const std::string path = dir / "z-y-0.csv";
+  write_text(path, GetParam().text);
+  std::string message;
+  auto r = CsvSampleReader::open(path);
+  if (!r.ok()) {
+    message = r.error().message;
+  } else {
+    std::vector<Sample> s(16);
+    for (;;) {
+      auto n = r->read(s);
+      if (!n.ok()) {
+        message = n.error().message;
+        break;
+      }
+      if (*n == 0) break;
+    }
+  }
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find(GetParam().expected), std::string::npos) << message;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadInput, CsvErrors,
+    ::testing::Values(BadCase{"", "empty"},                                                   //
+                      BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},                 //
+                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
+                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,nan,3\n", ":3: column 'gy' (field 3): 'nan'"},
+                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,,3\n", ":3: column 'gy'"},
+                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.2,1,2,3\n0.1,1,2,3\n", ":4: column 't': time goes backwards"},
+                      BadCase{"t,gx,gy,gz\n0,1,2\n", ":2: 3 fields, but the header has 4"},
+                      BadCase{"t,gx,gy,gz\n0,1,2,3,4\n", ":2: more fields"},
+                      BadCase{"t,gx,gy,gz,mx,my\n0,1,2,3,4,5\n", "magnetometer needs all three"},
+                      BadCase{"t,gx,gx,gy,gz\n", "appears twice"}));
+
+}  // namespace
+}  // namespace gyrocal

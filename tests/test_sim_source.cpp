@@ -1,0 +1,120 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/capture_stats.hpp"
+#include "core/geometry.hpp"
+#include "core/reference_rate.hpp"
+#include "io/sim_config.hpp"
+#include "io/sim_source.hpp"
+#include "test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+std::vector<Sample> capture(SimSource& sim, const Plan& plan, const Step& step) {
+  EXPECT_TRUE(sim.begin_step(plan, step).ok());
+  std::vector<Sample> all, buffer(1000);
+  for (;;) {
+    auto n = sim.read(buffer);
+    EXPECT_TRUE(n.ok());
+    if (*n == 0) break;
+    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<long>(*n));
+  }
+  return all;
+}
+
+SimConfig quiet() {
+  SimConfig c;
+  c.noise_dps_per_sqrt_hz = 0;
+  c.lsb_dps = 0;
+  c.bias_rw_dps_per_sqrt_s = 0;
+  c.bias_tc_dps_per_c = Eigen::Vector3d::Zero();
+  c.ripple_dps = 0;
+  c.rpm_drift_pct_per_min = 0;
+  c.placement_deg = 0;
+  c.accel_noise_g = 0;
+  c.mag_noise_ut = 0;
+  return c;
+}
+
+TEST(SimSource, FollowsThePlanStep) {
+  const Plan plan = default_plan();
+  SimSource sim(quiet(), "sim");
+  const Step& step = *plan.find_step("x-z-30");
+  const auto samples = capture(sim, plan, step);
+  ASSERT_EQ(samples.size(), 1000u);  // 20 s at 50 Hz
+  const double omega = -plan.turntable.rpm * 6 * 1.003;
+  const Eigen::Vector3d expected = apply_model(sim.config().truth, omega * up_axis(step));
+  EXPECT_LT((samples[500].gyro_dps - expected).norm(), 1e-9);
+  EXPECT_LT((samples[10].accel_g - up_axis(step)).norm(), 1e-12);
+  EXPECT_EQ(samples[999].t_s, 999 / 50.0);
+}
+
+TEST(SimSource, IsDeterministicPerStepWhateverCameBefore) {
+  const Plan plan = default_plan();
+  SimSource a(SimConfig{}, "sim"), b(SimConfig{}, "sim");
+  for (const Step& s : plan.steps) capture(a, plan, s);  // a has simulated every step first
+  const auto again = capture(a, plan, plan.steps[4]);
+  const auto fresh = capture(b, plan, plan.steps[4]);
+  ASSERT_EQ(again.size(), fresh.size());
+  for (size_t i = 0; i < again.size(); i += 50) EXPECT_EQ(again[i].gyro_dps, fresh[i].gyro_dps);
+}
+
+TEST(SimSource, MagnetometerShowsThePlatterRate) {
+  const Plan plan = default_plan();
+  SimSource sim(SimConfig{}, "sim");
+  const Step& step = plan.steps[7];
+  const auto samples = capture(sim, plan, step);
+  MagnetometerRateEstimator e(up_axis(step));
+  for (const auto& s : samples) e.add(s.t_s, s.mag);
+  const auto r = e.estimate();
+  ASSERT_TRUE(r);
+  double mean_rate = 0;
+  for (const auto& s : samples) mean_rate += sim.platter_rate_dps(s.t_s) / static_cast<double>(samples.size());
+  EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
+  EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
+}
+
+TEST(SimSource, QuantisesAndTruncates) {
+  const Plan plan = default_plan();
+  SimConfig c;
+  SimSource lsb(c, "sim");
+  for (const auto& s : capture(lsb, plan, plan.steps[0]))
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::remainder(s.gyro_dps[i] * 14.375, 1.0), 0, 1e-9);
+  c.truncate_to_int = true;
+  SimSource cast(c, "sim,truncate=1");
+  for (const auto& s : capture(cast, plan, plan.steps[0]))
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.gyro_dps[i], std::trunc(s.gyro_dps[i]));
+}
+
+TEST(SimSource, StaticStepsDoNotTurn) {
+  Plan plan = default_plan();
+  plan.steps[0].role = StepRole::kStatic;
+  SimSource sim(quiet(), "sim");
+  const auto samples = capture(sim, plan, plan.steps[0]);
+  EXPECT_LT((samples[100].gyro_dps - sim.config().truth.bias_dps).norm(), 1e-9);
+  EXPECT_LT((samples[100].mag - samples[900].mag).norm(), 1e-9);
+}
+
+TEST(SimConfig, SpecKeysOverrideTheFile) {
+  testing::TempDir dir;
+  testing::write_text(dir / "bench.toml", "noise = 0.05\nkx = 1.01\nseed = 9\ntruncate = true\n[tilt]\n\"x-z-45\" = 40\n");
+  auto spec = parse_source_spec("sim,config=" + dir / "bench.toml" + ",kx=1.02");
+  ASSERT_TRUE(spec.ok());
+  auto c = sim_config_from_spec(*spec);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->noise_dps_per_sqrt_hz, 0.05);
+  EXPECT_EQ(c->truth.gain.x(), 1.02);
+  EXPECT_EQ(c->seed, 9u);
+  EXPECT_TRUE(c->truncate_to_int);
+  EXPECT_EQ(c->tilt_fault_deg.at("x-z-45"), 40);
+  testing::write_text(dir / "bad.toml", "noise = 0.05\nnoize = 1\n");
+  auto bad = parse_source_spec("sim,config=" + dir / "bad.toml");
+  auto e = sim_config_from_spec(*bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find("bad.toml:2: unknown sim option 'noize'"), std::string::npos) << e.error().message;
+}
+
+}  // namespace
+}  // namespace gyrocal
