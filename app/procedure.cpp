@@ -8,6 +8,7 @@
 #include "core/capture_stats.hpp"
 #include "core/geometry.hpp"
 #include "core/observations.hpp"
+#include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/fit_json.hpp"
 #include "io/plan_file.hpp"
@@ -127,9 +128,12 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
 
   StepRecord record{step.id};
   record.raw_file = session_.raw_file_for(step.id);
+  const std::optional<std::string> recorded = source_->recorded_file();
   SampleCsvWriter writer;
-  Status opened = writer.open(session_.path_of(record.raw_file), channels);
-  if (!opened) return opened.error();
+  if (!recorded) {
+    Status opened = writer.open(session_.path_of(record.raw_file), channels);
+    if (!opened) return opened.error();
+  }
 
   std::vector<Sample> buffer(4096);
   StepProgress report{&step, index, plan().steps.size()};
@@ -148,8 +152,10 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       }
       stats.add(s);
       if (magnetometer) magnetometer->add(s.t_s, s.mag);
-      Status written = writer.write(s);
-      if (!written) return written.error();
+      if (!recorded) {
+        Status written = writer.write(s);
+        if (!written) return written.error();
+      }
       ++report.samples;
       report.elapsed_s = s.t_s - t0;
     }
@@ -165,7 +171,7 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     record.magnetometer = mag_rate;
   }
   record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
-  Status committed = writer.commit();
+  Status committed = recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
   if (!committed) return committed.error();
 
   record.status = StepStatus::kDone;

@@ -1,1 +1,4 @@
-
+foreach(name bench_fit bench_run)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE gyrocal_app benchmark::benchmark benchmark::benchmark_main)
+endforeach()

@@ -8,7 +8,11 @@ Eigen::Vector3d SignedAxis::unit() const {
   return e;
 }
 
-std::string SignedAxis::name() const { return (sign < 0 ? "-" : "") + std::string(kAxisNames[index]); }
+std::string SignedAxis::name() const {
+  std::string s = sign < 0 ? "-" : "";
+  s += kAxisNames[index];
+  return s;
+}
 
 std::optional<SignedAxis> parse_axis(std::string_view text) {
   SignedAxis axis;

@@ -51,6 +51,44 @@ Status commit_file(const std::string& part_path, const std::string& final_path) 
   return sync_directory_of(final_path);
 }
 
+Status copy_file_atomic(const std::string& source, const std::string& dest) {
+  const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
+  if (in < 0) return io_error(os_error("cannot open", source));
+  const std::string part = dest + ".part";
+  const int out = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) {
+    ::close(in);
+    return io_error(os_error("cannot create", part));
+  }
+  std::string buffer(1 << 20, '\0');
+  for (;;) {
+    const ssize_t n = ::read(in, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const bool failed = n < 0;
+      ::close(in);
+      if (failed) {
+        ::close(out);
+        return io_error(os_error("cannot read", source));
+      }
+      break;
+    }
+    for (ssize_t done = 0; done < n;) {
+      const ssize_t w = ::write(out, buffer.data() + done, static_cast<size_t>(n - done));
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) {
+        const Error e = io_error(os_error("cannot write", part));
+        ::close(in);
+        ::close(out);
+        return e;
+      }
+      done += w;
+    }
+  }
+  if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
+  return commit_file(part, dest);
+}
+
 Status make_directories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);

@@ -12,6 +12,8 @@ namespace gyrocal {
 Status write_file_atomic(const std::string& path, const std::string& content);
 // Renames a finished .part file into place durably (fsync of file and directory).
 Status commit_file(const std::string& part_path, const std::string& final_path);
+// Copies a file durably: to DEST.part, fsync, rename.
+Status copy_file_atomic(const std::string& source, const std::string& dest);
 Status make_directories(const std::string& path);
 Result<std::string> read_file(const std::string& path);
 

@@ -109,25 +109,29 @@ Status CsvSampleReader::parse_header() {
 }
 
 Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
-  size_t field = 0;
+  // One pass over the characters: each wanted field is parsed where it stands, unwanted ones
+  // are skipped; the error path re-reads the field to quote it.
   const char* p = b;
-  for (;;) {
-    const char* comma = static_cast<const char*>(std::memchr(p, ',', static_cast<size_t>(e - p)));
-    const char* field_end = comma ? comma : e;
+  for (size_t field = 0;; ++field) {
     if (field >= field_count_)
       return at_line("more fields than the header's " + std::to_string(field_count_) + " columns");
+    while (p != e && (*p == ' ' || *p == '\t')) ++p;
     const int column = field_column_[field];
     if (column >= 0) {
-      const char* fb = p;
-      const char* fe = field_end;
-      while (fb < fe && (*fb == ' ' || *fb == '\t')) ++fb;
-      while (fe > fb && (fe[-1] == ' ' || fe[-1] == '\t')) --fe;
       double x = 0;
-      if (!parse_double(fb, fe, x) || !std::isfinite(x)) {
-        const std::string text(fb, fe);
-        return at_line("column '" + std::string(kColumnNames[column]) + "' (field " + std::to_string(field + 1) +
-                       "): '" + text + "' is not a finite number");
+      const char* after = parse_double_prefix(p, e, x);
+      if (after) {
+        while (after != e && (*after == ' ' || *after == '\t')) ++after;
+        if (after != e && *after != ',') after = nullptr;
       }
+      if (!after || !std::isfinite(x)) {
+        const char* fe = p;
+        while (fe != e && *fe != ',') ++fe;
+        while (fe > p && (fe[-1] == ' ' || fe[-1] == '\t')) --fe;
+        return at_line("column '" + std::string(kColumnNames[column]) + "' (field " + std::to_string(field + 1) +
+                       "): '" + std::string(p, fe) + "' is not a finite number");
+      }
+      p = after;
       switch (column) {
         case kT: s.t_s = x; break;
         case kGx: case kGy: case kGz: s.gyro_dps[column - kGx] = x; break;
@@ -135,13 +139,17 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
         case kMx: case kMy: case kMz: s.mag[column - kMx] = x; break;
         case kTemp: s.temp_c = x; break;
       }
+    } else {
+      while (p != e && *p != ',') ++p;
     }
-    ++field;
-    if (!comma) break;
-    p = comma + 1;
+    if (p == e) {
+      if (field + 1 < field_count_)
+        return at_line(std::to_string(field + 1) + " fields, but the header has " + std::to_string(field_count_) +
+                       " columns");
+      break;
+    }
+    ++p;  // the comma
   }
-  if (field < field_count_)
-    return at_line(std::to_string(field) + " fields, but the header has " + std::to_string(field_count_) + " columns");
   if (!has_t_) s.t_s = static_cast<double>(rows_) / *options_.rate_hz;
   if (rows_ > 0 && s.t_s < last_t_)
     return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +

@@ -33,6 +33,20 @@ Status SampleCsvWriter::open(const std::string& final_path, const Channels& chan
   return ok_status();
 }
 
+namespace {
+// "00", "01", ... "99": two digits per table look-up.
+constexpr char kDigitPairs[201] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839"
+    "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
+    "8081828384858687888990919293949596979899";
+
+char* write_pair(char* out, unsigned v) {
+  out[0] = kDigitPairs[2 * v];
+  out[1] = kDigitPairs[2 * v + 1];
+  return out + 2;
+}
+}  // namespace
+
 // Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit.
 void SampleCsvWriter::append_number(double x) {
   char* out = buffer_.data() + used_;
@@ -41,31 +55,36 @@ void SampleCsvWriter::append_number(double x) {
     used_ = static_cast<size_t>(r.ptr - buffer_.data());
     return;
   }
-  long long v = std::llround(x * 1e6);
+  const double scaled = x * 1e6;
+  auto v = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
   if (v < 0) {
     *out++ = '-';
     v = -v;
   }
-  const long long whole = v / 1000000;
-  long long frac = v % 1000000;
+  auto whole = static_cast<unsigned long long>(v / 1000000);
+  const auto frac = static_cast<unsigned>(v % 1000000);
   char digits[24];
-  int n = 0;
-  long long w = whole;
-  do {
-    digits[n++] = static_cast<char>('0' + w % 10);
-    w /= 10;
-  } while (w);
-  while (n) *out++ = digits[--n];
+  char* d = digits + sizeof digits;
+  while (whole >= 100) {
+    d -= 2;
+    write_pair(d, static_cast<unsigned>(whole % 100));
+    whole /= 100;
+  }
+  if (whole >= 10) {
+    d -= 2;
+    write_pair(d, static_cast<unsigned>(whole));
+  } else {
+    *--d = static_cast<char>('0' + whole);
+  }
+  const size_t n = static_cast<size_t>(digits + sizeof digits - d);
+  std::memcpy(out, d, n);
+  out += n;
   if (frac) {
     *out++ = '.';
-    char f[6];
-    for (int i = 5; i >= 0; --i) {
-      f[i] = static_cast<char>('0' + frac % 10);
-      frac /= 10;
-    }
-    int len = 6;
-    while (f[len - 1] == '0') --len;
-    for (int i = 0; i < len; ++i) *out++ = f[i];
+    out = write_pair(out, frac / 10000);
+    out = write_pair(out, (frac / 100) % 100);
+    out = write_pair(out, frac % 100);
+    while (out[-1] == '0') --out;
   }
   used_ = static_cast<size_t>(out - buffer_.data());
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -34,6 +35,9 @@ class Source {
   virtual double full_scale_dps() const { return 2000; }
   // Whether a step ends when the source says so (sim, replay) rather than by the plan's duration.
   virtual bool ends_steps_itself() const = 0;
+  // A file that already holds the current step's samples in the session's raw format (a
+  // replay's input): the session keeps a byte-for-byte copy instead of writing them anew.
+  virtual std::optional<std::string> recorded_file() const { return std::nullopt; }
 };
 
 // Opens a source from its spec ("sim,seed=3", "replay:DIR", ...); bad specs name the fix.

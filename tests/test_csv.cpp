@@ -28,7 +28,10 @@ TEST(NumberParse, AgreesWithStrtodEverywhere) {
       if (k == dot) s += '.';
       s += static_cast<char>('0' + rng() % 10);
     }
-    if (i % 7 == 0) s += "e" + std::to_string(static_cast<int>(rng() % 40) - 20);
+    if (i % 7 == 0) {
+      s += 'e';
+      s += std::to_string(static_cast<int>(rng() % 40) - 20);
+    }
     double ours = 0;
     ASSERT_TRUE(parse_double(s.data(), s.data() + s.size(), ours)) << s;
     EXPECT_EQ(ours, std::strtod(s.c_str(), nullptr)) << s;
