@@ -21,9 +21,11 @@ namespace {
 int exit_code_for(const Error& e) {
   switch (e.code) {
     case ErrorCode::kBadInput:
-    case ErrorCode::kUnidentified: return kExitBadInput;
+    case ErrorCode::kUnidentified:
+      return kExitBadInput;
     case ErrorCode::kIo:
-    case ErrorCode::kDevice: return kExitFailure;
+    case ErrorCode::kDevice:
+      return kExitFailure;
   }
   return kExitFailure;
 }
@@ -37,12 +39,15 @@ int fail(const Error& e) {
 struct FitChoice {
   std::string method = "linear";
   std::string loss = "l2";
-  FitMethod fit_method() const { return method == "nlopt" ? FitMethod::kNlopt : FitMethod::kLinear; }
+  FitMethod fit_method() const {
+    return method == "nlopt" ? FitMethod::kNlopt : FitMethod::kLinear;
+  }
   FitLoss fit_loss() const { return loss == "huber" ? FitLoss::kHuber : FitLoss::kL2; }
 };
 
 void add_fit_options(CLI::App* cmd, FitChoice& choice) {
-  cmd->add_option("--method", choice.method, "linear: closed form; nlopt: nonlinear refinement of the seed's parameters")
+  cmd->add_option("--method", choice.method,
+                  "linear: closed form; nlopt: nonlinear refinement of the seed's parameters")
       ->check(CLI::IsMember({"linear", "nlopt"}))
       ->capture_default_str();
   cmd->add_option("--loss", choice.loss, "l2, or huber (robust; needs --method nlopt)")
@@ -51,8 +56,10 @@ void add_fit_options(CLI::App* cmd, FitChoice& choice) {
 }
 
 int report_fit(const FitReport& report, const SessionData& session, bool trustworthy, bool json) {
-  if (json) std::cout << session.fit.dump(2) << "\n";
-  else std::cout << format_fit_report(report, session, trustworthy);
+  if (json)
+    std::cout << session.fit.dump(2) << "\n";
+  else
+    std::cout << format_fit_report(report, session, trustworthy);
   std::cout.flush();
   return trustworthy ? kExitOk : kExitUntrustworthy;
 }
@@ -77,21 +84,22 @@ int command_run(const RunArgs& args) {
     if (!s) return fail(s.error());
   }
   if (procedure.resumed() && tty)
-    std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir, procedure.steps_done(),
-                             procedure.plan().steps.size());
+    std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
+                             procedure.steps_done(), procedure.plan().steps.size());
   while (const auto index = procedure.next_step()) {
     const Step& step = procedure.plan().steps[*index];
     auto progress = [&](const StepProgress& p) {
       if (tty)
-        std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples", p.index + 1, p.count, step.id,
-                                 p.elapsed_s, step.duration_s, p.samples)
+        std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples", p.index + 1,
+                                 p.count, step.id, p.elapsed_s, step.duration_s, p.samples)
                   << std::flush;
     };
     auto record = procedure.capture(*index, progress);
     if (tty) std::cerr << "\r\033[K";
     if (!record) return fail(record.error());
-    if (tty) std::cerr << fmt::format("[{}/{}] ", *index + 1, procedure.plan().steps.size())
-                       << format_step_line(*record, step) << "\n";
+    if (tty)
+      std::cerr << fmt::format("[{}/{}] ", *index + 1, procedure.plan().steps.size())
+                << format_step_line(*record, step) << "\n";
   }
   auto report = procedure.fit(args.fit.fit_method(), args.fit.fit_loss());
   if (!report) return fail(report.error());
@@ -103,7 +111,8 @@ int command_fit(const std::string& dir, const FitChoice& choice, bool json) {
   if (!session) return fail(session.error());
   auto report = fit_session(*session, choice.fit_method(), choice.fit_loss());
   if (!report) return fail(report.error());
-  return report_fit(*report, session->data(), report->trustworthy(session->data().plan.fit.p_value_min), json);
+  return report_fit(*report, session->data(),
+                    report->trustworthy(session->data().plan.fit.p_value_min), json);
 }
 
 int command_export(const std::string& dir, const std::string& format, const std::string& output) {
@@ -116,8 +125,9 @@ int command_export(const std::string& dir, const std::string& format, const std:
     text = fit->json.dump(2) + "\n";
   } else {
     const SessionData& d = session->data();
-    text = render_c_header(*fit, {utc_now_iso8601(), GYROCAL_VERSION, d.source_spec,
-                                  d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)", dir});
+    text = render_c_header(
+        *fit, {utc_now_iso8601(), GYROCAL_VERSION, d.source_spec,
+               d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)", dir});
   }
   if (output.empty() || output == "-") {
     std::cout << text;
@@ -144,11 +154,17 @@ int run_cli(int argc, char** argv) {
   app.require_subcommand(1);
 
   RunArgs run;
-  auto* run_cmd = app.add_subcommand("run", "capture every step of the plan (resuming a session), then fit");
-  run_cmd->add_option("--source", run.procedure.source, "source spec: sim[,key=value...] or replay:DIR (new session: sim)");
-  run_cmd->add_option("--plan", run.procedure.plan, "plan file, or 'default' (new session: default)");
-  run_cmd->add_option("--session", run.procedure.session_dir, "session directory, created or resumed")->capture_default_str();
-  run_cmd->add_option("--rpm", run.rpm, "turntable speed measured by the operator (tachometer), rpm");
+  auto* run_cmd =
+      app.add_subcommand("run", "capture every step of the plan (resuming a session), then fit");
+  run_cmd->add_option("--source", run.procedure.source,
+                      "source spec: sim[,key=value...] or replay:DIR (new session: sim)");
+  run_cmd->add_option("--plan", run.procedure.plan,
+                      "plan file, or 'default' (new session: default)");
+  run_cmd
+      ->add_option("--session", run.procedure.session_dir, "session directory, created or resumed")
+      ->capture_default_str();
+  run_cmd->add_option("--rpm", run.rpm,
+                      "turntable speed measured by the operator (tachometer), rpm");
   run_cmd->add_option("--redo", run.redo, "capture this step again (repeatable)");
   run_cmd->add_flag("--json", run.json, "print the fit as JSON (docs/json.md)");
   add_fit_options(run_cmd, run.fit);
@@ -162,9 +178,12 @@ int run_cli(int argc, char** argv) {
   add_fit_options(fit_cmd, fit_choice);
 
   std::string export_session, export_format = "json", export_output;
-  auto* export_cmd = app.add_subcommand("export", "write a session's fit as parameters JSON or a C header");
+  auto* export_cmd =
+      app.add_subcommand("export", "write a session's fit as parameters JSON or a C header");
   export_cmd->add_option("--session", export_session, "session directory")->required();
-  export_cmd->add_option("--format", export_format, "json or header")->check(CLI::IsMember({"json", "header"}))->capture_default_str();
+  export_cmd->add_option("--format", export_format, "json or header")
+      ->check(CLI::IsMember({"json", "header"}))
+      ->capture_default_str();
   export_cmd->add_option("-o,--output", export_output, "output file (default: standard output)");
 
   std::string plan_arg = "default";

@@ -28,7 +28,8 @@ namespace {
 // Half-written step files from a capture that was interrupted: the step is captured again.
 void remove_partial_files(const std::string& session_dir) {
   std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(session_dir) / "steps", ec))
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(session_dir) / "steps", ec))
     if (entry.path().extension() == ".part") std::filesystem::remove(entry.path(), ec);
 }
 
@@ -55,7 +56,8 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options) {
       if (!asked) return asked.error();
       if (plan_to_toml(*asked) != plan_to_toml(plan))
         return bad_input("session " + options.session_dir + " was made with plan '" + plan.name +
-                         "', not " + *options.plan + ": resume without --plan, or start a new --session");
+                         "', not " + *options.plan +
+                         ": resume without --plan, or start a new --session");
     }
     source_spec = store->data().source_spec;
   } else {
@@ -67,8 +69,9 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options) {
   auto source = open_source(options.source.value_or(resuming ? source_spec : "sim"));
   if (!source) return source.error();
   if (resuming && (*source)->spec() != source_spec)
-    return bad_input("session " + options.session_dir + " was captured from source '" + source_spec + "', not '" +
-                     (*source)->spec() + "': resume without --source, or start a new --session");
+    return bad_input("session " + options.session_dir + " was captured from source '" +
+                     source_spec + "', not '" + (*source)->spec() +
+                     "': resume without --source, or start a new --session");
   Status checked = (*source)->preflight(plan);
   if (!checked) return checked.error();
 
@@ -109,7 +112,8 @@ Status Procedure::redo(const std::string& step_id) {
   if (!record) {
     std::string ids;
     for (const auto& s : plan().steps) ids += (ids.empty() ? "" : ", ") + s.id;
-    return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name + "' (steps: " + ids + ")");
+    return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name +
+                     "' (steps: " + ids + ")");
   }
   *record = StepRecord{step_id};
   session_.data().fit = nullptr;
@@ -163,7 +167,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   }
   record.capture = stats.summary();
   if (record.capture.n < 2)
-    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " + std::to_string(record.capture.n) +
+    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +
+                                         std::to_string(record.capture.n) +
                                          " samples; a capture needs at least two"};
   std::optional<MagnetometerRate> mag_rate;
   if (magnetometer) {
@@ -171,7 +176,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     record.magnetometer = mag_rate;
   }
   record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
-  Status committed = recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
+  Status committed =
+      recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
   if (!committed) return committed.error();
 
   record.status = StepStatus::kDone;
@@ -186,7 +192,9 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   return record;
 }
 
-Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) { return fit_session(session_, method, loss); }
+Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) {
+  return fit_session(session_, method, loss);
+}
 
 Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss loss) {
   const Plan& plan = session.data().plan;
@@ -195,7 +203,8 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
     const StepRecord& r = session.data().steps[i];
     if (r.status == StepStatus::kDone) captured.push_back({&plan.steps[i], r.capture, r.reference});
   }
-  if (captured.empty()) return bad_input("session " + session.dir() + " has no captured steps to fit");
+  if (captured.empty())
+    return bad_input("session " + session.dir() + " has no captured steps to fit");
   FitOptions options = fit_options_for(plan, captured);
   options.method = method;
   options.loss = loss;

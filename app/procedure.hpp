@@ -16,15 +16,15 @@ namespace gyrocal {
 
 struct ProcedureOptions {
   std::string session_dir = "gyrocal-session";
-  std::optional<std::string> plan;    // path or "default"; a new session defaults to "default"
-  std::optional<std::string> source;  // spec; a new session defaults to "sim"
-  std::optional<double> operator_rpm; // a tachometer reading for every step
+  std::optional<std::string> plan;     // path or "default"; a new session defaults to "default"
+  std::optional<std::string> source;   // spec; a new session defaults to "sim"
+  std::optional<double> operator_rpm;  // a tachometer reading for every step
 };
 
 struct StepProgress {
   const Step* step = nullptr;
   size_t index = 0, count = 0;
-  double elapsed_s = 0;   // sample time since the step's first sample
+  double elapsed_s = 0;  // sample time since the step's first sample
   int64_t samples = 0;
 };
 using ProgressFn = std::function<void(const StepProgress&)>;
@@ -46,11 +46,17 @@ class Procedure {
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
   Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
-  bool trustworthy(const FitReport& report) const { return report.trustworthy(plan().fit.p_value_min); }
+  bool trustworthy(const FitReport& report) const {
+    return report.trustworthy(plan().fit.p_value_min);
+  }
 
  private:
-  Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed, std::optional<double> rpm)
-      : session_(std::move(session)), source_(std::move(source)), resumed_(resumed), operator_rpm_(rpm) {}
+  Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed,
+            std::optional<double> rpm)
+      : session_(std::move(session)),
+        source_(std::move(source)),
+        resumed_(resumed),
+        operator_rpm_(rpm) {}
 
   SessionStore session_;
   std::unique_ptr<Source> source_;

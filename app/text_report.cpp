@@ -8,33 +8,40 @@ namespace gyrocal {
 
 std::string format_step_line(const StepRecord& r, const Step& step) {
   const CaptureSummary& c = r.capture;
-  return fmt::format("{:<10} {:>6} samples {:6.1f} Hz  mean [{:9.4f} {:9.4f} {:9.4f}] dps  sem [{:.4f} {:.4f} {:.4f}]  "
-                     "rpm {:.3f} ({}){}",
-                     step.id, c.n, c.rate_hz, c.mean_dps[0], c.mean_dps[1], c.mean_dps[2], c.sem_dps[0], c.sem_dps[1],
-                     c.sem_dps[2], r.reference.rpm(), to_string(r.reference.source),
-                     c.gaps > 0 ? fmt::format("  {} samples missing", c.gaps) : "");
+  return fmt::format(
+      "{:<10} {:>6} samples {:6.1f} Hz  mean [{:9.4f} {:9.4f} {:9.4f}] dps  sem [{:.4f} {:.4f} "
+      "{:.4f}]  "
+      "rpm {:.3f} ({}){}",
+      step.id, c.n, c.rate_hz, c.mean_dps[0], c.mean_dps[1], c.mean_dps[2], c.sem_dps[0],
+      c.sem_dps[1], c.sem_dps[2], r.reference.rpm(), to_string(r.reference.source),
+      c.gaps > 0 ? fmt::format("  {} samples missing", c.gaps) : "");
 }
 
-std::string format_fit_report(const FitReport& report, const SessionData& session, bool trustworthy) {
+std::string format_fit_report(const FitReport& report, const SessionData& session,
+                              bool trustworthy) {
   std::string s;
   const ParamVector theta = report.params.to_vector();
-  s += fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name, session.source_spec,
-                   to_string(report.method), to_string(report.loss));
+  s += fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
+                   session.source_spec, to_string(report.method), to_string(report.loss));
   s += "parameter       value        std error\n";
   for (int i = 0; i < kParamCount; ++i) {
     const char* unit = i < 3 ? "" : i < 9 ? "rad" : "deg/s";
-    s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e} {}\n", kParamNames[i], theta[i], report.std[i], unit);
+    s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e} {}\n", kParamNames[i], theta[i], report.std[i],
+                     unit);
   }
   s += "\ncorrection matrix C (w = C * (raw - b)):\n";
   for (int r = 0; r < 3; ++r)
-    s += fmt::format("  [{:+.6f} {:+.6f} {:+.6f}]\n", report.correction(r, 0), report.correction(r, 1),
-                     report.correction(r, 2));
-  s += fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof", report.rms_dps,
-                   report.sigma_dps, report.chi2, report.dof);
-  s += report.p_value ? fmt::format(", p-value {:.3g}\n", *report.p_value) : ", p-value n/a (no redundancy)\n";
+    s += fmt::format("  [{:+.6f} {:+.6f} {:+.6f}]\n", report.correction(r, 0),
+                     report.correction(r, 1), report.correction(r, 2));
+  s += fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof",
+                   report.rms_dps, report.sigma_dps, report.chi2, report.dof);
+  s += report.p_value ? fmt::format(", p-value {:.3g}\n", *report.p_value)
+                      : ", p-value n/a (no redundancy)\n";
   if (report.covariance_scale > 1)
-    s += fmt::format("standard errors inflated by sqrt(chi2/dof) = {:.2f}: the fit is worse than the noise explains\n",
-                     std::sqrt(report.covariance_scale));
+    s += fmt::format(
+        "standard errors inflated by sqrt(chi2/dof) = {:.2f}: the fit is worse than the noise "
+        "explains\n",
+        std::sqrt(report.covariance_scale));
   s += report.loo_rms_dps ? fmt::format("leave-one-out rms {:.4f} dps\n", *report.loo_rms_dps)
                           : "leave-one-out: n/a (no step can be left out)\n";
   s += report.validation_rms_dps
@@ -42,9 +49,11 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
            : "held-out validation: none (add steps with role = \"validate\" for an honest error)\n";
   s += "\nstep        role       residual [x y z] dps            leave-one-out z\n";
   for (const StepResidual& r : report.steps) {
-    s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role), r.residual_dps[0],
-                     r.residual_dps[1], r.residual_dps[2]);
-    if (r.loo_z) s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*r.loo_z)[0], (*r.loo_z)[1], (*r.loo_z)[2]);
+    s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role),
+                     r.residual_dps[0], r.residual_dps[1], r.residual_dps[2]);
+    if (r.loo_z)
+      s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*r.loo_z)[0], (*r.loo_z)[1],
+                       (*r.loo_z)[2]);
     s += "\n";
   }
   if (!report.suspect_steps.empty()) {

@@ -10,7 +10,8 @@ namespace gyrocal {
 namespace {
 
 std::vector<FitObservation> nine_steps() {
-  const CalibrationParams truth{{0.990, 0.967, 0.987}, {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
+  const CalibrationParams truth{{0.990, 0.967, 0.987},
+                                {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
                                 {0.0227, -0.0218, 0.0543}};
   const Plan plan = default_plan();
   std::vector<FitObservation> obs;
@@ -21,7 +22,8 @@ std::vector<FitObservation> nine_steps() {
     o.up = up_axis(step);
     o.rate_about_up_dps = nominal_rate_about_up_dps(plan, step);
     o.sem_dps = Eigen::Vector3d::Constant(0.01);
-    o.mean_dps = apply_model(truth, o.true_rate_dps()) + Eigen::Vector3d(wiggle, -wiggle, 0.5 * wiggle);
+    o.mean_dps =
+        apply_model(truth, o.true_rate_dps()) + Eigen::Vector3d(wiggle, -wiggle, 0.5 * wiggle);
     wiggle = -wiggle * 1.3;
     obs.push_back(o);
   }

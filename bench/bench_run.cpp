@@ -43,7 +43,8 @@ double max_rss_mb() {
 }
 
 // state.range(0): seconds at 1 kHz; state.range(1): 1 for all channels, 0 for gyro only.
-void capture_once(benchmark::State& state, const std::string& dir, const std::string& plan, const std::string& source) {
+void capture_once(benchmark::State& state, const std::string& dir, const std::string& plan,
+                  const std::string& source) {
   fs::remove_all(dir + "/session");
   ProcedureOptions options;
   options.session_dir = dir + "/session";
@@ -71,7 +72,10 @@ void BM_RunSim(benchmark::State& state) {
   state.counters["max_rss_mb"] = max_rss_mb();
   fs::remove_all(dir);
 }
-BENCHMARK(BM_RunSim)->ArgsProduct({{60, 600}, {0, 1}})->ArgNames({"s", "all"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RunSim)
+    ->ArgsProduct({{60, 600}, {0, 1}})
+    ->ArgNames({"s", "all"})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_RunReplay(benchmark::State& state) {
   const std::string dir = scratch("replay");
@@ -84,7 +88,10 @@ void BM_RunReplay(benchmark::State& state) {
   state.counters["max_rss_mb"] = max_rss_mb();
   fs::remove_all(dir);
 }
-BENCHMARK(BM_RunReplay)->ArgsProduct({{60, 600}, {0, 1}})->ArgNames({"s", "all"})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RunReplay)
+    ->ArgsProduct({{60, 600}, {0, 1}})
+    ->ArgNames({"s", "all"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace gyrocal

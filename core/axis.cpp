@@ -22,10 +22,20 @@ std::optional<SignedAxis> parse_axis(std::string_view text) {
   }
   if (text.size() != 1) return std::nullopt;
   switch (text.front()) {
-    case 'x': case 'X': axis.index = 0; break;
-    case 'y': case 'Y': axis.index = 1; break;
-    case 'z': case 'Z': axis.index = 2; break;
-    default: return std::nullopt;
+    case 'x':
+    case 'X':
+      axis.index = 0;
+      break;
+    case 'y':
+    case 'Y':
+      axis.index = 1;
+      break;
+    case 'z':
+    case 'Z':
+      axis.index = 2;
+      break;
+    default:
+      return std::nullopt;
   }
   return axis;
 }

@@ -18,7 +18,9 @@ void BlockingSem::add(double x) {
   }
 }
 
-double BlockingSem::std() const { return std::sqrt(levels_[0].stats.variance()); }
+double BlockingSem::std() const {
+  return std::sqrt(levels_[0].stats.variance());
+}
 
 double BlockingSem::sem() const {
   double sem = 0;

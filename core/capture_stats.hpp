@@ -21,8 +21,8 @@ namespace gyrocal {
 struct CaptureSummary {
   int64_t n = 0;
   double duration_s = 0;
-  double rate_hz = 0;          // measured from the time stamps
-  int64_t gaps = 0;            // samples missing, from intervals longer than 1.5 nominal
+  double rate_hz = 0;  // measured from the time stamps
+  int64_t gaps = 0;    // samples missing, from intervals longer than 1.5 nominal
   Eigen::Vector3d mean_dps = Eigen::Vector3d::Zero();
   Eigen::Vector3d std_dps = Eigen::Vector3d::Zero();
   Eigen::Vector3d sem_dps = Eigen::Vector3d::Zero();
@@ -70,8 +70,8 @@ class BlockingSem {
 };
 
 struct CaptureOptions {
-  double nominal_rate_hz = 0;      // 0: estimated from the first intervals
-  double full_scale_dps = 2000;    // readings at or beyond this are saturated
+  double nominal_rate_hz = 0;    // 0: estimated from the first intervals
+  double full_scale_dps = 2000;  // readings at or beyond this are saturated
 };
 
 class CaptureStats {

@@ -19,7 +19,8 @@ static double lower_series(double a, double x) {
 
 // Continued fraction for Q(a, x), good for x ≥ a + 1 (modified Lentz).
 static double upper_fraction(double a, double x) {
-  constexpr double kTiny = std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
+  constexpr double kTiny =
+      std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
   double b = x + 1 - a, c = 1 / kTiny, d = 1 / b, h = d;
   for (int i = 1; i < 10000; ++i) {
     const double an = -i * (i - a);

@@ -12,15 +12,20 @@
 
 namespace gyrocal {
 
-const char* to_string(FitMethod method) { return method == FitMethod::kLinear ? "linear" : "nlopt"; }
-const char* to_string(FitLoss loss) { return loss == FitLoss::kL2 ? "l2" : "huber"; }
+const char* to_string(FitMethod method) {
+  return method == FitMethod::kLinear ? "linear" : "nlopt";
+}
+const char* to_string(FitLoss loss) {
+  return loss == FitLoss::kL2 ? "l2" : "huber";
+}
 
 bool FitOptions::is_valid(std::string* error) const {
   auto fail = [&](const char* m) {
     if (error) *error = m;
     return false;
   };
-  if (loss == FitLoss::kHuber && method != FitMethod::kNlopt) return fail("the Huber loss needs the nlopt method");
+  if (loss == FitLoss::kHuber && method != FitMethod::kNlopt)
+    return fail("the Huber loss needs the nlopt method");
   if (!(huber_delta > 0)) return fail("huber_delta must be > 0");
   if (!(placement_std_deg >= 0)) return fail("placement_std_deg must be >= 0");
   if (!(shared_rate_rel_std >= 0)) return fail("shared_rate_rel_std must be >= 0");
@@ -37,8 +42,8 @@ bool FitReport::trustworthy(double p_value_min) const {
 
 std::string FitReport::brief_report() const {
   std::ostringstream s;
-  s << "fit (" << to_string(method) << ", " << to_string(loss) << "): chi2 " << chi2 << " on " << dof
-    << " dof";
+  s << "fit (" << to_string(method) << ", " << to_string(loss) << "): chi2 " << chi2 << " on "
+    << dof << " dof";
   if (p_value) s << ", p " << *p_value;
   s << ", residual rms " << rms_dps << " dps";
   if (loo_rms_dps) s << ", leave-one-out rms " << *loo_rms_dps << " dps";
@@ -80,8 +85,9 @@ Eigen::Matrix3d observation_covariance(const FitObservation& o, const Eigen::Mat
   const Eigen::Matrix3d uu = o.up * o.up.transpose();
   const double placement_rad = options.placement_std_deg * std::numbers::pi / 180.0;
   const double r = o.rate_about_up_dps;
-  const Eigen::Matrix3d rate_cov = o.rate_std_dps * o.rate_std_dps * uu +
-                                   r * r * placement_rad * placement_rad * (Eigen::Matrix3d::Identity() - uu);
+  const Eigen::Matrix3d rate_cov =
+      o.rate_std_dps * o.rate_std_dps * uu +
+      r * r * placement_rad * placement_rad * (Eigen::Matrix3d::Identity() - uu);
   Eigen::Matrix3d cov = m * rate_cov * m.transpose();
   cov.diagonal() += sem.cwiseAbs2();
   return cov;
@@ -139,7 +145,8 @@ std::vector<Eigen::Matrix3d> whiteners_at(const std::vector<const FitObservation
 
 // The closed form: Σ depends on M only through the small rate terms, so two passes suffice;
 // the second pass's Σ (at the first pass's M) is the one the whole fit then uses.
-LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const FitOptions& options) {
+LinearSolution linear_fit(const std::vector<const FitObservation*>& obs,
+                          const FitOptions& options) {
   LinearSolution s = solve_gls(obs, whiteners_at(obs, Eigen::Matrix3d::Identity(), options));
   return solve_gls(obs, whiteners_at(obs, s.m, options));
 }
@@ -160,7 +167,8 @@ struct Prediction {
   Eigen::Vector3d z;
 };
 
-Prediction predict_left_out(const FitObservation& left_out, const std::vector<const FitObservation*>& others,
+Prediction predict_left_out(const FitObservation& left_out,
+                            const std::vector<const FitObservation*>& others,
                             const Eigen::Matrix3d& m_full, const FitOptions& options) {
   const LinearSolution s = solve_gls(others, whiteners_at(others, m_full, options));
   const Eigen::Matrix<double, 3, 12> x = regressor(left_out.true_rate_dps());
@@ -172,7 +180,8 @@ Prediction predict_left_out(const FitObservation& left_out, const std::vector<co
   return p;
 }
 
-std::vector<const FitObservation*> without(const std::vector<const FitObservation*>& obs, size_t skip) {
+std::vector<const FitObservation*> without(const std::vector<const FitObservation*>& obs,
+                                           size_t skip) {
   std::vector<const FitObservation*> rest;
   for (size_t i = 0; i < obs.size(); ++i)
     if (i != skip) rest.push_back(obs[i]);
@@ -182,8 +191,8 @@ std::vector<const FitObservation*> without(const std::vector<const FitObservatio
 // Worst leave-one-out step first, removed, then the next among the rest: a single bad step
 // distorts every fit it is in, so judging all steps against fits that contain it would flag
 // good steps too.
-std::vector<std::string> find_suspects(std::vector<const FitObservation*> obs, const Eigen::Matrix3d& m_full,
-                                       const FitOptions& options) {
+std::vector<std::string> find_suspects(std::vector<const FitObservation*> obs,
+                                       const Eigen::Matrix3d& m_full, const FitOptions& options) {
   std::vector<std::string> suspects;
   while (obs.size() > 1) {
     double worst = 0;
@@ -213,21 +222,24 @@ double rms(const std::vector<Eigen::Vector3d>& residuals) {
 
 }  // namespace
 
-Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations, const FitOptions& options) {
+Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations,
+                                  const FitOptions& options) {
   std::string why;
   if (!options.is_valid(&why)) return bad_input("fit options: " + why);
 
   std::vector<const FitObservation*> fitted, validated;
   for (const auto& o : observations) {
     if (!o.mean_dps.allFinite() || !o.sem_dps.allFinite() || !std::isfinite(o.rate_about_up_dps))
-      return bad_input("step '" + o.step_id + "' has a non-finite mean, standard error or reference rate");
+      return bad_input("step '" + o.step_id +
+                       "' has a non-finite mean, standard error or reference rate");
     (o.role == StepRole::kValidate ? validated : fitted).push_back(&o);
   }
   const Identifiability id = check_identifiability(true_rates(fitted));
   if (!id.complete) {
     std::string names;
     for (const auto& n : id.unidentified) names += (names.empty() ? "" : ", ") + n;
-    return Error{ErrorCode::kUnidentified, "the plan cannot identify " + names + ": " + id.explanation};
+    return Error{ErrorCode::kUnidentified,
+                 "the plan cannot identify " + names + ": " + id.explanation};
   }
 
   FitReport report;
@@ -242,14 +254,16 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     std::vector<detail::WhitenedObservation> wobs;
     for (size_t i = 0; i < fitted.size(); ++i)
       wobs.push_back({fitted[i]->true_rate_dps(), fitted[i]->mean_dps, whiteners[i]});
-    const ParamVector start = options.nlopt_seed_identity ? CalibrationParams::identity().to_vector()
-                                                          : params.to_vector();
+    const ParamVector start = options.nlopt_seed_identity
+                                  ? CalibrationParams::identity().to_vector()
+                                  : params.to_vector();
     const detail::NloptOutcome refined = detail::refine_with_nlopt(wobs, start, options);
     params = CalibrationParams::from_vector(refined.theta);
     report.termination = refined.termination;
     report.evaluations = refined.evaluations;
     report.message = refined.message;
-    if (refined.termination == FitTermination::kFailure) return Error{ErrorCode::kBadInput, refined.message};
+    if (refined.termination == FitTermination::kFailure)
+      return Error{ErrorCode::kBadInput, refined.message};
   }
   report.params = params;
   report.sensitivity = sensitivity_matrix(params);
@@ -268,8 +282,10 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     const Eigen::Vector3d z = whiteners[i] * sr.residual_dps;
     sr.chi2 = z.squaredNorm();
     report.chi2 += sr.chi2;
-    const Eigen::Matrix<double, 3, 12> jw = whiteners[i] * prediction_jacobian(params, o.true_rate_dps());
-    info += jw.transpose() * detail::loss_weights(z, options.loss, options.huber_delta).asDiagonal() * jw;
+    const Eigen::Matrix<double, 3, 12> jw =
+        whiteners[i] * prediction_jacobian(params, o.true_rate_dps());
+    info += jw.transpose() *
+            detail::loss_weights(z, options.loss, options.huber_delta).asDiagonal() * jw;
     fit_residuals.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }

@@ -58,7 +58,7 @@ struct FitOptions {
   double p_value_min = 0.001;
   double suspect_sigma = 4.0;
   int max_evaluations = 20000;
-  double xtol_abs = 1e-10;          // NLopt's step tolerance, in standard errors of θ
+  double xtol_abs = 1e-10;  // NLopt's step tolerance, in standard errors of θ
 
   bool is_valid(std::string* error) const;
 };
@@ -68,9 +68,9 @@ struct StepResidual {
   StepRole role = StepRole::kCalibrate;
   Eigen::Vector3d residual_dps = Eigen::Vector3d::Zero();  // y − prediction (fit or validation)
   Eigen::Vector3d sigma_dps = Eigen::Vector3d::Zero();     // sqrt(diag Σ_i)
-  double chi2 = 0;                                          // rᵀ Σ⁻¹ r
-  std::optional<Eigen::Vector3d> loo_residual_dps;          // prediction when left out
-  std::optional<Eigen::Vector3d> loo_z;                     // ... in its standard errors
+  double chi2 = 0;                                         // rᵀ Σ⁻¹ r
+  std::optional<Eigen::Vector3d> loo_residual_dps;         // prediction when left out
+  std::optional<Eigen::Vector3d> loo_z;                    // ... in its standard errors
 };
 
 enum class FitTermination { kConverged, kMaxEvaluations, kFailure };
@@ -82,8 +82,8 @@ struct FitReport {
   ParamCovariance covariance = ParamCovariance::Zero();
   ParamVector std = ParamVector::Zero();
   std::vector<StepResidual> steps;
-  double rms_dps = 0;           // RMS of the fitted steps' residuals, all axes
-  double sigma_dps = 0;         // sqrt(Σ r² / dof)
+  double rms_dps = 0;    // RMS of the fitted steps' residuals, all axes
+  double sigma_dps = 0;  // sqrt(Σ r² / dof)
   double chi2 = 0;
   int dof = 0;
   std::optional<double> p_value;

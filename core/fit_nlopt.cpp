@@ -50,32 +50,37 @@ struct Context {
   Eigen::Matrix<double, kParamCount, kParamCount> l_inv_t;  // L⁻ᵀ
   int evaluations = 0;
 
-  ParamVector theta(const double* x) const { return start + l_inv_t * Eigen::Map<const ParamVector>(x); }
+  ParamVector theta(const double* x) const {
+    return start + l_inv_t * Eigen::Map<const ParamVector>(x);
+  }
 };
 
 double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
   auto* ctx = static_cast<Context*>(data);
   ++ctx->evaluations;
   ParamVector g;
-  const double f = robust_objective(*ctx->obs, ctx->theta(x), ctx->loss, ctx->delta, grad ? &g : nullptr);
+  const double f =
+      robust_objective(*ctx->obs, ctx->theta(x), ctx->loss, ctx->delta, grad ? &g : nullptr);
   if (grad) Eigen::Map<ParamVector>(grad, n) = ctx->l_inv_t.transpose() * g;
   return f;
 }
 
-Eigen::Matrix<double, kParamCount, kParamCount> information(const std::vector<WhitenedObservation>& obs,
-                                                            const ParamVector& theta) {
+Eigen::Matrix<double, kParamCount, kParamCount> information(
+    const std::vector<WhitenedObservation>& obs, const ParamVector& theta) {
   const CalibrationParams p = CalibrationParams::from_vector(theta);
-  Eigen::Matrix<double, kParamCount, kParamCount> info = Eigen::Matrix<double, kParamCount, kParamCount>::Zero();
+  Eigen::Matrix<double, kParamCount, kParamCount> info =
+      Eigen::Matrix<double, kParamCount, kParamCount>::Zero();
   for (const auto& o : obs) {
-    const Eigen::Matrix<double, 3, kParamCount> jw = o.whitener * prediction_jacobian(p, o.true_rate_dps);
+    const Eigen::Matrix<double, 3, kParamCount> jw =
+        o.whitener * prediction_jacobian(p, o.true_rate_dps);
     info += jw.transpose() * jw;
   }
   return info;
 }
 }  // namespace
 
-NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, const ParamVector& start,
-                               const FitOptions& options) {
+NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
+                               const ParamVector& start, const FitOptions& options) {
   NloptOutcome out;
   out.theta = start;
   // Far from the optimum the information matrix at the start is only an approximation of the
@@ -84,7 +89,8 @@ NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, cons
   constexpr int kMaxRestarts = 8;
   for (int round = 0; round < kMaxRestarts; ++round) {
     Context ctx{&obs, options.loss, options.huber_delta, out.theta, {}};
-    const Eigen::LLT<Eigen::Matrix<double, kParamCount, kParamCount>> llt(information(obs, out.theta));
+    const Eigen::LLT<Eigen::Matrix<double, kParamCount, kParamCount>> llt(
+        information(obs, out.theta));
     if (llt.info() != Eigen::Success) {
       out.termination = FitTermination::kFailure;
       out.message = "NLopt not started: the information matrix is singular";
@@ -100,8 +106,10 @@ NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, cons
     double f = 0;
     try {
       const nlopt::result r = opt.optimize(x, f);
-      out.termination = r == nlopt::MAXEVAL_REACHED ? FitTermination::kMaxEvaluations : FitTermination::kConverged;
-      out.message = r == nlopt::MAXEVAL_REACHED ? "NLopt stopped at the evaluation limit" : "NLopt converged";
+      out.termination = r == nlopt::MAXEVAL_REACHED ? FitTermination::kMaxEvaluations
+                                                    : FitTermination::kConverged;
+      out.message =
+          r == nlopt::MAXEVAL_REACHED ? "NLopt stopped at the evaluation limit" : "NLopt converged";
     } catch (const nlopt::roundoff_limited&) {
       // At the optimum of a well-posed problem round-off is the only limit left: x is usable.
       out.termination = FitTermination::kConverged;

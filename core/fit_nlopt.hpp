@@ -26,8 +26,8 @@ struct NloptOutcome {
 double robust_objective(const std::vector<WhitenedObservation>& obs, const ParamVector& theta,
                         FitLoss loss, double huber_delta, ParamVector* gradient);
 
-NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs, const ParamVector& start,
-                               const FitOptions& options);
+NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
+                               const ParamVector& start, const FitOptions& options);
 
 // Huber weights min(1, δ/|z|) for the covariance of a robust fit (1 for L2).
 Eigen::Vector3d loss_weights(const Eigen::Vector3d& z, FitLoss loss, double huber_delta);

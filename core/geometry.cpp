@@ -10,7 +10,9 @@ Eigen::Vector3d up_axis(const Step& step) {
   return std::cos(theta) * step.principal.unit() + std::sin(theta) * step.secondary.unit();
 }
 
-double direction_sign(Direction direction) { return direction == Direction::kCw ? -1.0 : 1.0; }
+double direction_sign(Direction direction) {
+  return direction == Direction::kCw ? -1.0 : 1.0;
+}
 
 double nominal_rate_about_up_dps(const Plan& plan, const Step& step) {
   if (step.role == StepRole::kStatic) return 0.0;

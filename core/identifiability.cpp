@@ -46,9 +46,14 @@ Identifiability check_identifiability(const std::vector<Eigen::Vector3d>& rates)
   out.complete = out.unidentified.empty();
   if (!out.complete) {
     out.explanation = "the calibrate steps' true rates span too few directions";
-    if (!columns.empty()) out.explanation += " (the response to rates along " + columns + " is not separable)";
-    if (bias_free) out.explanation += "; the biases cannot be told from the gains: add steps in other directions, flipped (-x up) or static";
-    else out.explanation += ": add steps whose up axis has components along those axes";
+    if (!columns.empty())
+      out.explanation += " (the response to rates along " + columns + " is not separable)";
+    if (bias_free)
+      out.explanation +=
+          "; the biases cannot be told from the gains: add steps in other directions, flipped (-x "
+          "up) or static";
+    else
+      out.explanation += ": add steps whose up axis has components along those axes";
   }
   return out;
 }

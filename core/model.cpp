@@ -14,8 +14,8 @@ CalibrationParams CalibrationParams::from_vector(const ParamVector& theta) {
 
 ParamVector CalibrationParams::to_vector() const {
   ParamVector theta;
-  theta << gain, alpha_rad.yz, alpha_rad.zy, alpha_rad.xz, alpha_rad.zx, alpha_rad.xy,
-      alpha_rad.yx, bias_dps;
+  theta << gain, alpha_rad.yz, alpha_rad.zy, alpha_rad.xz, alpha_rad.zx, alpha_rad.xy, alpha_rad.yx,
+      bias_dps;
   return theta;
 }
 

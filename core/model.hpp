@@ -30,12 +30,11 @@ using ParamCovariance = Eigen::Matrix<double, kParamCount, kParamCount>;
 struct Alpha {
   double yz = 0, zy = 0, xz = 0, zx = 0, xy = 0, yx = 0;
 };
-inline constexpr std::array<std::string_view, 6> kAlphaNames = {"yz", "zy", "xz",
-                                                                 "zx", "xy", "yx"};
+inline constexpr std::array<std::string_view, 6> kAlphaNames = {"yz", "zy", "xz", "zx", "xy", "yx"};
 // Names of θ's entries, in order, as they appear in messages.
 inline constexpr std::array<std::string_view, kParamCount> kParamNames = {
-    "gain kx",    "gain ky",    "gain kz",    "alpha yz", "alpha zy", "alpha xz",
-    "alpha zx",   "alpha xy",   "alpha yx",   "bias bx",  "bias by",  "bias bz"};
+    "gain kx",  "gain ky",  "gain kz",  "alpha yz", "alpha zy", "alpha xz",
+    "alpha zx", "alpha xy", "alpha yx", "bias bx",  "bias by",  "bias bz"};
 
 struct CalibrationParams {
   Eigen::Vector3d gain = Eigen::Vector3d::Ones();
@@ -47,7 +46,7 @@ struct CalibrationParams {
   ParamVector to_vector() const;
 };
 
-Eigen::Matrix3d misalignment_matrix(const Alpha& alpha_rad);  // T
+Eigen::Matrix3d misalignment_matrix(const Alpha& alpha_rad);     // T
 Eigen::Matrix3d sensitivity_matrix(const CalibrationParams& p);  // M = K·T⁻¹
 Eigen::Matrix3d correction_matrix(const CalibrationParams& p);   // C = T·K⁻¹
 

@@ -31,7 +31,8 @@ ReferenceRate choose_reference_rate(const Plan& plan, const Step& step,
   return r;
 }
 
-FitObservation make_observation(const Step& step, const CaptureSummary& capture, const ReferenceRate& reference) {
+FitObservation make_observation(const Step& step, const CaptureSummary& capture,
+                                const ReferenceRate& reference) {
   FitObservation o;
   o.step_id = step.id;
   o.role = step.role;

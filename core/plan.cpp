@@ -7,14 +7,19 @@ namespace gyrocal {
 
 const char* to_string(StepRole role) {
   switch (role) {
-    case StepRole::kCalibrate: return "calibrate";
-    case StepRole::kValidate: return "validate";
-    case StepRole::kStatic: return "static";
+    case StepRole::kCalibrate:
+      return "calibrate";
+    case StepRole::kValidate:
+      return "validate";
+    case StepRole::kStatic:
+      return "static";
   }
   return "calibrate";
 }
 
-const char* to_string(Direction direction) { return direction == Direction::kCw ? "cw" : "ccw"; }
+const char* to_string(Direction direction) {
+  return direction == Direction::kCw ? "cw" : "ccw";
+}
 
 std::optional<StepRole> parse_step_role(std::string_view text) {
   if (text == "calibrate") return StepRole::kCalibrate;
@@ -38,9 +43,7 @@ const Step* Plan::find_step(std::string_view id) const {
 Plan default_plan() {
   Plan plan;
   plan.name = "default";
-  const struct {
-    char p, s;
-  } pairs[] = {{'x', 'z'}, {'y', 'x'}, {'z', 'y'}};
+  const struct { char p, s; } pairs[] = {{'x', 'z'}, {'y', 'x'}, {'z', 'y'}};
   for (const auto& pair : pairs) {
     for (int tilt : {0, 30, 45}) {
       Step step;
@@ -68,24 +71,31 @@ static bool file_name_safe(const std::string& id) {
 Status validate_plan(const Plan& plan) {
   auto fail = [](std::string m) { return Status(bad_input(std::move(m))); };
   if (!(plan.turntable.rpm > 0 && plan.turntable.rpm < 1000))
-    return fail("turntable rpm must be between 0 and 1000 (got " + std::to_string(plan.turntable.rpm) + ")");
+    return fail("turntable rpm must be between 0 and 1000 (got " +
+                std::to_string(plan.turntable.rpm) + ")");
   if (!(plan.turntable.rpm_std_pct >= 0)) return fail("turntable rpm_std_pct must be >= 0");
-  if (!(plan.turntable.placement_std_deg >= 0)) return fail("turntable placement_std_deg must be >= 0");
-  if (!(plan.fit.p_value_min >= 0 && plan.fit.p_value_min < 1)) return fail("fit p_value_min must be in [0, 1)");
+  if (!(plan.turntable.placement_std_deg >= 0))
+    return fail("turntable placement_std_deg must be >= 0");
+  if (!(plan.fit.p_value_min >= 0 && plan.fit.p_value_min < 1))
+    return fail("fit p_value_min must be in [0, 1)");
   if (!(plan.fit.suspect_sigma > 0)) return fail("fit suspect_sigma must be > 0");
   if (plan.steps.empty()) return fail("the plan has no steps");
   std::set<std::string> ids;
   for (const Step& s : plan.steps) {
     const std::string where = "step '" + s.id + "': ";
     if (!file_name_safe(s.id))
-      return fail(where + "an id must be 1-64 characters of letters, digits, '-', '_' or '.', not starting with '.'");
+      return fail(where +
+                  "an id must be 1-64 characters of letters, digits, '-', '_' or '.', not starting "
+                  "with '.'");
     if (!ids.insert(s.id).second) return fail(where + "the id is used twice");
     if (s.principal.parallel_to(s.secondary))
       return fail(where + "the secondary axis must be perpendicular to the principal axis (" +
                   s.principal.name() + " and " + s.secondary.name() + ")");
     if (!(std::abs(s.tilt_deg) <= 90)) return fail(where + "tilt_deg must be between -90 and 90");
-    if (!(s.duration_s > 0 && s.duration_s <= 7 * 86400.0)) return fail(where + "duration_s must be > 0 (and at most a week)");
-    if (s.rpm && !(*s.rpm > 0 && *s.rpm < 1000)) return fail(where + "rpm must be between 0 and 1000");
+    if (!(s.duration_s > 0 && s.duration_s <= 7 * 86400.0))
+      return fail(where + "duration_s must be > 0 (and at most a week)");
+    if (s.rpm && !(*s.rpm > 0 && *s.rpm < 1000))
+      return fail(where + "rpm must be between 0 and 1000");
   }
   return ok_status();
 }

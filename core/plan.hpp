@@ -48,8 +48,8 @@ struct Turntable {
 };
 
 struct FitThresholds {
-  double p_value_min = 0.001;    // a fit whose χ² p-value is lower is not trustworthy
-  double suspect_sigma = 4.0;    // leave-one-out residual, in its standard errors
+  double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
+  double suspect_sigma = 4.0;  // leave-one-out residual, in its standard errors
 };
 
 struct Plan {

@@ -11,14 +11,19 @@ namespace gyrocal {
 
 const char* to_string(RateSource source) {
   switch (source) {
-    case RateSource::kMagnetometer: return "magnetometer";
-    case RateSource::kOperator: return "operator";
-    case RateSource::kNominal: return "nominal";
+    case RateSource::kMagnetometer:
+      return "magnetometer";
+    case RateSource::kOperator:
+      return "operator";
+    case RateSource::kNominal:
+      return "nominal";
   }
   return "nominal";
 }
 
-double ReferenceRate::rpm() const { return std::abs(rate_about_up_dps) / kDpsPerRpm; }
+double ReferenceRate::rpm() const {
+  return std::abs(rate_about_up_dps) / kDpsPerRpm;
+}
 
 MagnetometerRateEstimator::MagnetometerRateEstimator(const Eigen::Vector3d& up) {
   const Eigen::Vector3d u = up.normalized();
@@ -72,7 +77,8 @@ std::optional<MagnetometerRate> MagnetometerRateEstimator::estimate(std::string*
   }
   const double noise = std::sqrt(scatter2 / static_cast<double>(n));
   if (radius < 5 * noise)
-    return fail("the field perpendicular to the spin axis is too weak against the magnetometer noise");
+    return fail(
+        "the field perpendicular to the spin axis is too weak against the magnetometer noise");
 
   // Unwrapped angle about the fitted centre, and its straight-line fit against time.
   std::vector<double> phi(n);

@@ -20,14 +20,18 @@ struct Error {
   std::string message;
 };
 
-inline Error bad_input(std::string message) { return {ErrorCode::kBadInput, std::move(message)}; }
-inline Error io_error(std::string message) { return {ErrorCode::kIo, std::move(message)}; }
+inline Error bad_input(std::string message) {
+  return {ErrorCode::kBadInput, std::move(message)};
+}
+inline Error io_error(std::string message) {
+  return {ErrorCode::kIo, std::move(message)};
+}
 
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}          // NOLINT(google-explicit-constructor)
-  Result(Error error) : v_(std::move(error)) {}      // NOLINT(google-explicit-constructor)
+  Result(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
+  Result(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }
@@ -47,6 +51,8 @@ class [[nodiscard]] Result {
 // Result<void>: success or an Error.
 struct Ok {};
 using Status = Result<Ok>;
-inline Status ok_status() { return Ok{}; }
+inline Status ok_status() {
+  return Ok{};
+}
 
 }  // namespace gyrocal

@@ -42,36 +42,46 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   s += fmt::format(" * source:  {}\n", sanitize_for_comment(info.source));
   s += fmt::format(" * plan:    {}\n", sanitize_for_comment(info.plan));
   s += fmt::format(" * session: {}\n", sanitize_for_comment(info.session));
-  s += " *\n * Model: raw = K * inv(T) * w + b (rates in deg/s). This header applies the inverse,\n";
+  s +=
+      " *\n * Model: raw = K * inv(T) * w + b (rates in deg/s). This header applies the inverse,\n";
   s += " *   w = C * (raw - b),  C = T * inv(K),\n";
-  s += " * to a reading in deg/s from the same firmware and full-scale range that was calibrated.\n *\n";
+  s += " * to a reading in deg/s from the same firmware and full-scale range that was "
+       "calibrated.\n *\n";
   s += fmt::format(" * Residual: sigma {} (dof {}), chi2 {}, p-value {}\n",
                    optional_figure(residual, "sigma_dps", "deg/s"), residual.value("dof", 0),
                    optional_figure(residual, "chi2", ""), optional_figure(residual, "p_value", ""));
   s += fmt::format(" * Leave-one-out RMS {}, held-out validation RMS {}\n",
-                   optional_figure(j, "loo_rms_dps", "deg/s"), optional_figure(j, "validation_rms_dps", "deg/s"));
+                   optional_figure(j, "loo_rms_dps", "deg/s"),
+                   optional_figure(j, "validation_rms_dps", "deg/s"));
   s += " * Parameters (value +- standard error):\n";
   for (int i = 0; i < kParamCount; ++i) {
     const char* unit = i < 3 ? "" : i < 9 ? " rad" : " deg/s";
-    s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}{}\n", kParamNames[i], fit.params.to_vector()[i], fit.std[i], unit);
+    s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}{}\n", kParamNames[i], fit.params.to_vector()[i],
+                     fit.std[i], unit);
   }
   s += " */\n";
   s += "#ifndef GYROCAL_CALIBRATION_H\n#define GYROCAL_CALIBRATION_H\n\n";
   s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
-  s += "/* Correction matrix C (dimensionless), row-major: w[i] = sum_j C[i][j] * (raw[j] - b[j]). */\n";
+  s += "/* Correction matrix C (dimensionless), row-major: w[i] = sum_j C[i][j] * (raw[j] - b[j]). "
+       "*/\n";
   s += "static const float gyrocal_correction[3][3] = {\n";
   for (int r = 0; r < 3; ++r)
-    s += fmt::format("    {{{:#.9g}f, {:#.9g}f, {:#.9g}f}}{}\n", c(r, 0), c(r, 1), c(r, 2), r < 2 ? "," : "");
+    s += fmt::format("    {{{:#.9g}f, {:#.9g}f, {:#.9g}f}}{}\n", c(r, 0), c(r, 1), c(r, 2),
+                     r < 2 ? "," : "");
   s += "};\n\n/* Bias b in deg/s, per sensor axis x, y, z. */\n";
-  s += fmt::format("static const float gyrocal_bias_dps[3] = {{{:#.9g}f, {:#.9g}f, {:#.9g}f}};\n\n", b[0], b[1], b[2]);
+  s += fmt::format("static const float gyrocal_bias_dps[3] = {{{:#.9g}f, {:#.9g}f, {:#.9g}f}};\n\n",
+                   b[0], b[1], b[2]);
   s += "/* Calibrated rate (deg/s) from a raw reading (deg/s). `out` may alias `raw`. */\n";
   s += "static inline void gyrocal_apply(const float raw_dps[3], float out_dps[3]) {\n";
   s += "  const float d0 = raw_dps[0] - gyrocal_bias_dps[0];\n";
   s += "  const float d1 = raw_dps[1] - gyrocal_bias_dps[1];\n";
   s += "  const float d2 = raw_dps[2] - gyrocal_bias_dps[2];\n";
-  s += "  out_dps[0] = gyrocal_correction[0][0] * d0 + gyrocal_correction[0][1] * d1 + gyrocal_correction[0][2] * d2;\n";
-  s += "  out_dps[1] = gyrocal_correction[1][0] * d0 + gyrocal_correction[1][1] * d1 + gyrocal_correction[1][2] * d2;\n";
-  s += "  out_dps[2] = gyrocal_correction[2][0] * d0 + gyrocal_correction[2][1] * d1 + gyrocal_correction[2][2] * d2;\n";
+  s += "  out_dps[0] = gyrocal_correction[0][0] * d0 + gyrocal_correction[0][1] * d1 + "
+       "gyrocal_correction[0][2] * d2;\n";
+  s += "  out_dps[1] = gyrocal_correction[1][0] * d0 + gyrocal_correction[1][1] * d1 + "
+       "gyrocal_correction[1][2] * d2;\n";
+  s += "  out_dps[2] = gyrocal_correction[2][0] * d0 + gyrocal_correction[2][1] * d1 + "
+       "gyrocal_correction[2][2] * d2;\n";
   s += "}\n\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";
   return s;
 }

@@ -9,7 +9,8 @@
 namespace gyrocal {
 
 namespace {
-constexpr const char* kColumnNames[] = {"t", "gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz", "temp"};
+constexpr const char* kColumnNames[] = {"t",  "gx", "gy", "gz", "ax",  "ay",
+                                        "az", "mx", "my", "mz", "temp"};
 constexpr size_t kBufferSize = 1 << 20;
 
 std::string trim(std::string s) {
@@ -19,7 +20,8 @@ std::string trim(std::string s) {
 }
 }  // namespace
 
-Result<CsvSampleReader> CsvSampleReader::open(const std::string& path, const CsvReadOptions& options) {
+Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
+                                              const CsvReadOptions& options) {
   CsvSampleReader r;
   r.path_ = path;
   r.options_ = options;
@@ -64,7 +66,8 @@ Status CsvSampleReader::parse_header() {
   const char *b, *e;
   do {
     if (!next_line(b, e))
-      return bad_input(path_ + ": empty: expected a header row naming the columns, e.g. t,gx,gy,gz");
+      return bad_input(path_ +
+                       ": empty: expected a header row naming the columns, e.g. t,gx,gy,gz");
   } while (b == e || *b == '#');
   std::string line(b, e);
   size_t start = 0;
@@ -89,15 +92,17 @@ Status CsvSampleReader::parse_header() {
   for (const auto& h : header_) names += (names.empty() ? "" : ",") + h;
   has_t_ = present[kT];
   if (!has_t_ && !options_.rate_hz)
-    return at_line("missing column 't' (time in s; the header names: " + names + "); add it, or give the sample rate");
+    return at_line("missing column 't' (time in s; the header names: " + names +
+                   "); add it, or give the sample rate");
   for (int c : {kGx, kGy, kGz})
     if (!present[c])
-      return at_line("missing column '" + std::string(kColumnNames[c]) + "' (°/s; the header names: " + names + ")");
+      return at_line("missing column '" + std::string(kColumnNames[c]) +
+                     "' (°/s; the header names: " + names + ")");
   auto group = [&](int a, const char* what) -> Result<bool> {
     const int count = present[a] + present[a + 1] + present[a + 2];
     if (count != 0 && count != 3)
-      return at_line(std::string("the ") + what + " needs all three columns " + kColumnNames[a] + "," +
-                     kColumnNames[a + 1] + "," + kColumnNames[a + 2]);
+      return at_line(std::string("the ") + what + " needs all three columns " + kColumnNames[a] +
+                     "," + kColumnNames[a + 1] + "," + kColumnNames[a + 2]);
     return count == 3;
   };
   auto accel = group(kAx, "accelerometer");
@@ -128,24 +133,41 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
         const char* fe = p;
         while (fe != e && *fe != ',') ++fe;
         while (fe > p && (fe[-1] == ' ' || fe[-1] == '\t')) --fe;
-        return at_line("column '" + std::string(kColumnNames[column]) + "' (field " + std::to_string(field + 1) +
-                       "): '" + std::string(p, fe) + "' is not a finite number");
+        return at_line("column '" + std::string(kColumnNames[column]) + "' (field " +
+                       std::to_string(field + 1) + "): '" + std::string(p, fe) +
+                       "' is not a finite number");
       }
       p = after;
       switch (column) {
-        case kT: s.t_s = x; break;
-        case kGx: case kGy: case kGz: s.gyro_dps[column - kGx] = x; break;
-        case kAx: case kAy: case kAz: s.accel_g[column - kAx] = x; break;
-        case kMx: case kMy: case kMz: s.mag[column - kMx] = x; break;
-        case kTemp: s.temp_c = x; break;
+        case kT:
+          s.t_s = x;
+          break;
+        case kGx:
+        case kGy:
+        case kGz:
+          s.gyro_dps[column - kGx] = x;
+          break;
+        case kAx:
+        case kAy:
+        case kAz:
+          s.accel_g[column - kAx] = x;
+          break;
+        case kMx:
+        case kMy:
+        case kMz:
+          s.mag[column - kMx] = x;
+          break;
+        case kTemp:
+          s.temp_c = x;
+          break;
       }
     } else {
       while (p != e && *p != ',') ++p;
     }
     if (p == e) {
       if (field + 1 < field_count_)
-        return at_line(std::to_string(field + 1) + " fields, but the header has " + std::to_string(field_count_) +
-                       " columns");
+        return at_line(std::to_string(field + 1) + " fields, but the header has " +
+                       std::to_string(field_count_) + " columns");
       break;
     }
     ++p;  // the comma
@@ -168,7 +190,8 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
     if (!s) return s.error();
     ++n;
   }
-  if (n == 0 && std::ferror(file_.get())) return io_error(path_ + ": read error: " + std::strerror(errno));
+  if (n == 0 && std::ferror(file_.get()))
+    return io_error(path_ + ": read error: " + std::strerror(errno));
   return n;
 }
 

@@ -3,8 +3,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 
@@ -12,7 +12,9 @@
 
 namespace gyrocal {
 
-SampleCsvWriter::~SampleCsvWriter() { abandon(); }
+SampleCsvWriter::~SampleCsvWriter() {
+  abandon();
+}
 
 Status SampleCsvWriter::open(const std::string& final_path, const Channels& channels) {
   abandon();

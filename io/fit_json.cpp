@@ -7,7 +7,9 @@ namespace gyrocal {
 using nlohmann::json;
 
 namespace {
-json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v[0], v[1], v[2]});
+}
 json mat(const Eigen::Matrix3d& m) {
   json rows = json::array();
   for (int r = 0; r < 3; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
@@ -22,7 +24,9 @@ json optional_number(const std::optional<double>& x) {
   return x && std::isfinite(*x) ? json(*x) : json(nullptr);
 }
 json params_block(const ParamVector& theta) {
-  return {{"gain", vec(theta.segment<3>(0))}, {"alpha_rad", alpha_json(theta)}, {"bias_dps", vec(theta.segment<3>(9))}};
+  return {{"gain", vec(theta.segment<3>(0))},
+          {"alpha_rad", alpha_json(theta)},
+          {"bias_dps", vec(theta.segment<3>(9))}};
 }
 }  // namespace
 
@@ -80,14 +84,16 @@ json fit_to_json(const FitReport& report, const SessionData& session, bool trust
 }
 
 Result<ExportedFit> fit_from_json(const json& j) {
-  if (!j.is_object() || !j.contains("gain")) return bad_input("the session has no fit yet: run `gyrocal fit --session DIR` first");
+  if (!j.is_object() || !j.contains("gain"))
+    return bad_input("the session has no fit yet: run `gyrocal fit --session DIR` first");
   ExportedFit out;
   out.json = j;
   try {
     auto read = [](const json& block) {
       ParamVector theta;
       for (int i = 0; i < 3; ++i) theta[i] = block.at("gain").at(i).get<double>();
-      for (int i = 0; i < 6; ++i) theta[3 + i] = block.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
+      for (int i = 0; i < 6; ++i)
+        theta[3 + i] = block.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
       for (int i = 0; i < 3; ++i) theta[9 + i] = block.at("bias_dps").at(i).get<double>();
       return theta;
     };

@@ -44,7 +44,8 @@ inline const char* parse_double_prefix(const char* p, const char* end, double& o
   }
   // The general parser, on the whole field.
   const char* field_end = p;
-  while (field_end != end && *field_end != ',' && *field_end != ' ' && *field_end != '\t') ++field_end;
+  while (field_end != end && *field_end != ',' && *field_end != ' ' && *field_end != '\t')
+    ++field_end;
   const char* start = begin != end && *begin == '+' ? begin + 1 : begin;
   const auto [ptr, ec] = std::from_chars(start, field_end, out);
   if (ec != std::errc() || ptr != field_end) return nullptr;

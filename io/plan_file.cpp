@@ -2,8 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <set>
 #include <toml++/toml.h>
+#include <set>
 
 #include "io/atomic_file.hpp"
 
@@ -15,8 +15,8 @@ std::string at(const std::string& origin, const toml::node& node) {
   return origin + ":" + std::to_string(node.source().begin.line) + ": ";
 }
 
-Status only_keys(const toml::table& t, const std::set<std::string>& allowed, const std::string& origin,
-                 const std::string& section) {
+Status only_keys(const toml::table& t, const std::set<std::string>& allowed,
+                 const std::string& origin, const std::string& section) {
   for (const auto& [k, node] : t) {
     if (allowed.count(std::string(k.str()))) continue;
     std::string list;
@@ -44,27 +44,33 @@ Result<std::string> read_string(const toml::table& t, const char* key, const std
   return *v;
 }
 
-#define GYROCAL_TRY(expr)           \
-  do {                              \
-    Status s_ = (expr);             \
-    if (!s_) return s_.error();     \
+#define GYROCAL_TRY(expr)       \
+  do {                          \
+    Status s_ = (expr);         \
+    if (!s_) return s_.error(); \
   } while (0)
 
 Result<Step> parse_step(const toml::table& t, const std::string& origin, size_t index) {
   const std::string where = at(origin, t);
-  GYROCAL_TRY(only_keys(t, {"id", "principal", "secondary", "tilt_deg", "duration_s", "role", "rpm"}, origin,
-                        "[[step]] " + std::to_string(index + 1)));
+  GYROCAL_TRY(only_keys(t,
+                        {"id", "principal", "secondary", "tilt_deg", "duration_s", "role", "rpm"},
+                        origin, "[[step]] " + std::to_string(index + 1)));
   Step step;
   auto id = read_string(t, "id", origin);
   if (!id) return id.error();
-  if (id->empty()) return bad_input(where + "[[step]] " + std::to_string(index + 1) + " needs an id");
+  if (id->empty())
+    return bad_input(where + "[[step]] " + std::to_string(index + 1) + " needs an id");
   step.id = *id;
-  for (const auto& [key, axis] : {std::pair{"principal", &step.principal}, std::pair{"secondary", &step.secondary}}) {
+  for (const auto& [key, axis] :
+       {std::pair{"principal", &step.principal}, std::pair{"secondary", &step.secondary}}) {
     auto text = read_string(t, key, origin);
     if (!text) return text.error();
-    if (text->empty()) return bad_input(where + "step '" + step.id + "' needs " + key + " (x, y, z, -x, -y or -z)");
+    if (text->empty())
+      return bad_input(where + "step '" + step.id + "' needs " + key + " (x, y, z, -x, -y or -z)");
     const auto parsed = parse_axis(*text);
-    if (!parsed) return bad_input(at(origin, *t.get(key)) + key + " '" + *text + "' is not one of x, y, z, -x, -y, -z");
+    if (!parsed)
+      return bad_input(at(origin, *t.get(key)) + key + " '" + *text +
+                       "' is not one of x, y, z, -x, -y, -z");
     *axis = *parsed;
   }
   GYROCAL_TRY(read_number(t, "tilt_deg", step.tilt_deg, origin));
@@ -73,7 +79,9 @@ Result<Step> parse_step(const toml::table& t, const std::string& origin, size_t 
   if (!role) return role.error();
   if (!role->empty()) {
     const auto parsed = parse_step_role(*role);
-    if (!parsed) return bad_input(at(origin, *t.get("role")) + "role '" + *role + "' is not calibrate, validate or static");
+    if (!parsed)
+      return bad_input(at(origin, *t.get("role")) + "role '" + *role +
+                       "' is not calibrate, validate or static");
     step.role = *parsed;
   }
   if (t.contains("rpm")) {
@@ -91,7 +99,8 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   try {
     root = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
-    return bad_input(origin + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    return bad_input(origin + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
   }
   GYROCAL_TRY(only_keys(root, {"name", "turntable", "fit", "step"}, origin, "the plan"));
   Plan plan;
@@ -102,7 +111,8 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   if (const toml::node* n = root.get("turntable")) {
     const toml::table* t = n->as_table();
     if (!t) return bad_input(at(origin, *n) + "turntable must be a table: [turntable]");
-    GYROCAL_TRY(only_keys(*t, {"rpm", "direction", "rpm_std_pct", "placement_std_deg"}, origin, "[turntable]"));
+    GYROCAL_TRY(only_keys(*t, {"rpm", "direction", "rpm_std_pct", "placement_std_deg"}, origin,
+                          "[turntable]"));
     GYROCAL_TRY(read_number(*t, "rpm", plan.turntable.rpm, origin));
     GYROCAL_TRY(read_number(*t, "rpm_std_pct", plan.turntable.rpm_std_pct, origin));
     GYROCAL_TRY(read_number(*t, "placement_std_deg", plan.turntable.placement_std_deg, origin));
@@ -110,7 +120,9 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     if (!dir) return dir.error();
     if (!dir->empty()) {
       const auto parsed = parse_direction(*dir);
-      if (!parsed) return bad_input(at(origin, *t->get("direction")) + "direction '" + *dir + "' is not cw or ccw");
+      if (!parsed)
+        return bad_input(at(origin, *t->get("direction")) + "direction '" + *dir +
+                         "' is not cw or ccw");
       plan.turntable.direction = *parsed;
     }
   }
@@ -150,23 +162,27 @@ std::string plan_to_toml(const Plan& plan) {
   s += "# Format: docs/plan.md. Edit and pass with: gyrocal run --plan FILE\n";
   s += fmt::format("name = \"{}\"\n\n", plan.name);
   s += "[turntable]\n";
-  s += fmt::format("rpm = {}                 # nominal speed; 33.333 rpm = 200 deg/s\n", plan.turntable.rpm);
+  s += fmt::format("rpm = {}                 # nominal speed; 33.333 rpm = 200 deg/s\n",
+                   plan.turntable.rpm);
   s += fmt::format("direction = \"{}\"           # seen from above; a record player turns cw\n",
                    to_string(plan.turntable.direction));
-  s += fmt::format("rpm_std_pct = {}          # uncertainty of a nominal or operator rpm, percent\n",
-                   plan.turntable.rpm_std_pct);
+  s +=
+      fmt::format("rpm_std_pct = {}          # uncertainty of a nominal or operator rpm, percent\n",
+                  plan.turntable.rpm_std_pct);
   s += fmt::format("placement_std_deg = {}    # how well a face and wedge sit, one sigma\n\n",
                    plan.turntable.placement_std_deg);
   s += "[fit]\n";
   s += fmt::format("p_value_min = {}        # a chi-square p-value below this is not trustworthy\n",
                    plan.fit.p_value_min);
-  s += fmt::format("suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
-                   plan.fit.suspect_sigma);
+  s += fmt::format(
+      "suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
+      plan.fit.suspect_sigma);
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = \"{}\"\n", step.id);
     s += fmt::format("principal = \"{}\"         # axis up\n", step.principal.name());
-    s += fmt::format("secondary = \"{}\"         # axis the wedge tilts toward\n", step.secondary.name());
+    s += fmt::format("secondary = \"{}\"         # axis the wedge tilts toward\n",
+                     step.secondary.name());
     s += fmt::format("tilt_deg = {}\n", step.tilt_deg);
     s += fmt::format("duration_s = {}\n", step.duration_s);
     s += fmt::format("role = \"{}\"      # calibrate, validate or static\n", to_string(step.role));

@@ -16,9 +16,13 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
   for (const auto& [key, value] : spec.options) {
     auto x = spec_number(spec, key, value);
     if (!x) return x.error();
-    if (key == "rate_hz") source->rate_hz_ = *x;
-    else if (key == "full_scale_dps") source->full_scale_dps_ = *x;
-    else return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key + "' (known: rate_hz, full_scale_dps)");
+    if (key == "rate_hz")
+      source->rate_hz_ = *x;
+    else if (key == "full_scale_dps")
+      source->full_scale_dps_ = *x;
+    else
+      return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key +
+                       "' (known: rate_hz, full_scale_dps)");
   }
   return std::unique_ptr<Source>(std::move(source));
 }
@@ -32,7 +36,8 @@ Status ReplaySource::preflight(const Plan& plan) {
   for (const Step& step : plan.steps) {
     const std::string path = step_path(step);
     if (!std::filesystem::exists(path))
-      return bad_input(path + ": not found; replay:" + dir_ + " needs one CSV per step, named <step-id>.csv");
+      return bad_input(path + ": not found; replay:" + dir_ +
+                       " needs one CSV per step, named <step-id>.csv");
     auto reader = CsvSampleReader::open(path);
     if (!reader) return reader.error();
     for (;;) {

@@ -11,9 +11,12 @@ using nlohmann::json;
 
 const char* to_string(StepStatus status) {
   switch (status) {
-    case StepStatus::kPending: return "pending";
-    case StepStatus::kDone: return "done";
-    case StepStatus::kFailed: return "failed";
+    case StepStatus::kPending:
+      return "pending";
+    case StepStatus::kDone:
+      return "done";
+    case StepStatus::kFailed:
+      return "failed";
   }
   return "pending";
 }
@@ -26,9 +29,13 @@ StepRecord* SessionData::find(const std::string& id) {
 
 namespace {
 
-json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+json vec(const Eigen::Vector3d& v) {
+  return json::array({v[0], v[1], v[2]});
+}
 
-Eigen::Vector3d vec_from(const json& j) { return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()}; }
+Eigen::Vector3d vec_from(const json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
 
 CaptureSummary capture_from(const json& j) {
   CaptureSummary c;
@@ -40,8 +47,10 @@ CaptureSummary capture_from(const json& j) {
   c.std_dps = vec_from(j.at("std_dps"));
   c.sem_dps = vec_from(j.at("sem_dps"));
   for (int i = 0; i < 3; ++i) c.saturated[i] = j.at("saturated").at(i).get<int64_t>();
-  if (j.contains("temp_mean_c") && !j["temp_mean_c"].is_null()) c.temp_mean_c = j["temp_mean_c"].get<double>();
-  if (j.contains("accel_mean_g") && !j["accel_mean_g"].is_null()) c.accel_mean_g = vec_from(j["accel_mean_g"]);
+  if (j.contains("temp_mean_c") && !j["temp_mean_c"].is_null())
+    c.temp_mean_c = j["temp_mean_c"].get<double>();
+  if (j.contains("accel_mean_g") && !j["accel_mean_g"].is_null())
+    c.accel_mean_g = vec_from(j["accel_mean_g"]);
   return c;
 }
 
@@ -86,9 +95,10 @@ StepRecord step_from(const json& j) {
   s.reference.source = rate_source_from(r.at("source").get<std::string>());
   if (j.contains("magnetometer")) {
     const json& m = j["magnetometer"];
-    s.magnetometer = MagnetometerRate{m.at("rate_about_up_dps").get<double>(), m.at("std_dps").get<double>(),
-                                      m.at("circle_radius").get<double>(), m.at("noise").get<double>(),
-                                      m.at("turns").get<double>()};
+    s.magnetometer =
+        MagnetometerRate{m.at("rate_about_up_dps").get<double>(), m.at("std_dps").get<double>(),
+                         m.at("circle_radius").get<double>(), m.at("noise").get<double>(),
+                         m.at("turns").get<double>()};
   }
   s.magnetometer_note = j.value("magnetometer_note", "");
   s.raw_file = j.value("raw_file", "");
@@ -160,16 +170,19 @@ Status SessionStore::save() {
 Result<SessionStore> SessionStore::open(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "session.json").string();
   auto text = read_file(path);
-  if (!text) return bad_input("session " + dir + ": no session.json (" + text.error().message + ")");
+  if (!text)
+    return bad_input("session " + dir + ": no session.json (" + text.error().message + ")");
   SessionStore store;
   store.dir_ = dir;
   try {
     const json j = json::parse(*text);
-    if (j.value("format", "") != "gyrocal-session") return bad_input(path + ": not a gyrocal session file");
+    if (j.value("format", "") != "gyrocal-session")
+      return bad_input(path + ": not a gyrocal session file");
     const int version = j.at("version").get<int>();
     if (version > kSessionVersion)
-      return bad_input(path + ": session version " + std::to_string(version) + " is newer than this gyrocal reads (" +
-                       std::to_string(kSessionVersion) + "); update gyrocal");
+      return bad_input(path + ": session version " + std::to_string(version) +
+                       " is newer than this gyrocal reads (" + std::to_string(kSessionVersion) +
+                       "); update gyrocal");
     SessionData& d = store.data_;
     d.version = version;
     d.gyrocal_version = j.value("gyrocal_version", "");
@@ -180,12 +193,15 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     d.plan = *plan;
     d.source_spec = j.at("source").get<std::string>();
     d.device = j.value("device", json::object());
-    if (j.contains("operator_rpm") && !j["operator_rpm"].is_null()) d.operator_rpm = j["operator_rpm"].get<double>();
+    if (j.contains("operator_rpm") && !j["operator_rpm"].is_null())
+      d.operator_rpm = j["operator_rpm"].get<double>();
     for (const auto& s : j.at("steps")) d.steps.push_back(step_from(s));
     d.fit = j.value("fit", json());
-    if (d.steps.size() != d.plan.steps.size()) return bad_input(path + ": the steps do not match the session's plan");
+    if (d.steps.size() != d.plan.steps.size())
+      return bad_input(path + ": the steps do not match the session's plan");
     for (size_t i = 0; i < d.steps.size(); ++i)
-      if (d.steps[i].id != d.plan.steps[i].id) return bad_input(path + ": step '" + d.steps[i].id + "' is not in the plan");
+      if (d.steps[i].id != d.plan.steps[i].id)
+        return bad_input(path + ": step '" + d.steps[i].id + "' is not in the plan");
   } catch (const json::exception& e) {
     return bad_input(path + ": damaged session file: " + e.what());
   }

@@ -1,9 +1,9 @@
 #include "io/sim_config.hpp"
 
+#include <toml++/toml.h>
 #include <charconv>
 #include <cmath>
 #include <functional>
-#include <toml++/toml.h>
 #include <vector>
 
 namespace gyrocal {
@@ -22,19 +22,31 @@ std::vector<Key> keys() {
   auto bias = [](int i) { return [i](SimConfig& c, double v) { c.truth.bias_dps[i] = v; }; };
   auto tc = [](int i) { return [i](SimConfig& c, double v) { c.bias_tc_dps_per_c[i] = v; }; };
   auto offset = [](int i) { return [i](SimConfig& c, double v) { c.mag_offset_ut[i] = v; }; };
-  auto alpha = [](double Alpha::*f) { return [f](SimConfig& c, double v) { c.truth.alpha_rad.*f = v; }; };
+  auto alpha = [](double Alpha::*f) {
+    return [f](SimConfig& c, double v) { c.truth.alpha_rad.*f = v; };
+  };
   return {
       {"seed", [](SimConfig& c, double v) { c.seed = static_cast<uint64_t>(v); }},
       {"rate_hz", field(&SimConfig::rate_hz)},
-      {"kx", gain(0)}, {"ky", gain(1)}, {"kz", gain(2)},
-      {"alpha_yz", alpha(&Alpha::yz)}, {"alpha_zy", alpha(&Alpha::zy)}, {"alpha_xz", alpha(&Alpha::xz)},
-      {"alpha_zx", alpha(&Alpha::zx)}, {"alpha_xy", alpha(&Alpha::xy)}, {"alpha_yx", alpha(&Alpha::yx)},
-      {"bx", bias(0)}, {"by", bias(1)}, {"bz", bias(2)},
+      {"kx", gain(0)},
+      {"ky", gain(1)},
+      {"kz", gain(2)},
+      {"alpha_yz", alpha(&Alpha::yz)},
+      {"alpha_zy", alpha(&Alpha::zy)},
+      {"alpha_xz", alpha(&Alpha::xz)},
+      {"alpha_zx", alpha(&Alpha::zx)},
+      {"alpha_xy", alpha(&Alpha::xy)},
+      {"alpha_yx", alpha(&Alpha::yx)},
+      {"bx", bias(0)},
+      {"by", bias(1)},
+      {"bz", bias(2)},
       {"noise", field(&SimConfig::noise_dps_per_sqrt_hz)},
       {"lsb_dps", field(&SimConfig::lsb_dps)},
       {"truncate", flag(&SimConfig::truncate_to_int)},
       {"bias_rw", field(&SimConfig::bias_rw_dps_per_sqrt_s)},
-      {"bias_tc_x", tc(0)}, {"bias_tc_y", tc(1)}, {"bias_tc_z", tc(2)},
+      {"bias_tc_x", tc(0)},
+      {"bias_tc_y", tc(1)},
+      {"bias_tc_z", tc(2)},
       {"temp_start_c", field(&SimConfig::temp_start_c)},
       {"temp_rate_c_per_h", field(&SimConfig::temp_rate_c_per_h)},
       {"rpm_error_pct", field(&SimConfig::rpm_error_pct)},
@@ -42,12 +54,16 @@ std::vector<Key> keys() {
       {"ripple_rpm", field(&SimConfig::ripple_rpm)},
       {"ripple_dps", field(&SimConfig::ripple_dps)},
       {"placement_deg", field(&SimConfig::placement_deg)},
-      {"accel", flag(&SimConfig::accel)}, {"mag", flag(&SimConfig::mag)}, {"temp", flag(&SimConfig::temp)},
+      {"accel", flag(&SimConfig::accel)},
+      {"mag", flag(&SimConfig::mag)},
+      {"temp", flag(&SimConfig::temp)},
       {"accel_noise_g", field(&SimConfig::accel_noise_g)},
       {"mag_horizontal_ut", field(&SimConfig::mag_horizontal_ut)},
       {"mag_vertical_ut", field(&SimConfig::mag_vertical_ut)},
       {"mag_noise_ut", field(&SimConfig::mag_noise_ut)},
-      {"mag_offset_x", offset(0)}, {"mag_offset_y", offset(1)}, {"mag_offset_z", offset(2)},
+      {"mag_offset_x", offset(0)},
+      {"mag_offset_y", offset(1)},
+      {"mag_offset_z", offset(2)},
       {"full_scale_dps", field(&SimConfig::full_scale_dps)},
       {"setup_s", field(&SimConfig::setup_s)},
       {"realtime", flag(&SimConfig::realtime)},
@@ -95,7 +111,8 @@ Result<SimConfig> load_sim_config_file(const std::string& path, SimConfig config
   try {
     table = toml::parse_file(path);
   } catch (const toml::parse_error& e) {
-    return bad_input(path + ":" + std::to_string(e.source().begin.line) + ": " + std::string(e.description()));
+    return bad_input(path + ":" + std::to_string(e.source().begin.line) + ": " +
+                     std::string(e.description()));
   }
   for (const auto& [k, node] : table) {
     const std::string key(k.str());
@@ -103,15 +120,20 @@ Result<SimConfig> load_sim_config_file(const std::string& path, SimConfig config
     if (key == "tilt" && node.is_table()) {
       for (const auto& [step, v] : *node.as_table()) {
         const auto deg = v.value<double>();
-        if (!deg) return bad_input(where + "tilt." + std::string(step.str()) + " must be a number (degrees)");
+        if (!deg)
+          return bad_input(where + "tilt." + std::string(step.str()) +
+                           " must be a number (degrees)");
         config.tilt_fault_deg[std::string(step.str())] = *deg;
       }
       continue;
     }
     std::string text;
-    if (const auto b = node.value_exact<bool>()) text = *b ? "true" : "false";
-    else if (const auto d = node.value<double>()) text = std::to_string(*d);
-    else return bad_input(where + "sim option '" + key + "' must be a number or a boolean");
+    if (const auto b = node.value_exact<bool>())
+      text = *b ? "true" : "false";
+    else if (const auto d = node.value<double>())
+      text = std::to_string(*d);
+    else
+      return bad_input(where + "sim option '" + key + "' must be a number or a boolean");
     if (const auto* i = node.as_integer()) text = std::to_string(i->get());
     Status s = config.set(key, text);
     if (!s) return bad_input(where + s.error().message);
@@ -122,7 +144,8 @@ Result<SimConfig> load_sim_config_file(const std::string& path, SimConfig config
 Result<SimConfig> sim_config_from_spec(const SourceSpec& spec) {
   SimConfig config;
   if (!spec.address.empty())
-    return bad_input("source '" + spec.to_string() + "': sim takes no address; options follow commas, e.g. sim,seed=3");
+    return bad_input("source '" + spec.to_string() +
+                     "': sim takes no address; options follow commas, e.g. sim,seed=3");
   if (const auto it = spec.options.find("config"); it != spec.options.end()) {
     auto loaded = load_sim_config_file(it->second, config);
     if (!loaded) return loaded.error();

@@ -17,7 +17,8 @@ struct SimConfig {
   uint64_t seed = 1;
   double rate_hz = 50;
   // The seed's fitted gains; small non-orthogonality; biases of a fraction of a °/s.
-  CalibrationParams truth{{0.990, 0.967, 0.987}, {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
+  CalibrationParams truth{{0.990, 0.967, 0.987},
+                          {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
                           {0.0227, -0.0218, 0.0543}};
   double noise_dps_per_sqrt_hz = 0.03;   // ITG-3200 rate noise density
   double lsb_dps = 1.0 / 14.375;         // ITG-3200 LSB; 0 = no quantisation
@@ -26,18 +27,18 @@ struct SimConfig {
   Eigen::Vector3d bias_tc_dps_per_c{0.004, -0.003, 0.006};
   double temp_start_c = 24;
   double temp_rate_c_per_h = 1.5;
-  double rpm_error_pct = 0.3;            // the turntable's true speed against 33.333 rpm
+  double rpm_error_pct = 0.3;  // the turntable's true speed against 33.333 rpm
   double rpm_drift_pct_per_min = 0.02;
-  double ripple_rpm = 45;                // frequency of the motor's speed ripple
-  double ripple_dps = 0.4;               // its amplitude on the platter rate
-  double placement_deg = 0.1;            // random error of each placement (one σ)
+  double ripple_rpm = 45;      // frequency of the motor's speed ripple
+  double ripple_dps = 0.4;     // its amplitude on the platter rate
+  double placement_deg = 0.1;  // random error of each placement (one σ)
   bool accel = true, mag = true, temp = true;
   double accel_noise_g = 0.003;
   double mag_horizontal_ut = 22, mag_vertical_ut = -40;  // Earth's field, vertical down
   double mag_noise_ut = 0.4;
   Eigen::Vector3d mag_offset_ut{6, -3, 9};  // hard iron
   double full_scale_dps = 2000;
-  double setup_s = 60;                   // time between steps (bias walk, temperature go on)
+  double setup_s = 60;  // time between steps (bias walk, temperature go on)
   bool realtime = false;
   std::map<std::string, double> tilt_fault_deg;  // step id → the tilt actually used
 

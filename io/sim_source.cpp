@@ -22,7 +22,9 @@ Eigen::Vector3d perturb(const Eigen::Vector3d& u, double angle_rad, double azimu
 }  // namespace
 
 SimSource::SimSource(SimConfig config, std::string spec)
-    : config_(std::move(config)), spec_(std::move(spec)), sensitivity_(sensitivity_matrix(config_.truth)) {}
+    : config_(std::move(config)),
+      spec_(std::move(spec)),
+      sensitivity_(sensitivity_matrix(config_.truth)) {}
 
 Status SimSource::begin_step(const Plan& plan, const Step& step) {
   size_t index = 0;
@@ -40,15 +42,20 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   if (const auto it = config_.tilt_fault_deg.find(step.id); it != config_.tilt_fault_deg.end())
     placed.tilt_deg = it->second;
   const double placement_rad = config_.placement_deg * kDegToRad * rng_.normal();
-  up_true_ = perturb(up_axis(placed), placement_rad, 2 * std::numbers::pi * rng_.uniform()).normalized();
+  up_true_ =
+      perturb(up_axis(placed), placement_rad, 2 * std::numbers::pi * rng_.uniform()).normalized();
 
   // R0 maps the sensor frame to the world with u → up; a random yaw about up.
-  const Eigen::Matrix3d to_up = Eigen::Quaterniond::FromTwoVectors(up_true_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(2 * std::numbers::pi * rng_.uniform(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d to_up =
+      Eigen::Quaterniond::FromTwoVectors(up_true_, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d yaw =
+      Eigen::AngleAxisd(2 * std::numbers::pi * rng_.uniform(), Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
   world_to_sensor0_ = (yaw * to_up).transpose();
 
   rate_sign_ = step.role == StepRole::kStatic ? 0.0 : direction_sign(plan.turntable.direction);
-  omega_dps_ = step.rpm.value_or(plan.turntable.rpm) * kDpsPerRpm * (1 + config_.rpm_error_pct / 100);
+  omega_dps_ =
+      step.rpm.value_or(plan.turntable.rpm) * kDpsPerRpm * (1 + config_.rpm_error_pct / 100);
   ripple_phase_ = 2 * std::numbers::pi * rng_.uniform();
   phase0_deg_ = 360 * rng_.uniform();
   // The bias has wandered since the bench started: a draw for the time elapsed.
@@ -62,14 +69,17 @@ double SimSource::platter_rate_dps(double t) const {
   if (rate_sign_ == 0) return 0;
   const double f = config_.ripple_rpm / 60.0;
   const double drift = 1 + config_.rpm_drift_pct_per_min / 100 * t / 60.0;
-  return rate_sign_ * (omega_dps_ * drift + config_.ripple_dps * std::sin(2 * std::numbers::pi * f * t + ripple_phase_));
+  return rate_sign_ * (omega_dps_ * drift +
+                       config_.ripple_dps * std::sin(2 * std::numbers::pi * f * t + ripple_phase_));
 }
 
 double SimSource::platter_angle_deg(double t) const {
   if (rate_sign_ == 0) return phase0_deg_;
   const double w = 2 * std::numbers::pi * config_.ripple_rpm / 60.0;
   const double k = config_.rpm_drift_pct_per_min / 100 / 60.0;
-  const double ripple = w > 0 ? config_.ripple_dps / w * (std::cos(ripple_phase_) - std::cos(w * t + ripple_phase_)) : 0;
+  const double ripple =
+      w > 0 ? config_.ripple_dps / w * (std::cos(ripple_phase_) - std::cos(w * t + ripple_phase_))
+            : 0;
   return phase0_deg_ + rate_sign_ * (omega_dps_ * (t + 0.5 * k * t * t) + ripple);
 }
 
@@ -85,19 +95,24 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
   const double walk = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt);
   const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
   // In real time, hand out a tenth of a second at a time, as a device would.
-  const size_t limit = config_.realtime ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz / 10)) : out.size();
+  const size_t limit = config_.realtime
+                           ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz / 10))
+                           : out.size();
   size_t n = 0;
   for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
     const double t = static_cast<double>(emitted_) * dt;
     Sample& s = out[n];
     s.t_s = t;
-    const double temp_c = config_.temp_start_c + config_.temp_rate_c_per_h * (step_start_s_ + t) / 3600.0;
+    const double temp_c =
+        config_.temp_start_c + config_.temp_rate_c_per_h * (step_start_s_ + t) / 3600.0;
     for (int i = 0; i < 3; ++i) bias_walk_[i] += walk * rng_.normal();
-    const Eigen::Vector3d bias = config_.truth.bias_dps + bias_walk_ + config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
+    const Eigen::Vector3d bias = config_.truth.bias_dps + bias_walk_ +
+                                 config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
     const Eigen::Vector3d raw = sensitivity_ * (platter_rate_dps(t) * up_true_) + bias;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
     if (config_.accel)
-      for (int i = 0; i < 3; ++i) s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
+      for (int i = 0; i < 3; ++i)
+        s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
     if (config_.mag) {
       // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
       const double psi = platter_angle_deg(t) * kDegToRad;
@@ -110,8 +125,10 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
     if (config_.temp) s.temp_c = temp_c;
   }
   if (config_.realtime && n > 0) {
-    const auto due = wall_start_ + std::chrono::duration<double>(static_cast<double>(emitted_) * dt);
-    std::this_thread::sleep_until(std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
+    const auto due =
+        wall_start_ + std::chrono::duration<double>(static_cast<double>(emitted_) * dt);
+    std::this_thread::sleep_until(
+        std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
   }
   return n;
 }

@@ -20,13 +20,15 @@ Result<SourceSpec> parse_source_spec(const std::string& text) {
   spec.kind = head.substr(0, colon);
   if (colon != std::string::npos) spec.address = head.substr(colon + 1);
   if (spec.kind.empty())
-    return bad_input("source '" + text + "': no kind; write KIND[:ADDRESS][,key=value...], e.g. sim or replay:DIR");
+    return bad_input("source '" + text +
+                     "': no kind; write KIND[:ADDRESS][,key=value...], e.g. sim or replay:DIR");
   if (colon != std::string::npos && spec.address.empty())
     return bad_input("source '" + text + "': empty address after ':'");
   size_t pos = comma;
   while (pos != std::string::npos) {
     const size_t next = text.find(',', pos + 1);
-    const std::string item = text.substr(pos + 1, next == std::string::npos ? std::string::npos : next - pos - 1);
+    const std::string item =
+        text.substr(pos + 1, next == std::string::npos ? std::string::npos : next - pos - 1);
     const size_t eq = item.find('=');
     if (eq == std::string::npos || eq == 0)
       return bad_input("source '" + text + "': option '" + item + "' is not key=value");
@@ -38,12 +40,14 @@ Result<SourceSpec> parse_source_spec(const std::string& text) {
   return spec;
 }
 
-Result<double> spec_number(const SourceSpec& spec, const std::string& key, const std::string& value) {
+Result<double> spec_number(const SourceSpec& spec, const std::string& key,
+                           const std::string& value) {
   double x = 0;
   const char* end = value.data() + value.size();
   const auto [ptr, ec] = std::from_chars(value.data(), end, x);
   if (ec != std::errc() || ptr != end || !std::isfinite(x))
-    return bad_input("source '" + spec.to_string() + "': option " + key + "='" + value + "' is not a number");
+    return bad_input("source '" + spec.to_string() + "': option " + key + "='" + value +
+                     "' is not a number");
   return x;
 }
 

@@ -23,6 +23,7 @@ struct SourceSpec {
 Result<SourceSpec> parse_source_spec(const std::string& text);
 
 // A number option, with the spec and key named in the error.
-Result<double> spec_number(const SourceSpec& spec, const std::string& key, const std::string& value);
+Result<double> spec_number(const SourceSpec& spec, const std::string& key,
+                           const std::string& value);
 
 }  // namespace gyrocal

@@ -47,7 +47,8 @@ TEST(Geometry, ClockwiseIsANegativeRateAboutUp) {
 TEST(Plan, DefaultIsTheSeedsNineSteps) {
   const Plan plan = default_plan();
   ASSERT_EQ(plan.steps.size(), 9u);
-  const char* ids[] = {"x-z-0", "x-z-30", "x-z-45", "y-x-0", "y-x-30", "y-x-45", "z-y-0", "z-y-30", "z-y-45"};
+  const char* ids[] = {"x-z-0",  "x-z-30", "x-z-45", "y-x-0", "y-x-30",
+                       "y-x-45", "z-y-0",  "z-y-30", "z-y-45"};
   for (size_t i = 0; i < 9; ++i) {
     EXPECT_EQ(plan.steps[i].id, ids[i]);
     EXPECT_EQ(plan.steps[i].duration_s, 20);

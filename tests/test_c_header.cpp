@@ -13,7 +13,9 @@ namespace {
 
 ExportedFit sample_fit() {
   ExportedFit fit;
-  fit.params = {{0.990, 0.967, 0.987}, {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021}, {0.0227, -0.0218, 0.0543}};
+  fit.params = {{0.990, 0.967, 0.987},
+                {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
+                {0.0227, -0.0218, 0.0543}};
   fit.std = ParamVector::Constant(1e-3);
   fit.json = {{"residual", {{"sigma_dps", 0.021}, {"dof", 15}, {"chi2", 14.2}, {"p_value", 0.51}}},
               {"loo_rms_dps", 0.03},
@@ -22,12 +24,16 @@ ExportedFit sample_fit() {
 }
 
 // Integral values among them: the header's constants must stay valid float literals too.
-const std::vector<Eigen::Vector3d> kReadings = {
-    {-198.6, 0.62, 1.6}, {0.1, -193.4, 2.0}, {120.5, -80.25, 150.0}, {0, 0, 0}, {1999.9, -1999.9, 3.3}};
+const std::vector<Eigen::Vector3d> kReadings = {{-198.6, 0.62, 1.6},
+                                                {0.1, -193.4, 2.0},
+                                                {120.5, -80.25, 150.0},
+                                                {0, 0, 0},
+                                                {1999.9, -1999.9, 3.3}};
 
 std::string program() {
   std::ostringstream s;
-  s << "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n  static const float raw[][3] = {\n";
+  s << "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n  static const float "
+       "raw[][3] = {\n";
   s << std::showpoint;
   for (const auto& r : kReadings) s << "    {" << r[0] << "f, " << r[1] << "f, " << r[2] << "f},\n";
   s << "  };\n  unsigned i;\n  for (i = 0; i < sizeof raw / sizeof raw[0]; ++i) {\n"
@@ -54,29 +60,36 @@ void expect_applies_calibration(const std::string& compile_command, const testin
 
 TEST(CHeader, CompilesAsC99AndAppliesTheCorrection) {
   testing::TempDir dir;
-  testing::write_text(dir / "calibration.h", render_c_header(sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim", "default (9 steps)", "s"}));
+  testing::write_text(dir / "calibration.h",
+                      render_c_header(sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim",
+                                                     "default (9 steps)", "s"}));
   testing::write_text(dir / "apply.c", program());
-  expect_applies_calibration(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic -I" +
-                                 dir.path() + " " + dir / "apply.c" + " -o " + dir / "apply",
+  expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
+                                 " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
+                                 dir / "apply.c" + " -o " + dir / "apply",
                              dir);
 }
 
 TEST(CHeader, CompilesAsCxx) {
   testing::TempDir dir;
-  testing::write_text(dir / "calibration.h", render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s"}));
+  testing::write_text(dir / "calibration.h",
+                      render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s"}));
   testing::write_text(dir / "apply.cpp", program());
-  expect_applies_calibration(std::string(GYROCAL_CXX_COMPILER) + " -std=c++11 -Wall -Wextra -Werror -pedantic -I" +
-                                 dir.path() + " " + dir / "apply.cpp" + " -o " + dir / "apply",
+  expect_applies_calibration(std::string(GYROCAL_CXX_COMPILER) +
+                                 " -std=c++11 -Wall -Wextra -Werror -pedantic -I" + dir.path() +
+                                 " " + dir / "apply.cpp" + " -o " + dir / "apply",
                              dir);
 }
 
 TEST(CHeader, HostileStringsCannotEscapeTheComment) {
   testing::TempDir dir;
   const std::string evil = "dev */ #error pwned /* \n#define x \x01\\";
-  testing::write_text(dir / "calibration.h", render_c_header(sample_fit(), {evil, evil, evil, evil, evil}));
+  testing::write_text(dir / "calibration.h",
+                      render_c_header(sample_fit(), {evil, evil, evil, evil, evil}));
   testing::write_text(dir / "apply.c", program());
-  expect_applies_calibration(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic -I" +
-                                 dir.path() + " " + dir / "apply.c" + " -o " + dir / "apply",
+  expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
+                                 " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
+                                 dir / "apply.c" + " -o " + dir / "apply",
                              dir);
   const std::string s = sanitize_for_comment(evil);
   EXPECT_EQ(s.find("*/"), std::string::npos);
@@ -84,7 +97,8 @@ TEST(CHeader, HostileStringsCannotEscapeTheComment) {
 }
 
 TEST(CHeader, StatesUnitsAndUncertainty) {
-  const std::string h = render_c_header(sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s"});
+  const std::string h = render_c_header(
+      sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s"});
   EXPECT_NE(h.find("deg/s"), std::string::npos);
   EXPECT_NE(h.find("sim,seed=1"), std::string::npos);
   EXPECT_NE(h.find("2026-12-12T00:00:00Z"), std::string::npos);

@@ -21,7 +21,8 @@ TEST(CaptureStats, WhiteNoiseGivesTheTextbookStandardError) {
   std::normal_distribution<double> noise(0, 0.2);
   CaptureStats stats({50});
   const int n = 100000;
-  for (int i = 0; i < n; ++i) stats.add(at(i / 50.0, 200 + noise(rng), noise(rng), -5 + noise(rng)));
+  for (int i = 0; i < n; ++i)
+    stats.add(at(i / 50.0, 200 + noise(rng), noise(rng), -5 + noise(rng)));
   const CaptureSummary s = stats.summary();
   EXPECT_EQ(s.n, n);
   EXPECT_NEAR(s.mean_dps.x(), 200, 0.005);

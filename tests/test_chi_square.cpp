@@ -18,7 +18,8 @@ TEST(ChiSquare, MatchesPublishedCriticalValues) {
 }
 
 TEST(ChiSquare, ExactForTwoDegreesOfFreedom) {
-  for (double x : {0.1, 1.0, 5.0, 40.0}) EXPECT_NEAR(chi_square_p_value(x, 2), std::exp(-x / 2), 1e-14);
+  for (double x : {0.1, 1.0, 5.0, 40.0})
+    EXPECT_NEAR(chi_square_p_value(x, 2), std::exp(-x / 2), 1e-14);
 }
 
 TEST(ChiSquare, EdgeCases) {

@@ -20,13 +20,16 @@ using nlohmann::json;
 using testing::run_command;
 using testing::TempDir;
 
-testing::CommandResult gyrocal(const std::string& args) { return run_command(std::string(GYROCAL_BINARY) + " " + args); }
+testing::CommandResult gyrocal(const std::string& args) {
+  return run_command(std::string(GYROCAL_BINARY) + " " + args);
+}
 
 ParamVector theta_of(const json& j, const char* block = nullptr) {
   const json& b = block ? j.at(block) : j;
   ParamVector t;
   for (int i = 0; i < 3; ++i) t[i] = b.at("gain").at(i).get<double>();
-  for (int i = 0; i < 6; ++i) t[3 + i] = b.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
+  for (int i = 0; i < 6; ++i)
+    t[3 + i] = b.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
   for (int i = 0; i < 3; ++i) t[9 + i] = b.at("bias_dps").at(i).get<double>();
   return t;
 }
@@ -34,7 +37,8 @@ ParamVector theta_of(const json& j, const char* block = nullptr) {
 void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
   const ParamVector truth = SimConfig{}.truth.to_vector();
   const ParamVector z = (theta_of(fit) - truth).cwiseQuotient(theta_of(fit, "std"));
-  for (int i = 0; i < kParamCount; ++i) EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
+  for (int i = 0; i < kParamCount; ++i)
+    EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
 }
 
 std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
@@ -55,7 +59,8 @@ std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
 TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
   for (int seed : {1, 2, 3, 4}) {
     TempDir dir;
-    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --session " + dir / "s" + " --json");
+    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --session " +
+                           dir / "s" + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json fit = json::parse(r.out);
     expect_truth_within_4_sigma(fit, "seed " + std::to_string(seed));
@@ -70,8 +75,9 @@ TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
 TEST(Cli, FlippedPlanRecoversTheTruthAndPinsTheBias) {
   TempDir dir;
   for (int seed : {5, 6}) {
-    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --plan " + flipped_plan_file(dir) +
-                           " --session " + dir / ("s" + std::to_string(seed)) + " --json");
+    const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --plan " +
+                           flipped_plan_file(dir) + " --session " +
+                           dir / ("s" + std::to_string(seed)) + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json fit = json::parse(r.out);
     expect_truth_within_4_sigma(fit, "flipped seed " + std::to_string(seed));
@@ -88,7 +94,8 @@ TEST(Cli, WithoutMagnetometerTheNominalRpmIsUsedAndItsUncertaintyCarried) {
   // The turntable runs 0.3 % fast: the gains absorb it, within the 0.5 % rpm uncertainty.
   expect_truth_within_4_sigma(fit, "nominal rpm");
   EXPECT_GT(fit["std"]["gain"][0].get<double>(), 0.004);
-  const auto op = gyrocal("run --source sim,mag=0 --rpm 33.433 --session " + dir / "op" + " --json");
+  const auto op =
+      gyrocal("run --source sim,mag=0 --rpm 33.433 --session " + dir / "op" + " --json");
   ASSERT_EQ(op.exit_code, 0) << op.err;
   EXPECT_EQ(json::parse(op.out)["steps"][0]["rpm_source"], "operator");
 }
@@ -121,7 +128,8 @@ TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
   const std::string plan = flipped_plan_file(dir, 0.5);
   // Half-second steps are too short for a trustworthy fit (exit 3 is fine): what matters is
   // that the interrupted run ends exactly where the unbroken one does.
-  const auto unbroken = gyrocal("run --source sim,seed=8 --plan " + plan + " --session " + dir / "a" + " --json");
+  const auto unbroken =
+      gyrocal("run --source sim,seed=8 --plan " + plan + " --session " + dir / "a" + " --json");
   ASSERT_TRUE(unbroken.exit_code == 0 || unbroken.exit_code == 3) << unbroken.err;
 
   for (int attempt = 0; attempt < 2; ++attempt) {
@@ -132,8 +140,8 @@ TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
       ::freopen(out.c_str(), "w", stdout);
       ::freopen("/dev/null", "w", stderr);
       const std::string source = "sim,seed=8,realtime=1";
-      ::execl(GYROCAL_BINARY, GYROCAL_BINARY, "run", "--source", source.c_str(), "--plan", plan.c_str(), "--session",
-              session.c_str(), static_cast<char*>(nullptr));
+      ::execl(GYROCAL_BINARY, GYROCAL_BINARY, "run", "--source", source.c_str(), "--plan",
+              plan.c_str(), "--session", session.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
     // 18 steps of 0.5 s in real time: kill it somewhere in the middle of a step.
@@ -169,11 +177,13 @@ TEST(Cli, ResumeKeepsThePlanAndSourceAndRedoRecaptures) {
   EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(again.out)));
   const auto redo = gyrocal("run --session " + s + " --redo y-x-30 --json");
   ASSERT_EQ(redo.exit_code, 0) << redo.err;
-  EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(redo.out)));  // the sim is deterministic
+  EXPECT_EQ(theta_of(json::parse(first.out)),
+            theta_of(json::parse(redo.out)));  // the sim is deterministic
 
   auto other_source = gyrocal("run --session " + s + " --source sim,seed=4");
   EXPECT_EQ(other_source.exit_code, 2);
-  EXPECT_NE(other_source.err.find("resume without --source"), std::string::npos) << other_source.err;
+  EXPECT_NE(other_source.err.find("resume without --source"), std::string::npos)
+      << other_source.err;
   auto other_plan = gyrocal("run --session " + s + " --plan " + flipped_plan_file(dir));
   EXPECT_EQ(other_plan.exit_code, 2);
   EXPECT_NE(other_plan.err.find("resume without --plan"), std::string::npos) << other_plan.err;
@@ -186,7 +196,8 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
   TempDir dir;
   const auto sim = gyrocal("run --source sim,seed=2 --session " + dir / "a" + " --json");
   ASSERT_EQ(sim.exit_code, 0);
-  const auto replay = gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
+  const auto replay =
+      gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
   ASSERT_EQ(replay.exit_code, 0) << replay.err;
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
@@ -201,14 +212,16 @@ struct Corruption {
 
 TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   TempDir dir;
-  ASSERT_EQ(gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  ASSERT_EQ(
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
   auto line_start = [](const std::string& t, int line) {
     size_t p = 0;
     for (int i = 1; i < line; ++i) p = t.find('\n', p) + 1;
     return p;
   };
   const std::vector<Corruption> cases = {
-      {"missing-column", [](const std::string& t) { return "t,gx,gy" + t.substr(t.find('\n')); }, "y-x-30.csv:1: missing column 'gz'"},
+      {"missing-column", [](const std::string& t) { return "t,gx,gy" + t.substr(t.find('\n')); },
+       "y-x-30.csv:1: missing column 'gz'"},
       {"not-a-number",
        [&](const std::string& t) {
          std::string s = t;
@@ -282,9 +295,12 @@ TEST(Cli, ExportsJsonAndAHeaderThatCompiles) {
   EXPECT_EQ(theta_of(json::parse(j.out)), theta_of(json::parse(run.out)));
   const auto h = gyrocal("export --session " + dir / "s" + " --format header -o " + dir / "cal.h");
   ASSERT_EQ(h.exit_code, 0) << h.err;
-  testing::write_text(dir / "use.c", "#include \"cal.h\"\nint main(void) { float w[3] = {1, 2, 3}; gyrocal_apply(w, w); return w[0] > 0 ? 0 : 1; }\n");
-  const auto cc = run_command(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic " +
-                              dir / "use.c" + " -o " + dir / "use");
+  testing::write_text(dir / "use.c",
+                      "#include \"cal.h\"\nint main(void) { float w[3] = {1, 2, 3}; "
+                      "gyrocal_apply(w, w); return w[0] > 0 ? 0 : 1; }\n");
+  const auto cc =
+      run_command(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic " +
+                  dir / "use.c" + " -o " + dir / "use");
   EXPECT_EQ(cc.exit_code, 0) << cc.err;
   const auto no_fit = gyrocal("export --session " + dir / "none");
   EXPECT_EQ(no_fit.exit_code, 2);

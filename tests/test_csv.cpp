@@ -92,7 +92,8 @@ TEST(Csv, AbandonedWriterLeavesNothing) {
 
 TEST(Csv, ToleratesCommentsBlankLinesExtraColumnsAndCrlf) {
   TempDir dir;
-  write_text(dir / "a.csv", "# recorded on the bench\r\nt, gx ,gy,gz,board\r\n\r\n0,1,2,3,A\r\n0.5,4,5,6,B\r\n");
+  write_text(dir / "a.csv",
+             "# recorded on the bench\r\nt, gx ,gy,gz,board\r\n\r\n0,1,2,3,A\r\n0.5,4,5,6,B\r\n");
   auto r = CsvSampleReader::open(dir / "a.csv");
   ASSERT_TRUE(r.ok()) << r.error().message;
   std::vector<Sample> s(4);
@@ -146,16 +147,18 @@ TEST_P(CsvErrors, NameFileLineAndColumn) {
 
 INSTANTIATE_TEST_SUITE_P(
     BadInput, CsvErrors,
-    ::testing::Values(BadCase{"", "empty"},                                                   //
-                      BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},                 //
-                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
-                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,nan,3\n", ":3: column 'gy' (field 3): 'nan'"},
-                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,,3\n", ":3: column 'gy'"},
-                      BadCase{"t,gx,gy,gz\n0,1,2,3\n0.2,1,2,3\n0.1,1,2,3\n", ":4: column 't': time goes backwards"},
-                      BadCase{"t,gx,gy,gz\n0,1,2\n", ":2: 3 fields, but the header has 4"},
-                      BadCase{"t,gx,gy,gz\n0,1,2,3,4\n", ":2: more fields"},
-                      BadCase{"t,gx,gy,gz,mx,my\n0,1,2,3,4,5\n", "magnetometer needs all three"},
-                      BadCase{"t,gx,gx,gy,gz\n", "appears twice"}));
+    ::testing::Values(
+        BadCase{"", "empty"},                                    //
+        BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},  //
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,nan,3\n", ":3: column 'gy' (field 3): 'nan'"},
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,,3\n", ":3: column 'gy'"},
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n0.2,1,2,3\n0.1,1,2,3\n",
+                ":4: column 't': time goes backwards"},
+        BadCase{"t,gx,gy,gz\n0,1,2\n", ":2: 3 fields, but the header has 4"},
+        BadCase{"t,gx,gy,gz\n0,1,2,3,4\n", ":2: more fields"},
+        BadCase{"t,gx,gy,gz,mx,my\n0,1,2,3,4,5\n", "magnetometer needs all three"},
+        BadCase{"t,gx,gx,gy,gz\n", "appears twice"}));
 
 }  // namespace
 }  // namespace gyrocal

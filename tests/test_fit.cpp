@@ -13,7 +13,8 @@
 namespace gyrocal {
 namespace {
 
-const CalibrationParams kTruth{{0.990, 0.967, 0.987}, {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
+const CalibrationParams kTruth{{0.990, 0.967, 0.987},
+                               {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
                                {0.0227, -0.0218, 0.0543}};
 
 struct Bench {
@@ -24,7 +25,8 @@ struct Bench {
 };
 
 // Observations a perfect procedure would make of kTruth, with the stated errors drawn at random.
-std::vector<FitObservation> observe(const Plan& plan, const Bench& bench, const CalibrationParams& truth = kTruth) {
+std::vector<FitObservation> observe(const Plan& plan, const Bench& bench,
+                                    const CalibrationParams& truth = kTruth) {
   std::mt19937_64 rng(bench.seed);
   std::normal_distribution<double> normal;
   std::vector<FitObservation> out;
@@ -36,7 +38,8 @@ std::vector<FitObservation> observe(const Plan& plan, const Bench& bench, const 
     o.rate_about_up_dps = nominal_rate_about_up_dps(plan, step);
     o.rate_std_dps = step.role == StepRole::kStatic ? 0 : bench.rate_std_dps;
     const double true_rate = o.rate_about_up_dps + o.rate_std_dps * normal(rng);
-    const Eigen::Vector3d axis = o.up.cross(Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
+    const Eigen::Vector3d axis =
+        o.up.cross(Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
     const Eigen::Vector3d u_true =
         Eigen::AngleAxisd(bench.placement_deg * std::numbers::pi / 180 * normal(rng), axis) * o.up;
     o.sem_dps = Eigen::Vector3d::Constant(bench.sem_dps);
@@ -89,7 +92,8 @@ TEST(Fit, ParametersLieWithinTheirReportedUncertainty) {
     bench.rate_std_dps = 0.02;
     const auto report = fit_calibration(observe(flipped_plan(), bench), options_for(bench));
     ASSERT_TRUE(report.ok());
-    const ParamVector z = (report->params.to_vector() - kTruth.to_vector()).cwiseQuotient(report->std);
+    const ParamVector z =
+        (report->params.to_vector() - kTruth.to_vector()).cwiseQuotient(report->std);
     EXPECT_LT(z.cwiseAbs().maxCoeff(), 4.5) << "seed " << seed;
     sum2 += z.squaredNorm();
     count += kParamCount;
@@ -126,7 +130,8 @@ TEST(Fit, ClosedFormAndNloptAgree) {
   ASSERT_TRUE(b.ok()) << b.error().message;
   const ParamVector ta = a->params.to_vector(), tb = b->params.to_vector();
   for (int i = 0; i < kParamCount; ++i)
-    EXPECT_LE(std::abs(ta[i] - tb[i]), 1e-8 * std::max(std::abs(ta[i]), a->std[i])) << kParamNames[i];
+    EXPECT_LE(std::abs(ta[i] - tb[i]), 1e-8 * std::max(std::abs(ta[i]), a->std[i]))
+        << kParamNames[i];
   EXPECT_NEAR(a->chi2, b->chi2, 1e-8 * a->chi2);
 }
 
@@ -145,7 +150,8 @@ TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
       up[i] += h;
       down[i] -= h;
       const double fd = (detail::robust_objective(obs, up, loss, 1.345, nullptr) -
-                         detail::robust_objective(obs, down, loss, 1.345, nullptr)) / (2 * h);
+                         detail::robust_objective(obs, down, loss, 1.345, nullptr)) /
+                        (2 * h);
       EXPECT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << kParamNames[i];
     }
   }
@@ -159,7 +165,8 @@ TEST(Fit, PredictionJacobianMatchesFiniteDifferences) {
     up[i] += 1e-7;
     down[i] -= 1e-7;
     const Eigen::Vector3d fd = (apply_model(CalibrationParams::from_vector(up), w) -
-                                apply_model(CalibrationParams::from_vector(down), w)) / 2e-7;
+                                apply_model(CalibrationParams::from_vector(down), w)) /
+                               2e-7;
     EXPECT_LT((j.col(i) - fd).norm(), 1e-5) << kParamNames[i];
   }
 }
@@ -251,7 +258,8 @@ TEST(Fit, SharedRateUncertaintyWidensOnlyTheGains) {
   const auto a = fit_calibration(observations);
   const auto b = fit_calibration(observations, shared);
   ASSERT_TRUE(a.ok() && b.ok());
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(b->std[i], std::hypot(a->std[i], 0.005 * a->params.gain[i]), 1e-12);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(b->std[i], std::hypot(a->std[i], 0.005 * a->params.gain[i]), 1e-12);
   for (int i = 3; i < 12; ++i) EXPECT_EQ(b->std[i], a->std[i]);
 }
 

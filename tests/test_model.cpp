@@ -28,7 +28,8 @@ TEST(Model, DecompositionInvertsTheSensitivityMatrixExactly) {
 
 TEST(Model, CorrectionIsTheInverseOfSensitivity) {
   const CalibrationParams p = sample_params();
-  EXPECT_LT((correction_matrix(p) * sensitivity_matrix(p) - Eigen::Matrix3d::Identity()).norm(), 1e-14);
+  EXPECT_LT((correction_matrix(p) * sensitivity_matrix(p) - Eigen::Matrix3d::Identity()).norm(),
+            1e-14);
   const Eigen::Vector3d w(-120.5, 33.0, 160.25);
   EXPECT_LT((calibrate(p, apply_model(p, w)) - w).norm(), 1e-12);
 }

@@ -64,21 +64,24 @@ class PlanErrors : public ::testing::TestWithParam<BadPlan> {};
 TEST_P(PlanErrors, NameTheLineAndTheFix) {
   auto plan = parse_plan(GetParam().text, "my.toml");
   ASSERT_FALSE(plan.ok());
-  EXPECT_NE(plan.error().message.find(GetParam().expected), std::string::npos) << plan.error().message;
+  EXPECT_NE(plan.error().message.find(GetParam().expected), std::string::npos)
+      << plan.error().message;
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Bad, PlanErrors,
     ::testing::Values(
-        BadPlan{"name = \"x\"\n[turntable]\nrmp = 33\n", "my.toml:3: unknown key 'rmp' in [turntable]"},
-        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"q\"\nsecondary = \"x\"\n", "my.toml:3: principal 'q' is not one of"},
+        BadPlan{"name = \"x\"\n[turntable]\nrmp = 33\n",
+                "my.toml:3: unknown key 'rmp' in [turntable]"},
+        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"q\"\nsecondary = \"x\"\n",
+                "my.toml:3: principal 'q' is not one of"},
         BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\n", "needs secondary"},
         BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"z\"\ntilt_deg = \"30\"\n",
                 "my.toml:5: tilt_deg must be a number"},
-        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"z\"\nrole = \"calib\"\n", "role 'calib'"},
+        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"z\"\nrole = \"calib\"\n",
+                "role 'calib'"},
         BadPlan{"[turntable]\ndirection = \"left\"\n", "direction 'left' is not cw or ccw"},
-        BadPlan{"name = \"x\"\n", "the plan has no steps"},
-        BadPlan{"name = \n", "my.toml:1:"},
+        BadPlan{"name = \"x\"\n", "the plan has no steps"}, BadPlan{"name = \n", "my.toml:1:"},
         BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"x\"\n", "perpendicular"}));
 
 TEST(PlanFile, MissingFileIsNamed) {

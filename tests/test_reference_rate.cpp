@@ -13,7 +13,8 @@ namespace gyrocal {
 namespace {
 
 // A field fixed in the world, seen from a body turning at `rate_dps` about `up` (sensor frame).
-std::optional<MagnetometerRate> spin(const Eigen::Vector3d& up, double rate_dps, double seconds, double noise,
+std::optional<MagnetometerRate> spin(const Eigen::Vector3d& up, double rate_dps, double seconds,
+                                     double noise,
                                      const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> n(0, noise);
@@ -22,7 +23,8 @@ std::optional<MagnetometerRate> spin(const Eigen::Vector3d& up, double rate_dps,
   for (int i = 0; i < static_cast<int>(seconds * 50); ++i) {
     const double t = i / 50.0;
     // The body turned by rate·t about up, so the field turned by −rate·t in the body frame.
-    const Eigen::Vector3d m = Eigen::AngleAxisd(-rate_dps * t * std::numbers::pi / 180, up.normalized()) * field;
+    const Eigen::Vector3d m =
+        Eigen::AngleAxisd(-rate_dps * t * std::numbers::pi / 180, up.normalized()) * field;
     estimator.add(t, m + offset + Eigen::Vector3d(n(rng), n(rng), n(rng)));
   }
   return estimator.estimate();
@@ -64,7 +66,7 @@ TEST(MagnetometerRate, SaysWhyWhenItCannot) {
   for (int i = 0; i < 10; ++i) short_one.add(i, Eigen::Vector3d::Ones());
   EXPECT_FALSE(short_one.estimate(&why));
   EXPECT_NE(why.find("fewer"), std::string::npos);
-  EXPECT_FALSE(spin(Eigen::Vector3d::UnitZ(), 10, 20, 0.1));  // 200° in all: less than a turn
+  EXPECT_FALSE(spin(Eigen::Vector3d::UnitZ(), 10, 20, 0.1));   // 200° in all: less than a turn
   EXPECT_FALSE(spin(Eigen::Vector3d::UnitZ(), -200, 20, 30));  // field lost in noise
 }
 
@@ -101,10 +103,12 @@ TEST(ReferenceRate, PrefersMagnetometerThenOperatorThenNominal) {
 TEST(ReferenceRate, SharedUncertaintyOnlyForNonMeasuredRates) {
   const Plan plan = default_plan();
   std::vector<CapturedStep> steps;
-  for (const Step& s : plan.steps) steps.push_back({&s, {}, {-200, 0.01, RateSource::kMagnetometer}});
+  for (const Step& s : plan.steps)
+    steps.push_back({&s, {}, {-200, 0.01, RateSource::kMagnetometer}});
   EXPECT_EQ(fit_options_for(plan, steps).shared_rate_rel_std, 0.0);
   steps[3].reference.source = RateSource::kNominal;
-  EXPECT_NEAR(fit_options_for(plan, steps).shared_rate_rel_std, plan.turntable.rpm_std_pct / 100, 1e-15);
+  EXPECT_NEAR(fit_options_for(plan, steps).shared_rate_rel_std, plan.turntable.rpm_std_pct / 100,
+              1e-15);
   EXPECT_EQ(make_observation(*steps[3].step, {}, steps[3].reference).rate_std_dps, 0.0);
   EXPECT_EQ(make_observation(*steps[0].step, {}, steps[0].reference).rate_std_dps, 0.01);
 }

@@ -5,6 +5,7 @@
 #include "core/capture_stats.hpp"
 #include "core/geometry.hpp"
 #include "core/reference_rate.hpp"
+#include "io/random.hpp"
 #include "io/sim_config.hpp"
 #include "io/sim_source.hpp"
 #include "test_support.hpp"
@@ -71,7 +72,8 @@ TEST(SimSource, MagnetometerShowsThePlatterRate) {
   const auto r = e.estimate();
   ASSERT_TRUE(r);
   double mean_rate = 0;
-  for (const auto& s : samples) mean_rate += sim.platter_rate_dps(s.t_s) / static_cast<double>(samples.size());
+  for (const auto& s : samples)
+    mean_rate += sim.platter_rate_dps(s.t_s) / static_cast<double>(samples.size());
   EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
   EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
 }
@@ -99,7 +101,9 @@ TEST(SimSource, StaticStepsDoNotTurn) {
 
 TEST(SimConfig, SpecKeysOverrideTheFile) {
   testing::TempDir dir;
-  testing::write_text(dir / "bench.toml", "noise = 0.05\nkx = 1.01\nseed = 9\ntruncate = true\n[tilt]\n\"x-z-45\" = 40\n");
+  testing::write_text(
+      dir / "bench.toml",
+      "noise = 0.05\nkx = 1.01\nseed = 9\ntruncate = true\n[tilt]\n\"x-z-45\" = 40\n");
   auto spec = parse_source_spec("sim,config=" + dir / "bench.toml" + ",kx=1.02");
   ASSERT_TRUE(spec.ok());
   auto c = sim_config_from_spec(*spec);
@@ -113,7 +117,40 @@ TEST(SimConfig, SpecKeysOverrideTheFile) {
   auto bad = parse_source_spec("sim,config=" + dir / "bad.toml");
   auto e = sim_config_from_spec(*bad);
   ASSERT_FALSE(e.ok());
-  EXPECT_NE(e.error().message.find("bad.toml:2: unknown sim option 'noize'"), std::string::npos) << e.error().message;
+  EXPECT_NE(e.error().message.find("bad.toml:2: unknown sim option 'noize'"), std::string::npos)
+      << e.error().message;
+}
+
+}  // namespace
+}  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(Random, NormalDeviatesHaveTheNormalMomentsAndTails) {
+  Random rng(42);
+  const int n = 2000000;
+  double sum = 0, sum2 = 0, sum4 = 0;
+  int beyond_2 = 0, beyond_tail = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.normal();
+    sum += x;
+    sum2 += x * x;
+    sum4 += x * x * x * x;
+    beyond_2 += std::abs(x) > 2;
+    beyond_tail += x > 3.6;  // inside the ziggurat's tail region (r ≈ 3.44)
+  }
+  EXPECT_NEAR(sum / n, 0, 0.003);
+  EXPECT_NEAR(sum2 / n, 1, 0.004);
+  EXPECT_NEAR(sum4 / n, 3, 0.03);
+  EXPECT_NEAR(beyond_2 / double(n), 0.0455003, 0.0006);
+  EXPECT_NEAR(beyond_tail / double(n), 1.59109e-4, 3e-5);
+}
+
+TEST(Random, IsDeterministicForASeed) {
+  Random a(7), b(7), c(8);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.normal(), b.normal());
+  EXPECT_NE(a.next(), c.next());
 }
 
 }  // namespace
