@@ -34,6 +34,7 @@ find_package(tomlplusplus 3 REQUIRED)
 
 # core: the mathematics. Pure: Eigen and NLopt only, no files, terminal, clock or globals.
 add_library(gyrocal_core STATIC
+  core/allan.cpp
   core/axis.cpp
   core/capture_stats.cpp
   core/chi_square.cpp
@@ -45,6 +46,7 @@ add_library(gyrocal_core STATIC
   core/observations.cpp
   core/plan.cpp
   core/reference_rate.cpp
+  core/sample_timing.cpp
 )
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)
@@ -56,7 +58,9 @@ add_library(gyrocal_io STATIC
   io/csv_reader.cpp
   io/csv_writer.cpp
   io/fit_json.cpp
+  io/noise_export.cpp
   io/plan_file.cpp
+  io/rate_log.cpp
   io/replay_source.cpp
   io/session_store.cpp
   io/sim_config.cpp

@@ -4,15 +4,21 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
+#include "core/allan.hpp"
 #include "io/atomic_file.hpp"
 #include "io/c_header.hpp"
 #include "io/fit_json.hpp"
+#include "io/noise_export.hpp"
 #include "io/plan_file.hpp"
+#include "io/rate_log.hpp"
 
 namespace gyrocal {
 
@@ -120,6 +126,10 @@ int command_export(const std::string& dir, const std::string& format, const std:
   if (!session) return fail(session.error());
   auto fit = fit_from_json(session->data().fit);
   if (!fit) return fail(fit.error());
+  if (!fit->json.value("trustworthy", false))
+    std::cerr
+        << "gyrocal: warning: exporting a fit that is not trustworthy (see `gyrocal fit --session "
+        << dir << "`)\n";
   std::string text;
   if (format == "json") {
     text = fit->json.dump(2) + "\n";
@@ -136,6 +146,74 @@ int command_export(const std::string& dir, const std::string& format, const std:
   Status written = write_file_atomic(output, text);
   if (!written) return fail(written.error());
   std::cerr << "wrote " << output << "\n";
+  return kExitOk;
+}
+
+Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, double rate_hz) {
+  if (text == "octave") return cluster_sizes(n, TauSpacing::kOctave);
+  if (text == "decade") return cluster_sizes(n, TauSpacing::kDecade);
+  if (text == "all") return cluster_sizes(n, TauSpacing::kAll);
+  std::vector<int64_t> m;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma - start);
+    double tau = 0;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), tau);
+    if (ec != std::errc() || ptr != item.data() + item.size() || !(tau > 0))
+      return bad_input("--taus: '" + item +
+                       "' is not a positive number of seconds (or use octave, decade, all)");
+    const auto k = static_cast<int64_t>(std::llround(tau * rate_hz));
+    if (k >= 1 && 2 * k <= n && (m.empty() || m.back() != k)) m.push_back(k);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  std::sort(m.begin(), m.end());
+  m.erase(std::unique(m.begin(), m.end()), m.end());
+  if (m.empty())
+    return bad_input("--taus: none of the taus fits the record (from 1/rate to half its length)");
+  return m;
+}
+
+struct NoiseArgs {
+  std::string file;
+  std::optional<double> rate_hz;
+  std::string taus = "octave";
+  bool json = false;
+  std::string kalibr;
+};
+
+int command_noise(const NoiseArgs& args) {
+  auto log = load_rate_log(args.file, args.rate_hz);
+  if (!log) return fail(log.error());
+  const int64_t n = log->n;
+  auto sizes = parse_taus(args.taus, n, log->rate_hz);
+  if (!sizes) return fail(sizes.error());
+  NoiseReport report;
+  report.file = args.file;
+  report.rate_hz = log->rate_hz;
+  report.n = n;
+  report.duration_s = log->duration_s;
+  report.gaps = log->gaps;
+  if (log->duration_s < 3 * 3600)
+    report.warnings.push_back(
+        fmt::format("the record is {:.2g} h long: noise-model fits usually want 3 h or more (bias "
+                    "instability and rate random "
+                    "walk show only at long taus)",
+                    log->duration_s / 3600));
+  if (log->gaps > 0)
+    report.warnings.push_back(fmt::format(
+        "{} samples are missing: the Allan deviation assumes an even record", log->gaps));
+  for (int a = 0; a < 3; ++a)
+    report.axes[a] = analyse_axis_noise(log->sums[a], log->rate_hz, *sizes);
+  if (!args.kalibr.empty()) {
+    Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
+    if (!written) return fail(written.error());
+  }
+  if (args.json)
+    std::cout << noise_to_json(report).dump(2) << "\n";
+  else
+    std::cout << noise_to_text(report);
   return kExitOk;
 }
 
@@ -186,6 +264,19 @@ int run_cli(int argc, char** argv) {
       ->capture_default_str();
   export_cmd->add_option("-o,--output", export_output, "output file (default: standard output)");
 
+  NoiseArgs noise;
+  auto* noise_cmd =
+      app.add_subcommand("noise", "Allan deviation and noise terms of a rate log (the IMU still)");
+  noise_cmd->add_option("file", noise.file, "CSV with gx,gy,gz (and t, unless --rate is given)")
+      ->required();
+  noise_cmd->add_option("--rate", noise.rate_hz, "sample rate, Hz (default: from the t column)");
+  noise_cmd
+      ->add_option("--taus", noise.taus,
+                   "octave, decade, all, or a list of taus in seconds: 0.1,1,10")
+      ->capture_default_str();
+  noise_cmd->add_flag("--json", noise.json, "print JSON (docs/noise.md)");
+  noise_cmd->add_option("--kalibr", noise.kalibr, "also write a Kalibr imu.yaml here");
+
   std::string plan_arg = "default";
   auto* plan_cmd = app.add_subcommand("plan", "plans");
   plan_cmd->require_subcommand(1);
@@ -202,6 +293,7 @@ int run_cli(int argc, char** argv) {
   if (fit_cmd->parsed()) return command_fit(fit_session_dir, fit_choice, fit_json);
   if (export_cmd->parsed()) return command_export(export_session, export_format, export_output);
   if (plan_show->parsed()) return command_plan_show(plan_arg);
+  if (noise_cmd->parsed()) return command_noise(noise);
   return kExitBadInput;
 }
 

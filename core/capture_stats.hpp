@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "core/sample.hpp"
+#include "core/sample_timing.hpp"
 
 namespace gyrocal {
 
@@ -79,23 +80,16 @@ class CaptureStats {
   explicit CaptureStats(const CaptureOptions& options = {}, const Channels& channels = {});
   void add(const Sample& s);
   CaptureSummary summary() const;
-  int64_t count() const { return n_; }
+  int64_t count() const { return timing_.count(); }
 
  private:
-  void count_gap(double dt);
-
   CaptureOptions options_;
   Channels channels_;
   std::array<BlockingSem, 3> gyro_{};
   std::array<RunningStats, 3> accel_{};
   RunningStats temp_;
   std::array<int64_t, 3> saturated_{0, 0, 0};
-  int64_t n_ = 0;
-  double t_first_ = 0, t_last_ = 0;
-  double nominal_dt_ = 0;
-  std::array<double, 15> first_dts_{};
-  int first_dt_count_ = 0;
-  int64_t gaps_ = 0;
+  SampleTiming timing_;
 };
 
 }  // namespace gyrocal

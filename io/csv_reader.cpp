@@ -1,5 +1,6 @@
 #include "io/csv_reader.hpp"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -17,6 +18,14 @@ std::string trim(std::string s) {
   const auto first = s.find_first_not_of(" \t\"");
   const auto last = s.find_last_not_of(" \t\"\r");
   return first == std::string::npos ? "" : s.substr(first, last - first + 1);
+}
+
+// Column names match whatever their case: "GX" and "Temp" are gx and temp.
+bool same_name(const std::string& a, const char* b) {
+  size_t i = 0;
+  for (; i < a.size() && b[i]; ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != b[i]) return false;
+  return i == a.size() && !b[i];
 }
 }  // namespace
 
@@ -58,6 +67,7 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
     const size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
     end_ += got;
+    bytes_read_ += got;
     if (got == 0) eof_ = true;
   }
 }
@@ -82,7 +92,7 @@ Status CsvSampleReader::parse_header() {
   bool present[kColumnCount] = {};
   for (size_t f = 0; f < field_count_; ++f) {
     for (int c = 0; c < kColumnCount; ++c) {
-      if (header_[f] != kColumnNames[c]) continue;
+      if (!same_name(header_[f], kColumnNames[c])) continue;
       if (present[c]) return at_line("column '" + header_[f] + "' appears twice");
       present[c] = true;
       field_column_[f] = c;

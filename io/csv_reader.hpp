@@ -30,6 +30,8 @@ class CsvSampleReader {
   const Channels& channels() const { return channels_; }
   const std::string& path() const { return path_; }
   int64_t rows() const { return rows_; }
+  // Bytes of the file consumed so far (lines handed out), for progress and size estimates.
+  uint64_t bytes_consumed() const { return bytes_read_ - (end_ - begin_); }
 
  private:
   enum Column : int { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMx, kMy, kMz, kTemp, kColumnCount };
@@ -50,6 +52,7 @@ class CsvSampleReader {
   std::vector<char> buffer_;
   size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
+  uint64_t bytes_read_ = 0;
   int64_t line_ = 0, rows_ = 0;
   std::vector<int> field_column_;  // for each field of a row: which Column, or −1
   std::vector<std::string> header_;

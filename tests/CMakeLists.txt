@@ -2,6 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(GYROCAL_UNIT_TESTS
+  test_allan
   test_axis_geometry
   test_capture_stats
   test_chi_square
@@ -21,7 +22,7 @@ foreach(name ${GYROCAL_UNIT_TESTS})
 endforeach()
 
 # Tests that run the real binary and, for the header, the real C and C++ compilers.
-foreach(name test_cli test_c_header)
+foreach(name test_cli test_c_header test_noise_cli)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

@@ -92,8 +92,9 @@ TEST(Csv, AbandonedWriterLeavesNothing) {
 
 TEST(Csv, ToleratesCommentsBlankLinesExtraColumnsAndCrlf) {
   TempDir dir;
-  write_text(dir / "a.csv",
-             "# recorded on the bench\r\nt, gx ,gy,gz,board\r\n\r\n0,1,2,3,A\r\n0.5,4,5,6,B\r\n");
+  write_text(
+      dir / "a.csv",
+      "# recorded on the bench\r\nT, GX ,gy,\"gz\",board\r\n\r\n0,1,2,3,A\r\n0.5,4,5,6,B\r\n");
   auto r = CsvSampleReader::open(dir / "a.csv");
   ASSERT_TRUE(r.ok()) << r.error().message;
   std::vector<Sample> s(4);

@@ -1,0 +1,32 @@
+// The noise analysis as JSON (docs/noise.md) and as a Kalibr imu.yaml.
+#pragma once
+
+#include <array>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/allan.hpp"
+
+namespace gyrocal {
+
+struct NoiseReport {
+  std::string file;
+  double rate_hz = 0;
+  int64_t n = 0;
+  double duration_s = 0;
+  int64_t gaps = 0;
+  std::array<AxisNoise, 3> axes;
+  std::vector<std::string> warnings;
+};
+
+// Unit conversions of the IEEE 952 amplitudes (rate unit °/s) to the usual gyro figures.
+double arw_deg_per_sqrt_h(double white_dps_sqrt_s);        // N · 60
+double bias_instability_deg_per_h(double b_dps);           // B · 3600
+double rrw_deg_per_h_per_sqrt_h(double k_dps_per_sqrt_s);  // K · 3600 · 60
+
+nlohmann::json noise_to_json(const NoiseReport& report);
+std::string noise_to_text(const NoiseReport& report);
+// Kalibr's continuous-time gyroscope noise (rad/s/√Hz, rad/s²/√Hz), the worst axis.
+std::string kalibr_imu_yaml(const NoiseReport& report);
+
+}  // namespace gyrocal

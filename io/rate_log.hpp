@@ -1,0 +1,26 @@
+// A whole rate log, for the noise analysis, kept as what the Allan deviation needs: per axis
+// the running sums S_k = Σ_{i<k} (y_i − y_0) (°/s · samples, k = 0..n; see core/allan.hpp), its
+// sample rate (given, or measured from t) and its missing samples. One array per axis, filled
+// as the CSV (docs/csv.md) is read.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/result.hpp"
+
+namespace gyrocal {
+
+struct RateLog {
+  std::array<std::vector<double>, 3> sums;
+  int64_t n = 0;  // rate samples
+  double rate_hz = 0;
+  double duration_s = 0;
+  int64_t gaps = 0;
+};
+
+Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rate_hz);
+
+}  // namespace gyrocal

@@ -1,0 +1,95 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/allan.hpp"
+#include "core/chi_square.hpp"
+#include "io/random.hpp"
+
+namespace gyrocal {
+namespace {
+
+// NIST SP 1065 §12.4: the 1000-point test data set, white FM from the prime-modulus generator
+// n_{i+1} = 16807·n_i mod 2147483647, n_0 = 1234567890, y_i = n_i / 2147483647, τ0 = 1 s.
+std::vector<double> nist_1000_point() {
+  std::vector<double> y;
+  uint64_t n = 1234567890;
+  for (int i = 0; i < 1000; ++i) {
+    y.push_back(static_cast<double>(n) / 2147483647.0);
+    n = (16807 * n) % 2147483647;
+  }
+  return y;
+}
+
+TEST(Allan, MatchesNistSp1065ReferenceValues) {
+  const auto curve = overlapping_allan_deviation(nist_1000_point(), 1.0, {1, 10, 100});
+  ASSERT_EQ(curve.size(), 3u);
+  // SP 1065 Table 31 (overlapping Allan deviation of the 1000-point set).
+  EXPECT_NEAR(curve[0].adev, 2.922319e-01, 5e-7);
+  EXPECT_NEAR(curve[1].adev, 9.159953e-02, 5e-8);
+  EXPECT_NEAR(curve[2].adev, 3.241343e-02, 5e-8);
+  EXPECT_EQ(curve[1].tau_s, 10);
+  for (const auto& p : curve) {
+    EXPECT_LT(p.ci_low, p.adev);
+    EXPECT_GT(p.ci_high, p.adev);
+  }
+}
+
+TEST(Allan, ConfidenceIntervalsCoverTheTruth) {
+  // White noise of density 0.01 /√Hz at 100 Hz: σ(τ) = 0.01/√τ. The 68 % interval must hold
+  // the truth about 68 % of the time.
+  int inside = 0, total = 0;
+  for (uint64_t seed = 1; seed <= 30; ++seed) {
+    Random rng(seed);
+    std::vector<double> y(20000);
+    for (double& v : y) v = 0.01 * std::sqrt(100.0) * rng.normal();
+    for (const auto& p : overlapping_allan_deviation(y, 100, {1, 4, 16, 64, 256, 1024})) {
+      const double truth = 0.01 / std::sqrt(p.tau_s);
+      inside += p.ci_low <= truth && truth <= p.ci_high;
+      ++total;
+    }
+  }
+  EXPECT_GT(inside, 0.58 * total);
+  EXPECT_LT(inside, 0.80 * total);
+}
+
+TEST(Allan, ClusterSizes) {
+  EXPECT_EQ(cluster_sizes(100, TauSpacing::kOctave), (std::vector<int64_t>{1, 2, 4, 8, 16, 32}));
+  EXPECT_EQ(cluster_sizes(250, TauSpacing::kDecade),
+            (std::vector<int64_t>{1, 2, 5, 10, 20, 50, 100}));
+  EXPECT_EQ(cluster_sizes(9, TauSpacing::kAll), (std::vector<int64_t>{1, 2, 3, 4}));
+}
+
+TEST(Allan, ChiSquareQuantileInvertsTheDistribution) {
+  EXPECT_NEAR(chi_square_quantile(0.95, 1), 3.841459, 1e-5);
+  EXPECT_NEAR(chi_square_quantile(0.05, 15), 7.260944, 1e-5);
+  EXPECT_NEAR(chi_square_quantile(0.5, 2), 2 * std::log(2.0), 1e-9);
+}
+
+TEST(NoiseTerms, RecoversWhiteNoiseAndRateRandomWalk) {
+  // One hour at 100 Hz: white noise 0.005 °/s/√Hz and a bias random walk 2e-4 °/s/√s.
+  const double rate_hz = 100, density = 0.005, walk = 2e-4;
+  int within = 0;
+  const int runs = 6;
+  for (uint64_t seed = 1; seed <= runs; ++seed) {
+    Random rng(seed);
+    std::vector<double> y(360000);
+    double bias = 0;
+    for (double& v : y) {
+      bias += walk / std::sqrt(rate_hz) * rng.normal();
+      v = bias + density * std::sqrt(rate_hz) * rng.normal();
+    }
+    const auto curve = overlapping_allan_deviation(
+        y, rate_hz, cluster_sizes(static_cast<int64_t>(y.size()), TauSpacing::kOctave));
+    const auto terms = fit_noise_terms(curve);
+    ASSERT_TRUE(terms.ok()) << terms.error().message;
+    EXPECT_NEAR(terms->white, density, 0.05 * density) << "seed " << seed;
+    within += std::abs(terms->rate_random_walk - walk) <= 3 * terms->rate_random_walk_std;
+    EXPECT_GT(terms->rate_random_walk_std, 0);
+  }
+  EXPECT_GE(within, runs - 1);
+}
+
+}  // namespace
+}  // namespace gyrocal

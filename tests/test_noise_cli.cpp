@@ -1,0 +1,92 @@
+// `gyrocal noise` end to end: a simulated still record written as CSV, analysed by the binary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/random.hpp"
+#include "test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+using nlohmann::json;
+
+testing::CommandResult gyrocal(const std::string& args) {
+  return testing::run_command(std::string(GYROCAL_BINARY) + " " + args);
+}
+
+// Two hours at 50 Hz: white noise 0.01 °/s/√Hz and a bias random walk 1e-4 °/s/√s.
+void write_still_record(const std::string& path, bool with_time) {
+  std::ofstream out(path);
+  out << (with_time ? "t,gx,gy,gz\n" : "gx,gy,gz\n");
+  Random rng(5);
+  const double fs = 50;
+  double bias[3] = {0.2, -0.1, 0.05};
+  for (int i = 0; i < 2 * 3600 * 50; ++i) {
+    if (with_time) out << i / fs << ',';
+    for (int a = 0; a < 3; ++a) {
+      bias[a] += 1e-4 / std::sqrt(fs) * rng.normal();
+      out << bias[a] + 0.01 * std::sqrt(fs) * rng.normal() << (a < 2 ? ',' : '\n');
+    }
+  }
+}
+
+TEST(NoiseCli, JsonContractAndRecoveredTerms) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", true);
+  const auto r = gyrocal("noise " + dir / "still.csv" + " --json --kalibr " + dir / "imu.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 50, 1e-6);
+  for (const char* axis : {"x", "y", "z"}) {
+    const json& a = j["axes"][axis];
+    ASSERT_EQ(a["tau_s"].size(), a["adev_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["ci_low_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["ci_high_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["n"].size());
+    EXPECT_EQ(a["tau_s"][0].get<double>(), 0.02);
+    const json& t = j["terms"][axis];
+    EXPECT_NEAR(t["noise_density_dps_per_sqrt_hz"].get<double>(), 0.01, 0.0005) << axis;
+    EXPECT_NEAR(t["arw_deg_per_sqrt_h"].get<double>(), 0.6, 0.03) << axis;
+    for (const char* key :
+         {"noise_density_dps_per_sqrt_hz", "arw_deg_per_sqrt_h", "bias_instability_deg_per_h",
+          "rate_random_walk_deg_per_h_per_sqrt_h"}) {
+      ASSERT_TRUE(t.contains(key)) << key;
+      ASSERT_TRUE(t.contains(std::string(key) + "_std")) << key;
+    }
+  }
+  EXPECT_FALSE(j["warnings"].empty());  // two hours: shorter than the 3 h a noise model wants
+  const std::string yaml = testing::read_text(dir / "imu.yaml");
+  EXPECT_NE(yaml.find("gyroscope_noise_density: 1.7"), std::string::npos)
+      << yaml;  // 0.01 °/s/√Hz in rad
+  EXPECT_NE(yaml.find("update_rate: 50"), std::string::npos);
+  EXPECT_NE(yaml.find("gyroscope_random_walk:"), std::string::npos);
+}
+
+TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", false);
+  EXPECT_EQ(gyrocal("noise " + dir / "still.csv").exit_code, 2);
+  const auto r = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus 0.1,1,10 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["axes"]["x"]["tau_s"], json::array({0.1, 1.0, 10.0}));
+  EXPECT_EQ(gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus 0.1,abc").exit_code, 2);
+  const auto text = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus decade");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("noise density"), std::string::npos);
+}
+
+TEST(NoiseCli, BadInputNamesTheFile) {
+  testing::TempDir dir;
+  testing::write_text(dir / "bad.csv", "t,gx,gy,gz\n0,1,2,3\n0.02,1,x,3\n");
+  const auto r = gyrocal("noise " + dir / "bad.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.csv:3: column 'gy'"), std::string::npos) << r.err;
+  EXPECT_EQ(gyrocal("noise " + dir / "missing.csv").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace gyrocal
