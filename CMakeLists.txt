@@ -37,6 +37,7 @@ add_library(gyrocal_core STATIC
   core/allan.cpp
   core/axis.cpp
   core/capture_stats.cpp
+  core/check.cpp
   core/chi_square.cpp
   core/fit.cpp
   core/fit_nlopt.cpp
@@ -45,8 +46,13 @@ add_library(gyrocal_core STATIC
   core/model.cpp
   core/observations.cpp
   core/plan.cpp
+  core/pose_check.cpp
   core/reference_rate.cpp
+  core/resolution_check.cpp
+  core/rpm_check.cpp
   core/sample_timing.cpp
+  core/spectrum.cpp
+  core/step_monitor.cpp
 )
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)

@@ -92,23 +92,38 @@ int command_run(const RunArgs& args) {
   if (procedure.resumed() && tty)
     std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
                              procedure.steps_done(), procedure.plan().steps.size());
-  while (const auto index = procedure.next_step()) {
-    const Step& step = procedure.plan().steps[*index];
+  std::vector<std::string> failed;
+  for (const size_t index : procedure.steps_to_capture()) {
+    const Step& step = procedure.plan().steps[index];
     auto progress = [&](const StepProgress& p) {
       if (tty)
         std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples", p.index + 1,
                                  p.count, step.id, p.elapsed_s, step.duration_s, p.samples)
                   << std::flush;
     };
-    auto record = procedure.capture(*index, progress);
+    auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";
     if (!record) return fail(record.error());
     if (tty)
-      std::cerr << fmt::format("[{}/{}] ", *index + 1, procedure.plan().steps.size())
+      std::cerr << fmt::format("[{}/{}] ", index + 1, procedure.plan().steps.size())
                 << format_step_line(*record, step) << "\n";
+    // Warnings and failures are messages: always on standard error, terminal or not.
+    for (const std::string& problem : record->checks->problems())
+      std::cerr << "gyrocal: step " << step.id << ": " << problem << "\n";
+    if (record->status == StepStatus::kFailed) failed.push_back(step.id);
   }
   auto report = procedure.fit(args.fit.fit_method(), args.fit.fit_loss());
-  if (!report) return fail(report.error());
+  if (!report) {
+    // Without its failed steps the plan may not determine the fit: that is the steps' fault.
+    if (!failed.empty()) {
+      std::cerr << "gyrocal: error: " << report.error().message << "\n";
+      std::cerr << "gyrocal: " << failed.size() << " step(s) failed their checks; redo them:";
+      for (const auto& id : failed) std::cerr << " --redo " << id;
+      std::cerr << "\n";
+      return kExitUntrustworthy;
+    }
+    return fail(report.error());
+  }
   return report_fit(*report, procedure.session().data(), procedure.trustworthy(*report), args.json);
 }
 

@@ -8,6 +8,7 @@
 #include "core/capture_stats.hpp"
 #include "core/geometry.hpp"
 #include "core/observations.hpp"
+#include "core/step_monitor.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/fit_json.hpp"
@@ -101,6 +102,14 @@ std::optional<size_t> Procedure::next_step() const {
   return std::nullopt;
 }
 
+std::vector<size_t> Procedure::steps_to_capture() const {
+  std::vector<size_t> out;
+  const auto& steps = session_.data().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].status != StepStatus::kDone) out.push_back(i);
+  return out;
+}
+
 size_t Procedure::steps_done() const {
   size_t n = 0;
   for (const auto& s : session_.data().steps) n += s.status == StepStatus::kDone;
@@ -139,6 +148,16 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     if (!opened) return opened.error();
   }
 
+  StepMonitor monitor(plan(), step, source_->nominal_rate_hz());
+  std::vector<Sample> counted;
+  auto count = [&] {
+    for (const Sample& c : counted) {
+      stats.add(c);
+      if (magnetometer) magnetometer->add(c.t_s, c.mag);
+    }
+    counted.clear();
+  };
+
   std::vector<Sample> buffer(4096);
   StepProgress report{&step, index, plan().steps.size()};
   double t0 = 0;
@@ -154,8 +173,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
         finished = true;
         break;
       }
-      stats.add(s);
-      if (magnetometer) magnetometer->add(s.t_s, s.mag);
+      monitor.add(s, counted);
+      count();
       if (!recorded) {
         Status written = writer.write(s);
         if (!written) return written.error();
@@ -165,6 +184,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     }
     if (progress) progress(report);
   }
+  monitor.finish(counted);
+  count();
   record.capture = stats.summary();
   if (record.capture.n < 2)
     return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +
@@ -176,11 +197,13 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     record.magnetometer = mag_rate;
   }
   record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
+  record.checks = monitor.checks(record.capture, record.reference);
   Status committed =
       recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
   if (!committed) return committed.error();
 
-  record.status = StepStatus::kDone;
+  record.status =
+      record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
   record.captured_at = utc_now_iso8601();
   SessionData& data = session_.data();
   data.steps[index] = record;
@@ -210,6 +233,9 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   options.loss = loss;
   auto report = fit_calibration(make_observations(captured), options);
   if (!report) return report.error();
+  // A step that failed its checks is left out of the fit and named for redoing.
+  for (const StepRecord& r : session.data().steps)
+    if (r.status == StepStatus::kFailed) report->suspect_steps.push_back(r.id);
   SessionData& data = session.data();
   data.fit = fit_to_json(*report, data, report->trustworthy(plan.fit.p_value_min));
   data.updated_at = utc_now_iso8601();

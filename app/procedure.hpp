@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/fit.hpp"
 #include "io/session_store.hpp"
@@ -40,6 +41,8 @@ class Procedure {
   bool resumed() const { return resumed_; }
   // The first step not done, in plan order; empty when all are.
   std::optional<size_t> next_step() const;
+  // Every step not done (pending, or failed its checks), in plan order: what a run captures.
+  std::vector<size_t> steps_to_capture() const;
   size_t steps_done() const;
   // Marks a done step pending again, so that the next capture replaces it.
   Status redo(const std::string& step_id);

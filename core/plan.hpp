@@ -52,10 +52,30 @@ struct FitThresholds {
   double suspect_sigma = 4.0;  // leave-one-out residual, in its standard errors
 };
 
+// Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`
+// fails the step.
+struct CheckThresholds {
+  double settle_pct = 0.5;    // two 0.5 s windows this close in rate: the platter has settled
+  double settle_max_s = 8;    // longer unsettled fails the rpm check
+  double rpm_window_s = 1;    // windows for the steadiness check
+  double rpm_warn_pct = 0.5;  // a window's rate away from the step's mean
+  double rpm_fail_pct = 1.5;
+  double rpm_drift_warn_pct = 1;      // change of rate over the step
+  double rpm_nominal_warn_pct = 3;    // reference rpm away from the plan's
+  double oscillation_warn_dps = 0.5;  // amplitude of a spectral line
+  double oscillation_fail_dps = 2.0;
+  double lsb_dps = 1.0 / 14.375;      // the declared resolution (ITG-3200)
+  double resolution_fail_factor = 3;  // effective step beyond this many LSB fails
+  double pose_warn_deg = 1.5;         // gravity away from the step's up axis
+  double pose_fail_deg = 3;
+  double pose_rate_fail_deg = 6;  // without accelerometer: the raw rate's direction
+};
+
 struct Plan {
   std::string name = "default";
   Turntable turntable;
   FitThresholds fit;
+  CheckThresholds checks;
   std::vector<Step> steps;
 
   const Step* find_step(std::string_view id) const;

@@ -68,6 +68,7 @@ json fit_to_json(const FitReport& report, const SessionData& session, bool trust
       e["mean_dps"] = vec(s.capture.mean_dps);
       e["sem_dps"] = vec(s.capture.sem_dps);
       e["n"] = s.capture.n;
+      if (s.checks) e["checks"] = to_json(*s.checks);
     }
     for (const StepResidual& r : report.steps) {
       if (r.step_id != s.id) continue;

@@ -4,6 +4,8 @@
 
 #include <toml++/toml.h>
 #include <set>
+#include <utility>
+#include <vector>
 
 #include "io/atomic_file.hpp"
 
@@ -42,6 +44,27 @@ Result<std::string> read_string(const toml::table& t, const char* key, const std
   const auto v = n->value<std::string>();
   if (!v) return bad_input(at(origin, *n) + key + " must be a string");
   return *v;
+}
+
+// The [checks] keys, one name each, as in docs/checks.md.
+const std::vector<std::pair<const char*, double CheckThresholds::*>>& check_fields() {
+  static const std::vector<std::pair<const char*, double CheckThresholds::*>> fields = {
+      {"settle_pct", &CheckThresholds::settle_pct},
+      {"settle_max_s", &CheckThresholds::settle_max_s},
+      {"rpm_window_s", &CheckThresholds::rpm_window_s},
+      {"rpm_warn_pct", &CheckThresholds::rpm_warn_pct},
+      {"rpm_fail_pct", &CheckThresholds::rpm_fail_pct},
+      {"rpm_drift_warn_pct", &CheckThresholds::rpm_drift_warn_pct},
+      {"rpm_nominal_warn_pct", &CheckThresholds::rpm_nominal_warn_pct},
+      {"oscillation_warn_dps", &CheckThresholds::oscillation_warn_dps},
+      {"oscillation_fail_dps", &CheckThresholds::oscillation_fail_dps},
+      {"lsb_dps", &CheckThresholds::lsb_dps},
+      {"resolution_fail_factor", &CheckThresholds::resolution_fail_factor},
+      {"pose_warn_deg", &CheckThresholds::pose_warn_deg},
+      {"pose_fail_deg", &CheckThresholds::pose_fail_deg},
+      {"pose_rate_fail_deg", &CheckThresholds::pose_rate_fail_deg},
+  };
+  return fields;
 }
 
 #define GYROCAL_TRY(expr)       \
@@ -102,7 +125,7 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     return bad_input(origin + ":" + std::to_string(e.source().begin.line) + ": " +
                      std::string(e.description()));
   }
-  GYROCAL_TRY(only_keys(root, {"name", "turntable", "fit", "step"}, origin, "the plan"));
+  GYROCAL_TRY(only_keys(root, {"name", "turntable", "fit", "checks", "step"}, origin, "the plan"));
   Plan plan;
   plan.steps.clear();
   auto name = read_string(root, "name", origin);
@@ -132,6 +155,15 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma"}, origin, "[fit]"));
     GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
     GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
+  }
+  if (const toml::node* n = root.get("checks")) {
+    const toml::table* t = n->as_table();
+    if (!t) return bad_input(at(origin, *n) + "checks must be a table: [checks]");
+    std::set<std::string> known;
+    for (const auto& [key, field] : check_fields()) known.insert(key);
+    GYROCAL_TRY(only_keys(*t, known, origin, "[checks]"));
+    for (const auto& [key, field] : check_fields())
+      GYROCAL_TRY(read_number(*t, key, plan.checks.*field, origin));
   }
   if (const toml::node* n = root.get("step")) {
     const toml::array* steps = n->as_array();
@@ -177,6 +209,9 @@ std::string plan_to_toml(const Plan& plan) {
   s += fmt::format(
       "suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
       plan.fit.suspect_sigma);
+  s += "\n[checks]                   # live checks of every step: docs/checks.md\n";
+  for (const auto& [key, field] : check_fields())
+    s += fmt::format("{} = {}\n", key, plan.checks.*field);
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = \"{}\"\n", step.id);

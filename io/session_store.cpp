@@ -80,7 +80,45 @@ json to_json_step(const StepRecord& s) {
   if (!s.magnetometer_note.empty()) j["magnetometer_note"] = s.magnetometer_note;
   j["raw_file"] = s.raw_file;
   j["captured_at"] = s.captured_at;
+  if (s.checks) j["checks"] = to_json(*s.checks);
   return j;
+}
+
+CheckStatus check_status_from(const std::string& s) {
+  if (s == "pass") return CheckStatus::kPass;
+  if (s == "warn") return CheckStatus::kWarn;
+  if (s == "fail") return CheckStatus::kFail;
+  return CheckStatus::kNotApplicable;
+}
+
+CheckResult check_from(const json& j) {
+  CheckResult r;
+  r.status = check_status_from(j.at("status").get<std::string>());
+  r.value = j.at("value").is_null() ? 0.0 : j.at("value").get<double>();
+  r.threshold = j.at("threshold").is_null() ? 0.0 : j.at("threshold").get<double>();
+  r.reason = j.at("reason").get<std::string>();
+  return r;
+}
+
+StepChecks checks_from(const json& j) {
+  StepChecks c;
+  c.rpm = check_from(j.at("rpm"));
+  c.oscillation = check_from(j.at("oscillation"));
+  c.resolution = check_from(j.at("resolution"));
+  c.pose = check_from(j.at("pose"));
+  for (const auto& l : j.at("oscillation").at("lines")) {
+    SpectralLine line;
+    line.axis = l.at("axis").get<std::string>() == "x"   ? 0
+                : l.at("axis").get<std::string>() == "y" ? 1
+                                                         : 2;
+    line.hz = l.at("hz").get<double>();
+    line.amplitude_dps = l.at("amplitude_dps").get<double>();
+    line.kind = l.at("kind").get<std::string>();
+    c.lines.push_back(line);
+  }
+  c.step_dps = vec_from(j.at("resolution").at("step_dps"));
+  c.settled_after_s = j.value("settled_after_s", 0.0);
+  return c;
 }
 
 StepRecord step_from(const json& j) {
@@ -103,6 +141,7 @@ StepRecord step_from(const json& j) {
   s.magnetometer_note = j.value("magnetometer_note", "");
   s.raw_file = j.value("raw_file", "");
   s.captured_at = j.value("captured_at", "");
+  if (j.contains("checks")) s.checks = checks_from(j["checks"]);
   return s;
 }
 
@@ -119,6 +158,30 @@ json to_json(const CaptureSummary& c) {
             {"saturated", json::array({c.saturated[0], c.saturated[1], c.saturated[2]})},
             {"temp_mean_c", c.temp_mean_c ? json(*c.temp_mean_c) : json(nullptr)},
             {"accel_mean_g", c.accel_mean_g ? vec(*c.accel_mean_g) : json(nullptr)}};
+  return j;
+}
+
+json to_json(const StepChecks& c) {
+  auto one = [](const CheckResult& r) {
+    return json{
+        {"status", to_string(r.status)},
+        {"value", r.status == CheckStatus::kNotApplicable ? json(nullptr) : json(r.value)},
+        {"threshold", r.status == CheckStatus::kNotApplicable ? json(nullptr) : json(r.threshold)},
+        {"reason", r.reason}};
+  };
+  json j = {{"rpm", one(c.rpm)},
+            {"oscillation", one(c.oscillation)},
+            {"resolution", one(c.resolution)},
+            {"pose", one(c.pose)},
+            {"settled_after_s", c.settled_after_s}};
+  j["oscillation"]["lines"] = json::array();
+  for (const SpectralLine& l : c.lines)
+    j["oscillation"]["lines"].push_back({{"axis", std::string(1, "xyz"[l.axis])},
+                                         {"hz", l.hz},
+                                         {"rpm", l.hz * 60},
+                                         {"amplitude_dps", l.amplitude_dps},
+                                         {"kind", l.kind}});
+  j["resolution"]["step_dps"] = vec(c.step_dps);
   return j;
 }
 

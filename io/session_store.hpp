@@ -14,6 +14,7 @@
 #include "core/plan.hpp"
 #include "core/reference_rate.hpp"
 #include "core/result.hpp"
+#include "core/step_monitor.hpp"
 
 namespace gyrocal {
 
@@ -33,6 +34,7 @@ struct StepRecord {
   std::string magnetometer_note;  // why no magnetometer rate, when there is none
   std::string raw_file;           // relative to the session directory
   std::string captured_at;
+  std::optional<StepChecks> checks;
 };
 
 struct SessionData {
@@ -69,5 +71,6 @@ class SessionStore {
 
 nlohmann::json to_json(const CaptureSummary& c);
 nlohmann::json to_json(const ReferenceRate& r);
+nlohmann::json to_json(const StepChecks& c);
 
 }  // namespace gyrocal

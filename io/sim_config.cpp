@@ -67,6 +67,7 @@ std::vector<Key> keys() {
       {"full_scale_dps", field(&SimConfig::full_scale_dps)},
       {"setup_s", field(&SimConfig::setup_s)},
       {"realtime", flag(&SimConfig::realtime)},
+      {"speed", field(&SimConfig::speed)},
   };
 }
 
@@ -100,6 +101,7 @@ Status SimConfig::set(const std::string& key, const std::string& value) {
     if (key == k.name) {
       k.set(*this, *number);
       if (!(rate_hz > 0)) return bad_input("sim option rate_hz must be > 0");
+      if (!(speed > 0)) return bad_input("sim option speed must be > 0");
       return ok_status();
     }
   }

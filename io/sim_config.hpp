@@ -40,6 +40,7 @@ struct SimConfig {
   double full_scale_dps = 2000;
   double setup_s = 60;  // time between steps (bias walk, temperature go on)
   bool realtime = false;
+  double speed = 1;  // with realtime: this many times faster than real time
   std::map<std::string, double> tilt_fault_deg;  // step id → the tilt actually used
 
   // Applies one key=value (spec or file); errors name the key and list the known ones.

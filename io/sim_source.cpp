@@ -95,9 +95,10 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
   const double walk = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt);
   const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
   // In real time, hand out a tenth of a second at a time, as a device would.
-  const size_t limit = config_.realtime
-                           ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz / 10))
-                           : out.size();
+  const size_t limit =
+      config_.realtime
+          ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz * config_.speed / 10))
+          : out.size();
   size_t n = 0;
   for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
     const double t = static_cast<double>(emitted_) * dt;
@@ -125,8 +126,8 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
     if (config_.temp) s.temp_c = temp_c;
   }
   if (config_.realtime && n > 0) {
-    const auto due =
-        wall_start_ + std::chrono::duration<double>(static_cast<double>(emitted_) * dt);
+    const auto due = wall_start_ + std::chrono::duration<double>(static_cast<double>(emitted_) *
+                                                                 dt / config_.speed);
     std::this_thread::sleep_until(
         std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
   }

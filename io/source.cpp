@@ -16,6 +16,7 @@ Result<std::unique_ptr<Source>> open_source(const std::string& text) {
     // source's identity, so a session captured in real time resumes at full speed and back.
     SourceSpec identity = *spec;
     identity.options.erase("realtime");
+    identity.options.erase("speed");
     return std::unique_ptr<Source>(std::make_unique<SimSource>(*config, identity.to_string()));
   }
   if (spec->kind == "replay") return ReplaySource::open(*spec);

@@ -125,12 +125,10 @@ TEST(Cli, NloptAndHuberPathsRun) {
 
 TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
   TempDir dir;
-  const std::string plan = flipped_plan_file(dir, 0.5);
-  // Half-second steps are too short for a trustworthy fit (exit 3 is fine): what matters is
-  // that the interrupted run ends exactly where the unbroken one does.
+  const std::string plan = flipped_plan_file(dir, 5);
   const auto unbroken =
       gyrocal("run --source sim,seed=8 --plan " + plan + " --session " + dir / "a" + " --json");
-  ASSERT_TRUE(unbroken.exit_code == 0 || unbroken.exit_code == 3) << unbroken.err;
+  ASSERT_EQ(unbroken.exit_code, 0) << unbroken.err;
 
   for (int attempt = 0; attempt < 2; ++attempt) {
     const std::string session = dir / ("b" + std::to_string(attempt));
@@ -139,17 +137,18 @@ TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
       const std::string out = session + ".log";
       ::freopen(out.c_str(), "w", stdout);
       ::freopen("/dev/null", "w", stderr);
-      const std::string source = "sim,seed=8,realtime=1";
+      const std::string source = "sim,seed=8,realtime=1,speed=20";
       ::execl(GYROCAL_BINARY, GYROCAL_BINARY, "run", "--source", source.c_str(), "--plan",
               plan.c_str(), "--session", session.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    // 18 steps of 0.5 s in real time: kill it somewhere in the middle of a step.
-    std::this_thread::sleep_for(std::chrono::milliseconds(attempt == 0 ? 2300 : 5150));
+    // 18 steps of 5 s at 20× real time (0.25 s each): kill it somewhere in the middle of a step.
+    std::this_thread::sleep_for(std::chrono::milliseconds(attempt == 0 ? 1130 : 3240));
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status));
+    ASSERT_TRUE(WIFSIGNALED(status))
+        << "exit " << WEXITSTATUS(status) << ": " << testing::read_text(session + ".log");
     const json partial = json::parse(testing::read_text(session + "/session.json"));
     int done = 0;
     for (const auto& s : partial["steps"]) done += s["status"] == "done";

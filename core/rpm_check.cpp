@@ -1,0 +1,157 @@
+#include "core/rpm_check.hpp"
+
+#include <cmath>
+
+#include "core/text.hpp"
+
+namespace gyrocal {
+
+Settler::Settler(const CheckThresholds& thresholds, double, bool rotating)
+    : thresholds_(thresholds), rotating_(rotating), settled_(!rotating) {}
+
+void Settler::add(const Sample& s, std::vector<Sample>& counted) {
+  if (settled_) {
+    counted.push_back(s);
+    return;
+  }
+  if (!started_) {
+    started_ = true;
+    t0_ = s.t_s;
+    window_end_s_ = t0_ + window_s_;
+  }
+  if (s.t_s >= window_end_s_ && window_n_ > 0) {
+    const double mean = window_sum_ / static_cast<double>(window_n_);
+    if (has_previous_ &&
+        std::abs(mean - previous_mean_) <= thresholds_.settle_pct / 100 * std::abs(mean) &&
+        std::abs(mean) > 0) {
+      // Settled from the start of the previous window: release it and the current one.
+      settled_ = true;
+      settled_at_s_ = held_[previous_start_].t_s - t0_;
+      discarded_s_ = settled_at_s_;
+      for (size_t i = previous_start_; i < held_.size(); ++i) counted.push_back(held_[i]);
+      held_.clear();
+      counted.push_back(s);
+      return;
+    }
+    // Drop everything before the current window; it becomes the previous one.
+    held_.erase(held_.begin(), held_.begin() + static_cast<long>(current_start_));
+    previous_start_ = 0;
+    current_start_ = held_.size();
+    previous_mean_ = mean;
+    has_previous_ = true;
+    window_sum_ = 0;
+    window_n_ = 0;
+    while (window_end_s_ <= s.t_s) window_end_s_ += window_s_;
+  }
+  held_.push_back(s);
+  window_sum_ += s.gyro_dps.norm();
+  ++window_n_;
+  if (s.t_s - t0_ > thresholds_.settle_max_s && !settled_) {
+    // Give up waiting: count from here, and the rpm check says it never settled.
+    discarded_s_ = s.t_s - t0_;
+    for (const Sample& h : held_) counted.push_back(h);
+    held_.clear();
+    settled_ = true;
+    settled_at_s_ = -1;
+  }
+}
+
+void Settler::finish(std::vector<Sample>& counted) {
+  for (const Sample& h : held_) counted.push_back(h);
+  held_.clear();
+  if (!settled_) settled_at_s_ = -1;
+}
+
+RpmCheck::RpmCheck(const CheckThresholds& thresholds, bool rotating, double expected_rate_dps)
+    : thresholds_(thresholds),
+      rotating_(rotating),
+      expected_rate_dps_(std::abs(expected_rate_dps)) {}
+
+void RpmCheck::add(const Sample& s) {
+  const double rate = s.gyro_dps.norm();
+  max_rate_ = std::max(max_rate_, rate);
+  if (total_++ == 0) t0_ = t_start_ = s.t_s;
+  if (s.t_s - t_start_ >= thresholds_.rpm_window_s && n_ > 0) {
+    windows_.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
+    sum_ = 0;
+    n_ = 0;
+    t_start_ = s.t_s;
+  }
+  sum_ += rate;
+  ++n_;
+}
+
+CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
+                             double nominal_rpm) const {
+  CheckResult r;
+  std::vector<Window> windows = windows_;
+  if (n_ > 0) windows.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
+  if (windows.empty()) {
+    r.reason = "no samples";
+    return r;
+  }
+  double mean = 0;
+  for (const auto& w : windows) mean += w.mean / static_cast<double>(windows.size());
+  if (!rotating_) {
+    r.value = mean;
+    r.threshold = 5;
+    r.status = mean > r.threshold ? CheckStatus::kFail : CheckStatus::kPass;
+    r.reason = r.status == CheckStatus::kFail ? strf(
+                                                    "the IMU turns at %.1f °/s in a static step: "
+                                                    "stop the turntable and redo the step",
+                                                    mean)
+                                              : strf("still: %.3f °/s", mean);
+    return r;
+  }
+  if (mean < 0.2 * expected_rate_dps_) {
+    r.status = CheckStatus::kFail;
+    r.value = mean;
+    r.threshold = 0.2 * expected_rate_dps_;
+    r.reason = strf(
+        "the turntable is not turning (%.1f °/s measured, %.0f °/s expected): start it and redo "
+        "the step",
+        mean, expected_rate_dps_);
+    return r;
+  }
+  // The worst window, the drift, then the speed against the plan's.
+  const Window* worst_window = &windows.front();
+  for (const auto& w : windows)
+    if (std::abs(w.mean - mean) > std::abs(worst_window->mean - mean)) worst_window = &w;
+  const double dev_pct = 100 * (worst_window->mean - mean) / mean;
+  const double drift_pct =
+      windows.size() > 1 ? 100 * (windows.back().mean - windows.front().mean) / mean : 0;
+  const double nominal_pct =
+      nominal_rpm > 0 ? 100 * (reference_rpm - nominal_rpm) / nominal_rpm : 0;
+  r.value = std::abs(dev_pct);
+  r.threshold = thresholds_.rpm_fail_pct;
+  if (settler.settled_at_s() < 0) {
+    r.status = CheckStatus::kFail;
+    r.reason = strf(
+        "the rate never settled within %.0f s: something keeps touching the platter — redo the "
+        "step",
+        thresholds_.settle_max_s);
+  } else if (std::abs(dev_pct) > thresholds_.rpm_fail_pct) {
+    r.status = CheckStatus::kFail;
+    r.reason = strf("rpm %s %.1f%% at %.1f s: something touched the platter — redo the step",
+                    dev_pct < 0 ? "fell" : "rose", std::abs(dev_pct),
+                    worst_window->t_s + settler.discarded_s());
+  } else if (std::abs(dev_pct) > thresholds_.rpm_warn_pct) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf("rpm varied by %.2f%% (at %.1f s)", std::abs(dev_pct),
+                    worst_window->t_s + settler.discarded_s());
+  } else if (std::abs(drift_pct) > thresholds_.rpm_drift_warn_pct) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf("rpm drifted %+.2f%% over the step", drift_pct);
+  } else if (std::abs(nominal_pct) > thresholds_.rpm_nominal_warn_pct) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf("the turntable runs at %.3f rpm, %+.1f%% from the plan's %.3f", reference_rpm,
+                    nominal_pct, nominal_rpm);
+  } else {
+    r.status = CheckStatus::kPass;
+    r.reason = strf("steady within %.2f%%, drift %+.2f%%, %.3f rpm, settled after %.1f s",
+                    std::abs(dev_pct), drift_pct, reference_rpm, settler.discarded_s());
+  }
+  return r;
+}
+
+}  // namespace gyrocal

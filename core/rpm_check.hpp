@@ -1,0 +1,73 @@
+// Is the turntable running, settled and steady? Judged on the magnitude of the measured rate,
+// which is gain-independent as a relative figure.
+//
+// Settling: the rate is averaged over 0.5 s windows; the platter has settled once two
+// consecutive windows agree within settle_pct. Samples before the first of those two windows
+// (the operator's hands, the platter recovering) are held back and never counted: the settler
+// hands the caller each sample that counts, in order, with at most 1 s of buffering.
+//
+// Steadiness: over rpm_window_s windows after settling, the largest departure of a window's
+// mean from the step's mean (a touch, a slipping belt), and the drift from first to last
+// window. Static steps must show no rotation instead.
+#pragma once
+
+#include <deque>
+#include <optional>
+#include <vector>
+
+#include "core/check.hpp"
+#include "core/plan.hpp"
+#include "core/sample.hpp"
+
+namespace gyrocal {
+
+class Settler {
+ public:
+  Settler(const CheckThresholds& thresholds, double nominal_rate_hz, bool rotating);
+  // Appends to `counted` the samples that now count (possibly none, possibly several).
+  void add(const Sample& s, std::vector<Sample>& counted);
+  // At the end of the capture: if the rate never settled, everything held back is released.
+  void finish(std::vector<Sample>& counted);
+  bool settled() const { return settled_; }
+  double settled_at_s() const { return settled_at_s_; }  // time since the first sample
+  double discarded_s() const { return discarded_s_; }
+
+ private:
+  CheckThresholds thresholds_;
+  bool rotating_;
+  bool settled_ = false;
+  double settled_at_s_ = 0, discarded_s_ = 0;
+  double t0_ = 0;
+  bool started_ = false;
+  double window_s_ = 0.5;
+  std::deque<Sample> held_;    // the current and the previous window
+  size_t previous_start_ = 0;  // index in held_ where the previous window begins
+  size_t current_start_ = 0;
+  double previous_mean_ = 0;
+  bool has_previous_ = false;
+  double window_sum_ = 0;
+  int64_t window_n_ = 0;
+  double window_end_s_ = 0;
+};
+
+class RpmCheck {
+ public:
+  RpmCheck(const CheckThresholds& thresholds, bool rotating, double expected_rate_dps);
+  void add(const Sample& counted);
+  // `reference_rpm`: the step's reference rate (magnetometer or operator) against the plan's.
+  CheckResult result(const Settler& settler, double reference_rpm, double nominal_rpm) const;
+
+ private:
+  struct Window {
+    double t_s, mean;
+  };
+  CheckThresholds thresholds_;
+  bool rotating_;
+  double expected_rate_dps_;
+  std::vector<Window> windows_;  // one per rpm_window_s: 3600 for an hour
+  double sum_ = 0, t_start_ = 0, t0_ = 0;
+  int64_t n_ = 0, total_ = 0;
+  double max_rate_ = 0;
+};
+
+}  // namespace gyrocal

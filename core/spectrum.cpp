@@ -1,0 +1,141 @@
+#include "core/spectrum.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unsupported/Eigen/FFT>
+
+#include "core/text.hpp"
+
+namespace gyrocal {
+
+WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_hz_(rate_hz) {
+  // About 10 s a segment, at least 64 samples, and no longer than the capture itself.
+  const double wanted = std::min(10.0 * rate_hz, std::max(64.0, expected_duration_s * rate_hz));
+  length_ = 64;
+  while (static_cast<double>(length_ * 2) <= wanted) length_ *= 2;
+  window_.resize(length_);
+  for (size_t i = 0; i < length_; ++i) {
+    window_[i] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * static_cast<double>(i) /
+                                      static_cast<double>(length_));
+    window_power_ += window_[i] * window_[i];
+  }
+  ring_.resize(length_);
+  for (auto& p : psd_) p.assign(length_ / 2 + 1, 0.0);
+}
+
+void WelchSpectrum::add(const Eigen::Vector3d& g) {
+  ring_[head_] = g;
+  head_ = (head_ + 1) % length_;
+  filled_ = std::min(filled_ + 1, length_);
+  ++since_segment_;
+  if (filled_ == length_ && (segments_ == 0 || since_segment_ >= length_ / 2)) segment();
+}
+
+void WelchSpectrum::segment() {
+  since_segment_ = 0;
+  Eigen::FFT<double> fft;
+  std::vector<double> x(length_);
+  std::vector<std::complex<double>> spectrum;
+  const double n = static_cast<double>(length_);
+  for (int axis = 0; axis < 3; ++axis) {
+    // Least-squares line through the segment, removed (the index is centred: no cross term).
+    double mean = 0, slope_num = 0, slope_den = 0;
+    for (size_t i = 0; i < length_; ++i) mean += ring_[(head_ + i) % length_][axis];
+    mean /= n;
+    for (size_t i = 0; i < length_; ++i) {
+      const double c = static_cast<double>(i) - (n - 1) / 2;
+      slope_num += c * (ring_[(head_ + i) % length_][axis] - mean);
+      slope_den += c * c;
+    }
+    const double slope = slope_num / slope_den;
+    for (size_t i = 0; i < length_; ++i) {
+      const double c = static_cast<double>(i) - (n - 1) / 2;
+      x[i] = (ring_[(head_ + i) % length_][axis] - mean - slope * c) * window_[i];
+    }
+    fft.fwd(spectrum, x);
+    std::vector<double>& psd = psd_[axis];
+    const double scale = 1.0 / (rate_hz_ * window_power_);
+    for (size_t k = 0; k < psd.size(); ++k) {
+      const double one_sided = (k == 0 || k == length_ / 2) ? 1.0 : 2.0;
+      const double p = one_sided * std::norm(spectrum[k]) * scale;
+      psd[k] += (p - psd[k]) / (segments_ + 1);  // running mean over segments
+    }
+  }
+  ++segments_;
+}
+
+std::vector<SpectralLine> WelchSpectrum::lines(double rotation_hz) const {
+  std::vector<SpectralLine> out;
+  if (segments_ == 0) return out;
+  const double df = bin_hz();
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::vector<double>& p = psd_[axis];
+    std::vector<double> sorted(p.begin() + 2, p.end());
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
+                     sorted.end());
+    const double floor = sorted[sorted.size() / 2];
+    for (size_t k = 2; k + 1 < p.size(); ++k) {
+      if (!(p[k] > 20 * floor && p[k] >= p[k - 1] && p[k] > p[k + 1])) continue;
+      // The Hann window spreads a line over about four bins: take its power from k−2..k+2.
+      double power = 0;
+      for (size_t j = k - 2; j <= std::min(k + 2, p.size() - 1); ++j)
+        power += std::max(0.0, p[j] - floor) * df;
+      SpectralLine line;
+      line.axis = axis;
+      // Peak frequency refined by the power-weighted centroid of the three central bins.
+      const double w0 = p[k - 1], w1 = p[k], w2 = p[k + 1];
+      line.hz = df * (static_cast<double>(k) + (w2 - w0) / (w0 + w1 + w2));
+      line.amplitude_dps = std::sqrt(2 * power);
+      line.kind = "line";
+      if (rotation_hz > 0) {
+        const double harmonic = std::round(line.hz / rotation_hz);
+        if (harmonic >= 1 && harmonic <= 8 &&
+            std::abs(line.hz - harmonic * rotation_hz) <= 1.5 * df)
+          line.kind =
+              harmonic == 1 ? "platter" : strf("platter harmonic %d", static_cast<int>(harmonic));
+      }
+      out.push_back(line);
+    }
+  }
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.amplitude_dps > b.amplitude_dps; });
+  if (out.size() > 12) out.resize(12);
+  return out;
+}
+
+CheckResult oscillation_check(const std::vector<SpectralLine>& lines, const CheckThresholds& t,
+                              int segments) {
+  CheckResult r;
+  r.threshold = t.oscillation_fail_dps;
+  if (segments == 0) {
+    r.reason = "the capture is shorter than one spectral segment";
+    return r;
+  }
+  if (lines.empty()) {
+    r.status = CheckStatus::kPass;
+    r.reason = "no spectral line above the noise floor";
+    return r;
+  }
+  const SpectralLine& top = lines.front();
+  r.value = top.amplitude_dps;
+  const char* axis = top.axis == 0 ? "x" : top.axis == 1 ? "y" : "z";
+  const std::string what =
+      strf("a %.2f Hz (%.1f rpm) %s of %.2f °/s on %s", top.hz, top.hz * 60,
+           top.kind == "line" ? "line" : top.kind.c_str(), top.amplitude_dps, axis);
+  if (top.amplitude_dps > t.oscillation_fail_dps) {
+    r.status = CheckStatus::kFail;
+    r.reason = what +
+               ": too strong to average away — find the source (motor, belt, loose cube) and redo "
+               "the step";
+  } else if (top.amplitude_dps > t.oscillation_warn_dps) {
+    r.status = CheckStatus::kWarn;
+    r.reason = what + (top.kind == "line" ? ": not the platter's rotation — a motor ripple?" : "");
+  } else {
+    r.status = CheckStatus::kPass;
+    r.reason = what + ", below the warning level";
+  }
+  return r;
+}
+
+}  // namespace gyrocal

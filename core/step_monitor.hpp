@@ -1,0 +1,56 @@
+// The live checks of one step, fed sample by sample while it is captured (bounded memory,
+// O(1) amortised per sample) and read at any time: the same object serves `run`, replay and
+// the wizard's display. docs/checks.md describes each check and its thresholds.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "core/capture_stats.hpp"
+#include "core/check.hpp"
+#include "core/plan.hpp"
+#include "core/pose_check.hpp"
+#include "core/reference_rate.hpp"
+#include "core/resolution_check.hpp"
+#include "core/rpm_check.hpp"
+#include "core/spectrum.hpp"
+
+namespace gyrocal {
+
+struct StepChecks {
+  CheckResult rpm, oscillation, resolution, pose;
+  std::vector<SpectralLine> lines;
+  Eigen::Vector3d step_dps = Eigen::Vector3d::Zero();
+  double settled_after_s = 0;  // samples before this were not counted
+
+  CheckStatus overall() const;
+  // The reasons of the checks that warn or fail, one per line, prefixed by the check's name.
+  std::vector<std::string> problems() const;
+};
+
+class StepMonitor {
+ public:
+  // `rate_hz` 0: estimated from the first samples.
+  StepMonitor(const Plan& plan, const Step& step, double rate_hz);
+
+  // Appends to `counted` the samples that count toward the step's statistics (after settling).
+  void add(const Sample& s, std::vector<Sample>& counted);
+  // At the end of the capture, releases whatever is still held back.
+  void finish(std::vector<Sample>& counted);
+  StepChecks checks(const CaptureSummary& capture, const ReferenceRate& reference) const;
+
+ private:
+  void count(const Sample& s);
+
+  const Plan* plan_;
+  const Step* step_;
+  double rate_hz_;
+  Settler settler_;
+  RpmCheck rpm_;
+  ResolutionCheck resolution_;
+  std::unique_ptr<WelchSpectrum> spectrum_;
+  std::vector<Sample> early_;  // counted samples seen before the rate is known
+};
+
+}  // namespace gyrocal
