@@ -47,7 +47,7 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
   window_sum_ += s.gyro_dps.norm();
   ++window_n_;
   if (s.t_s - t0_ > thresholds_.settle_max_s && !settled_) {
-    // Give up waiting: count from here, and the rpm check says it never settled.
+    // Give up waiting: count from here; the rpm check warns that it never settled.
     discarded_s_ = s.t_s - t0_;
     for (const Sample& h : held_) counted.push_back(h);
     held_.clear();
@@ -71,7 +71,9 @@ void RpmCheck::add(const Sample& s) {
   const double rate = s.gyro_dps.norm();
   max_rate_ = std::max(max_rate_, rate);
   if (total_++ == 0) t0_ = t_start_ = s.t_s;
-  if (s.t_s - t_start_ >= thresholds_.rpm_window_s && n_ > 0) {
+  // Quarter windows: the steadiness check slides a whole window over them in quarter steps, so
+  // a short touch is seen at full depth wherever it falls.
+  if (s.t_s - t_start_ >= thresholds_.rpm_window_s / 4 && n_ > 0) {
     windows_.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
     sum_ = 0;
     n_ = 0;
@@ -84,8 +86,18 @@ void RpmCheck::add(const Sample& s) {
 CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
                              double nominal_rpm) const {
   CheckResult r;
-  std::vector<Window> windows = windows_;
-  if (n_ > 0) windows.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
+  std::vector<Window> quarters = windows_;
+  if (n_ > 0) quarters.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
+  std::vector<Window> windows;
+  for (size_t i = 0; i + 4 <= quarters.size(); ++i)
+    windows.push_back({quarters[i].t_s, (quarters[i].mean + quarters[i + 1].mean +
+                                         quarters[i + 2].mean + quarters[i + 3].mean) /
+                                            4});
+  if (windows.empty() && !quarters.empty()) {
+    double m = 0;
+    for (const auto& q : quarters) m += q.mean / static_cast<double>(quarters.size());
+    windows.push_back({0, m});
+  }
   if (windows.empty()) {
     r.reason = "no samples";
     return r;
@@ -124,11 +136,11 @@ CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
       nominal_rpm > 0 ? 100 * (reference_rpm - nominal_rpm) / nominal_rpm : 0;
   r.value = std::abs(dev_pct);
   r.threshold = thresholds_.rpm_fail_pct;
-  if (settler.settled_at_s() < 0) {
-    r.status = CheckStatus::kFail;
+  if (std::abs(dev_pct) <= thresholds_.rpm_fail_pct && settler.settled_at_s() < 0) {
+    r.status = CheckStatus::kWarn;
     r.reason = strf(
-        "the rate never settled within %.0f s: something keeps touching the platter — redo the "
-        "step",
+        "the rate did not settle within %.0f s (counted from there): a strong ripple, or the "
+        "platter still recovering",
         thresholds_.settle_max_s);
   } else if (std::abs(dev_pct) > thresholds_.rpm_fail_pct) {
     r.status = CheckStatus::kFail;

@@ -1,10 +1,11 @@
 // Is the turntable running, settled and steady? Judged on the magnitude of the measured rate,
 // which is gain-independent as a relative figure.
 //
-// Settling: the rate is averaged over 0.5 s windows; the platter has settled once two
+// Settling: the rate is averaged over 1 s windows; the platter has settled once two
 // consecutive windows agree within settle_pct. Samples before the first of those two windows
 // (the operator's hands, the platter recovering) are held back and never counted: the settler
-// hands the caller each sample that counts, in order, with at most 1 s of buffering.
+// hands the caller each sample that counts, in order, with at most 2 s of buffering. A rate
+// that has not settled after settle_max_s is counted from there on, with a warning.
 //
 // Steadiness: over rpm_window_s windows after settling, the largest departure of a window's
 // mean from the step's mean (a touch, a slipping belt), and the drift from first to last
@@ -39,7 +40,7 @@ class Settler {
   double settled_at_s_ = 0, discarded_s_ = 0;
   double t0_ = 0;
   bool started_ = false;
-  double window_s_ = 0.5;
+  double window_s_ = 1.0;
   std::deque<Sample> held_;    // the current and the previous window
   size_t previous_start_ = 0;  // index in held_ where the previous window begins
   size_t current_start_ = 0;
@@ -64,7 +65,7 @@ class RpmCheck {
   CheckThresholds thresholds_;
   bool rotating_;
   double expected_rate_dps_;
-  std::vector<Window> windows_;  // one per rpm_window_s: 3600 for an hour
+  std::vector<Window> windows_;  // one per quarter window: 14400 for an hour
   double sum_ = 0, t_start_ = 0, t0_ = 0;
   int64_t n_ = 0, total_ = 0;
   double max_rate_ = 0;

@@ -10,10 +10,12 @@
 namespace gyrocal {
 
 WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_hz_(rate_hz) {
-  // About 10 s a segment, at least 64 samples, and no longer than the capture itself.
-  const double wanted = std::min(10.0 * rate_hz, std::max(64.0, expected_duration_s * rate_hz));
+  // The largest power of two the capture holds, up to the first one covering 10 s.
+  const double available = std::max(64.0, expected_duration_s * rate_hz);
+  size_t cap = 64;
+  while (static_cast<double>(cap) < 10.0 * rate_hz) cap *= 2;
   length_ = 64;
-  while (static_cast<double>(length_ * 2) <= wanted) length_ *= 2;
+  while (static_cast<double>(length_ * 2) <= available && length_ < cap) length_ *= 2;
   window_.resize(length_);
   for (size_t i = 0; i < length_; ++i) {
     window_[i] = 0.5 - 0.5 * std::cos(2 * std::numbers::pi * static_cast<double>(i) /
@@ -90,8 +92,7 @@ std::vector<SpectralLine> WelchSpectrum::lines(double rotation_hz) const {
       line.kind = "line";
       if (rotation_hz > 0) {
         const double harmonic = std::round(line.hz / rotation_hz);
-        if (harmonic >= 1 && harmonic <= 8 &&
-            std::abs(line.hz - harmonic * rotation_hz) <= 1.5 * df)
+        if (harmonic >= 1 && harmonic <= 8 && std::abs(line.hz - harmonic * rotation_hz) <= df)
           line.kind =
               harmonic == 1 ? "platter" : strf("platter harmonic %d", static_cast<int>(harmonic));
       }

@@ -1,9 +1,9 @@
 // Spectral oscillations: a streaming Welch power spectral density per axis and the lines that
 // stand above its noise floor.
 //
-// Segments of L samples (a power of two covering about 10 s, so that a 45 rpm motor line at
-// 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each detrended
-// (least-squares line) and Hann-windowed; the one-sided PSD P_k = 2|X_k|²/(f_s·Σw²) is
+// Segments of L samples (the largest power of two the capture holds, up to 10 s, so that a 45 rpm
+// motor line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each
+// detrended (least-squares line) and Hann-windowed; the one-sided PSD P_k = 2|X_k|²/(f_s·Σw²) is
 // averaged over segments. A line is a local maximum more than 20× the median floor; its
 // amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over the peak's
 // bins. Lines at the platter's rotation frequency and its harmonics are named as such; any

@@ -29,9 +29,11 @@ struct SimConfig {
   double temp_rate_c_per_h = 1.5;
   double rpm_error_pct = 0.3;  // the turntable's true speed against 33.333 rpm
   double rpm_drift_pct_per_min = 0.02;
-  double ripple_rpm = 45;      // frequency of the motor's speed ripple
-  double ripple_dps = 0.4;     // its amplitude on the platter rate
-  double placement_deg = 0.1;  // random error of each placement (one σ)
+  double ripple_rpm = 45;                              // frequency of the motor's speed ripple
+  double ripple_dps = 0.4;                             // its amplitude on the platter rate
+  double transient_s = 0, transient_pct = 5;           // the platter recovering after the placement
+  double touch_at_s = -1, touch_s = 1, touch_pct = 2;  // fault: something touches the platter
+  double placement_deg = 0.1;                          // random error of each placement (one σ)
   bool accel = true, mag = true, temp = true;
   double accel_noise_g = 0.003;
   double mag_horizontal_ut = 22, mag_vertical_ut = -40;  // Earth's field, vertical down

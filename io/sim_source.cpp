@@ -69,8 +69,26 @@ double SimSource::platter_rate_dps(double t) const {
   if (rate_sign_ == 0) return 0;
   const double f = config_.ripple_rpm / 60.0;
   const double drift = 1 + config_.rpm_drift_pct_per_min / 100 * t / 60.0;
-  return rate_sign_ * (omega_dps_ * drift +
+  return rate_sign_ * (omega_dps_ * (drift - disturbance(t, false)) +
                        config_.ripple_dps * std::sin(2 * std::numbers::pi * f * t + ripple_phase_));
+}
+
+// The relative slow-down at t (or, with `integral`, its integral from 0 to t, in s): the
+// platter recovering after the placement (linear from transient_pct to 0 over transient_s)
+// and a touch (touch_pct for touch_s seconds from touch_at_s).
+double SimSource::disturbance(double t, bool integral) const {
+  double d = 0;
+  const double tr = config_.transient_s, p = config_.transient_pct / 100;
+  if (tr > 0) {
+    const double u = std::min(t, tr);
+    d += integral ? p * (u - u * u / (2 * tr)) : (t < tr ? p * (1 - t / tr) : 0);
+  }
+  if (config_.touch_s > 0 && config_.touch_at_s >= 0) {
+    const double q = config_.touch_pct / 100, a = config_.touch_at_s;
+    d += integral ? q * std::clamp(t - a, 0.0, config_.touch_s)
+                  : (t >= a && t < a + config_.touch_s ? q : 0);
+  }
+  return d;
 }
 
 double SimSource::platter_angle_deg(double t) const {
@@ -80,7 +98,8 @@ double SimSource::platter_angle_deg(double t) const {
   const double ripple =
       w > 0 ? config_.ripple_dps / w * (std::cos(ripple_phase_) - std::cos(w * t + ripple_phase_))
             : 0;
-  return phase0_deg_ + rate_sign_ * (omega_dps_ * (t + 0.5 * k * t * t) + ripple);
+  return phase0_deg_ +
+         rate_sign_ * (omega_dps_ * (t + 0.5 * k * t * t - disturbance(t, true)) + ripple);
 }
 
 double SimSource::measure_axis(double x) const {

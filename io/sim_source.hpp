@@ -36,6 +36,7 @@ class SimSource final : public Source {
 
  private:
   double platter_angle_deg(double t_s) const;
+  double disturbance(double t_s, bool integral) const;
   double measure_axis(double x) const;
 
   SimConfig config_;

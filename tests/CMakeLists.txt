@@ -5,6 +5,7 @@ set(GYROCAL_UNIT_TESTS
   test_allan
   test_axis_geometry
   test_capture_stats
+  test_checks
   test_chi_square
   test_csv
   test_fit

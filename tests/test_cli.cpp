@@ -321,3 +321,58 @@ TEST(Cli, UsageErrorsAndVersion) {
 
 }  // namespace
 }  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CliChecks, CleanBenchPassesAndReportsEveryCheck) {
+  testing::TempDir dir;
+  const auto r = gyrocal("run --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  for (const auto& step : fit["steps"]) {
+    const json& c = step["checks"];
+    for (const char* key : {"rpm", "oscillation", "resolution", "pose"}) {
+      ASSERT_TRUE(c.contains(key)) << key;
+      EXPECT_EQ(c[key]["status"], "pass") << step["id"] << " " << key << ": " << c[key]["reason"];
+      for (const char* field : {"value", "threshold", "reason"})
+        EXPECT_TRUE(c[key].contains(field));
+    }
+    EXPECT_TRUE(c["oscillation"]["lines"].is_array());
+    EXPECT_EQ(c["resolution"]["step_dps"].size(), 3u);
+  }
+}
+
+struct Fault {
+  const char* spec;
+  const char* check;
+  const char* says;
+};
+
+TEST(CliChecks, EachFaultFailsItsCheckAndTheRun) {
+  const Fault faults[] = {
+      {"sim,touch_at_s=9,touch_pct=3", "rpm", "something touched the platter"},
+      {"sim,ripple_dps=3", "oscillation", "45.0 rpm"},
+      {"sim,truncate=1", "resolution", "truncates"},
+      {"sim,tilt.z-y-30=20", "pose", "the step expects z up, 30° toward +y"},
+      {"sim,accel=0,tilt.z-y-30=20", "pose", "the step expects z up, 30° toward +y"},
+  };
+  for (const Fault& f : faults) {
+    testing::TempDir dir;
+    const auto r =
+        gyrocal(std::string("run --source ") + f.spec + " --session " + dir / "s" + " --json");
+    EXPECT_EQ(r.exit_code, 3) << f.spec << "\n" << r.err;
+    EXPECT_NE(r.err.find(f.says), std::string::npos) << f.spec << "\n" << r.err;
+    const json session = json::parse(testing::read_text(dir / "s/session.json"));
+    int failed = 0;
+    for (const auto& step : session["steps"])
+      if (step["status"] == "failed") {
+        ++failed;
+        EXPECT_EQ(step["checks"][f.check]["status"], "fail") << f.spec;
+      }
+    EXPECT_GT(failed, 0) << f.spec;
+  }
+}
+
+}  // namespace
+}  // namespace gyrocal

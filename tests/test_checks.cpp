@@ -1,0 +1,180 @@
+// Every check passes when its fault is absent and fails when it is present.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "core/geometry.hpp"
+#include "core/pose_check.hpp"
+#include "core/resolution_check.hpp"
+#include "core/rpm_check.hpp"
+#include "core/spectrum.hpp"
+#include "core/step_monitor.hpp"
+#include "io/random.hpp"
+
+namespace gyrocal {
+namespace {
+
+const Plan kPlan = default_plan();
+
+// A step's raw samples at 50 Hz: −200 °/s about u, white noise, and what `rate` adds.
+template <class Rate>
+std::vector<Sample> rotating(const Step& step, double seconds, Rate rate, double noise = 0.2) {
+  Random rng(3);
+  std::vector<Sample> out;
+  const Eigen::Vector3d u = up_axis(step);
+  for (int i = 0; i < static_cast<int>(seconds * 50); ++i) {
+    Sample s;
+    s.t_s = i / 50.0;
+    s.gyro_dps =
+        rate(s.t_s) * u + noise * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+    s.accel_g = u;
+    out.push_back(s);
+  }
+  return out;
+}
+
+StepChecks monitor(const Step& step, const std::vector<Sample>& samples,
+                   int64_t* counted_n = nullptr) {
+  StepMonitor m(kPlan, step, 50);
+  std::vector<Sample> counted;
+  CaptureStats stats({50}, {true, false, false});
+  for (const Sample& s : samples) {
+    m.add(s, counted);
+    for (const Sample& c : counted) stats.add(c);
+    counted.clear();
+  }
+  m.finish(counted);
+  for (const Sample& c : counted) stats.add(c);
+  if (counted_n) *counted_n = stats.count();
+  ReferenceRate ref{-200, 0.01, RateSource::kMagnetometer};
+  return m.checks(stats.summary(), ref);
+}
+
+TEST(Checks, CleanStepPassesEverything) {
+  const Step& step = kPlan.steps[1];
+  const auto c = monitor(step, rotating(step, 20, [](double) { return -200.0; }));
+  EXPECT_EQ(c.rpm.status, CheckStatus::kPass) << c.rpm.reason;
+  EXPECT_EQ(c.oscillation.status, CheckStatus::kPass) << c.oscillation.reason;
+  EXPECT_EQ(c.pose.status, CheckStatus::kPass) << c.pose.reason;
+  EXPECT_EQ(c.resolution.status, CheckStatus::kPass) << c.resolution.reason;
+  EXPECT_EQ(c.overall(), CheckStatus::kPass);
+  EXPECT_TRUE(c.problems().empty());
+}
+
+TEST(Checks, SettlingDropsThePlacementTransient) {
+  const Step& step = kPlan.steps[0];
+  int64_t n = 0;
+  // Slowed 10 % at the start, recovering linearly over 3 s.
+  const auto c = monitor(
+      step,
+      rotating(step, 20, [](double t) { return -200.0 * (1 - (t < 3 ? 0.1 * (1 - t / 3) : 0)); }),
+      &n);
+  EXPECT_GE(c.settled_after_s, 2.0);
+  EXPECT_LE(c.settled_after_s, 4.0);
+  EXPECT_EQ(n, 1000 - static_cast<int64_t>(c.settled_after_s * 50));
+  EXPECT_EQ(c.rpm.status, CheckStatus::kPass) << c.rpm.reason;
+}
+
+TEST(Checks, ATouchFailsTheRpmCheckWithItsTime) {
+  const Step& step = kPlan.steps[0];
+  const auto c = monitor(
+      step, rotating(step, 20, [](double t) { return t >= 12.4 && t < 13.4 ? -196.0 : -200.0; }));
+  EXPECT_EQ(c.rpm.status, CheckStatus::kFail);
+  EXPECT_NE(c.rpm.reason.find("rpm fell"), std::string::npos) << c.rpm.reason;
+  EXPECT_NE(c.rpm.reason.find("at 12."), std::string::npos) << c.rpm.reason;
+  EXPECT_NE(c.rpm.reason.find("redo the step"), std::string::npos);
+}
+
+TEST(Checks, AStoppedTurntableFails) {
+  const Step& step = kPlan.steps[0];
+  const auto c = monitor(step, rotating(step, 20, [](double) { return 0.0; }));
+  EXPECT_EQ(c.rpm.status, CheckStatus::kFail);
+  EXPECT_NE(c.rpm.reason.find("not turning"), std::string::npos) << c.rpm.reason;
+}
+
+TEST(Checks, MotorRippleIsFoundAndMeasured) {
+  const Step& step = kPlan.steps[6];  // z up: the ripple shows on z
+  const double f = 0.75;              // 45 rpm
+  auto with = [&](double amplitude) {
+    return monitor(step, rotating(step, 20, [&](double t) {
+                     return -200.0 + amplitude * std::sin(2 * std::numbers::pi * f * t);
+                   }));
+  };
+  const auto weak = with(0.3);
+  ASSERT_FALSE(weak.lines.empty());
+  EXPECT_NEAR(weak.lines[0].hz, 0.75, 0.03);
+  EXPECT_NEAR(weak.lines[0].amplitude_dps, 0.3, 0.05);
+  EXPECT_EQ(weak.lines[0].kind, "line");
+  EXPECT_EQ(weak.lines[0].axis, 2);
+  EXPECT_EQ(weak.oscillation.status, CheckStatus::kPass);
+  const auto medium = with(1.0);
+  EXPECT_EQ(medium.oscillation.status, CheckStatus::kWarn) << medium.oscillation.reason;
+  EXPECT_NE(medium.oscillation.reason.find("45.0 rpm"), std::string::npos)
+      << medium.oscillation.reason;
+  const auto strong = with(3.0);
+  EXPECT_EQ(strong.oscillation.status, CheckStatus::kFail);
+  EXPECT_NEAR(strong.oscillation.value, 3.0, 0.3);
+}
+
+TEST(Checks, LinesAtThePlatterFrequencyAreNamedSo) {
+  WelchSpectrum w(50, 40);
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i / 50.0;
+    w.add(Eigen::Vector3d(std::sin(2 * std::numbers::pi * 0.5556 * t),
+                          0.5 * std::sin(2 * std::numbers::pi * 1.1111 * t), 0));
+  }
+  const auto lines = w.lines(0.5556);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[0].kind, "platter");
+  EXPECT_EQ(lines[1].kind, "platter harmonic 2");
+}
+
+TEST(Checks, TruncationToWholeDegreesFailsTheResolutionCheck) {
+  const Step& step = kPlan.steps[0];
+  const double lsb = 1.0 / 14.375;
+  auto quantised = rotating(step, 20, [](double) { return -200.0; });
+  auto truncated = quantised;
+  for (auto& s : quantised) s.gyro_dps = (s.gyro_dps / lsb).array().round() * lsb;
+  for (auto& s : truncated)
+    for (int a = 0; a < 3; ++a) s.gyro_dps[a] = std::trunc(std::round(s.gyro_dps[a] / lsb) * lsb);
+  const auto good = monitor(step, quantised);
+  EXPECT_EQ(good.resolution.status, CheckStatus::kPass) << good.resolution.reason;
+  EXPECT_NEAR(good.step_dps.x(), lsb, 1e-9);
+  const auto bad = monitor(step, truncated);
+  EXPECT_EQ(bad.resolution.status, CheckStatus::kFail);
+  EXPECT_NEAR(bad.step_dps.x(), 1.0, 1e-9);
+  EXPECT_NE(bad.resolution.reason.find("1.000 °/s"), std::string::npos) << bad.resolution.reason;
+  EXPECT_NE(bad.resolution.reason.find("gx"), std::string::npos);
+  const auto continuous = monitor(step, rotating(step, 20, [](double) { return -200.0; }));
+  EXPECT_EQ(continuous.step_dps, Eigen::Vector3d::Zero());
+}
+
+TEST(Checks, AWrongPlacementIsDescribed) {
+  const Step& expected = *kPlan.find_step("x-z-30");
+  Step actual = *kPlan.find_step("z-y-30");
+  actual.tilt_deg = 28.7;
+  const auto c = monitor(expected, rotating(actual, 20, [](double) { return -200.0; }));
+  EXPECT_EQ(c.pose.status, CheckStatus::kFail);
+  EXPECT_NE(
+      c.pose.reason.find("z up, tilted 28.7° toward +y; the step expects x up, 30° toward +z"),
+      std::string::npos)
+      << c.pose.reason;
+}
+
+TEST(Checks, PoseFromTheRateWithoutAccelerometer) {
+  const Step& step = *kPlan.find_step("y-x-45");
+  const Eigen::Vector3d u = up_axis(step);
+  EXPECT_EQ(pose_check(kPlan, step, std::nullopt, -200 * u).status, CheckStatus::kPass);
+  const auto reversed = pose_check(kPlan, step, std::nullopt, 200 * u);
+  EXPECT_EQ(reversed.status, CheckStatus::kFail);
+  EXPECT_NE(reversed.reason.find("wrong way"), std::string::npos);
+  Step other = step;
+  other.tilt_deg = 30;
+  EXPECT_EQ(pose_check(kPlan, step, std::nullopt, -200 * up_axis(other)).status,
+            CheckStatus::kFail);
+  EXPECT_EQ(describe_pose(Eigen::Vector3d(0, 0, -1)), "-z up");
+}
+
+}  // namespace
+}  // namespace gyrocal
