@@ -136,6 +136,9 @@ int command_fit(const std::string& dir, const FitChoice& choice, bool json) {
                     report->trustworthy(session->data().plan.fit.p_value_min), json);
 }
 
+Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
+                                       const std::string& taus);
+
 int command_export(const std::string& dir, const std::string& format, const std::string& output) {
   auto session = SessionStore::open(dir);
   if (!session) return fail(session.error());
@@ -150,9 +153,23 @@ int command_export(const std::string& dir, const std::string& format, const std:
     text = fit->json.dump(2) + "\n";
   } else {
     const SessionData& d = session->data();
-    text = render_c_header(
-        *fit, {utc_now_iso8601(), GYROCAL_VERSION, d.source_spec,
-               d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)", dir});
+    HeaderInfo info{utc_now_iso8601(),
+                    GYROCAL_VERSION,
+                    d.source_spec,
+                    d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
+                    dir,
+                    {}};
+    // The noise figures of the session's still records, when it has any long enough to tell.
+    for (size_t i = 0; i < d.steps.size(); ++i) {
+      const StepRecord& r = d.steps[i];
+      if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
+          r.capture.duration_s < 60)
+        continue;
+      auto noise = analyse_noise_file(session->path_of(r.raw_file), std::nullopt, "octave");
+      if (!noise) return fail(noise.error());
+      for (const auto& line : noise_summary_lines(*noise)) info.noise.push_back(line);
+    }
+    text = render_c_header(*fit, info);
   }
   if (output.empty() || output == "-") {
     std::cout << text;
@@ -198,14 +215,15 @@ struct NoiseArgs {
   std::string kalibr;
 };
 
-int command_noise(const NoiseArgs& args) {
-  auto log = load_rate_log(args.file, args.rate_hz);
-  if (!log) return fail(log.error());
+Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
+                                       const std::string& taus) {
+  auto log = load_rate_log(file, rate_hz);
+  if (!log) return log.error();
   const int64_t n = log->n;
-  auto sizes = parse_taus(args.taus, n, log->rate_hz);
-  if (!sizes) return fail(sizes.error());
+  auto sizes = parse_taus(taus, n, log->rate_hz);
+  if (!sizes) return sizes.error();
   NoiseReport report;
-  report.file = args.file;
+  report.file = file;
   report.rate_hz = log->rate_hz;
   report.n = n;
   report.duration_s = log->duration_s;
@@ -221,6 +239,13 @@ int command_noise(const NoiseArgs& args) {
         "{} samples are missing: the Allan deviation assumes an even record", log->gaps));
   for (int a = 0; a < 3; ++a)
     report.axes[a] = analyse_axis_noise(log->sums[a], log->rate_hz, *sizes);
+  return report;
+}
+
+int command_noise(const NoiseArgs& args) {
+  auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus);
+  if (!analysed) return fail(analysed.error());
+  const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
     Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
     if (!written) return fail(written.error());

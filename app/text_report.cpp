@@ -29,6 +29,14 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
     s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e} {}\n", kParamNames[i], theta[i], report.std[i],
                      unit);
   }
+  if (report.temperature) {
+    const TemperatureBias& t = *report.temperature;
+    s += fmt::format("\nbias against temperature, b(T) = b + slope * (T - {:.2f} C):\n",
+                     t.reference_c);
+    for (int a = 0; a < 3; ++a)
+      s += fmt::format("slope {}    {:>+12.6f}  {:>10.2e} deg/s/C\n", "xyz"[a],
+                       t.slope_dps_per_c[a], t.slope_std_dps_per_c[a]);
+  }
   s += "\ncorrection matrix C (w = C * (raw - b)):\n";
   for (int r = 0; r < 3; ++r)
     s += fmt::format("  [{:+.6f} {:+.6f} {:+.6f}]\n", report.correction(r, 0),

@@ -93,12 +93,25 @@ Eigen::Matrix3d observation_covariance(const FitObservation& o, const Eigen::Mat
   return cov;
 }
 
-// The 3×12 regressor of y = M·w + b in β = (M row x, M row y, M row z, b).
-Eigen::Matrix<double, 3, 12> regressor(const Eigen::Vector3d& w) {
-  Eigen::Matrix<double, 3, 12> x = Eigen::Matrix<double, 3, 12>::Zero();
+double temperature_offset(const FitObservation& o, const FitOptions& options) {
+  return options.temperature_reference_c ? o.temp_c.value_or(*options.temperature_reference_c) -
+                                               *options.temperature_reference_c
+                                         : 0.0;
+}
+
+int width(const FitOptions& options) {
+  return options.temperature_reference_c ? 15 : 12;
+}
+
+// The regressor of y = M·w + b (+ b1·(T − T0)) in β = (M row x, M row y, M row z, b, b1).
+Eigen::MatrixXd regressor(const FitObservation& o, const FitOptions& options) {
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(3, width(options));
+  const Eigen::Vector3d w = o.true_rate_dps();
+  const double dt = temperature_offset(o, options);
   for (int r = 0; r < 3; ++r) {
     x.block<1, 3>(r, 3 * r) = w.transpose();
     x(r, 9 + r) = 1;
+    if (options.temperature_reference_c) x(r, 12 + r) = dt;
   }
   return x;
 }
@@ -106,25 +119,27 @@ Eigen::Matrix<double, 3, 12> regressor(const Eigen::Vector3d& w) {
 struct LinearSolution {
   Eigen::Matrix3d m;
   Eigen::Vector3d b;
-  Matrix12 beta_covariance;
+  Eigen::Vector3d b1 = Eigen::Vector3d::Zero();  // bias per °C, when modelled
+  Eigen::MatrixXd beta_covariance;
   std::vector<Eigen::Matrix3d> whiteners;  // the Σ⁻½ this solution minimises χ² under
 };
 
 // Generalised least squares on whitened rows: exact, by column-pivoting QR.
 LinearSolution solve_gls(const std::vector<const FitObservation*>& obs,
-                         const std::vector<Eigen::Matrix3d>& whiteners) {
+                         const std::vector<Eigen::Matrix3d>& whiteners, const FitOptions& options) {
   const auto rows = static_cast<Eigen::Index>(3 * obs.size());
-  Eigen::MatrixXd a(rows, 12);
+  Eigen::MatrixXd a(rows, width(options));
   Eigen::VectorXd y(rows);
   for (size_t i = 0; i < obs.size(); ++i) {
-    a.middleRows<3>(3 * i) = whiteners[i] * regressor(obs[i]->true_rate_dps());
+    a.middleRows<3>(3 * i) = whiteners[i] * regressor(*obs[i], options);
     y.segment<3>(3 * i) = whiteners[i] * obs[i]->mean_dps;
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  const Vector12 beta = qr.solve(y);
+  const Eigen::VectorXd beta = qr.solve(y);
   LinearSolution s;
   for (int r = 0; r < 3; ++r) s.m.row(r) = beta.segment<3>(3 * r).transpose();
   s.b = beta.segment<3>(9);
+  if (options.temperature_reference_c) s.b1 = beta.segment<3>(12);
   s.beta_covariance = (a.transpose() * a).inverse();
   s.whiteners = whiteners;
   return s;
@@ -147,8 +162,9 @@ std::vector<Eigen::Matrix3d> whiteners_at(const std::vector<const FitObservation
 // the second pass's Σ (at the first pass's M) is the one the whole fit then uses.
 LinearSolution linear_fit(const std::vector<const FitObservation*>& obs,
                           const FitOptions& options) {
-  LinearSolution s = solve_gls(obs, whiteners_at(obs, Eigen::Matrix3d::Identity(), options));
-  return solve_gls(obs, whiteners_at(obs, s.m, options));
+  LinearSolution s =
+      solve_gls(obs, whiteners_at(obs, Eigen::Matrix3d::Identity(), options), options);
+  return solve_gls(obs, whiteners_at(obs, s.m, options), options);
 }
 
 std::vector<Eigen::Vector3d> true_rates(const std::vector<const FitObservation*>& obs) {
@@ -157,8 +173,19 @@ std::vector<Eigen::Vector3d> true_rates(const std::vector<const FitObservation*>
   return w;
 }
 
-bool identifiable_with_dof(const std::vector<const FitObservation*>& obs) {
-  return 3 * obs.size() > 12 && check_identifiability(true_rates(obs)).complete;
+bool identifiable_with_dof(const std::vector<const FitObservation*>& obs,
+                           const FitOptions& options) {
+  if (!(3 * static_cast<int>(obs.size()) > width(options) &&
+        check_identifiability(true_rates(obs)).complete))
+    return false;
+  if (!options.temperature_reference_c) return true;
+  // b1 needs the temperature to vary among these steps.
+  double lo = 1e300, hi = -1e300;
+  for (const auto* o : obs) {
+    lo = std::min(lo, temperature_offset(*o, options));
+    hi = std::max(hi, temperature_offset(*o, options));
+  }
+  return hi - lo > 1e-6;
 }
 
 // Prediction for a left-out step from a fit of the others, and its standard errors.
@@ -170,10 +197,11 @@ struct Prediction {
 Prediction predict_left_out(const FitObservation& left_out,
                             const std::vector<const FitObservation*>& others,
                             const Eigen::Matrix3d& m_full, const FitOptions& options) {
-  const LinearSolution s = solve_gls(others, whiteners_at(others, m_full, options));
-  const Eigen::Matrix<double, 3, 12> x = regressor(left_out.true_rate_dps());
+  const LinearSolution s = solve_gls(others, whiteners_at(others, m_full, options), options);
+  const Eigen::MatrixXd x = regressor(left_out, options);
   Prediction p;
-  p.residual = left_out.mean_dps - s.m * left_out.true_rate_dps() - s.b;
+  p.residual = left_out.mean_dps - s.m * left_out.true_rate_dps() - s.b -
+               s.b1 * temperature_offset(left_out, options);
   const Eigen::Matrix3d cov =
       observation_covariance(left_out, m_full, options) + x * s.beta_covariance * x.transpose();
   p.z = p.residual.cwiseQuotient(cov.diagonal().cwiseSqrt());
@@ -199,7 +227,7 @@ std::vector<std::string> find_suspects(std::vector<const FitObservation*> obs,
     size_t worst_index = obs.size();
     for (size_t i = 0; i < obs.size(); ++i) {
       const auto rest = without(obs, i);
-      if (!identifiable_with_dof(rest)) continue;
+      if (!identifiable_with_dof(rest, options)) continue;
       const double z = predict_left_out(*obs[i], rest, m_full, options).z.cwiseAbs().maxCoeff();
       if (z > worst) {
         worst = z;
@@ -234,6 +262,11 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
                        "' has a non-finite mean, standard error or reference rate");
     (o.role == StepRole::kValidate ? validated : fitted).push_back(&o);
   }
+  if (options.temperature_reference_c)
+    for (const auto* o : fitted)
+      if (!o->temp_c)
+        return bad_input("step '" + o->step_id +
+                         "' has no temperature, but the fit models the bias against it");
   const Identifiability id = check_identifiability(true_rates(fitted));
   if (!id.complete) {
     std::string names;
@@ -249,11 +282,17 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
   report.message = "closed-form generalised least squares";
   const std::vector<Eigen::Matrix3d>& whiteners = linear.whiteners;
+  // The model's prediction for an observation, with the temperature term when there is one.
+  auto predict = [&](const CalibrationParams& p, const FitObservation& o) -> Eigen::Vector3d {
+    return apply_model(p, o.true_rate_dps()) + linear.b1 * temperature_offset(o, options);
+  };
 
   if (options.method == FitMethod::kNlopt) {
     std::vector<detail::WhitenedObservation> wobs;
     for (size_t i = 0; i < fitted.size(); ++i)
-      wobs.push_back({fitted[i]->true_rate_dps(), fitted[i]->mean_dps, whiteners[i]});
+      wobs.push_back({fitted[i]->true_rate_dps(),
+                      fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options),
+                      whiteners[i]});
     const ParamVector start = options.nlopt_seed_identity
                                   ? CalibrationParams::identity().to_vector()
                                   : params.to_vector();
@@ -270,26 +309,30 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.correction = correction_matrix(params);
 
   // Residuals, χ², and the Gauss–Newton covariance in θ (robust weights for Huber).
-  Matrix12 info = Matrix12::Zero();
+  const int n_params = width(options);
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n_params, n_params);
   std::vector<Eigen::Vector3d> fit_residuals;
   for (size_t i = 0; i < fitted.size(); ++i) {
     const FitObservation& o = *fitted[i];
     StepResidual sr;
     sr.step_id = o.step_id;
     sr.role = o.role;
-    sr.residual_dps = o.mean_dps - apply_model(params, o.true_rate_dps());
+    sr.residual_dps = o.mean_dps - predict(params, o);
     sr.sigma_dps = observation_covariance(o, report.sensitivity, options).diagonal().cwiseSqrt();
     const Eigen::Vector3d z = whiteners[i] * sr.residual_dps;
     sr.chi2 = z.squaredNorm();
     report.chi2 += sr.chi2;
-    const Eigen::Matrix<double, 3, 12> jw =
-        whiteners[i] * prediction_jacobian(params, o.true_rate_dps());
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, n_params);
+    j.leftCols<kParamCount>() = prediction_jacobian(params, o.true_rate_dps());
+    if (options.temperature_reference_c)
+      j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(o, options);
+    const Eigen::MatrixXd jw = whiteners[i] * j;
     info += jw.transpose() *
             detail::loss_weights(z, options.loss, options.huber_delta).asDiagonal() * jw;
     fit_residuals.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }
-  report.dof = static_cast<int>(3 * fitted.size()) - kParamCount;
+  report.dof = static_cast<int>(3 * fitted.size()) - n_params;
   report.rms_dps = rms(fit_residuals);
   if (report.dof > 0) {
     report.p_value = chi_square_p_value(report.chi2, report.dof);
@@ -298,7 +341,13 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     report.sigma_dps = std::sqrt(sum2 / report.dof);
     report.covariance_scale = std::max(1.0, report.chi2 / report.dof);
   }
-  report.covariance = info.inverse() * report.covariance_scale;
+  const Eigen::MatrixXd covariance = info.inverse() * report.covariance_scale;
+  report.covariance = covariance.topLeftCorner<kParamCount, kParamCount>();
+  if (options.temperature_reference_c) {
+    report.temperature =
+        TemperatureBias{*options.temperature_reference_c, linear.b1,
+                        covariance.bottomRightCorner<3, 3>().diagonal().cwiseSqrt()};
+  }
   const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
   report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
   report.std = report.covariance.diagonal().cwiseSqrt();
@@ -307,7 +356,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   std::vector<Eigen::Vector3d> loo;
   for (size_t i = 0; i < fitted.size(); ++i) {
     const auto rest = without(fitted, i);
-    if (!identifiable_with_dof(rest)) continue;
+    if (!identifiable_with_dof(rest, options)) continue;
     const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options);
     report.steps[i].loo_residual_dps = p.residual;
     report.steps[i].loo_z = p.z;
@@ -330,7 +379,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     StepResidual sr;
     sr.step_id = o->step_id;
     sr.role = o->role;
-    sr.residual_dps = o->mean_dps - apply_model(params, o->true_rate_dps());
+    sr.residual_dps = o->mean_dps - predict(params, *o);
     const Eigen::Matrix3d cov = observation_covariance(*o, report.sensitivity, options);
     sr.sigma_dps = cov.diagonal().cwiseSqrt();
     sr.chi2 = (whitener_of(cov) * sr.residual_dps).squaredNorm();

@@ -11,6 +11,9 @@
 // into (K, α). The NLopt path minimises the same χ² — or a Huber loss on the whitened
 // residuals — over the seed's nonlinear parameters θ, with analytic gradients.
 //
+// With a temperature reference T0, the bias is b0 + b1·(T_i − T0) for each step's mean
+// temperature T_i: three more linear parameters.
+//
 // Uncertainty: cov(θ) = (Jᵀ Σ⁻¹ J)⁻¹, multiplied by χ²/dof when the fit is worse than its
 // noise explains (never made smaller); a shared relative rpm uncertainty σ_s (one turntable
 // for all steps, known only nominally) adds k_i·k_j·σ_s² to the gains' block. Steps with role
@@ -38,6 +41,7 @@ struct FitObservation {
   double rate_std_dps = 0;                        // σ_r: this step's own reference error
   Eigen::Vector3d mean_dps = Eigen::Vector3d::Zero();
   Eigen::Vector3d sem_dps = Eigen::Vector3d::Zero();
+  std::optional<double> temp_c;  // the capture's mean temperature, when measured
 
   Eigen::Vector3d true_rate_dps() const { return rate_about_up_dps * up; }
 };
@@ -57,6 +61,9 @@ struct FitOptions {
   double sem_floor_dps = 1e-6;       // keeps Σ invertible for perfectly quiet (simulated) data
   double p_value_min = 0.001;
   double suspect_sigma = 4.0;
+  // When set, the bias follows the temperature, b(T) = b0 + b1·(T − T0), T0 this value (°C):
+  // three more parameters, fitted in closed form (the NLopt path holds b1 at that solution).
+  std::optional<double> temperature_reference_c;
   int max_evaluations = 20000;
   double xtol_abs = 1e-10;  // NLopt's step tolerance, in standard errors of θ
 
@@ -75,6 +82,12 @@ struct StepResidual {
 
 enum class FitTermination { kConverged, kMaxEvaluations, kFailure };
 
+struct TemperatureBias {
+  double reference_c = 0;                                     // T0
+  Eigen::Vector3d slope_dps_per_c = Eigen::Vector3d::Zero();  // b1
+  Eigen::Vector3d slope_std_dps_per_c = Eigen::Vector3d::Zero();
+};
+
 struct FitReport {
   CalibrationParams params;
   Eigen::Matrix3d sensitivity = Eigen::Matrix3d::Identity();
@@ -91,6 +104,7 @@ struct FitReport {
   std::optional<double> loo_rms_dps;
   std::optional<double> validation_rms_dps;
   std::vector<std::string> suspect_steps;
+  std::optional<TemperatureBias> temperature;  // when the fit modelled b(T)
   FitMethod method = FitMethod::kLinear;
   FitLoss loss = FitLoss::kL2;
   FitTermination termination = FitTermination::kConverged;

@@ -1,5 +1,6 @@
 #include "core/observations.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/geometry.hpp"
@@ -42,6 +43,7 @@ FitObservation make_observation(const Step& step, const CaptureSummary& capture,
   o.rate_std_dps = reference.source == RateSource::kMagnetometer ? reference.std_dps : 0.0;
   o.mean_dps = capture.mean_dps;
   o.sem_dps = capture.sem_dps;
+  o.temp_c = capture.temp_mean_c;
   return o;
 }
 
@@ -60,6 +62,22 @@ FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& st
     if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&
         s.reference.rate_about_up_dps != 0)
       o.shared_rate_rel_std = plan.turntable.rpm_std_pct / 100;
+  // The bias against temperature, when every fitted step has one and they span enough.
+  double lo = 1e300, hi = -1e300, sum = 0;
+  int n = 0;
+  bool all = true;
+  for (const auto& s : steps) {
+    if (s.step->role == StepRole::kValidate) continue;
+    if (!s.capture.temp_mean_c) {
+      all = false;
+      break;
+    }
+    lo = std::min(lo, *s.capture.temp_mean_c);
+    hi = std::max(hi, *s.capture.temp_mean_c);
+    sum += *s.capture.temp_mean_c;
+    ++n;
+  }
+  if (all && n > 0 && hi - lo >= plan.fit.temp_range_c) o.temperature_reference_c = sum / n;
   return o;
 }
 

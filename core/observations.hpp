@@ -32,7 +32,8 @@ struct CapturedStep {
 
 std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps);
 
-// The plan's fit settings, with the shared rate uncertainty of the references the steps use.
+// The plan's fit settings, with the shared rate uncertainty of the references the steps use,
+// and a temperature term for the bias when the steps' temperatures span fit.temp_range_c.
 FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& steps);
 
 }  // namespace gyrocal

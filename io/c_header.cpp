@@ -59,6 +59,10 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
     s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}{}\n", kParamNames[i], fit.params.to_vector()[i],
                      fit.std[i], unit);
   }
+  if (!info.noise.empty()) {
+    s += " * Noise (Allan deviation of the static step):\n";
+    for (const auto& line : info.noise) s += " *   " + sanitize_for_comment(line) + "\n";
+  }
   s += " */\n";
   s += "#ifndef GYROCAL_CALIBRATION_H\n#define GYROCAL_CALIBRATION_H\n\n";
   s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
@@ -82,7 +86,39 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
        "gyrocal_correction[1][2] * d2;\n";
   s += "  out_dps[2] = gyrocal_correction[2][0] * d0 + gyrocal_correction[2][1] * d1 + "
        "gyrocal_correction[2][2] * d2;\n";
-  s += "}\n\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";
+  s += "}\n";
+  if (fit.temperature) {
+    const TemperatureBias& t = *fit.temperature;
+    s += "\n/* The bias follows the temperature: b(T) = b + slope * (T - T0), T in deg C. */\n";
+    s += fmt::format(
+        "#define GYROCAL_HAS_TEMPERATURE_MODEL 1\nstatic const float gyrocal_temp_reference_c = "
+        "{:#.9g}f;\n",
+        t.reference_c);
+    s += fmt::format("/* deg/s per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
+                     t.slope_std_dps_per_c[0], t.slope_std_dps_per_c[1], t.slope_std_dps_per_c[2]);
+    s += fmt::format(
+        "static const float gyrocal_bias_slope_dps_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
+        "{:#.9g}f}};\n\n",
+        t.slope_dps_per_c[0], t.slope_dps_per_c[1], t.slope_dps_per_c[2]);
+    s +=
+        "/* Calibrated rate (deg/s) from a raw reading (deg/s) at temperature temp_c (deg C). */\n";
+    s += "static inline void gyrocal_apply_temp(const float raw_dps[3], float temp_c, float "
+         "out_dps[3]) {\n";
+    s += "  const float dt = temp_c - gyrocal_temp_reference_c;\n";
+    s += "  const float d0 = raw_dps[0] - (gyrocal_bias_dps[0] + gyrocal_bias_slope_dps_per_c[0] * "
+         "dt);\n";
+    s += "  const float d1 = raw_dps[1] - (gyrocal_bias_dps[1] + gyrocal_bias_slope_dps_per_c[1] * "
+         "dt);\n";
+    s += "  const float d2 = raw_dps[2] - (gyrocal_bias_dps[2] + gyrocal_bias_slope_dps_per_c[2] * "
+         "dt);\n";
+    for (int r = 0; r < 3; ++r)
+      s += fmt::format(
+          "  out_dps[{0}] = gyrocal_correction[{0}][0] * d0 + gyrocal_correction[{0}][1] * d1 + "
+          "gyrocal_correction[{0}][2] * d2;\n",
+          r);
+    s += "}\n";
+  }
+  s += "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";
   return s;
 }
 

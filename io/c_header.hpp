@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "io/fit_json.hpp"
 
@@ -15,6 +16,7 @@ struct HeaderInfo {
   std::string source;
   std::string plan;
   std::string session;
+  std::vector<std::string> noise;  // lines for the comment: the noise figures, when measured
 };
 
 std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info);

@@ -52,6 +52,12 @@ json fit_to_json(const FitReport& report, const SessionData& session, bool trust
   j["loo_rms_dps"] = optional_number(report.loo_rms_dps);
   j["validation_rms_dps"] = optional_number(report.validation_rms_dps);
   j["suspect_steps"] = report.suspect_steps;
+  j["temperature"] =
+      report.temperature
+          ? json{{"reference_c", report.temperature->reference_c},
+                 {"bias_slope_dps_per_c", vec(report.temperature->slope_dps_per_c)},
+                 {"bias_slope_std_dps_per_c", vec(report.temperature->slope_std_dps_per_c)}}
+          : json(nullptr);
   j["trustworthy"] = trustworthy;
   j["method"] = to_string(report.method);
   j["loss"] = to_string(report.loss);
@@ -100,6 +106,16 @@ Result<ExportedFit> fit_from_json(const json& j) {
     };
     out.params = CalibrationParams::from_vector(read(j));
     out.std = read(j.at("std"));
+    if (j.contains("temperature") && !j["temperature"].is_null()) {
+      const json& t = j["temperature"];
+      TemperatureBias tb;
+      tb.reference_c = t.at("reference_c").get<double>();
+      for (int i = 0; i < 3; ++i) {
+        tb.slope_dps_per_c[i] = t.at("bias_slope_dps_per_c").at(i).get<double>();
+        tb.slope_std_dps_per_c[i] = t.at("bias_slope_std_dps_per_c").at(i).get<double>();
+      }
+      out.temperature = tb;
+    }
   } catch (const json::exception& e) {
     return bad_input(std::string("damaged fit in the session: ") + e.what());
   }

@@ -15,6 +15,7 @@ nlohmann::json fit_to_json(const FitReport& report, const SessionData& session, 
 struct ExportedFit {
   CalibrationParams params;
   ParamVector std = ParamVector::Zero();
+  std::optional<TemperatureBias> temperature;
   nlohmann::json json;
 };
 Result<ExportedFit> fit_from_json(const nlohmann::json& j);

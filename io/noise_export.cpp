@@ -110,6 +110,22 @@ std::string noise_to_text(const NoiseReport& r) {
   return s;
 }
 
+std::vector<std::string> noise_summary_lines(const NoiseReport& r) {
+  std::vector<std::string> out;
+  out.push_back(fmt::format("{}: {:.1f} min at {:.6g} Hz", r.file, r.duration_s / 60, r.rate_hz));
+  for (int a = 0; a < 3; ++a) {
+    if (!r.axes[a].terms) continue;
+    const NoiseTerms& t = *r.axes[a].terms;
+    out.push_back(fmt::format(
+        "{}: noise density {:.3g} deg/s/sqrt(Hz) (ARW {:.3g} deg/sqrt(h)), bias instability "
+        "{:.3g} deg/h, rate random walk {:.3g} deg/h/sqrt(h)",
+        kAxisNames[a], t.white, arw_deg_per_sqrt_h(t.white),
+        bias_instability_deg_per_h(t.bias_instability),
+        rrw_deg_per_h_per_sqrt_h(t.rate_random_walk)));
+  }
+  return out;
+}
+
 std::string kalibr_imu_yaml(const NoiseReport& r) {
   constexpr double kRadPerDeg = std::numbers::pi / 180.0;
   double density = 0, walk = 0;

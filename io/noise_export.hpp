@@ -28,5 +28,7 @@ nlohmann::json noise_to_json(const NoiseReport& report);
 std::string noise_to_text(const NoiseReport& report);
 // Kalibr's continuous-time gyroscope noise (rad/s/√Hz, rad/s²/√Hz), the worst axis.
 std::string kalibr_imu_yaml(const NoiseReport& report);
+// One line per axis for a comment: noise density, ARW, bias instability, rate random walk.
+std::vector<std::string> noise_summary_lines(const NoiseReport& report);
 
 }  // namespace gyrocal

@@ -107,6 +107,8 @@ Result<Step> parse_step(const toml::table& t, const std::string& origin, size_t 
                        "' is not calibrate, validate or static");
     step.role = *parsed;
   }
+  // A still record for the noise analysis: an hour, as the seed, unless the plan says otherwise.
+  if (step.role == StepRole::kStatic && !t.contains("duration_s")) step.duration_s = 3600;
   if (t.contains("rpm")) {
     double rpm = 0;
     GYROCAL_TRY(read_number(t, "rpm", rpm, origin));
@@ -152,7 +154,8 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   if (const toml::node* n = root.get("fit")) {
     const toml::table* t = n->as_table();
     if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
-    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma"}, origin, "[fit]"));
+    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma", "temp_range_c"}, origin, "[fit]"));
+    GYROCAL_TRY(read_number(*t, "temp_range_c", plan.fit.temp_range_c, origin));
     GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
     GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
   }
@@ -209,6 +212,10 @@ std::string plan_to_toml(const Plan& plan) {
   s += fmt::format(
       "suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
       plan.fit.suspect_sigma);
+  s += fmt::format(
+      "temp_range_c = {}           # steps spanning this many degC: the bias is fitted against "
+      "temperature\n",
+      plan.fit.temp_range_c);
   s += "\n[checks]                   # live checks of every step: docs/checks.md\n";
   for (const auto& [key, field] : check_fields())
     s += fmt::format("{} = {}\n", key, plan.checks.*field);

@@ -60,9 +60,10 @@ void expect_applies_calibration(const std::string& compile_command, const testin
 
 TEST(CHeader, CompilesAsC99AndAppliesTheCorrection) {
   testing::TempDir dir;
-  testing::write_text(dir / "calibration.h",
-                      render_c_header(sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim",
-                                                     "default (9 steps)", "s"}));
+  testing::write_text(
+      dir / "calibration.h",
+      render_c_header(sample_fit(),
+                      {"2026-12-12T00:00:00Z", "0.1.0", "sim", "default (9 steps)", "s", {}}));
   testing::write_text(dir / "apply.c", program());
   expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
                                  " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
@@ -73,7 +74,7 @@ TEST(CHeader, CompilesAsC99AndAppliesTheCorrection) {
 TEST(CHeader, CompilesAsCxx) {
   testing::TempDir dir;
   testing::write_text(dir / "calibration.h",
-                      render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s"}));
+                      render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s", {}}));
   testing::write_text(dir / "apply.cpp", program());
   expect_applies_calibration(std::string(GYROCAL_CXX_COMPILER) +
                                  " -std=c++11 -Wall -Wextra -Werror -pedantic -I" + dir.path() +
@@ -85,7 +86,7 @@ TEST(CHeader, HostileStringsCannotEscapeTheComment) {
   testing::TempDir dir;
   const std::string evil = "dev */ #error pwned /* \n#define x \x01\\";
   testing::write_text(dir / "calibration.h",
-                      render_c_header(sample_fit(), {evil, evil, evil, evil, evil}));
+                      render_c_header(sample_fit(), {evil, evil, evil, evil, evil, {evil}}));
   testing::write_text(dir / "apply.c", program());
   expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
                                  " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
@@ -98,13 +99,43 @@ TEST(CHeader, HostileStringsCannotEscapeTheComment) {
 
 TEST(CHeader, StatesUnitsAndUncertainty) {
   const std::string h = render_c_header(
-      sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s"});
+      sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s", {}});
   EXPECT_NE(h.find("deg/s"), std::string::npos);
   EXPECT_NE(h.find("sim,seed=1"), std::string::npos);
   EXPECT_NE(h.find("2026-12-12T00:00:00Z"), std::string::npos);
   EXPECT_NE(h.find("sigma 0.021 deg/s (dof 15)"), std::string::npos);
   EXPECT_NE(h.find("gain kx"), std::string::npos);
   EXPECT_NE(h.find("#ifndef GYROCAL_CALIBRATION_H"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CHeader, TemperatureModelCompilesAndApplies) {
+  testing::TempDir dir;
+  ExportedFit fit = sample_fit();
+  fit.temperature = TemperatureBias{25.0, {0.01, -0.02, 0.005}, {0.001, 0.001, 0.001}};
+  testing::write_text(dir / "calibration.h",
+                      render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}}));
+  testing::write_text(dir / "apply.c",
+                      "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n"
+                      "  const float raw[3] = {-198.6f, 0.62f, 1.6f};\n  float out[3];\n"
+                      "  gyrocal_apply_temp(raw, 31.0f, out);\n"
+                      "  printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  return 0;\n}\n");
+  const auto build = testing::run_command(
+      std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic -I" +
+      dir.path() + " " + dir / "apply.c" + " -o " + dir / "apply");
+  ASSERT_EQ(build.exit_code, 0) << build.err;
+  std::istringstream out(testing::run_command(dir / "apply").out);
+  Eigen::Vector3d got;
+  out >> got[0] >> got[1] >> got[2];
+  CalibrationParams at_31 = fit.params;
+  at_31.bias_dps += 6.0 * fit.temperature->slope_dps_per_c;
+  const Eigen::Vector3d want = calibrate(at_31, Eigen::Vector3d(-198.6f, 0.62f, 1.6f));
+  EXPECT_LE((got - want).cwiseAbs().maxCoeff(), 1e-6 * 200);
 }
 
 }  // namespace

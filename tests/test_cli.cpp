@@ -376,3 +376,73 @@ TEST(CliChecks, EachFaultFailsItsCheckAndTheRun) {
 
 }  // namespace
 }  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CliTemperature, BiasAgainstTemperatureIsFittedWhenTheStepsSpanEnough) {
+  testing::TempDir dir;
+  // 60 °C/h over the session's ~25 min and a strong coefficient: b(T) is measurable.
+  const std::string spec =
+      "sim,seed=4,temp_rate_c_per_h=60,bias_tc_x=0.05,bias_tc_y=-0.03,bias_tc_z=0.02";
+  const auto r = gyrocal("run --source " + spec + " --plan " + flipped_plan_file(dir) +
+                         " --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  ASSERT_FALSE(fit["temperature"].is_null());
+  const double truth[3] = {0.05, -0.03, 0.02};
+  for (int a = 0; a < 3; ++a) {
+    const double slope = fit["temperature"]["bias_slope_dps_per_c"][a].get<double>();
+    const double std = fit["temperature"]["bias_slope_std_dps_per_c"][a].get<double>();
+    EXPECT_LT(std::abs(slope - truth[a]), 4 * std) << a;
+    EXPECT_LT(std, 0.02) << a;
+  }
+  const json& t = fit["temperature"];
+  EXPECT_GT(t["bias_slope_dps_per_c"][0].get<double>(),
+            3 * t["bias_slope_std_dps_per_c"][0].get<double>());
+  const auto h = gyrocal("export --session " + dir / "s" + " --format header");
+  EXPECT_NE(h.out.find("gyrocal_apply_temp"), std::string::npos);
+  // The default bench warms by a fraction of a degree: no temperature term.
+  const auto plain = gyrocal("run --session " + dir / "p" + " --json");
+  ASSERT_EQ(plain.exit_code, 0);
+  EXPECT_TRUE(json::parse(plain.out)["temperature"].is_null());
+}
+
+}  // namespace
+}  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
+  testing::TempDir dir;
+  Plan plan = default_plan();
+  Step still;
+  still.id = "still";
+  still.principal = *parse_axis("z");
+  still.secondary = *parse_axis("y");
+  still.role = StepRole::kStatic;
+  still.duration_s = 300;
+  plan.steps.push_back(still);
+  testing::write_text(dir / "p.toml", plan_to_toml(plan));
+  // A bias that neither walks nor follows the temperature: the still step measures the truth
+  // itself, to its own small standard error.
+  const auto r = gyrocal("run --source sim,bias_rw=0,bias_tc_x=0,bias_tc_y=0,bias_tc_z=0 --plan " +
+                         dir / "p.toml" + " --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  expect_truth_within_4_sigma(fit, "with a static step");
+  EXPECT_LT(fit["std"]["bias_dps"][0].get<double>(), 0.01);
+  const auto h = gyrocal("export --session " + dir / "s" + " --format header");
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  EXPECT_NE(h.out.find("Noise (Allan deviation of the static step)"), std::string::npos) << h.out;
+  EXPECT_NE(h.out.find("noise density"), std::string::npos);
+  // Without a duration, a static step is the seed's hour.
+  auto parsed = parse_plan(
+      "[[step]]\nid = \"s\"\nprincipal = \"z\"\nsecondary = \"y\"\nrole = \"static\"\n", "p");
+  ASSERT_TRUE(parsed.ok());
+  EXPECT_EQ(parsed->steps[0].duration_s, 3600);
+}
+
+}  // namespace
+}  // namespace gyrocal
