@@ -96,10 +96,17 @@ int command_run(const RunArgs& args) {
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
     auto progress = [&](const StepProgress& p) {
-      if (tty)
-        std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples", p.index + 1,
-                                 p.count, step.id, p.elapsed_s, step.duration_s, p.samples)
-                  << std::flush;
+      if (!tty) return;
+      std::string status;
+      if (p.checks)
+        for (const auto& [name, r] :
+             {std::pair{"rpm", &p.checks->rpm}, std::pair{"osc", &p.checks->oscillation},
+              std::pair{"res", &p.checks->resolution}, std::pair{"pose", &p.checks->pose}})
+          status += fmt::format(" {} {}", name, to_string(r->status));
+      std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples {}\033[K",
+                               p.index + 1, p.count, step.id, p.elapsed_s, step.duration_s,
+                               p.samples, status)
+                << std::flush;
     };
     auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";

@@ -159,8 +159,11 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   };
 
   std::vector<Sample> buffer(4096);
-  StepProgress report{&step, index, plan().steps.size()};
-  double t0 = 0;
+  StepProgress report;
+  report.step = &step;
+  report.index = index;
+  report.count = plan().steps.size();
+  double t0 = 0, next_snapshot_s = 0;
   bool finished = false;
   while (!finished) {
     auto got = source_->read(buffer);
@@ -182,7 +185,16 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       ++report.samples;
       report.elapsed_s = s.t_s - t0;
     }
-    if (progress) progress(report);
+    if (progress) {
+      // A display wants the checks at 2 Hz or more: refresh them every half second of samples.
+      if (report.elapsed_s >= next_snapshot_s) {
+        const CaptureSummary so_far = stats.summary();
+        report.checks = monitor.checks(
+            so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
+        next_snapshot_s = report.elapsed_s + 0.5;
+      }
+      progress(report);
+    }
   }
   monitor.finish(counted);
   count();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/fit.hpp"
+#include "core/step_monitor.hpp"
 #include "io/session_store.hpp"
 #include "io/source.hpp"
 
@@ -27,6 +28,8 @@ struct StepProgress {
   size_t index = 0, count = 0;
   double elapsed_s = 0;  // sample time since the step's first sample
   int64_t samples = 0;
+  // The live checks on what has been captured so far, refreshed every half second of samples.
+  std::optional<StepChecks> checks;
 };
 using ProgressFn = std::function<void(const StepProgress&)>;
 

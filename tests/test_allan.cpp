@@ -36,6 +36,16 @@ TEST(Allan, MatchesNistSp1065ReferenceValues) {
   }
 }
 
+// The NBS14 9-point frequency record (Riley; SP 1065 §12.4): overlapping Allan deviation
+// 91.22945 at τ = 1 and 85.95287 at τ = 2.
+TEST(Allan, MatchesTheNbs14Values) {
+  const std::vector<double> y = {892, 809, 823, 798, 671, 644, 883, 903, 677};
+  const auto curve = overlapping_allan_deviation(y, 1.0, {1, 2});
+  ASSERT_EQ(curve.size(), 2u);
+  EXPECT_NEAR(curve[0].adev, 91.22945, 5e-5);
+  EXPECT_NEAR(curve[1].adev, 85.95287, 5e-5);
+}
+
 TEST(Allan, ConfidenceIntervalsCoverTheTruth) {
   // White noise of density 0.01 /√Hz at 100 Hz: σ(τ) = 0.01/√τ. The 68 % interval must hold
   // the truth about 68 % of the time.
