@@ -23,6 +23,7 @@ WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_
     window_power_ += window_[i] * window_[i];
   }
   ring_.resize(length_);
+  work_.resize(length_);
   for (auto& p : psd_) p.assign(length_ / 2 + 1, 0.0);
 }
 
@@ -31,36 +32,35 @@ void WelchSpectrum::add(const Eigen::Vector3d& g) {
   head_ = (head_ + 1) % length_;
   filled_ = std::min(filled_ + 1, length_);
   ++since_segment_;
-  if (filled_ == length_ && (segments_ == 0 || since_segment_ >= length_ / 2)) segment();
+  // 50 % overlap while the estimate is young; past 32 segments its variance is small enough
+  // that adjacent segments suffice, at half the cost on long captures.
+  const size_t hop = segments_ < 32 ? length_ / 2 : length_;
+  if (filled_ == length_ && (segments_ == 0 || since_segment_ >= hop)) segment();
 }
 
 void WelchSpectrum::segment() {
   since_segment_ = 0;
-  Eigen::FFT<double> fft;
-  std::vector<double> x(length_);
-  std::vector<std::complex<double>> spectrum;
   const double n = static_cast<double>(length_);
+  const double centre = (n - 1) / 2;
+  const double slope_den = n * (n * n - 1) / 12;  // Σ (i − centre)²
+  const double scale = 1.0 / (rate_hz_ * window_power_);
   for (int axis = 0; axis < 3; ++axis) {
-    // Least-squares line through the segment, removed (the index is centred: no cross term).
-    double mean = 0, slope_num = 0, slope_den = 0;
-    for (size_t i = 0; i < length_; ++i) mean += ring_[(head_ + i) % length_][axis];
-    mean /= n;
-    for (size_t i = 0; i < length_; ++i) {
-      const double c = static_cast<double>(i) - (n - 1) / 2;
-      slope_num += c * (ring_[(head_ + i) % length_][axis] - mean);
-      slope_den += c * c;
+    // The ring unrolled, oldest first; then its least-squares line removed in one more pass.
+    double sum = 0, weighted = 0;
+    for (size_t i = 0, k = head_; i < length_; ++i, k = k + 1 == length_ ? 0 : k + 1) {
+      const double y = ring_[k][axis];
+      work_[i] = y;
+      sum += y;
+      weighted += (static_cast<double>(i) - centre) * y;
     }
-    const double slope = slope_num / slope_den;
-    for (size_t i = 0; i < length_; ++i) {
-      const double c = static_cast<double>(i) - (n - 1) / 2;
-      x[i] = (ring_[(head_ + i) % length_][axis] - mean - slope * c) * window_[i];
-    }
-    fft.fwd(spectrum, x);
+    const double mean = sum / n, slope = weighted / slope_den;
+    for (size_t i = 0; i < length_; ++i)
+      work_[i] = (work_[i] - mean - slope * (static_cast<double>(i) - centre)) * window_[i];
+    fft_.fwd(spectrum_, work_);
     std::vector<double>& psd = psd_[axis];
-    const double scale = 1.0 / (rate_hz_ * window_power_);
     for (size_t k = 0; k < psd.size(); ++k) {
       const double one_sided = (k == 0 || k == length_ / 2) ? 1.0 : 2.0;
-      const double p = one_sided * std::norm(spectrum[k]) * scale;
+      const double p = one_sided * std::norm(spectrum_[k]) * scale;
       psd[k] += (p - psd[k]) / (segments_ + 1);  // running mean over segments
     }
   }

@@ -3,7 +3,8 @@
 //
 // Segments of L samples (the largest power of two the capture holds, up to 10 s, so that a 45 rpm
 // motor line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each
-// detrended (least-squares line) and Hann-windowed; the one-sided PSD P_k = 2|X_k|²/(f_s·Σw²) is
+// detrended (least-squares line) and Hann-windowed (past 32 segments they no longer overlap,
+// which halves the cost of long captures); the one-sided PSD P_k = 2|X_k|²/(f_s·Σw²) is
 // averaged over segments. A line is a local maximum more than 20× the median floor; its
 // amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over the peak's
 // bins. Lines at the platter's rotation frequency and its harmonics are named as such; any
@@ -11,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <unsupported/Eigen/FFT>
 #include <complex>
 #include <vector>
 
@@ -46,6 +48,9 @@ class WelchSpectrum {
   std::vector<double> window_;
   double window_power_ = 0;
   std::vector<Eigen::Vector3d> ring_;
+  std::vector<double> work_;                      // one axis of a segment
+  std::vector<std::complex<double>> spectrum_;
+  Eigen::FFT<double> fft_;                        // keeps its plan between segments
   size_t filled_ = 0, since_segment_ = 0, head_ = 0;
   int segments_ = 0;
   std::vector<double> psd_[3];
