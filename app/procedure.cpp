@@ -243,7 +243,7 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   FitOptions options = fit_options_for(plan, captured);
   options.method = method;
   options.loss = loss;
-  auto report = fit_calibration(make_observations(captured), options);
+  auto report = fit_calibration(make_observations(captured, plan.fit.use_static), options);
   if (!report) return report.error();
   // A step that failed its checks is left out of the fit and named for redoing.
   for (const StepRecord& r : session.data().steps)

@@ -47,9 +47,12 @@ FitObservation make_observation(const Step& step, const CaptureSummary& capture,
   return o;
 }
 
-std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps) {
+std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps,
+                                              bool use_static) {
   std::vector<FitObservation> out;
-  for (const auto& s : steps) out.push_back(make_observation(*s.step, s.capture, s.reference));
+  for (const auto& s : steps)
+    if (use_static || s.step->role != StepRole::kStatic)
+      out.push_back(make_observation(*s.step, s.capture, s.reference));
   return out;
 }
 

@@ -30,7 +30,9 @@ struct CapturedStep {
   ReferenceRate reference;
 };
 
-std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps);
+// Static steps are left out unless `use_static` (the plan's fit.use_static).
+std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& steps,
+                                              bool use_static = true);
 
 // The plan's fit settings, with the shared rate uncertainty of the references the steps use,
 // and a temperature term for the bias when the steps' temperatures span fit.temp_range_c.

@@ -51,6 +51,7 @@ struct FitThresholds {
   double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
   double suspect_sigma = 4.0;  // leave-one-out residual, in its standard errors
   double temp_range_c = 2.0;   // steps spanning this many °C: fit b(T) = b0 + b1·(T − T0)
+  bool use_static = true;      // static steps' means enter the fit as zero-rate bias measurements
 };
 
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`

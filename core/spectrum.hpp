@@ -12,8 +12,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <unsupported/Eigen/FFT>
 #include <complex>
+#include <unsupported/Eigen/FFT>
 #include <vector>
 
 #include "core/check.hpp"
@@ -48,9 +48,9 @@ class WelchSpectrum {
   std::vector<double> window_;
   double window_power_ = 0;
   std::vector<Eigen::Vector3d> ring_;
-  std::vector<double> work_;                      // one axis of a segment
+  std::vector<double> work_;  // one axis of a segment
   std::vector<std::complex<double>> spectrum_;
-  Eigen::FFT<double> fft_;                        // keeps its plan between segments
+  Eigen::FFT<double> fft_;  // keeps its plan between segments
   size_t filled_ = 0, since_segment_ = 0, head_ = 0;
   int segments_ = 0;
   std::vector<double> psd_[3];

@@ -154,8 +154,14 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   if (const toml::node* n = root.get("fit")) {
     const toml::table* t = n->as_table();
     if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
-    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma", "temp_range_c"}, origin, "[fit]"));
+    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma", "temp_range_c", "use_static"},
+                          origin, "[fit]"));
     GYROCAL_TRY(read_number(*t, "temp_range_c", plan.fit.temp_range_c, origin));
+    if (const toml::node* u = t->get("use_static")) {
+      const auto b = u->value_exact<bool>();
+      if (!b) return bad_input(at(origin, *u) + "use_static must be true or false");
+      plan.fit.use_static = *b;
+    }
     GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
     GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
   }
@@ -216,6 +222,10 @@ std::string plan_to_toml(const Plan& plan) {
       "temp_range_c = {}           # steps spanning this many degC: the bias is fitted against "
       "temperature\n",
       plan.fit.temp_range_c);
+  s += fmt::format(
+      "use_static = {}           # static steps' means enter the fit as zero-rate bias "
+      "measurements\n",
+      plan.fit.use_static);
   s += "\n[checks]                   # live checks of every step: docs/checks.md\n";
   for (const auto& [key, field] : check_fields())
     s += fmt::format("{} = {}\n", key, plan.checks.*field);

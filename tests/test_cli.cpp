@@ -446,3 +446,45 @@ TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
 
 }  // namespace
 }  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CliChecks, ReplayedFaultsFailTheSameChecks) {
+  testing::TempDir dir;
+  const auto sim = gyrocal("run --source sim,truncate=1,tilt.x-z-45=40 --session " + dir / "a");
+  EXPECT_EQ(sim.exit_code, 3);
+  const auto replay =
+      gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
+  EXPECT_EQ(replay.exit_code, 3) << replay.err;
+  const json a = json::parse(testing::read_text(dir / "a/session.json"));
+  const json b = json::parse(testing::read_text(dir / "b/session.json"));
+  for (size_t i = 0; i < a["steps"].size(); ++i)
+    for (const char* check : {"resolution", "pose"})
+      EXPECT_EQ(a["steps"][i]["checks"][check]["status"], b["steps"][i]["checks"][check]["status"])
+          << a["steps"][i]["id"] << " " << check;
+  EXPECT_NE(replay.err.find("x-z-45: pose fail"), std::string::npos) << replay.err;
+  EXPECT_NE(replay.err.find("resolution fail"), std::string::npos);
+}
+
+TEST(CliStatic, UseStaticFalseLeavesTheStillStepOut) {
+  testing::TempDir dir;
+  Plan plan = default_plan();
+  Step still;
+  still.id = "still";
+  still.principal = *parse_axis("z");
+  still.secondary = *parse_axis("y");
+  still.role = StepRole::kStatic;
+  still.duration_s = 60;
+  plan.steps.push_back(still);
+  plan.fit.use_static = false;
+  testing::write_text(dir / "p.toml", plan_to_toml(plan));
+  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  EXPECT_GT(fit["std"]["bias_dps"][0].get<double>(), 0.1);  // as without the still step
+  EXPECT_EQ(fit["residual"]["dof"], 15);
+}
+
+}  // namespace
+}  // namespace gyrocal
