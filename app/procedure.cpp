@@ -210,6 +210,10 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   }
   record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
   record.checks = monitor.checks(record.capture, record.reference);
+  if (plan().checks.trim_to_line && !record.checks->lines.empty()) {
+    const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
+    if (trimmed) record.capture = *trimmed;
+  }
   Status committed =
       recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
   if (!committed) return committed.error();

@@ -37,7 +37,22 @@ CaptureStats::CaptureStats(const CaptureOptions& options, const Channels& channe
     : options_(options), channels_(channels), timing_(options.nominal_rate_hz) {}
 
 void CaptureStats::add(const Sample& s) {
+  if (timing_.count() == 0) {
+    first_ = s.gyro_dps;
+    t_first_ = s.t_s;
+    // Room for kTailS seconds at the declared rate (or 1 kHz when it is unknown).
+    const double rate = options_.nominal_rate_hz > 0 ? options_.nominal_rate_hz : 1000;
+    tail_capacity_ = static_cast<size_t>(kTailS * rate) + 2;
+    tail_.reserve(std::min<size_t>(tail_capacity_, 1 << 16));
+  }
   timing_.add(s.t_s);
+  sum_offsets_ += s.gyro_dps - first_;
+  if (tail_.size() < tail_capacity_) {
+    tail_.push_back({s.t_s, s.gyro_dps});
+  } else {
+    tail_[tail_head_] = {s.t_s, s.gyro_dps};
+    if (++tail_head_ == tail_capacity_) tail_head_ = 0;
+  }
   for (int i = 0; i < 3; ++i) {
     gyro_[i].add(s.gyro_dps[i]);
     if (std::abs(s.gyro_dps[i]) >= options_.full_scale_dps) ++saturated_[i];
@@ -63,6 +78,25 @@ CaptureSummary CaptureStats::summary() const {
   if (channels_.temp && n > 0) out.temp_mean_c = temp_.mean();
   if (channels_.accel && n > 0)
     out.accel_mean_g = Eigen::Vector3d(accel_[0].mean(), accel_[1].mean(), accel_[2].mean());
+  return out;
+}
+
+std::optional<CaptureSummary> CaptureStats::summary_over_whole_periods(double period_s) const {
+  const double span = timing_.duration_s();
+  if (!(period_s > 0) || period_s > kTailS || span < period_s) return std::nullopt;
+  const double end = t_first_ + std::floor(span / period_s) * period_s;
+  Eigen::Vector3d tail_sum = Eigen::Vector3d::Zero();
+  int64_t tail_n = 0;
+  for (const TailSample& t : tail_)
+    if (t.t_s >= end) {
+      tail_sum += t.gyro_dps - first_;
+      ++tail_n;
+    }
+  const int64_t kept = timing_.count() - tail_n;
+  if (kept < 2) return std::nullopt;
+  CaptureSummary out = summary();
+  out.mean_dps = first_ + (sum_offsets_ - tail_sum) / static_cast<double>(kept);
+  out.trimmed_to_s = end - t_first_;
   return out;
 }
 

@@ -13,6 +13,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "core/sample.hpp"
 #include "core/sample_timing.hpp"
@@ -30,6 +31,9 @@ struct CaptureSummary {
   std::array<int64_t, 3> saturated{0, 0, 0};
   std::optional<double> temp_mean_c;
   std::optional<Eigen::Vector3d> accel_mean_g;
+  // Set when the mean was taken over a whole number of periods of a spectral line: the time
+  // it then spans (the first sample to the window's end).
+  std::optional<double> trimmed_to_s;
 };
 
 // Running mean and variance (Welford), exact for any order of magnitude of the data.
@@ -82,6 +86,13 @@ class CaptureStats {
   CaptureSummary summary() const;
   int64_t count() const { return timing_.count(); }
 
+  // The summary with the gyro means taken over a whole number of periods of `period_s`, from
+  // the first sample: a sinusoid of that period then leaves (almost) nothing in the mean. The
+  // samples past the window's end are among the last kTailS seconds kept for this purpose;
+  // empty when the capture is shorter than one period or the period longer than kTailS.
+  static constexpr double kTailS = 10;
+  std::optional<CaptureSummary> summary_over_whole_periods(double period_s) const;
+
  private:
   CaptureOptions options_;
   Channels channels_;
@@ -90,6 +101,16 @@ class CaptureStats {
   RunningStats temp_;
   std::array<int64_t, 3> saturated_{0, 0, 0};
   SampleTiming timing_;
+  // The last kTailS seconds of gyro readings (time, values) and the sum of all readings less
+  // the first, for the trimmed mean.
+  struct TailSample {
+    double t_s;
+    Eigen::Vector3d gyro_dps;
+  };
+  std::vector<TailSample> tail_;
+  size_t tail_head_ = 0, tail_capacity_ = 0;
+  Eigen::Vector3d first_ = Eigen::Vector3d::Zero(), sum_offsets_ = Eigen::Vector3d::Zero();
+  double t_first_ = 0;
 };
 
 }  // namespace gyrocal

@@ -170,6 +170,12 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     if (!t) return bad_input(at(origin, *n) + "checks must be a table: [checks]");
     std::set<std::string> known;
     for (const auto& [key, field] : check_fields()) known.insert(key);
+    known.insert("trim_to_line");
+    if (const toml::node* u = t->get("trim_to_line")) {
+      const auto b = u->value_exact<bool>();
+      if (!b) return bad_input(at(origin, *u) + "trim_to_line must be true or false");
+      plan.checks.trim_to_line = *b;
+    }
     GYROCAL_TRY(only_keys(*t, known, origin, "[checks]"));
     for (const auto& [key, field] : check_fields())
       GYROCAL_TRY(read_number(*t, key, plan.checks.*field, origin));
@@ -229,6 +235,9 @@ std::string plan_to_toml(const Plan& plan) {
   s += "\n[checks]                   # live checks of every step: docs/checks.md\n";
   for (const auto& [key, field] : check_fields())
     s += fmt::format("{} = {}\n", key, plan.checks.*field);
+  s += fmt::format(
+      "trim_to_line = {}       # average over whole periods of the strongest spectral line\n",
+      plan.checks.trim_to_line);
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = \"{}\"\n", step.id);

@@ -132,3 +132,25 @@ TEST(CaptureStats, AveragesTemperatureAndGravityWhenPresent) {
 
 }  // namespace
 }  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(CaptureStats, WholePeriodsOfALineLeaveItOutOfTheMean) {
+  CaptureStats stats({50});
+  // 5 °/s and a 1 °/s, 0.75 Hz line over 7.3 s: 5.475 periods, so the plain mean keeps a part.
+  for (int i = 0; i < 365; ++i) {
+    const double t = i / 50.0;
+    stats.add(at(t, 5 + std::sin(2 * std::numbers::pi * 0.75 * t + 0.3)));
+  }
+  const auto plain = stats.summary();
+  const auto trimmed = stats.summary_over_whole_periods(1 / 0.75);
+  ASSERT_TRUE(trimmed);
+  EXPECT_GT(std::abs(plain.mean_dps.x() - 5), 0.02);
+  EXPECT_LT(std::abs(trimmed->mean_dps.x() - 5), 0.005);
+  EXPECT_NEAR(*trimmed->trimmed_to_s, 5 / 0.75, 1e-9);
+  EXPECT_FALSE(stats.summary_over_whole_periods(20));  // longer than the tail kept
+}
+
+}  // namespace
+}  // namespace gyrocal
