@@ -92,6 +92,15 @@ int command_run(const RunArgs& args) {
   if (procedure.resumed() && tty)
     std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
                              procedure.steps_done(), procedure.plan().steps.size());
+  for (const size_t index : procedure.steps_to_capture()) {
+    const Step& step = procedure.plan().steps[index];
+    if (step.role == StepRole::kStatic && step.duration_s < 3 * 3600)
+      std::cerr << fmt::format(
+          "gyrocal: note: static step {} lasts {:.2g} h; noise-model fits (bias instability, rate "
+          "random walk) "
+          "usually want 3 h or more\n",
+          step.id, step.duration_s / 3600);
+  }
   std::vector<std::string> failed;
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];

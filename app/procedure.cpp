@@ -135,7 +135,9 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   Status began = source_->begin_step(plan(), step);
   if (!began) return began.error();
   const Channels channels = source_->channels();
-  CaptureStats stats({source_->nominal_rate_hz(), source_->full_scale_dps()}, channels);
+  CaptureStats stats(
+      {source_->nominal_rate_hz(), source_->full_scale_dps(), plan().checks.trim_to_line},
+      channels);
   std::optional<MagnetometerRateEstimator> magnetometer;
   if (channels.mag && step.role != StepRole::kStatic) magnetometer.emplace(up_axis(step));
 
@@ -176,8 +178,12 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
         finished = true;
         break;
       }
-      monitor.add(s, counted);
-      count();
+      if (monitor.add(s, counted)) {
+        stats.add(s);
+        if (magnetometer) magnetometer->add(s.t_s, s.mag);
+      } else {
+        count();
+      }
       if (!recorded) {
         Status written = writer.write(s);
         if (!written) return written.error();

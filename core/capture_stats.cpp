@@ -43,11 +43,13 @@ void CaptureStats::add(const Sample& s) {
     // Room for kTailS seconds at the declared rate (or 1 kHz when it is unknown).
     const double rate = options_.nominal_rate_hz > 0 ? options_.nominal_rate_hz : 1000;
     tail_capacity_ = static_cast<size_t>(kTailS * rate) + 2;
-    tail_.reserve(std::min<size_t>(tail_capacity_, 1 << 16));
+    if (options_.keep_tail) tail_.reserve(std::min<size_t>(tail_capacity_, 1 << 16));
   }
   timing_.add(s.t_s);
   sum_offsets_ += s.gyro_dps - first_;
-  if (tail_.size() < tail_capacity_) {
+  if (!options_.keep_tail) {
+    // Nothing to keep: trimming is off.
+  } else if (tail_.size() < tail_capacity_) {
     tail_.push_back({s.t_s, s.gyro_dps});
   } else {
     tail_[tail_head_] = {s.t_s, s.gyro_dps};
@@ -83,7 +85,8 @@ CaptureSummary CaptureStats::summary() const {
 
 std::optional<CaptureSummary> CaptureStats::summary_over_whole_periods(double period_s) const {
   const double span = timing_.duration_s();
-  if (!(period_s > 0) || period_s > kTailS || span < period_s) return std::nullopt;
+  if (!options_.keep_tail || !(period_s > 0) || period_s > kTailS || span < period_s)
+    return std::nullopt;
   const double end = t_first_ + std::floor(span / period_s) * period_s;
   Eigen::Vector3d tail_sum = Eigen::Vector3d::Zero();
   int64_t tail_n = 0;

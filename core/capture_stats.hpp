@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -36,22 +37,28 @@ struct CaptureSummary {
   std::optional<double> trimmed_to_s;
 };
 
-// Running mean and variance (Welford), exact for any order of magnitude of the data.
+// Running mean and variance by sums shifted by the first value (the "shifted data" algorithm):
+// as accurate as Welford's while the data stay near their first value, as a capture's do, and
+// without a division per sample.
 class RunningStats {
  public:
   void add(double x) {
-    ++n_;
-    const double d = x - mean_;
-    mean_ += d / static_cast<double>(n_);
-    m2_ += d * (x - mean_);
+    if (n_++ == 0) shift_ = x;
+    const double d = x - shift_;
+    s1_ += d;
+    s2_ += d * d;
   }
   int64_t count() const { return n_; }
-  double mean() const { return mean_; }
-  double variance() const { return n_ > 1 ? m2_ / static_cast<double>(n_ - 1) : 0.0; }
+  double mean() const { return n_ > 0 ? shift_ + s1_ / static_cast<double>(n_) : 0.0; }
+  double variance() const {
+    if (n_ < 2) return 0.0;
+    const double n = static_cast<double>(n_);
+    return std::max(0.0, (s2_ - s1_ * s1_ / n) / (n - 1));
+  }
 
  private:
   int64_t n_ = 0;
-  double mean_ = 0, m2_ = 0;
+  double shift_ = 0, s1_ = 0, s2_ = 0;
 };
 
 // Flyvbjerg–Petersen blocking for one channel.
@@ -77,6 +84,7 @@ class BlockingSem {
 struct CaptureOptions {
   double nominal_rate_hz = 0;    // 0: estimated from the first intervals
   double full_scale_dps = 2000;  // readings at or beyond this are saturated
+  bool keep_tail = false;        // keep the last kTailS seconds for summary_over_whole_periods
 };
 
 class CaptureStats {
@@ -88,8 +96,9 @@ class CaptureStats {
 
   // The summary with the gyro means taken over a whole number of periods of `period_s`, from
   // the first sample: a sinusoid of that period then leaves (almost) nothing in the mean. The
-  // samples past the window's end are among the last kTailS seconds kept for this purpose;
-  // empty when the capture is shorter than one period or the period longer than kTailS.
+  // samples past the window's end are among the last kTailS seconds kept for this purpose
+  // (CaptureOptions::keep_tail); empty without them, when the capture is shorter than one
+  // period or the period longer than kTailS.
   static constexpr double kTailS = 10;
   std::optional<CaptureSummary> summary_over_whole_periods(double period_s) const;
 

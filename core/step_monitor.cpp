@@ -48,11 +48,16 @@ void StepMonitor::count(const Sample& s) {
   }
 }
 
-void StepMonitor::add(const Sample& s, std::vector<Sample>& counted) {
+bool StepMonitor::add(const Sample& s, std::vector<Sample>& released) {
   resolution_.add(s.gyro_dps);
-  const size_t before = counted.size();
-  settler_.add(s, counted);
-  for (size_t i = before; i < counted.size(); ++i) count(counted[i]);
+  if (settler_.settled()) {  // the common case: no copy
+    count(s);
+    return true;
+  }
+  const size_t before = released.size();
+  settler_.add(s, released);
+  for (size_t i = before; i < released.size(); ++i) count(released[i]);
+  return false;
 }
 
 void StepMonitor::finish(std::vector<Sample>& counted) {

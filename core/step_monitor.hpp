@@ -34,8 +34,9 @@ class StepMonitor {
   // `rate_hz` 0: estimated from the first samples.
   StepMonitor(const Plan& plan, const Step& step, double rate_hz);
 
-  // Appends to `counted` the samples that count toward the step's statistics (after settling).
-  void add(const Sample& s, std::vector<Sample>& counted);
+  // True when `s` itself counts toward the step's statistics now (the rate has settled);
+  // otherwise the samples that now count, if any, are appended to `released`.
+  bool add(const Sample& s, std::vector<Sample>& released);
   // At the end of the capture, releases whatever is still held back.
   void finish(std::vector<Sample>& counted);
   StepChecks checks(const CaptureSummary& capture, const ReferenceRate& reference) const;

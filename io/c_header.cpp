@@ -30,6 +30,21 @@ std::string optional_figure(const nlohmann::json& j, const char* key, const char
 }
 }  // namespace
 
+// The body both apply functions share: d = raw − bias, out = C·d. `bias` is a format string of
+// the axis index {0}: the constant bias, or the temperature-compensated one.
+std::string correction_body(const char* bias) {
+  std::string s;
+  for (int i = 0; i < 3; ++i)
+    s += fmt::format("  const float d{0} = raw_dps[{0}] - {1};\n", i,
+                     fmt::format(fmt::runtime(bias), i));
+  for (int r = 0; r < 3; ++r)
+    s += fmt::format(
+        "  out_dps[{0}] = gyrocal_correction[{0}][0] * d0 + gyrocal_correction[{0}][1] * d1 + "
+        "gyrocal_correction[{0}][2] * d2;\n",
+        r);
+  return s;
+}
+
 std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   const Eigen::Matrix3d c = correction_matrix(fit.params);
   const Eigen::Vector3d& b = fit.params.bias_dps;
@@ -77,15 +92,7 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
                    b[0], b[1], b[2]);
   s += "/* Calibrated rate (deg/s) from a raw reading (deg/s). `out` may alias `raw`. */\n";
   s += "static inline void gyrocal_apply(const float raw_dps[3], float out_dps[3]) {\n";
-  s += "  const float d0 = raw_dps[0] - gyrocal_bias_dps[0];\n";
-  s += "  const float d1 = raw_dps[1] - gyrocal_bias_dps[1];\n";
-  s += "  const float d2 = raw_dps[2] - gyrocal_bias_dps[2];\n";
-  s += "  out_dps[0] = gyrocal_correction[0][0] * d0 + gyrocal_correction[0][1] * d1 + "
-       "gyrocal_correction[0][2] * d2;\n";
-  s += "  out_dps[1] = gyrocal_correction[1][0] * d0 + gyrocal_correction[1][1] * d1 + "
-       "gyrocal_correction[1][2] * d2;\n";
-  s += "  out_dps[2] = gyrocal_correction[2][0] * d0 + gyrocal_correction[2][1] * d1 + "
-       "gyrocal_correction[2][2] * d2;\n";
+  s += correction_body("gyrocal_bias_dps[{0}]");
   s += "}\n";
   if (fit.temperature) {
     const TemperatureBias& t = *fit.temperature;
@@ -105,17 +112,7 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
     s += "static inline void gyrocal_apply_temp(const float raw_dps[3], float temp_c, float "
          "out_dps[3]) {\n";
     s += "  const float dt = temp_c - gyrocal_temp_reference_c;\n";
-    s += "  const float d0 = raw_dps[0] - (gyrocal_bias_dps[0] + gyrocal_bias_slope_dps_per_c[0] * "
-         "dt);\n";
-    s += "  const float d1 = raw_dps[1] - (gyrocal_bias_dps[1] + gyrocal_bias_slope_dps_per_c[1] * "
-         "dt);\n";
-    s += "  const float d2 = raw_dps[2] - (gyrocal_bias_dps[2] + gyrocal_bias_slope_dps_per_c[2] * "
-         "dt);\n";
-    for (int r = 0; r < 3; ++r)
-      s += fmt::format(
-          "  out_dps[{0}] = gyrocal_correction[{0}][0] * d0 + gyrocal_correction[{0}][1] * d1 + "
-          "gyrocal_correction[{0}][2] * d2;\n",
-          r);
+    s += correction_body("(gyrocal_bias_dps[{0}] + gyrocal_bias_slope_dps_per_c[{0}] * dt)");
     s += "}\n";
   }
   s += "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";

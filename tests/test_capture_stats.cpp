@@ -137,7 +137,7 @@ namespace gyrocal {
 namespace {
 
 TEST(CaptureStats, WholePeriodsOfALineLeaveItOutOfTheMean) {
-  CaptureStats stats({50});
+  CaptureStats stats({50, 2000, true});
   // 5 °/s and a 1 °/s, 0.75 Hz line over 7.3 s: 5.475 periods, so the plain mean keeps a part.
   for (int i = 0; i < 365; ++i) {
     const double t = i / 50.0;

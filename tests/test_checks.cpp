@@ -40,7 +40,7 @@ StepChecks monitor(const Step& step, const std::vector<Sample>& samples,
   std::vector<Sample> counted;
   CaptureStats stats({50}, {true, false, false});
   for (const Sample& s : samples) {
-    m.add(s, counted);
+    if (m.add(s, counted)) stats.add(s);
     for (const Sample& c : counted) stats.add(c);
     counted.clear();
   }

@@ -41,6 +41,19 @@ void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
     EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
 }
 
+// The seed's nine steps and a still one, z up, for the bias and the noise.
+Plan default_plan_with_still_step(double duration_s) {
+  Plan plan = default_plan();
+  Step still;
+  still.id = "still";
+  still.principal = *parse_axis("z");
+  still.secondary = *parse_axis("y");
+  still.role = StepRole::kStatic;
+  still.duration_s = duration_s;
+  plan.steps.push_back(still);
+  return plan;
+}
+
 std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
   Plan plan = default_plan();
   plan.name = "flipped";
@@ -416,15 +429,7 @@ namespace {
 
 TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   testing::TempDir dir;
-  Plan plan = default_plan();
-  Step still;
-  still.id = "still";
-  still.principal = *parse_axis("z");
-  still.secondary = *parse_axis("y");
-  still.role = StepRole::kStatic;
-  still.duration_s = 300;
-  plan.steps.push_back(still);
-  testing::write_text(dir / "p.toml", plan_to_toml(plan));
+  testing::write_text(dir / "p.toml", plan_to_toml(default_plan_with_still_step(300)));
   // A bias that neither walks nor follows the temperature: the still step measures the truth
   // itself, to its own small standard error.
   const auto r = gyrocal("run --source sim,bias_rw=0,bias_tc_x=0,bias_tc_y=0,bias_tc_z=0 --plan " +
@@ -469,14 +474,7 @@ TEST(CliChecks, ReplayedFaultsFailTheSameChecks) {
 
 TEST(CliStatic, UseStaticFalseLeavesTheStillStepOut) {
   testing::TempDir dir;
-  Plan plan = default_plan();
-  Step still;
-  still.id = "still";
-  still.principal = *parse_axis("z");
-  still.secondary = *parse_axis("y");
-  still.role = StepRole::kStatic;
-  still.duration_s = 60;
-  plan.steps.push_back(still);
+  Plan plan = default_plan_with_still_step(60);
   plan.fit.use_static = false;
   testing::write_text(dir / "p.toml", plan_to_toml(plan));
   const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s" + " --json");
