@@ -64,6 +64,12 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
                        (*r.loo_z)[2]);
     s += "\n";
   }
+  std::string problems;
+  for (const StepRecord& r : session.steps)
+    if (r.checks)
+      for (const std::string& p : r.checks->problems()) problems += "  " + r.id + ": " + p + "\n";
+  s += problems.empty() ? "\nchecks: every captured step passed (docs/checks.md)\n"
+                        : "\nchecks:\n" + problems;
   if (!report.suspect_steps.empty()) {
     s += "\nsuspect steps (redo them: gyrocal run --redo STEP):";
     for (const auto& id : report.suspect_steps) s += " " + id;
