@@ -27,6 +27,13 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
   return std::unique_ptr<Source>(std::move(source));
 }
 
+// With a declared rate, files may leave out the t column.
+CsvReadOptions ReplaySource::read_options() const {
+  CsvReadOptions o;
+  if (rate_hz_ > 0) o.rate_hz = rate_hz_;
+  return o;
+}
+
 std::string ReplaySource::step_path(const Step& step) const {
   return (std::filesystem::path(dir_) / (step.id + ".csv")).string();
 }
@@ -38,7 +45,7 @@ Status ReplaySource::preflight(const Plan& plan) {
     if (!std::filesystem::exists(path))
       return bad_input(path + ": not found; replay:" + dir_ +
                        " needs one CSV per step, named <step-id>.csv");
-    auto reader = CsvSampleReader::open(path);
+    auto reader = CsvSampleReader::open(path, read_options());
     if (!reader) return reader.error();
     for (;;) {
       auto n = reader->read(buffer);
@@ -51,7 +58,7 @@ Status ReplaySource::preflight(const Plan& plan) {
 }
 
 Status ReplaySource::begin_step(const Plan&, const Step& step) {
-  auto reader = CsvSampleReader::open(step_path(step));
+  auto reader = CsvSampleReader::open(step_path(step), read_options());
   if (!reader) return reader.error();
   reader_.emplace(std::move(*reader));
   return ok_status();

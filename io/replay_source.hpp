@@ -28,6 +28,7 @@ class ReplaySource final : public Source {
 
  private:
   std::string step_path(const Step& step) const;
+  CsvReadOptions read_options() const;
 
   std::string spec_, dir_;
   double rate_hz_ = 0, full_scale_dps_ = 2000;

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "core/model.hpp"
@@ -274,6 +275,27 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
+}
+
+TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  std::filesystem::create_directories(dir / "notime");
+  for (const auto& e : std::filesystem::directory_iterator(dir / "a/steps")) {
+    std::string text = testing::read_text(e.path().string()), out;
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+      out += line.substr(line.find(',') + 1) + "\n";
+    testing::write_text(dir / ("notime/" + e.path().filename().string()), out);
+  }
+  EXPECT_EQ(gyrocal("run --source replay:" + dir / "notime" + " --session " + dir / "b").exit_code,
+            2);
+  const auto r = gyrocal("run --source replay:" + dir / "notime" + ",rate_hz=50 --session " +
+                         dir / "c" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto a = gyrocal("fit --session " + dir / "a" + " --json");
+  EXPECT_LT((theta_of(json::parse(a.out)) - theta_of(json::parse(r.out))).cwiseAbs().maxCoeff(),
+            1e-6);
 }
 
 TEST(Cli, AnUnidentifiablePlanIsRefusedNamingTheParameters) {
