@@ -165,7 +165,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   report.step = &step;
   report.index = index;
   report.count = plan().steps.size();
-  double t0 = 0, next_snapshot_s = 0;
+  double t0 = 0;
+  auto next_snapshot = std::chrono::steady_clock::now();
   bool finished = false;
   while (!finished) {
     auto got = source_->read(buffer);
@@ -192,12 +193,14 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       report.elapsed_s = s.t_s - t0;
     }
     if (progress) {
-      // A display wants the checks at 2 Hz or more: refresh them every half second of samples.
-      if (report.elapsed_s >= next_snapshot_s) {
+      // A display wants the checks at 2 Hz or more: refresh them twice a second of wall time
+      // (a replay running far faster than real time does not pay for thousands of them).
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_snapshot) {
         const CaptureSummary so_far = stats.summary();
-        report.checks = monitor.checks(
-            so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
-        next_snapshot_s = report.elapsed_s + 0.5;
+        report.checks =
+            monitor.checks(so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
+        next_snapshot = now + std::chrono::milliseconds(500);
       }
       progress(report);
     }
