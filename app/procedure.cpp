@@ -198,8 +198,8 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       const auto now = std::chrono::steady_clock::now();
       if (now >= next_snapshot) {
         const CaptureSummary so_far = stats.summary();
-        report.checks =
-            monitor.checks(so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
+        report.checks = monitor.checks(
+            so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
         next_snapshot = now + std::chrono::milliseconds(500);
       }
       progress(report);
