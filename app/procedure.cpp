@@ -95,13 +95,6 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options) {
   return Procedure(std::move(*store), std::move(*source), resuming, rpm);
 }
 
-std::optional<size_t> Procedure::next_step() const {
-  const auto& steps = session_.data().steps;
-  for (size_t i = 0; i < steps.size(); ++i)
-    if (steps[i].status != StepStatus::kDone) return i;
-  return std::nullopt;
-}
-
 std::vector<size_t> Procedure::steps_to_capture() const {
   std::vector<size_t> out;
   const auto& steps = session_.data().steps;
@@ -152,11 +145,12 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
 
   StepMonitor monitor(plan(), step, source_->nominal_rate_hz());
   std::vector<Sample> counted;
-  auto count = [&] {
-    for (const Sample& c : counted) {
-      stats.add(c);
-      if (magnetometer) magnetometer->add(c.t_s, c.mag);
-    }
+  auto use = [&](const Sample& c) {
+    stats.add(c);
+    if (magnetometer) magnetometer->add(c.t_s, c.mag);
+  };
+  auto use_released = [&] {
+    for (const Sample& c : counted) use(c);
     counted.clear();
   };
 
@@ -179,12 +173,10 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
         finished = true;
         break;
       }
-      if (monitor.add(s, counted)) {
-        stats.add(s);
-        if (magnetometer) magnetometer->add(s.t_s, s.mag);
-      } else {
-        count();
-      }
+      if (monitor.add(s, counted))
+        use(s);
+      else
+        use_released();
       if (!recorded) {
         Status written = writer.write(s);
         if (!written) return written.error();
@@ -206,7 +198,7 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     }
   }
   monitor.finish(counted);
-  count();
+  use_released();
   record.capture = stats.summary();
   if (record.capture.n < 2)
     return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +

@@ -42,8 +42,6 @@ class Procedure {
   const Plan& plan() const { return session_.data().plan; }
   const SessionStore& session() const { return session_; }
   bool resumed() const { return resumed_; }
-  // The first step not done, in plan order; empty when all are.
-  std::optional<size_t> next_step() const;
   // Every step not done (pending, or failed its checks), in plan order: what a run captures.
   std::vector<size_t> steps_to_capture() const;
   size_t steps_done() const;

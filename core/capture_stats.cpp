@@ -37,16 +37,13 @@ CaptureStats::CaptureStats(const CaptureOptions& options, const Channels& channe
     : options_(options), channels_(channels), timing_(options.nominal_rate_hz) {}
 
 void CaptureStats::add(const Sample& s) {
-  if (timing_.count() == 0) {
-    first_ = s.gyro_dps;
-    t_first_ = s.t_s;
+  if (options_.keep_tail && timing_.count() == 0) {
     // Room for kTailS seconds at the declared rate (or 1 kHz when it is unknown).
     const double rate = options_.nominal_rate_hz > 0 ? options_.nominal_rate_hz : 1000;
     tail_capacity_ = static_cast<size_t>(kTailS * rate) + 2;
-    if (options_.keep_tail) tail_.reserve(std::min<size_t>(tail_capacity_, 1 << 16));
+    tail_.reserve(std::min<size_t>(tail_capacity_, 1 << 16));
   }
   timing_.add(s.t_s);
-  sum_offsets_ += s.gyro_dps - first_;
   if (!options_.keep_tail) {
     // Nothing to keep: trimming is off.
   } else if (tail_.size() < tail_capacity_) {
@@ -87,19 +84,20 @@ std::optional<CaptureSummary> CaptureStats::summary_over_whole_periods(double pe
   const double span = timing_.duration_s();
   if (!options_.keep_tail || !(period_s > 0) || period_s > kTailS || span < period_s)
     return std::nullopt;
-  const double end = t_first_ + std::floor(span / period_s) * period_s;
+  const double end = timing_.t_first_s() + std::floor(span / period_s) * period_s;
   Eigen::Vector3d tail_sum = Eigen::Vector3d::Zero();
   int64_t tail_n = 0;
   for (const TailSample& t : tail_)
     if (t.t_s >= end) {
-      tail_sum += t.gyro_dps - first_;
+      tail_sum += t.gyro_dps;
       ++tail_n;
     }
   const int64_t kept = timing_.count() - tail_n;
   if (kept < 2) return std::nullopt;
   CaptureSummary out = summary();
-  out.mean_dps = first_ + (sum_offsets_ - tail_sum) / static_cast<double>(kept);
-  out.trimmed_to_s = end - t_first_;
+  const auto n = static_cast<double>(timing_.count());
+  out.mean_dps = (n * out.mean_dps - tail_sum) / static_cast<double>(kept);
+  out.trimmed_to_s = end - timing_.t_first_s();
   return out;
 }
 

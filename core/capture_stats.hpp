@@ -110,16 +110,13 @@ class CaptureStats {
   RunningStats temp_;
   std::array<int64_t, 3> saturated_{0, 0, 0};
   SampleTiming timing_;
-  // The last kTailS seconds of gyro readings (time, values) and the sum of all readings less
-  // the first, for the trimmed mean.
+  // The last kTailS seconds of gyro readings (time, values), for the trimmed mean.
   struct TailSample {
     double t_s;
     Eigen::Vector3d gyro_dps;
   };
   std::vector<TailSample> tail_;
   size_t tail_head_ = 0, tail_capacity_ = 0;
-  Eigen::Vector3d first_ = Eigen::Vector3d::Zero(), sum_offsets_ = Eigen::Vector3d::Zero();
-  double t_first_ = 0;
 };
 
 }  // namespace gyrocal

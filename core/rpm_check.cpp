@@ -6,7 +6,7 @@
 
 namespace gyrocal {
 
-Settler::Settler(const CheckThresholds& thresholds, double, bool rotating)
+Settler::Settler(const CheckThresholds& thresholds, bool rotating)
     : thresholds_(thresholds), rotating_(rotating), settled_(!rotating) {}
 
 void Settler::add(const Sample& s, std::vector<Sample>& counted) {
@@ -69,7 +69,6 @@ RpmCheck::RpmCheck(const CheckThresholds& thresholds, bool rotating, double expe
 
 void RpmCheck::add(const Sample& s) {
   const double rate = s.gyro_dps.norm();
-  max_rate_ = std::max(max_rate_, rate);
   if (total_++ == 0) t0_ = t_start_ = s.t_s;
   // Quarter windows: the steadiness check slides a whole window over them in quarter steps, so
   // a short touch is seen at full depth wherever it falls.

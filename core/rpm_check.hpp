@@ -24,7 +24,7 @@ namespace gyrocal {
 
 class Settler {
  public:
-  Settler(const CheckThresholds& thresholds, double nominal_rate_hz, bool rotating);
+  Settler(const CheckThresholds& thresholds, bool rotating);
   // Appends to `counted` the samples that now count (possibly none, possibly several).
   void add(const Sample& s, std::vector<Sample>& counted);
   // At the end of the capture: if the rate never settled, everything held back is released.
@@ -68,7 +68,6 @@ class RpmCheck {
   std::vector<Window> windows_;  // one per quarter window: 14400 for an hour
   double sum_ = 0, t_start_ = 0, t0_ = 0;
   int64_t n_ = 0, total_ = 0;
-  double max_rate_ = 0;
 };
 
 }  // namespace gyrocal

@@ -17,6 +17,7 @@ class SampleTiming {
   int64_t count() const { return n_; }
   int64_t gaps() const { return gaps_; }
   double duration_s() const { return n_ > 0 ? t_last_ - t_first_ : 0; }
+  double t_first_s() const { return t_first_; }
   double rate_hz() const;
 
  private:

@@ -24,7 +24,7 @@ StepMonitor::StepMonitor(const Plan& plan, const Step& step, double rate_hz)
     : plan_(&plan),
       step_(&step),
       rate_hz_(rate_hz),
-      settler_(plan.checks, rate_hz, step.role != StepRole::kStatic),
+      settler_(plan.checks, step.role != StepRole::kStatic),
       rpm_(plan.checks, step.role != StepRole::kStatic, nominal_rate_about_up_dps(plan, step)) {
   if (rate_hz_ > 0) spectrum_ = std::make_unique<WelchSpectrum>(rate_hz_, step.duration_s);
 }
