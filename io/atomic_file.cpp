@@ -26,20 +26,26 @@ Status sync_directory_of(const std::string& path) {
 }
 }  // namespace
 
+Status write_all(int fd, const char* data, size_t size, const std::string& path) {
+  for (size_t done = 0; done < size;) {
+    const ssize_t n = ::write(fd, data + done, size - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return io_error(os_error("cannot write", path));
+    }
+    done += static_cast<size_t>(n);
+  }
+  return ok_status();
+}
+
 Status write_file_atomic(const std::string& path, const std::string& content) {
   const std::string part = path + ".part";
   const int fd = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return io_error(os_error("cannot create", part));
-  size_t written = 0;
-  while (written < content.size()) {
-    const ssize_t n = ::write(fd, content.data() + written, content.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const Error e = io_error(os_error("cannot write", part));
-      ::close(fd);
-      return e;
-    }
-    written += static_cast<size_t>(n);
+  Status written = write_all(fd, content.data(), content.size(), part);
+  if (!written) {
+    ::close(fd);
+    return written;
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) return io_error(os_error("cannot flush", part));
   return commit_file(part, path);
@@ -73,16 +79,11 @@ Status copy_file_atomic(const std::string& source, const std::string& dest) {
       }
       break;
     }
-    for (ssize_t done = 0; done < n;) {
-      const ssize_t w = ::write(out, buffer.data() + done, static_cast<size_t>(n - done));
-      if (w < 0 && errno == EINTR) continue;
-      if (w < 0) {
-        const Error e = io_error(os_error("cannot write", part));
-        ::close(in);
-        ::close(out);
-        return e;
-      }
-      done += w;
+    Status written = write_all(out, buffer.data(), static_cast<size_t>(n), part);
+    if (!written) {
+      ::close(in);
+      ::close(out);
+      return written;
     }
   }
   if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));

@@ -14,6 +14,9 @@ Status write_file_atomic(const std::string& path, const std::string& content);
 Status commit_file(const std::string& part_path, const std::string& final_path);
 // Copies a file durably: to DEST.part, fsync, rename.
 Status copy_file_atomic(const std::string& source, const std::string& dest);
+// Writes all `size` bytes to an open descriptor, retrying interrupted writes; `path` names it
+// in the error.
+Status write_all(int fd, const char* data, size_t size, const std::string& path);
 Status make_directories(const std::string& path);
 Result<std::string> read_file(const std::string& path);
 

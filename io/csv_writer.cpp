@@ -107,17 +107,9 @@ void SampleCsvWriter::append_row(const Sample& s) {
 }
 
 Status SampleCsvWriter::flush() {
-  size_t done = 0;
-  while (done < used_) {
-    const ssize_t n = ::write(fd_, buffer_.data() + done, used_ - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return io_error("cannot write " + part_path_ + ": " + std::strerror(errno));
-    }
-    done += static_cast<size_t>(n);
-  }
+  Status written = write_all(fd_, buffer_.data(), used_, part_path_);
   used_ = 0;
-  return ok_status();
+  return written;
 }
 
 Status SampleCsvWriter::commit() {
