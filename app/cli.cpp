@@ -78,13 +78,29 @@ struct RunArgs {
   FitChoice fit;
 };
 
+// The progress line of the step being captured (or, for a replay, read through before the
+// session is written), redrawn in place on a terminal.
+void print_progress(const StepProgress& p) {
+  std::string status;
+  if (p.checks)
+    for (const auto& [name, r] :
+         {std::pair{"rpm", &p.checks->rpm}, std::pair{"osc", &p.checks->oscillation},
+          std::pair{"res", &p.checks->resolution}, std::pair{"pose", &p.checks->pose}})
+      status += fmt::format(" {} {}", name, to_string(r->status));
+  std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples {}\033[K", p.index + 1,
+                           p.count, p.step->id, p.elapsed_s, p.step->duration_s, p.samples, status)
+            << std::flush;
+}
+
 int command_run(const RunArgs& args) {
   ProcedureOptions options = args.procedure;
   options.operator_rpm = args.rpm;
-  auto opened = Procedure::open(options);
+  const bool tty = ::isatty(STDERR_FILENO);
+  const ProgressFn progress = tty ? ProgressFn(print_progress) : ProgressFn();
+  auto opened = Procedure::open(options, progress);
+  if (tty) std::cerr << "\r\033[K";
   if (!opened) return fail(opened.error());
   Procedure& procedure = *opened;
-  const bool tty = ::isatty(STDERR_FILENO);
   for (const auto& id : args.redo) {
     Status s = procedure.redo(id);
     if (!s) return fail(s.error());
@@ -104,19 +120,6 @@ int command_run(const RunArgs& args) {
   std::vector<std::string> failed;
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
-    auto progress = [&](const StepProgress& p) {
-      if (!tty) return;
-      std::string status;
-      if (p.checks)
-        for (const auto& [name, r] :
-             {std::pair{"rpm", &p.checks->rpm}, std::pair{"osc", &p.checks->oscillation},
-              std::pair{"res", &p.checks->resolution}, std::pair{"pose", &p.checks->pose}})
-          status += fmt::format(" {} {}", name, to_string(r->status));
-      std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples {}\033[K",
-                               p.index + 1, p.count, step.id, p.elapsed_s, step.duration_s,
-                               p.samples, status)
-                << std::flush;
-    };
     auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";
     if (!record) return fail(record.error());

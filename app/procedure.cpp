@@ -40,9 +40,106 @@ nlohmann::json device_json(const Source& source) {
           {"full_scale_dps", source.full_scale_dps()},
           {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
 }
+
+// Reads one step from the source through the live checks into a record, writing the samples
+// with `writer` to `raw_path` when there is a writer; touches nothing else. The record's raw file,
+// status and time are the caller's to set.
+Result<StepRecord> measure_step(const Plan& plan, size_t index, Source& source,
+                                std::optional<double> operator_rpm, SampleCsvWriter* writer,
+                                const std::string& raw_path, const ProgressFn& progress) {
+  const Step& step = plan.steps.at(index);
+  Status began = source.begin_step(plan, step);
+  if (!began) return began.error();
+  const Channels channels = source.channels();
+  CaptureStats stats({source.nominal_rate_hz(), source.full_scale_dps(), plan.checks.trim_to_line},
+                     channels);
+  std::optional<MagnetometerRateEstimator> magnetometer;
+  if (channels.mag && step.role != StepRole::kStatic) magnetometer.emplace(up_axis(step));
+  if (writer) {
+    Status opened = writer->open(raw_path, channels);
+    if (!opened) return opened.error();
+  }
+
+  StepMonitor monitor(plan, step, source.nominal_rate_hz());
+  std::vector<Sample> counted;
+  auto use = [&](const Sample& c) {
+    stats.add(c);
+    if (magnetometer) magnetometer->add(c.t_s, c.mag);
+  };
+  auto use_released = [&] {
+    for (const Sample& c : counted) use(c);
+    counted.clear();
+  };
+
+  std::vector<Sample> buffer(4096);
+  StepProgress report;
+  report.step = &step;
+  report.index = index;
+  report.count = plan.steps.size();
+  double t0 = 0;
+  auto next_snapshot = std::chrono::steady_clock::now();
+  bool finished = false;
+  while (!finished) {
+    auto got = source.read(buffer);
+    if (!got) return got.error();
+    if (*got == 0) break;
+    for (size_t i = 0; i < *got; ++i) {
+      const Sample& s = buffer[i];
+      if (report.samples == 0) t0 = s.t_s;
+      if (!source.ends_steps_itself() && s.t_s - t0 >= step.duration_s) {
+        finished = true;
+        break;
+      }
+      if (monitor.add(s, counted))
+        use(s);
+      else
+        use_released();
+      if (writer) {
+        Status written = writer->write(s);
+        if (!written) return written.error();
+      }
+      ++report.samples;
+      report.elapsed_s = s.t_s - t0;
+    }
+    if (progress) {
+      // A display wants the checks at 2 Hz or more: refresh them twice a second of wall time
+      // (a replay running far faster than real time does not pay for thousands of them).
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= next_snapshot) {
+        const CaptureSummary so_far = stats.summary();
+        report.checks =
+            monitor.checks(so_far, choose_reference_rate(plan, step, std::nullopt, operator_rpm));
+        next_snapshot = now + std::chrono::milliseconds(500);
+      }
+      progress(report);
+    }
+  }
+  monitor.finish(counted);
+  use_released();
+  StepRecord record{step.id};
+  record.capture = stats.summary();
+  if (record.capture.n < 2)
+    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +
+                                         std::to_string(record.capture.n) +
+                                         " samples; a capture needs at least two"};
+  std::optional<MagnetometerRate> mag_rate;
+  if (magnetometer) {
+    mag_rate = magnetometer->estimate(&record.magnetometer_note);
+    record.magnetometer = mag_rate;
+  }
+  record.reference = choose_reference_rate(plan, step, mag_rate, operator_rpm);
+  record.checks = monitor.checks(record.capture, record.reference);
+  if (plan.checks.trim_to_line && !record.checks->lines.empty()) {
+    const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
+    if (trimmed) record.capture = *trimmed;
+  }
+  record.status =
+      record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
+  return record;
+}
 }  // namespace
 
-Result<Procedure> Procedure::open(const ProcedureOptions& options) {
+Result<Procedure> Procedure::open(const ProcedureOptions& options, const ProgressFn& progress) {
   const bool resuming = SessionStore::exists(options.session_dir);
   std::optional<SessionStore> store;
   Plan plan;
@@ -78,6 +175,19 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options) {
 
   std::optional<double> rpm = options.operator_rpm;
   if (rpm && !(*rpm > 0 && *rpm < 1000)) return bad_input("--rpm must be between 0 and 1000");
+  if (resuming && !rpm) rpm = store->data().operator_rpm;
+
+  // A recorded source's steps are all measured now, before the session is touched: bad input
+  // in any of its files stops the run with nothing written, and each file is read only once.
+  std::vector<std::optional<Measured>> measured;
+  if ((*source)->is_recorded()) {
+    for (size_t i = 0; i < plan.steps.size(); ++i) {
+      auto record = measure_step(plan, i, **source, rpm, nullptr, "", progress);
+      if (!record) return record.error();
+      measured.emplace_back(Measured{std::move(*record), (*source)->recorded_file().value_or("")});
+    }
+  }
+
   if (!resuming) {
     SessionData data;
     data.gyrocal_version = GYROCAL_VERSION;
@@ -89,10 +199,9 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options) {
     if (!created) return created.error();
     store.emplace(std::move(*created));
   } else {
-    if (!rpm) rpm = store->data().operator_rpm;
     remove_partial_files(options.session_dir);
   }
-  return Procedure(std::move(*store), std::move(*source), resuming, rpm);
+  return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured));
 }
 
 std::vector<size_t> Procedure::steps_to_capture() const {
@@ -125,102 +234,30 @@ Status Procedure::redo(const std::string& step_id) {
 
 Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) {
   const Step& step = plan().steps.at(index);
-  Status began = source_->begin_step(plan(), step);
-  if (!began) return began.error();
-  const Channels channels = source_->channels();
-  CaptureStats stats(
-      {source_->nominal_rate_hz(), source_->full_scale_dps(), plan().checks.trim_to_line},
-      channels);
-  std::optional<MagnetometerRateEstimator> magnetometer;
-  if (channels.mag && step.role != StepRole::kStatic) magnetometer.emplace(up_axis(step));
-
-  StepRecord record{step.id};
-  record.raw_file = session_.raw_file_for(step.id);
-  const std::optional<std::string> recorded = source_->recorded_file();
-  SampleCsvWriter writer;
-  if (!recorded) {
-    Status opened = writer.open(session_.path_of(record.raw_file), channels);
-    if (!opened) return opened.error();
+  const std::string raw_file = session_.raw_file_for(step.id);
+  const std::string raw_path = session_.path_of(raw_file);
+  std::optional<Measured> measured;
+  if (index < measured_.size()) measured.swap(measured_[index]);
+  Status committed = ok_status();
+  if (!measured && source_->is_recorded()) {
+    // Measured again (a step redone after its capture): the file is read once more.
+    auto record = measure_step(plan(), index, *source_, operator_rpm_, nullptr, "", progress);
+    if (!record) return record.error();
+    measured = Measured{std::move(*record), source_->recorded_file().value_or("")};
   }
-
-  StepMonitor monitor(plan(), step, source_->nominal_rate_hz());
-  std::vector<Sample> counted;
-  auto use = [&](const Sample& c) {
-    stats.add(c);
-    if (magnetometer) magnetometer->add(c.t_s, c.mag);
-  };
-  auto use_released = [&] {
-    for (const Sample& c : counted) use(c);
-    counted.clear();
-  };
-
-  std::vector<Sample> buffer(4096);
-  StepProgress report;
-  report.step = &step;
-  report.index = index;
-  report.count = plan().steps.size();
-  double t0 = 0;
-  auto next_snapshot = std::chrono::steady_clock::now();
-  bool finished = false;
-  while (!finished) {
-    auto got = source_->read(buffer);
-    if (!got) return got.error();
-    if (*got == 0) break;
-    for (size_t i = 0; i < *got; ++i) {
-      const Sample& s = buffer[i];
-      if (report.samples == 0) t0 = s.t_s;
-      if (!source_->ends_steps_itself() && s.t_s - t0 >= step.duration_s) {
-        finished = true;
-        break;
-      }
-      if (monitor.add(s, counted))
-        use(s);
-      else
-        use_released();
-      if (!recorded) {
-        Status written = writer.write(s);
-        if (!written) return written.error();
-      }
-      ++report.samples;
-      report.elapsed_s = s.t_s - t0;
-    }
-    if (progress) {
-      // A display wants the checks at 2 Hz or more: refresh them twice a second of wall time
-      // (a replay running far faster than real time does not pay for thousands of them).
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= next_snapshot) {
-        const CaptureSummary so_far = stats.summary();
-        report.checks = monitor.checks(
-            so_far, choose_reference_rate(plan(), step, std::nullopt, operator_rpm_));
-        next_snapshot = now + std::chrono::milliseconds(500);
-      }
-      progress(report);
-    }
+  if (measured) {
+    committed = copy_file_atomic(measured->recorded_file, raw_path);
+  } else {
+    SampleCsvWriter writer;
+    auto record = measure_step(plan(), index, *source_, operator_rpm_, &writer, raw_path, progress);
+    if (!record) return record.error();
+    measured = Measured{std::move(*record), ""};
+    committed = writer.commit();
   }
-  monitor.finish(counted);
-  use_released();
-  record.capture = stats.summary();
-  if (record.capture.n < 2)
-    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +
-                                         std::to_string(record.capture.n) +
-                                         " samples; a capture needs at least two"};
-  std::optional<MagnetometerRate> mag_rate;
-  if (magnetometer) {
-    mag_rate = magnetometer->estimate(&record.magnetometer_note);
-    record.magnetometer = mag_rate;
-  }
-  record.reference = choose_reference_rate(plan(), step, mag_rate, operator_rpm_);
-  record.checks = monitor.checks(record.capture, record.reference);
-  if (plan().checks.trim_to_line && !record.checks->lines.empty()) {
-    const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
-    if (trimmed) record.capture = *trimmed;
-  }
-  Status committed =
-      recorded ? copy_file_atomic(*recorded, session_.path_of(record.raw_file)) : writer.commit();
   if (!committed) return committed.error();
 
-  record.status =
-      record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
+  StepRecord& record = measured->record;
+  record.raw_file = raw_file;
   record.captured_at = utc_now_iso8601();
   SessionData& data = session_.data();
   data.steps[index] = record;

@@ -36,8 +36,10 @@ using ProgressFn = std::function<void(const StepProgress&)>;
 class Procedure {
  public:
   // Creates the session or resumes it. A resumed session keeps its plan and source; asking
-  // for different ones is an error (the steps already captured would not match).
-  static Result<Procedure> open(const ProcedureOptions& options);
+  // for different ones is an error (the steps already captured would not match). A recorded
+  // source (a replay) has every step measured here, before anything is written, with
+  // `progress` reporting on it; capture() then only stores the step.
+  static Result<Procedure> open(const ProcedureOptions& options, const ProgressFn& progress = {});
 
   const Plan& plan() const { return session_.data().plan; }
   const SessionStore& session() const { return session_; }
@@ -55,17 +57,24 @@ class Procedure {
   }
 
  private:
+  // A step measured but not yet stored, and the recorded file that holds its samples.
+  struct Measured {
+    StepRecord record;
+    std::string recorded_file;
+  };
   Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed,
-            std::optional<double> rpm)
+            std::optional<double> rpm, std::vector<std::optional<Measured>> measured)
       : session_(std::move(session)),
         source_(std::move(source)),
         resumed_(resumed),
-        operator_rpm_(rpm) {}
+        operator_rpm_(rpm),
+        measured_(std::move(measured)) {}
 
   SessionStore session_;
   std::unique_ptr<Source> source_;
   bool resumed_ = false;
   std::optional<double> operator_rpm_;
+  std::vector<std::optional<Measured>> measured_;  // by step index; empty unless recorded
 };
 
 // Fits a session's done steps and stores the fit in it (what `gyrocal fit` does).

@@ -66,6 +66,21 @@ Status copy_file_atomic(const std::string& source, const std::string& dest) {
     ::close(in);
     return io_error(os_error("cannot create", part));
   }
+  // In the kernel when it can (no trip through user space; a reflink on filesystems that
+  // share blocks), else through a buffer.
+  bool copied = false;
+  for (;;) {
+    const ssize_t n = ::copy_file_range(in, nullptr, out, nullptr, size_t{1} << 30, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n == 0) copied = true;
+    if (n <= 0) break;
+  }
+  if (copied) {
+    ::close(in);
+    if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
+    return commit_file(part, dest);
+  }
+  // Not supported here (EXDEV, ENOSYS, EINVAL...): from wherever the kernel stopped, by hand.
   std::string buffer(1 << 20, '\0');
   for (;;) {
     const ssize_t n = ::read(in, buffer.data(), buffer.size());

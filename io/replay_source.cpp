@@ -39,7 +39,6 @@ std::string ReplaySource::step_path(const Step& step) const {
 }
 
 Status ReplaySource::preflight(const Plan& plan) {
-  std::vector<Sample> buffer(4096);
   for (const Step& step : plan.steps) {
     const std::string path = step_path(step);
     if (!std::filesystem::exists(path))
@@ -47,12 +46,6 @@ Status ReplaySource::preflight(const Plan& plan) {
                        " needs one CSV per step, named <step-id>.csv");
     auto reader = CsvSampleReader::open(path, read_options());
     if (!reader) return reader.error();
-    for (;;) {
-      auto n = reader->read(buffer);
-      if (!n) return n.error();
-      if (*n == 0) break;
-    }
-    if (reader->rows() < 2) return bad_input(path + ": fewer than two data rows after the header");
   }
   return ok_status();
 }
@@ -66,7 +59,10 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
 
 Result<size_t> ReplaySource::read(std::span<Sample> out) {
   if (!reader_) return size_t{0};
-  return reader_->read(out);
+  auto n = reader_->read(out);
+  if (n && *n == 0 && reader_->rows() < 2)
+    return bad_input(reader_->path() + ": fewer than two data rows after the header");
+  return n;
 }
 
 }  // namespace gyrocal

@@ -22,6 +22,7 @@ class ReplaySource final : public Source {
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
   bool ends_steps_itself() const override { return true; }
+  bool is_recorded() const override { return true; }
   std::optional<std::string> recorded_file() const override {
     return reader_ ? std::optional<std::string>(reader_->path()) : std::nullopt;
   }

@@ -19,8 +19,8 @@ class Source {
 
   // The spec that reopens this source, canonical form (stored in the session).
   virtual std::string spec() const = 0;
-  // Checks everything that can be checked before anything is captured or written (a replay
-  // reads all its files here), so that bad input stops a run before it touches a session.
+  // Checks what can be checked cheaply before anything is captured or written (a replay: that
+  // every step's file is there and its header names the columns needed).
   virtual Status preflight(const Plan& plan) = 0;
   // Prepares the capture of one step: a simulator places its virtual cube, a replay opens the
   // step's file, a device does nothing.
@@ -35,6 +35,10 @@ class Source {
   virtual double full_scale_dps() const { return 2000; }
   // Whether a step ends when the source says so (sim, replay) rather than by the plan's duration.
   virtual bool ends_steps_itself() const = 0;
+  // Whether every step's samples are already recorded (a replay): reading a step has no
+  // side effects and can be repeated, so the procedure reads all the steps before it writes
+  // anything, and bad input in any of them stops a run before it touches a session.
+  virtual bool is_recorded() const { return false; }
   // A file that already holds the current step's samples in the session's raw format (a
   // replay's input): the session keeps a byte-for-byte copy instead of writing them anew.
   virtual std::optional<std::string> recorded_file() const { return std::nullopt; }

@@ -257,6 +257,8 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
        },
        "y-x-30.csv:9: column 't': time goes backwards"},
       {"empty", [](const std::string&) { return std::string(); }, "y-x-30.csv: empty"},
+      {"one-row", [&](const std::string& t) { return t.substr(0, line_start(t, 3)); },
+       "y-x-30.csv: fewer than two data rows"},
   };
   for (const auto& c : cases) {
     const std::string replay = dir / (std::string("replay-") + c.name);
@@ -275,6 +277,25 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
+}
+
+TEST(Cli, BadReplayInputLeavesAResumedSessionUntouched) {
+  TempDir dir;
+  ASSERT_EQ(
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  const std::string replay = dir / "replay";
+  std::filesystem::copy(dir / "a/steps", replay);
+  const std::string session = dir / "b";
+  ASSERT_EQ(gyrocal("run --source replay:" + replay + " --session " + session).exit_code, 0);
+  const std::string before = testing::read_text(session + "/session.json");
+  std::string text = testing::read_text(replay + "/z-y-45.csv");
+  text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
+  testing::write_text(replay + "/z-y-45.csv", text);
+  const auto r = gyrocal("run --session " + session + " --redo x-z-0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("z-y-45.csv:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("'x' is not a finite number"), std::string::npos) << r.err;
+  EXPECT_EQ(testing::read_text(session + "/session.json"), before);
 }
 
 TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
