@@ -49,7 +49,8 @@ char* write_pair(char* out, unsigned v) {
 }
 }  // namespace
 
-// Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit.
+// Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit. The digits
+// go straight to their place, two per table look-up, the whole part's length found first.
 void SampleCsvWriter::append_number(double x) {
   char* out = buffer_.data() + used_;
   if (!(std::abs(x) < 9e12)) {
@@ -59,28 +60,24 @@ void SampleCsvWriter::append_number(double x) {
   }
   const double scaled = x * 1e6;
   auto v = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
-  if (v < 0) {
-    *out++ = '-';
-    v = -v;
-  }
-  auto whole = static_cast<unsigned long long>(v / 1000000);
-  const auto frac = static_cast<unsigned>(v % 1000000);
-  char digits[24];
-  char* d = digits + sizeof digits;
+  *out = '-';
+  out += v < 0;
+  const auto magnitude = static_cast<unsigned long long>(v < 0 ? -v : v);
+  auto whole = magnitude / 1000000;
+  const auto frac = static_cast<unsigned>(magnitude % 1000000);
+  int length = 1;
+  for (unsigned long long bound = 10; whole >= bound && length < 13; bound *= 10) ++length;
+  char* d = out + length;
   while (whole >= 100) {
     d -= 2;
     write_pair(d, static_cast<unsigned>(whole % 100));
     whole /= 100;
   }
-  if (whole >= 10) {
-    d -= 2;
-    write_pair(d, static_cast<unsigned>(whole));
-  } else {
-    *--d = static_cast<char>('0' + whole);
-  }
-  const size_t n = static_cast<size_t>(digits + sizeof digits - d);
-  std::memcpy(out, d, n);
-  out += n;
+  if (whole >= 10)
+    write_pair(d - 2, static_cast<unsigned>(whole));
+  else
+    d[-1] = static_cast<char>('0' + whole);
+  out += length;
   if (frac) {
     *out++ = '.';
     out = write_pair(out, frac / 10000);

@@ -57,20 +57,13 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   omega_dps_ =
       step.rpm.value_or(plan.turntable.rpm) * kDpsPerRpm * (1 + config_.rpm_error_pct / 100);
   ripple_phase_ = 2 * std::numbers::pi * rng_.uniform();
+  cos_ripple_phase0_ = std::cos(ripple_phase_);
   phase0_deg_ = 360 * rng_.uniform();
   // The bias has wandered since the bench started: a draw for the time elapsed.
   bias_walk_ = Eigen::Vector3d(rng_.normal(), rng_.normal(), rng_.normal()) *
                config_.bias_rw_dps_per_sqrt_s * std::sqrt(step_start_s_);
   wall_start_ = std::chrono::steady_clock::now();
   return ok_status();
-}
-
-double SimSource::platter_rate_dps(double t) const {
-  if (rate_sign_ == 0) return 0;
-  const double f = config_.ripple_rpm / 60.0;
-  const double drift = 1 + config_.rpm_drift_pct_per_min / 100 * t / 60.0;
-  return rate_sign_ * (omega_dps_ * (drift - disturbance(t, false)) +
-                       config_.ripple_dps * std::sin(2 * std::numbers::pi * f * t + ripple_phase_));
 }
 
 // The relative slow-down at t (or, with `integral`, its integral from 0 to t, in s): the
@@ -91,15 +84,19 @@ double SimSource::disturbance(double t, bool integral) const {
   return d;
 }
 
-double SimSource::platter_angle_deg(double t) const {
-  if (rate_sign_ == 0) return phase0_deg_;
+// The rate is the nominal one with a slow drift, the disturbances and the ripple's sinusoid;
+// the angle is its integral.
+SimSource::Platter SimSource::platter_at(double t) const {
+  if (rate_sign_ == 0) return {0, phase0_deg_};
   const double w = 2 * std::numbers::pi * config_.ripple_rpm / 60.0;
   const double k = config_.rpm_drift_pct_per_min / 100 / 60.0;
-  const double ripple =
-      w > 0 ? config_.ripple_dps / w * (std::cos(ripple_phase_) - std::cos(w * t + ripple_phase_))
-            : 0;
-  return phase0_deg_ +
-         rate_sign_ * (omega_dps_ * (t + 0.5 * k * t * t - disturbance(t, true)) + ripple);
+  const double phase = w * t + ripple_phase_;
+  const double sin_phase = std::sin(phase), cos_phase = std::cos(phase);  // one sincos
+  const double rate =
+      omega_dps_ * (1 + k * t - disturbance(t, false)) + config_.ripple_dps * sin_phase;
+  const double ripple_angle = w > 0 ? config_.ripple_dps / w * (cos_ripple_phase0_ - cos_phase) : 0;
+  const double angle = omega_dps_ * (t + 0.5 * k * t * t - disturbance(t, true)) + ripple_angle;
+  return {rate_sign_ * rate, phase0_deg_ + rate_sign_ * angle};
 }
 
 double SimSource::measure_axis(double x) const {
@@ -128,14 +125,15 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
     for (int i = 0; i < 3; ++i) bias_walk_[i] += walk * rng_.normal();
     const Eigen::Vector3d bias = config_.truth.bias_dps + bias_walk_ +
                                  config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
-    const Eigen::Vector3d raw = sensitivity_ * (platter_rate_dps(t) * up_true_) + bias;
+    const Platter platter = platter_at(t);
+    const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
     if (config_.accel)
       for (int i = 0; i < 3; ++i)
         s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
     if (config_.mag) {
       // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
-      const double psi = platter_angle_deg(t) * kDegToRad;
+      const double psi = platter.angle_deg * kDegToRad;
       const double c = std::cos(psi), sn = std::sin(psi);
       const Eigen::Vector3d rotated(c * field_world.x() + sn * field_world.y(),
                                     -sn * field_world.x() + c * field_world.y(), field_world.z());

@@ -30,12 +30,15 @@ class SimSource final : public Source {
   bool ends_steps_itself() const override { return true; }
 
   const SimConfig& config() const { return config_; }
-  // The true platter rate about up (°/s) at step time t, for tests.
-  double platter_rate_dps(double t_s) const;
+  // The true platter rate about up (°/s) and its angle (°, about up from the step's start
+  // pose) at step time t, both from one evaluation of the ripple's phase.
+  struct Platter {
+    double rate_dps, angle_deg;
+  };
+  Platter platter_at(double t_s) const;
   const Eigen::Vector3d& true_up() const { return up_true_; }
 
  private:
-  double platter_angle_deg(double t_s) const;
   double disturbance(double t_s, bool integral) const;
   double measure_axis(double x) const;
 
@@ -48,7 +51,7 @@ class SimSource final : public Source {
   double step_start_s_ = 0;  // bench time at the step's first sample
   double rate_sign_ = 0;     // −1 cw, +1 ccw, 0 static
   double omega_dps_ = 0;     // true mean platter speed
-  double ripple_phase_ = 0;
+  double ripple_phase_ = 0, cos_ripple_phase0_ = 1;
   double phase0_deg_ = 0;
   Eigen::Vector3d up_true_ = Eigen::Vector3d::UnitZ();
   Eigen::Matrix3d world_to_sensor0_ = Eigen::Matrix3d::Identity();  // R0ᵀ

@@ -73,7 +73,7 @@ TEST(SimSource, MagnetometerShowsThePlatterRate) {
   ASSERT_TRUE(r);
   double mean_rate = 0;
   for (const auto& s : samples)
-    mean_rate += sim.platter_rate_dps(s.t_s) / static_cast<double>(samples.size());
+    mean_rate += sim.platter_at(s.t_s).rate_dps / static_cast<double>(samples.size());
   EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
   EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
 }
