@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <random>
+#include <sstream>
 #include <vector>
 
 #include "io/csv_reader.hpp"
@@ -77,6 +78,51 @@ TEST(Csv, WriterAndReaderRoundTrip) {
     EXPECT_EQ(read[i].gyro_dps.z(), 0.0);  // −1e-7 rounds to zero at six decimals
     EXPECT_EQ(read[i].mag.z(), 1e13);
     EXPECT_NEAR(read[i].temp_c, 24.5, 1e-12);
+  }
+}
+
+// Every six-decimal fraction, with whole parts of every length, both signs: the writer's text
+// against an independent rendering of the same integer count of micro-units.
+TEST(Csv, WriterFormatsEveryFractionExactly) {
+  TempDir dir;
+  const std::string path = dir / "digits.csv";
+  SampleCsvWriter writer;
+  ASSERT_TRUE(writer.open(path, Channels{}).ok());
+  const long long wholes[] = {
+      0,    1,        9,        10,        99,        100,
+      4567, 12345678, 99999999, 100000000, 1234567890};  // micro-units exact in a double
+  std::string expected = "t,gx,gy,gz\n";
+  auto reference = [](long long micro) {
+    char text[48];
+    const long long m = micro < 0 ? -micro : micro;
+    std::snprintf(text, sizeof text, "%s%lld.%06lld", micro < 0 ? "-" : "", m / 1000000,
+                  m % 1000000);
+    std::string r = text;
+    while (r.back() == '0') r.pop_back();
+    if (r.back() == '.') r.pop_back();
+    return r;
+  };
+  for (long long frac = 0; frac < 1000000; ++frac) {
+    Sample s;
+    long long micro[4];
+    for (int c = 0; c < 4; ++c) {
+      const long long whole = wholes[(frac + 3 * c) % std::size(wholes)];
+      micro[c] = (whole * 1000000 + (frac * (c + 1)) % 1000000) * ((frac + c) % 2 ? -1 : 1);
+    }
+    micro[0] = std::abs(micro[0]);  // time stays positive
+    s.t_s = static_cast<double>(micro[0]) / 1e6;
+    for (int c = 0; c < 3; ++c) s.gyro_dps[c] = static_cast<double>(micro[c + 1]) / 1e6;
+    ASSERT_TRUE(writer.write(s).ok());
+    expected += reference(micro[0]) + "," + reference(micro[1]) + "," + reference(micro[2]) + "," +
+                reference(micro[3]) + "\n";
+  }
+  ASSERT_TRUE(writer.commit().ok());
+  const std::string text = testing::read_text(path);
+  EXPECT_TRUE(text == expected);
+  std::istringstream got(text), want(expected);  // the first difference, readably
+  for (std::string a, b; std::getline(want, b);) {
+    ASSERT_TRUE(std::getline(got, a));
+    ASSERT_EQ(a, b);
   }
 }
 
