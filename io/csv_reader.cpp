@@ -80,6 +80,17 @@ Status CsvSampleReader::parse_header() {
                        ": empty: expected a header row naming the columns, e.g. t,gx,gy,gz");
   } while (b == e || *b == '#');
   std::string line(b, e);
+  // A byte-order mark, as spreadsheet programs write it, is not part of the first name.
+  if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);
+  if (line.find(',') == std::string::npos) {
+    for (const auto& [separator, name] : {std::pair{';', "semicolons"}, std::pair{'\t', "tabs"}})
+      if (line.find(separator) != std::string::npos)
+        return at_line(std::string("the columns are separated by ") + name +
+                       "; gyrocal reads comma-separated files with '.' as the decimal point "
+                       "(docs/csv.md): convert it, e.g. with tr '" +
+                       (separator == ';' ? ";" : "\\t") +
+                       "' ',' (after changing any decimal commas to points)");
+  }
   size_t start = 0;
   for (;;) {
     const size_t comma = line.find(',', start);

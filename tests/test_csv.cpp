@@ -150,6 +150,16 @@ TEST(Csv, ToleratesCommentsBlankLinesExtraColumnsAndCrlf) {
   EXPECT_FALSE(r->channels().mag);
 }
 
+TEST(Csv, ToleratesAByteOrderMark) {
+  TempDir dir;
+  write_text(dir / "a.csv", "\xEF\xBB\xBFt,gx,gy,gz\n0,1,2,3\n");
+  auto r = CsvSampleReader::open(dir / "a.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::vector<Sample> s(2);
+  ASSERT_EQ(*r->read(s), 1u);
+  EXPECT_EQ(s[0].gyro_dps, Eigen::Vector3d(1, 2, 3));
+}
+
 TEST(Csv, SynthesisesTimeFromARate) {
   TempDir dir;
   write_text(dir / "a.csv", "gx,gy,gz\n1,2,3\n4,5,6\n");
@@ -195,7 +205,9 @@ TEST_P(CsvErrors, NameFileLineAndColumn) {
 INSTANTIATE_TEST_SUITE_P(
     BadInput, CsvErrors,
     ::testing::Values(
-        BadCase{"", "empty"},                                    //
+        BadCase{"", "empty"},  //
+        BadCase{"t;gx;gy;gz\n0;1;2;3\n", ":1: the columns are separated by semicolons"},
+        BadCase{"t\tgx\tgy\tgz\n0\t1\t2\t3\n", ":1: the columns are separated by tabs"},
         BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},  //
         BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
         BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,nan,3\n", ":3: column 'gy' (field 3): 'nan'"},
