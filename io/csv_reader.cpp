@@ -197,6 +197,7 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
   if (rows_ > 0 && s.t_s < last_t_)
     return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +
                    std::to_string(last_t_) + " s)");
+  if (rows_ == 0) first_t_ = s.t_s;
   last_t_ = s.t_s;
   ++rows_;
   return ok_status();

@@ -30,6 +30,10 @@ class CsvSampleReader {
   const Channels& channels() const { return channels_; }
   const std::string& path() const { return path_; }
   int64_t rows() const { return rows_; }
+  // Whether times come from the file's t column (rather than from the declared rate), and the
+  // span they cover so far.
+  bool has_time_column() const { return has_t_; }
+  double span_s() const { return last_t_ - first_t_; }
   // Bytes of the file consumed so far (lines handed out), for progress and size estimates.
   uint64_t bytes_consumed() const { return bytes_read_ - (end_ - begin_); }
 
@@ -59,7 +63,7 @@ class CsvSampleReader {
   size_t field_count_ = 0;
   Channels channels_;
   bool has_t_ = false;
-  double last_t_ = 0;
+  double first_t_ = 0, last_t_ = 0;
 };
 
 }  // namespace gyrocal

@@ -259,6 +259,20 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
       {"empty", [](const std::string&) { return std::string(); }, "y-x-30.csv: empty"},
       {"one-row", [&](const std::string& t) { return t.substr(0, line_start(t, 3)); },
        "y-x-30.csv: fewer than two data rows"},
+      {"milliseconds",
+       [](const std::string& t) {
+         std::istringstream lines(t);
+         std::string out, line;
+         std::getline(lines, line);
+         out = line + "\n";
+         while (std::getline(lines, line)) {
+           const size_t comma = line.find(',');
+           out +=
+               std::to_string(std::stod(line.substr(0, comma)) * 1000) + line.substr(comma) + "\n";
+         }
+         return out;
+       },
+       "y-x-30.csv: the t column puts 1000 samples in 19980 s (0.05 Hz): t must be in seconds"},
   };
   for (const auto& c : cases) {
     const std::string replay = dir / (std::string("replay-") + c.name);
