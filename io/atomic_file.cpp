@@ -57,6 +57,29 @@ Status commit_file(const std::string& part_path, const std::string& final_path) 
   return sync_directory_of(final_path);
 }
 
+namespace {
+// The rest of `in` appended to `out`: in the kernel when it can (no trip through user space;
+// a reflink on filesystems that share blocks), else, from wherever the kernel stopped
+// (EXDEV, ENOSYS, EINVAL...), through a buffer.
+Status copy_rest(int in, int out, const std::string& source, const std::string& part) {
+  for (;;) {
+    const ssize_t n = ::copy_file_range(in, nullptr, out, nullptr, size_t{1} << 30, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n == 0) return ok_status();
+    if (n < 0) break;
+  }
+  std::string buffer(1 << 20, '\0');
+  for (;;) {
+    const ssize_t n = ::read(in, buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) return io_error(os_error("cannot read", source));
+    if (n == 0) return ok_status();
+    Status written = write_all(out, buffer.data(), static_cast<size_t>(n), part);
+    if (!written) return written;
+  }
+}
+}  // namespace
+
 Status copy_file_atomic(const std::string& source, const std::string& dest) {
   const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
   if (in < 0) return io_error(os_error("cannot open", source));
@@ -66,40 +89,11 @@ Status copy_file_atomic(const std::string& source, const std::string& dest) {
     ::close(in);
     return io_error(os_error("cannot create", part));
   }
-  // In the kernel when it can (no trip through user space; a reflink on filesystems that
-  // share blocks), else through a buffer.
-  bool copied = false;
-  for (;;) {
-    const ssize_t n = ::copy_file_range(in, nullptr, out, nullptr, size_t{1} << 30, 0);
-    if (n < 0 && errno == EINTR) continue;
-    if (n == 0) copied = true;
-    if (n <= 0) break;
-  }
-  if (copied) {
-    ::close(in);
-    if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
-    return commit_file(part, dest);
-  }
-  // Not supported here (EXDEV, ENOSYS, EINVAL...): from wherever the kernel stopped, by hand.
-  std::string buffer(1 << 20, '\0');
-  for (;;) {
-    const ssize_t n = ::read(in, buffer.data(), buffer.size());
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const bool failed = n < 0;
-      ::close(in);
-      if (failed) {
-        ::close(out);
-        return io_error(os_error("cannot read", source));
-      }
-      break;
-    }
-    Status written = write_all(out, buffer.data(), static_cast<size_t>(n), part);
-    if (!written) {
-      ::close(in);
-      ::close(out);
-      return written;
-    }
+  Status copied = copy_rest(in, out, source, part);
+  ::close(in);
+  if (!copied) {
+    ::close(out);
+    return copied;
   }
   if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
   return commit_file(part, dest);
