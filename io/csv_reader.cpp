@@ -214,7 +214,27 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
   }
   if (n == 0 && std::ferror(file_.get()))
     return io_error(path_ + ": read error: " + std::strerror(errno));
+  if (n == 0) {
+    Status units = check_time_units();
+    if (!units) return units.error();
+  }
   return n;
+}
+
+// An IMU samples at tens of hertz or more (on the turntable the platter itself turns at
+// 0.56 Hz): times that say otherwise are in another unit, most often milliseconds. A genuinely
+// slow log leaves the t column out and declares its rate.
+Status CsvSampleReader::check_time_units() const {
+  if (!has_t_ || rows_ < 2) return ok_status();
+  const double span = last_t_ - first_t_;
+  const double rate_hz = static_cast<double>(rows_ - 1) / span;
+  if (!(rate_hz < kMinRateHz)) return ok_status();
+  char figures[96];
+  std::snprintf(figures, sizeof figures, "%lld samples in %.6g s (%.3g Hz)",
+                static_cast<long long>(rows_), span, rate_hz);
+  return bad_input(path_ + ": the t column puts " + figures +
+                   ": t must be in seconds; if it is in milliseconds, divide it by 1000; a log "
+                   "slower than 2 Hz leaves t out and declares its rate (docs/csv.md)");
 }
 
 }  // namespace gyrocal

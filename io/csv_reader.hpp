@@ -25,15 +25,13 @@ class CsvSampleReader {
  public:
   static Result<CsvSampleReader> open(const std::string& path, const CsvReadOptions& options = {});
 
-  // Fills the front of out; 0 at the end of the file.
+  // Fills the front of out; 0 at the end of the file. At the end, a t column whose times give
+  // fewer than kMinRateHz samples per second is refused as not in seconds.
+  static constexpr double kMinRateHz = 2;
   Result<size_t> read(std::span<Sample> out);
   const Channels& channels() const { return channels_; }
   const std::string& path() const { return path_; }
   int64_t rows() const { return rows_; }
-  // Whether times come from the file's t column (rather than from the declared rate), and the
-  // span they cover so far.
-  bool has_time_column() const { return has_t_; }
-  double span_s() const { return last_t_ - first_t_; }
   // Bytes of the file consumed so far (lines handed out), for progress and size estimates.
   uint64_t bytes_consumed() const { return bytes_read_ - (end_ - begin_); }
 
@@ -43,6 +41,7 @@ class CsvSampleReader {
   bool next_line(const char*& begin, const char*& end);
   Status parse_header();
   Status parse_row(const char* begin, const char* end, Sample& s);
+  Status check_time_units() const;
   Error at_line(const std::string& message) const;
 
   struct FileCloser {

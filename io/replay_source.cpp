@@ -3,8 +3,6 @@
 #include <filesystem>
 #include <vector>
 
-#include "core/text.hpp"
-
 namespace gyrocal {
 
 Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
@@ -62,19 +60,8 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
 Result<size_t> ReplaySource::read(std::span<Sample> out) {
   if (!reader_) return size_t{0};
   auto n = reader_->read(out);
-  if (!n || *n != 0) return n;
-  const int64_t rows = reader_->rows();
-  if (rows < 2) return bad_input(reader_->path() + ": fewer than two data rows after the header");
-  // An IMU on a turntable samples at tens of hertz or more (the platter turns at 0.56 Hz): a
-  // file whose times say otherwise has them in another unit, most often milliseconds.
-  const double rate_hz = static_cast<double>(rows - 1) / reader_->span_s();
-  if (reader_->has_time_column() && rate_hz < kMinRateHz)
-    return bad_input(
-        strf("%s: the t column puts %lld samples in %.6g s (%.3g Hz): t must be in "
-             "seconds; if it is in milliseconds, divide it by 1000 (docs/csv.md), "
-             "or drop it and give the rate: replay:%s,rate_hz=...",
-             reader_->path().c_str(), static_cast<long long>(rows), reader_->span_s(), rate_hz,
-             dir_.c_str()));
+  if (n && *n == 0 && reader_->rows() < 2)
+    return bad_input(reader_->path() + ": fewer than two data rows after the header");
   return n;
 }
 

@@ -28,7 +28,6 @@ class ReplaySource final : public Source {
   }
 
  private:
-  static constexpr double kMinRateHz = 2;  // below it, the t column is not in seconds
   std::string step_path(const Step& step) const;
   CsvReadOptions read_options() const;
 

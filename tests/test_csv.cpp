@@ -207,6 +207,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadCase{"", "empty"},  //
         BadCase{"t;gx;gy;gz\n0;1;2;3\n", ":1: the columns are separated by semicolons"},
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n20,1,2,3\n40,1,2,3\n",
+                ": the t column puts 3 samples in 40 s (0.05 Hz): t must be in seconds"},
         BadCase{"t\tgx\tgy\tgz\n0\t1\t2\t3\n", ":1: the columns are separated by tabs"},
         BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},  //
         BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
