@@ -4,6 +4,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "io/number_parse.hpp"
 
@@ -13,6 +16,24 @@ namespace {
 constexpr const char* kColumnNames[] = {"t",  "gx", "gy", "gz", "ax",  "ay",
                                         "az", "mx", "my", "mz", "temp"};
 constexpr size_t kBufferSize = 1 << 20;
+
+// Bit i set when q[i] is a comma, for i < kCommaBlock (reads that many bytes).
+#if defined(__SSE2__)
+constexpr ptrdiff_t kCommaBlock = 16;
+uint32_t comma_bits(const char* q) {
+  const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
+  return static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_set1_epi8(','))));
+}
+#else
+constexpr ptrdiff_t kCommaBlock = 8;
+uint32_t comma_bits(const char* q) {
+  uint64_t w;
+  std::memcpy(&w, q, 8);
+  const uint64_t x = w ^ 0x2C2C2C2C2C2C2C2C;  // commas become zero bytes
+  const uint64_t high = ~(((x & 0x7F7F7F7F7F7F7F7F) + 0x7F7F7F7F7F7F7F7F) | x) & 0x8080808080808080;
+  return static_cast<uint32_t>((high >> 7) * 0x0102040810204080 >> 56);  // bit 7 of byte i → bit i
+}
+#endif
 
 std::string trim(std::string s) {
   const auto first = s.find_first_not_of(" \t\"");
@@ -36,7 +57,7 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   r.options_ = options;
   r.file_.reset(std::fopen(path.c_str(), "rb"));
   if (!r.file_) return bad_input(path + ": cannot open: " + std::strerror(errno));
-  r.buffer_.resize(kBufferSize);
+  r.buffer_.resize(kBufferSize + kParsePadding);
   Status header = r.parse_header();
   if (!header) return header.error();
   return r;
@@ -64,8 +85,11 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     std::memmove(buffer_.data(), data + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
-    if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
-    const size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_.get());
+    // The last kParsePadding bytes stay readable past the data, for the parsers' wide loads.
+    const size_t capacity = buffer_.size() - kParsePadding;
+    if (end_ == capacity) buffer_.resize(2 * capacity + kParsePadding);
+    const size_t got =
+        std::fread(buffer_.data() + end_, 1, buffer_.size() - kParsePadding - end_, file_.get());
     end_ += got;
     bytes_read_ += got;
     if (got == 0) eof_ = true;
@@ -134,7 +158,34 @@ Status CsvSampleReader::parse_header() {
   return ok_status();
 }
 
-Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
+// The common row: exactly the header's fields, each wanted one a plain decimal. The separators
+// are found first, sixteen characters a step, so that the fields' parses do not wait on each
+// other; false sends the row to parse_fields, which reads everything else and words the errors.
+bool CsvSampleReader::parse_plain_fields(const char* b, const char* e, double* values) const {
+  constexpr size_t kMaxFields = 32;
+  if (field_count_ > kMaxFields) return false;
+  const char* ends[kMaxFields];
+  size_t commas = 0;
+  for (const char* q = b; q < e; q += kCommaBlock) {
+    uint32_t m = comma_bits(q);
+    if (e - q < kCommaBlock) m &= (uint32_t{1} << (e - q)) - 1;
+    for (; m; m &= m - 1) {
+      if (commas + 1 >= field_count_) return false;
+      ends[commas++] = q + __builtin_ctz(m);
+    }
+  }
+  if (commas + 1 != field_count_) return false;
+  ends[commas] = e;
+  const char* start = b;
+  for (size_t f = 0; f < field_count_; ++f) {
+    const int column = field_column_[f];
+    if (column >= 0 && !parse_plain_field(start, ends[f], values[column])) return false;
+    start = ends[f] + 1;
+  }
+  return true;
+}
+
+Status CsvSampleReader::parse_fields(const char* b, const char* e, double* values) const {
   // One pass over the characters: each wanted field is parsed where it stands, unwanted ones
   // are skipped; the error path re-reads the field to quote it.
   const char* p = b;
@@ -159,29 +210,7 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
                        "' is not a finite number");
       }
       p = after;
-      switch (column) {
-        case kT:
-          s.t_s = x;
-          break;
-        case kGx:
-        case kGy:
-        case kGz:
-          s.gyro_dps[column - kGx] = x;
-          break;
-        case kAx:
-        case kAy:
-        case kAz:
-          s.accel_g[column - kAx] = x;
-          break;
-        case kMx:
-        case kMy:
-        case kMz:
-          s.mag[column - kMx] = x;
-          break;
-        case kTemp:
-          s.temp_c = x;
-          break;
-      }
+      values[column] = x;
     } else {
       while (p != e && *p != ',') ++p;
     }
@@ -189,11 +218,23 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
       if (field + 1 < field_count_)
         return at_line(std::to_string(field + 1) + " fields, but the header has " +
                        std::to_string(field_count_) + " columns");
-      break;
+      return ok_status();
     }
     ++p;  // the comma
   }
-  if (!has_t_) s.t_s = static_cast<double>(rows_) / *options_.rate_hz;
+}
+
+Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
+  double v[kColumnCount] = {};
+  if (!parse_plain_fields(b, e, v)) {
+    Status parsed = parse_fields(b, e, v);
+    if (!parsed) return parsed;
+  }
+  s.t_s = has_t_ ? v[kT] : static_cast<double>(rows_) / *options_.rate_hz;
+  s.gyro_dps = {v[kGx], v[kGy], v[kGz]};
+  s.accel_g = {v[kAx], v[kAy], v[kAz]};
+  s.mag = {v[kMx], v[kMy], v[kMz]};
+  s.temp_c = v[kTemp];
   if (rows_ > 0 && s.t_s < last_t_)
     return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +
                    std::to_string(last_t_) + " s)");

@@ -41,6 +41,8 @@ class CsvSampleReader {
   bool next_line(const char*& begin, const char*& end);
   Status parse_header();
   Status parse_row(const char* begin, const char* end, Sample& s);
+  bool parse_plain_fields(const char* begin, const char* end, double* values) const;
+  Status parse_fields(const char* begin, const char* end, double* values) const;
   Status check_time_units() const;
   Error at_line(const std::string& message) const;
 
@@ -52,7 +54,7 @@ class CsvSampleReader {
   std::unique_ptr<std::FILE, FileCloser> file_;
   std::string path_;
   CsvReadOptions options_;
-  std::vector<char> buffer_;
+  std::vector<char> buffer_;  // the data, then kParsePadding bytes
   size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   uint64_t bytes_read_ = 0;

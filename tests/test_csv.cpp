@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <random>
 #include <sstream>
@@ -44,6 +45,60 @@ TEST(NumberParse, RejectsWhatIsNotANumber) {
     double x;
     EXPECT_FALSE(parse_double(s.data(), s.data() + s.size(), x)) << s;
   }
+}
+
+// The row parser's fast path: whatever it accepts it reads exactly as strtod does, and it
+// accepts every plain decimal of up to 8 + 8 digits (the rest goes to parse_double_prefix).
+TEST(NumberParse, PlainFieldIsExactAndCoversPlainDecimals) {
+  std::mt19937_64 rng(2);
+  std::uniform_int_distribution<int> whole_digits(0, 10), fraction_digits(-1, 10), kind(0, 9);
+  int accepted = 0;
+  for (int i = 0; i < 300000; ++i) {
+    std::string s;
+    if (kind(rng) < 4) s += '-';
+    const int w = whole_digits(rng), f = fraction_digits(rng);
+    for (int k = 0; k < w; ++k) s += static_cast<char>('0' + rng() % 10);
+    if (f >= 0) s += '.';
+    for (int k = 0; k < f; ++k) s += static_cast<char>('0' + rng() % 10);
+    const int odd = kind(rng);
+    if (odd == 0 && !s.empty()) s[rng() % s.size()] = "e+x. ,"[rng() % 6];  // not plain
+    // What follows a field in a row, then the padding the parser may read.
+    const std::string row = s + ",9.5" + std::string(kParsePadding, '7');
+    double fast = 0;
+    const bool ok = parse_plain_field(row.data(), row.data() + s.size(), fast);
+    double general = 0;
+    const bool number = parse_double(s.data(), s.data() + s.size(), general);
+    const bool plain =
+        odd != 0 && w <= 8 && f <= 8 && w + std::max(f, 0) > 0 && s.size() - (s[0] == '-') <= 16;
+    if (plain) {
+      ASSERT_TRUE(ok) << s;
+    }
+    if (!ok) continue;
+    ++accepted;
+    ASSERT_TRUE(number) << s;
+    ASSERT_EQ(fast, std::strtod(s.c_str(), nullptr)) << s;
+    ASSERT_EQ(std::signbit(fast), std::signbit(general)) << s;
+  }
+  EXPECT_GT(accepted, 150000);
+}
+
+TEST(Csv, ReadsEveryFormOfNumberInARow) {
+  TempDir dir;
+  write_text(dir / "a.csv",
+             "t,gx,gy,gz,temp\n"
+             "0,1e-3,+2.5, -7 ,123456789012.25\n"
+             "1,.5,5.,-0.000000001,1.5E2\n"
+             "2,-198.539130,0.278261,12345678.87654321,24\n");
+  auto r = CsvSampleReader::open(dir / "a.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::vector<Sample> s(4);
+  ASSERT_EQ(*r->read(s), 3u);
+  EXPECT_EQ(s[0].gyro_dps, Eigen::Vector3d(1e-3, 2.5, -7));
+  EXPECT_EQ(s[0].temp_c, 123456789012.25);
+  EXPECT_EQ(s[1].gyro_dps, Eigen::Vector3d(0.5, 5, -1e-9));
+  EXPECT_EQ(s[1].temp_c, 150);
+  EXPECT_EQ(s[2].gyro_dps, Eigen::Vector3d(-198.53913, 0.278261, 12345678.87654321));
+  EXPECT_EQ(s[2].t_s, 2);
 }
 
 TEST(Csv, WriterAndReaderRoundTrip) {
