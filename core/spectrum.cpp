@@ -27,14 +27,20 @@ WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_
   for (auto& p : psd_) p.assign(length_ / 2 + 1, 0.0);
 }
 
+// 50 % overlap while the estimate is young. Past 32 segments its scatter (1/√K of the power) is
+// small enough that adjacent segments suffice; past 64 it is under 13 % and one segment-length
+// in four is analysed: a line that lasts through the capture keeps its strength, and an hour
+// at 1 kHz costs 107 FFTs per axis instead of 236.
+size_t WelchSpectrum::hop_after(int segments) const {
+  return segments < 32 ? length_ / 2 : segments < 64 ? length_ : 4 * length_;
+}
+
 void WelchSpectrum::add(const Eigen::Vector3d& g) {
   ring_[head_] = g;
   head_ = (head_ + 1) % length_;
   filled_ = std::min(filled_ + 1, length_);
   ++since_segment_;
-  // 50 % overlap while the estimate is young; past 32 segments its variance is small enough
-  // that adjacent segments suffice, at half the cost on long captures.
-  const size_t hop = segments_ < 32 ? length_ / 2 : length_;
+  const size_t hop = hop_after(segments_);
   if (filled_ == length_ && (segments_ == 0 || since_segment_ >= hop)) segment();
 }
 

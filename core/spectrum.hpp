@@ -4,7 +4,8 @@
 // Segments of L samples (the largest power of two the capture holds, up to 10 s, so that a 45 rpm
 // motor line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each
 // detrended (least-squares line) and Hann-windowed (past 32 segments they no longer overlap,
-// which halves the cost of long captures); the one-sided PSD P_k = 2|X_k|²/(f_s·Σw²) is
+// past 64 one segment-length in four is analysed: long captures cost less); the one-sided PSD
+// P_k = 2|X_k|²/(f_s·Σw²) is
 // averaged over segments. A line is a local maximum more than 20× the median floor; its
 // amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over the peak's
 // bins. Lines at the platter's rotation frequency and its harmonics are named as such; any
@@ -42,6 +43,7 @@ class WelchSpectrum {
 
  private:
   void segment();
+  size_t hop_after(int segments) const;  // samples from one segment's start to the next
 
   double rate_hz_;
   size_t length_;

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "core/geometry.hpp"
 #include "core/pose_check.hpp"
@@ -128,6 +129,29 @@ TEST(Checks, LinesAtThePlatterFrequencyAreNamedSo) {
   ASSERT_GE(lines.size(), 2u);
   EXPECT_EQ(lines[0].kind, "platter");
   EXPECT_EQ(lines[1].kind, "platter harmonic 2");
+}
+
+// A long capture: 32 half-overlapping segments, 32 adjacent ones, then one segment-length in
+// four; the ripple keeps its measured amplitude throughout.
+TEST(Checks, LongCapturesAnalyseFewerSegmentsAndKeepTheLine) {
+  const double rate_hz = 50;
+  WelchSpectrum w(rate_hz, 3600);  // 512-sample segments
+  const size_t length = 512;
+  const size_t samples = 3600 * 50;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.05);
+  for (size_t i = 0; i < samples; ++i) {
+    const double t = static_cast<double>(i) / rate_hz;
+    w.add(Eigen::Vector3d(noise(rng), noise(rng),
+                          0.8 * std::sin(2 * std::numbers::pi * 0.75 * t) + noise(rng)));
+  }
+  const size_t dense = length + 31 * length / 2 + 32 * length;  // samples to segment 64
+  const int expected = 64 + static_cast<int>((samples - dense) / (4 * length));
+  EXPECT_EQ(w.segments(), expected);
+  const auto lines = w.lines(0);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_NEAR(lines[0].hz, 0.75, 0.05);
+  EXPECT_NEAR(lines[0].amplitude_dps, 0.8, 0.08);
 }
 
 TEST(Checks, TruncationToWholeDegreesFailsTheResolutionCheck) {
