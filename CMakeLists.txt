@@ -65,6 +65,7 @@ add_library(gyrocal_io STATIC
   io/csv_writer.cpp
   io/fit_json.cpp
   io/noise_export.cpp
+  io/plain_row.cpp
   io/plan_file.cpp
   io/rate_log.cpp
   io/replay_source.cpp

@@ -4,11 +4,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 
 #include "io/number_parse.hpp"
+#include "io/plain_row.hpp"
 
 namespace gyrocal {
 
@@ -16,24 +14,6 @@ namespace {
 constexpr const char* kColumnNames[] = {"t",  "gx", "gy", "gz", "ax",  "ay",
                                         "az", "mx", "my", "mz", "temp"};
 constexpr size_t kBufferSize = 1 << 20;
-
-// Bit i set when q[i] is a comma, for i < kCommaBlock (reads that many bytes).
-#if defined(__SSE2__)
-constexpr ptrdiff_t kCommaBlock = 16;
-uint32_t comma_bits(const char* q) {
-  const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
-  return static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_set1_epi8(','))));
-}
-#else
-constexpr ptrdiff_t kCommaBlock = 8;
-uint32_t comma_bits(const char* q) {
-  uint64_t w;
-  std::memcpy(&w, q, 8);
-  const uint64_t x = w ^ 0x2C2C2C2C2C2C2C2C;  // commas become zero bytes
-  const uint64_t high = ~(((x & 0x7F7F7F7F7F7F7F7F) + 0x7F7F7F7F7F7F7F7F) | x) & 0x8080808080808080;
-  return static_cast<uint32_t>((high >> 7) * 0x0102040810204080 >> 56);  // bit 7 of byte i → bit i
-}
-#endif
 
 std::string trim(std::string s) {
   const auto first = s.find_first_not_of(" \t\"");
@@ -57,7 +37,7 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   r.options_ = options;
   r.file_.reset(std::fopen(path.c_str(), "rb"));
   if (!r.file_) return bad_input(path + ": cannot open: " + std::strerror(errno));
-  r.buffer_.resize(kBufferSize + kParsePadding);
+  r.buffer_.resize(kBufferSize + kRowPadding);
   Status header = r.parse_header();
   if (!header) return header.error();
   return r;
@@ -85,11 +65,11 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     std::memmove(buffer_.data(), data + begin_, end_ - begin_);
     end_ -= begin_;
     begin_ = 0;
-    // The last kParsePadding bytes stay readable past the data, for the parsers' wide loads.
-    const size_t capacity = buffer_.size() - kParsePadding;
-    if (end_ == capacity) buffer_.resize(2 * capacity + kParsePadding);
+    // The last kRowPadding bytes stay readable past the data, for the parsers' wide loads.
+    const size_t capacity = buffer_.size() - kRowPadding;
+    if (end_ == capacity) buffer_.resize(2 * capacity + kRowPadding);
     const size_t got =
-        std::fread(buffer_.data() + end_, 1, buffer_.size() - kParsePadding - end_, file_.get());
+        std::fread(buffer_.data() + end_, 1, buffer_.size() - kRowPadding - end_, file_.get());
     end_ += got;
     bytes_read_ += got;
     if (got == 0) eof_ = true;
@@ -124,6 +104,7 @@ Status CsvSampleReader::parse_header() {
   }
   field_count_ = header_.size();
   field_column_.assign(field_count_, -1);
+  plain_row_ = plain_row_parser();
   bool present[kColumnCount] = {};
   for (size_t f = 0; f < field_count_; ++f) {
     for (int c = 0; c < kColumnCount; ++c) {
@@ -156,33 +137,6 @@ Status CsvSampleReader::parse_header() {
   if (!mag) return mag.error();
   channels_ = {*accel, *mag, present[kTemp]};
   return ok_status();
-}
-
-// The common row: exactly the header's fields, each wanted one a plain decimal. The separators
-// are found first, sixteen characters a step, so that the fields' parses do not wait on each
-// other; false sends the row to parse_fields, which reads everything else and words the errors.
-bool CsvSampleReader::parse_plain_fields(const char* b, const char* e, double* values) const {
-  constexpr size_t kMaxFields = 32;
-  if (field_count_ > kMaxFields) return false;
-  const char* ends[kMaxFields];
-  size_t commas = 0;
-  for (const char* q = b; q < e; q += kCommaBlock) {
-    uint32_t m = comma_bits(q);
-    if (e - q < kCommaBlock) m &= (uint32_t{1} << (e - q)) - 1;
-    for (; m; m &= m - 1) {
-      if (commas + 1 >= field_count_) return false;
-      ends[commas++] = q + __builtin_ctz(m);
-    }
-  }
-  if (commas + 1 != field_count_) return false;
-  ends[commas] = e;
-  const char* start = b;
-  for (size_t f = 0; f < field_count_; ++f) {
-    const int column = field_column_[f];
-    if (column >= 0 && !parse_plain_field(start, ends[f], values[column])) return false;
-    start = ends[f] + 1;
-  }
-  return true;
 }
 
 Status CsvSampleReader::parse_fields(const char* b, const char* e, double* values) const {
@@ -226,7 +180,7 @@ Status CsvSampleReader::parse_fields(const char* b, const char* e, double* value
 
 Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
   double v[kColumnCount] = {};
-  if (!parse_plain_fields(b, e, v)) {
+  if (!plain_row_(b, e, {field_count_, field_column_.data()}, v)) {
     Status parsed = parse_fields(b, e, v);
     if (!parsed) return parsed;
   }

@@ -13,6 +13,7 @@
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
+#include "io/plain_row.hpp"
 
 namespace gyrocal {
 
@@ -41,7 +42,6 @@ class CsvSampleReader {
   bool next_line(const char*& begin, const char*& end);
   Status parse_header();
   Status parse_row(const char* begin, const char* end, Sample& s);
-  bool parse_plain_fields(const char* begin, const char* end, double* values) const;
   Status parse_fields(const char* begin, const char* end, double* values) const;
   Status check_time_units() const;
   Error at_line(const std::string& message) const;
@@ -54,7 +54,7 @@ class CsvSampleReader {
   std::unique_ptr<std::FILE, FileCloser> file_;
   std::string path_;
   CsvReadOptions options_;
-  std::vector<char> buffer_;  // the data, then kParsePadding bytes
+  std::vector<char> buffer_;  // the data, then kRowPadding bytes
   size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   uint64_t bytes_read_ = 0;
@@ -62,6 +62,7 @@ class CsvSampleReader {
   std::vector<int> field_column_;  // for each field of a row: which Column, or −1
   std::vector<std::string> header_;
   size_t field_count_ = 0;
+  PlainRowParser plain_row_ = nullptr;  // the fast path; parse_fields does the rest
   Channels channels_;
   bool has_t_ = false;
   double first_t_ = 0, last_t_ = 0;

@@ -9,6 +9,7 @@
 #include "io/csv_reader.hpp"
 #include "io/csv_writer.hpp"
 #include "io/number_parse.hpp"
+#include "io/plain_row.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {
@@ -47,39 +48,81 @@ TEST(NumberParse, RejectsWhatIsNotANumber) {
   }
 }
 
-// The row parser's fast path: whatever it accepts it reads exactly as strtod does, and it
-// accepts every plain decimal of up to 8 + 8 digits (the rest goes to parse_double_prefix).
-TEST(NumberParse, PlainFieldIsExactAndCoversPlainDecimals) {
-  std::mt19937_64 rng(2);
-  std::uniform_int_distribution<int> whole_digits(0, 10), fraction_digits(-1, 10), kind(0, 9);
-  int accepted = 0;
-  for (int i = 0; i < 300000; ++i) {
-    std::string s;
-    if (kind(rng) < 4) s += '-';
-    const int w = whole_digits(rng), f = fraction_digits(rng);
-    for (int k = 0; k < w; ++k) s += static_cast<char>('0' + rng() % 10);
-    if (f >= 0) s += '.';
-    for (int k = 0; k < f; ++k) s += static_cast<char>('0' + rng() % 10);
-    const int odd = kind(rng);
-    if (odd == 0 && !s.empty()) s[rng() % s.size()] = "e+x. ,"[rng() % 6];  // not plain
-    // What follows a field in a row, then the padding the parser may read.
-    const std::string row = s + ",9.5" + std::string(kParsePadding, '7');
-    double fast = 0;
-    const bool ok = parse_plain_field(row.data(), row.data() + s.size(), fast);
-    double general = 0;
-    const bool number = parse_double(s.data(), s.data() + s.size(), general);
-    const bool plain =
-        odd != 0 && w <= 8 && f <= 8 && w + std::max(f, 0) > 0 && s.size() - (s[0] == '-') <= 16;
-    if (plain) {
-      ASSERT_TRUE(ok) << s;
+// The row parsers' fast path: whatever they accept they read exactly as strtod does, and they
+// accept every plain decimal of up to 16 characters after the sign and 8 digits on either side
+// of the point (the rest goes to the general parser).
+TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
+  NamedPlainRowParser parsers[4];
+  const size_t count = plain_row_parsers(parsers, std::size(parsers));
+  ASSERT_GE(count, 1u);
+  const int one_field[] = {0};
+  for (size_t k = 0; k < count; ++k) {
+    SCOPED_TRACE(parsers[k].name);
+    std::mt19937_64 rng(2);
+    std::uniform_int_distribution<int> whole_digits(0, 10), fraction_digits(-1, 10), kind(0, 9);
+    int accepted = 0;
+    for (int i = 0; i < 300000; ++i) {
+      std::string s;
+      if (kind(rng) < 4) s += '-';
+      const int w = whole_digits(rng), f = fraction_digits(rng);
+      for (int d = 0; d < w; ++d) s += static_cast<char>('0' + rng() % 10);
+      if (f >= 0) s += '.';
+      for (int d = 0; d < f; ++d) s += static_cast<char>('0' + rng() % 10);
+      const int odd = kind(rng);
+      if (odd == 0 && !s.empty()) s[rng() % s.size()] = "e+x. ,"[rng() % 6];  // not plain
+      // What follows a row in a file, then the padding the parser may read.
+      const std::string row = s + "\n9.5" + std::string(kRowPadding, '7');
+      double fast = 0;
+      const bool ok = parsers[k].parse(row.data(), row.data() + s.size(), {1, one_field}, &fast);
+      const bool plain =
+          odd != 0 && w <= 8 && f <= 8 && w + std::max(f, 0) > 0 && s.size() - (s[0] == '-') <= 16;
+      if (plain) {
+        ASSERT_TRUE(ok) << s;
+      }
+      if (!ok) continue;
+      ++accepted;
+      double general = 0;
+      ASSERT_TRUE(parse_double(s.data(), s.data() + s.size(), general)) << s;
+      ASSERT_EQ(fast, std::strtod(s.c_str(), nullptr)) << s;
+      ASSERT_EQ(std::signbit(fast), std::signbit(general)) << s;
     }
-    if (!ok) continue;
-    ++accepted;
-    ASSERT_TRUE(number) << s;
-    ASSERT_EQ(fast, std::strtod(s.c_str(), nullptr)) << s;
-    ASSERT_EQ(std::signbit(fast), std::signbit(general)) << s;
+    EXPECT_GT(accepted, 150000);
   }
-  EXPECT_GT(accepted, 150000);
+}
+
+// Rows of several fields: every parser finds the same values as the general parser, skips the
+// unwanted fields and declines a row with a field too many or too few.
+TEST(PlainRow, EveryParserReadsWholeRows) {
+  NamedPlainRowParser parsers[4];
+  const size_t count = plain_row_parsers(parsers, std::size(parsers));
+  const int columns[] = {0, -1, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};  // field 1 is skipped
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> value(-2000, 2000);
+  for (int i = 0; i < 20000; ++i) {
+    std::string row;
+    double expected[11];
+    for (size_t f = 0; f < std::size(columns); ++f) {
+      if (f) row += ',';
+      if (columns[f] < 0) {
+        row += "board-7";
+        continue;
+      }
+      char text[32];
+      std::snprintf(text, sizeof text, "%.*f", static_cast<int>(rng() % 9), value(rng));
+      row += text;
+      expected[columns[f]] = std::strtod(text, nullptr);
+    }
+    const std::string padded = row + std::string(kRowPadding, ',');
+    const char* b = padded.data();
+    for (size_t k = 0; k < count; ++k) {
+      SCOPED_TRACE(parsers[k].name);
+      double got[11] = {};
+      ASSERT_TRUE(parsers[k].parse(b, b + row.size(), {std::size(columns), columns}, got)) << row;
+      for (int c = 0; c < 11; ++c) ASSERT_EQ(got[c], expected[c]) << row;
+      EXPECT_FALSE(parsers[k].parse(b, b + row.size(), {std::size(columns) + 1, columns}, got));
+      EXPECT_FALSE(parsers[k].parse(b, b + row.size(), {std::size(columns) - 1, columns}, got));
+    }
+  }
 }
 
 TEST(Csv, ReadsEveryFormOfNumberInARow) {
