@@ -54,6 +54,9 @@ add_library(gyrocal_core STATIC
   core/spectrum.cpp
   core/step_monitor.cpp
 )
+# The FFT's complex products without the C99 recovery of infinities and NaNs, which finite
+# readings never need (the readers refuse non-finite numbers): a fifth fewer instructions.
+set_source_files_properties(core/spectrum.cpp PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)
 

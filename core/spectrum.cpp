@@ -22,6 +22,7 @@ WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_
                                       static_cast<double>(length_));
     window_power_ += window_[i] * window_[i];
   }
+  fft_.SetFlag(Eigen::FFT<double>::HalfSpectrum);  // bins 0..L/2: all a real signal has
   ring_.resize(length_);
   work_.resize(length_);
   for (auto& p : psd_) p.assign(length_ / 2 + 1, 0.0);
@@ -50,6 +51,7 @@ void WelchSpectrum::segment() {
   const double centre = (n - 1) / 2;
   const double slope_den = n * (n * n - 1) / 12;  // Σ (i − centre)²
   const double scale = 1.0 / (rate_hz_ * window_power_);
+  const double weight = 1.0 / (segments_ + 1);  // of this segment in the running mean
   for (int axis = 0; axis < 3; ++axis) {
     // The ring unrolled, oldest first; then its least-squares line removed in one more pass.
     double sum = 0, weighted = 0;
@@ -67,7 +69,7 @@ void WelchSpectrum::segment() {
     for (size_t k = 0; k < psd.size(); ++k) {
       const double one_sided = (k == 0 || k == length_ / 2) ? 1.0 : 2.0;
       const double p = one_sided * std::norm(spectrum_[k]) * scale;
-      psd[k] += (p - psd[k]) / (segments_ + 1);  // running mean over segments
+      psd[k] += (p - psd[k]) * weight;
     }
   }
   ++segments_;
