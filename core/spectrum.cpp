@@ -28,12 +28,13 @@ WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s) : rate_
   for (auto& p : psd_) p.assign(length_ / 2 + 1, 0.0);
 }
 
-// 50 % overlap while the estimate is young. Past 32 segments its scatter (1/√K of the power) is
-// small enough that adjacent segments suffice; past 64 it is under 13 % and one segment-length
-// in four is analysed: a line that lasts through the capture keeps its strength, and an hour
-// at 1 kHz costs 107 FFTs per axis instead of 236.
+// The spectrum serves the line check: a line stands 20 times above the median floor, and the
+// floor of K averaged segments scatters by 1/√K. Half-overlapping segments make the most of a
+// short capture; past 16 of them adjacent segments suffice, and past 32 (a floor scattering by
+// under 18 %) one segment-length in four is analysed: a line that lasts through the capture
+// keeps its strength, and an hour at 1 kHz costs 80 FFTs per axis (438 if all overlapped).
 size_t WelchSpectrum::hop_after(int segments) const {
-  return segments < 32 ? length_ / 2 : segments < 64 ? length_ : 4 * length_;
+  return segments < 16 ? length_ / 2 : segments < 32 ? length_ : 4 * length_;
 }
 
 void WelchSpectrum::add(const Eigen::Vector3d& g) {

@@ -3,8 +3,8 @@
 //
 // Segments of L samples (the largest power of two the capture holds, up to 10 s, so that a 45 rpm
 // motor line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each
-// detrended (least-squares line) and Hann-windowed (past 32 segments they no longer overlap,
-// past 64 one segment-length in four is analysed: long captures cost less); the one-sided PSD
+// detrended (least-squares line) and Hann-windowed (past 16 segments they no longer overlap,
+// past 32 one segment-length in four is analysed: long captures cost less); the one-sided PSD
 // P_k = 2|X_k|²/(f_s·Σw²) is
 // averaged over segments. A line is a local maximum more than 20× the median floor; its
 // amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over the peak's

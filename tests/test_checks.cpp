@@ -131,7 +131,7 @@ TEST(Checks, LinesAtThePlatterFrequencyAreNamedSo) {
   EXPECT_EQ(lines[1].kind, "platter harmonic 2");
 }
 
-// A long capture: 32 half-overlapping segments, 32 adjacent ones, then one segment-length in
+// A long capture: 16 half-overlapping segments, 16 adjacent ones, then one segment-length in
 // four; the ripple keeps its measured amplitude throughout.
 TEST(Checks, LongCapturesAnalyseFewerSegmentsAndKeepTheLine) {
   const double rate_hz = 50;
@@ -145,8 +145,8 @@ TEST(Checks, LongCapturesAnalyseFewerSegmentsAndKeepTheLine) {
     w.add(Eigen::Vector3d(noise(rng), noise(rng),
                           0.8 * std::sin(2 * std::numbers::pi * 0.75 * t) + noise(rng)));
   }
-  const size_t dense = length + 31 * length / 2 + 32 * length;  // samples to segment 64
-  const int expected = 64 + static_cast<int>((samples - dense) / (4 * length));
+  const size_t dense = length + 15 * length / 2 + 16 * length;  // samples to segment 32
+  const int expected = 32 + static_cast<int>((samples - dense) / (4 * length));
   EXPECT_EQ(w.segments(), expected);
   const auto lines = w.lines(0);
   ASSERT_FALSE(lines.empty());
