@@ -62,9 +62,11 @@ struct CheckThresholds {
   double rpm_window_s = 1;    // windows for the steadiness check
   double rpm_warn_pct = 0.5;  // a window's rate away from the step's mean
   double rpm_fail_pct = 1.5;
-  double rpm_drift_warn_pct = 1;      // change of rate over the step
-  double rpm_nominal_warn_pct = 3;    // reference rpm away from the plan's
-  double oscillation_warn_dps = 0.5;  // amplitude of a spectral line
+  double rpm_drift_warn_pct = 1;       // change of rate over the step
+  double rpm_nominal_warn_pct = 3;     // reference rpm away from the plan's
+  double rpm_nominal_fail_pct = 10;    // the same, beyond belief: a wrong speed or reference
+  double rate_mismatch_warn_pct = 10;  // the gyro's rate magnitude away from the reference's
+  double oscillation_warn_dps = 0.5;   // amplitude of a spectral line
   double oscillation_fail_dps = 2.0;
   double lsb_dps = 1.0 / 14.375;      // the declared resolution (ITG-3200)
   double resolution_fail_factor = 3;  // effective step beyond this many LSB fails

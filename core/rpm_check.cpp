@@ -1,6 +1,9 @@
 #include "core/rpm_check.hpp"
 
 #include <cmath>
+#include <optional>
+
+#include "core/geometry.hpp"
 
 #include "core/text.hpp"
 
@@ -82,8 +85,63 @@ void RpmCheck::add(const Sample& s) {
   ++n_;
 }
 
-CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
+namespace {
+// The speeds a record player offers, rpm.
+constexpr double kRecordSpeedsRpm[] = {100.0 / 6, 100.0 / 3, 45, 78};
+
+// A record-player speed other than the plan's that `rpm`, as the gyro reads it, matches
+// within 6 % (a MEMS gyro's scale tolerance), or 0. The nearest other speed is 35 % away.
+double other_record_speed(double rpm, double nominal_rpm) {
+  for (const double speed : kRecordSpeedsRpm)
+    if (std::abs(speed - nominal_rpm) > 0.1 * nominal_rpm && std::abs(rpm - speed) < 0.06 * speed)
+      return speed;
+  return 0;
+}
+
+// The speed checks (see the header), or nothing when the speeds agree.
+std::optional<CheckResult> speed_problem(const CheckThresholds& t, double gyro_dps,
+                                         const ReferenceRate& reference, double nominal_rpm) {
+  const double reference_rpm = reference.rpm();
+  const char* source = to_string(reference.source);
+  const double nominal_pct = 100 * (reference_rpm - nominal_rpm) / nominal_rpm;
+  CheckResult r;
+  if (reference.source != RateSource::kNominal && std::abs(nominal_pct) > t.rpm_nominal_fail_pct) {
+    r.status = CheckStatus::kFail;
+    r.value = std::abs(nominal_pct);
+    r.threshold = t.rpm_nominal_fail_pct;
+    r.reason = strf(
+        "the %s reference says %.3f rpm, %+.1f%% from the plan's %.3f: set the turntable to the "
+        "plan's speed and redo the step, or give the speed it runs at ([turntable] rpm)",
+        source, reference_rpm, nominal_pct, nominal_rpm);
+    return r;
+  }
+  const double reference_dps = reference_rpm * kDpsPerRpm;
+  const double gyro_rpm = gyro_dps / kDpsPerRpm;
+  const double mismatch_pct = 100 * (gyro_dps - reference_dps) / reference_dps;
+  if (!(std::abs(mismatch_pct) > t.rate_mismatch_warn_pct)) return std::nullopt;
+  r.value = std::abs(mismatch_pct);
+  r.threshold = t.rate_mismatch_warn_pct;
+  const double speed = other_record_speed(gyro_rpm, nominal_rpm);
+  if (reference.source == RateSource::kNominal && speed > 0) {
+    r.status = CheckStatus::kFail;
+    r.reason = strf(
+        "the gyro reads %.2f rpm where the plan says %.3f: the turntable is set to %.4g rpm — "
+        "set it to the plan's speed and redo the step (or measure the speed: --rpm)",
+        gyro_rpm, nominal_rpm, speed);
+    return r;
+  }
+  r.status = CheckStatus::kWarn;
+  r.reason = strf(
+      "the gyro reads %.2f rpm, %+.1f%% from the %s reference's %.3f: a gyro scale set wrong, a "
+      "turntable at another speed (measure it: --rpm) or a wrong reference",
+      gyro_rpm, mismatch_pct, source, reference_rpm);
+  return r;
+}
+}  // namespace
+
+CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& reference,
                              double nominal_rpm) const {
+  const double reference_rpm = reference.rpm();
   CheckResult r;
   std::vector<Window> quarters = windows_;
   if (n_ > 0) quarters.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
@@ -124,6 +182,11 @@ CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
         mean, expected_rate_dps_);
     return r;
   }
+  // A wrong speed first: it makes the other figures moot.
+  if (nominal_rpm > 0)
+    if (auto problem = speed_problem(thresholds_, mean, reference, nominal_rpm);
+        problem && problem->status == CheckStatus::kFail)
+      return *problem;
   // The worst window, the drift, then the speed against the plan's.
   const Window* worst_window = &windows.front();
   for (const auto& w : windows)
@@ -153,6 +216,10 @@ CheckResult RpmCheck::result(const Settler& settler, double reference_rpm,
   } else if (std::abs(drift_pct) > thresholds_.rpm_drift_warn_pct) {
     r.status = CheckStatus::kWarn;
     r.reason = strf("rpm drifted %+.2f%% over the step", drift_pct);
+  } else if (auto problem = nominal_rpm > 0
+                                ? speed_problem(thresholds_, mean, reference, nominal_rpm)
+                                : std::nullopt) {
+    r = *problem;
   } else if (std::abs(nominal_pct) > thresholds_.rpm_nominal_warn_pct) {
     r.status = CheckStatus::kWarn;
     r.reason = strf("the turntable runs at %.3f rpm, %+.1f%% from the plan's %.3f", reference_rpm,

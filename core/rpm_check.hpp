@@ -10,6 +10,12 @@
 // Steadiness: over rpm_window_s windows after settling, the largest departure of a window's
 // mean from the step's mean (a touch, a slipping belt), and the drift from first to last
 // window. Static steps must show no rotation instead.
+//
+// Speed: an independent reference (magnetometer, operator) far from the plan's rpm, or a gyro
+// whose rate magnitude is far from the reference's: a turntable set to another speed (45 rpm),
+// a magnetometer rate locked on a harmonic, a gyro scale set wrong in the firmware. A gyro that
+// reads another record-player speed while the reference is the plan's nominal one fails: the
+// fit would take the speed error for a gain.
 #pragma once
 
 #include <deque>
@@ -18,6 +24,7 @@
 
 #include "core/check.hpp"
 #include "core/plan.hpp"
+#include "core/reference_rate.hpp"
 #include "core/sample.hpp"
 
 namespace gyrocal {
@@ -55,8 +62,9 @@ class RpmCheck {
  public:
   RpmCheck(const CheckThresholds& thresholds, bool rotating, double expected_rate_dps);
   void add(const Sample& counted);
-  // `reference_rpm`: the step's reference rate (magnetometer or operator) against the plan's.
-  CheckResult result(const Settler& settler, double reference_rpm, double nominal_rpm) const;
+  // `reference`: the step's reference rate, against the plan's `nominal_rpm` (0: static).
+  CheckResult result(const Settler& settler, const ReferenceRate& reference,
+                     double nominal_rpm) const;
 
  private:
   struct Window {

@@ -70,8 +70,7 @@ StepChecks StepMonitor::checks(const CaptureSummary& capture,
                                const ReferenceRate& reference) const {
   StepChecks c;
   const double nominal_rpm = step_->rpm.value_or(plan_->turntable.rpm);
-  c.rpm =
-      rpm_.result(settler_, reference.rpm(), step_->role == StepRole::kStatic ? 0 : nominal_rpm);
+  c.rpm = rpm_.result(settler_, reference, step_->role == StepRole::kStatic ? 0 : nominal_rpm);
   c.settled_after_s = settler_.discarded_s();
   const double rotation_hz = std::abs(capture.mean_dps.norm()) / 360.0;
   if (spectrum_) c.lines = spectrum_->lines(step_->role == StepRole::kStatic ? 0 : rotation_hz);

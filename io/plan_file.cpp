@@ -56,6 +56,8 @@ const std::vector<std::pair<const char*, double CheckThresholds::*>>& check_fiel
       {"rpm_fail_pct", &CheckThresholds::rpm_fail_pct},
       {"rpm_drift_warn_pct", &CheckThresholds::rpm_drift_warn_pct},
       {"rpm_nominal_warn_pct", &CheckThresholds::rpm_nominal_warn_pct},
+      {"rpm_nominal_fail_pct", &CheckThresholds::rpm_nominal_fail_pct},
+      {"rate_mismatch_warn_pct", &CheckThresholds::rate_mismatch_warn_pct},
       {"oscillation_warn_dps", &CheckThresholds::oscillation_warn_dps},
       {"oscillation_fail_dps", &CheckThresholds::oscillation_fail_dps},
       {"lsb_dps", &CheckThresholds::lsb_dps},
@@ -203,50 +205,52 @@ Result<Plan> load_plan(const std::string& path_or_default) {
   return parse_plan(*text, path_or_default);
 }
 
+namespace {
+// "key = value", then its comment in a column of its own.
+std::string commented(const std::string& assignment, std::string_view comment) {
+  return fmt::format("{:<28} # {}\n", assignment, comment);
+}
+}  // namespace
+
 std::string plan_to_toml(const Plan& plan) {
   std::string s;
   s += "# gyrocal plan: the turntable, the steps to capture and the thresholds that judge them.\n";
   s += "# Format: docs/plan.md. Edit and pass with: gyrocal run --plan FILE\n";
   s += fmt::format("name = \"{}\"\n\n", plan.name);
   s += "[turntable]\n";
-  s += fmt::format("rpm = {}                 # nominal speed; 33.333 rpm = 200 deg/s\n",
-                   plan.turntable.rpm);
-  s += fmt::format("direction = \"{}\"           # seen from above; a record player turns cw\n",
-                   to_string(plan.turntable.direction));
-  s +=
-      fmt::format("rpm_std_pct = {}          # uncertainty of a nominal or operator rpm, percent\n",
-                  plan.turntable.rpm_std_pct);
-  s += fmt::format("placement_std_deg = {}    # how well a face and wedge sit, one sigma\n\n",
-                   plan.turntable.placement_std_deg);
-  s += "[fit]\n";
-  s += fmt::format("p_value_min = {}        # a chi-square p-value below this is not trustworthy\n",
-                   plan.fit.p_value_min);
-  s += fmt::format(
-      "suspect_sigma = {}          # leave-one-out residual that makes a step suspect\n",
-      plan.fit.suspect_sigma);
-  s += fmt::format(
-      "temp_range_c = {}           # steps spanning this many degC: the bias is fitted against "
-      "temperature\n",
-      plan.fit.temp_range_c);
-  s += fmt::format(
-      "use_static = {}           # static steps' means enter the fit as zero-rate bias "
-      "measurements\n",
-      plan.fit.use_static);
-  s += "\n[checks]                   # live checks of every step: docs/checks.md\n";
+  s += commented(fmt::format("rpm = {}", plan.turntable.rpm),
+                 "nominal speed; 33.333 rpm = 200 deg/s");
+  s += commented(fmt::format("direction = \"{}\"", to_string(plan.turntable.direction)),
+                 "seen from above; a record player turns cw");
+  s += commented(fmt::format("rpm_std_pct = {}", plan.turntable.rpm_std_pct),
+                 "uncertainty of a nominal or operator rpm, percent");
+  s += commented(fmt::format("placement_std_deg = {}", plan.turntable.placement_std_deg),
+                 "how well a face and wedge sit, one sigma");
+  s += "\n[fit]\n";
+  s += commented(fmt::format("p_value_min = {}", plan.fit.p_value_min),
+                 "a chi-square p-value below this is not trustworthy");
+  s += commented(fmt::format("suspect_sigma = {}", plan.fit.suspect_sigma),
+                 "leave-one-out residual that makes a step suspect");
+  s += commented(fmt::format("temp_range_c = {}", plan.fit.temp_range_c),
+                 "steps spanning this many degC: the bias is fitted against temperature");
+  s += commented(fmt::format("use_static = {}", plan.fit.use_static),
+                 "static steps' means enter the fit as zero-rate bias measurements");
+  s += "\n";
+  s += commented("[checks]", "live checks of every step: docs/checks.md");
   for (const auto& [key, field] : check_fields())
     s += fmt::format("{} = {}\n", key, plan.checks.*field);
-  s += fmt::format(
-      "trim_to_line = {}       # average over whole periods of the strongest spectral line\n",
-      plan.checks.trim_to_line);
+  s += commented(fmt::format("trim_to_line = {}", plan.checks.trim_to_line),
+                 "average over whole periods of the strongest spectral line");
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = \"{}\"\n", step.id);
-    s += fmt::format("principal = \"{}\"         # axis up\n", step.principal.name());
-    s += fmt::format("secondary = \"{}\"         # axis the wedge tilts toward\n",
-                     step.secondary.name());
+    s += commented(fmt::format("principal = \"{}\"", step.principal.name()), "axis up");
+    s += commented(fmt::format("secondary = \"{}\"", step.secondary.name()),
+                   "axis the wedge tilts toward");
     s += fmt::format("tilt_deg = {}\n", step.tilt_deg);
     s += fmt::format("duration_s = {}\n", step.duration_s);
-    s += fmt::format("role = \"{}\"      # calibrate, validate or static\n", to_string(step.role));
+    s += commented(fmt::format("role = \"{}\"", to_string(step.role)),
+                   "calibrate, validate or static");
     if (step.rpm) s += fmt::format("rpm = {}\n", *step.rpm);
   }
   return s;

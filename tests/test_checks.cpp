@@ -36,7 +36,8 @@ std::vector<Sample> rotating(const Step& step, double seconds, Rate rate, double
 }
 
 StepChecks monitor(const Step& step, const std::vector<Sample>& samples,
-                   int64_t* counted_n = nullptr) {
+                   int64_t* counted_n = nullptr,
+                   const ReferenceRate& ref = {-200, 0.01, RateSource::kMagnetometer}) {
   StepMonitor m(kPlan, step, 50);
   std::vector<Sample> counted;
   CaptureStats stats({50}, {true, false, false});
@@ -48,7 +49,6 @@ StepChecks monitor(const Step& step, const std::vector<Sample>& samples,
   m.finish(counted);
   for (const Sample& c : counted) stats.add(c);
   if (counted_n) *counted_n = stats.count();
-  ReferenceRate ref{-200, 0.01, RateSource::kMagnetometer};
   return m.checks(stats.summary(), ref);
 }
 
@@ -92,6 +92,33 @@ TEST(Checks, AStoppedTurntableFails) {
   const auto c = monitor(step, rotating(step, 20, [](double) { return 0.0; }));
   EXPECT_EQ(c.rpm.status, CheckStatus::kFail);
   EXPECT_NE(c.rpm.reason.find("not turning"), std::string::npos) << c.rpm.reason;
+}
+
+// A record player set to 45 rpm: the magnetometer says so, or, with the nominal reference,
+// the gyro does; a gyro reading far from an independent reference warns.
+TEST(Checks, AWrongTurntableSpeedFailsTheRpmCheck) {
+  const Step& step = kPlan.steps[1];
+  const auto at_45 = rotating(step, 20, [](double) { return -270.0; });
+  const auto by_magnetometer =
+      monitor(step, at_45, nullptr, {-270, 0.05, RateSource::kMagnetometer});
+  EXPECT_EQ(by_magnetometer.rpm.status, CheckStatus::kFail);
+  EXPECT_NE(by_magnetometer.rpm.reason.find("magnetometer reference says 45.000 rpm, +35.0%"),
+            std::string::npos)
+      << by_magnetometer.rpm.reason;
+  const auto by_gyro = monitor(step, at_45, nullptr, {-200, 1, RateSource::kNominal});
+  EXPECT_EQ(by_gyro.rpm.status, CheckStatus::kFail);
+  EXPECT_NE(by_gyro.rpm.reason.find("the turntable is set to 45 rpm"), std::string::npos)
+      << by_gyro.rpm.reason;
+  // 15 % apart, not a record speed: a warning that names the suspects.
+  const auto off = monitor(step, rotating(step, 20, [](double) { return -230.0; }), nullptr,
+                           {-200, 0.05, RateSource::kMagnetometer});
+  EXPECT_EQ(off.rpm.status, CheckStatus::kWarn);
+  EXPECT_NE(off.rpm.reason.find("+15.0% from the magnetometer reference"), std::string::npos)
+      << off.rpm.reason;
+  // Within the thresholds nothing is said about the speed.
+  const auto near = monitor(step, rotating(step, 20, [](double) { return -205.0; }), nullptr,
+                            {-200, 0.05, RateSource::kMagnetometer});
+  EXPECT_EQ(near.rpm.status, CheckStatus::kPass) << near.rpm.reason;
 }
 
 TEST(Checks, MotorRippleIsFoundAndMeasured) {

@@ -426,6 +426,8 @@ TEST(CliChecks, EachFaultFailsItsCheckAndTheRun) {
       {"sim,truncate=1", "resolution", "truncates"},
       {"sim,tilt.z-y-30=20", "pose", "the step expects z up, 30° toward +y"},
       {"sim,accel=0,tilt.z-y-30=20", "pose", "the step expects z up, 30° toward +y"},
+      {"sim,rpm_error_pct=35", "rpm", "the magnetometer reference says 45.0"},
+      {"sim,mag=0,rpm_error_pct=35", "rpm", "the turntable is set to 45 rpm"},
   };
   for (const Fault& f : faults) {
     testing::TempDir dir;
