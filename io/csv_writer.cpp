@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "io/atomic_file.hpp"
@@ -42,15 +43,24 @@ constexpr char kDigitPairs[201] =
     "40414243444546474849505152535455565758596061626364656667686970717273747576777879"
     "8081828384858687888990919293949596979899";
 
+// The two digits of v < 100 as the low 16 bits of a word, the first in the low byte.
+uint64_t pair_bits(unsigned v) {
+  uint16_t pair;
+  std::memcpy(&pair, kDigitPairs + 2 * v, 2);
+  return pair;
+}
+
 char* write_pair(char* out, unsigned v) {
   out[0] = kDigitPairs[2 * v];
   out[1] = kDigitPairs[2 * v + 1];
   return out + 2;
 }
+
 }  // namespace
 
 // Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit. The digits
-// go straight to their place, two per table look-up, the whole part's length found first.
+// come two per table look-up, the whole part's length found first; the branches are on
+// magnitude only (ones on the sign or the trailing zeros would mispredict on noisy readings).
 void SampleCsvWriter::append_number(double x) {
   char* out = buffer_.data() + used_;
   if (!(std::abs(x) < 9e12)) {
@@ -59,12 +69,11 @@ void SampleCsvWriter::append_number(double x) {
     return;
   }
   const double scaled = x * 1e6;
-  auto v = static_cast<long long>(scaled < 0 ? scaled - 0.5 : scaled + 0.5);
+  const auto v = static_cast<long long>(scaled + std::copysign(0.5, scaled));
   *out = '-';
   out += v < 0;
   const auto magnitude = static_cast<unsigned long long>(v < 0 ? -v : v);
   auto whole = magnitude / 1000000;
-  const auto frac = static_cast<unsigned>(magnitude % 1000000);
   int length = 1;
   for (unsigned long long bound = 10; whole >= bound && length < 13; bound *= 10) ++length;
   char* d = out + length;
@@ -78,13 +87,14 @@ void SampleCsvWriter::append_number(double x) {
   else
     d[-1] = static_cast<char>('0' + whole);
   out += length;
-  if (frac) {
-    *out++ = '.';
-    out = write_pair(out, frac / 10000);
-    out = write_pair(out, (frac / 100) % 100);
-    out = write_pair(out, frac % 100);
-    while (out[-1] == '0') --out;
-  }
+  // The point and six decimals go out as one word; the digits past the last nonzero one are
+  // then taken back (and the point with them when there are none).
+  const auto frac = static_cast<unsigned>(magnitude % 1000000);
+  const uint64_t text = uint64_t{'.'} | pair_bits(frac / 10000) << 8 |
+                        pair_bits((frac / 100) % 100) << 24 | pair_bits(frac % 100) << 40;
+  std::memcpy(out, &text, 8);
+  const uint64_t values = (text - 0x3030303030303000) & 0x00FFFFFFFFFFFF00;  // zero bytes: 0s
+  out += values ? 8 - (__builtin_clzll(values) >> 3) : 0;
   used_ = static_cast<size_t>(out - buffer_.data());
 }
 
