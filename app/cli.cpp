@@ -127,6 +127,8 @@ int command_run(const RunArgs& args) {
       std::cerr << fmt::format("[{}/{}] ", index + 1, procedure.plan().steps.size())
                 << format_step_line(*record, step) << "\n";
     // Warnings and failures are messages: always on standard error, terminal or not.
+    for (const std::string& note : record->source_notes)
+      std::cerr << "gyrocal: step " << step.id << ": note: " << note << "\n";
     for (const std::string& problem : record->checks->problems())
       std::cerr << "gyrocal: step " << step.id << ": " << problem << "\n";
     if (record->status == StepStatus::kFailed) failed.push_back(step.id);
@@ -253,6 +255,7 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
                     "instability and rate random "
                     "walk show only at long taus)",
                     log->duration_s / 3600));
+  for (const std::string& note : log->notes) report.warnings.push_back(note);
   if (log->gaps > 0)
     report.warnings.push_back(fmt::format(
         "{} samples are missing: the Allan deviation assumes an even record", log->gaps));

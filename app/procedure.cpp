@@ -128,6 +128,7 @@ Result<StepRecord> measure_step(const Plan& plan, size_t index, Source& source,
     record.magnetometer = mag_rate;
   }
   record.reference = choose_reference_rate(plan, step, mag_rate, operator_rpm);
+  record.source_notes = source.step_notes();
   record.checks = monitor.checks(record.capture, record.reference);
   if (plan.checks.trim_to_line && !record.checks->lines.empty()) {
     const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);

@@ -55,6 +55,7 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     if (nl || (eof_ && begin_ < end_)) {
       begin = data + begin_;
       end = nl ? static_cast<const char*>(nl) : data + end_;
+      line_unterminated_ = !nl;
       begin_ = static_cast<size_t>(end - data) + (nl ? 1 : 0);
       if (end > begin && end[-1] == '\r') --end;
       ++line_;
@@ -204,6 +205,12 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
   while (n < out.size() && next_line(b, e)) {
     if (b == e || *b == '#') continue;
     Status s = parse_row(b, e, out[n]);
+    if (!s && line_unterminated_) {
+      notes_.push_back(s.error().message +
+                       ": the file's last line, without a newline: left out (a log cut off "
+                       "mid-line)");
+      continue;
+    }
     if (!s) return s.error();
     ++n;
   }

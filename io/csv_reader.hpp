@@ -35,6 +35,10 @@ class CsvSampleReader {
   int64_t rows() const { return rows_; }
   // Bytes of the file consumed so far (lines handed out), for progress and size estimates.
   uint64_t bytes_consumed() const { return bytes_read_ - (end_ - begin_); }
+  // What the reader let pass that the user should know: a last line cut short (the file ends
+  // without a newline and the line does not parse, as when a logger stops mid-line) is left
+  // out, not refused.
+  const std::vector<std::string>& notes() const { return notes_; }
 
  private:
   enum Column : int { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMx, kMy, kMz, kTemp, kColumnCount };
@@ -57,6 +61,8 @@ class CsvSampleReader {
   std::vector<char> buffer_;  // the data, then kRowPadding bytes
   size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
+  bool line_unterminated_ = false;  // the line last handed out ended the file without '\n'
+  std::vector<std::string> notes_;
   uint64_t bytes_read_ = 0;
   int64_t line_ = 0, rows_ = 0;
   std::vector<int> field_column_;  // for each field of a row: which Column, or −1

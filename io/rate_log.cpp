@@ -63,6 +63,7 @@ Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rat
   log.n = timing.count();
   log.duration_s = static_cast<double>(log.n) / log.rate_hz;
   log.gaps = timing.gaps();
+  log.notes = reader->notes();
   return log;
 }
 

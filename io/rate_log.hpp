@@ -19,6 +19,7 @@ struct RateLog {
   double rate_hz = 0;
   double duration_s = 0;
   int64_t gaps = 0;
+  std::vector<std::string> notes;  // what the reader let pass (CsvSampleReader::notes)
 };
 
 Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rate_hz);

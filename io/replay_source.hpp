@@ -26,6 +26,9 @@ class ReplaySource final : public Source {
   std::optional<std::string> recorded_file() const override {
     return reader_ ? std::optional<std::string>(reader_->path()) : std::nullopt;
   }
+  std::vector<std::string> step_notes() const override {
+    return reader_ ? reader_->notes() : std::vector<std::string>{};
+  }
 
  private:
   std::string step_path(const Step& step) const;

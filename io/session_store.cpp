@@ -80,6 +80,7 @@ json to_json_step(const StepRecord& s) {
                          {"noise", s.magnetometer->noise},
                          {"turns", s.magnetometer->turns}};
   if (!s.magnetometer_note.empty()) j["magnetometer_note"] = s.magnetometer_note;
+  if (!s.source_notes.empty()) j["source_notes"] = s.source_notes;
   j["raw_file"] = s.raw_file;
   j["captured_at"] = s.captured_at;
   if (s.checks) j["checks"] = to_json(*s.checks);
@@ -141,6 +142,7 @@ StepRecord step_from(const json& j) {
                          m.at("turns").get<double>()};
   }
   s.magnetometer_note = j.value("magnetometer_note", "");
+  s.source_notes = j.value("source_notes", std::vector<std::string>{});
   s.raw_file = j.value("raw_file", "");
   s.captured_at = j.value("captured_at", "");
   if (j.contains("checks")) s.checks = checks_from(j["checks"]);

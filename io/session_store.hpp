@@ -31,8 +31,9 @@ struct StepRecord {
   CaptureSummary capture;
   ReferenceRate reference;
   std::optional<MagnetometerRate> magnetometer;
-  std::string magnetometer_note;  // why no magnetometer rate, when there is none
-  std::string raw_file;           // relative to the session directory
+  std::string magnetometer_note;          // why no magnetometer rate, when there is none
+  std::vector<std::string> source_notes;  // what the source noticed in the data (Source)
+  std::string raw_file;                   // relative to the session directory
   std::string captured_at;
   std::optional<StepChecks> checks;
 };

@@ -6,6 +6,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/plan.hpp"
 #include "core/result.hpp"
@@ -42,6 +43,9 @@ class Source {
   // A file that already holds the current step's samples in the session's raw format (a
   // replay's input): the session keeps a byte-for-byte copy instead of writing them anew.
   virtual std::optional<std::string> recorded_file() const { return std::nullopt; }
+  // What the source noticed in the current step's data that the operator should know, once
+  // the step is read (a replay: a last line cut short and left out).
+  virtual std::vector<std::string> step_notes() const { return {}; }
 };
 
 // Opens a source from its spec ("sim,seed=3", "replay:DIR", ...); bad specs name the fix.

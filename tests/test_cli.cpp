@@ -217,6 +217,33 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
   EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-3);
 }
 
+// A replayed log whose logger stopped mid-line: the cut line is left out, the run goes on,
+// and the note is printed and kept in the session.
+TEST(Cli, ReplayOfALogCutOffMidLineLeavesTheLastLineOutWithANote) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=4 --session " + dir / "a").exit_code, 0);
+  const std::string path = dir / "a/steps/y-x-30.csv";
+  std::string text = testing::read_text(path);
+  text.resize(text.size() - 25);  // into the last row, and no newline
+  testing::write_text(path, text);
+  const auto replay =
+      gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  EXPECT_NE(replay.err.find("gyrocal: step y-x-30: note: " + path + ":1001: "), std::string::npos)
+      << replay.err;
+  EXPECT_NE(replay.err.find("left out (a log cut off mid-line)"), std::string::npos) << replay.err;
+  const json original = json::parse(testing::read_text(dir / "a/session.json"));
+  const json session = json::parse(testing::read_text(dir / "b/session.json"));
+  for (size_t i = 0; i < session["steps"].size(); ++i) {
+    const json& step = session["steps"][i];
+    const bool cut = step["id"] == "y-x-30";
+    EXPECT_EQ(step.contains("source_notes"), cut) << step["id"];
+    EXPECT_EQ(step["capture"]["n"].get<int>(),
+              original["steps"][i]["capture"]["n"].get<int>() - (cut ? 1 : 0))
+        << step["id"];
+  }
+}
+
 struct Corruption {
   const char* name;
   std::function<std::string(const std::string&)> edit;  // the file's text → the corrupted text

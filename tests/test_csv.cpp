@@ -269,6 +269,33 @@ TEST(Csv, SynthesisesTimeFromARate) {
   EXPECT_EQ(s[1].t_s, 0.01);
 }
 
+// A logger unplugged mid-line leaves a last line cut short and no newline: that line is left
+// out with a note. The same line with a newline, or anywhere else, is bad input.
+TEST(Csv, ALastLineCutShortIsLeftOutWithANote) {
+  TempDir dir;
+  write_text(dir / "cut.csv", "t,gx,gy,gz,temp\n0,1,2,3,24\n0.01,4,5,6,24\n0.02,7,8");
+  auto r = CsvSampleReader::open(dir / "cut.csv");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::vector<Sample> s(8);
+  auto n = r->read(s);
+  ASSERT_TRUE(n.ok()) << n.error().message;
+  ASSERT_EQ(*n, 2u);
+  EXPECT_EQ(s[1].gyro_dps, Eigen::Vector3d(4, 5, 6));
+  ASSERT_EQ(*r->read(s), 0u);
+  ASSERT_EQ(r->notes().size(), 1u);
+  EXPECT_NE(r->notes()[0].find("cut.csv:4: 3 fields, but the header has 5 columns: the file's "
+                               "last line, without a newline: left out"),
+            std::string::npos)
+      << r->notes()[0];
+  for (const char* text : {"t,gx,gy,gz,temp\n0,1,2,3,24\n0.01,4,5,6,24\n0.02,7,8\n",
+                           "t,gx,gy,gz,temp\n0,1,2,3,24\n0.01,4,5\n0.02,7,8,9,24"}) {
+    write_text(dir / "bad.csv", text);
+    auto bad = CsvSampleReader::open(dir / "bad.csv");
+    ASSERT_TRUE(bad.ok());
+    EXPECT_FALSE(bad->read(s).ok()) << text;
+  }
+}
+
 // Every bad input names the file, the line and what to fix.
 struct BadCase {
   const char* text;
