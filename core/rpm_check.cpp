@@ -1,6 +1,7 @@
 #include "core/rpm_check.hpp"
 
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include "core/geometry.hpp"
@@ -176,10 +177,18 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
     r.status = CheckStatus::kFail;
     r.value = mean;
     r.threshold = 0.2 * expected_rate_dps_;
-    r.reason = strf(
-        "the turntable is not turning (%.1f °/s measured, %.0f °/s expected): start it and redo "
-        "the step",
-        mean, expected_rate_dps_);
+    // A log in rad/s (as ROS and many drivers write) reads the expected rate times π/180.
+    constexpr double kRadPerDeg = std::numbers::pi / 180;
+    if (std::abs(mean / (expected_rate_dps_ * kRadPerDeg) - 1) < 0.1)
+      r.reason = strf(
+          "the gyro reads %.3f where %.0f °/s is expected: its columns look like rad/s; gyrocal "
+          "reads °/s (docs/csv.md) — multiply gx, gy, gz by 57.29578",
+          mean, expected_rate_dps_);
+    else
+      r.reason = strf(
+          "the turntable is not turning (%.1f °/s measured, %.0f °/s expected): start it and "
+          "redo the step",
+          mean, expected_rate_dps_);
     return r;
   }
   // A wrong speed first: it makes the other figures moot.

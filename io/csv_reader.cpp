@@ -192,7 +192,9 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
   s.temp_c = v[kTemp];
   if (rows_ > 0 && s.t_s < last_t_)
     return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +
-                   std::to_string(last_t_) + " s)");
+                   std::to_string(last_t_) +
+                   " s): the logger restarted or rows are out of order; keep one run, in time "
+                   "order, per file");
   if (rows_ == 0) first_t_ = s.t_s;
   last_t_ = s.t_s;
   ++rows_;

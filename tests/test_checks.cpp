@@ -121,6 +121,18 @@ TEST(Checks, AWrongTurntableSpeedFailsTheRpmCheck) {
   EXPECT_EQ(near.rpm.status, CheckStatus::kPass) << near.rpm.reason;
 }
 
+TEST(Checks, AGyroLogInRadiansPerSecondIsNamed) {
+  const Step& step = kPlan.steps[1];
+  const auto c =
+      monitor(step, rotating(
+                        step, 20, [](double) { return -200.0 * std::numbers::pi / 180; }, 0.003));
+  EXPECT_EQ(c.rpm.status, CheckStatus::kFail);
+  EXPECT_NE(c.rpm.reason.find("look like rad/s"), std::string::npos) << c.rpm.reason;
+  const auto stopped = monitor(step, rotating(
+                                         step, 20, [](double) { return 0.5; }, 0.003));
+  EXPECT_NE(stopped.rpm.reason.find("not turning"), std::string::npos) << stopped.rpm.reason;
+}
+
 TEST(Checks, MotorRippleIsFoundAndMeasured) {
   const Step& step = kPlan.steps[6];  // z up: the ripple shows on z
   const double f = 0.75;              // 45 rpm
