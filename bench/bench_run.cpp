@@ -1,8 +1,8 @@
 // End-to-end capture throughput: the procedure capturing one long step (statistics,
 // magnetometer rate, raw file written and committed, session saved), from the simulator and
 // from a replayed file, in samples per second on one core. The target is 5 million samples
-// per second: a 1 h log at 1 kHz in under a second. max_rss_mb shows that memory does not
-// grow with the capture's length.
+// per second: a 1 h log at 1 kHz (s:3600) in under a second. max_rss_mb shows that memory does
+// not grow with the capture's length.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
@@ -73,7 +73,7 @@ void BM_RunSim(benchmark::State& state) {
   fs::remove_all(dir);
 }
 BENCHMARK(BM_RunSim)
-    ->ArgsProduct({{60, 600}, {0, 1}})
+    ->ArgsProduct({{60, 600, 3600}, {0, 1}})
     ->ArgNames({"s", "all"})
     ->Unit(benchmark::kMillisecond);
 
@@ -89,7 +89,7 @@ void BM_RunReplay(benchmark::State& state) {
   fs::remove_all(dir);
 }
 BENCHMARK(BM_RunReplay)
-    ->ArgsProduct({{60, 600}, {0, 1}})
+    ->ArgsProduct({{60, 600, 3600}, {0, 1}})
     ->ArgNames({"s", "all"})
     ->Unit(benchmark::kMillisecond);
 
