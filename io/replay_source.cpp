@@ -1,5 +1,7 @@
 #include "io/replay_source.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <vector>
 
@@ -27,6 +29,25 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
   return std::unique_ptr<Source>(std::move(source));
 }
 
+namespace {
+// What the directory holds instead, for the not-found message: its .csv files, a few of them.
+std::string csv_files_in(const std::string& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::string ext = entry.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (ext == ".csv") names.push_back(entry.path().filename().string());
+  }
+  if (names.empty()) return "the directory has no .csv file";
+  std::sort(names.begin(), names.end());
+  std::string list = "the directory has ";
+  for (size_t i = 0; i < names.size() && i < 12; ++i) list += (i ? ", " : "") + names[i];
+  if (names.size() > 12) list += ", and " + std::to_string(names.size() - 12) + " more";
+  return list;
+}
+}  // namespace
+
 // With a declared rate, files may leave out the t column.
 CsvReadOptions ReplaySource::read_options() const {
   CsvReadOptions o;
@@ -43,7 +64,7 @@ Status ReplaySource::preflight(const Plan& plan) {
     const std::string path = step_path(step);
     if (!std::filesystem::exists(path))
       return bad_input(path + ": not found; replay:" + dir_ +
-                       " needs one CSV per step, named <step-id>.csv");
+                       " needs one CSV per step, named <step-id>.csv (" + csv_files_in(dir_) + ")");
     auto reader = CsvSampleReader::open(path, read_options());
     if (!reader) return reader.error();
   }

@@ -317,6 +317,8 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   const auto r = gyrocal("run --source replay:" + missing + " --session " + dir / "s-missing");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
+  // The message lists what the directory holds instead.
+  EXPECT_NE(r.err.find("(the directory has x-z-0.csv, x-z-30.csv, "), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
 }
 
