@@ -70,8 +70,11 @@ TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
       for (int d = 0; d < f; ++d) s += static_cast<char>('0' + rng() % 10);
       const int odd = kind(rng);
       if (odd == 0 && !s.empty()) s[rng() % s.size()] = "e+x. ,"[rng() % 6];  // not plain
-      // What follows a row in a file, then the padding the parser may read.
-      const std::string row = s + "\n9.5" + std::string(kRowPadding, '7');
+      // The field, then exactly the padding the parser may read: what follows a row in a file.
+      // An allocation of that size lets the sanitizer build catch any read beyond it.
+      const std::string after = "\n9.5" + std::string(kRowPadding - 4, '7');
+      std::vector<char> row(s.begin(), s.end());
+      row.insert(row.end(), after.begin(), after.end());
       double fast = 0;
       const bool ok = parsers[k].parse(row.data(), row.data() + s.size(), {1, one_field}, &fast);
       const bool plain =
@@ -112,7 +115,8 @@ TEST(PlainRow, EveryParserReadsWholeRows) {
       row += text;
       expected[columns[f]] = std::strtod(text, nullptr);
     }
-    const std::string padded = row + std::string(kRowPadding, ',');
+    std::vector<char> padded(row.begin(), row.end());  // exactly the padding: see above
+    padded.resize(row.size() + kRowPadding, ',');
     const char* b = padded.data();
     for (size_t k = 0; k < count; ++k) {
       SCOPED_TRACE(parsers[k].name);
