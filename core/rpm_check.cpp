@@ -5,7 +5,6 @@
 #include <optional>
 
 #include "core/geometry.hpp"
-
 #include "core/text.hpp"
 
 namespace gyrocal {
@@ -99,7 +98,7 @@ double other_record_speed(double rpm, double nominal_rpm) {
   return 0;
 }
 
-// The speed checks (see the header), or nothing when the speeds agree.
+// The speed checks (see the header), failures and warnings, or nothing when the speeds agree.
 std::optional<CheckResult> speed_problem(const CheckThresholds& t, double gyro_dps,
                                          const ReferenceRate& reference, double nominal_rpm) {
   const double reference_rpm = reference.rpm();
@@ -119,7 +118,15 @@ std::optional<CheckResult> speed_problem(const CheckThresholds& t, double gyro_d
   const double reference_dps = reference_rpm * kDpsPerRpm;
   const double gyro_rpm = gyro_dps / kDpsPerRpm;
   const double mismatch_pct = 100 * (gyro_dps - reference_dps) / reference_dps;
-  if (!(std::abs(mismatch_pct) > t.rate_mismatch_warn_pct)) return std::nullopt;
+  if (!(std::abs(mismatch_pct) > t.rate_mismatch_warn_pct)) {
+    if (!(std::abs(nominal_pct) > t.rpm_nominal_warn_pct)) return std::nullopt;
+    r.status = CheckStatus::kWarn;
+    r.value = std::abs(nominal_pct);
+    r.threshold = t.rpm_nominal_warn_pct;
+    r.reason = strf("the turntable runs at %.3f rpm, %+.1f%% from the plan's %.3f", reference_rpm,
+                    nominal_pct, nominal_rpm);
+    return r;
+  }
   r.value = std::abs(mismatch_pct);
   r.threshold = t.rate_mismatch_warn_pct;
   const double speed = other_record_speed(gyro_rpm, nominal_rpm);
@@ -192,19 +199,16 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
     return r;
   }
   // A wrong speed first: it makes the other figures moot.
-  if (nominal_rpm > 0)
-    if (auto problem = speed_problem(thresholds_, mean, reference, nominal_rpm);
-        problem && problem->status == CheckStatus::kFail)
-      return *problem;
-  // The worst window, the drift, then the speed against the plan's.
+  const std::optional<CheckResult> speed =
+      nominal_rpm > 0 ? speed_problem(thresholds_, mean, reference, nominal_rpm) : std::nullopt;
+  if (speed && speed->status == CheckStatus::kFail) return *speed;
+  // The worst window, the drift, then a speed warning.
   const Window* worst_window = &windows.front();
   for (const auto& w : windows)
     if (std::abs(w.mean - mean) > std::abs(worst_window->mean - mean)) worst_window = &w;
   const double dev_pct = 100 * (worst_window->mean - mean) / mean;
   const double drift_pct =
       windows.size() > 1 ? 100 * (windows.back().mean - windows.front().mean) / mean : 0;
-  const double nominal_pct =
-      nominal_rpm > 0 ? 100 * (reference_rpm - nominal_rpm) / nominal_rpm : 0;
   r.value = std::abs(dev_pct);
   r.threshold = thresholds_.rpm_fail_pct;
   if (std::abs(dev_pct) <= thresholds_.rpm_fail_pct && settler.settled_at_s() < 0) {
@@ -225,14 +229,8 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
   } else if (std::abs(drift_pct) > thresholds_.rpm_drift_warn_pct) {
     r.status = CheckStatus::kWarn;
     r.reason = strf("rpm drifted %+.2f%% over the step", drift_pct);
-  } else if (auto problem = nominal_rpm > 0
-                                ? speed_problem(thresholds_, mean, reference, nominal_rpm)
-                                : std::nullopt) {
-    r = *problem;
-  } else if (std::abs(nominal_pct) > thresholds_.rpm_nominal_warn_pct) {
-    r.status = CheckStatus::kWarn;
-    r.reason = strf("the turntable runs at %.3f rpm, %+.1f%% from the plan's %.3f", reference_rpm,
-                    nominal_pct, nominal_rpm);
+  } else if (speed) {
+    r = *speed;
   } else {
     r.status = CheckStatus::kPass;
     r.reason = strf("steady within %.2f%%, drift %+.2f%%, %.3f rpm, settled after %.1f s",
