@@ -112,9 +112,8 @@ int command_run(const RunArgs& args) {
     const Step& step = procedure.plan().steps[index];
     if (step.role == StepRole::kStatic && step.duration_s < 3 * 3600)
       std::cerr << fmt::format(
-          "gyrocal: note: static step {} lasts {:.2g} h; noise-model fits (bias instability, rate "
-          "random walk) "
-          "usually want 3 h or more\n",
+          "gyrocal: note: static step {} lasts {:.2g} h; noise-model fits (bias instability, "
+          "rate random walk) usually want 3 h or more\n",
           step.id, step.duration_s / 3600);
   }
   std::vector<std::string> failed;

@@ -72,9 +72,9 @@ struct CheckThresholds {
   double resolution_fail_factor = 3;  // effective step beyond this many LSB fails
   double pose_warn_deg = 1.5;         // gravity away from the step's up axis
   double pose_fail_deg = 3;
-  double pose_rate_fail_deg = 6;
+  double pose_rate_fail_deg = 6;  // without accelerometer: the raw rate's direction
   // Average each step over a whole number of periods of its strongest spectral line.
-  bool trim_to_line = false;  // without accelerometer: the raw rate's direction
+  bool trim_to_line = false;
 };
 
 struct Plan {

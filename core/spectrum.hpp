@@ -5,11 +5,10 @@
 // motor line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz), 50 % overlap, each
 // detrended (least-squares line) and Hann-windowed (past 16 segments they no longer overlap,
 // past 32 one segment-length in four is analysed: long captures cost less); the one-sided PSD
-// P_k = 2|X_k|²/(f_s·Σw²) is
-// averaged over segments. A line is a local maximum more than 20× the median floor; its
-// amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over the peak's
-// bins. Lines at the platter's rotation frequency and its harmonics are named as such; any
-// other line (a motor ripple, a fan, a loose cube) is the operator's to hunt down.
+// P_k = 2|X_k|²/(f_s·Σw²) is averaged over segments. A line is a local maximum more than 20× the
+// median floor; its amplitude is that of the sinusoid with the same power, A = sqrt(2·Σ P·Δf) over
+// the peak's bins. Lines at the platter's rotation frequency and its harmonics are named as such;
+// any other line (a motor ripple, a fan, a loose cube) is the operator's to hunt down.
 #pragma once
 
 #include <Eigen/Core>

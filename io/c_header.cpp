@@ -28,7 +28,6 @@ std::string optional_figure(const nlohmann::json& j, const char* key, const char
   if (!j.contains(key) || j[key].is_null()) return "n/a";
   return fmt::format("{:.4g} {}", j[key].get<double>(), unit);
 }
-}  // namespace
 
 // The body both apply functions share: d = raw − bias, out = C·d. `bias` is a format string of
 // the axis index {0}: the constant bias, or the temperature-compensated one.
@@ -44,6 +43,7 @@ std::string correction_body(const char* bias) {
         r);
   return s;
 }
+}  // namespace
 
 std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   const Eigen::Matrix3d c = correction_matrix(fit.params);

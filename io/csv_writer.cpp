@@ -50,12 +50,10 @@ uint64_t pair_bits(unsigned v) {
   return pair;
 }
 
-char* write_pair(char* out, unsigned v) {
+void write_pair(char* out, unsigned v) {
   out[0] = kDigitPairs[2 * v];
   out[1] = kDigitPairs[2 * v + 1];
-  return out + 2;
 }
-
 }  // namespace
 
 // Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit. The digits

@@ -108,12 +108,6 @@ TEST(CHeader, StatesUnitsAndUncertainty) {
   EXPECT_NE(h.find("#ifndef GYROCAL_CALIBRATION_H"), std::string::npos);
 }
 
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
-
 TEST(CHeader, TemperatureModelCompilesAndApplies) {
   testing::TempDir dir;
   ExportedFit fit = sample_fit();

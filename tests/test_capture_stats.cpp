@@ -130,12 +130,6 @@ TEST(CaptureStats, AveragesTemperatureAndGravityWhenPresent) {
   EXPECT_FALSE(CaptureStats().summary().temp_mean_c);
 }
 
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
-
 TEST(CaptureStats, WholePeriodsOfALineLeaveItOutOfTheMean) {
   CaptureStats stats({50, 2000, true});
   // 5 °/s and a 1 °/s, 0.75 Hz line over 7.3 s: 5.475 periods, so the plain mean keeps a part.

@@ -418,12 +418,6 @@ TEST(Cli, UsageErrorsAndVersion) {
   EXPECT_FALSE(std::filesystem::exists("/tmp/gyrocal-never"));
 }
 
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
-
 TEST(CliChecks, CleanBenchPassesAndReportsEveryCheck) {
   testing::TempDir dir;
   const auto r = gyrocal("run --session " + dir / "s" + " --json");
@@ -475,12 +469,6 @@ TEST(CliChecks, EachFaultFailsItsCheckAndTheRun) {
   }
 }
 
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
-
 TEST(CliTemperature, BiasAgainstTemperatureIsFittedWhenTheStepsSpanEnough) {
   testing::TempDir dir;
   // 60 °C/h over the session's ~25 min and a strong coefficient: b(T) is measurable.
@@ -509,12 +497,6 @@ TEST(CliTemperature, BiasAgainstTemperatureIsFittedWhenTheStepsSpanEnough) {
   EXPECT_TRUE(json::parse(plain.out)["temperature"].is_null());
 }
 
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
-
 TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   testing::TempDir dir;
   testing::write_text(dir / "p.toml", plan_to_toml(default_plan_with_still_step(300)));
@@ -536,12 +518,6 @@ TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   ASSERT_TRUE(parsed.ok());
   EXPECT_EQ(parsed->steps[0].duration_s, 3600);
 }
-
-}  // namespace
-}  // namespace gyrocal
-
-namespace gyrocal {
-namespace {
 
 TEST(CliChecks, ReplayedFaultsFailTheSameChecks) {
   testing::TempDir dir;
