@@ -53,10 +53,9 @@ std::vector<std::string> rows_text() {
 }
 
 void BM_ParsePlainRow(benchmark::State& state) {
-  NamedPlainRowParser parsers[4];
-  const size_t count = plain_row_parsers(parsers, std::size(parsers));
+  const auto parsers = plain_row_parsers();
   const auto index = static_cast<size_t>(state.range(0));
-  if (index >= count) {
+  if (index >= parsers.size()) {
     state.SkipWithError("this CPU has no such parser");
     return;
   }

@@ -215,13 +215,12 @@ PlainRowParser plain_row_parser() {
   return row_portable;
 }
 
-size_t plain_row_parsers(NamedPlainRowParser* out, size_t capacity) {
-  size_t n = 0;
-  if (n < capacity) out[n++] = {"portable", row_portable};
+std::vector<NamedPlainRowParser> plain_row_parsers() {
+  std::vector<NamedPlainRowParser> all = {{"portable", row_portable}};
 #if GYROCAL_PLAIN_ROW_SSE41
-  if (n < capacity && __builtin_cpu_supports("sse4.1")) out[n++] = {"sse4.1", row_sse41};
+  if (__builtin_cpu_supports("sse4.1")) all.push_back({"sse4.1", row_sse41});
 #endif
-  return n;
+  return all;
 }
 
 }  // namespace gyrocal

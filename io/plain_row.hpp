@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 namespace gyrocal {
 
@@ -36,6 +37,6 @@ struct NamedPlainRowParser {
   const char* name;
   PlainRowParser parse;
 };
-size_t plain_row_parsers(NamedPlainRowParser* out, size_t capacity);
+std::vector<NamedPlainRowParser> plain_row_parsers();
 
 }  // namespace gyrocal

@@ -52,11 +52,10 @@ TEST(NumberParse, RejectsWhatIsNotANumber) {
 // accept every plain decimal of up to 16 characters after the sign and 8 digits on either side
 // of the point (the rest goes to the general parser).
 TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
-  NamedPlainRowParser parsers[4];
-  const size_t count = plain_row_parsers(parsers, std::size(parsers));
-  ASSERT_GE(count, 1u);
+  const auto parsers = plain_row_parsers();
+  ASSERT_GE(parsers.size(), 1u);
   const int one_field[] = {0};
-  for (size_t k = 0; k < count; ++k) {
+  for (size_t k = 0; k < parsers.size(); ++k) {
     SCOPED_TRACE(parsers[k].name);
     std::mt19937_64 rng(2);
     std::uniform_int_distribution<int> whole_digits(0, 10), fraction_digits(-1, 10), kind(0, 9);
@@ -96,8 +95,7 @@ TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
 // Rows of several fields: every parser finds the same values as the general parser, skips the
 // unwanted fields and declines a row with a field too many or too few.
 TEST(PlainRow, EveryParserReadsWholeRows) {
-  NamedPlainRowParser parsers[4];
-  const size_t count = plain_row_parsers(parsers, std::size(parsers));
+  const auto parsers = plain_row_parsers();
   const int columns[] = {0, -1, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};  // field 1 is skipped
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> value(-2000, 2000);
@@ -118,7 +116,7 @@ TEST(PlainRow, EveryParserReadsWholeRows) {
     std::vector<char> padded(row.begin(), row.end());  // exactly the padding: see above
     padded.resize(row.size() + kRowPadding, ',');
     const char* b = padded.data();
-    for (size_t k = 0; k < count; ++k) {
+    for (size_t k = 0; k < parsers.size(); ++k) {
       SCOPED_TRACE(parsers[k].name);
       double got[11] = {};
       ASSERT_TRUE(parsers[k].parse(b, b + row.size(), {std::size(columns), columns}, got)) << row;
