@@ -38,7 +38,7 @@ add_library(gyrocal_core STATIC
   core/axis.cpp
   core/capture_stats.cpp
   core/check.cpp
-  core/chi_square.cpp
+  core/distributions.cpp
   core/fit.cpp
   core/fit_nlopt.cpp
   core/geometry.cpp
@@ -53,6 +53,7 @@ add_library(gyrocal_core STATIC
   core/sample_timing.cpp
   core/spectrum.cpp
   core/step_monitor.cpp
+  core/variance_component.cpp
 )
 # The FFT's complex products without the C99 recovery of infinities and NaNs, which finite
 # readings never need (the readers refuse non-finite numbers): a fifth fewer instructions.

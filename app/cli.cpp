@@ -16,6 +16,7 @@
 #include "io/atomic_file.hpp"
 #include "io/c_header.hpp"
 #include "io/fit_json.hpp"
+#include "io/json_text.hpp"
 #include "io/noise_export.hpp"
 #include "io/plan_file.hpp"
 #include "io/rate_log.hpp"
@@ -42,6 +43,14 @@ int fail(const Error& e) {
   return exit_code_for(e);
 }
 
+// With --json a script gets one document on standard output whatever happens: the failure
+// as JSON (the session's steps when there is a session), the message on standard error.
+int fail_json(const Error& e, const SessionData* session, int exit_code) {
+  std::cout << json_text(failure_to_json(e, session)) << std::flush;
+  std::cerr << "gyrocal: error: " << e.message << "\n";
+  return exit_code;
+}
+
 struct FitChoice {
   std::string method = "linear";
   std::string loss = "l2";
@@ -61,13 +70,13 @@ void add_fit_options(CLI::App* cmd, FitChoice& choice) {
       ->capture_default_str();
 }
 
-int report_fit(const FitReport& report, const SessionData& session, bool trustworthy, bool json) {
+int report_fit(const FitReport& report, const SessionData& session, bool json) {
   if (json)
-    std::cout << session.fit.dump(2) << "\n";
+    std::cout << json_text(session.fit);
   else
-    std::cout << format_fit_report(report, session, trustworthy);
+    std::cout << format_fit_report(report, session);
   std::cout.flush();
-  return trustworthy ? kExitOk : kExitUntrustworthy;
+  return report.verdict.accepted ? kExitOk : kExitUntrustworthy;
 }
 
 struct RunArgs {
@@ -99,11 +108,18 @@ int command_run(const RunArgs& args) {
   const ProgressFn progress = tty ? ProgressFn(print_progress) : ProgressFn();
   auto opened = Procedure::open(options, progress);
   if (tty) std::cerr << "\r\033[K";
-  if (!opened) return fail(opened.error());
+  if (!opened)
+    return args.json ? fail_json(opened.error(), nullptr, exit_code_for(opened.error()))
+                     : fail(opened.error());
   Procedure& procedure = *opened;
+  auto failed_run = [&](const Error& e, int exit_code) {
+    if (args.json) return fail_json(e, &procedure.session().data(), exit_code);
+    fail(e);
+    return exit_code;
+  };
   for (const auto& id : args.redo) {
     Status s = procedure.redo(id);
-    if (!s) return fail(s.error());
+    if (!s) return failed_run(s.error(), exit_code_for(s.error()));
   }
   if (procedure.resumed() && tty)
     std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
@@ -121,7 +137,7 @@ int command_run(const RunArgs& args) {
     const Step& step = procedure.plan().steps[index];
     auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";
-    if (!record) return fail(record.error());
+    if (!record) return failed_run(record.error(), exit_code_for(record.error()));
     if (tty)
       std::cerr << fmt::format("[{}/{}] ", index + 1, procedure.plan().steps.size())
                 << format_step_line(*record, step) << "\n";
@@ -136,24 +152,27 @@ int command_run(const RunArgs& args) {
   if (!report) {
     // Without its failed steps the plan may not determine the fit: that is the steps' fault.
     if (!failed.empty()) {
-      std::cerr << "gyrocal: error: " << report.error().message << "\n";
+      const int code = failed_run(report.error(), kExitUntrustworthy);
       std::cerr << "gyrocal: " << failed.size() << " step(s) failed their checks; redo them:";
       for (const auto& id : failed) std::cerr << " --redo " << id;
       std::cerr << "\n";
-      return kExitUntrustworthy;
+      return code;
     }
-    return fail(report.error());
+    return failed_run(report.error(), exit_code_for(report.error()));
   }
-  return report_fit(*report, procedure.session().data(), procedure.trustworthy(*report), args.json);
+  return report_fit(*report, procedure.session().data(), args.json);
 }
 
 int command_fit(const std::string& dir, const FitChoice& choice, bool json) {
   auto session = SessionStore::open(dir);
-  if (!session) return fail(session.error());
+  if (!session)
+    return json ? fail_json(session.error(), nullptr, exit_code_for(session.error()))
+                : fail(session.error());
   auto report = fit_session(*session, choice.fit_method(), choice.fit_loss());
-  if (!report) return fail(report.error());
-  return report_fit(*report, session->data(),
-                    report->trustworthy(session->data().plan.fit.p_value_min), json);
+  if (!report)
+    return json ? fail_json(report.error(), &session->data(), exit_code_for(report.error()))
+                : fail(report.error());
+  return report_fit(*report, session->data(), json);
 }
 
 Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
@@ -164,13 +183,13 @@ int command_export(const std::string& dir, const std::string& format, const std:
   if (!session) return fail(session.error());
   auto fit = fit_from_json(session->data().fit);
   if (!fit) return fail(fit.error());
-  if (!fit->json.value("trustworthy", false))
+  if (!fit->json.value("verdict", nlohmann::json::object()).value("accepted", false))
     std::cerr
         << "gyrocal: warning: exporting a fit that is not trustworthy (see `gyrocal fit --session "
         << dir << "`)\n";
   std::string text;
   if (format == "json") {
-    text = fit->json.dump(2) + "\n";
+    text = json_text(fit->json);
   } else {
     const SessionData& d = session->data();
     HeaderInfo info{utc_now_iso8601(),
@@ -272,7 +291,7 @@ int command_noise(const NoiseArgs& args) {
     if (!written) return fail(written.error());
   }
   if (args.json)
-    std::cout << noise_to_json(report).dump(2) << "\n";
+    std::cout << json_text(noise_to_json(report));
   else
     std::cout << noise_to_text(report);
   return kExitOk;
@@ -287,7 +306,24 @@ int command_plan_show(const std::string& plan_arg) {
 
 }  // namespace
 
+namespace {
+int run_commands(int argc, char** argv);
+}
+
+// The edge: nothing that escapes a command may end the process with an uncaught exception.
 int run_cli(int argc, char** argv) {
+  try {
+    return run_commands(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "gyrocal: error: out of memory\n";
+  } catch (const std::exception& e) {
+    std::cerr << "gyrocal: error: " << e.what() << "\n";
+  }
+  return kExitFailure;
+}
+
+namespace {
+int run_commands(int argc, char** argv) {
   CLI::App app{"gyrocal: calibrate a 3-axis gyroscope on a turntable"};
   app.set_version_flag("--version", std::string("gyrocal ") + GYROCAL_VERSION);
   app.require_subcommand(1);
@@ -357,5 +393,7 @@ int run_cli(int argc, char** argv) {
   if (noise_cmd->parsed()) return command_noise(noise);
   return kExitBadInput;
 }
+
+}  // namespace
 
 }  // namespace gyrocal

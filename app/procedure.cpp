@@ -286,13 +286,13 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   FitOptions options = fit_options_for(plan, captured);
   options.method = method;
   options.loss = loss;
-  auto report = fit_calibration(make_observations(captured, plan.fit.use_static), options);
-  if (!report) return report.error();
   // A step that failed its checks is left out of the fit and named for redoing.
   for (const StepRecord& r : session.data().steps)
-    if (r.status == StepStatus::kFailed) report->suspect_steps.push_back(r.id);
+    if (r.status == StepStatus::kFailed) options.failed_steps.push_back(r.id);
+  auto report = fit_calibration(make_observations(captured, plan.fit.use_static), options);
+  if (!report) return report.error();
   SessionData& data = session.data();
-  data.fit = fit_to_json(*report, data, report->trustworthy(plan.fit.p_value_min));
+  data.fit = fit_to_json(*report, data);
   data.updated_at = utc_now_iso8601();
   Status saved = session.save();
   if (!saved) return saved.error();

@@ -52,9 +52,6 @@ class Procedure {
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
   Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
-  bool trustworthy(const FitReport& report) const {
-    return report.trustworthy(plan().fit.p_value_min);
-  }
 
  private:
   // A step measured but not yet stored, and the recorded file that holds its samples.

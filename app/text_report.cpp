@@ -17,18 +17,21 @@ std::string format_step_line(const StepRecord& r, const Step& step) {
       c.gaps > 0 ? fmt::format("  {} samples missing", c.gaps) : "");
 }
 
-std::string format_fit_report(const FitReport& report, const SessionData& session,
-                              bool trustworthy) {
+std::string format_fit_report(const FitReport& report, const SessionData& session) {
   std::string s;
   const ParamVector theta = report.params.to_vector();
   s += fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
                    session.source_spec, to_string(report.method), to_string(report.loss));
-  s += "parameter       value        std error\n";
+  s += "parameter       value        std error   95 % interval\n";
   for (int i = 0; i < kParamCount; ++i) {
-    const char* unit = i < 3 ? "" : i < 9 ? "rad" : "deg/s";
-    s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e} {}\n", kParamNames[i], theta[i], report.std[i],
-                     unit);
+    const char* unit = i < 3 ? "" : i < 9 ? " rad" : " deg/s";
+    s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e}   +/- {:.2e}{}\n", kParamNames[i], theta[i],
+                     report.std[i], report.ci95[i], unit);
   }
+  s += report.placement.estimated
+           ? "95 % intervals: Student t on each variance's own degrees of freedom (the placement "
+             "error was estimated)\n"
+           : "95 % intervals: +/- 1.96 std (every variance was known)\n";
   if (report.temperature) {
     const TemperatureBias& t = *report.temperature;
     s += fmt::format("\nbias against temperature, b(T) = b + slope * (T - {:.2f} C):\n",
@@ -45,23 +48,28 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
                    report.rms_dps, report.sigma_dps, report.chi2, report.dof);
   s += report.p_value ? fmt::format(", p-value {:.3g}\n", *report.p_value)
                       : ", p-value n/a (no redundancy)\n";
-  if (report.covariance_scale > 1)
-    s += fmt::format(
-        "standard errors inflated by sqrt(chi2/dof) = {:.2f}: the fit is worse than the noise "
-        "explains\n",
-        std::sqrt(report.covariance_scale));
+  const PlacementEstimate& pl = report.placement;
+  s += pl.estimated
+           ? fmt::format(
+                 "placement error {:.3f} +/- {:.3f} deg per direction (estimated; the "
+                 "plan's prior is {:g} deg)\n",
+                 pl.std_deg, pl.std_std_deg.value_or(0), pl.prior_deg)
+           : fmt::format(
+                 "placement error {:.3f} deg per direction (the plan's, not estimated: {})\n",
+                 pl.std_deg, pl.note);
   s += report.loo_rms_dps ? fmt::format("leave-one-out rms {:.4f} dps\n", *report.loo_rms_dps)
                           : "leave-one-out: n/a (no step can be left out)\n";
   s += report.validation_rms_dps
            ? fmt::format("held-out validation rms {:.4f} dps\n", *report.validation_rms_dps)
            : "held-out validation: none (add steps with role = \"validate\" for an honest error)\n";
-  s += "\nstep        role       residual [x y z] dps            leave-one-out z\n";
+  s += "\nstep        role       residual [x y z] dps            prediction z (left out or held "
+       "out)\n";
   for (const StepResidual& r : report.steps) {
     s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role),
                      r.residual_dps[0], r.residual_dps[1], r.residual_dps[2]);
-    if (r.loo_z)
-      s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*r.loo_z)[0], (*r.loo_z)[1],
-                       (*r.loo_z)[2]);
+    // A fitted step's z when left out; a validate step's against the fit it never entered.
+    if (const auto& z = r.loo_z ? r.loo_z : r.validation_z)
+      s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*z)[0], (*z)[1], (*z)[2]);
     s += "\n";
   }
   std::string problems;
@@ -75,7 +83,21 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
     for (const auto& id : report.suspect_steps) s += " " + id;
     s += "\n";
   }
-  s += trustworthy ? "\nverdict: trustworthy\n" : "\nverdict: NOT trustworthy (see above)\n";
+  const Verdict& v = report.verdict;
+  for (const std::string& w : v.warnings) s += "\nwarning: " + w + "\n";
+  switch (v.status) {
+    case VerdictStatus::kTrustworthy:
+      s += "\nverdict: trustworthy\n";
+      break;
+    case VerdictStatus::kNotTrustworthy:
+      s += "\nverdict: NOT trustworthy\n";
+      break;
+    case VerdictStatus::kNotChecked:
+      s += v.accepted ? "\nverdict: not checked (accepted by the plan: fit.accept_unchecked)\n"
+                      : "\nverdict: NOT checked (the plan can accept it: fit.accept_unchecked)\n";
+      break;
+  }
+  for (const std::string& r : v.reasons) s += "  - " + r + "\n";
   return s;
 }
 

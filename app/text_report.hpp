@@ -8,8 +8,7 @@
 
 namespace gyrocal {
 
-std::string format_fit_report(const FitReport& report, const SessionData& session,
-                              bool trustworthy);
+std::string format_fit_report(const FitReport& report, const SessionData& session);
 std::string format_step_line(const StepRecord& record, const Step& step);
 
 }  // namespace gyrocal

@@ -8,7 +8,7 @@
 #include <nlopt.hpp>
 #include <numbers>
 
-#include "core/chi_square.hpp"
+#include "core/distributions.hpp"
 
 namespace gyrocal {
 

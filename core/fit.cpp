@@ -6,9 +6,10 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/chi_square.hpp"
+#include "core/distributions.hpp"
 #include "core/fit_nlopt.hpp"
 #include "core/identifiability.hpp"
+#include "core/variance_component.hpp"
 
 namespace gyrocal {
 
@@ -32,12 +33,23 @@ bool FitOptions::is_valid(std::string* error) const {
   if (!(sem_floor_dps > 0)) return fail("sem_floor_dps must be > 0");
   if (!(suspect_sigma > 0)) return fail("suspect_sigma must be > 0");
   if (max_evaluations < 1) return fail("max_evaluations must be >= 1");
+  if (min_placement_dof < 1) return fail("min_placement_dof must be >= 1");
+  if (p_value_draws < 50) return fail("p_value_draws must be >= 50");
+  if (!(p_value_min >= 0 && p_value_min < p_value_max && p_value_max <= 1))
+    return fail("p_value_min and p_value_max must satisfy 0 <= min < max <= 1");
   return true;
 }
 
-bool FitReport::trustworthy(double p_value_min) const {
-  return suspect_steps.empty() && (!p_value || *p_value >= p_value_min) &&
-         termination != FitTermination::kFailure;
+const char* to_string(VerdictStatus status) {
+  switch (status) {
+    case VerdictStatus::kTrustworthy:
+      return "trustworthy";
+    case VerdictStatus::kNotTrustworthy:
+      return "not trustworthy";
+    case VerdictStatus::kNotChecked:
+      return "not checked";
+  }
+  return "?";
 }
 
 std::string FitReport::brief_report() const {
@@ -76,22 +88,9 @@ Eigen::Matrix<double, 3, kParamCount> prediction_jacobian(const CalibrationParam
 
 namespace {
 
-using Matrix12 = Eigen::Matrix<double, 12, 12>;
-using Vector12 = Eigen::Matrix<double, 12, 1>;
-
-Eigen::Matrix3d observation_covariance(const FitObservation& o, const Eigen::Matrix3d& m,
-                                       const FitOptions& options) {
-  const Eigen::Vector3d sem = o.sem_dps.cwiseMax(options.sem_floor_dps);
-  const Eigen::Matrix3d uu = o.up * o.up.transpose();
-  const double placement_rad = options.placement_std_deg * std::numbers::pi / 180.0;
-  const double r = o.rate_about_up_dps;
-  const Eigen::Matrix3d rate_cov =
-      o.rate_std_dps * o.rate_std_dps * uu +
-      r * r * placement_rad * placement_rad * (Eigen::Matrix3d::Identity() - uu);
-  Eigen::Matrix3d cov = m * rate_cov * m.transpose();
-  cov.diagonal() += sem.cwiseAbs2();
-  return cov;
-}
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr double kNormal975 = 1.959963984540054;
+constexpr double kKnownDof = 1e6;  // degrees of freedom of a variance known in advance
 
 double temperature_offset(const FitObservation& o, const FitOptions& options) {
   return options.temperature_reference_c ? o.temp_c.value_or(*options.temperature_reference_c) -
@@ -103,68 +102,109 @@ int width(const FitOptions& options) {
   return options.temperature_reference_c ? 15 : 12;
 }
 
-// The regressor of y = M·w + b (+ b1·(T − T0)) in β = (M row x, M row y, M row z, b, b1).
-Eigen::MatrixXd regressor(const FitObservation& o, const FitOptions& options) {
-  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(3, width(options));
-  const Eigen::Vector3d w = o.true_rate_dps();
-  const double dt = temperature_offset(o, options);
-  for (int r = 0; r < 3; ++r) {
-    x.block<1, 3>(r, 3 * r) = w.transpose();
-    x(r, 9 + r) = 1;
-    if (options.temperature_reference_c) x(r, 12 + r) = dt;
-  }
-  return x;
+// The regressors every axis r sees in y_r = M_r·w + b_r (+ b1_r·(T − T0)): z = (w, 1[, T − T0]),
+// so that the linear β is (M row x, b_x[, b1_x], M row y, …) — core/variance_component.hpp.
+Eigen::VectorXd regressors(const FitObservation& o, const FitOptions& options) {
+  Eigen::VectorXd z(width(options) / 3);
+  z.head<3>() = o.true_rate_dps();
+  z[3] = 1;
+  if (options.temperature_reference_c) z[4] = temperature_offset(o, options);
+  return z;
+}
+
+// A step's covariance at M in two parts: what it knows of itself (capture noise, its reference
+// rate's own error along u), and the shape that σ_p² (rad²) multiplies (rate² across u).
+VarianceBlock block_of(const FitObservation& o, const Eigen::Matrix3d& m,
+                       const FitOptions& options) {
+  VarianceBlock b;
+  b.z = regressors(o, options);
+  b.y = o.mean_dps;
+  const Eigen::Matrix3d uu = o.up * o.up.transpose();
+  b.a = o.rate_std_dps * o.rate_std_dps * m * uu * m.transpose();
+  b.a.diagonal() += o.sem_dps.cwiseMax(options.sem_floor_dps).cwiseAbs2();
+  const double r = o.rate_about_up_dps;
+  b.b = r * r * m * (Eigen::Matrix3d::Identity() - uu) * m.transpose();
+  return b;
+}
+
+std::vector<VarianceBlock> blocks_at(const std::vector<const FitObservation*>& obs,
+                                     const Eigen::Matrix3d& m, const FitOptions& options) {
+  std::vector<VarianceBlock> blocks;
+  blocks.reserve(obs.size());
+  for (const auto* o : obs) blocks.push_back(block_of(*o, m, options));
+  return blocks;
+}
+
+Eigen::Matrix3d covariance_of(const VarianceBlock& b, double lambda) {
+  return b.a + lambda * b.b;
+}
+
+double prior_lambda(const FitOptions& options) {
+  const double rad = options.placement_std_deg * kDegToRad;
+  return rad * rad;
+}
+
+// Why σ_p cannot be estimated from these steps, or nothing when it can.
+std::optional<std::string> why_placement_not_estimated(
+    const std::vector<const FitObservation*>& obs, const FitOptions& options) {
+  if (!options.estimate_placement) return "the fit was told to use the plan's figure";
+  if (std::none_of(obs.begin(), obs.end(),
+                   [](const FitObservation* o) { return o->rate_about_up_dps != 0; }))
+    return "no fitted step turns, so none feels it";
+  const int dof = 3 * static_cast<int>(obs.size()) - width(options) - 1;
+  if (dof < options.min_placement_dof)
+    return std::to_string(std::max(dof, 0)) +
+           " degrees of freedom would remain to estimate it from (it needs " +
+           std::to_string(options.min_placement_dof) + ")";
+  return std::nullopt;
 }
 
 struct LinearSolution {
-  Eigen::Matrix3d m;
-  Eigen::Vector3d b;
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
   Eigen::Vector3d b1 = Eigen::Vector3d::Zero();  // bias per °C, when modelled
-  Eigen::MatrixXd beta_covariance;
-  std::vector<Eigen::Matrix3d> whiteners;  // the Σ⁻½ this solution minimises χ² under
+  VarianceFit vc;
 };
 
-// Generalised least squares on whitened rows: exact, by column-pivoting QR.
-LinearSolution solve_gls(const std::vector<const FitObservation*>& obs,
-                         const std::vector<Eigen::Matrix3d>& whiteners, const FitOptions& options) {
-  const auto rows = static_cast<Eigen::Index>(3 * obs.size());
-  Eigen::MatrixXd a(rows, width(options));
-  Eigen::VectorXd y(rows);
-  for (size_t i = 0; i < obs.size(); ++i) {
-    a.middleRows<3>(3 * i) = whiteners[i] * regressor(*obs[i], options);
-    y.segment<3>(3 * i) = whiteners[i] * obs[i]->mean_dps;
-  }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::VectorXd beta = qr.solve(y);
+// Generalised least squares with σ_p estimated (or given), Σ evaluated at each solution's M
+// until M stops moving: Σ depends on M only through its small rate terms, so three or four
+// passes reach round-off.
+LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const FitOptions& options,
+                          bool estimate, double lambda_start) {
   LinearSolution s;
-  for (int r = 0; r < 3; ++r) s.m.row(r) = beta.segment<3>(3 * r).transpose();
-  s.b = beta.segment<3>(9);
-  if (options.temperature_reference_c) s.b1 = beta.segment<3>(12);
-  s.beta_covariance = (a.transpose() * a).inverse();
-  s.whiteners = whiteners;
+  double lambda = lambda_start;
+  for (int pass = 0; pass < 8; ++pass) {
+    const auto blocks = blocks_at(obs, s.m, options);
+    s.vc = estimate ? fit_variance_component(blocks, lambda) : solve_gls_at(blocks, lambda);
+    if (!s.vc.ok) return s;
+    lambda = s.vc.lambda;
+    const int q = width(options) / 3;
+    Eigen::Matrix3d m;
+    for (int r = 0; r < 3; ++r) {
+      m.row(r) = s.vc.beta.segment<3>(q * r).transpose();
+      s.b[r] = s.vc.beta[q * r + 3];
+      if (options.temperature_reference_c) s.b1[r] = s.vc.beta[q * r + 4];
+    }
+    const double moved = (m - s.m).cwiseAbs().maxCoeff();
+    s.m = m;
+    if (moved < 1e-14) break;
+  }
   return s;
 }
 
 Eigen::Matrix3d whitener_of(const Eigen::Matrix3d& cov) {
-  const Eigen::Matrix3d l = cov.llt().matrixL();
-  return l.inverse();
+  return cov.llt().matrixL().solve(Eigen::Matrix3d::Identity());
 }
 
-std::vector<Eigen::Matrix3d> whiteners_at(const std::vector<const FitObservation*>& obs,
-                                          const Eigen::Matrix3d& m, const FitOptions& options) {
-  std::vector<Eigen::Matrix3d> w;
-  w.reserve(obs.size());
-  for (const auto* o : obs) w.push_back(whitener_of(observation_covariance(*o, m, options)));
-  return w;
-}
-
-// The closed form: Σ depends on M only through the small rate terms, so two passes suffice;
-// the second pass's Σ (at the first pass's M) is the one the whole fit then uses.
-LinearSolution linear_fit(const std::vector<const FitObservation*>& obs,
-                          const FitOptions& options) {
-  LinearSolution s =
-      solve_gls(obs, whiteners_at(obs, Eigen::Matrix3d::Identity(), options), options);
-  return solve_gls(obs, whiteners_at(obs, s.m, options), options);
+// (AᵀA)⁻¹ from the column-pivoting QR factor of A.
+Eigen::MatrixXd inverse_normal_matrix(const Eigen::MatrixXd& a) {
+  const Eigen::Index p = a.cols();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  const Eigen::MatrixXd r_inv =
+      qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(
+          Eigen::MatrixXd::Identity(p, p));
+  const auto& perm = qr.colsPermutation();
+  return perm * (r_inv * r_inv.transpose()) * perm.transpose();
 }
 
 std::vector<Eigen::Vector3d> true_rates(const std::vector<const FitObservation*>& obs) {
@@ -188,7 +228,8 @@ bool identifiable_with_dof(const std::vector<const FitObservation*>& obs,
   return hi - lo > 1e-6;
 }
 
-// Prediction for a left-out step from a fit of the others, and its standard errors.
+// Prediction for a left-out step from a fit of the others (σ_p re-estimated from them), and
+// its standard errors: the step's own noise plus the prediction's.
 struct Prediction {
   Eigen::Vector3d residual;
   Eigen::Vector3d z;
@@ -196,14 +237,17 @@ struct Prediction {
 
 Prediction predict_left_out(const FitObservation& left_out,
                             const std::vector<const FitObservation*>& others,
-                            const Eigen::Matrix3d& m_full, const FitOptions& options) {
-  const LinearSolution s = solve_gls(others, whiteners_at(others, m_full, options), options);
-  const Eigen::MatrixXd x = regressor(left_out, options);
+                            const Eigen::Matrix3d& m_full, const FitOptions& options,
+                            double lambda_start) {
+  const auto blocks = blocks_at(others, m_full, options);
+  const VarianceFit vc = why_placement_not_estimated(others, options)
+                             ? solve_gls_at(blocks, prior_lambda(options))
+                             : fit_variance_component(blocks, lambda_start);
+  const VarianceBlock b = block_of(left_out, m_full, options);
   Prediction p;
-  p.residual = left_out.mean_dps - s.m * left_out.true_rate_dps() - s.b -
-               s.b1 * temperature_offset(left_out, options);
-  const Eigen::Matrix3d cov =
-      observation_covariance(left_out, m_full, options) + x * s.beta_covariance * x.transpose();
+  const Eigen::MatrixXd x = block_regressor(b);
+  p.residual = b.y - x * vc.beta;
+  const Eigen::Matrix3d cov = covariance_of(b, vc.lambda) + x * vc.beta_cov * x.transpose();
   p.z = p.residual.cwiseQuotient(cov.diagonal().cwiseSqrt());
   return p;
 }
@@ -216,26 +260,33 @@ std::vector<const FitObservation*> without(const std::vector<const FitObservatio
   return rest;
 }
 
+struct Suspect {
+  std::string step_id;
+  double z;
+};
+
 // Worst leave-one-out step first, removed, then the next among the rest: a single bad step
 // distorts every fit it is in, so judging all steps against fits that contain it would flag
 // good steps too.
-std::vector<std::string> find_suspects(std::vector<const FitObservation*> obs,
-                                       const Eigen::Matrix3d& m_full, const FitOptions& options) {
-  std::vector<std::string> suspects;
+std::vector<Suspect> find_suspects(std::vector<const FitObservation*> obs,
+                                   const Eigen::Matrix3d& m_full, const FitOptions& options,
+                                   double lambda_start) {
+  std::vector<Suspect> suspects;
   while (obs.size() > 1) {
     double worst = 0;
     size_t worst_index = obs.size();
     for (size_t i = 0; i < obs.size(); ++i) {
       const auto rest = without(obs, i);
       if (!identifiable_with_dof(rest, options)) continue;
-      const double z = predict_left_out(*obs[i], rest, m_full, options).z.cwiseAbs().maxCoeff();
+      const double z =
+          predict_left_out(*obs[i], rest, m_full, options, lambda_start).z.cwiseAbs().maxCoeff();
       if (z > worst) {
         worst = z;
         worst_index = i;
       }
     }
     if (worst_index == obs.size() || worst <= options.suspect_sigma) break;
-    suspects.push_back(obs[worst_index]->step_id);
+    suspects.push_back({obs[worst_index]->step_id, worst});
     obs = without(obs, worst_index);
   }
   return suspects;
@@ -246,6 +297,71 @@ double rms(const std::vector<Eigen::Vector3d>& residuals) {
   double sum = 0;
   for (const auto& r : residuals) sum += r.squaredNorm();
   return std::sqrt(sum / (3.0 * static_cast<double>(residuals.size())));
+}
+
+std::string fixed(double x, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << x;
+  return s.str();
+}
+
+std::string general(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+// The verdict: not trustworthy when anything condemns the fit, not checked when nothing
+// could, trustworthy otherwise.
+Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_suspects,
+                       const std::vector<std::string>& chi2_suspects, size_t fitted,
+                       const FitOptions& options) {
+  std::vector<std::string> condemn, unchecked;
+  if (report.termination == FitTermination::kMaxEvaluations)
+    condemn.push_back("NLopt stopped at its evaluation limit (" +
+                      std::to_string(report.evaluations) + ") before converging");
+  for (const std::string& id : options.failed_steps)
+    condemn.push_back("step " + id + " failed its live checks and was left out of the fit");
+  if (report.p_value && *report.p_value < options.p_value_min)
+    condemn.push_back("chi2 " + fixed(report.chi2, 2) + " on " + std::to_string(report.dof) +
+                      " dof, p-value " + general(*report.p_value) + " below p_value_min " +
+                      general(options.p_value_min) +
+                      ": the residuals are larger than the noise explains");
+  for (const Suspect& s : loo_suspects)
+    condemn.push_back("step " + s.step_id + ": its leave-one-out residual is " + fixed(s.z, 1) +
+                      " standard errors (suspect_sigma " + general(options.suspect_sigma) + ")");
+  for (const std::string& id : chi2_suspects)
+    condemn.push_back("step " + id + " carries more than half of a failing chi2");
+  if (report.dof <= 0)
+    unchecked.push_back(std::to_string(fitted) + " fitted steps give " +
+                        std::to_string(3 * fitted) + " equations for " +
+                        std::to_string(3 * fitted - report.dof) +
+                        " unknowns: no degree of freedom is left to check the fit (add steps)");
+  else if (!report.loo_rms_dps)
+    unchecked.push_back(
+        "no step can be left out with the rest still determining every parameter: "
+        "leave-one-out cannot check the fit (add steps)");
+
+  Verdict v;
+  v.status = !condemn.empty()     ? VerdictStatus::kNotTrustworthy
+             : !unchecked.empty() ? VerdictStatus::kNotChecked
+                                  : VerdictStatus::kTrustworthy;
+  v.accepted = v.status == VerdictStatus::kTrustworthy ||
+               (v.status == VerdictStatus::kNotChecked && options.accept_unchecked);
+  v.reasons = condemn;
+  v.reasons.insert(v.reasons.end(), unchecked.begin(), unchecked.end());
+  if (report.p_value && *report.p_value > options.p_value_max)
+    v.warnings.push_back("p-value " + general(*report.p_value) + " above p_value_max " +
+                         general(options.p_value_max) +
+                         ": the residuals are smaller than the stated noise explains (the "
+                         "capture noise is over-stated)");
+  if (!report.placement.estimated && !report.placement.note.empty())
+    v.warnings.push_back("placement error: the plan's " + general(report.placement.prior_deg) +
+                         " deg was used, not estimated: " + report.placement.note);
+  return v;
 }
 
 }  // namespace
@@ -278,21 +394,37 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   FitReport report;
   report.method = options.method;
   report.loss = options.loss;
-  const LinearSolution linear = linear_fit(fitted, options);
+  const std::optional<std::string> not_estimated = why_placement_not_estimated(fitted, options);
+  const LinearSolution linear = linear_fit(fitted, options, !not_estimated, prior_lambda(options));
+  if (!linear.vc.ok)
+    return bad_input("the steps' covariances are singular: a step has no capture noise");
+  const double lambda = linear.vc.lambda;
+  report.placement.prior_deg = options.placement_std_deg;
+  report.placement.estimated = !not_estimated;
+  report.placement.std_deg = std::sqrt(lambda) / kDegToRad;
+  if (not_estimated) {
+    report.placement.note = *not_estimated;
+  } else {
+    // λ ± its standard error mapped to σ_p: the delta method away from 0, finite at 0.
+    const double sd = linear.vc.lambda_std;
+    report.placement.std_std_deg =
+        0.5 * (std::sqrt(lambda + sd) - std::sqrt(std::max(0.0, lambda - sd))) / kDegToRad;
+  }
+
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
   report.message = "closed-form generalised least squares";
-  const std::vector<Eigen::Matrix3d>& whiteners = linear.whiteners;
   // The model's prediction for an observation, with the temperature term when there is one.
   auto predict = [&](const CalibrationParams& p, const FitObservation& o) -> Eigen::Vector3d {
     return apply_model(p, o.true_rate_dps()) + linear.b1 * temperature_offset(o, options);
   };
 
   if (options.method == FitMethod::kNlopt) {
+    const auto blocks = blocks_at(fitted, linear.m, options);
     std::vector<detail::WhitenedObservation> wobs;
     for (size_t i = 0; i < fitted.size(); ++i)
       wobs.push_back({fitted[i]->true_rate_dps(),
                       fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options),
-                      whiteners[i]});
+                      whitener_of(covariance_of(blocks[i], lambda))});
     const ParamVector start = options.nlopt_seed_identity
                                   ? CalibrationParams::identity().to_vector()
                                   : params.to_vector();
@@ -308,9 +440,14 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.sensitivity = sensitivity_matrix(params);
   report.correction = correction_matrix(params);
 
-  // Residuals, χ², and the Gauss–Newton covariance in θ (robust weights for Huber).
+  // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
+  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options);
   const int n_params = width(options);
-  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n_params, n_params);
+  const auto rows = static_cast<Eigen::Index>(3 * fitted.size());
+  Eigen::MatrixXd whitened_j(rows, n_params);
+  Eigen::VectorXd whitened_r(rows);
+  // H = Σ JᵀWBWJ and G = Σ JᵀWBWBWJ: how the solution moves with σ_p² (below).
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n_params, n_params), g = h;
   std::vector<Eigen::Vector3d> fit_residuals;
   for (size_t i = 0; i < fitted.size(); ++i) {
     const FitObservation& o = *fitted[i];
@@ -318,30 +455,71 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     sr.step_id = o.step_id;
     sr.role = o.role;
     sr.residual_dps = o.mean_dps - predict(params, o);
-    sr.sigma_dps = observation_covariance(o, report.sensitivity, options).diagonal().cwiseSqrt();
-    const Eigen::Vector3d z = whiteners[i] * sr.residual_dps;
+    const Eigen::Matrix3d cov = covariance_of(blocks[i], lambda);
+    sr.sigma_dps = cov.diagonal().cwiseSqrt();
+    const Eigen::Matrix3d w = whitener_of(cov);
+    const Eigen::Vector3d z = w * sr.residual_dps;
     sr.chi2 = z.squaredNorm();
     report.chi2 += sr.chi2;
     Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, n_params);
     j.leftCols<kParamCount>() = prediction_jacobian(params, o.true_rate_dps());
     if (options.temperature_reference_c)
       j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(o, options);
-    const Eigen::MatrixXd jw = whiteners[i] * j;
-    info += jw.transpose() *
-            detail::loss_weights(z, options.loss, options.huber_delta).asDiagonal() * jw;
+    const auto at = static_cast<Eigen::Index>(3 * i);
+    whitened_j.middleRows<3>(at) = w * j;
+    const Eigen::Matrix3d w_full = w.transpose() * w;  // Σ_i⁻¹
+    const Eigen::Matrix3d wbw = w_full * blocks[i].b * w_full;
+    h += j.transpose() * wbw * j;
+    g += j.transpose() * (wbw * blocks[i].b * w_full) * j;
+    whitened_r.segment<3>(at) = z;
     fit_residuals.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }
-  report.dof = static_cast<int>(3 * fitted.size()) - n_params;
+  report.dof = static_cast<int>(rows) - n_params - (report.placement.estimated ? 1 : 0);
   report.rms_dps = rms(fit_residuals);
   if (report.dof > 0) {
-    report.p_value = chi_square_p_value(report.chi2, report.dof);
+    if (report.placement.estimated) {
+      VarianceFit at_final = linear.vc;
+      at_final.lambda = lambda;
+      at_final.chi2 = report.chi2;
+      report.p_value = variance_component_p_value(blocks, at_final, options.p_value_draws);
+    } else {
+      report.p_value = chi_square_p_value(report.chi2, report.dof);
+    }
     double sum2 = 0;
     for (const auto& r : fit_residuals) sum2 += r.squaredNorm();
     report.sigma_dps = std::sqrt(sum2 / report.dof);
-    report.covariance_scale = std::max(1.0, report.chi2 / report.dof);
   }
-  const Eigen::MatrixXd covariance = info.inverse() * report.covariance_scale;
+
+  Eigen::MatrixXd covariance;
+  if (options.loss == FitLoss::kHuber) {
+    // The sandwich: H = Jᵀψ′J (the curvature the Huber loss has) and Jᵀψ²J (the spread its
+    // bounded score has), with the small-sample factor N/(N − p).
+    Eigen::VectorXd psi(rows), psi_prime(rows);
+    for (Eigen::Index r = 0; r < rows; ++r) {
+      const double z = whitened_r[r];
+      psi[r] = std::clamp(z, -options.huber_delta, options.huber_delta);
+      psi_prime[r] = std::abs(z) <= options.huber_delta ? 1.0 : 0.0;
+    }
+    const Eigen::MatrixXd h_inv =
+        inverse_normal_matrix(psi_prime.cwiseSqrt().asDiagonal() * whitened_j);
+    const Eigen::MatrixXd jp = psi.asDiagonal() * whitened_j;
+    const double small_sample = static_cast<double>(rows) / std::max<double>(1, rows - n_params);
+    covariance = small_sample * h_inv * (jp.transpose() * jp) * h_inv;
+  } else {
+    covariance = inverse_normal_matrix(whitened_j);
+  }
+  // How each variance moves with λ, for the intervals' degrees of freedom: ∂F⁻¹/∂λ = F⁻¹HF⁻¹.
+  Eigen::VectorXd dvar_dlambda = Eigen::VectorXd::Zero(n_params);
+  if (report.placement.estimated) {
+    // σ_p² is estimated, not known: the solution moves with it by ∂θ/∂λ = −F⁻¹JᵀWBPy, which
+    // adds var(λ)·F⁻¹(G − H·F⁻¹·H)F⁻¹ to the covariance (Kackar and Harville's correction; F⁻¹
+    // the L2 covariance). Without it the intervals of a crooked fixture are too narrow.
+    const Eigen::MatrixXd f_inv = inverse_normal_matrix(whitened_j);
+    const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
+    covariance += var_lambda * f_inv * (g - h * f_inv * h) * f_inv;
+    dvar_dlambda = (f_inv * h * f_inv).diagonal();
+  }
   report.covariance = covariance.topLeftCorner<kParamCount, kParamCount>();
   if (options.temperature_reference_c) {
     report.temperature =
@@ -351,42 +529,70 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
   report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
   report.std = report.covariance.diagonal().cwiseSqrt();
+  // The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
+  // ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
+  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
+  for (int k = 0; k < kParamCount; ++k) {
+    const double var = report.covariance(k, k);
+    const double var_of_var = dvar_dlambda[k] * dvar_dlambda[k] * var_lambda;
+    report.interval_dof[k] =
+        var_of_var > 0 ? std::min(kKnownDof, 2 * var * var / var_of_var) : kKnownDof;
+    report.ci95[k] =
+        (report.interval_dof[k] >= kKnownDof ? kNormal975
+                                             : student_t_quantile(0.975, report.interval_dof[k])) *
+        report.std[k];
+  }
 
   // Leave-one-out predictions of every fitted step that the others can still determine.
   std::vector<Eigen::Vector3d> loo;
   for (size_t i = 0; i < fitted.size(); ++i) {
     const auto rest = without(fitted, i);
     if (!identifiable_with_dof(rest, options)) continue;
-    const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options);
+    const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options, lambda);
     report.steps[i].loo_residual_dps = p.residual;
     report.steps[i].loo_z = p.z;
     loo.push_back(p.residual);
   }
   if (!loo.empty()) report.loo_rms_dps = rms(loo);
-  report.suspect_steps = find_suspects(fitted, report.sensitivity, options);
+  const std::vector<Suspect> loo_suspects =
+      find_suspects(fitted, report.sensitivity, options, lambda);
+  for (const Suspect& s : loo_suspects) report.suspect_steps.push_back(s.step_id);
   // A step that carries most of a failing χ² is suspect too, even when its neighbours mask it.
+  std::vector<std::string> chi2_suspects;
   if (report.p_value && *report.p_value < options.p_value_min) {
     for (const StepResidual& sr : report.steps)
       if (sr.chi2 > 0.5 * report.chi2 &&
           std::find(report.suspect_steps.begin(), report.suspect_steps.end(), sr.step_id) ==
-              report.suspect_steps.end())
+              report.suspect_steps.end()) {
         report.suspect_steps.push_back(sr.step_id);
+        chi2_suspects.push_back(sr.step_id);
+      }
   }
 
-  // Held-out validation: the honest error of the calibration on data it never saw.
+  // Held-out validation: the honest error of the calibration on data it never saw, judged
+  // against the step's own noise plus the calibration's uncertainty at its rate.
   std::vector<Eigen::Vector3d> validation;
   for (const auto* o : validated) {
     StepResidual sr;
     sr.step_id = o->step_id;
     sr.role = o->role;
     sr.residual_dps = o->mean_dps - predict(params, *o);
-    const Eigen::Matrix3d cov = observation_covariance(*o, report.sensitivity, options);
+    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, n_params);
+    j.leftCols<kParamCount>() = prediction_jacobian(params, o->true_rate_dps());
+    if (options.temperature_reference_c)
+      j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(*o, options);
+    const Eigen::Matrix3d cov = covariance_of(block_of(*o, report.sensitivity, options), lambda) +
+                                j * covariance * j.transpose();
     sr.sigma_dps = cov.diagonal().cwiseSqrt();
     sr.chi2 = (whitener_of(cov) * sr.residual_dps).squaredNorm();
+    sr.validation_z = sr.residual_dps.cwiseQuotient(sr.sigma_dps);
     validation.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }
   if (!validation.empty()) report.validation_rms_dps = rms(validation);
+
+  for (const std::string& id : options.failed_steps) report.suspect_steps.push_back(id);
+  report.verdict = decide_verdict(report, loo_suspects, chi2_suspects, fitted.size(), options);
   return report;
 }
 

@@ -60,6 +60,8 @@ FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& st
   FitOptions o;
   o.placement_std_deg = plan.turntable.placement_std_deg;
   o.p_value_min = plan.fit.p_value_min;
+  o.p_value_max = plan.fit.p_value_max;
+  o.accept_unchecked = plan.fit.accept_unchecked;
   o.suspect_sigma = plan.fit.suspect_sigma;
   for (const auto& s : steps)
     if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&
@@ -71,6 +73,7 @@ FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& st
   bool all = true;
   for (const auto& s : steps) {
     if (s.step->role == StepRole::kValidate) continue;
+    if (s.step->role == StepRole::kStatic && !plan.fit.use_static) continue;  // not fitted
     if (!s.capture.temp_mean_c) {
       all = false;
       break;

@@ -35,7 +35,8 @@ std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& s
                                               bool use_static = true);
 
 // The plan's fit settings, with the shared rate uncertainty of the references the steps use,
-// and a temperature term for the bias when the steps' temperatures span fit.temp_range_c.
+// and a temperature term for the bias when the fitted steps' temperatures span fit.temp_range_c
+// (static steps count only when they are fitted: fit.use_static).
 FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& steps);
 
 }  // namespace gyrocal

@@ -78,6 +78,8 @@ Status validate_plan(const Plan& plan) {
     return fail("turntable placement_std_deg must be >= 0");
   if (!(plan.fit.p_value_min >= 0 && plan.fit.p_value_min < 1))
     return fail("fit p_value_min must be in [0, 1)");
+  if (!(plan.fit.p_value_max > plan.fit.p_value_min && plan.fit.p_value_max <= 1))
+    return fail("fit p_value_max must be above p_value_min and at most 1");
   if (!(plan.fit.suspect_sigma > 0)) return fail("fit suspect_sigma must be > 0");
   if (plan.steps.empty()) return fail("the plan has no steps");
   std::set<std::string> ids;

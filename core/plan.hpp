@@ -44,14 +44,22 @@ struct Turntable {
   double rpm_std_pct = 0.5;
   // How well a face sits on the platter and a wedge holds its angle, one standard deviation
   // per step. It makes the expected rate uncertain perpendicular to u.
+  // The fit estimates it from the residuals (REML); this is the prior it uses when too few
+  // degrees of freedom remain to estimate it, and the fixture's expected figure for planning.
   double placement_std_deg = 0.1;
 };
 
 struct FitThresholds {
   double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
+  double p_value_max = 0.999;  // higher: a warning, the noise is over-stated
+  // A fit that nothing can check (no degree of freedom left, no step that can be left out)
+  // is "not checked"; true accepts it (exit 0) instead of failing the run (exit 3).
+  bool accept_unchecked = false;
   double suspect_sigma = 4.0;  // leave-one-out residual, in its standard errors
   double temp_range_c = 2.0;   // steps spanning this many °C: fit b(T) = b0 + b1·(T − T0)
-  bool use_static = true;      // static steps' means enter the fit as zero-rate bias measurements
+  // Static steps' means enter the fit as zero-rate bias measurements (and, when their
+  // temperatures differ, in the bias's temperature model); false leaves them out of both.
+  bool use_static = true;
 };
 
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`

@@ -15,6 +15,21 @@ enum class ErrorCode {
   kDevice,        // a source failed while capturing (exit 1)
 };
 
+// The error's name in JSON and messages: bad_input, unidentified, io, device.
+inline const char* to_string(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::kBadInput:
+      return "bad_input";
+    case ErrorCode::kUnidentified:
+      return "unidentified";
+    case ErrorCode::kIo:
+      return "io";
+    case ErrorCode::kDevice:
+      return "device";
+  }
+  return "unknown";
+}
+
 struct Error {
   ErrorCode code = ErrorCode::kBadInput;
   std::string message;

@@ -65,6 +65,14 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   s += fmt::format(" * Residual: sigma {} (dof {}), chi2 {}, p-value {}\n",
                    optional_figure(residual, "sigma_dps", "deg/s"), residual.value("dof", 0),
                    optional_figure(residual, "chi2", ""), optional_figure(residual, "p_value", ""));
+  s += fmt::format(" * Placement error {} +- {} per direction ({})\n",
+                   optional_figure(residual, "placement_std_deg", "deg"),
+                   optional_figure(residual, "placement_std_deg_std", "deg"),
+                   residual.value("placement_estimated", false) ? "estimated from the residuals"
+                                                                : "the plan's prior");
+  const nlohmann::json verdict = j.value("verdict", nlohmann::json::object());
+  s += fmt::format(" * Verdict: {}\n",
+                   sanitize_for_comment(verdict.value("status", std::string("unknown"))));
   s += fmt::format(" * Leave-one-out RMS {}, held-out validation RMS {}\n",
                    optional_figure(j, "loo_rms_dps", "deg/s"),
                    optional_figure(j, "validation_rms_dps", "deg/s"));

@@ -28,42 +28,20 @@ json params_block(const ParamVector& theta) {
           {"alpha_rad", alpha_json(theta)},
           {"bias_dps", vec(theta.segment<3>(9))}};
 }
-}  // namespace
 
-json fit_to_json(const FitReport& report, const SessionData& session, bool trustworthy) {
-  const ParamVector theta = report.params.to_vector();
-  json j = params_block(theta);
-  j["sensitivity_matrix"] = mat(report.sensitivity);
-  j["correction_matrix"] = mat(report.correction);
-  j["std"] = params_block(report.std);
-  json cov = json::array();
-  for (int r = 0; r < kParamCount; ++r) {
-    json row = json::array();
-    for (int c = 0; c < kParamCount; ++c) row.push_back(report.covariance(r, c));
-    cov.push_back(row);
-  }
-  j["covariance"] = cov;
-  j["residual"] = {{"rms_dps", report.rms_dps},
-                   {"sigma_dps", report.sigma_dps},
-                   {"chi2", report.chi2},
-                   {"dof", report.dof},
-                   {"p_value", optional_number(report.p_value)},
-                   {"covariance_scale", report.covariance_scale}};
-  j["loo_rms_dps"] = optional_number(report.loo_rms_dps);
-  j["validation_rms_dps"] = optional_number(report.validation_rms_dps);
-  j["suspect_steps"] = report.suspect_steps;
-  j["temperature"] =
-      report.temperature
-          ? json{{"reference_c", report.temperature->reference_c},
-                 {"bias_slope_dps_per_c", vec(report.temperature->slope_dps_per_c)},
-                 {"bias_slope_std_dps_per_c", vec(report.temperature->slope_std_dps_per_c)}}
-          : json(nullptr);
-  j["trustworthy"] = trustworthy;
-  j["method"] = to_string(report.method);
-  j["loss"] = to_string(report.loss);
-  j["message"] = report.message;
-  j["plan"] = session.plan.name;
-  j["source"] = session.source_spec;
+json verdict_json(const Verdict& v) {
+  return {{"status", to_string(v.status)},
+          {"accepted", v.accepted},
+          {"reasons", v.reasons},
+          {"warnings", v.warnings}};
+}
+
+json optional_vec(const std::optional<Eigen::Vector3d>& v) {
+  return v ? vec(*v) : json(nullptr);
+}
+
+// Every plan step with what was captured, and its residuals when `report` has them.
+json steps_json(const SessionData& session, const FitReport* report) {
   json steps = json::array();
   for (const StepRecord& s : session.steps) {
     const Step* step = session.plan.find_step(s.id);
@@ -76,17 +54,83 @@ json fit_to_json(const FitReport& report, const SessionData& session, bool trust
       e["n"] = s.capture.n;
       if (s.checks) e["checks"] = to_json(*s.checks);
     }
-    for (const StepResidual& r : report.steps) {
-      if (r.step_id != s.id) continue;
-      e["residual_dps"] = vec(r.residual_dps);
-      e["sigma_dps"] = vec(r.sigma_dps);
-      e["chi2"] = r.chi2;
-      e["loo_residual_dps"] = r.loo_residual_dps ? vec(*r.loo_residual_dps) : json(nullptr);
-      e["loo_z"] = r.loo_z ? vec(*r.loo_z) : json(nullptr);
-    }
+    if (report)
+      for (const StepResidual& r : report->steps) {
+        if (r.step_id != s.id) continue;
+        e["residual_dps"] = vec(r.residual_dps);
+        e["sigma_dps"] = vec(r.sigma_dps);
+        e["chi2"] = r.chi2;
+        e["loo_residual_dps"] = optional_vec(r.loo_residual_dps);
+        e["loo_z"] = optional_vec(r.loo_z);
+        e["validation_z"] = optional_vec(r.validation_z);
+      }
     steps.push_back(e);
   }
-  j["steps"] = steps;
+  return steps;
+}
+}  // namespace
+
+json fit_to_json(const FitReport& report, const SessionData& session) {
+  const ParamVector theta = report.params.to_vector();
+  json j = params_block(theta);
+  j["sensitivity_matrix"] = mat(report.sensitivity);
+  j["correction_matrix"] = mat(report.correction);
+  j["std"] = params_block(report.std);
+  j["ci95"] = params_block(report.ci95);
+  j["ci95_dof"] = params_block(report.interval_dof);
+  json cov = json::array();
+  for (int r = 0; r < kParamCount; ++r) {
+    json row = json::array();
+    for (int c = 0; c < kParamCount; ++c) row.push_back(report.covariance(r, c));
+    cov.push_back(row);
+  }
+  j["covariance"] = cov;
+  j["residual"] = {{"rms_dps", report.rms_dps},
+                   {"sigma_dps", report.sigma_dps},
+                   {"chi2", report.chi2},
+                   {"dof", report.dof},
+                   {"p_value", optional_number(report.p_value)},
+                   {"covariance_scale", 1.0},
+                   {"placement_std_deg", report.placement.std_deg},
+                   {"placement_std_deg_std", optional_number(report.placement.std_std_deg)},
+                   {"placement_estimated", report.placement.estimated},
+                   {"placement_prior_deg", report.placement.prior_deg}};
+  j["loo_rms_dps"] = optional_number(report.loo_rms_dps);
+  j["validation_rms_dps"] = optional_number(report.validation_rms_dps);
+  j["suspect_steps"] = report.suspect_steps;
+  j["temperature"] =
+      report.temperature
+          ? json{{"reference_c", report.temperature->reference_c},
+                 {"bias_slope_dps_per_c", vec(report.temperature->slope_dps_per_c)},
+                 {"bias_slope_std_dps_per_c", vec(report.temperature->slope_std_dps_per_c)}}
+          : json(nullptr);
+  j["trustworthy"] = report.verdict.status == VerdictStatus::kTrustworthy;
+  j["verdict"] = verdict_json(report.verdict);
+  j["method"] = to_string(report.method);
+  j["loss"] = to_string(report.loss);
+  j["message"] = report.message;
+  j["plan"] = session.plan.name;
+  j["source"] = session.source_spec;
+  j["steps"] = steps_json(session, &report);
+  j["error"] = nullptr;
+  return j;
+}
+
+json failure_to_json(const Error& error, const SessionData* session) {
+  json j;
+  for (const char* key :
+       {"gain", "alpha_rad", "bias_dps", "sensitivity_matrix", "correction_matrix", "std", "ci95",
+        "ci95_dof", "covariance", "residual", "loo_rms_dps", "validation_rms_dps", "temperature",
+        "trustworthy", "verdict", "method", "loss", "message"})
+    j[key] = nullptr;
+  j["suspect_steps"] = json::array();
+  j["plan"] = session ? json(session->plan.name) : json(nullptr);
+  j["source"] = session ? json(session->source_spec) : json(nullptr);
+  if (session)
+    for (const StepRecord& r : session->steps)
+      if (r.status == StepStatus::kFailed) j["suspect_steps"].push_back(r.id);
+  j["steps"] = session ? steps_json(*session, nullptr) : json::array();
+  j["error"] = {{"code", to_string(error.code)}, {"message", error.message}};
   return j;
 }
 

@@ -9,7 +9,11 @@
 
 namespace gyrocal {
 
-nlohmann::json fit_to_json(const FitReport& report, const SessionData& session, bool trustworthy);
+nlohmann::json fit_to_json(const FitReport& report, const SessionData& session);
+
+// The same document when nothing could be fitted: every fit field null, the steps as captured
+// (none without a session), and `error: {code, message}`. A script always gets one document.
+nlohmann::json failure_to_json(const Error& error, const SessionData* session);
 
 // Parameters back from that JSON (gain, alpha_rad, bias_dps, std), for exporters.
 struct ExportedFit {

@@ -156,15 +156,21 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   if (const toml::node* n = root.get("fit")) {
     const toml::table* t = n->as_table();
     if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
-    GYROCAL_TRY(only_keys(*t, {"p_value_min", "suspect_sigma", "temp_range_c", "use_static"},
+    GYROCAL_TRY(only_keys(*t,
+                          {"p_value_min", "p_value_max", "accept_unchecked", "suspect_sigma",
+                           "temp_range_c", "use_static"},
                           origin, "[fit]"));
     GYROCAL_TRY(read_number(*t, "temp_range_c", plan.fit.temp_range_c, origin));
-    if (const toml::node* u = t->get("use_static")) {
-      const auto b = u->value_exact<bool>();
-      if (!b) return bad_input(at(origin, *u) + "use_static must be true or false");
-      plan.fit.use_static = *b;
-    }
+    for (const auto& [key, field] :
+         {std::pair{"use_static", &FitThresholds::use_static},
+          std::pair{"accept_unchecked", &FitThresholds::accept_unchecked}})
+      if (const toml::node* u = t->get(key)) {
+        const auto b = u->value_exact<bool>();
+        if (!b) return bad_input(at(origin, *u) + key + " must be true or false");
+        plan.fit.*field = *b;
+      }
     GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
+    GYROCAL_TRY(read_number(*t, "p_value_max", plan.fit.p_value_max, origin));
     GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
   }
   if (const toml::node* n = root.get("checks")) {
@@ -225,10 +231,14 @@ std::string plan_to_toml(const Plan& plan) {
   s += commented(fmt::format("rpm_std_pct = {}", plan.turntable.rpm_std_pct),
                  "uncertainty of a nominal or operator rpm, percent");
   s += commented(fmt::format("placement_std_deg = {}", plan.turntable.placement_std_deg),
-                 "how well a face and wedge sit, one sigma");
+                 "prior of the placement error per direction, one sigma (estimated by the fit)");
   s += "\n[fit]\n";
   s += commented(fmt::format("p_value_min = {}", plan.fit.p_value_min),
                  "a chi-square p-value below this is not trustworthy");
+  s += commented(fmt::format("p_value_max = {}", plan.fit.p_value_max),
+                 "above this, a warning: the noise is over-stated");
+  s += commented(fmt::format("accept_unchecked = {}", plan.fit.accept_unchecked),
+                 "accept a fit that nothing can check (no degree of freedom left)");
   s += commented(fmt::format("suspect_sigma = {}", plan.fit.suspect_sigma),
                  "leave-one-out residual that makes a step suspect");
   s += commented(fmt::format("temp_range_c = {}", plan.fit.temp_range_c),

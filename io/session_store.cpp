@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "io/atomic_file.hpp"
+#include "io/json_text.hpp"
 #include "io/plan_file.hpp"
 
 namespace gyrocal {
@@ -226,13 +227,14 @@ Status SessionStore::save() {
   j["created_at"] = data_.created_at;
   j["updated_at"] = data_.updated_at;
   j["plan"] = {{"name", data_.plan.name}, {"toml", plan_to_toml(data_.plan)}};
-  j["source"] = data_.source_spec;
+  j["source"] = data_.source_spec;  // not UTF-8: shown with U+FFFD, kept exactly in hex
+  if (!is_utf8(data_.source_spec)) j["source_bytes_hex"] = to_hex(data_.source_spec);
   j["device"] = data_.device;
   j["operator_rpm"] = data_.operator_rpm ? json(*data_.operator_rpm) : json(nullptr);
   j["steps"] = json::array();
   for (const auto& s : data_.steps) j["steps"].push_back(to_json_step(s));
   j["fit"] = data_.fit;
-  return write_file_atomic(path_of("session.json"), j.dump(2) + "\n");
+  return write_file_atomic(path_of("session.json"), json_text(j));
 }
 
 Result<SessionStore> SessionStore::open(const std::string& dir) {
@@ -259,7 +261,9 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     auto plan = parse_plan(j.at("plan").at("toml").get<std::string>(), path + " (plan)");
     if (!plan) return plan.error();
     d.plan = *plan;
-    d.source_spec = j.at("source").get<std::string>();
+    d.source_spec = j.contains("source_bytes_hex")
+                        ? from_hex(j.at("source_bytes_hex").get<std::string>())
+                        : j.at("source").get<std::string>();
     d.device = j.value("device", json::object());
     if (j.contains("operator_rpm") && !j["operator_rpm"].is_null())
       d.operator_rpm = j["operator_rpm"].get<double>();

@@ -33,7 +33,7 @@ struct SimConfig {
   double ripple_dps = 0.4;                             // its amplitude on the platter rate
   double transient_s = 0, transient_pct = 5;           // the platter recovering after the placement
   double touch_at_s = -1, touch_s = 1, touch_pct = 2;  // fault: something touches the platter
-  double placement_deg = 0.1;                          // random error of each placement (one σ)
+  double placement_deg = 0.1;  // random tilt of each placement, one σ per direction across u
   bool accel = true, mag = true, temp = true;
   double accel_noise_g = 0.003;
   double mag_horizontal_ut = 22, mag_vertical_ut = -40;  // Earth's field, vertical down

@@ -12,12 +12,14 @@ namespace gyrocal {
 namespace {
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-// A small rotation of u by `angle_rad` about a random axis perpendicular to it.
-Eigen::Vector3d perturb(const Eigen::Vector3d& u, double angle_rad, double azimuth_rad) {
+// u tilted by the small angles (a1, a2) about two axes perpendicular to it and to each other:
+// with a1, a2 independent N(0, σ²) the tilt is σ per direction across u, as the fit models it.
+Eigen::Vector3d perturb(const Eigen::Vector3d& u, double a1_rad, double a2_rad) {
   Eigen::Vector3d any = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d e1 = u.cross(any).normalized();
-  const Eigen::Vector3d axis = std::cos(azimuth_rad) * e1 + std::sin(azimuth_rad) * u.cross(e1);
-  return Eigen::AngleAxisd(angle_rad, axis) * u;
+  const Eigen::Vector3d rotation = a1_rad * e1 + a2_rad * u.cross(e1);
+  const double angle = rotation.norm();
+  return angle > 0 ? Eigen::AngleAxisd(angle, rotation / angle) * u : u;
 }
 }  // namespace
 
@@ -41,9 +43,9 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   Step placed = step;
   if (const auto it = config_.tilt_fault_deg.find(step.id); it != config_.tilt_fault_deg.end())
     placed.tilt_deg = it->second;
-  const double placement_rad = config_.placement_deg * kDegToRad * rng_.normal();
-  up_true_ =
-      perturb(up_axis(placed), placement_rad, 2 * std::numbers::pi * rng_.uniform()).normalized();
+  const double placement_rad = config_.placement_deg * kDegToRad;
+  const double tilt1 = placement_rad * rng_.normal(), tilt2 = placement_rad * rng_.normal();
+  up_true_ = perturb(up_axis(placed), tilt1, tilt2).normalized();
 
   // R0 maps the sensor frame to the world with u → up; a random yaw about up.
   const Eigen::Matrix3d to_up =

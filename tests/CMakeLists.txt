@@ -6,7 +6,7 @@ set(GYROCAL_UNIT_TESTS
   test_axis_geometry
   test_capture_stats
   test_checks
-  test_chi_square
+  test_distributions
   test_csv
   test_fit
   test_model
@@ -15,6 +15,7 @@ set(GYROCAL_UNIT_TESTS
   test_session_store
   test_sim_source
   test_source_spec
+  test_uncertainty
 )
 foreach(name ${GYROCAL_UNIT_TESTS})
   add_executable(${name} ${name}.cpp)

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "core/allan.hpp"
-#include "core/chi_square.hpp"
+#include "core/distributions.hpp"
 #include "io/random.hpp"
 
 namespace gyrocal {

@@ -1,6 +1,7 @@
 // End to end: the real binary, on the simulated bench and on replayed files.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -89,9 +90,10 @@ TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
 TEST(Cli, FlippedPlanRecoversTheTruthAndPinsTheBias) {
   TempDir dir;
   for (int seed : {5, 6}) {
+    std::string session = "s";  // appended, not concatenated: GCC 12's -Wrestrict misfires
+    session += std::to_string(seed);
     const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --plan " +
-                           flipped_plan_file(dir) + " --session " +
-                           dir / ("s" + std::to_string(seed)) + " --json");
+                           flipped_plan_file(dir) + " --session " + dir / session + " --json");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json fit = json::parse(r.out);
     expect_truth_within_4_sigma(fit, "flipped seed " + std::to_string(seed));
@@ -188,10 +190,20 @@ TEST(Cli, ResumeKeepsThePlanAndSourceAndRedoRecaptures) {
   const auto again = gyrocal("run --session " + s + " --json");
   ASSERT_EQ(again.exit_code, 0);
   EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(again.out)));
+  // The redone step is captured again — a new raw file (a new inode, written and renamed) —
+  // and no other step is touched; the deterministic sim then gives the same θ.
+  auto inode = [&](const std::string& step) {
+    struct stat st {};
+    ::stat((s + "/steps/" + step + ".csv").c_str(), &st);
+    return st.st_ino;
+  };
+  const auto redone_before = inode("y-x-30"), kept_before = inode("x-z-0");
+  ASSERT_NE(redone_before, 0u);
   const auto redo = gyrocal("run --session " + s + " --redo y-x-30 --json");
   ASSERT_EQ(redo.exit_code, 0) << redo.err;
-  EXPECT_EQ(theta_of(json::parse(first.out)),
-            theta_of(json::parse(redo.out)));  // the sim is deterministic
+  EXPECT_NE(inode("y-x-30"), redone_before) << "y-x-30 was not captured again";
+  EXPECT_EQ(inode("x-z-0"), kept_before) << "a step not redone was rewritten";
+  EXPECT_EQ(theta_of(json::parse(first.out)), theta_of(json::parse(redo.out)));
 
   auto other_source = gyrocal("run --session " + s + " --source sim,seed=4");
   EXPECT_EQ(other_source.exit_code, 2);
@@ -393,13 +405,25 @@ TEST(Cli, ExportsJsonAndAHeaderThatCompiles) {
   EXPECT_EQ(theta_of(json::parse(j.out)), theta_of(json::parse(run.out)));
   const auto h = gyrocal("export --session " + dir / "s" + " --format header -o " + dir / "cal.h");
   ASSERT_EQ(h.exit_code, 0) << h.err;
+  // The exported header, compiled and run, applies the session's fit to a reading.
   testing::write_text(dir / "use.c",
-                      "#include \"cal.h\"\nint main(void) { float w[3] = {1, 2, 3}; "
-                      "gyrocal_apply(w, w); return w[0] > 0 ? 0 : 1; }\n");
+                      "#include <stdio.h>\n#include \"cal.h\"\nint main(void) {\n"
+                      "  float raw[3] = {-150.5f, 80.25f, 95.0f}, w[3];\n  gyrocal_apply(raw, w);\n"
+                      "  printf(\"%.9g %.9g %.9g\\n\", w[0], w[1], w[2]);\n  return 0;\n}\n");
   const auto cc =
       run_command(std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic " +
                   dir / "use.c" + " -o " + dir / "use");
-  EXPECT_EQ(cc.exit_code, 0) << cc.err;
+  ASSERT_EQ(cc.exit_code, 0) << cc.err;
+  const auto applied = run_command(dir / "use");
+  ASSERT_EQ(applied.exit_code, 0);
+  std::istringstream got_text(applied.out);
+  Eigen::Vector3d got;
+  got_text >> got[0] >> got[1] >> got[2];
+  const Eigen::Vector3d want =
+      calibrate(CalibrationParams::from_vector(theta_of(json::parse(j.out))),
+                Eigen::Vector3d(-150.5, 80.25, 95.0));
+  EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-4)
+      << got.transpose() << " vs " << want.transpose();
   const auto no_fit = gyrocal("export --session " + dir / "none");
   EXPECT_EQ(no_fit.exit_code, 2);
 }
@@ -545,7 +569,76 @@ TEST(CliStatic, UseStaticFalseLeavesTheStillStepOut) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json fit = json::parse(r.out);
   EXPECT_GT(fit["std"]["bias_dps"][0].get<double>(), 0.1);  // as without the still step
-  EXPECT_EQ(fit["residual"]["dof"], 15);
+  EXPECT_EQ(fit["residual"]["dof"], 3 * 9 - 12 - 1);        // σ_p estimated
+  EXPECT_TRUE(fit["temperature"].is_null());  // nor does it switch the temperature model on
+}
+
+// --json gives a script one document whatever happens: here every step fails its checks.
+TEST(CliJson, EveryStepFailedStillPrintsOneDocumentWithTheError) {
+  TempDir dir;
+  const auto r = gyrocal("run --source sim,truncate=1 --session " + dir / "s" + " --json");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  ASSERT_FALSE(r.out.empty());
+  const json j = json::parse(r.out);
+  EXPECT_TRUE(j["gain"].is_null());
+  EXPECT_TRUE(j["verdict"].is_null());
+  ASSERT_TRUE(j["error"].is_object());
+  EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
+  EXPECT_EQ(j["steps"].size(), 9u);
+  EXPECT_EQ(j["steps"][0]["status"], "failed");
+  EXPECT_EQ(j["steps"][0]["checks"]["resolution"]["status"], "fail");
+  EXPECT_EQ(j["suspect_steps"].size(), 9u);
+}
+
+TEST(CliJson, UnidentifiablePlanAndMissingSessionPrintTheErrorAsJson) {
+  TempDir dir;
+  Plan plan = default_plan();
+  plan.steps.resize(3);
+  testing::write_text(dir / "p.toml", plan_to_toml(plan));
+  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s --json");
+  EXPECT_EQ(r.exit_code, 2);
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["error"]["code"], "unidentified");
+  EXPECT_EQ(j["steps"].size(), 3u);
+  const auto f = gyrocal("fit --session " + dir / "nowhere --json");
+  EXPECT_EQ(f.exit_code, 2);
+  EXPECT_EQ(json::parse(f.out)["error"]["code"], "bad_input");
+}
+
+// Bytes from outside that are not UTF-8 — a Latin-1 directory name in the source spec and the
+// session — make valid JSON (replaced by U+FFFD), never an abort; later runs work too.
+TEST(CliJson, NonUtf8PathsGiveValidJson) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=2 --session " + dir / "a").exit_code, 0);
+  const std::string latin1 = dir / "medici\xf3n";
+  std::filesystem::rename(dir / "a/steps", latin1);
+  const std::string session = dir /
+                              "s\xe9"
+                              "ance";
+  for (int run = 0; run < 2; ++run) {
+    const auto r =
+        gyrocal("run --source 'replay:" + latin1 + "' --session '" + session + "' --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_NE(j["source"].get<std::string>().find("\xef\xbf\xbd"), std::string::npos);
+  }
+  EXPECT_NO_THROW(json::parse(testing::read_text(session + "/session.json")));
+}
+
+// A replayed file whose cut-off last line holds non-UTF-8 bytes: the note that quotes it is
+// valid JSON in the session and the output.
+TEST(CliJson, NonUtf8BytesInACutLineGiveValidJson) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=2 --session " + dir / "a").exit_code, 0);
+  const std::string file = dir / "a/steps/x-z-0.csv";
+  std::string text = testing::read_text(file);
+  text += "20.0\xff\xfe,1";  // unplugged mid-line, mid-character
+  testing::write_text(file, text);
+  const auto r =
+      gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NO_THROW(json::parse(r.out));
+  EXPECT_NO_THROW(json::parse(testing::read_text(dir / "b/session.json")));
 }
 
 }  // namespace

@@ -8,65 +8,18 @@
 #include "core/fit.hpp"
 #include "core/fit_nlopt.hpp"
 #include "core/geometry.hpp"
+#include "core/observations.hpp"
 #include "core/plan.hpp"
+#include "tests/fit_bench.hpp"
 
 namespace gyrocal {
 namespace {
 
-const CalibrationParams kTruth{{0.990, 0.967, 0.987},
-                               {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
-                               {0.0227, -0.0218, 0.0543}};
-
-struct Bench {
-  double sem_dps = 0.01;
-  double placement_deg = 0.0;
-  double rate_std_dps = 0.0;
-  unsigned seed = 1;
-};
-
-// Observations a perfect procedure would make of kTruth, with the stated errors drawn at random.
-std::vector<FitObservation> observe(const Plan& plan, const Bench& bench,
-                                    const CalibrationParams& truth = kTruth) {
-  std::mt19937_64 rng(bench.seed);
-  std::normal_distribution<double> normal;
-  std::vector<FitObservation> out;
-  for (const Step& step : plan.steps) {
-    FitObservation o;
-    o.step_id = step.id;
-    o.role = step.role;
-    o.up = up_axis(step);
-    o.rate_about_up_dps = nominal_rate_about_up_dps(plan, step);
-    o.rate_std_dps = step.role == StepRole::kStatic ? 0 : bench.rate_std_dps;
-    const double true_rate = o.rate_about_up_dps + o.rate_std_dps * normal(rng);
-    const Eigen::Vector3d axis =
-        o.up.cross(Eigen::Vector3d(normal(rng), normal(rng), normal(rng))).normalized();
-    const Eigen::Vector3d u_true =
-        Eigen::AngleAxisd(bench.placement_deg * std::numbers::pi / 180 * normal(rng), axis) * o.up;
-    o.sem_dps = Eigen::Vector3d::Constant(bench.sem_dps);
-    o.mean_dps = apply_model(truth, true_rate * u_true) +
-                 bench.sem_dps * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    out.push_back(o);
-  }
-  return out;
-}
-
-FitOptions options_for(const Bench& bench) {
-  FitOptions o;
-  o.placement_std_deg = bench.placement_deg;
-  return o;
-}
-
-// The default plan plus the same steps with the cube turned over: biases well determined.
-Plan flipped_plan() {
-  Plan plan = default_plan();
-  for (size_t i = 0, n = plan.steps.size(); i < n; ++i) {
-    Step s = plan.steps[i];
-    s.id = "flip-" + s.id;
-    s.principal.sign = -1;
-    plan.steps.push_back(s);
-  }
-  return plan;
-}
+using testing::Bench;
+using testing::flipped_plan;
+using testing::kTruth;
+using testing::observe;
+using testing::options_for;
 
 TEST(Fit, RecoversNoiseFreeTruthExactly) {
   Bench bench;
@@ -77,7 +30,9 @@ TEST(Fit, RecoversNoiseFreeTruthExactly) {
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_LT((report->params.to_vector() - kTruth.to_vector()).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT(report->rms_dps, 1e-9);
-  EXPECT_EQ(report->dof, 15);
+  EXPECT_EQ(report->dof, 3 * 9 - 12 - 1);  // one for σ_p, estimated
+  EXPECT_TRUE(report->placement.estimated);
+  EXPECT_LT(report->placement.std_deg, 1e-6);
 }
 
 TEST(Fit, ParametersLieWithinTheirReportedUncertainty) {
@@ -189,8 +144,10 @@ TEST(Fit, StaticStepsPinTheBias) {
   still.id = "still";
   still.role = StepRole::kStatic;
   with_static.steps.push_back(still);
-  const auto plain = fit_calibration(observe(default_plan(), {}));
-  const auto pinned = fit_calibration(observe(with_static, {}));
+  Bench bench;
+  bench.placement_deg = 0.1;  // tilts that the biases, turning one way only, cannot tell apart
+  const auto plain = fit_calibration(observe(default_plan(), bench));
+  const auto pinned = fit_calibration(observe(with_static, bench));
   ASSERT_TRUE(plain.ok() && pinned.ok());
   for (int i = 9; i < 12; ++i) EXPECT_LT(pinned->std[i], 0.2 * plain->std[i]) << kParamNames[i];
 }
@@ -202,7 +159,7 @@ TEST(Fit, ValidationStepsArePredictedNotFitted) {
   const auto report = fit_calibration(observe(plan, {}));
   ASSERT_TRUE(report.ok());
   ASSERT_TRUE(report->validation_rms_dps.has_value());
-  EXPECT_EQ(report->dof, 3 * 15 - 12);
+  EXPECT_EQ(report->dof, 3 * 15 - 12 - 1);
   EXPECT_GT(*report->validation_rms_dps, 0.003);
   EXPECT_LT(*report->validation_rms_dps, 0.05);
 }
@@ -219,7 +176,8 @@ TEST(Fit, NamesTheStepWithAWrongWedge) {
   ASSERT_TRUE(report.ok());
   ASSERT_EQ(report->suspect_steps.size(), 1u);
   EXPECT_EQ(report->suspect_steps[0], "y-x-45");
-  EXPECT_FALSE(report->trustworthy(0.001));
+  EXPECT_EQ(report->verdict.status, VerdictStatus::kNotTrustworthy);
+  EXPECT_FALSE(report->verdict.accepted);
 }
 
 TEST(Fit, CleanDataHasNoSuspects) {
@@ -270,6 +228,103 @@ TEST(Fit, OptionsAreValidated) {
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("nlopt"), std::string::npos);
   EXPECT_FALSE(fit_calibration(observe(default_plan(), {}), o).ok());
+}
+
+TEST(FitOptionsFor, UseStaticFalseKeepsStaticStepsOutOfTheTemperatureModel) {
+  // Rotating steps at 25 °C and a still record at 30 °C: with the still step fitted, the bias
+  // is modelled against temperature; left out, it must not switch that model on.
+  Plan plan = default_plan();
+  Step still = plan.steps[0];
+  still.id = "still";
+  still.role = StepRole::kStatic;
+  plan.steps.push_back(still);
+  std::vector<CapturedStep> steps;
+  for (const Step& step : plan.steps) {
+    CapturedStep c{&step, {}, {}};
+    c.capture.temp_mean_c = step.role == StepRole::kStatic ? 30.0 : 25.0;
+    steps.push_back(c);
+  }
+  EXPECT_TRUE(fit_options_for(plan, steps).temperature_reference_c.has_value());
+  plan.fit.use_static = false;
+  EXPECT_FALSE(fit_options_for(plan, steps).temperature_reference_c.has_value());
+}
+
+// Four steps (x, y, z up and a still one) determine all twelve parameters with nothing left:
+// the fit is "not checked" — not trustworthy, unless the plan accepts it.
+Plan four_step_plan() {
+  Plan plan = default_plan();
+  plan.steps = {plan.steps[0], plan.steps[3], plan.steps[6], plan.steps[0]};
+  plan.steps[3].id = "still";
+  plan.steps[3].role = StepRole::kStatic;
+  return plan;
+}
+
+TEST(Verdict, NoDegreeOfFreedomIsNotChecked) {
+  const auto report = fit_calibration(observe(four_step_plan(), {}));
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->dof, 0);
+  EXPECT_FALSE(report->p_value.has_value());
+  EXPECT_EQ(report->verdict.status, VerdictStatus::kNotChecked);
+  EXPECT_FALSE(report->verdict.accepted);
+  ASSERT_FALSE(report->verdict.reasons.empty());
+  EXPECT_NE(report->verdict.reasons[0].find("no degree of freedom"), std::string::npos);
+  EXPECT_FALSE(report->placement.estimated);  // too few dof: the prior, and a warning says so
+  ASSERT_FALSE(report->verdict.warnings.empty());
+  FitOptions accepting;
+  accepting.accept_unchecked = true;
+  const auto accepted = fit_calibration(observe(four_step_plan(), {}), accepting);
+  ASSERT_TRUE(accepted.ok());
+  EXPECT_EQ(accepted->verdict.status, VerdictStatus::kNotChecked);
+  EXPECT_TRUE(accepted->verdict.accepted);
+}
+
+TEST(Verdict, OverStatedNoiseWarnsButDoesNotCondemn) {
+  auto observations = observe(default_plan(), {});
+  for (auto& o : observations) o.sem_dps *= 20;  // the captures claim 20× their real noise
+  const auto report = fit_calibration(observations);
+  ASSERT_TRUE(report.ok());
+  ASSERT_TRUE(report->p_value.has_value());
+  EXPECT_GT(*report->p_value, 0.999);
+  EXPECT_EQ(report->verdict.status, VerdictStatus::kTrustworthy);
+  ASSERT_FALSE(report->verdict.warnings.empty());
+  EXPECT_NE(report->verdict.warnings[0].find("over-stated"), std::string::npos);
+}
+
+TEST(Verdict, UnderStatedNoiseIsNotTrustworthy) {
+  auto observations = observe(default_plan(), {});
+  for (auto& o : observations) o.sem_dps /= 10;  // along u nothing else explains the scatter
+  const auto report = fit_calibration(observations);
+  ASSERT_TRUE(report.ok());
+  EXPECT_LT(*report->p_value, 0.001);
+  EXPECT_EQ(report->verdict.status, VerdictStatus::kNotTrustworthy);
+  EXPECT_NE(report->verdict.reasons[0].find("p-value"), std::string::npos);
+}
+
+TEST(Verdict, FailedStepsAreNamedAndCondemn) {
+  FitOptions options;
+  options.failed_steps = {"x-z-45"};
+  const auto report = fit_calibration(observe(default_plan(), {}), options);
+  ASSERT_TRUE(report.ok());
+  EXPECT_EQ(report->verdict.status, VerdictStatus::kNotTrustworthy);
+  ASSERT_EQ(report->suspect_steps.size(), 1u);
+  EXPECT_EQ(report->suspect_steps[0], "x-z-45");
+  EXPECT_NE(report->verdict.reasons[0].find("x-z-45"), std::string::npos);
+}
+
+TEST(Verdict, SuspectStepsCondemnWithTheirZ) {
+  Bench bench;
+  bench.placement_deg = 0.1;
+  auto observations = observe(default_plan(), bench);
+  Step wrong = *default_plan().find_step("y-x-45");
+  wrong.tilt_deg = 40;
+  observations[5].mean_dps = apply_model(kTruth, -200.0 * up_axis(wrong));
+  const auto report = fit_calibration(observations, options_for(bench));
+  ASSERT_TRUE(report.ok());
+  bool named = false;
+  for (const auto& r : report->verdict.reasons)
+    named |=
+        r.find("y-x-45") != std::string::npos && r.find("standard errors") != std::string::npos;
+  EXPECT_TRUE(named);
 }
 
 }  // namespace
