@@ -196,17 +196,6 @@ Eigen::Matrix3d whitener_of(const Eigen::Matrix3d& cov) {
   return cov.llt().matrixL().solve(Eigen::Matrix3d::Identity());
 }
 
-// (AᵀA)⁻¹ from the column-pivoting QR factor of A.
-Eigen::MatrixXd inverse_normal_matrix(const Eigen::MatrixXd& a) {
-  const Eigen::Index p = a.cols();
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::MatrixXd r_inv =
-      qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(
-          Eigen::MatrixXd::Identity(p, p));
-  const auto& perm = qr.colsPermutation();
-  return perm * (r_inv * r_inv.transpose()) * perm.transpose();
-}
-
 std::vector<Eigen::Vector3d> true_rates(const std::vector<const FitObservation*>& obs) {
   std::vector<Eigen::Vector3d> w;
   for (const auto* o : obs) w.push_back(o->true_rate_dps());

@@ -140,7 +140,7 @@ std::pair<double, Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
   return {lambda, std::move(e)};
 }
 
-// (XᵀV⁻¹X)⁻¹ from the column-pivoting QR factor of the whitened rows L_i⁻¹·X_i.
+// (XᵀV⁻¹X)⁻¹ from the QR factor of the whitened rows L_i⁻¹·X_i.
 Eigen::MatrixXd beta_covariance(const std::vector<VarianceBlock>& blocks, double lambda) {
   const Eigen::Index p = 3 * blocks.front().z.size();
   Eigen::MatrixXd a(3 * static_cast<Eigen::Index>(blocks.size()), p);
@@ -149,12 +149,7 @@ Eigen::MatrixXd beta_covariance(const std::vector<VarianceBlock>& blocks, double
     a.middleRows<3>(3 * static_cast<Eigen::Index>(i)) =
         llt.matrixL().solve(block_regressor(blocks[i]));
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::MatrixXd r_inv =
-      qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(
-          Eigen::MatrixXd::Identity(p, p));
-  const auto& perm = qr.colsPermutation();
-  return perm * (r_inv * r_inv.transpose()) * perm.transpose();
+  return inverse_normal_matrix(a);
 }
 
 VarianceFit finish(const std::vector<VarianceBlock>& blocks, double lambda, const Evaluation& e) {
@@ -169,6 +164,16 @@ VarianceFit finish(const std::vector<VarianceBlock>& blocks, double lambda, cons
 }
 
 }  // namespace
+
+Eigen::MatrixXd inverse_normal_matrix(const Eigen::MatrixXd& a) {
+  const Eigen::Index p = a.cols();
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
+  const Eigen::MatrixXd r_inv =
+      qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>().solve(
+          Eigen::MatrixXd::Identity(p, p));
+  const auto& perm = qr.colsPermutation();
+  return perm * (r_inv * r_inv.transpose()) * perm.transpose();
+}
 
 Eigen::MatrixXd block_regressor(const VarianceBlock& block) {
   const Eigen::Index q = block.z.size();

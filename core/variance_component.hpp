@@ -51,6 +51,10 @@ struct VarianceFit {
   int iterations = 0;
 };
 
+// (AᵀA)⁻¹ from the column-pivoting QR factor of A (A = Q·R·Pᵀ: P·R⁻¹·R⁻ᵀ·Pᵀ), never from
+// an explicit inverse of the normal matrix, whose condition number is A's squared.
+Eigen::MatrixXd inverse_normal_matrix(const Eigen::MatrixXd& a);
+
 // X_i = I₃ ⊗ z_iᵀ, the block's 3 × 3q regressor.
 Eigen::MatrixXd block_regressor(const VarianceBlock& block);
 

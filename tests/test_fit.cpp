@@ -178,6 +178,11 @@ TEST(Fit, NamesTheStepWithAWrongWedge) {
   EXPECT_EQ(report->suspect_steps[0], "y-x-45");
   EXPECT_EQ(report->verdict.status, VerdictStatus::kNotTrustworthy);
   EXPECT_FALSE(report->verdict.accepted);
+  bool named = false;  // the reason names the step and its leave-one-out z
+  for (const auto& r : report->verdict.reasons)
+    named |=
+        r.find("y-x-45") != std::string::npos && r.find("standard errors") != std::string::npos;
+  EXPECT_TRUE(named);
 }
 
 TEST(Fit, CleanDataHasNoSuspects) {
@@ -309,22 +314,6 @@ TEST(Verdict, FailedStepsAreNamedAndCondemn) {
   ASSERT_EQ(report->suspect_steps.size(), 1u);
   EXPECT_EQ(report->suspect_steps[0], "x-z-45");
   EXPECT_NE(report->verdict.reasons[0].find("x-z-45"), std::string::npos);
-}
-
-TEST(Verdict, SuspectStepsCondemnWithTheirZ) {
-  Bench bench;
-  bench.placement_deg = 0.1;
-  auto observations = observe(default_plan(), bench);
-  Step wrong = *default_plan().find_step("y-x-45");
-  wrong.tilt_deg = 40;
-  observations[5].mean_dps = apply_model(kTruth, -200.0 * up_axis(wrong));
-  const auto report = fit_calibration(observations, options_for(bench));
-  ASSERT_TRUE(report.ok());
-  bool named = false;
-  for (const auto& r : report->verdict.reasons)
-    named |=
-        r.find("y-x-45") != std::string::npos && r.find("standard errors") != std::string::npos;
-  EXPECT_TRUE(named);
 }
 
 }  // namespace
