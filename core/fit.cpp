@@ -9,6 +9,7 @@
 #include "core/distributions.hpp"
 #include "core/fit_nlopt.hpp"
 #include "core/identifiability.hpp"
+#include "core/text.hpp"
 #include "core/variance_component.hpp"
 
 namespace gyrocal {
@@ -153,9 +154,8 @@ std::optional<std::string> why_placement_not_estimated(
     return "no fitted step turns, so none feels it";
   const int dof = 3 * static_cast<int>(obs.size()) - width(options) - 1;
   if (dof < options.min_placement_dof)
-    return std::to_string(std::max(dof, 0)) +
-           " degrees of freedom would remain to estimate it from (it needs " +
-           std::to_string(options.min_placement_dof) + ")";
+    return strf("%d degrees of freedom would remain to estimate it from (it needs %d)",
+                std::max(dof, 0), options.min_placement_dof);
   return std::nullopt;
 }
 
@@ -194,6 +194,16 @@ LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const F
 
 Eigen::Matrix3d whitener_of(const Eigen::Matrix3d& cov) {
   return cov.llt().matrixL().solve(Eigen::Matrix3d::Identity());
+}
+
+// ∂(prediction)/∂(θ[, b1]) for one step: prediction_jacobian plus the temperature columns.
+Eigen::MatrixXd full_jacobian(const CalibrationParams& p, const FitObservation& o,
+                              const FitOptions& options) {
+  Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, width(options));
+  j.leftCols<kParamCount>() = prediction_jacobian(p, o.true_rate_dps());
+  if (options.temperature_reference_c)
+    j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(o, options);
+  return j;
 }
 
 std::vector<Eigen::Vector3d> true_rates(const std::vector<const FitObservation*>& obs) {
@@ -256,21 +266,26 @@ struct Suspect {
 
 // Worst leave-one-out step first, removed, then the next among the rest: a single bad step
 // distorts every fit it is in, so judging all steps against fits that contain it would flag
-// good steps too.
+// good steps too. `first_round` holds each step's largest |z| left out of all the others (the
+// fit's own leave-one-out, computed once), or nothing where it cannot be left out.
 std::vector<Suspect> find_suspects(std::vector<const FitObservation*> obs,
                                    const Eigen::Matrix3d& m_full, const FitOptions& options,
-                                   double lambda_start) {
+                                   double lambda_start,
+                                   const std::vector<std::optional<double>>& first_round) {
   std::vector<Suspect> suspects;
-  while (obs.size() > 1) {
+  for (bool first = true; obs.size() > 1; first = false) {
     double worst = 0;
     size_t worst_index = obs.size();
     for (size_t i = 0; i < obs.size(); ++i) {
-      const auto rest = without(obs, i);
-      if (!identifiable_with_dof(rest, options)) continue;
-      const double z =
-          predict_left_out(*obs[i], rest, m_full, options, lambda_start).z.cwiseAbs().maxCoeff();
-      if (z > worst) {
-        worst = z;
+      std::optional<double> z;
+      if (first) {
+        z = first_round[i];
+      } else if (const auto rest = without(obs, i); identifiable_with_dof(rest, options)) {
+        z = predict_left_out(*obs[i], rest, m_full, options, lambda_start).z.cwiseAbs().maxCoeff();
+      }
+      if (!z) continue;
+      if (*z > worst) {
+        worst = *z;
         worst_index = i;
       }
     }
@@ -288,21 +303,6 @@ double rms(const std::vector<Eigen::Vector3d>& residuals) {
   return std::sqrt(sum / (3.0 * static_cast<double>(residuals.size())));
 }
 
-std::string fixed(double x, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << x;
-  return s.str();
-}
-
-std::string general(double x) {
-  std::ostringstream s;
-  s.precision(3);
-  s << x;
-  return s.str();
-}
-
 // The verdict: not trustworthy when anything condemns the fit, not checked when nothing
 // could, trustworthy otherwise.
 Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_suspects,
@@ -310,25 +310,27 @@ Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_
                        const FitOptions& options) {
   std::vector<std::string> condemn, unchecked;
   if (report.termination == FitTermination::kMaxEvaluations)
-    condemn.push_back("NLopt stopped at its evaluation limit (" +
-                      std::to_string(report.evaluations) + ") before converging");
+    condemn.push_back(
+        strf("NLopt stopped at its evaluation limit (%d) before converging", report.evaluations));
   for (const std::string& id : options.failed_steps)
     condemn.push_back("step " + id + " failed its live checks and was left out of the fit");
   if (report.p_value && *report.p_value < options.p_value_min)
-    condemn.push_back("chi2 " + fixed(report.chi2, 2) + " on " + std::to_string(report.dof) +
-                      " dof, p-value " + general(*report.p_value) + " below p_value_min " +
-                      general(options.p_value_min) +
-                      ": the residuals are larger than the noise explains");
+    condemn.push_back(
+        strf("chi2 %.2f on %d dof, p-value %.3g below p_value_min %.3g: the "
+             "residuals are larger than the noise explains",
+             report.chi2, report.dof, *report.p_value, options.p_value_min));
   for (const Suspect& s : loo_suspects)
-    condemn.push_back("step " + s.step_id + ": its leave-one-out residual is " + fixed(s.z, 1) +
-                      " standard errors (suspect_sigma " + general(options.suspect_sigma) + ")");
+    condemn.push_back(
+        strf("step %s: its leave-one-out residual is %.1f standard errors "
+             "(suspect_sigma %.3g)",
+             s.step_id.c_str(), s.z, options.suspect_sigma));
   for (const std::string& id : chi2_suspects)
     condemn.push_back("step " + id + " carries more than half of a failing chi2");
   if (report.dof <= 0)
-    unchecked.push_back(std::to_string(fitted) + " fitted steps give " +
-                        std::to_string(3 * fitted) + " equations for " +
-                        std::to_string(3 * fitted - report.dof) +
-                        " unknowns: no degree of freedom is left to check the fit (add steps)");
+    unchecked.push_back(
+        strf("%zu fitted steps give %zu equations for %zu unknowns: no degree "
+             "of freedom is left to check the fit (add steps)",
+             fitted, 3 * fitted, 3 * fitted - static_cast<size_t>(report.dof)));
   else if (!report.loo_rms_dps)
     unchecked.push_back(
         "no step can be left out with the rest still determining every parameter: "
@@ -343,13 +345,13 @@ Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_
   v.reasons = condemn;
   v.reasons.insert(v.reasons.end(), unchecked.begin(), unchecked.end());
   if (report.p_value && *report.p_value > options.p_value_max)
-    v.warnings.push_back("p-value " + general(*report.p_value) + " above p_value_max " +
-                         general(options.p_value_max) +
-                         ": the residuals are smaller than the stated noise explains (the "
-                         "capture noise is over-stated)");
+    v.warnings.push_back(
+        strf("p-value %.3g above p_value_max %.3g: the residuals are smaller "
+             "than the stated noise explains (the capture noise is over-stated)",
+             *report.p_value, options.p_value_max));
   if (!report.placement.estimated && !report.placement.note.empty())
-    v.warnings.push_back("placement error: the plan's " + general(report.placement.prior_deg) +
-                         " deg was used, not estimated: " + report.placement.note);
+    v.warnings.push_back(strf("placement error: the plan's %.3g deg was used, not estimated: %s",
+                              report.placement.prior_deg, report.placement.note.c_str()));
   return v;
 }
 
@@ -450,10 +452,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     const Eigen::Vector3d z = w * sr.residual_dps;
     sr.chi2 = z.squaredNorm();
     report.chi2 += sr.chi2;
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, n_params);
-    j.leftCols<kParamCount>() = prediction_jacobian(params, o.true_rate_dps());
-    if (options.temperature_reference_c)
-      j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(o, options);
+    const Eigen::MatrixXd j = full_jacobian(params, o, options);
     const auto at = static_cast<Eigen::Index>(3 * i);
     whitened_j.middleRows<3>(at) = w * j;
     const Eigen::Matrix3d w_full = w.transpose() * w;  // Σ_i⁻¹
@@ -468,10 +467,8 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.rms_dps = rms(fit_residuals);
   if (report.dof > 0) {
     if (report.placement.estimated) {
-      VarianceFit at_final = linear.vc;
-      at_final.lambda = lambda;
-      at_final.chi2 = report.chi2;
-      report.p_value = variance_component_p_value(blocks, at_final, options.p_value_draws);
+      report.p_value =
+          variance_component_p_value(blocks, lambda, report.chi2, options.p_value_draws);
     } else {
       report.p_value = chi_square_p_value(report.chi2, report.dof);
     }
@@ -480,7 +477,9 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     report.sigma_dps = std::sqrt(sum2 / report.dof);
   }
 
-  Eigen::MatrixXd covariance;
+  const Eigen::MatrixXd f_inv = inverse_normal_matrix(whitened_j);  // the L2 covariance
+  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
+  Eigen::MatrixXd covariance = f_inv;
   if (options.loss == FitLoss::kHuber) {
     // The sandwich: H = Jᵀψ′J (the curvature the Huber loss has) and Jᵀψ²J (the spread its
     // bounded score has), with the small-sample factor N/(N − p).
@@ -495,8 +494,6 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     const Eigen::MatrixXd jp = psi.asDiagonal() * whitened_j;
     const double small_sample = static_cast<double>(rows) / std::max<double>(1, rows - n_params);
     covariance = small_sample * h_inv * (jp.transpose() * jp) * h_inv;
-  } else {
-    covariance = inverse_normal_matrix(whitened_j);
   }
   // How each variance moves with λ, for the intervals' degrees of freedom: ∂F⁻¹/∂λ = F⁻¹HF⁻¹.
   Eigen::VectorXd dvar_dlambda = Eigen::VectorXd::Zero(n_params);
@@ -504,8 +501,6 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     // σ_p² is estimated, not known: the solution moves with it by ∂θ/∂λ = −F⁻¹JᵀWBPy, which
     // adds var(λ)·F⁻¹(G − H·F⁻¹·H)F⁻¹ to the covariance (Kackar and Harville's correction; F⁻¹
     // the L2 covariance). Without it the intervals of a crooked fixture are too narrow.
-    const Eigen::MatrixXd f_inv = inverse_normal_matrix(whitened_j);
-    const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
     covariance += var_lambda * f_inv * (g - h * f_inv * h) * f_inv;
     dvar_dlambda = (f_inv * h * f_inv).diagonal();
   }
@@ -520,7 +515,6 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.std = report.covariance.diagonal().cwiseSqrt();
   // The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
   // ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
-  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
   for (int k = 0; k < kParamCount; ++k) {
     const double var = report.covariance(k, k);
     const double var_of_var = dvar_dlambda[k] * dvar_dlambda[k] * var_lambda;
@@ -534,17 +528,19 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
 
   // Leave-one-out predictions of every fitted step that the others can still determine.
   std::vector<Eigen::Vector3d> loo;
+  std::vector<std::optional<double>> loo_max_z(fitted.size());
   for (size_t i = 0; i < fitted.size(); ++i) {
     const auto rest = without(fitted, i);
     if (!identifiable_with_dof(rest, options)) continue;
     const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options, lambda);
     report.steps[i].loo_residual_dps = p.residual;
     report.steps[i].loo_z = p.z;
+    loo_max_z[i] = p.z.cwiseAbs().maxCoeff();
     loo.push_back(p.residual);
   }
   if (!loo.empty()) report.loo_rms_dps = rms(loo);
   const std::vector<Suspect> loo_suspects =
-      find_suspects(fitted, report.sensitivity, options, lambda);
+      find_suspects(fitted, report.sensitivity, options, lambda, loo_max_z);
   for (const Suspect& s : loo_suspects) report.suspect_steps.push_back(s.step_id);
   // A step that carries most of a failing χ² is suspect too, even when its neighbours mask it.
   std::vector<std::string> chi2_suspects;
@@ -566,10 +562,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     sr.step_id = o->step_id;
     sr.role = o->role;
     sr.residual_dps = o->mean_dps - predict(params, *o);
-    Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, n_params);
-    j.leftCols<kParamCount>() = prediction_jacobian(params, o->true_rate_dps());
-    if (options.temperature_reference_c)
-      j.rightCols<3>() = Eigen::Matrix3d::Identity() * temperature_offset(*o, options);
+    const Eigen::MatrixXd j = full_jacobian(params, *o, options);
     const Eigen::Matrix3d cov = covariance_of(block_of(*o, report.sensitivity, options), lambda) +
                                 j * covariance * j.transpose();
     sr.sigma_dps = cov.diagonal().cwiseSqrt();

@@ -6,13 +6,6 @@
 
 namespace gyrocal::detail {
 
-Eigen::Vector3d loss_weights(const Eigen::Vector3d& z, FitLoss loss, double delta) {
-  if (loss == FitLoss::kL2) return Eigen::Vector3d::Ones();
-  Eigen::Vector3d w;
-  for (int i = 0; i < 3; ++i) w[i] = std::abs(z[i]) <= delta ? 1.0 : delta / std::abs(z[i]);
-  return w;
-}
-
 double robust_objective(const std::vector<WhitenedObservation>& obs, const ParamVector& theta,
                         FitLoss loss, double delta, ParamVector* gradient) {
   const CalibrationParams p = CalibrationParams::from_vector(theta);

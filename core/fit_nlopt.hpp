@@ -29,7 +29,4 @@ double robust_objective(const std::vector<WhitenedObservation>& obs, const Param
 NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
                                const ParamVector& start, const FitOptions& options);
 
-// Huber weights min(1, δ/|z|) for the covariance of a robust fit (1 for L2).
-Eigen::Vector3d loss_weights(const Eigen::Vector3d& z, FitLoss loss, double huber_delta);
-
 }  // namespace gyrocal::detail

@@ -37,7 +37,7 @@ Evaluation evaluate_q(const std::vector<VarianceBlock>& blocks,
   Evaluation e;
   MatrixP f = MatrixP::Zero(), h = MatrixP::Zero(), gg = MatrixP::Zero();
   VectorP g = VectorP::Zero();
-  double log_det_v = 0;
+  double log_det_v = 0, tr_wb = 0, tr_wbwb = 0;
   std::vector<Eigen::Matrix3d> w(blocks.size());
   for (size_t i = 0; i < blocks.size(); ++i) {
     const Eigen::Matrix3d v = blocks[i].a + lambda * blocks[i].b;
@@ -52,28 +52,26 @@ Evaluation evaluate_q(const std::vector<VarianceBlock>& blocks,
     const Eigen::Vector3d wy = w[i] * ys[i];
     for (int r = 0; r < 3; ++r) g.template segment<Q>(Q * r) += wy[r] * z;
     if (derivatives) {
-      const Eigen::Matrix3d wbw = w[i] * blocks[i].b * w[i];
+      const Eigen::Matrix3d wb = w[i] * blocks[i].b;
+      tr_wb += wb.trace();
+      tr_wbwb += (wb * wb).trace();
+      const Eigen::Matrix3d wbw = wb * w[i];
       add_kron<Q>(h, wbw, zz);
-      add_kron<Q>(gg, wbw * blocks[i].b * w[i], zz);
+      add_kron<Q>(gg, wb * wbw, zz);  // W B W B W
     }
   }
   const Eigen::LLT<MatrixP> f_llt(f);
   if (f_llt.info() != Eigen::Success) return e;
   const VectorP beta = f_llt.solve(g);
   e.beta = beta;
-  double tr_wb = 0, tr_wbwb = 0, ypbpy = 0;
+  double ypbpy = 0;
   for (size_t i = 0; i < blocks.size(); ++i) {
     const VectorQ z = blocks[i].z;
     Eigen::Vector3d r;
     for (int k = 0; k < 3; ++k) r[k] = ys[i][k] - z.dot(beta.template segment<Q>(Q * k));
     const Eigen::Vector3d pe = w[i] * r;  // (P·y)_i
     e.chi2 += r.dot(pe);
-    if (derivatives) {
-      const Eigen::Matrix3d wb = w[i] * blocks[i].b;
-      tr_wb += wb.trace();
-      tr_wbwb += (wb * wb).trace();
-      ypbpy += pe.dot(blocks[i].b * pe);
-    }
+    if (derivatives) ypbpy += pe.dot(blocks[i].b * pe);
   }
   e.log_lik = -0.5 * (log_det_v + 2 * std::log(f_llt.matrixLLT().diagonal().prod()) + e.chi2);
   e.ok = true;
@@ -208,11 +206,11 @@ VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, dou
   return fit;
 }
 
-double variance_component_p_value(const std::vector<VarianceBlock>& blocks, const VarianceFit& fit,
-                                  int draws, uint64_t seed) {
+double variance_component_p_value(const std::vector<VarianceBlock>& blocks, double lambda,
+                                  double chi2_observed, int draws, uint64_t seed) {
   // χ² and λ̂ do not depend on X·β, so the draws are of the noise alone.
   std::vector<Eigen::Matrix3d> l;
-  for (const auto& b : blocks) l.push_back((b.a + fit.lambda * b.b).llt().matrixL());
+  for (const auto& b : blocks) l.push_back((b.a + lambda * b.b).llt().matrixL());
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal;
   std::vector<Eigen::Vector3d> ys(blocks.size());
@@ -221,12 +219,12 @@ double variance_component_p_value(const std::vector<VarianceBlock>& blocks, cons
   for (int d = 0; d < draws; ++d) {
     for (size_t i = 0; i < blocks.size(); ++i)
       ys[i] = l[i] * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    const auto [lambda, e] = maximise(blocks, ys, fit.lambda, nullptr);
+    const Evaluation e = maximise(blocks, ys, lambda, nullptr).second;
     if (e.ok) chi2.push_back(e.chi2);
   }
   const auto n = static_cast<double>(chi2.size());
   const auto exceed = static_cast<double>(
-      std::count_if(chi2.begin(), chi2.end(), [&](double c) { return c >= fit.chi2; }));
+      std::count_if(chi2.begin(), chi2.end(), [&](double c) { return c >= chi2_observed; }));
   // Where the draws are dense the empirical tail is the answer.
   constexpr double kDenseTail = 20;
   if (exceed >= kDenseTail) return (exceed + 1) / (n + 1);
@@ -242,9 +240,9 @@ double variance_component_p_value(const std::vector<VarianceBlock>& blocks, cons
   }
   const double skew = m3 / std::pow(m2, 1.5);
   if (!(n > 2 && m2 > 0)) return (exceed + 1) / (n + 1);
-  if (!(skew > 0.05)) return 0.5 * std::erfc((fit.chi2 - mean) / std::sqrt(2 * m2));
+  if (!(skew > 0.05)) return 0.5 * std::erfc((chi2_observed - mean) / std::sqrt(2 * m2));
   const double nu = 8 / (skew * skew), c = std::sqrt(m2 / (2 * nu)), shift = mean - c * nu;
-  return chi_square_p_value(std::max(0.0, (fit.chi2 - shift) / c), nu);
+  return chi_square_p_value(std::max(0.0, (chi2_observed - shift) / c), nu);
 }
 
 }  // namespace gyrocal

@@ -64,9 +64,9 @@ VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda
 // λ and β by REML, starting from `lambda_start` (≥ 0).
 VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start);
 
-// P(χ² ≥ fit.chi2) for a fit whose λ was estimated, by `draws` parametric-bootstrap draws
-// from V(fit.lambda) with a fixed seed (the same data give the same p-value).
-double variance_component_p_value(const std::vector<VarianceBlock>& blocks, const VarianceFit& fit,
-                                  int draws, uint64_t seed = 0x5eed);
+// P(χ² ≥ chi2) for a fit whose λ (`lambda`) was estimated, by `draws` parametric-bootstrap
+// draws from V(lambda) with a fixed seed (the same data give the same p-value).
+double variance_component_p_value(const std::vector<VarianceBlock>& blocks, double lambda,
+                                  double chi2, int draws, uint64_t seed = 0x5eed);
 
 }  // namespace gyrocal

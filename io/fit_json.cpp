@@ -117,18 +117,18 @@ json fit_to_json(const FitReport& report, const SessionData& session) {
 }
 
 json failure_to_json(const Error& error, const SessionData* session) {
-  json j;
-  for (const char* key :
-       {"gain", "alpha_rad", "bias_dps", "sensitivity_matrix", "correction_matrix", "std", "ci95",
-        "ci95_dof", "covariance", "residual", "loo_rms_dps", "validation_rms_dps", "temperature",
-        "trustworthy", "verdict", "method", "loss", "message"})
-    j[key] = nullptr;
+  // The same keys as a fit's document, so that the two can never drift apart.
+  const FitReport no_fit;
+  const SessionData no_session;
+  json j = fit_to_json(no_fit, no_session);
+  for (auto& [key, value] : j.items()) value = nullptr;
   j["suspect_steps"] = json::array();
-  j["plan"] = session ? json(session->plan.name) : json(nullptr);
-  j["source"] = session ? json(session->source_spec) : json(nullptr);
-  if (session)
+  if (session) {
+    j["plan"] = session->plan.name;
+    j["source"] = session->source_spec;
     for (const StepRecord& r : session->steps)
       if (r.status == StepStatus::kFailed) j["suspect_steps"].push_back(r.id);
+  }
   j["steps"] = session ? steps_json(*session, nullptr) : json::array();
   j["error"] = {{"code", to_string(error.code)}, {"message", error.message}};
   return j;
