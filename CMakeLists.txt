@@ -37,6 +37,7 @@ add_library(gyrocal_core STATIC
   core/allan.cpp
   core/axis.cpp
   core/capture_stats.cpp
+  core/line_free_sem.cpp
   core/check.cpp
   core/distributions.cpp
   core/fit.cpp

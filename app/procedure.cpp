@@ -134,6 +134,11 @@ Result<StepRecord> measure_step(const Plan& plan, size_t index, Source& source,
     const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
     if (trimmed) record.capture = *trimmed;
   }
+  if (!record.checks->lines.empty()) {
+    std::vector<double> line_hz;
+    for (const SpectralLine& line : record.checks->lines) line_hz.push_back(line.hz);
+    record.capture.sem_dps = stats.sem_without_lines(line_hz);
+  }
   record.status =
       record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
   return record;

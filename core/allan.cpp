@@ -31,17 +31,6 @@ std::vector<int64_t> cluster_sizes(int64_t n, TauSpacing spacing) {
   return m;
 }
 
-double chi_square_quantile(double probability, double dof) {
-  // P(X ≤ x) = 1 − Q(dof/2, x/2) rises monotonically in x: bisect on it.
-  double lo = 0, hi = std::max(10.0, dof);
-  while (1.0 - regularized_gamma_q(0.5 * dof, 0.5 * hi) < probability) hi *= 2;
-  for (int i = 0; i < 200 && hi - lo > 1e-12 * hi; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (1.0 - regularized_gamma_q(0.5 * dof, 0.5 * mid) < probability ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
 namespace {
 
 // SP 1065 Table 5 (Howe, Allan & Barnes): edf of the overlapping Allan variance for N phase

@@ -47,9 +47,6 @@ std::vector<AllanPoint> overlapping_allan_deviation(std::span<const double> rate
 std::vector<AllanPoint> overlapping_allan_deviation_of_sums(
     std::span<const double> sums, double rate_hz, const std::vector<int64_t>& cluster_sizes);
 
-// The quantile of the χ² distribution: P(X ≤ x) = probability.
-double chi_square_quantile(double probability, double dof);
-
 // IEEE Std 952 terms: σ²(τ) = 3Q²/τ² + N²/τ + (2 ln2/π)·B² + K²·τ/3 + R²·τ²/2.
 struct NoiseTerms {
   double quantization = 0, quantization_std = 0;          // Q, rate unit · s

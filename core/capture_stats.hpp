@@ -3,10 +3,14 @@
 // The standard error of the mean must hold for correlated data (a speed ripple, a wandering
 // bias): 1/√n would make it look many times too small. It uses Flyvbjerg–Petersen blocking:
 // level k holds the running variance of the means of consecutive blocks of 2^k samples, and
-// the SEM at level k is sqrt(var_k / n_k). For independent samples every level agrees; any
-// correlation makes the coarser levels larger. The reported SEM is the largest level that
-// still has at least kMinBlocks blocks: conservative where the data are correlated, exact
-// where they are not.
+// the SEM at level k is sqrt(var_k / n_k). Coarser levels are needed only while the block
+// means are still correlated, and a coarser level than needed is a noisier estimate of the
+// same SEM. So the plateau is found as in Jonsson's automated blocking (Phys. Rev. E 98,
+// 043304, 2018): the first level from which every coarser level's lag-1 autocorrelation is
+// consistent with zero (Σ n_k ρ̂_k² below its χ² 99 % point), with the plateau level's
+// remaining lag-1 correlation corrected for. When no level passes (a deterministic ripple or
+// a drift keeps the block means correlated at every level), the largest level's SEM is
+// reported: the honest bound when the plateau cannot be seen.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,8 +18,10 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
+#include "core/line_free_sem.hpp"
 #include "core/sample.hpp"
 #include "core/sample_timing.hpp"
 
@@ -65,19 +71,30 @@ class RunningStats {
 class BlockingSem {
  public:
   static constexpr int kLevels = 40;
+  // Levels with fewer blocks are too noisy to test or to report.
   static constexpr int64_t kMinBlocks = 12;
+  // The plateau test's size: a white-noise capture goes past level 0 once in a hundred.
+  static constexpr double kPlateauConfidence = 0.99;
 
   void add(double x);
   double mean() const { return levels_[0].stats.mean(); }
   double std() const;
   double sem() const;
+  // The first blocking level of the plateau (0: the samples themselves, 1/√n); none when the
+  // block means stay correlated at every level that has kMinBlocks blocks.
+  std::optional<int> plateau_level() const;
 
  private:
+  // A level's running variance and lag-1 autocovariance, by sums shifted by its first value.
   struct Level {
     RunningStats stats;
+    double shift = 0, previous = 0, lag_sum = 0;  // previous: the last value, shifted
     double carry = 0;
     bool has_carry = false;
+    void add(double x);
+    double lag1_correlation() const;
   };
+  int usable_levels() const;
   std::array<Level, kLevels> levels_{};
 };
 
@@ -102,10 +119,17 @@ class CaptureStats {
   static constexpr double kTailS = 10;
   std::optional<CaptureSummary> summary_over_whole_periods(double period_s) const;
 
+  // Per axis, the SEM of the gyro means with sinusoids at `line_hz` removed first
+  // (core/line_free_sem.hpp): what summary() reports when the capture has no lines.
+  Eigen::Vector3d sem_without_lines(std::span<const double> line_hz) const {
+    return line_free_sem(series_, line_hz);
+  }
+
  private:
   CaptureOptions options_;
   Channels channels_;
   std::array<BlockingSem, 3> gyro_{};
+  DecimatedSeries series_;
   std::array<RunningStats, 3> accel_{};
   RunningStats temp_;
   std::array<int64_t, 3> saturated_{0, 0, 0};

@@ -98,6 +98,17 @@ double student_t_cdf(double t, double dof) {
   return t >= 0 ? 1.0 - tail : tail;
 }
 
+double chi_square_quantile(double p, double dof) {
+  if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
+  double lo = 0, hi = dof + 1;
+  while (1 - chi_square_p_value(hi, dof) < p && hi < 1e300) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-14 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (1 - chi_square_p_value(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double student_t_quantile(double p, double dof) {
   if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
   if (p < 0.5) return -student_t_quantile(1 - p, dof);

@@ -11,6 +11,8 @@ double regularized_gamma_q(double a, double x);
 double chi_square_p_value(double chi2, int dof);
 // The same for a real, positive number of degrees of freedom (a moment-matched χ²).
 double chi_square_p_value(double chi2, double dof);
+// The χ² with P(χ²_dof ≥ χ²) = 1 − p, 0 < p < 1: the level a statistic must stay below.
+double chi_square_quantile(double p, double dof);
 
 // I_x(a, b), the regularised incomplete beta function (a, b > 0, 0 ≤ x ≤ 1).
 double regularized_beta(double a, double b, double x);

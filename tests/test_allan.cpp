@@ -71,12 +71,6 @@ TEST(Allan, ClusterSizes) {
   EXPECT_EQ(cluster_sizes(9, TauSpacing::kAll), (std::vector<int64_t>{1, 2, 3, 4}));
 }
 
-TEST(Allan, ChiSquareQuantileInvertsTheDistribution) {
-  EXPECT_NEAR(chi_square_quantile(0.95, 1), 3.841459, 1e-5);
-  EXPECT_NEAR(chi_square_quantile(0.05, 15), 7.260944, 1e-5);
-  EXPECT_NEAR(chi_square_quantile(0.5, 2), 2 * std::log(2.0), 1e-9);
-}
-
 TEST(NoiseTerms, RecoversWhiteNoiseAndRateRandomWalk) {
   // One hour at 100 Hz: white noise 0.005 °/s/√Hz and a bias random walk 2e-4 °/s/√s.
   const double rate_hz = 100, density = 0.005, walk = 2e-4;

@@ -27,11 +27,74 @@ TEST(CaptureStats, WhiteNoiseGivesTheTextbookStandardError) {
   EXPECT_EQ(s.n, n);
   EXPECT_NEAR(s.mean_dps.x(), 200, 0.005);
   EXPECT_NEAR(s.std_dps.y(), 0.2, 0.003);
-  // Blocking takes the largest level: a little above 1/√n on average, never far below.
-  EXPECT_GT(s.sem_dps.z(), 0.9 * 0.2 / std::sqrt(n));
-  EXPECT_LT(s.sem_dps.z(), 1.6 * 0.2 / std::sqrt(n));
+  // No correlation: the plateau is the samples themselves, σ/√n.
+  EXPECT_NEAR(s.sem_dps.z(), 0.2 / std::sqrt(n), 0.02 * 0.2 / std::sqrt(n));
   EXPECT_NEAR(s.rate_hz, 50, 1e-9);
   EXPECT_EQ(s.gaps, 0);
+}
+
+// The coverage of mean ± 1.96 SEM and the RMS of (mean − truth)/SEM over repeated captures of
+// `generate`'s noise (zero mean).
+struct SemCalibration {
+  double coverage = 0, rms_z = 0, sem2_over_scatter2 = 0;
+};
+template <class Generate>
+SemCalibration calibrate_sem(int runs, int n, uint64_t seed, Generate generate) {
+  std::mt19937_64 rng(seed);
+  int covered = 0;
+  double z2 = 0, sem2 = 0, scatter2 = 0;
+  for (int r = 0; r < runs; ++r) {
+    CaptureStats stats({100});
+    auto next = generate(rng);
+    for (int i = 0; i < n; ++i) stats.add(at(i / 100.0, next()));
+    const CaptureSummary s = stats.summary();
+    const double z = s.mean_dps.x() / s.sem_dps.x();
+    covered += std::abs(z) < 1.96;
+    z2 += z * z;
+    sem2 += s.sem_dps.x() * s.sem_dps.x();
+    scatter2 += s.mean_dps.x() * s.mean_dps.x();
+  }
+  return {static_cast<double>(covered) / runs, std::sqrt(z2 / runs), sem2 / scatter2};
+}
+
+TEST(CaptureStats, StandardErrorIsCalibratedOnWhiteNoise) {
+  const SemCalibration c = calibrate_sem(600, 2000, 21, [](std::mt19937_64& rng) {
+    return
+        [&rng, noise = std::normal_distribution<double>(0, 0.3)]() mutable { return noise(rng); };
+  });
+  EXPECT_NEAR(c.coverage, 0.95, 0.03);
+  EXPECT_GT(c.rms_z, 0.85);
+  EXPECT_LT(c.rms_z, 1.15);
+  // Unbiased, not a tenth high: the mean SEM² matches the scatter of the means.
+  EXPECT_NEAR(c.sem2_over_scatter2, 1.0, 0.12);
+}
+
+TEST(CaptureStats, StandardErrorIsCalibratedOnAutoregressiveNoise) {
+  // AR(1) with ρ = 0.9 (a correlation time of ten samples): 1/√n would be 4.4 times too small.
+  const SemCalibration c = calibrate_sem(600, 4000, 22, [](std::mt19937_64& rng) {
+    const double rho = 0.9;
+    std::normal_distribution<double> noise;
+    double x = noise(rng) / std::sqrt(1 - rho * rho);
+    return [&rng, noise, x, rho]() mutable { return x = rho * x + noise(rng); };
+  });
+  EXPECT_NEAR(c.coverage, 0.95, 0.03);
+  EXPECT_GT(c.rms_z, 0.85);
+  EXPECT_LT(c.rms_z, 1.15);
+  EXPECT_NEAR(c.sem2_over_scatter2, 1.0, 0.15);
+}
+
+TEST(CaptureStats, PlateauIsTheSamplesForWhiteNoiseAndCoarserForCorrelated) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise;
+  BlockingSem white, correlated;
+  double x = 0;
+  for (int i = 0; i < 20000; ++i) {
+    white.add(noise(rng));
+    correlated.add(x = 0.95 * x + noise(rng));
+  }
+  EXPECT_EQ(white.plateau_level(), 0);
+  ASSERT_TRUE(correlated.plateau_level().has_value());
+  EXPECT_GE(*correlated.plateau_level(), 4);  // blocks of 16 or more samples
 }
 
 TEST(CaptureStats, CorrelatedNoiseIsNotMistakenForIndependent) {
@@ -54,8 +117,8 @@ TEST(CaptureStats, CorrelatedNoiseIsNotMistakenForIndependent) {
     reported2 += s.sem_dps.x() * s.sem_dps.x();
   }
   const double ratio = std::sqrt(reported2 / scatter2);
-  EXPECT_GT(ratio, 0.8);
-  EXPECT_LT(ratio, 1.6);
+  EXPECT_GT(ratio, 0.85);
+  EXPECT_LT(ratio, 1.2);
 }
 
 TEST(CaptureStats, SpeedRippleDoesNotShrinkTheStandardError) {
@@ -78,6 +141,50 @@ TEST(CaptureStats, SpeedRippleDoesNotShrinkTheStandardError) {
     min_sem = std::min(min_sem, s.sem_dps.x());
   }
   EXPECT_GT(min_sem, std::sqrt(scatter2 / runs));
+}
+
+TEST(CaptureStats, ALineRemovedLeavesTheNoiseOwnStandardError) {
+  // The ripple of the test above on 0.2 °/s of white noise. Blocking alone cannot see past the
+  // sinusoid; with the line regressed out, mean − (the ripple's own mean over the window) is
+  // covered by the line-free SEM as white noise would be.
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
+  std::normal_distribution<double> noise(0, 0.2);
+  const int runs = 400, n = 1000;
+  const double hz = 0.75, w = 2 * std::numbers::pi * hz;
+  int covered = 0;
+  double z2 = 0, sem_sum = 0;
+  const double line_hz[] = {hz};
+  for (int r = 0; r < runs; ++r) {
+    CaptureStats stats({50});
+    const double p = phase(rng);
+    double ripple_mean = 0;
+    for (int i = 0; i < n; ++i) {
+      const double ripple = 0.4 * std::sin(w * i / 50.0 + p);
+      ripple_mean += ripple / n;
+      stats.add(at(i / 50.0, ripple + noise(rng)));
+    }
+    const double sem = stats.sem_without_lines(line_hz).x();
+    const double z = (stats.summary().mean_dps.x() - ripple_mean) / sem;
+    covered += std::abs(z) < 1.96;
+    z2 += z * z;
+    sem_sum += sem;
+    if (r == 0) {
+      EXPECT_GT(stats.summary().sem_dps.x(), 2 * sem);  // blocking alone: its upper bound
+    }
+  }
+  EXPECT_NEAR(sem_sum / runs, 0.2 / std::sqrt(n), 0.05 * 0.2 / std::sqrt(n));
+  EXPECT_NEAR(static_cast<double>(covered) / runs, 0.95, 0.03);
+  EXPECT_NEAR(std::sqrt(z2 / runs), 1.0, 0.1);
+}
+
+TEST(CaptureStats, LongCapturesAreDecimatedInBoundedMemory) {
+  DecimatedSeries series;
+  for (int i = 0; i < 100000; ++i) series.add(i * 0.01, Eigen::Vector3d::Constant(i % 2));
+  EXPECT_LE(series.blocks().size(), DecimatedSeries::kMaxBlocks);
+  EXPECT_EQ(series.samples_per_block(), 16);
+  EXPECT_NEAR(series.blocks().front().gyro_dps.x(), 0.5, 1e-12);
+  EXPECT_NEAR(series.blocks().front().t_s, 0.075, 1e-12);
 }
 
 TEST(CaptureStats, CountsMissingSamples) {

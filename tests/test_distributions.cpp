@@ -17,6 +17,16 @@ TEST(ChiSquare, MatchesPublishedCriticalValues) {
   EXPECT_NEAR(chi_square_p_value(124.342, 100), 0.05, 1e-4);
 }
 
+TEST(ChiSquare, QuantileInvertsTheTable) {
+  EXPECT_NEAR(chi_square_quantile(0.99, 1), 6.635, 1e-3);
+  EXPECT_NEAR(chi_square_quantile(0.99, 15), 30.578, 1e-3);
+  EXPECT_NEAR(chi_square_quantile(0.95, 100), 124.342, 1e-3);
+  EXPECT_NEAR(chi_square_quantile(0.05, 15), 7.260944, 1e-5);
+  EXPECT_NEAR(chi_square_quantile(0.95, 1), 3.841459, 1e-5);
+  EXPECT_NEAR(chi_square_quantile(0.5, 2), 2 * std::log(2.0), 1e-9);
+  EXPECT_TRUE(std::isnan(chi_square_quantile(1, 3)));
+}
+
 TEST(ChiSquare, ExactForTwoDegreesOfFreedom) {
   for (double x : {0.1, 1.0, 5.0, 40.0})
     EXPECT_NEAR(chi_square_p_value(x, 2), std::exp(-x / 2), 1e-14);
