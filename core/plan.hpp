@@ -76,9 +76,12 @@ struct CheckThresholds {
   double rate_mismatch_warn_pct = 10;  // the gyro's rate magnitude away from the reference's
   double oscillation_warn_dps = 0.5;   // amplitude of a spectral line
   double oscillation_fail_dps = 2.0;
-  double lsb_dps = 1.0 / 14.375;      // the declared resolution (ITG-3200)
-  double resolution_fail_factor = 3;  // effective step beyond this many LSB fails
-  double pose_warn_deg = 1.5;         // gravity away from the step's up axis
+  // The datasheet's resolution, when declared: the effective step fails beyond
+  // resolution_fail_factor LSB. Undeclared, a lattice fails only when the noise is too small
+  // to average it out of the mean (core/resolution_check.hpp).
+  std::optional<double> lsb_dps;
+  double resolution_fail_factor = 3;
+  double pose_warn_deg = 1.5;  // gravity away from the step's up axis
   double pose_fail_deg = 3;
   double pose_rate_fail_deg = 6;  // without accelerometer: the raw rate's direction
   // Average each step over a whole number of periods of its strongest spectral line.

@@ -76,7 +76,7 @@ StepChecks StepMonitor::checks(const CaptureSummary& capture,
   if (spectrum_) c.lines = spectrum_->lines(step_->role == StepRole::kStatic ? 0 : rotation_hz);
   c.oscillation = oscillation_check(c.lines, plan_->checks, spectrum_ ? spectrum_->segments() : 0);
   c.step_dps = resolution_.step_dps();
-  c.resolution = resolution_.result(plan_->checks);
+  c.resolution = resolution_.result(plan_->checks, capture.std_dps, capture.sem_dps);
   c.pose = pose_check(*plan_, *step_, capture.accel_mean_g, capture.mean_dps);
   return c;
 }

@@ -60,7 +60,6 @@ const std::vector<std::pair<const char*, double CheckThresholds::*>>& check_fiel
       {"rate_mismatch_warn_pct", &CheckThresholds::rate_mismatch_warn_pct},
       {"oscillation_warn_dps", &CheckThresholds::oscillation_warn_dps},
       {"oscillation_fail_dps", &CheckThresholds::oscillation_fail_dps},
-      {"lsb_dps", &CheckThresholds::lsb_dps},
       {"resolution_fail_factor", &CheckThresholds::resolution_fail_factor},
       {"pose_warn_deg", &CheckThresholds::pose_warn_deg},
       {"pose_fail_deg", &CheckThresholds::pose_fail_deg},
@@ -179,6 +178,15 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     std::set<std::string> known;
     for (const auto& [key, field] : check_fields()) known.insert(key);
     known.insert("trim_to_line");
+    known.insert("lsb_dps");
+    if (const toml::node* u = t->get("lsb_dps")) {
+      const auto v = u->value<double>();
+      if (!v || u->is_boolean() || !(*v > 0))
+        return bad_input(at(origin, *u) +
+                         "lsb_dps must be a positive number of deg/s (the datasheet's "
+                         "resolution), or left out when not known");
+      plan.checks.lsb_dps = *v;
+    }
     if (const toml::node* u = t->get("trim_to_line")) {
       const auto b = u->value_exact<bool>();
       if (!b) return bad_input(at(origin, *u) + "trim_to_line must be true or false");
@@ -249,6 +257,10 @@ std::string plan_to_toml(const Plan& plan) {
   s += commented("[checks]", "live checks of every step: docs/checks.md");
   for (const auto& [key, field] : check_fields())
     s += fmt::format("{} = {}\n", key, plan.checks.*field);
+  s += plan.checks.lsb_dps
+           ? commented(fmt::format("lsb_dps = {}", *plan.checks.lsb_dps),
+                       "the datasheet's resolution, deg/s")
+           : commented("# lsb_dps = 0.0696", "not declared: the lattice is judged by the noise");
   s += commented(fmt::format("trim_to_line = {}", plan.checks.trim_to_line),
                  "average over whole periods of the strongest spectral line");
   for (const Step& step : plan.steps) {

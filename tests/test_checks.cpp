@@ -193,6 +193,55 @@ TEST(Checks, LongCapturesAnalyseFewerSegmentsAndKeepTheLine) {
   EXPECT_NEAR(lines[0].amplitude_dps, 0.8, 0.08);
 }
 
+TEST(Checks, ADeclaredLsbJudgesTheLatticeAgainstTheDatasheet) {
+  Plan plan = kPlan;
+  plan.checks.lsb_dps = 1.0 / 14.375;
+  const Step& step = plan.steps[0];
+  auto truncated = rotating(
+      step, 20, [](double) { return -200.0; }, 2.0);  // dithered
+  for (auto& s : truncated)
+    for (int a = 0; a < 3; ++a) s.gyro_dps[a] = std::trunc(s.gyro_dps[a]);
+  StepMonitor m(plan, step, 50);
+  CaptureStats stats({50});
+  std::vector<Sample> counted;
+  for (const Sample& s : truncated) {
+    if (m.add(s, counted)) stats.add(s);
+    for (const Sample& c : counted) stats.add(c);
+    counted.clear();
+  }
+  const auto c = m.checks(stats.summary(), {-200, 0.01, RateSource::kMagnetometer});
+  // Two degrees of noise average the lattice out, but a cast still loses up to half a degree
+  // toward zero: against a declared LSB, the 14× coarser step fails.
+  EXPECT_EQ(c.resolution.status, CheckStatus::kFail) << c.resolution.reason;
+  EXPECT_NE(c.resolution.reason.find("the declared LSB"), std::string::npos);
+  EXPECT_NEAR(c.resolution.threshold, 3 / 14.375, 1e-12);
+}
+
+TEST(Checks, AnUndeclaredLatticeFailsOnlyWhenTheNoiseCannotAverageItOut) {
+  const Step& step = kPlan.steps[0];
+  const double lsb = 2000.0 / 32768;  // a 16-bit gyro at ±2000 °/s
+  for (const auto& [noise, expected] :
+       {std::pair{0.2, CheckStatus::kPass}, std::pair{0.02, CheckStatus::kFail}}) {
+    auto samples = rotating(
+        step, 20, [](double) { return -200.01; }, noise);
+    for (auto& s : samples) s.gyro_dps = (s.gyro_dps / lsb).array().round() * lsb;
+    const auto c = monitor(step, samples);
+    EXPECT_EQ(c.resolution.status, expected) << noise << ": " << c.resolution.reason;
+  }
+  // No noise at all: one value, nothing to tell a stuck axis from a lattice the noise never
+  // crosses.
+  auto stuck = rotating(
+      step, 20, [](double) { return -200.0; }, 0.2);
+  for (auto& s : stuck) s.gyro_dps.y() = 0.25;
+  const auto c = monitor(step, stuck);
+  EXPECT_EQ(c.resolution.status, CheckStatus::kFail);
+  EXPECT_NE(c.resolution.reason.find("gy read one value"), std::string::npos)
+      << c.resolution.reason;
+  // The bound itself: vanishing once the noise spans a few steps, q/π without noise.
+  EXPECT_LT(lattice_bias_bound_dps(0.07, 0.2), 1e-60);
+  EXPECT_NEAR(lattice_bias_bound_dps(1, 0), 1 / std::numbers::pi, 1e-12);
+}
+
 TEST(Checks, TruncationToWholeDegreesFailsTheResolutionCheck) {
   const Step& step = kPlan.steps[0];
   const double lsb = 1.0 / 14.375;

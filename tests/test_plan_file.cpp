@@ -82,7 +82,20 @@ INSTANTIATE_TEST_SUITE_P(
                 "role 'calib'"},
         BadPlan{"[turntable]\ndirection = \"left\"\n", "direction 'left' is not cw or ccw"},
         BadPlan{"name = \"x\"\n", "the plan has no steps"}, BadPlan{"name = \n", "my.toml:1:"},
-        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"x\"\n", "perpendicular"}));
+        BadPlan{"[[step]]\nid = \"a\"\nprincipal = \"x\"\nsecondary = \"x\"\n", "perpendicular"},
+        BadPlan{"[checks]\nlsb_dps = 0\n", "my.toml:2: lsb_dps must be a positive number"}));
+
+TEST(PlanFile, TheLsbIsUndeclaredUnlessGiven) {
+  EXPECT_FALSE(default_plan().checks.lsb_dps.has_value());
+  const std::string text = plan_to_toml(default_plan());
+  EXPECT_NE(text.find("# lsb_dps ="), std::string::npos) << text;
+  EXPECT_FALSE(parse_plan(text, "p.toml")->checks.lsb_dps.has_value());
+  Plan declared = default_plan();
+  declared.checks.lsb_dps = 0.061;
+  const auto back = parse_plan(plan_to_toml(declared), "p.toml");
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back->checks.lsb_dps, 0.061);
+}
 
 TEST(PlanFile, MissingFileIsNamed) {
   auto plan = load_plan("/nonexistent/plan.toml");
