@@ -38,6 +38,8 @@ add_library(gyrocal_core STATIC
   core/axis.cpp
   core/capture_stats.cpp
   core/line_free_sem.cpp
+  core/noise_simulation.cpp
+  core/noise_terms.cpp
   core/check.cpp
   core/distributions.cpp
   core/fit.cpp

@@ -8,11 +8,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <future>
 #include <iostream>
 
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
-#include "core/allan.hpp"
+#include "core/noise_terms.hpp"
 #include "io/atomic_file.hpp"
 #include "io/c_header.hpp"
 #include "io/fit_json.hpp"
@@ -277,8 +278,15 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
   if (log->gaps > 0)
     report.warnings.push_back(fmt::format(
         "{} samples are missing: the Allan deviation assumes an even record", log->gaps));
+  // The axes are independent and each bootstrap takes a while: one thread per axis.
+  std::array<std::future<AxisNoise>, 3> axes;
   for (int a = 0; a < 3; ++a)
-    report.axes[a] = analyse_axis_noise(log->sums[a], log->rate_hz, *sizes);
+    axes[a] = std::async(std::launch::async, [&, a] {
+      NoiseFitOptions options;
+      options.seed = static_cast<uint64_t>(a) + 1;
+      return analyse_axis_noise(log->sums[a], log->rate_hz, *sizes, options);
+    });
+  for (int a = 0; a < 3; ++a) report.axes[a] = axes[a].get();
   return report;
 }
 

@@ -1,12 +1,8 @@
 #include "core/allan.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
-#include <nlopt.hpp>
-#include <numbers>
 
 #include "core/distributions.hpp"
 
@@ -14,7 +10,7 @@ namespace gyrocal {
 
 std::vector<int64_t> cluster_sizes(int64_t n, TauSpacing spacing) {
   std::vector<int64_t> m;
-  const int64_t max_m = n / 2;
+  const int64_t max_m = (n - 1) / 2;  // at least two terms in the sum: N + 1 − 2m ≥ 2
   switch (spacing) {
     case TauSpacing::kOctave:
       for (int64_t k = 1; k <= max_m; k *= 2) m.push_back(k);
@@ -31,11 +27,7 @@ std::vector<int64_t> cluster_sizes(int64_t n, TauSpacing spacing) {
   return m;
 }
 
-namespace {
-
-// SP 1065 Table 5 (Howe, Allan & Barnes): edf of the overlapping Allan variance for N phase
-// points and averaging factor m, by the noise type the local AVAR slope μ shows.
-double overlapping_edf(double n, double m, double mu) {
+double overlapping_allan_edf(double n, double m, double mu) {
   double edf;
   if (mu < -1.5) {  // white PM (and flicker PM, treated alike): σ ∝ 1/τ
     edf = (n + 1) * (n - 2 * m) / (2 * (n - m));
@@ -49,7 +41,48 @@ double overlapping_edf(double n, double m, double mu) {
   return std::clamp(edf, 1.0, n - 2 * m);
 }
 
-}  // namespace
+void assign_edf(std::vector<AllanPoint>& curve, int64_t n_phase,
+                std::span<const double> avar_slopes) {
+  for (size_t i = 0; i < curve.size(); ++i)
+    curve[i].edf = overlapping_allan_edf(static_cast<double>(n_phase),
+                                         static_cast<double>(curve[i].m), avar_slopes[i]);
+}
+
+void assign_confidence_intervals(std::vector<AllanPoint>& curve, int64_t n_phase,
+                                 std::span<const double> avar_slopes) {
+  assign_edf(curve, n_phase, avar_slopes);
+  for (AllanPoint& p : curve) {
+    p.ci_low = p.adev * std::sqrt(p.edf / chi_square_quantile(0.841345, p.edf));
+    p.ci_high = p.adev * std::sqrt(p.edf / chi_square_quantile(0.158655, p.edf));
+  }
+}
+
+std::vector<double> local_avar_slopes(const std::vector<AllanPoint>& curve) {
+  std::vector<double> out(curve.size(), -1.0);  // white FM where nothing can be compared
+  for (size_t i = 0; i < curve.size(); ++i) {
+    // Weighted least squares of ln σ² on ln τ over the points within a factor 4 of τ either
+    // side (one octave each side alone is too noisy where few averages remain), each weighted
+    // by its number of independent clusters, n/m: the last point, one or two terms, hardly
+    // counts.
+    double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int count = 0;
+    for (const AllanPoint& q : curve) {
+      if (!(q.adev > 0) || q.tau_s < curve[i].tau_s / 4.001 || q.tau_s > curve[i].tau_s * 4.001)
+        continue;
+      const double w = static_cast<double>(q.n) / static_cast<double>(q.m);
+      const double x = std::log(q.tau_s), y = 2 * std::log(q.adev);
+      sw += w;
+      sx += w * x;
+      sy += w * y;
+      sxx += w * x * x;
+      sxy += w * x * y;
+      ++count;
+    }
+    const double det = sw * sxx - sx * sx;
+    if (count >= 2 && det > 0) out[i] = (sw * sxy - sx * sy) / det;
+  }
+  return out;
+}
 
 std::vector<AllanPoint> overlapping_allan_deviation(std::span<const double> rate, double rate_hz,
                                                     const std::vector<int64_t>& sizes) {
@@ -119,158 +152,9 @@ std::vector<AllanPoint> overlapping_allan_deviation_of_sums(std::span<const doub
     p.adev = std::sqrt(sum[i] / (2.0 * md * md * static_cast<double>(terms)));
     out.push_back(p);
   }
-  // Confidence intervals, once the local slopes are known.
-  for (size_t i = 0; i < out.size(); ++i) {
-    const size_t lo = i > 0 ? i - 1 : i, hi = i + 1 < out.size() ? i + 1 : i;
-    double mu = -1;  // white FM when there is nothing to compare with
-    if (hi != lo && out[lo].adev > 0 && out[hi].adev > 0)
-      mu = 2 * std::log(out[hi].adev / out[lo].adev) / std::log(out[hi].tau_s / out[lo].tau_s);
-    AllanPoint& p = out[i];
-    p.edf = overlapping_edf(static_cast<double>(n_phase), static_cast<double>(p.m), mu);
-    p.ci_low = p.adev * std::sqrt(p.edf / chi_square_quantile(0.841345, p.edf));
-    p.ci_high = p.adev * std::sqrt(p.edf / chi_square_quantile(0.158655, p.edf));
-  }
-  return out;
-}
-
-namespace {
-
-constexpr int kTerms = 5;
-constexpr double kPowers[kTerms] = {-2, -1, 0, 1, 2};
-const char* const kTermNames[kTerms] = {"quantization", "white", "bias_instability",
-                                        "rate_random_walk", "rate_ramp"};
-
-struct TermFit {
-  const std::vector<AllanPoint>* curve;
-  std::array<double, kTerms> scale;  // c_k = scale_k · v_k keeps every variable near 1
-};
-
-double model_avar(const TermFit& fit, const double* v, double tau) {
-  double s = 0;
-  for (int k = 0; k < kTerms; ++k) s += fit.scale[k] * v[k] * std::pow(tau, kPowers[k]);
-  return s;
-}
-
-double term_objective(unsigned, const double* v, double* grad, void* data) {
-  const auto& fit = *static_cast<const TermFit*>(data);
-  double f = 0;
-  if (grad) std::fill(grad, grad + kTerms, 0.0);
-  for (const AllanPoint& p : *fit.curve) {
-    const double model = std::max(model_avar(fit, v, p.tau_s), 1e-300);
-    const double r = std::log(model) - std::log(p.adev * p.adev);
-    const double w = 0.5 * p.edf;
-    f += w * r * r;
-    if (grad)
-      for (int k = 0; k < kTerms; ++k)
-        grad[k] += 2 * w * r * fit.scale[k] * std::pow(p.tau_s, kPowers[k]) / model;
-  }
-  return f;
-}
-
-}  // namespace
-
-Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& input) {
-  std::vector<AllanPoint> curve;
-  for (const AllanPoint& p : input)
-    if (p.adev > 0 && std::isfinite(p.adev)) curve.push_back(p);
-  if (curve.size() < 3)
-    return bad_input("fewer than three points on the Allan curve: a longer record is needed");
-
-  TermFit fit{&curve, {}};
-  // Each term alone at v = 1 touches the curve from below at one point: the most it can be.
-  for (int k = 0; k < kTerms; ++k) {
-    double s = std::numeric_limits<double>::infinity();
-    for (const AllanPoint& p : curve)
-      s = std::min(s, p.adev * p.adev / std::pow(p.tau_s, kPowers[k]));
-    fit.scale[k] = s;
-  }
-  nlopt::opt opt(nlopt::LD_MMA, kTerms);
-  opt.set_lower_bounds(0.0);
-  opt.set_upper_bounds(1.5);
-  opt.set_min_objective(term_objective, &fit);
-  opt.set_xtol_rel(1e-10);
-  opt.set_ftol_rel(1e-14);
-  opt.set_maxeval(20000);
-  std::vector<double> v(kTerms, 0.2);
-  double f = 0;
-  NoiseTerms out;
-  try {
-    opt.optimize(v, f);
-    out.message = "NLopt converged";
-  } catch (const nlopt::roundoff_limited&) {
-    out.message = "NLopt converged to round-off";
-  } catch (const std::exception& e) {
-    return bad_input(std::string("noise-term fit failed: ") + e.what());
-  }
-
-  // Gauss–Newton covariance of the active terms, inflated by the misfit when it is large.
-  Eigen::MatrixXd j(static_cast<Eigen::Index>(curve.size()), kTerms);
-  Eigen::VectorXd w(static_cast<Eigen::Index>(curve.size()));
-  for (size_t i = 0; i < curve.size(); ++i) {
-    const double model = std::max(model_avar(fit, v.data(), curve[i].tau_s), 1e-300);
-    for (int k = 0; k < kTerms; ++k)
-      j(static_cast<Eigen::Index>(i), k) = std::pow(curve[i].tau_s, kPowers[k]) / model;
-    w[static_cast<Eigen::Index>(i)] = 0.5 * curve[i].edf;
-  }
-  std::vector<int> active;
-  for (int k = 0; k < kTerms; ++k)
-    if (fit.scale[k] * v[k] > 1e-12 * fit.scale[k]) active.push_back(k);
-  std::array<double, kTerms> c{}, c_std{};
-  for (int k = 0; k < kTerms; ++k) c[k] = fit.scale[k] * v[k];
-  if (!active.empty()) {
-    Eigen::MatrixXd ja(j.rows(), static_cast<Eigen::Index>(active.size()));
-    for (size_t a = 0; a < active.size(); ++a)
-      ja.col(static_cast<Eigen::Index>(a)) = j.col(active[a]);
-    const Eigen::MatrixXd info = ja.transpose() * w.asDiagonal() * ja;
-    const Eigen::MatrixXd cov = info.completeOrthogonalDecomposition().pseudoInverse();
-    const double dof = static_cast<double>(curve.size()) - static_cast<double>(active.size());
-    const double scale = dof > 0 ? std::max(1.0, f / dof) : 1.0;
-    for (size_t a = 0; a < active.size(); ++a)
-      c_std[active[a]] = std::sqrt(
-          std::max(0.0, cov(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(a)) * scale));
-  }
-  // Amplitudes from coefficients: A = sqrt(c / f), σ_A = σ_c / (2·sqrt(c·f)).
-  const double factors[kTerms] = {3.0, 1.0, 2 * std::numbers::ln2 / std::numbers::pi, 1.0 / 3.0,
-                                  0.5};
-  double amp[kTerms], amp_std[kTerms];
-  for (int k = 0; k < kTerms; ++k) {
-    amp[k] = std::sqrt(c[k] / factors[k]);
-    amp_std[k] =
-        c[k] > 0 ? c_std[k] / (2 * std::sqrt(c[k] * factors[k])) : std::sqrt(c_std[k] / factors[k]);
-  }
-  out.quantization = amp[0];
-  out.quantization_std = amp_std[0];
-  out.white = amp[1];
-  out.white_std = amp_std[1];
-  out.bias_instability = amp[2];
-  out.bias_instability_std = amp_std[2];
-  out.rate_random_walk = amp[3];
-  out.rate_random_walk_std = amp_std[3];
-  out.rate_ramp = amp[4];
-  out.rate_ramp_std = amp_std[4];
-
-  // The curve's own slopes, named by the term whose slope is nearest.
-  for (size_t i = 0; i + 1 < curve.size(); ++i) {
-    const double slope =
-        std::log(curve[i + 1].adev / curve[i].adev) / std::log(curve[i + 1].tau_s / curve[i].tau_s);
-    int nearest = 0;
-    for (int k = 1; k < kTerms; ++k)
-      if (std::abs(slope - kPowers[k] / 2) < std::abs(slope - kPowers[nearest] / 2)) nearest = k;
-    out.slopes.push_back(
-        {std::sqrt(curve[i].tau_s * curve[i + 1].tau_s), slope, kTermNames[nearest]});
-  }
-  return out;
-}
-
-AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
-                             const std::vector<int64_t>& sizes) {
-  AxisNoise out;
-  out.curve = overlapping_allan_deviation_of_sums(sums, rate_hz, sizes);
-  auto terms = fit_noise_terms(out.curve);
-  if (terms)
-    out.terms = *terms;
-  else
-    out.terms_note = terms.error().message;
+  // Confidence intervals from the curve's own local slopes (analyse_axis_noise refines them
+  // with the fitted model's).
+  assign_confidence_intervals(out, n_phase, local_avar_slopes(out));
   return out;
 }
 

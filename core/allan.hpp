@@ -9,13 +9,12 @@
 // (NIST SP 1065 eq. 14, the overlapping estimator). The equivalent degrees of freedom follow
 // SP 1065 §5.2 for the noise type that the local slope of the curve shows (white PM, white FM,
 // flicker FM, random-walk FM), and the 68.3 % interval is σ²·edf/χ²_{edf} at the 84.1 % and
-// 15.9 % quantiles.
+// 15.9 % quantiles. The noise terms (core/noise_terms.hpp) are fitted to this curve.
 #pragma once
 
 #include <cstdint>
 #include <optional>
 #include <span>
-#include <string>
 #include <vector>
 
 #include "core/result.hpp"
@@ -47,35 +46,21 @@ std::vector<AllanPoint> overlapping_allan_deviation(std::span<const double> rate
 std::vector<AllanPoint> overlapping_allan_deviation_of_sums(
     std::span<const double> sums, double rate_hz, const std::vector<int64_t>& cluster_sizes);
 
-// IEEE Std 952 terms: σ²(τ) = 3Q²/τ² + N²/τ + (2 ln2/π)·B² + K²·τ/3 + R²·τ²/2.
-struct NoiseTerms {
-  double quantization = 0, quantization_std = 0;          // Q, rate unit · s
-  double white = 0, white_std = 0;                        // N, rate unit · √s (= /√Hz)
-  double bias_instability = 0, bias_instability_std = 0;  // B, rate unit
-  double rate_random_walk = 0, rate_random_walk_std = 0;  // K, rate unit / √s
-  double rate_ramp = 0, rate_ramp_std = 0;                // R, rate unit / s
-  // Where the curve's log-log slope matches a term: −1 (Q), −1/2 (N), 0 (B), +1/2 (K), +1 (R).
-  struct Slope {
-    double tau_s;
-    double slope;
-    std::string term;
-  };
-  std::vector<Slope> slopes;
-  std::string message;
-};
+// SP 1065 Table 5 (Howe, Allan & Barnes): the equivalent degrees of freedom of the overlapping
+// Allan variance for N phase points and averaging factor m, by the noise type the local AVAR
+// slope μ = d ln σ²/d ln τ shows: white PM (μ < −1.5; flicker PM alike), white FM (< −0.5),
+// flicker FM (< 0.5), random-walk FM.
+double overlapping_allan_edf(double n_phase, double m, double avar_slope);
 
-struct AxisNoise {
-  std::vector<AllanPoint> curve;
-  std::optional<NoiseTerms> terms;  // empty when the curve is too short to fit
-  std::string terms_note;           // why, then
-};
+// The edf of every point, from the AVAR slope at each (one per point).
+void assign_edf(std::vector<AllanPoint>& curve, int64_t n_phase,
+                std::span<const double> avar_slopes);
+// The edf and 68.3 % interval of every point, from the AVAR slope at each (one per point).
+void assign_confidence_intervals(std::vector<AllanPoint>& curve, int64_t n_phase,
+                                 std::span<const double> avar_slopes);
 
-// The Allan curve (from running sums, as above) and the noise terms of one axis.
-AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
-                             const std::vector<int64_t>& sizes);
-
-// Weighted fit of the five terms to the curve, in log σ² with weights edf/2, amplitudes
-// bounded to be non-negative (NLopt). Uncertainties from the inverse Hessian.
-Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve);
+// The curve's own AVAR slope at each point: a least-squares slope over the points within a
+// factor 4 of its τ (−1, white FM, where there is nothing to compare).
+std::vector<double> local_avar_slopes(const std::vector<AllanPoint>& curve);
 
 }  // namespace gyrocal

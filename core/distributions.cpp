@@ -98,6 +98,22 @@ double student_t_cdf(double t, double dof) {
   return t >= 0 ? 1.0 - tail : tail;
 }
 
+double digamma(double x) {
+  double result = 0;
+  for (; x < 12; x += 1) result -= 1 / x;  // ψ(x) = ψ(x + 1) − 1/x
+  const double f = 1 / (x * x);
+  return result + std::log(x) - 0.5 / x -
+         f * (1.0 / 12 - f * (1.0 / 120 - f * (1.0 / 252 - f * (1.0 / 240))));
+}
+
+double trigamma(double x) {
+  double result = 0;
+  for (; x < 12; x += 1) result += 1 / (x * x);  // ψ'(x) = ψ'(x + 1) + 1/x²
+  const double f = 1 / (x * x);
+  return result + 1 / x + f / 2 +
+         f / x * (1.0 / 6 - f * (1.0 / 30 - f * (1.0 / 42 - f * (1.0 / 30))));
+}
+
 double chi_square_quantile(double p, double dof) {
   if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
   double lo = 0, hi = dof + 1;

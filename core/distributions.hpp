@@ -14,6 +14,10 @@ double chi_square_p_value(double chi2, double dof);
 // The χ² with P(χ²_dof ≥ χ²) = 1 − p, 0 < p < 1: the level a statistic must stay below.
 double chi_square_quantile(double p, double dof);
 
+// ψ(x) and ψ'(x) for x > 0: the mean and variance of ln(χ²_ν/2) are ψ(ν/2) and ψ'(ν/2).
+double digamma(double x);
+double trigamma(double x);
+
 // I_x(a, b), the regularised incomplete beta function (a, b > 0, 0 ≤ x ≤ 1).
 double regularized_beta(double a, double b, double x);
 

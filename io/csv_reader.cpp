@@ -225,20 +225,42 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
   return n;
 }
 
-// An IMU samples at tens of hertz or more (on the turntable the platter itself turns at
-// 0.56 Hz): times that say otherwise are in another unit, most often milliseconds. A genuinely
-// slow log leaves the t column out and declares its rate.
-Status CsvSampleReader::check_time_units() const {
+// A t column in seconds says the rate; in milliseconds (a common logger default) it says a
+// rate a thousand times lower. Refused: a t that conflicts with --rate (naming which way), or
+// one whose increments are plainly milliseconds (5 or more "seconds" per sample: 200 Hz or
+// slower logs written in ms). A slow log in seconds, 1 Hz for example, is valid; between
+// 0.2 and 2 Hz it passes with a note naming the millisecond reading.
+Status CsvSampleReader::check_time_units() {
   if (!has_t_ || rows_ < 2) return ok_status();
   const double span = last_t_ - first_t_;
   const double rate_hz = static_cast<double>(rows_ - 1) / span;
-  if (!(rate_hz < kMinRateHz)) return ok_status();
   char figures[96];
   std::snprintf(figures, sizeof figures, "%lld samples in %.6g s (%.3g Hz)",
                 static_cast<long long>(rows_), span, rate_hz);
-  return bad_input(path_ + ": the t column puts " + figures +
-                   ": t must be in seconds; if it is in milliseconds, divide it by 1000; a log "
-                   "slower than 2 Hz leaves t out and declares its rate (docs/csv.md)");
+  if (options_.rate_hz) {
+    const double declared = *options_.rate_hz;
+    if (std::abs(rate_hz / declared - 1) < 0.02) return ok_status();
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%.6g Hz", declared);
+    if (std::abs(1000 * rate_hz / declared - 1) < 0.02)
+      return bad_input(path_ + ": the t column puts " + figures + " against --rate " + rate +
+                       ": t is in milliseconds; divide it by 1000 (or leave the column out)");
+    return bad_input(path_ + ": the t column puts " + figures + " but --rate says " + rate +
+                     ": drop --rate to use t, or correct it");
+  }
+  if (rate_hz < kMinRateHz)
+    return bad_input(path_ + ": the t column puts " + figures +
+                     ": t must be in seconds; if it is in milliseconds, divide it by 1000 "
+                     "(docs/csv.md)");
+  if (rate_hz < kNoteRateHz) {
+    char note[160];
+    std::snprintf(note, sizeof note,
+                  "t read as seconds: %.3g Hz; if it is in milliseconds (a %.4g Hz log), "
+                  "divide it by 1000",
+                  rate_hz, 1000 * rate_hz);
+    notes_.push_back(path_ + ": " + note);
+  }
+  return ok_status();
 }
 
 }  // namespace gyrocal

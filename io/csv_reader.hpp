@@ -26,9 +26,10 @@ class CsvSampleReader {
  public:
   static Result<CsvSampleReader> open(const std::string& path, const CsvReadOptions& options = {});
 
-  // Fills the front of out; 0 at the end of the file. At the end, a t column whose times give
-  // fewer than kMinRateHz samples per second is refused as not in seconds.
-  static constexpr double kMinRateHz = 2;
+  // Fills the front of out; 0 at the end of the file. At the end, the t column is checked
+  // against --rate and for milliseconds: fewer than kMinRateHz samples per second is refused
+  // as not in seconds, fewer than kNoteRateHz passes with a note.
+  static constexpr double kMinRateHz = 0.2, kNoteRateHz = 2;
   Result<size_t> read(std::span<Sample> out);
   const Channels& channels() const { return channels_; }
   const std::string& path() const { return path_; }
@@ -47,7 +48,7 @@ class CsvSampleReader {
   Status parse_header();
   Status parse_row(const char* begin, const char* end, Sample& s);
   Status parse_fields(const char* begin, const char* end, double* values) const;
-  Status check_time_units() const;
+  Status check_time_units();
   Error at_line(const std::string& message) const;
 
   struct FileCloser {

@@ -21,6 +21,48 @@ double rrw_deg_per_h_per_sqrt_h(double k) {
   return k * 3600.0 * 60.0;
 }
 
+const std::vector<TermFigure>& term_figures() {
+  static const std::vector<TermFigure> figures = {
+      {NoiseTerm::kWhite, "noise_density_dps_per_sqrt_hz", "noise density", "deg/s/sqrt(Hz)", 1},
+      {NoiseTerm::kWhite, "arw_deg_per_sqrt_h", "ARW", "deg/sqrt(h)", 60},
+      {NoiseTerm::kBiasInstability, "bias_instability_deg_per_h", "bias instability", "deg/h",
+       3600},
+      {NoiseTerm::kRateRandomWalk, "rate_random_walk_deg_per_h_per_sqrt_h", "rate random walk",
+       "deg/h/sqrt(h)", 3600 * 60},
+      {NoiseTerm::kQuantization, "quantization_deg", "quantization", "deg", 1},
+      {NoiseTerm::kRateRamp, "rate_ramp_deg_per_h_per_h", "rate ramp", "deg/h/h", 3600 * 3600},
+  };
+  return figures;
+}
+
+namespace {
+
+// "0.005 +- 1e-05 deg/s/sqrt(Hz)" for a fitted term, "< 3.2 deg/h" for an upper limit.
+std::string figure_text(const TermEstimate& e, const TermFigure& f, bool with_std) {
+  if (!e.fitted) return fmt::format("< {:.3g} {}", e.upper * f.scale, f.unit);
+  if (!with_std) return fmt::format("{:.4g} {}", e.value * f.scale, f.unit);
+  return fmt::format("{:.4g} +- {:.2g} {}", e.value * f.scale, e.std * f.scale, f.unit);
+}
+
+std::string terms_line(const NoiseTerms& t, bool with_std) {
+  std::string s;
+  for (const TermFigure& f : term_figures()) {
+    const TermEstimate& e = t[f.term];
+    // The two minor terms only when fitted; ARW beside the noise density.
+    if (!e.fitted && (f.term == NoiseTerm::kQuantization || f.term == NoiseTerm::kRateRamp))
+      continue;
+    if (f.key == std::string_view("arw_deg_per_sqrt_h")) {
+      s += fmt::format(" (ARW {})", figure_text(e, f, false));
+      continue;
+    }
+    if (!s.empty()) s += ", ";
+    s += f.label + std::string(" ") + figure_text(e, f, with_std);
+  }
+  return s;
+}
+
+}  // namespace
+
 json noise_to_json(const NoiseReport& r) {
   json j;
   j["file"] = r.file;
@@ -51,20 +93,19 @@ json noise_to_json(const NoiseReport& r) {
       continue;
     }
     const NoiseTerms& t = *axis.terms;
-    j["terms"][kAxisNames[a]] = {
-        {"noise_density_dps_per_sqrt_hz", t.white},
-        {"noise_density_dps_per_sqrt_hz_std", t.white_std},
-        {"arw_deg_per_sqrt_h", arw_deg_per_sqrt_h(t.white)},
-        {"arw_deg_per_sqrt_h_std", arw_deg_per_sqrt_h(t.white_std)},
-        {"bias_instability_deg_per_h", bias_instability_deg_per_h(t.bias_instability)},
-        {"bias_instability_deg_per_h_std", bias_instability_deg_per_h(t.bias_instability_std)},
-        {"rate_random_walk_deg_per_h_per_sqrt_h", rrw_deg_per_h_per_sqrt_h(t.rate_random_walk)},
-        {"rate_random_walk_deg_per_h_per_sqrt_h_std",
-         rrw_deg_per_h_per_sqrt_h(t.rate_random_walk_std)},
-        {"quantization_deg", t.quantization},
-        {"quantization_deg_std", t.quantization_std},
-        {"rate_ramp_deg_per_h_per_h", t.rate_ramp * 3600.0 * 3600.0},
-        {"rate_ramp_deg_per_h_per_h_std", t.rate_ramp_std * 3600.0 * 3600.0}};
+    json terms = {{"fitted", json::array()},
+                  {"quantization_shown", t.quantization_shown},
+                  {"bootstrap_draws", t.bootstrap_draws},
+                  {"bootstrap_decimation", t.bootstrap_decimation},
+                  {"selection", t.message}};
+    for (NoiseTerm term : t.fitted()) terms["fitted"].push_back(to_string(term));
+    for (const TermFigure& f : term_figures()) {
+      const TermEstimate& e = t[f.term];
+      terms[f.key] = e.fitted ? json(e.value * f.scale) : json(nullptr);
+      terms[std::string(f.key) + "_std"] = e.fitted ? json(e.std * f.scale) : json(nullptr);
+      terms[std::string(f.key) + "_upper"] = e.fitted ? json(nullptr) : json(e.upper * f.scale);
+    }
+    j["terms"][kAxisNames[a]] = terms;
     json slopes = json::array();
     for (const auto& s : t.slopes)
       slopes.push_back({{"tau_s", s.tau_s}, {"slope", s.slope}, {"term", s.term}});
@@ -89,7 +130,7 @@ std::string noise_to_text(const NoiseReport& r) {
     }
     s += "\n";
   }
-  s += "\nnoise terms (IEEE 952), value +- standard error\n";
+  s += "\nnoise terms (IEEE 952): value +- bootstrap standard error, or < the 95 % upper limit\n";
   for (int a = 0; a < 3; ++a) {
     const AxisNoise& axis = r.axes[a];
     if (!axis.terms) {
@@ -97,15 +138,11 @@ std::string noise_to_text(const NoiseReport& r) {
       continue;
     }
     const NoiseTerms& t = *axis.terms;
-    s += fmt::format(
-        "  {}: noise density {:.4g} +- {:.2g} deg/s/sqrt(Hz) (ARW {:.4g} deg/sqrt(h)), bias "
-        "instability {:.4g} +- "
-        "{:.2g} deg/h, rate random walk {:.4g} +- {:.2g} deg/h/sqrt(h)\n",
-        kAxisNames[a], t.white, t.white_std, arw_deg_per_sqrt_h(t.white),
-        bias_instability_deg_per_h(t.bias_instability),
-        bias_instability_deg_per_h(t.bias_instability_std),
-        rrw_deg_per_h_per_sqrt_h(t.rate_random_walk),
-        rrw_deg_per_h_per_sqrt_h(t.rate_random_walk_std));
+    std::string fitted;
+    for (NoiseTerm term : t.fitted())
+      fitted += (fitted.empty() ? "" : ", ") + std::string(to_string(term));
+    s += fmt::format("  {}: {}\n     fitted: {}; {}\n", kAxisNames[a], terms_line(t, true), fitted,
+                     t.message);
   }
   return s;
 }
@@ -115,24 +152,27 @@ std::vector<std::string> noise_summary_lines(const NoiseReport& r) {
   out.push_back(fmt::format("{}: {:.1f} min at {:.6g} Hz", r.file, r.duration_s / 60, r.rate_hz));
   for (int a = 0; a < 3; ++a) {
     if (!r.axes[a].terms) continue;
-    const NoiseTerms& t = *r.axes[a].terms;
-    out.push_back(fmt::format(
-        "{}: noise density {:.3g} deg/s/sqrt(Hz) (ARW {:.3g} deg/sqrt(h)), bias instability "
-        "{:.3g} deg/h, rate random walk {:.3g} deg/h/sqrt(h)",
-        kAxisNames[a], t.white, arw_deg_per_sqrt_h(t.white),
-        bias_instability_deg_per_h(t.bias_instability),
-        rrw_deg_per_h_per_sqrt_h(t.rate_random_walk)));
+    out.push_back(fmt::format("{}: {}", kAxisNames[a], terms_line(*r.axes[a].terms, false)));
   }
   return out;
 }
 
 std::string kalibr_imu_yaml(const NoiseReport& r) {
   constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+  // A term the data bound but do not show enters at its upper limit: a filter tuned to it
+  // errs toward trusting the gyro less.
   double density = 0, walk = 0;
+  bool walk_is_limit = false;
   for (const AxisNoise& a : r.axes) {
     if (!a.terms) continue;
-    density = std::max(density, a.terms->white);
-    walk = std::max(walk, a.terms->rate_random_walk);
+    const TermEstimate& n = (*a.terms)[NoiseTerm::kWhite];
+    const TermEstimate& k = (*a.terms)[NoiseTerm::kRateRandomWalk];
+    density = std::max(density, n.fitted ? n.value : n.upper);
+    const double k_value = k.fitted ? k.value : k.upper;
+    if (k_value > walk) {
+      walk = k_value;
+      walk_is_limit = !k.fitted;
+    }
   }
   std::string s;
   s += "# IMU noise model for Kalibr, from gyrocal's Allan analysis of " + r.file + "\n";
@@ -146,7 +186,9 @@ std::string kalibr_imu_yaml(const NoiseReport& r) {
   s += "rostopic: /imu0\n";
   s += fmt::format("update_rate: {:.6g}  # Hz\n", r.rate_hz);
   s += fmt::format("gyroscope_noise_density: {:.6e}\n", density * kRadPerDeg);
-  s += fmt::format("gyroscope_random_walk: {:.6e}\n", walk * kRadPerDeg);
+  s += fmt::format(
+      "gyroscope_random_walk: {:.6e}{}\n", walk * kRadPerDeg,
+      walk_is_limit ? "  # an upper limit: the record does not show a random walk" : "");
   return s;
 }
 

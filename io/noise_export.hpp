@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/allan.hpp"
+#include "core/noise_terms.hpp"
 
 namespace gyrocal {
 
@@ -23,6 +23,16 @@ struct NoiseReport {
 double arw_deg_per_sqrt_h(double white_dps_sqrt_s);        // N · 60
 double bias_instability_deg_per_h(double b_dps);           // B · 3600
 double rrw_deg_per_h_per_sqrt_h(double k_dps_per_sqrt_s);  // K · 3600 · 60
+
+// One reported figure of a term: its JSON key, its label in text, unit and scale from °/s.
+struct TermFigure {
+  NoiseTerm term;
+  const char* key;
+  const char* label;
+  const char* unit;
+  double scale;
+};
+const std::vector<TermFigure>& term_figures();
 
 nlohmann::json noise_to_json(const NoiseReport& report);
 std::string noise_to_text(const NoiseReport& report);

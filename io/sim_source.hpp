@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 
-#include "io/random.hpp"
+#include "core/random.hpp"
 #include "io/sim_config.hpp"
 #include "io/source.hpp"
 

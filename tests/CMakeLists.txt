@@ -10,6 +10,7 @@ set(GYROCAL_UNIT_TESTS
   test_csv
   test_fit
   test_model
+  test_noise_terms
   test_plan_file
   test_reference_rate
   test_session_store

@@ -5,7 +5,7 @@
 
 #include "core/allan.hpp"
 #include "core/distributions.hpp"
-#include "io/random.hpp"
+#include "core/random.hpp"
 
 namespace gyrocal {
 namespace {
@@ -71,28 +71,26 @@ TEST(Allan, ClusterSizes) {
   EXPECT_EQ(cluster_sizes(9, TauSpacing::kAll), (std::vector<int64_t>{1, 2, 3, 4}));
 }
 
-TEST(NoiseTerms, RecoversWhiteNoiseAndRateRandomWalk) {
-  // One hour at 100 Hz: white noise 0.005 °/s/√Hz and a bias random walk 2e-4 °/s/√s.
-  const double rate_hz = 100, density = 0.005, walk = 2e-4;
-  int within = 0;
-  const int runs = 6;
-  for (uint64_t seed = 1; seed <= runs; ++seed) {
-    Random rng(seed);
-    std::vector<double> y(360000);
-    double bias = 0;
-    for (double& v : y) {
-      bias += walk / std::sqrt(rate_hz) * rng.normal();
-      v = bias + density * std::sqrt(rate_hz) * rng.normal();
-    }
-    const auto curve = overlapping_allan_deviation(
-        y, rate_hz, cluster_sizes(static_cast<int64_t>(y.size()), TauSpacing::kOctave));
-    const auto terms = fit_noise_terms(curve);
-    ASSERT_TRUE(terms.ok()) << terms.error().message;
-    EXPECT_NEAR(terms->white, density, 0.05 * density) << "seed " << seed;
-    within += std::abs(terms->rate_random_walk - walk) <= 3 * terms->rate_random_walk_std;
-    EXPECT_GT(terms->rate_random_walk_std, 0);
-  }
-  EXPECT_GE(within, runs - 1);
+TEST(Allan, WhiteFmEdfFollowsSp1065AtEveryTau) {
+  // SP 1065 Table 5, white FM, N = 1000 frequency points (1001 phase points): the edf at each
+  // octave, down to the longest tau where only a few averages remain.
+  const std::pair<double, double> table[] = {{1, 665.78},  {2, 569.91},  {4, 345.97},
+                                             {8, 181.95},  {16, 91.31},  {32, 44.82},
+                                             {64, 21.435}, {128, 9.722}, {256, 3.863}};
+  for (const auto& [m, edf] : table)
+    EXPECT_NEAR(overlapping_allan_edf(1001, m, -1), edf, 0.005 * edf) << "m = " << m;
+}
+
+TEST(Allan, LongTauIntervalsOnWhiteFmAreAsWideAsTheirEdf) {
+  // The NIST data set is white FM: at m = 128 the edf is about 10, so the 68 % interval's
+  // upper bound is about 1.6 times its lower one. A noise type misread from two noisy
+  // neighbours (white PM's edf is ~400 there) would make it a fifth as wide.
+  const auto y = nist_1000_point();
+  auto curve = overlapping_allan_deviation(y, 1.0, cluster_sizes(1000, TauSpacing::kOctave));
+  const AllanPoint& p = curve[7];
+  ASSERT_EQ(p.m, 128);
+  EXPECT_NEAR(p.edf, 9.722, 0.5);
+  EXPECT_NEAR(p.ci_high / p.ci_low, 1.6, 0.1);
 }
 
 }  // namespace

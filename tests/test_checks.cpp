@@ -11,7 +11,7 @@
 #include "core/rpm_check.hpp"
 #include "core/spectrum.hpp"
 #include "core/step_monitor.hpp"
-#include "io/random.hpp"
+#include "core/random.hpp"
 
 namespace gyrocal {
 namespace {

@@ -27,6 +27,16 @@ TEST(ChiSquare, QuantileInvertsTheTable) {
   EXPECT_TRUE(std::isnan(chi_square_quantile(1, 3)));
 }
 
+TEST(Polygamma, KnownValues) {
+  // ψ(1) = −γ, ψ(1/2) = −γ − 2 ln 2, ψ'(1) = π²/6, ψ'(1/2) = π²/2.
+  const double euler = 0.5772156649015329, pi2 = 9.869604401089358;
+  EXPECT_NEAR(digamma(1), -euler, 1e-12);
+  EXPECT_NEAR(digamma(0.5), -euler - 2 * std::log(2.0), 1e-12);
+  EXPECT_NEAR(trigamma(1), pi2 / 6, 1e-12);
+  EXPECT_NEAR(trigamma(0.5), pi2 / 2, 1e-12);
+  EXPECT_NEAR(digamma(1e6), std::log(1e6) - 0.5e-6, 1e-12);
+}
+
 TEST(ChiSquare, ExactForTwoDegreesOfFreedom) {
   for (double x : {0.1, 1.0, 5.0, 40.0})
     EXPECT_NEAR(chi_square_p_value(x, 2), std::exp(-x / 2), 1e-14);

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "io/random.hpp"
+#include "core/random.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {
@@ -55,7 +55,14 @@ TEST(NoiseCli, JsonContractAndRecoveredTerms) {
           "rate_random_walk_deg_per_h_per_sqrt_h"}) {
       ASSERT_TRUE(t.contains(key)) << key;
       ASSERT_TRUE(t.contains(std::string(key) + "_std")) << key;
+      ASSERT_TRUE(t.contains(std::string(key) + "_upper")) << key;
     }
+    // White noise and a random walk, nothing else: those two are fitted, the rest bounded.
+    EXPECT_EQ(t["fitted"], json::array({"white", "rate_random_walk"})) << axis;
+    EXPECT_TRUE(t["quantization_deg"].is_null());
+    EXPECT_GT(t["quantization_deg_upper"].get<double>(), 0);
+    EXPECT_TRUE(t["noise_density_dps_per_sqrt_hz_upper"].is_null());
+    EXPECT_GT(t["rate_random_walk_deg_per_h_per_sqrt_h_std"].get<double>(), 0);
   }
   EXPECT_FALSE(j["warnings"].empty());  // two hours: shorter than the 3 h a noise model wants
   const std::string yaml = testing::read_text(dir / "imu.yaml");
@@ -77,6 +84,37 @@ TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
   const auto text = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus decade");
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("noise density"), std::string::npos);
+}
+
+TEST(NoiseCli, AOneHertzLogInSecondsIsValidAndMillisecondsAreNamed) {
+  testing::TempDir dir;
+  std::string seconds = "t,gx,gy,gz\n", millis = seconds;
+  Random rng(2);
+  for (int i = 0; i < 4000; ++i) {
+    const std::string rates = std::to_string(0.01 * rng.normal()) + "," +
+                              std::to_string(0.01 * rng.normal()) + "," +
+                              std::to_string(0.01 * rng.normal()) + "\n";
+    seconds += std::to_string(i) + "," + rates;
+    millis += std::to_string(20 * i) + "," + rates;  // 50 Hz, t in ms
+  }
+  testing::write_text(dir / "slow.csv", seconds);
+  testing::write_text(dir / "ms.csv", millis);
+  const auto slow = gyrocal("noise " + dir / "slow.csv" + " --json");
+  ASSERT_EQ(slow.exit_code, 0) << slow.err;
+  const json j = json::parse(slow.out);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 1.0, 1e-9);
+  EXPECT_NE(j["warnings"].dump().find("if it is in milliseconds"), std::string::npos);
+  EXPECT_EQ(gyrocal("noise " + dir / "slow.csv" + " --rate 1").exit_code, 0);
+  const auto conflict = gyrocal("noise " + dir / "slow.csv" + " --rate 100");
+  EXPECT_EQ(conflict.exit_code, 2);
+  EXPECT_NE(conflict.err.find("but --rate says 100 Hz"), std::string::npos) << conflict.err;
+  const auto ms = gyrocal("noise " + dir / "ms.csv");
+  EXPECT_EQ(ms.exit_code, 2);
+  EXPECT_NE(ms.err.find("if it is in milliseconds, divide it by 1000"), std::string::npos)
+      << ms.err;
+  const auto ms_rate = gyrocal("noise " + dir / "ms.csv" + " --rate 50");
+  EXPECT_EQ(ms_rate.exit_code, 2);
+  EXPECT_NE(ms_rate.err.find("t is in milliseconds"), std::string::npos) << ms_rate.err;
 }
 
 TEST(NoiseCli, BadInputNamesTheFile) {

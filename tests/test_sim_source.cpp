@@ -5,7 +5,7 @@
 #include "core/capture_stats.hpp"
 #include "core/geometry.hpp"
 #include "core/reference_rate.hpp"
-#include "io/random.hpp"
+#include "core/random.hpp"
 #include "io/sim_config.hpp"
 #include "io/sim_source.hpp"
 #include "test_support.hpp"

@@ -1,9 +1,9 @@
-// A small, fast, seedable generator for the simulator: xoshiro256++ (Blackman & Vigna) with
-// splitmix64 seeding, and normal deviates by the ziggurat method (Marsaglia & Tsang 2000,
-// 128 layers), taking the layer index and the sample from separate bits of one 64-bit draw
-// (Doornik's remedy for the original's correlation). Deterministic for a seed on every
-// platform, unlike std::normal_distribution, and an order of magnitude faster than the
-// polar method: the simulator draws nine deviates per sample.
+// A small, fast, seedable generator for the simulators (the bench in io/, the noise fit's
+// bootstrap): xoshiro256++ (Blackman & Vigna) with splitmix64 seeding, and normal deviates by the
+// ziggurat method (Marsaglia & Tsang 2000, 128 layers), taking the layer index and the sample from
+// separate bits of one 64-bit draw (Doornik's remedy for the original's correlation). Deterministic
+// for a seed on every platform, unlike std::normal_distribution, and an order of magnitude faster
+// than the polar method: the simulator draws nine deviates per sample.
 #pragma once
 
 #include <array>
