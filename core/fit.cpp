@@ -115,24 +115,32 @@ Eigen::VectorXd regressors(const FitObservation& o, const FitOptions& options) {
 
 // A step's covariance at M in two parts: what it knows of itself (capture noise, its reference
 // rate's own error along u), and the shape that σ_p² (rad²) multiplies (rate² across u).
-VarianceBlock block_of(const FitObservation& o, const Eigen::Matrix3d& m,
-                       const FitOptions& options) {
+//
+// The tilt also shortens the rate along u, to r·cos θ: by r·θ²/2, whose spread is r·σ_p²
+// (θ² is σ_p² times a χ² with 2 dof). Second order, but at σ_p = 0.3° and 200 °/s that is
+// 0.005 °/s, as large as a 20 s capture's noise: it enters the known part at the current
+// estimate `lambda_now` (its mean, −r·σ_p², is common to every step and goes into the gains,
+// by σ_p², 3 % of their std at 0.3°).
+VarianceBlock block_of(const FitObservation& o, const Eigen::Matrix3d& m, const FitOptions& options,
+                       double lambda_now) {
   VarianceBlock b;
   b.z = regressors(o, options);
   b.y = o.mean_dps;
   const Eigen::Matrix3d uu = o.up * o.up.transpose();
-  b.a = o.rate_std_dps * o.rate_std_dps * m * uu * m.transpose();
-  b.a.diagonal() += o.sem_dps.cwiseMax(options.sem_floor_dps).cwiseAbs2();
   const double r = o.rate_about_up_dps;
+  const double along_var = o.rate_std_dps * o.rate_std_dps + r * r * lambda_now * lambda_now;
+  b.a = along_var * m * uu * m.transpose();
+  b.a.diagonal() += o.sem_dps.cwiseMax(options.sem_floor_dps).cwiseAbs2();
   b.b = r * r * m * (Eigen::Matrix3d::Identity() - uu) * m.transpose();
   return b;
 }
 
 std::vector<VarianceBlock> blocks_at(const std::vector<const FitObservation*>& obs,
-                                     const Eigen::Matrix3d& m, const FitOptions& options) {
+                                     const Eigen::Matrix3d& m, const FitOptions& options,
+                                     double lambda_now) {
   std::vector<VarianceBlock> blocks;
   blocks.reserve(obs.size());
-  for (const auto* o : obs) blocks.push_back(block_of(*o, m, options));
+  for (const auto* o : obs) blocks.push_back(block_of(*o, m, options, lambda_now));
   return blocks;
 }
 
@@ -174,7 +182,8 @@ LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const F
   LinearSolution s;
   double lambda = lambda_start;
   for (int pass = 0; pass < 8; ++pass) {
-    const auto blocks = blocks_at(obs, s.m, options);
+    const double lambda_used = lambda;
+    const auto blocks = blocks_at(obs, s.m, options, lambda);
     s.vc = estimate ? fit_variance_component(blocks, lambda) : solve_gls_at(blocks, lambda);
     if (!s.vc.ok) return s;
     lambda = s.vc.lambda;
@@ -186,8 +195,9 @@ LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const F
       if (options.temperature_reference_c) s.b1[r] = s.vc.beta[q * r + 4];
     }
     const double moved = (m - s.m).cwiseAbs().maxCoeff();
+    const double lambda_moved = std::abs(lambda - lambda_used);
     s.m = m;
-    if (moved < 1e-14) break;
+    if (moved < 1e-14 && lambda_moved <= 1e-9 * lambda) break;
   }
   return s;
 }
@@ -238,11 +248,11 @@ Prediction predict_left_out(const FitObservation& left_out,
                             const std::vector<const FitObservation*>& others,
                             const Eigen::Matrix3d& m_full, const FitOptions& options,
                             double lambda_start) {
-  const auto blocks = blocks_at(others, m_full, options);
+  const auto blocks = blocks_at(others, m_full, options, lambda_start);
   const VarianceFit vc = why_placement_not_estimated(others, options)
                              ? solve_gls_at(blocks, prior_lambda(options))
                              : fit_variance_component(blocks, lambda_start);
-  const VarianceBlock b = block_of(left_out, m_full, options);
+  const VarianceBlock b = block_of(left_out, m_full, options, vc.lambda);
   Prediction p;
   const Eigen::MatrixXd x = block_regressor(b);
   p.residual = b.y - x * vc.beta;
@@ -410,7 +420,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   };
 
   if (options.method == FitMethod::kNlopt) {
-    const auto blocks = blocks_at(fitted, linear.m, options);
+    const auto blocks = blocks_at(fitted, linear.m, options, lambda);
     std::vector<detail::WhitenedObservation> wobs;
     for (size_t i = 0; i < fitted.size(); ++i)
       wobs.push_back({fitted[i]->true_rate_dps(),
@@ -432,7 +442,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.correction = correction_matrix(params);
 
   // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
-  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options);
+  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options, lambda);
   const int n_params = width(options);
   const auto rows = static_cast<Eigen::Index>(3 * fitted.size());
   Eigen::MatrixXd whitened_j(rows, n_params);
@@ -515,8 +525,10 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   report.std = report.covariance.diagonal().cwiseSqrt();
   // The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
   // ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
+  // ν is the plug-in variance's, F⁻¹: the Kackar–Harville term is not a function of λ that
+  // its own spread propagates through, and counting it would claim dof that λ does not have.
   for (int k = 0; k < kParamCount; ++k) {
-    const double var = report.covariance(k, k);
+    const double var = f_inv(k, k);
     const double var_of_var = dvar_dlambda[k] * dvar_dlambda[k] * var_lambda;
     report.interval_dof[k] =
         var_of_var > 0 ? std::min(kKnownDof, 2 * var * var / var_of_var) : kKnownDof;
@@ -563,8 +575,9 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     sr.role = o->role;
     sr.residual_dps = o->mean_dps - predict(params, *o);
     const Eigen::MatrixXd j = full_jacobian(params, *o, options);
-    const Eigen::Matrix3d cov = covariance_of(block_of(*o, report.sensitivity, options), lambda) +
-                                j * covariance * j.transpose();
+    const Eigen::Matrix3d cov =
+        covariance_of(block_of(*o, report.sensitivity, options, lambda), lambda) +
+        j * covariance * j.transpose();
     sr.sigma_dps = cov.diagonal().cwiseSqrt();
     sr.chi2 = (whitener_of(cov) * sr.residual_dps).squaredNorm();
     sr.validation_z = sr.residual_dps.cwiseQuotient(sr.sigma_dps);
