@@ -90,6 +90,7 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 add_library(gyrocal_app STATIC
   app/cli.cpp
   app/procedure.cpp
+  app/step_capture.cpp
   app/text_report.cpp
 )
 target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11)

@@ -92,7 +92,9 @@ struct RunArgs {
 // session is written), redrawn in place on a terminal.
 void print_progress(const StepProgress& p) {
   std::string status;
-  if (p.checks)
+  if (!p.waiting.empty())
+    status = " " + p.waiting;  // never a silent wait
+  else if (p.checks)
     for (const auto& [name, r] :
          {std::pair{"rpm", &p.checks->rpm}, std::pair{"osc", &p.checks->oscillation},
           std::pair{"res", &p.checks->resolution}, std::pair{"pose", &p.checks->pose}})

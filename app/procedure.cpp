@@ -10,7 +10,6 @@
 #include "core/observations.hpp"
 #include "core/step_monitor.hpp"
 #include "io/atomic_file.hpp"
-#include "io/csv_writer.hpp"
 #include "io/fit_json.hpp"
 #include "io/plan_file.hpp"
 
@@ -41,107 +40,13 @@ nlohmann::json device_json(const Source& source) {
           {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
 }
 
-// Reads one step from the source through the live checks into a record, writing the samples
-// with `writer` to `raw_path` when there is a writer; touches nothing else. The record's raw file,
-// status and time are the caller's to set.
-Result<StepRecord> measure_step(const Plan& plan, size_t index, Source& source,
-                                std::optional<double> operator_rpm, SampleCsvWriter* writer,
-                                const std::string& raw_path, const ProgressFn& progress) {
-  const Step& step = plan.steps.at(index);
-  Status began = source.begin_step(plan, step);
-  if (!began) return began.error();
-  const Channels channels = source.channels();
-  CaptureStats stats({source.nominal_rate_hz(), source.full_scale_dps(), plan.checks.trim_to_line},
-                     channels);
-  std::optional<MagnetometerRateEstimator> magnetometer;
-  if (channels.mag && step.role != StepRole::kStatic) magnetometer.emplace(up_axis(step));
-  if (writer) {
-    Status opened = writer->open(raw_path, channels);
-    if (!opened) return opened.error();
-  }
-
-  StepMonitor monitor(plan, step, source.nominal_rate_hz());
-  std::vector<Sample> counted;
-  auto use = [&](const Sample& c) {
-    stats.add(c);
-    if (magnetometer) magnetometer->add(c.t_s, c.mag);
-  };
-  auto use_released = [&] {
-    for (const Sample& c : counted) use(c);
-    counted.clear();
-  };
-
-  std::vector<Sample> buffer(4096);
-  StepProgress report;
-  report.step = &step;
-  report.index = index;
-  report.count = plan.steps.size();
-  double t0 = 0;
-  auto next_snapshot = std::chrono::steady_clock::now();
-  bool finished = false;
-  while (!finished) {
-    auto got = source.read(buffer);
-    if (!got) return got.error();
-    if (*got == 0) break;
-    for (size_t i = 0; i < *got; ++i) {
-      const Sample& s = buffer[i];
-      if (report.samples == 0) t0 = s.t_s;
-      if (!source.ends_steps_itself() && s.t_s - t0 >= step.duration_s) {
-        finished = true;
-        break;
-      }
-      if (monitor.add(s, counted))
-        use(s);
-      else
-        use_released();
-      if (writer) {
-        Status written = writer->write(s);
-        if (!written) return written.error();
-      }
-      ++report.samples;
-      report.elapsed_s = s.t_s - t0;
-    }
-    if (progress) {
-      // A display wants the checks at 2 Hz or more: refresh them twice a second of wall time
-      // (a replay running far faster than real time does not pay for thousands of them).
-      const auto now = std::chrono::steady_clock::now();
-      if (now >= next_snapshot) {
-        const CaptureSummary so_far = stats.summary();
-        report.checks =
-            monitor.checks(so_far, choose_reference_rate(plan, step, std::nullopt, operator_rpm));
-        next_snapshot = now + std::chrono::milliseconds(500);
-      }
-      progress(report);
-    }
-  }
-  monitor.finish(counted);
-  use_released();
-  StepRecord record{step.id};
-  record.capture = stats.summary();
-  if (record.capture.n < 2)
-    return Error{ErrorCode::kDevice, "step " + step.id + ": the source delivered " +
-                                         std::to_string(record.capture.n) +
-                                         " samples; a capture needs at least two"};
-  std::optional<MagnetometerRate> mag_rate;
-  if (magnetometer) {
-    mag_rate = magnetometer->estimate(&record.magnetometer_note);
-    record.magnetometer = mag_rate;
-  }
-  record.reference = choose_reference_rate(plan, step, mag_rate, operator_rpm);
-  record.source_notes = source.step_notes();
-  record.checks = monitor.checks(record.capture, record.reference);
-  if (plan.checks.trim_to_line && !record.checks->lines.empty()) {
-    const auto trimmed = stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
-    if (trimmed) record.capture = *trimmed;
-  }
-  if (!record.checks->lines.empty()) {
-    std::vector<double> line_hz;
-    for (const SpectralLine& line : record.checks->lines) line_hz.push_back(line.hz);
-    record.capture.sem_dps = stats.sem_without_lines(line_hz);
-  }
-  record.status =
-      record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
-  return record;
+// Reads one step of a recorded source through the live checks into a record, writing nothing.
+Result<StepRecord> measure_recorded_step(const Plan& plan, size_t index, Source& source,
+                                         std::optional<double> operator_rpm,
+                                         const ProgressFn& progress) {
+  auto capture = StepCapture::begin(plan, index, source, operator_rpm, "");
+  if (!capture) return capture.error();
+  return capture_to_end(*capture, progress);
 }
 }  // namespace
 
@@ -188,7 +93,7 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   std::vector<std::optional<Measured>> measured;
   if ((*source)->is_recorded()) {
     for (size_t i = 0; i < plan.steps.size(); ++i) {
-      auto record = measure_step(plan, i, **source, rpm, nullptr, "", progress);
+      auto record = measure_recorded_step(plan, i, **source, rpm, progress);
       if (!record) return record.error();
       measured.emplace_back(Measured{std::move(*record), (*source)->recorded_file().value_or("")});
     }
@@ -214,7 +119,7 @@ std::vector<size_t> Procedure::steps_to_capture() const {
   std::vector<size_t> out;
   const auto& steps = session_.data().steps;
   for (size_t i = 0; i < steps.size(); ++i)
-    if (steps[i].status != StepStatus::kDone) out.push_back(i);
+    if (steps[i].status != StepStatus::kDone || redo_.count(i)) out.push_back(i);
   return out;
 }
 
@@ -225,45 +130,44 @@ size_t Procedure::steps_done() const {
 }
 
 Status Procedure::redo(const std::string& step_id) {
-  StepRecord* record = session_.data().find(step_id);
-  if (!record) {
-    std::string ids;
-    for (const auto& s : plan().steps) ids += (ids.empty() ? "" : ", ") + s.id;
-    return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name +
-                     "' (steps: " + ids + ")");
-  }
-  *record = StepRecord{step_id};
-  session_.data().fit = nullptr;
-  session_.data().updated_at = utc_now_iso8601();
-  return session_.save();
+  const auto& steps = plan().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].id == step_id) {
+      redo_.insert(i);  // the old capture stays in the session until the new one is committed
+      return ok_status();
+    }
+  std::string ids;
+  for (const auto& s : steps) ids += (ids.empty() ? "" : ", ") + s.id;
+  return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name +
+                   "' (steps: " + ids + ")");
 }
 
-Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) {
+Result<StepCapture> Procedure::begin_capture(size_t index) {
   const Step& step = plan().steps.at(index);
-  const std::string raw_file = session_.raw_file_for(step.id);
-  const std::string raw_path = session_.path_of(raw_file);
-  std::optional<Measured> measured;
-  if (index < measured_.size()) measured.swap(measured_[index]);
-  Status committed = ok_status();
-  if (!measured && source_->is_recorded()) {
-    // Measured again (a step redone after its capture): the file is read once more.
-    auto record = measure_step(plan(), index, *source_, operator_rpm_, nullptr, "", progress);
-    if (!record) return record.error();
-    measured = Measured{std::move(*record), source_->recorded_file().value_or("")};
-  }
-  if (measured) {
-    committed = copy_file_atomic(measured->recorded_file, raw_path);
-  } else {
-    SampleCsvWriter writer;
-    auto record = measure_step(plan(), index, *source_, operator_rpm_, &writer, raw_path, progress);
-    if (!record) return record.error();
-    measured = Measured{std::move(*record), ""};
-    committed = writer.commit();
-  }
-  if (!committed) return committed.error();
+  // A recorded source's samples are its file: the session copies it at commit.
+  const std::string raw_path =
+      source_->is_recorded() ? std::string() : session_.path_of(session_.raw_file_for(step.id));
+  return StepCapture::begin(plan(), index, *source_, operator_rpm_, raw_path);
+}
 
-  StepRecord& record = measured->record;
-  record.raw_file = raw_file;
+Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture) {
+  auto record = capture.result();
+  if (!record) {
+    capture.abort();
+    return record.error();
+  }
+  Status raw =
+      source_->is_recorded()
+          ? copy_file_atomic(source_->recorded_file().value_or(""),
+                             session_.path_of(session_.raw_file_for(plan().steps.at(index).id)))
+          : capture.commit_raw();
+  if (!raw) return raw.error();
+  return store(index, std::move(*record));
+}
+
+Result<StepRecord> Procedure::store(size_t index, StepRecord record) {
+  const Step& step = plan().steps.at(index);
+  record.raw_file = session_.raw_file_for(step.id);
   record.captured_at = utc_now_iso8601();
   SessionData& data = session_.data();
   data.steps[index] = record;
@@ -272,7 +176,28 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   data.updated_at = record.captured_at;
   Status saved = session_.save();
   if (!saved) return saved.error();
+  redo_.erase(index);
   return record;
+}
+
+Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) {
+  std::optional<Measured> measured;
+  if (index < measured_.size()) measured.swap(measured_[index]);
+  if (measured) {
+    // Measured when the session was opened: the file is only copied now.
+    const std::string raw_path = session_.path_of(session_.raw_file_for(plan().steps[index].id));
+    Status copied = copy_file_atomic(measured->recorded_file, raw_path);
+    if (!copied) return copied.error();
+    return store(index, std::move(measured->record));
+  }
+  auto capture = begin_capture(index);
+  if (!capture) return capture.error();
+  auto record = capture_to_end(*capture, progress);
+  if (!record) {
+    capture->abort();
+    return record.error();
+  }
+  return commit(index, *capture);
 }
 
 Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) {

@@ -6,9 +6,11 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
+#include "app/step_capture.hpp"
 #include "core/fit.hpp"
 #include "core/step_monitor.hpp"
 #include "io/session_store.hpp"
@@ -23,15 +25,7 @@ struct ProcedureOptions {
   std::optional<double> operator_rpm;  // a tachometer reading for every step
 };
 
-struct StepProgress {
-  const Step* step = nullptr;
-  size_t index = 0, count = 0;
-  double elapsed_s = 0;  // sample time since the step's first sample
-  int64_t samples = 0;
-  // The live checks on what has been captured so far, refreshed every half second of samples.
-  std::optional<StepChecks> checks;
-};
-using ProgressFn = std::function<void(const StepProgress&)>;
+using ProgressFn = std::function<void(const StepProgress&)>;  // StepProgress: step_capture.hpp
 
 class Procedure {
  public:
@@ -44,11 +38,20 @@ class Procedure {
   const Plan& plan() const { return session_.data().plan; }
   const SessionStore& session() const { return session_; }
   bool resumed() const { return resumed_; }
-  // Every step not done (pending, or failed its checks), in plan order: what a run captures.
+  // Every step not done (pending, or failed its checks) or asked to be redone, in plan order:
+  // what a run captures.
   std::vector<size_t> steps_to_capture() const;
   size_t steps_done() const;
-  // Marks a done step pending again, so that the next capture replaces it.
+  // Asks for a step to be captured again. Its old capture stays in the session, and counts,
+  // until a new one is committed: an interrupted or aborted redo loses nothing.
   Status redo(const std::string& step_id);
+
+  // The step-capture object of step `index` (the wizard polls it); commit() stores it when it
+  // has finished, replacing any earlier capture of the step. Aborting it leaves the session as
+  // it was.
+  Result<StepCapture> begin_capture(size_t index);
+  Result<StepRecord> commit(size_t index, StepCapture& capture);
+  // begin_capture, polled to the end with `progress`, then commit: what `run` does per step.
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
   Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
@@ -59,6 +62,8 @@ class Procedure {
     StepRecord record;
     std::string recorded_file;
   };
+  Result<StepRecord> store(size_t index, StepRecord record);
+
   Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed,
             std::optional<double> rpm, std::vector<std::optional<Measured>> measured)
       : session_(std::move(session)),
@@ -72,6 +77,7 @@ class Procedure {
   bool resumed_ = false;
   std::optional<double> operator_rpm_;
   std::vector<std::optional<Measured>> measured_;  // by step index; empty unless recorded
+  std::set<size_t> redo_;                          // steps to capture again although done
 };
 
 // Fits a session's done steps and stores the fit in it (what `gyrocal fit` does).

@@ -95,7 +95,7 @@ CheckResult against_the_noise(const Eigen::Vector3d& step, const Eigen::Vector3d
   r.value = step.maxCoeff();
   r.threshold = std::numeric_limits<double>::infinity();
   std::array<bool, 3> coarse{};
-  double worst_bound = 0, worst_sigma = 0;
+  double worst_bound = 0, worst_std = 0;
   for (int a = 0; a < 3; ++a) {
     const double q = step[a];
     // The noise before quantisation is at least std − q/2 (|Q(x) − x| ≤ q/2, and Minkowski):
@@ -114,17 +114,17 @@ CheckResult against_the_noise(const Eigen::Vector3d& step, const Eigen::Vector3d
       coarse[a] = true;
       if (bound > worst_bound) {
         worst_bound = bound;
-        worst_sigma = sigma;
+        worst_std = std_dps[a];
       }
     }
   }
   if (coarse[0] || coarse[1] || coarse[2]) {
     r.status = CheckStatus::kFail;
     r.reason = strf(
-        "%s on a %.3f °/s lattice with %.3f °/s of noise, too little to average it out: the mean "
-        "can be off by %.3f °/s or more; the firmware truncates or rounds coarsely (a float→int "
-        "cast?) — fix it and redo (or declare checks.lsb_dps)",
-        axis_list(coarse).c_str(), r.value, worst_sigma, worst_bound);
+        "%s on a %.3f °/s lattice, the readings spread by only %.3f °/s: too little noise to "
+        "average the lattice out, the mean can be off by up to %.3f °/s; the firmware truncates "
+        "or rounds coarsely (a float→int cast?) — fix it and redo (or declare checks.lsb_dps)",
+        axis_list(coarse).c_str(), r.value, worst_std, worst_bound);
   } else if (r.value == 0) {
     r.status = CheckStatus::kPass;
     r.reason = "no quantisation visible: the readings are finer than 1e-5 °/s";

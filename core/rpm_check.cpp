@@ -24,6 +24,8 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
   }
   if (s.t_s >= window_end_s_ && window_n_ > 0) {
     const double mean = window_sum_ / static_cast<double>(window_n_);
+    if (has_previous_ && std::abs(mean) > 0)
+      last_change_pct_ = 100 * std::abs(mean - previous_mean_) / std::abs(mean);
     if (has_previous_ &&
         std::abs(mean - previous_mean_) <= thresholds_.settle_pct / 100 * std::abs(mean) &&
         std::abs(mean) > 0) {

@@ -37,6 +37,9 @@ class Settler {
   // At the end of the capture: if the rate never settled, everything held back is released.
   void finish(std::vector<Sample>& counted);
   bool settled() const { return settled_; }
+  // The change between the last two one-second windows' rates, percent: what settling waits
+  // on. Empty before two windows are complete.
+  std::optional<double> last_change_pct() const { return last_change_pct_; }
   double settled_at_s() const { return settled_at_s_; }  // time since the first sample
   double discarded_s() const { return discarded_s_; }
 
@@ -53,6 +56,7 @@ class Settler {
   size_t current_start_ = 0;
   double previous_mean_ = 0;
   bool has_previous_ = false;
+  std::optional<double> last_change_pct_;
   double window_sum_ = 0;
   int64_t window_n_ = 0;
   double window_end_s_ = 0;

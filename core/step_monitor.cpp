@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/geometry.hpp"
+#include "core/text.hpp"
 
 namespace gyrocal {
 
@@ -64,6 +65,18 @@ void StepMonitor::finish(std::vector<Sample>& counted) {
   const size_t before = counted.size();
   settler_.finish(counted);
   for (size_t i = before; i < counted.size(); ++i) count(counted[i]);
+}
+
+std::string StepMonitor::waiting_reason() const {
+  if (settler_.settled()) return {};
+  const double limit = plan_->checks.settle_pct;
+  if (const auto change = settler_.last_change_pct())
+    return strf("waiting for the platter to settle: %.2f %% > %.2f %% between seconds", *change,
+                limit);
+  return strf(
+      "waiting for the platter to settle: comparing the first seconds' rates (within "
+      "%.2f %%)",
+      limit);
 }
 
 StepChecks StepMonitor::checks(const CaptureSummary& capture,

@@ -40,6 +40,10 @@ class StepMonitor {
   // At the end of the capture, releases whatever is still held back.
   void finish(std::vector<Sample>& counted);
   StepChecks checks(const CaptureSummary& capture, const ReferenceRate& reference) const;
+  // Whether samples count now (the platter has settled, or settling was given up on).
+  bool settled() const { return settler_.settled(); }
+  // While not settled, what it waits for, in the operator's words.
+  std::string waiting_reason() const;
 
  private:
   void count(const Sample& s);

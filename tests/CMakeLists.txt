@@ -16,6 +16,7 @@ set(GYROCAL_UNIT_TESTS
   test_session_store
   test_sim_source
   test_source_spec
+  test_step_capture
   test_uncertainty
 )
 foreach(name ${GYROCAL_UNIT_TESTS})

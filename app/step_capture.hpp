@@ -1,0 +1,88 @@
+// One step's capture, driven a little at a time: begin() places the step on the source,
+// poll() reads a bounded number of samples through the live checks, progress() is the plain
+// view a screen draws (btop's collect → struct → draw), result() is the record once the step
+// has ended, and abort() leaves nothing behind. Procedure::commit stores a finished capture in
+// the session. `run` and the wizard drive this same object, so they can never disagree.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/capture_stats.hpp"
+#include "core/observations.hpp"
+#include "core/reference_rate.hpp"
+#include "core/step_monitor.hpp"
+#include "io/csv_writer.hpp"
+#include "io/session_store.hpp"
+#include "io/source.hpp"
+
+namespace gyrocal {
+
+enum class CapturePhase {
+  kSettling,   // the platter has not settled since the placement: samples are held back
+  kAveraging,  // samples count toward the step's mean
+  kDone,       // the step has ended (result() is ready)
+};
+const char* to_string(CapturePhase phase);
+
+struct StepProgress {
+  const Step* step = nullptr;
+  size_t index = 0, count = 0;
+  CapturePhase phase = CapturePhase::kSettling;
+  double elapsed_s = 0;   // sample time since the step's first sample
+  double duration_s = 0;  // the plan's length for the step
+  int64_t samples = 0;    // read so far
+  int64_t counted = 0;    // counted toward the step's statistics
+  // Why nothing is counted yet ("waiting for the platter to settle: 0.8 % > 0.5 %"); empty
+  // while averaging.
+  std::string waiting;
+  std::optional<CaptureSummary> capture;  // the statistics so far, once anything counts
+  // The live checks on what has been captured so far, judged against the same reference rate
+  // as the final record (the magnetometer's as soon as it gives one), and that reference.
+  std::optional<StepChecks> checks;
+  std::optional<ReferenceRate> reference;
+};
+
+class StepCapture {
+ public:
+  // Prepares the step on the source; with a `raw_path`, the samples are written to
+  // raw_path.part as they come (commit_raw() renames it into place).
+  static Result<StepCapture> begin(const Plan& plan, size_t index, Source& source,
+                                   std::optional<double> operator_rpm, const std::string& raw_path);
+  StepCapture(StepCapture&&) noexcept;
+  StepCapture& operator=(StepCapture&&) noexcept;
+  ~StepCapture();
+
+  // Reads at most `max_samples` samples (one read of the source); true once the step has
+  // ended: the plan's duration reached, or the source ended it.
+  Result<bool> poll(size_t max_samples = 4096);
+  bool finished() const { return finished_; }
+  // The view of the capture now; `with_checks` computes the live checks too (they cost a
+  // spectrum: a display asks for them a few times a second, not at every poll).
+  StepProgress progress(bool with_checks) const;
+  // The finished step's record (capture, reference, checks, status); not stored anywhere yet.
+  // The raw file, status time and session are Procedure::commit's.
+  Result<StepRecord> result() const;
+  // Renames the raw samples into place (nothing without a raw path).
+  Status commit_raw();
+  // Removes the raw samples written so far: the capture leaves nothing behind.
+  void abort();
+
+ private:
+  struct State;
+  explicit StepCapture(std::unique_ptr<State> state);
+  void finish();
+
+  std::unique_ptr<State> state_;
+  bool finished_ = false;
+};
+
+// Runs a capture to its end, reporting progress with the checks every half second of wall
+// time: what `run` does for each step, and how a recorded source is read through.
+Result<StepRecord> capture_to_end(StepCapture& capture,
+                                  const std::function<void(const StepProgress&)>& progress);
+
+}  // namespace gyrocal
