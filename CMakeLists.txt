@@ -30,6 +30,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
+pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
 find_package(tomlplusplus 3 REQUIRED)
 
 # core: the mathematics. Pure: Eigen and NLopt only, no files, terminal, clock or globals.
@@ -89,11 +90,15 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 # app: composition (procedure, commands); main.cpp only calls into it.
 add_library(gyrocal_app STATIC
   app/cli.cpp
+  app/export.cpp
+  app/noise_analysis.cpp
   app/procedure.cpp
   app/step_capture.cpp
   app/text_report.cpp
+  app/wizard.cpp
+  app/wizard_view.cpp
 )
-target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11)
+target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11 PkgConfig::NCURSESW)
 
 add_executable(gyrocal app/main.cpp)
 target_link_libraries(gyrocal PRIVATE gyrocal_app)

@@ -11,8 +11,11 @@
 #include <future>
 #include <iostream>
 
+#include "app/export.hpp"
+#include "app/noise_analysis.hpp"
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
+#include "app/wizard.hpp"
 #include "core/noise_terms.hpp"
 #include "io/atomic_file.hpp"
 #include "io/c_header.hpp"
@@ -178,9 +181,6 @@ int command_fit(const std::string& dir, const FitChoice& choice, bool json) {
   return report_fit(*report, session->data(), json);
 }
 
-Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
-                                       const std::string& taus);
-
 int command_export(const std::string& dir, const std::string& format, const std::string& output) {
   auto session = SessionStore::open(dir);
   if (!session) return fail(session.error());
@@ -190,63 +190,16 @@ int command_export(const std::string& dir, const std::string& format, const std:
     std::cerr
         << "gyrocal: warning: exporting a fit that is not trustworthy (see `gyrocal fit --session "
         << dir << "`)\n";
-  std::string text;
-  if (format == "json") {
-    text = json_text(fit->json);
-  } else {
-    const SessionData& d = session->data();
-    HeaderInfo info{utc_now_iso8601(),
-                    GYROCAL_VERSION,
-                    d.source_spec,
-                    d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
-                    dir,
-                    {}};
-    // The noise figures of the session's still records, when it has any long enough to tell.
-    for (size_t i = 0; i < d.steps.size(); ++i) {
-      const StepRecord& r = d.steps[i];
-      if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
-          r.capture.duration_s < 60)
-        continue;
-      auto noise = analyse_noise_file(session->path_of(r.raw_file), std::nullopt, "octave");
-      if (!noise) return fail(noise.error());
-      for (const auto& line : noise_summary_lines(*noise)) info.noise.push_back(line);
-    }
-    text = render_c_header(*fit, info);
-  }
+  auto text = export_text(*session, format);
+  if (!text) return fail(text.error());
   if (output.empty() || output == "-") {
-    std::cout << text;
+    std::cout << *text;
     return kExitOk;
   }
-  Status written = write_file_atomic(output, text);
+  Status written = write_file_atomic(output, *text);
   if (!written) return fail(written.error());
   std::cerr << "wrote " << output << "\n";
   return kExitOk;
-}
-
-Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, double rate_hz) {
-  if (text == "octave") return cluster_sizes(n, TauSpacing::kOctave);
-  if (text == "decade") return cluster_sizes(n, TauSpacing::kDecade);
-  if (text == "all") return cluster_sizes(n, TauSpacing::kAll);
-  std::vector<int64_t> m;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma - start);
-    double tau = 0;
-    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), tau);
-    if (ec != std::errc() || ptr != item.data() + item.size() || !(tau > 0))
-      return bad_input("--taus: '" + item +
-                       "' is not a positive number of seconds (or use octave, decade, all)");
-    const auto k = static_cast<int64_t>(std::llround(tau * rate_hz));
-    if (k >= 1 && 2 * k <= n && (m.empty() || m.back() != k)) m.push_back(k);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  std::sort(m.begin(), m.end());
-  m.erase(std::unique(m.begin(), m.end()), m.end());
-  if (m.empty())
-    return bad_input("--taus: none of the taus fits the record (from 1/rate to half its length)");
-  return m;
 }
 
 struct NoiseArgs {
@@ -256,41 +209,6 @@ struct NoiseArgs {
   bool json = false;
   std::string kalibr;
 };
-
-Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
-                                       const std::string& taus) {
-  auto log = load_rate_log(file, rate_hz);
-  if (!log) return log.error();
-  const int64_t n = log->n;
-  auto sizes = parse_taus(taus, n, log->rate_hz);
-  if (!sizes) return sizes.error();
-  NoiseReport report;
-  report.file = file;
-  report.rate_hz = log->rate_hz;
-  report.n = n;
-  report.duration_s = log->duration_s;
-  report.gaps = log->gaps;
-  if (log->duration_s < 3 * 3600)
-    report.warnings.push_back(
-        fmt::format("the record is {:.2g} h long: noise-model fits usually want 3 h or more (bias "
-                    "instability and rate random "
-                    "walk show only at long taus)",
-                    log->duration_s / 3600));
-  for (const std::string& note : log->notes) report.warnings.push_back(note);
-  if (log->gaps > 0)
-    report.warnings.push_back(fmt::format(
-        "{} samples are missing: the Allan deviation assumes an even record", log->gaps));
-  // The axes are independent and each bootstrap takes a while: one thread per axis.
-  std::array<std::future<AxisNoise>, 3> axes;
-  for (int a = 0; a < 3; ++a)
-    axes[a] = std::async(std::launch::async, [&, a] {
-      NoiseFitOptions options;
-      options.seed = static_cast<uint64_t>(a) + 1;
-      return analyse_axis_noise(log->sums[a], log->rate_hz, *sizes, options);
-    });
-  for (int a = 0; a < 3; ++a) report.axes[a] = axes[a].get();
-  return report;
-}
 
 int command_noise(const NoiseArgs& args) {
   auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus);
@@ -305,6 +223,15 @@ int command_noise(const NoiseArgs& args) {
   else
     std::cout << noise_to_text(report);
   return kExitOk;
+}
+
+int command_wizard(const WizardOptions& options) {
+  auto terminal = open_ncurses_terminal();
+  if (!terminal) return fail(terminal.error());
+  auto code = run_wizard(options, **terminal);
+  terminal->reset();  // the terminal restored before anything is printed
+  if (!code) return fail(code.error());
+  return *code;
 }
 
 int command_plan_show(const std::string& plan_arg) {
@@ -384,6 +311,22 @@ int run_commands(int argc, char** argv) {
   noise_cmd->add_flag("--json", noise.json, "print JSON (docs/noise.md)");
   noise_cmd->add_option("--kalibr", noise.kalibr, "also write a Kalibr imu.yaml here");
 
+  WizardOptions wizard;
+  auto* wizard_cmd = app.add_subcommand(
+      "wizard", "the operator's guided procedure on a terminal (docs/wizard.md)");
+  wizard_cmd->add_option("--source", wizard.procedure.source,
+                         "sim[,key=value...] | replay:DIR; default: the simulated bench, paced "
+                         "in real time");
+  wizard_cmd->add_option("--plan", wizard.procedure.plan, "plan file, or 'default'");
+  wizard_cmd
+      ->add_option("--session", wizard.procedure.session_dir,
+                   "session directory (created, or resumed)")
+      ->capture_default_str();
+  wizard_cmd->add_option("--rpm", wizard.procedure.operator_rpm,
+                         "a tachometer reading, used without a magnetometer");
+  wizard_cmd->add_flag("--auto", wizard.auto_start,
+                       "start each step as soon as the previous one is stored");
+
   std::string plan_arg = "default";
   auto* plan_cmd = app.add_subcommand("plan", "plans");
   plan_cmd->require_subcommand(1);
@@ -397,6 +340,7 @@ int run_commands(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   if (run_cmd->parsed()) return command_run(run);
+  if (wizard_cmd->parsed()) return command_wizard(wizard);
   if (fit_cmd->parsed()) return command_fit(fit_session_dir, fit_choice, fit_json);
   if (export_cmd->parsed()) return command_export(export_session, export_format, export_output);
   if (plan_show->parsed()) return command_plan_show(plan_arg);

@@ -150,11 +150,18 @@ Result<StepCapture> Procedure::begin_capture(size_t index) {
   return StepCapture::begin(plan(), index, *source_, operator_rpm_, raw_path);
 }
 
-Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture) {
+Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool keep_failed) {
   auto record = capture.result();
   if (!record) {
     capture.abort();
     return record.error();
+  }
+  if (keep_failed && record->status == StepStatus::kFailed) {
+    std::string problems;
+    for (const std::string& p : record->checks->problems())
+      problems += (problems.empty() ? "" : "; ") + p;
+    record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
+    record->status = StepStatus::kDone;
   }
   Status raw =
       source_->is_recorded()
@@ -163,6 +170,14 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture) {
           : capture.commit_raw();
   if (!raw) return raw.error();
   return store(index, std::move(*record));
+}
+
+Status Procedure::set_operator_rpm(double rpm) {
+  if (!(rpm > 0 && rpm < 1000)) return bad_input("a tachometer reading is between 0 and 1000 rpm");
+  operator_rpm_ = rpm;
+  session_.data().operator_rpm = rpm;
+  session_.data().updated_at = utc_now_iso8601();
+  return session_.save();
 }
 
 Result<StepRecord> Procedure::store(size_t index, StepRecord record) {

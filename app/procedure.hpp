@@ -50,7 +50,13 @@ class Procedure {
   // has finished, replacing any earlier capture of the step. Aborting it leaves the session as
   // it was.
   Result<StepCapture> begin_capture(size_t index);
-  Result<StepRecord> commit(size_t index, StepCapture& capture);
+  // `keep_failed`: the operator keeps a step that failed its checks; it is stored as done,
+  // with its problems recorded in its notes, and fitted.
+  Result<StepRecord> commit(size_t index, StepCapture& capture, bool keep_failed = false);
+  // A tachometer reading for the steps captured from now on (stored in the session).
+  Status set_operator_rpm(double rpm);
+  std::optional<double> operator_rpm() const { return operator_rpm_; }
+  const Source& source() const { return *source_; }
   // begin_capture, polled to the end with `progress`, then commit: what `run` does per step.
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.

@@ -1,6 +1,8 @@
 #include "app/step_capture.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "core/geometry.hpp"
 
@@ -131,6 +133,13 @@ StepProgress StepCapture::progress(bool with_checks) const {
     if (with_checks) {
       p.reference = s.reference();
       p.checks = s.monitor.checks(*p.capture, *p.reference);
+      if (const WelchSpectrum* w = s.monitor.spectrum(); w && w->segments() > 0) {
+        p.spectrum_bin_hz = w->bin_hz();
+        for (int a = 0; a < 3; ++a) {
+          p.spectrum_dps_per_sqrt_hz[a] = w->psd(a);
+          for (double& v : p.spectrum_dps_per_sqrt_hz[a]) v = std::sqrt(std::max(0.0, v));
+        }
+      }
     }
   }
   return p;

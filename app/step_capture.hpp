@@ -5,6 +5,7 @@
 // the session. `run` and the wizard drive this same object, so they can never disagree.
 #pragma once
 
+#include <array>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -44,6 +45,10 @@ struct StepProgress {
   // as the final record (the magnetometer's as soon as it gives one), and that reference.
   std::optional<StepChecks> checks;
   std::optional<ReferenceRate> reference;
+  // With the checks: the amplitude spectral density per axis (°/s/√Hz) from 0 Hz in steps of
+  // spectrum_bin_hz, for a display; empty before the first whole segment.
+  std::array<std::vector<double>, 3> spectrum_dps_per_sqrt_hz;
+  double spectrum_bin_hz = 0;
 };
 
 class StepCapture {

@@ -44,6 +44,8 @@ class StepMonitor {
   bool settled() const { return settler_.settled(); }
   // While not settled, what it waits for, in the operator's words.
   std::string waiting_reason() const;
+  // The spectrum of the counted samples so far (null before the rate is known).
+  const WelchSpectrum* spectrum() const { return spectrum_.get(); }
 
  private:
   void count(const Sample& s);

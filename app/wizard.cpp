@@ -1,0 +1,425 @@
+#include "app/wizard.hpp"
+
+#include <curses.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <clocale>
+#include <set>
+#include <sstream>
+
+#include "app/cli.hpp"
+#include "app/export.hpp"
+#include "app/text_report.hpp"
+#include "app/wizard_view.hpp"
+#include "io/atomic_file.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+constexpr int kEscape = 27;
+
+std::vector<std::string> split_lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
+
+class Wizard {
+ public:
+  Wizard(Procedure& procedure, Terminal& terminal, bool auto_start)
+      : procedure_(procedure), terminal_(terminal), auto_start_(auto_start) {}
+
+  int run() {
+    using Clock = std::chrono::steady_clock;
+    auto next_draw = Clock::now();
+    while (!quit_) {
+      if (screen_ == Screen::kPlace && auto_start_ && !help_) start_step();
+      if (screen_ == Screen::kCapture) {
+        // Capture a little, draw at 4 Hz, and keep reading keys in between.
+        poll_capture();
+        if (Clock::now() >= next_draw || screen_ != Screen::kCapture) {
+          if (screen_ == Screen::kCapture) progress_ = capture_->progress(true);
+          draw();
+          next_draw = Clock::now() + std::chrono::milliseconds(250);
+        }
+        handle(terminal_.read_key(0));
+      } else {
+        draw();
+        handle(terminal_.read_key(250));
+      }
+    }
+    if (capture_) capture_->abort();
+    if (report_) return report_->verdict.accepted ? kExitOk : kExitUntrustworthy;
+    return kExitOk;
+  }
+
+ private:
+  const Plan& plan() const { return procedure_.plan(); }
+
+  void draw() {
+    WizardView view;
+    if (help_) {
+      view = HelpView{};
+    } else if (screen_ == Screen::kStart) {
+      const SessionData& d = procedure_.session().data();
+      view = StartView{d.source_spec,
+                       procedure_.source().nominal_rate_hz(),
+                       procedure_.source().channels(),
+                       plan().name,
+                       plan().steps.size(),
+                       procedure_.steps_done(),
+                       procedure_.session().dir(),
+                       procedure_.resumed(),
+                       plan().turntable.rpm,
+                       to_string(plan().turntable.direction),
+                       procedure_.operator_rpm(),
+                       typing_};
+    } else if (screen_ == Screen::kResults) {
+      view = ResultsView{report_ ? &*report_ : nullptr, report_lines_, exported_, message_};
+    } else {
+      StepView v;
+      v.plan = &plan();
+      v.index = index_;
+      v.capturing = screen_ == Screen::kCapture || screen_ == Screen::kFailed;
+      v.progress = progress_;
+      if (screen_ == Screen::kFailed) v.problems = problems_;
+      v.confirm_keep = confirm_keep_;
+      v.note = message_;
+      view = v;
+    }
+    std::vector<std::string> lines = render(view, terminal_.width());
+    // Taller than the terminal: the key line stays at the bottom, the rest scrolls.
+    const int visible = std::max(1, terminal_.height() - 1);
+    if (static_cast<int>(lines.size()) > visible + 1) {
+      const int most = static_cast<int>(lines.size()) - 1 - visible;
+      scroll_ = std::clamp(scroll_, 0, most);
+      std::vector<std::string> window(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
+      window.push_back(lines.back() + "    ↑↓ PgUp PgDn: scroll");
+      lines = std::move(window);
+    } else {
+      scroll_ = 0;
+    }
+    terminal_.draw(lines);
+  }
+
+  // The next step to capture after the skipped ones, or the results when none is left.
+  void next_step() {
+    for (size_t i : procedure_.steps_to_capture())
+      if (!skipped_.count(i)) {
+        index_ = i;
+        screen_ = Screen::kPlace;
+        return;
+      }
+    show_results();
+  }
+
+  void show_results() {
+    screen_ = Screen::kResults;
+    exported_.clear();
+    auto report = procedure_.fit();
+    if (!report) {
+      report_.reset();
+      report_lines_.clear();
+      message_ = "nothing to fit yet: " + report.error().message;
+      return;
+    }
+    report_ = std::move(*report);
+    report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
+    message_.clear();
+  }
+
+  void start_step() {
+    const Step& step = plan().steps.at(index_);
+    if (procedure_.session().data().steps.at(index_).status == StepStatus::kDone) {
+      Status redo = procedure_.redo(step.id);  // captured again; the old one kept until then
+      if (!redo) {
+        message_ = redo.error().message;
+        return;
+      }
+    }
+    auto capture = procedure_.begin_capture(index_);
+    if (!capture) {
+      message_ = "cannot start " + step.id + ": " + capture.error().message;
+      auto_start_ = false;  // do not retry in a loop: the operator decides
+      return;
+    }
+    capture_.emplace(std::move(*capture));
+    progress_ = capture_->progress(false);
+    message_.clear();
+    screen_ = Screen::kCapture;
+  }
+
+  void abort_step() {
+    if (capture_) capture_->abort();
+    capture_.reset();
+    screen_ = Screen::kPlace;
+  }
+
+  void poll_capture() {
+    auto ended = capture_->poll();
+    if (!ended) {
+      message_ = "the capture stopped: " + ended.error().message;
+      auto_start_ = false;
+      abort_step();
+      return;
+    }
+    if (!*ended) return;
+    progress_ = capture_->progress(true);
+    auto record = capture_->result();
+    if (!record) {
+      message_ = record.error().message;
+      auto_start_ = false;
+      abort_step();
+      return;
+    }
+    if (record->status == StepStatus::kFailed) {
+      problems_ = record->checks->problems();
+      confirm_keep_ = false;
+      screen_ = Screen::kFailed;
+      return;
+    }
+    commit(false);
+  }
+
+  void commit(bool keep_failed) {
+    auto stored = procedure_.commit(index_, *capture_, keep_failed);
+    capture_.reset();
+    if (!stored) {
+      message_ = "could not store the step: " + stored.error().message;
+      screen_ = Screen::kPlace;
+      auto_start_ = false;
+      return;
+    }
+    skipped_.erase(index_);
+    message_ = "step " + stored->id + " stored" + (keep_failed ? ", with its warning" : "");
+    next_step();
+  }
+
+  void export_files() {
+    exported_.clear();
+    for (const auto& [format, name] :
+         {std::pair{"json", "gyro_cal.json"}, std::pair{"header", "gyro_cal.h"}}) {
+      auto text = export_text(procedure_.session(), format);
+      if (!text) {
+        message_ = "export failed: " + text.error().message;
+        return;
+      }
+      const std::string path = procedure_.session().dir() + "/" + name;
+      Status written = write_file_atomic(path, *text);
+      if (!written) {
+        message_ = "export failed: " + written.error().message;
+        return;
+      }
+      exported_.push_back(path);
+    }
+  }
+
+  void handle(int key) {
+    if (key == Terminal::kNoKey) return;
+    if (help_) {
+      help_ = false;
+      return;
+    }
+    if (!typing_.empty() || typing_active_) {
+      type_rpm(key);
+      return;
+    }
+    if (key == '?') {
+      help_ = true;
+      return;
+    }
+    const int page = std::max(1, terminal_.height() - 2);
+    if (key == Terminal::kUp || key == Terminal::kDown || key == Terminal::kPageUp ||
+        key == Terminal::kPageDown) {
+      scroll_ += key == Terminal::kUp       ? -1
+                 : key == Terminal::kDown   ? 1
+                 : key == Terminal::kPageUp ? -page
+                                            : page;
+      scroll_ = std::max(0, scroll_);
+      return;
+    }
+    const Screen before = screen_;
+    handle_screen_key(key);
+    if (screen_ != before) scroll_ = 0;
+  }
+
+  void handle_screen_key(int key) {
+    switch (screen_) {
+      case Screen::kStart:
+        if (key == Terminal::kEnter) next_step();
+        if (key == 't') typing_active_ = true;
+        if (key == 'q') quit_ = true;
+        break;
+      case Screen::kPlace:
+        if (key == Terminal::kEnter) start_step();
+        if (key == 's') {
+          skipped_.insert(index_);
+          message_ = "skipped " + plan().steps[index_].id + " (it stays to be captured)";
+          next_step();
+        }
+        if (key == 'b' && index_ > 0) {
+          --index_;
+          message_.clear();
+        }
+        if (key == 'q') quit_ = true;
+        break;
+      case Screen::kCapture:
+        if (key == 'a') {
+          abort_step();
+          message_ = "aborted: nothing of that capture was kept";
+          auto_start_ = false;
+        }
+        if (key == 'q') {
+          abort_step();
+          quit_ = true;
+        }
+        break;
+      case Screen::kFailed:
+        if (confirm_keep_) {
+          if (key == 'y') commit(true);
+          if (key == 'n') confirm_keep_ = false;
+        } else {
+          if (key == 'r') {
+            abort_step();
+            message_ = "redo " + plan().steps[index_].id + ": place the cube again";
+            auto_start_ = false;
+          }
+          if (key == 'k') confirm_keep_ = true;
+          if (key == 'q') {
+            abort_step();
+            quit_ = true;
+          }
+        }
+        break;
+      case Screen::kResults:
+        if (key == 'e') export_files();
+        if (key == 'r') redo_suspect();
+        if (key == 'b') {
+          index_ = plan().steps.size() - 1;
+          screen_ = Screen::kPlace;
+          message_.clear();
+        }
+        if (key == 'q') quit_ = true;
+        break;
+    }
+  }
+
+  void redo_suspect() {
+    if (!report_ || report_->suspect_steps.empty()) {
+      message_ = "no suspect step to redo";
+      return;
+    }
+    const std::string& id = report_->suspect_steps.front();
+    for (size_t i = 0; i < plan().steps.size(); ++i)
+      if (plan().steps[i].id == id) {
+        index_ = i;
+        screen_ = Screen::kPlace;
+        message_ = "redo the suspect step " + id;
+        auto_start_ = false;
+      }
+  }
+
+  void type_rpm(int key) {
+    if ((key >= '0' && key <= '9') || key == '.') {
+      typing_ += static_cast<char>(key);
+      typing_active_ = true;
+    } else if (key == Terminal::kBackspace && !typing_.empty()) {
+      typing_.pop_back();
+    } else if (key == kEscape) {
+      typing_.clear();
+      typing_active_ = false;
+    } else if (key == Terminal::kEnter) {
+      char* end = nullptr;
+      const double rpm = std::strtod(typing_.c_str(), &end);
+      Status set = end != typing_.c_str() && *end == '\0' ? procedure_.set_operator_rpm(rpm)
+                                                          : bad_input("not a number");
+      message_ = set ? "" : "tachometer reading refused: " + set.error().message;
+      typing_.clear();
+      typing_active_ = false;
+    }
+  }
+
+  Procedure& procedure_;
+  Terminal& terminal_;
+  bool auto_start_;
+  Screen screen_ = Screen::kStart;
+  bool help_ = false, quit_ = false;
+  int scroll_ = 0;
+  size_t index_ = 0;
+  std::optional<StepCapture> capture_;
+  StepProgress progress_;
+  std::vector<std::string> problems_;
+  bool confirm_keep_ = false;
+  std::string message_, typing_;
+  bool typing_active_ = false;
+  std::set<size_t> skipped_;
+  std::optional<FitReport> report_;
+  std::vector<std::string> report_lines_, exported_;
+};
+
+class NcursesTerminal : public Terminal {
+ public:
+  explicit NcursesTerminal(SCREEN* screen) : screen_(screen) {
+    cbreak();
+    noecho();
+    keypad(stdscr, TRUE);
+    curs_set(0);
+  }
+  ~NcursesTerminal() override {
+    endwin();
+    delscreen(screen_);
+  }
+  void draw(const std::vector<std::string>& lines) override {
+    erase();
+    for (size_t i = 0; i < lines.size() && static_cast<int>(i) < LINES; ++i)
+      mvaddstr(static_cast<int>(i), 0, lines[i].c_str());
+    refresh();
+  }
+  int width() const override { return COLS; }
+  int height() const override { return LINES; }
+  int read_key(int timeout_ms) override {
+    timeout(timeout_ms);
+    const int c = getch();
+    if (c == ERR) return kNoKey;
+    if (c == KEY_ENTER || c == '\r' || c == '\n') return kEnter;
+    if (c == KEY_BACKSPACE || c == 8) return kBackspace;
+    if (c == KEY_UP) return kUp;
+    if (c == KEY_DOWN) return kDown;
+    if (c == KEY_PPAGE) return kPageUp;
+    if (c == KEY_NPAGE) return kPageDown;
+    return c;
+  }
+
+ private:
+  SCREEN* screen_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<Terminal>> open_ncurses_terminal() {
+  if (!::isatty(STDIN_FILENO) || !::isatty(STDOUT_FILENO))
+    return bad_input("the wizard needs a terminal; scripts use `gyrocal run` (docs/cli.md)");
+  std::setlocale(LC_ALL, "");  // UTF-8 output: °, arrows, block characters
+  SCREEN* screen = newterm(nullptr, stdout, stdin);
+  if (!screen) return bad_input("cannot open the terminal (is TERM set?)");
+  return std::unique_ptr<Terminal>(new NcursesTerminal(screen));
+}
+
+Result<int> run_wizard(const WizardOptions& options, Terminal& terminal) {
+  ProcedureOptions procedure_options = options.procedure;
+  // With no source, a new session opens on the simulated bench paced in real time.
+  if (!procedure_options.source && !SessionStore::exists(procedure_options.session_dir))
+    procedure_options.source = "sim,realtime=1";
+  auto procedure = Procedure::open(procedure_options);
+  if (!procedure) return procedure.error();
+  Wizard wizard(*procedure, terminal, options.auto_start);
+  return wizard.run();
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,270 @@
+#include "app/wizard_view.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/axis.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+// Columns of a UTF-8 line (every code point one column: the screens use no wide characters).
+size_t columns(const std::string& s) {
+  size_t n = 0;
+  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
+std::string fit_width(const std::string& s, int width) {
+  if (columns(s) <= static_cast<size_t>(width)) return s;
+  std::string out;
+  size_t n = 0;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if ((c & 0xC0) != 0x80 && ++n > static_cast<size_t>(width)) break;
+    out += s[i];
+  }
+  return out;
+}
+
+std::string axis_label(const SignedAxis& a) {
+  const char upper = static_cast<char>('X' + a.index);
+  return a.sign < 0 ? std::string("−") + upper : std::string(1, upper);
+}
+
+const char* status_mark(CheckStatus s) {
+  switch (s) {
+    case CheckStatus::kPass:
+      return "ok  ";
+    case CheckStatus::kWarn:
+      return "WARN";
+    case CheckStatus::kFail:
+      return "FAIL";
+    case CheckStatus::kNotApplicable:
+      return "n/a ";
+  }
+  return "?   ";
+}
+
+void add_check(std::vector<std::string>& out, const char* name, const CheckResult& r) {
+  out.push_back(fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason));
+}
+
+std::vector<std::string> render_start(const StartView& v) {
+  std::vector<std::string> out;
+  out.push_back("gyrocal wizard — gyroscope calibration on a turntable");
+  out.push_back("");
+  std::string channels = "gyro";
+  if (v.channels.accel) channels += ", accelerometer";
+  if (v.channels.mag) channels += ", magnetometer";
+  if (v.channels.temp) channels += ", temperature";
+  out.push_back(fmt::format("source    {}", v.source_spec));
+  out.push_back(v.rate_hz > 0
+                    ? fmt::format("          {:.6g} Hz; {}", v.rate_hz, channels)
+                    : fmt::format("          rate measured once capturing; {}", channels));
+  out.push_back(fmt::format("plan      {} ({} steps)", v.plan_name, v.steps));
+  out.push_back(v.resumed ? fmt::format("session   {} (resumed: {} of {} steps done)",
+                                        v.session_dir, v.done, v.steps)
+                          : fmt::format("session   {} (new)", v.session_dir));
+  out.push_back(fmt::format(
+      "turntable {:.3f} rpm, {} seen from above{}", v.rpm, v.direction,
+      v.operator_rpm ? fmt::format(", tachometer {:.3f} rpm", *v.operator_rpm) : std::string()));
+  if (!v.typing.empty() || v.operator_rpm)
+    out.push_back(fmt::format("          tachometer reading: {}_", v.typing));
+  out.push_back("");
+  out.push_back(v.channels.mag
+                    ? "The magnetometer measures the platter's rate in every step."
+                    : "No magnetometer: the plan's rpm is the reference (type a tachometer "
+                      "reading with t).");
+  out.push_back("");
+  out.push_back("Enter: begin    t: type a tachometer rpm    ?: help    q: quit");
+  return out;
+}
+
+std::vector<std::string> render_step(const StepView& v) {
+  std::vector<std::string> out;
+  const Step& step = v.plan->steps.at(v.index);
+  out.push_back(fmt::format("step {}/{}  {}  ({})", v.index + 1, v.plan->steps.size(), step.id,
+                            to_string(step.role)));
+  out.push_back("");
+  for (const std::string& line : cube_drawing(step)) out.push_back("   " + line);
+  out.push_back("");
+  out.push_back(step.role == StepRole::kStatic
+                    ? placement_instruction(step) + " — the turntable stopped"
+                    : placement_instruction(step));
+  out.push_back("");
+  if (!v.note.empty()) out.push_back(v.note);
+  if (!v.capturing) {
+    out.push_back("Place the cube as shown, start the turntable, then press Enter.");
+    out.push_back("");
+    out.push_back(
+        "Enter: start    s: skip    b: back    ?: help    q: quit (the session is saved)");
+    return out;
+  }
+  const StepProgress& p = v.progress;
+  if (p.capture) {
+    const Eigen::Vector3d& m = p.capture->mean_dps;
+    out.push_back(
+        fmt::format("rate      x {:+9.3f}  y {:+9.3f}  z {:+9.3f} °/s  ({} samples, {:.1f} Hz)",
+                    m.x(), m.y(), m.z(), p.capture->n, p.capture->rate_hz));
+  }
+  if (p.reference && p.reference->rate_about_up_dps != 0)
+    out.push_back(fmt::format("reference {:.3f} rpm ({})",
+                              std::abs(p.reference->rate_about_up_dps) / 6.0,
+                              to_string(p.reference->source)));
+  if (p.checks) {
+    add_check(out, "rpm", p.checks->rpm);
+    add_check(out, "pose", p.checks->pose);
+    add_check(out, "oscillation", p.checks->oscillation);
+    add_check(out, "resolution", p.checks->resolution);
+  }
+  if (p.spectrum_bin_hz > 0) {
+    const double max_hz = std::min(
+        5.0, p.spectrum_bin_hz * static_cast<double>(p.spectrum_dps_per_sqrt_hz[0].size()));
+    out.push_back(fmt::format("spectrum  0 … {:.1f} Hz", max_hz));
+    for (int a = 0; a < 3; ++a)
+      out.push_back(
+          fmt::format("  {}  {}", kAxisNames[a],
+                      spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_bin_hz, max_hz, 50)));
+    if (p.checks)
+      for (const SpectralLine& line : p.checks->lines)
+        out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
+                                  line.hz * 60, line.amplitude_dps, kAxisNames[line.axis],
+                                  line.kind));
+  }
+  out.push_back("");
+  if (!p.waiting.empty()) {
+    out.push_back(p.waiting);
+  } else if (p.phase == CapturePhase::kAveraging) {
+    const double fraction = p.duration_s > 0 ? std::clamp(p.elapsed_s / p.duration_s, 0.0, 1.0) : 0;
+    out.push_back(fmt::format("averaging [{}] {:5.1f} / {:.1f} s, {:.1f} s left",
+                              progress_bar(fraction, 30), p.elapsed_s, p.duration_s,
+                              std::max(0.0, p.duration_s - p.elapsed_s)));
+  }
+  if (!v.problems.empty()) {
+    out.push_back("The step failed its checks:");
+    for (const std::string& problem : v.problems) out.push_back("  " + problem);
+    out.push_back("");
+    out.push_back(v.confirm_keep ? "Keep it anyway, with the warning recorded? y: keep    n: no"
+                                 : "r: redo the step    k: keep it anyway    q: quit");
+    return out;
+  }
+  out.push_back("");
+  out.push_back("a: abort the step    q: quit (the step in progress is discarded)");
+  return out;
+}
+
+std::vector<std::string> render_results(const ResultsView& v) {
+  std::vector<std::string> out;
+  out.push_back("results");
+  out.push_back("");
+  if (!v.message.empty()) out.push_back(v.message);
+  for (const std::string& line : v.report_lines) out.push_back(line);
+  if (v.report) {
+    out.push_back("residual per step (|r| in its own standard errors, # = 0.5):");
+    for (const StepResidual& s : v.report->steps) {
+      const double z = s.sigma_dps.maxCoeff() > 0
+                           ? s.residual_dps.cwiseQuotient(s.sigma_dps).cwiseAbs().maxCoeff()
+                           : 0;
+      out.push_back(fmt::format("  {:<12} {:5.2f} {}", s.step_id, z,
+                                std::string(static_cast<size_t>(std::min(40.0, z * 2)), '#')));
+    }
+  }
+  for (const std::string& file : v.exported) out.push_back("wrote " + file);
+  out.push_back("");
+  out.push_back("e: export JSON and C header    r: redo a suspect step    b: back    q: quit");
+  return out;
+}
+
+std::vector<std::string> render_help() {
+  return {"gyrocal wizard — keys",
+          "",
+          "  Enter  start the step (the cube placed as drawn, the turntable turning)",
+          "  s      skip the step (it stays to be captured)",
+          "  b      back to the previous step (to capture it again)",
+          "  a      abort the step being captured (nothing of it is kept)",
+          "  r      redo: the step that failed, or on the results a suspect step",
+          "  k      keep a failed step anyway, its warning recorded",
+          "  t      type a tachometer reading on the start screen",
+          "  e      export the calibration (results screen)",
+          "  q      quit: the session is saved; gyrocal wizard --session DIR resumes",
+          "",
+          "Any key returns."};
+}
+
+}  // namespace
+
+std::string placement_instruction(const Step& step) {
+  const std::string up = axis_label(step.principal) + " up";
+  if (step.tilt_deg == 0) return up + ", flat on the platter (no wedge)";
+  return fmt::format("{}, on the {:g}° wedge tilted toward {}{}", up, std::abs(step.tilt_deg),
+                     step.tilt_deg * step.secondary.sign < 0 ? "−" : "+",
+                     static_cast<char>('X' + step.secondary.index));
+}
+
+std::vector<std::string> cube_drawing(const Step& step) {
+  const std::string up = axis_label(step.principal);
+  const std::string toward =
+      fmt::format("{}{}", step.tilt_deg * step.secondary.sign < 0 ? "−" : "+",
+                  static_cast<char>('X' + step.secondary.index));
+  std::vector<std::string> out = {fmt::format("      {}", up), "      ↑", "   +-----+",
+                                  "   |     |", "   +-----+"};
+  if (step.tilt_deg == 0) {
+    out.push_back("  ===========  platter");
+  } else {
+    out.push_back(fmt::format("  /_________\\  the {:g}° wedge: {} up, tilted toward {}",
+                              std::abs(step.tilt_deg), up, toward));
+    out.push_back("  ===========  platter");
+  }
+  return out;
+}
+
+std::string progress_bar(double fraction, int width) {
+  const int full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
+  return std::string(static_cast<size_t>(full), '#') +
+         std::string(static_cast<size_t>(width - full), '.');
+}
+
+std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width) {
+  static const char* const kBlocks[] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
+  if (asd.size() < 2 || !(bin_hz > 0)) return {};
+  // Each column the largest bin it covers, on a log scale between the median and the peak.
+  std::vector<double> cells(static_cast<size_t>(width), 0.0);
+  for (size_t k = 1; k < asd.size(); ++k) {
+    const double f = static_cast<double>(k) * bin_hz;
+    if (f > max_hz) break;
+    const auto c = std::min(static_cast<size_t>(width) - 1,
+                            static_cast<size_t>(f / max_hz * static_cast<double>(width)));
+    cells[c] = std::max(cells[c], asd[k]);
+  }
+  std::vector<double> sorted(cells.begin(), cells.end());
+  std::sort(sorted.begin(), sorted.end());
+  const double floor = std::max(sorted[sorted.size() / 2], 1e-12), peak = sorted.back();
+  std::string out;
+  for (double v : cells) {
+    int level = 0;
+    if (peak > floor && v > floor)
+      level = 1 + static_cast<int>(7.999 * std::log(v / floor) / std::log(peak / floor));
+    out += kBlocks[std::clamp(level, 0, 8)];
+  }
+  return out;
+}
+
+std::vector<std::string> render(const WizardView& view, int width) {
+  std::vector<std::string> lines = std::visit(
+      [](const auto& v) -> std::vector<std::string> {
+        using T = std::decay_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, StartView>) return render_start(v);
+        if constexpr (std::is_same_v<T, StepView>) return render_step(v);
+        if constexpr (std::is_same_v<T, ResultsView>) return render_results(v);
+        return render_help();
+      },
+      view);
+  for (std::string& line : lines) line = fit_width(line, width);
+  return lines;
+}
+
+}  // namespace gyrocal

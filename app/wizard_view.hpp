@@ -1,0 +1,67 @@
+// The wizard's screens as plain values, and their text: the controller (wizard.hpp) collects a
+// view, render() turns it into lines, the terminal draws the lines. Every screen is testable
+// as text, without a terminal.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "app/step_capture.hpp"
+#include "core/fit.hpp"
+#include "core/plan.hpp"
+
+namespace gyrocal {
+
+struct StartView {
+  std::string source_spec;
+  double rate_hz = 0;  // what the source declares (0: measured once capturing)
+  Channels channels;
+  std::string plan_name;
+  size_t steps = 0, done = 0;
+  std::string session_dir;
+  bool resumed = false;
+  double rpm = 0;
+  std::string direction;               // "cw" or "ccw"
+  std::optional<double> operator_rpm;  // typed tachometer reading
+  std::string typing;                  // the reading being typed, when the operator types one
+};
+
+struct StepView {
+  const Plan* plan = nullptr;
+  size_t index = 0;
+  bool capturing = false;  // false: waiting for the operator to place the cube and press Enter
+  StepProgress progress;   // when capturing
+  // When the step has ended with a failed check: what was seen, and whether the operator is
+  // being asked to confirm keeping it anyway.
+  std::vector<std::string> problems;
+  bool confirm_keep = false;
+  std::string note;  // a line for the operator (a skipped step, a kept warning)
+};
+
+struct ResultsView {
+  const FitReport* report = nullptr;      // null: nothing could be fitted (see message)
+  std::vector<std::string> report_lines;  // the text report (app/text_report.hpp)
+  std::vector<std::string> exported;      // files written by the export key
+  std::string message;
+};
+
+struct HelpView {};
+
+using WizardView = std::variant<StartView, StepView, ResultsView, HelpView>;
+
+// "X up, on the 30° wedge tilted toward +Z" / "−Y up, flat on the platter".
+std::string placement_instruction(const Step& step);
+// A small drawing of the cube on its wedge with the axis that must point up.
+std::vector<std::string> cube_drawing(const Step& step);
+// A bar of `width` cells, `fraction` of them full.
+std::string progress_bar(double fraction, int width);
+// The amplitude spectrum of one axis as a row of block characters (one per frequency column,
+// scaled between the row's floor and its peak), up to `max_hz`.
+std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width);
+
+// The lines of a screen, at most `width` columns each (the terminal's), the key line last.
+std::vector<std::string> render(const WizardView& view, int width);
+
+}  // namespace gyrocal

@@ -1,0 +1,153 @@
+// The wizard's screens as text, and its controller driven by scripted keys on a fake terminal.
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "app/wizard.hpp"
+#include "app/wizard_view.hpp"
+#include "core/plan.hpp"
+#include "test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+bool contains(const std::vector<std::string>& lines, const std::string& text) {
+  for (const auto& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(WizardView, SaysWhereToPlaceTheCube) {
+  const Plan plan = default_plan();
+  EXPECT_EQ(placement_instruction(plan.steps[0]), "X up, flat on the platter (no wedge)");
+  EXPECT_EQ(placement_instruction(plan.steps[1]), "X up, on the 30° wedge tilted toward +Z");
+  Step flipped = plan.steps[4];
+  flipped.principal.sign = -1;
+  EXPECT_EQ(placement_instruction(flipped), "−Y up, on the 30° wedge tilted toward +X");
+  const auto drawing = cube_drawing(plan.steps[1]);
+  EXPECT_TRUE(contains(drawing, "X"));
+  EXPECT_TRUE(contains(drawing, "30° wedge"));
+}
+
+TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
+  const Plan plan = default_plan();
+  StepView waiting;
+  waiting.plan = &plan;
+  waiting.index = 2;
+  const auto idle = render(waiting, 100);
+  EXPECT_TRUE(contains(idle, "step 3/9  x-z-45"));
+  EXPECT_TRUE(contains(idle, "X up, on the 45° wedge tilted toward +Z"));
+  EXPECT_TRUE(contains(idle, "Enter: start"));
+
+  StepView capturing = waiting;
+  capturing.capturing = true;
+  capturing.progress.phase = CapturePhase::kSettling;
+  capturing.progress.waiting = "waiting for the platter to settle: 0.80 % > 0.50 % between seconds";
+  EXPECT_TRUE(contains(render(capturing, 100), "0.80 % > 0.50 %"));  // never a silent wait
+
+  capturing.progress.phase = CapturePhase::kAveraging;
+  capturing.progress.waiting.clear();
+  capturing.progress.elapsed_s = 5;
+  capturing.progress.duration_s = 20;
+  const auto averaging = render(capturing, 100);
+  EXPECT_TRUE(contains(averaging, "5.0 / 20.0 s, 15.0 s left"));
+  EXPECT_TRUE(contains(averaging, "[########......................]"));
+  for (const auto& line : render(capturing, 40)) {
+    size_t columns = 0;
+    for (unsigned char c : line) columns += (c & 0xC0) != 0x80;
+    EXPECT_LE(columns, 40u) << line;
+  }
+}
+
+TEST(WizardView, AFailedStepSaysWhatWasSeenAndAsksBeforeKeepingIt) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kDone;
+  v.problems = {"pose fail: y up, tilted 19.9° toward +x; the step expects x up"};
+  const auto failed = render(v, 120);
+  EXPECT_TRUE(contains(failed, "The step failed its checks:"));
+  EXPECT_TRUE(contains(failed, "pose fail"));
+  EXPECT_TRUE(contains(failed, "r: redo the step    k: keep it anyway"));
+  v.confirm_keep = true;
+  EXPECT_TRUE(contains(render(v, 120), "Keep it anyway, with the warning recorded? y: keep"));
+}
+
+TEST(WizardView, TheSpectrumRowShowsTheLine) {
+  std::vector<double> asd(100, 0.01);
+  asd[15] = 1.0;  // 0.75 Hz at 0.05 Hz per bin
+  const std::string row = spectrum_row(asd, 0.05, 5.0, 50);
+  size_t columns = 0;
+  for (unsigned char c : row) columns += (c & 0xC0) != 0x80;
+  EXPECT_EQ(columns, 50u);
+  EXPECT_NE(row.find("█"), std::string::npos);
+}
+
+// Keys handed out to blocking reads; none while a step is being captured (read_key(0)).
+class ScriptedTerminal : public Terminal {
+ public:
+  explicit ScriptedTerminal(std::deque<int> keys) : keys_(std::move(keys)) {}
+  void draw(const std::vector<std::string>& lines) override { screens.push_back(lines); }
+  int width() const override { return 120; }
+  int height() const override { return 60; }
+  int read_key(int timeout_ms) override {
+    if (timeout_ms == 0 || keys_.empty()) return keys_.empty() ? 'q' : kNoKey;
+    const int k = keys_.front();
+    keys_.pop_front();
+    return k;
+  }
+  std::vector<std::vector<std::string>> screens;
+
+ private:
+  std::deque<int> keys_;
+};
+
+TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
+  testing::TempDir dir;
+  std::deque<int> keys = {Terminal::kEnter};                     // the start screen
+  for (int i = 0; i < 9; ++i) keys.push_back(Terminal::kEnter);  // place and start each step
+  keys.push_back('e');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = "sim";
+  const auto code = run_wizard(options, terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_EQ(*code, 0);
+  bool saw_results = false;
+  for (const auto& s : terminal.screens) saw_results |= contains(s, "verdict: trustworthy");
+  EXPECT_TRUE(saw_results);
+  EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.json"));
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
+  testing::TempDir dir;
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = "sim";
+  {
+    ScriptedTerminal first({Terminal::kEnter, Terminal::kEnter, Terminal::kEnter, 'q'});
+    const auto code = run_wizard(options, first);
+    ASSERT_TRUE(code.ok());
+  }
+  options.procedure.source.reset();
+  ScriptedTerminal second({Terminal::kEnter, 'q'});
+  ASSERT_TRUE(run_wizard(options, second).ok());
+  bool resumed = false, at_third = false;
+  for (const auto& s : second.screens) {
+    resumed |= contains(s, "resumed: 2 of 9 steps done");
+    at_third |= contains(s, "step 3/9  x-z-45");
+  }
+  EXPECT_TRUE(resumed);
+  EXPECT_TRUE(at_third);
+}
+
+}  // namespace
+}  // namespace gyrocal
