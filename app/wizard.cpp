@@ -1,6 +1,7 @@
 #include "app/wizard.hpp"
 
 #include <curses.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 
 #include "app/cli.hpp"
 #include "app/export.hpp"
+#include "app/noise_analysis.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard_view.hpp"
 #include "io/atomic_file.hpp"
@@ -81,7 +83,8 @@ class Wizard {
                        procedure_.operator_rpm(),
                        typing_};
     } else if (screen_ == Screen::kResults) {
-      view = ResultsView{report_ ? &*report_ : nullptr, report_lines_, exported_, message_};
+      view = ResultsView{report_ ? &*report_ : nullptr, report_lines_, noise_lines_, exported_,
+                         message_};
     } else {
       StepView v;
       v.plan = &plan();
@@ -132,6 +135,38 @@ class Wizard {
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
     message_.clear();
+    analyse_static_steps();
+  }
+
+  // A static step long enough for an Allan curve: its deviation at octave taus and its noise
+  // terms, for the results screen and the imu.yaml export.
+  void analyse_static_steps() {
+    noise_.reset();
+    noise_lines_.clear();
+    const SessionData& d = procedure_.session().data();
+    for (size_t i = 0; i < d.steps.size(); ++i) {
+      const StepRecord& r = d.steps[i];
+      if (plan().steps[i].role != StepRole::kStatic || r.status != StepStatus::kDone ||
+          r.capture.duration_s < 60)
+        continue;
+      auto noise =
+          analyse_noise_file(procedure_.session().path_of(r.raw_file), std::nullopt, "octave");
+      if (!noise) {
+        noise_lines_.push_back("static step " + r.id + ": " + noise.error().message);
+        continue;
+      }
+      noise_lines_.push_back("");
+      noise_lines_.push_back("static step " + r.id + ": overlapping Allan deviation, °/s (x y z)");
+      const auto& curve = noise->axes[0].curve;
+      for (size_t k = 0; k < curve.size(); ++k)
+        noise_lines_.push_back(fmt::format("  τ {:>9.4g} s  {:.3e}  {:.3e}  {:.3e}", curve[k].tau_s,
+                                           curve[k].adev, noise->axes[1].curve[k].adev,
+                                           noise->axes[2].curve[k].adev));
+      for (const std::string& line : noise_summary_lines(*noise))
+        noise_lines_.push_back("  " + line);
+      noise_ = std::move(*noise);
+      break;
+    }
   }
 
   void start_step() {
@@ -212,6 +247,15 @@ class Wizard {
       }
       const std::string path = procedure_.session().dir() + "/" + name;
       Status written = write_file_atomic(path, *text);
+      if (!written) {
+        message_ = "export failed: " + written.error().message;
+        return;
+      }
+      exported_.push_back(path);
+    }
+    if (noise_) {
+      const std::string path = procedure_.session().dir() + "/imu.yaml";
+      Status written = write_file_atomic(path, kalibr_imu_yaml(*noise_));
       if (!written) {
         message_ = "export failed: " + written.error().message;
         return;
@@ -360,7 +404,8 @@ class Wizard {
   bool typing_active_ = false;
   std::set<size_t> skipped_;
   std::optional<FitReport> report_;
-  std::vector<std::string> report_lines_, exported_;
+  std::vector<std::string> report_lines_, exported_, noise_lines_;
+  std::optional<NoiseReport> noise_;
 };
 
 class NcursesTerminal : public Terminal {

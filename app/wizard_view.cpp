@@ -117,6 +117,8 @@ std::vector<std::string> render_step(const StepView& v) {
                               to_string(p.reference->source)));
   if (p.checks) {
     add_check(out, "rpm", p.checks->rpm);
+    out.push_back(fmt::format("               (steadiness: warn beyond {:g} %, fail beyond {:g} %)",
+                              v.plan->checks.rpm_warn_pct, v.plan->checks.rpm_fail_pct));
     add_check(out, "pose", p.checks->pose);
     add_check(out, "oscillation", p.checks->oscillation);
     add_check(out, "resolution", p.checks->resolution);
@@ -173,9 +175,14 @@ std::vector<std::string> render_results(const ResultsView& v) {
                                 std::string(static_cast<size_t>(std::min(40.0, z * 2)), '#')));
     }
   }
+  for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");
-  out.push_back("e: export JSON and C header    r: redo a suspect step    b: back    q: quit");
+  out.push_back(
+      v.noise_lines.empty()
+          ? "e: export JSON and C header    r: redo a suspect step    b: back    q: quit"
+          : "e: export JSON, C header and imu.yaml    r: redo a suspect step    b: back    "
+            "q: quit");
   return out;
 }
 

@@ -43,7 +43,9 @@ struct StepView {
 struct ResultsView {
   const FitReport* report = nullptr;      // null: nothing could be fitted (see message)
   std::vector<std::string> report_lines;  // the text report (app/text_report.hpp)
-  std::vector<std::string> exported;      // files written by the export key
+  // A static step's Allan deviation (octave taus, per axis) and noise terms, when there is one.
+  std::vector<std::string> noise_lines;
+  std::vector<std::string> exported;  // files written by the export key
   std::string message;
 };
 

@@ -8,6 +8,7 @@
 #include "app/wizard.hpp"
 #include "app/wizard_view.hpp"
 #include "core/plan.hpp"
+#include "io/plan_file.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {
@@ -125,6 +126,36 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.json"));
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
   for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
+  testing::TempDir dir;
+  Plan plan = default_plan();
+  Step still = plan.steps[0];
+  still.id = "still";
+  still.role = StepRole::kStatic;
+  still.duration_s = 120;
+  plan.steps.push_back(still);
+  testing::write_text(dir / "plan.toml", plan_to_toml(plan));
+  std::deque<int> keys = {Terminal::kEnter};
+  for (size_t i = 0; i < plan.steps.size(); ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('e');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = "sim";
+  options.procedure.plan = dir / "plan.toml";
+  ASSERT_TRUE(run_wizard(options, terminal).ok());
+  bool curve = false, yaml_named = false;
+  for (const auto& s : terminal.screens) {
+    curve |= contains(s, "static step still: overlapping Allan deviation");
+    yaml_named |= contains(s, "imu.yaml");
+  }
+  EXPECT_TRUE(curve);
+  EXPECT_TRUE(yaml_named);
+  EXPECT_NE(testing::read_text(dir / "s/imu.yaml").find("gyroscope_noise_density"),
+            std::string::npos);
 }
 
 TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
