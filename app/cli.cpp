@@ -8,6 +8,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <future>
 #include <iostream>
 
@@ -226,11 +227,25 @@ int command_noise(const NoiseArgs& args) {
 }
 
 int command_wizard(const WizardOptions& options) {
+  if (!::isatty(STDIN_FILENO) || !::isatty(STDOUT_FILENO)) {
+    std::cerr << "gyrocal: wizard: standard input or output is not a terminal: running the plan "
+                 "as `gyrocal run` does\n";
+    RunArgs run;
+    run.procedure = options.procedure;
+    run.rpm = options.procedure.operator_rpm;
+    return command_run(run);
+  }
   auto terminal = open_ncurses_terminal();
   if (!terminal) return fail(terminal.error());
   auto code = run_wizard(options, **terminal);
   terminal->reset();  // the terminal restored before anything is printed
   if (!code) return fail(code.error());
+  if (const int signal = interrupting_signal()) {
+    std::cerr << "gyrocal: wizard interrupted (" << strsignal(signal)
+              << "); the session is saved: gyrocal wizard --session "
+              << options.procedure.session_dir << " resumes\n";
+    return 128 + signal;
+  }
   return *code;
 }
 

@@ -260,7 +260,39 @@ std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double m
   return out;
 }
 
-std::vector<std::string> render(const WizardView& view, int width) {
+std::string to_ascii(const std::string& line) {
+  static const std::pair<const char*, const char*> kSpellings[] = {
+      {"°", " deg"}, {"↑", "^"},   {"↓", "v"},      {"−", "-"},  {"—", "-"},    {"–", "-"},
+      {"…", "..."},  {"τ", "tau"}, {"×", "x"},      {"²", "^2"}, {"√", "sqrt"}, {"σ", "sigma"},
+      {"≥", ">="},   {"≤", "<="},  {"→", "->"},     {"±", "+-"}, {"χ", "chi"},  {"ψ", "psi"},
+      {"▁", "_"},    {"▂", "."},   {"▃", ":"},      {"▄", "-"},  {"▅", "="},    {"▆", "+"},
+      {"▇", "*"},    {"█", "#"},   {"λ", "lambda"}, {"µ", "u"},  {"′", "'"}};
+  std::string out;
+  for (size_t i = 0; i < line.size();) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    if (c < 0x80) {
+      out += line[i++];
+      continue;
+    }
+    bool spelled = false;
+    for (const auto& [utf8, ascii] : kSpellings) {
+      const size_t n = std::char_traits<char>::length(utf8);
+      if (line.compare(i, n, utf8) == 0) {
+        out += ascii;
+        i += n;
+        spelled = true;
+        break;
+      }
+    }
+    if (spelled) continue;
+    out += '?';  // anything else: one mark for the whole code point
+    for (++i; i < line.size() && (static_cast<unsigned char>(line[i]) & 0xC0) == 0x80; ++i) {
+    }
+  }
+  return out;
+}
+
+std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
   std::vector<std::string> lines = std::visit(
       [](const auto& v) -> std::vector<std::string> {
         using T = std::decay_t<decltype(v)>;
@@ -270,7 +302,7 @@ std::vector<std::string> render(const WizardView& view, int width) {
         return render_help();
       },
       view);
-  for (std::string& line : lines) line = fit_width(line, width);
+  for (std::string& line : lines) line = fit_width(utf8 ? line : to_ascii(line), width);
   return lines;
 }
 

@@ -63,7 +63,10 @@ std::string progress_bar(double fraction, int width);
 // scaled between the row's floor and its peak), up to `max_hz`.
 std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width);
 
-// The lines of a screen, at most `width` columns each (the terminal's), the key line last.
-std::vector<std::string> render(const WizardView& view, int width);
+// The lines of a screen, at most `width` columns each (the terminal's), the key line last;
+// `utf8` false: in ASCII (°, arrows, block characters and the like spelled out).
+std::vector<std::string> render(const WizardView& view, int width, bool utf8 = true);
+// The ASCII spelling of a UTF-8 line (LANG=C terminals).
+std::string to_ascii(const std::string& line);
 
 }  // namespace gyrocal

@@ -77,6 +77,32 @@ TEST(WizardView, AFailedStepSaysWhatWasSeenAndAsksBeforeKeepingIt) {
   EXPECT_TRUE(contains(render(v, 120), "Keep it anyway, with the warning recorded? y: keep"));
 }
 
+TEST(WizardView, AsciiTerminalsGetEveryScreenSpelledOut) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.index = 1;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kAveraging;
+  v.progress.duration_s = 20;
+  v.progress.spectrum_bin_hz = 0.05;
+  v.progress.spectrum_dps_per_sqrt_hz = {std::vector<double>(100, 0.01),
+                                         std::vector<double>(100, 0.02),
+                                         std::vector<double>(100, 0.03)};
+  v.progress.spectrum_dps_per_sqrt_hz[0][15] = 1;
+  for (const WizardView& view : {WizardView(v), WizardView(StartView{}), WizardView(HelpView{})}) {
+    const auto lines = render(view, 80, false);
+    ASSERT_LE(lines.size(), 40u);
+    for (const auto& line : lines) {
+      EXPECT_LE(line.size(), 80u) << line;
+      for (unsigned char c : line) EXPECT_LT(c, 0x80) << line;
+    }
+  }
+  EXPECT_TRUE(contains(render(v, 80, false), "X up, on the 30 deg wedge tilted toward +Z"));
+  EXPECT_EQ(to_ascii("−Y up, 30° ▇ τ"), "-Y up, 30 deg * tau");
+  EXPECT_EQ(to_ascii("ℵ"), "?");
+}
+
 TEST(WizardView, TheSpectrumRowShowsTheLine) {
   std::vector<double> asd(100, 0.01);
   asd[15] = 1.0;  // 0.75 Hz at 0.05 Hz per bin
