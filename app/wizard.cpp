@@ -351,7 +351,8 @@ class Wizard {
         break;
       case Screen::kResults:
         if (key == 'e') export_files();
-        if (key == 'r') redo_suspect();
+        if (key == 'r') redo_suspect(0);
+        if (key >= '1' && key <= '9') redo_suspect(static_cast<size_t>(key - '1'));
         if (key == 'b') {
           index_ = plan().steps.size() - 1;
           screen_ = Screen::kPlace;
@@ -362,12 +363,13 @@ class Wizard {
     }
   }
 
-  void redo_suspect() {
-    if (!report_ || report_->suspect_steps.empty()) {
-      message_ = "no suspect step to redo";
+  void redo_suspect(size_t n) {
+    if (!report_ || n >= report_->suspect_steps.size()) {
+      message_ = report_ && !report_->suspect_steps.empty() ? "no such suspect step"
+                                                            : "no suspect step to redo";
       return;
     }
-    const std::string& id = report_->suspect_steps.front();
+    const std::string& id = report_->suspect_steps[n];
     for (size_t i = 0; i < plan().steps.size(); ++i)
       if (plan().steps[i].id == id) {
         index_ = i;

@@ -175,6 +175,12 @@ std::vector<std::string> render_results(const ResultsView& v) {
                                 std::string(static_cast<size_t>(std::min(40.0, z * 2)), '#')));
     }
   }
+  if (v.report && !v.report->suspect_steps.empty()) {
+    std::string suspects = "suspect steps, a key each to redo it:";
+    for (size_t i = 0; i < v.report->suspect_steps.size() && i < 9; ++i)
+      suspects += fmt::format("  {}: {}", i + 1, v.report->suspect_steps[i]);
+    out.push_back(suspects);
+  }
   for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");

@@ -184,6 +184,40 @@ TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
             std::string::npos);
 }
 
+TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
+  // The wrong wedge under x-z-45 (40° instead of 45°): its pose check fails, the operator
+  // keeps it anyway (k, then y), the fit names it suspect, and key 1 goes to it.
+  testing::TempDir dir;
+  std::deque<int> keys = {Terminal::kEnter};
+  for (int i = 0; i < 9; ++i) {
+    keys.push_back(Terminal::kEnter);
+    if (i == 2) {
+      keys.push_back('k');
+      keys.push_back('y');
+    }
+  }
+  keys.push_back('1');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = "sim,tilt.x-z-45=40";
+  const auto code = run_wizard(options, terminal);
+  ASSERT_TRUE(code.ok());
+  EXPECT_EQ(*code, 3);  // not trustworthy
+  bool listed = false;
+  for (const auto& s : terminal.screens) listed |= contains(s, "1: x-z-45");
+  EXPECT_TRUE(listed);
+  ASSERT_FALSE(terminal.screens.empty());
+  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/9  x-z-45")) << terminal.screens.back()[0];
+  EXPECT_TRUE(contains(terminal.screens.back(), "redo the suspect step x-z-45"));
+  // The kept step's warning is in the session.
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(session["steps"][2]["status"], "done");
+  EXPECT_NE(session["steps"][2]["source_notes"].dump().find("kept by the operator"),
+            std::string::npos);
+}
+
 TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   testing::TempDir dir;
   WizardOptions options;
