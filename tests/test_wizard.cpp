@@ -127,10 +127,24 @@ class ScriptedTerminal : public Terminal {
     return k;
   }
   std::vector<std::vector<std::string>> screens;
+  // Whether any screen drawn so far showed `text`.
+  bool showed(const std::string& text) const {
+    for (const auto& s : screens)
+      if (contains(s, text)) return true;
+    return false;
+  }
 
  private:
   std::deque<int> keys_;
 };
+
+// A wizard on a new session in `dir` from `source` (not paced: the simulator is instant).
+WizardOptions on_sim(const testing::TempDir& dir, const std::string& source = "sim") {
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = source;
+  return options;
+}
 
 TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   testing::TempDir dir;
@@ -139,15 +153,10 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   keys.push_back('e');
   keys.push_back('q');
   ScriptedTerminal terminal(keys);
-  WizardOptions options;
-  options.procedure.session_dir = dir / "s";
-  options.procedure.source = "sim";
-  const auto code = run_wizard(options, terminal);
+  const auto code = run_wizard(on_sim(dir), terminal);
   ASSERT_TRUE(code.ok()) << code.error().message;
   EXPECT_EQ(*code, 0);
-  bool saw_results = false;
-  for (const auto& s : terminal.screens) saw_results |= contains(s, "verdict: trustworthy");
-  EXPECT_TRUE(saw_results);
+  EXPECT_TRUE(terminal.showed("verdict: trustworthy"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.json"));
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
@@ -168,18 +177,11 @@ TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   keys.push_back('e');
   keys.push_back('q');
   ScriptedTerminal terminal(keys);
-  WizardOptions options;
-  options.procedure.session_dir = dir / "s";
-  options.procedure.source = "sim";
+  WizardOptions options = on_sim(dir);
   options.procedure.plan = dir / "plan.toml";
   ASSERT_TRUE(run_wizard(options, terminal).ok());
-  bool curve = false, yaml_named = false;
-  for (const auto& s : terminal.screens) {
-    curve |= contains(s, "static step still: overlapping Allan deviation");
-    yaml_named |= contains(s, "imu.yaml");
-  }
-  EXPECT_TRUE(curve);
-  EXPECT_TRUE(yaml_named);
+  EXPECT_TRUE(terminal.showed("static step still: overlapping Allan deviation"));
+  EXPECT_TRUE(terminal.showed("imu.yaml"));
   EXPECT_NE(testing::read_text(dir / "s/imu.yaml").find("gyroscope_noise_density"),
             std::string::npos);
 }
@@ -199,15 +201,10 @@ TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
   keys.push_back('1');
   keys.push_back('q');
   ScriptedTerminal terminal(keys);
-  WizardOptions options;
-  options.procedure.session_dir = dir / "s";
-  options.procedure.source = "sim,tilt.x-z-45=40";
-  const auto code = run_wizard(options, terminal);
+  const auto code = run_wizard(on_sim(dir, "sim,tilt.x-z-45=40"), terminal);
   ASSERT_TRUE(code.ok());
   EXPECT_EQ(*code, 3);  // not trustworthy
-  bool listed = false;
-  for (const auto& s : terminal.screens) listed |= contains(s, "1: x-z-45");
-  EXPECT_TRUE(listed);
+  EXPECT_TRUE(terminal.showed("1: x-z-45"));
   ASSERT_FALSE(terminal.screens.empty());
   EXPECT_TRUE(contains(terminal.screens.back(), "step 3/9  x-z-45")) << terminal.screens.back()[0];
   EXPECT_TRUE(contains(terminal.screens.back(), "redo the suspect step x-z-45"));
@@ -220,9 +217,7 @@ TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
 
 TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   testing::TempDir dir;
-  WizardOptions options;
-  options.procedure.session_dir = dir / "s";
-  options.procedure.source = "sim";
+  WizardOptions options = on_sim(dir);
   {
     ScriptedTerminal first({Terminal::kEnter, Terminal::kEnter, Terminal::kEnter, 'q'});
     const auto code = run_wizard(options, first);
@@ -231,13 +226,8 @@ TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   options.procedure.source.reset();
   ScriptedTerminal second({Terminal::kEnter, 'q'});
   ASSERT_TRUE(run_wizard(options, second).ok());
-  bool resumed = false, at_third = false;
-  for (const auto& s : second.screens) {
-    resumed |= contains(s, "resumed: 2 of 9 steps done");
-    at_third |= contains(s, "step 3/9  x-z-45");
-  }
-  EXPECT_TRUE(resumed);
-  EXPECT_TRUE(at_third);
+  EXPECT_TRUE(second.showed("resumed: 2 of 9 steps done"));
+  EXPECT_TRUE(second.showed("step 3/9  x-z-45"));
 }
 
 }  // namespace
