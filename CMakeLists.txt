@@ -91,6 +91,7 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 add_library(gyrocal_app STATIC
   app/cli.cpp
   app/export.cpp
+  app/ncurses_terminal.cpp
   app/noise_analysis.cpp
   app/procedure.cpp
   app/step_capture.cpp
