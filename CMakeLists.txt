@@ -67,21 +67,21 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
-  io/atomic_file.cpp
-  io/c_header.cpp
-  io/csv_reader.cpp
-  io/csv_writer.cpp
-  io/fit_json.cpp
-  io/noise_export.cpp
-  io/plain_row.cpp
-  io/plan_file.cpp
-  io/rate_log.cpp
-  io/replay_source.cpp
-  io/session_store.cpp
-  io/sim_config.cpp
-  io/sim_source.cpp
-  io/source.cpp
-  io/source_spec.cpp
+  io/session/atomic_file.cpp
+  io/formats/c_header.cpp
+  io/formats/csv_reader.cpp
+  io/formats/csv_writer.cpp
+  io/formats/fit_json.cpp
+  io/formats/noise_export.cpp
+  io/formats/plain_row.cpp
+  io/formats/plan_file.cpp
+  io/formats/rate_log.cpp
+  io/sources/replay_source.cpp
+  io/session/session_store.cpp
+  io/sources/sim_config.cpp
+  io/sources/sim_source.cpp
+  io/sources/source.cpp
+  io/sources/source_spec.cpp
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
   tomlplusplus::tomlplusplus PkgConfig::HIDAPI)

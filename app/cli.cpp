@@ -18,13 +18,13 @@
 #include "app/text_report.hpp"
 #include "app/wizard.hpp"
 #include "core/noise_terms.hpp"
-#include "io/atomic_file.hpp"
-#include "io/c_header.hpp"
-#include "io/fit_json.hpp"
-#include "io/json_text.hpp"
-#include "io/noise_export.hpp"
-#include "io/plan_file.hpp"
-#include "io/rate_log.hpp"
+#include "io/formats/c_header.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/json_text.hpp"
+#include "io/formats/noise_export.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/formats/rate_log.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

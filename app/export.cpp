@@ -2,9 +2,9 @@
 
 #include "app/noise_analysis.hpp"
 #include "app/procedure.hpp"
-#include "io/c_header.hpp"
-#include "io/fit_json.hpp"
-#include "io/json_text.hpp"
+#include "io/formats/c_header.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/json_text.hpp"
 
 namespace gyrocal {
 

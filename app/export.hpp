@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/result.hpp"
-#include "io/session_store.hpp"
+#include "io/session/session_store.hpp"
 
 namespace gyrocal {
 

@@ -8,7 +8,7 @@
 #include <future>
 
 #include "core/noise_terms.hpp"
-#include "io/rate_log.hpp"
+#include "io/formats/rate_log.hpp"
 
 namespace gyrocal {
 

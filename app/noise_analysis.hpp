@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/result.hpp"
-#include "io/noise_export.hpp"
+#include "io/formats/noise_export.hpp"
 
 namespace gyrocal {
 

@@ -9,9 +9,9 @@
 #include "core/geometry.hpp"
 #include "core/observations.hpp"
 #include "core/step_monitor.hpp"
-#include "io/atomic_file.hpp"
-#include "io/fit_json.hpp"
-#include "io/plan_file.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

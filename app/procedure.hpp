@@ -13,8 +13,8 @@
 #include "app/step_capture.hpp"
 #include "core/fit.hpp"
 #include "core/step_monitor.hpp"
-#include "io/session_store.hpp"
-#include "io/source.hpp"
+#include "io/session/session_store.hpp"
+#include "io/sources/source.hpp"
 
 namespace gyrocal {
 

@@ -16,9 +16,9 @@
 #include "core/observations.hpp"
 #include "core/reference_rate.hpp"
 #include "core/step_monitor.hpp"
-#include "io/csv_writer.hpp"
-#include "io/session_store.hpp"
-#include "io/source.hpp"
+#include "io/formats/csv_writer.hpp"
+#include "io/session/session_store.hpp"
+#include "io/sources/source.hpp"
 
 namespace gyrocal {
 

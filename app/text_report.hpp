@@ -4,7 +4,7 @@
 #include <string>
 
 #include "core/fit.hpp"
-#include "io/session_store.hpp"
+#include "io/session/session_store.hpp"
 
 namespace gyrocal {
 

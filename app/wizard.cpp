@@ -12,7 +12,7 @@
 #include "app/noise_analysis.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard_view.hpp"
-#include "io/atomic_file.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

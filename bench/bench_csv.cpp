@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "io/csv_writer.hpp"
-#include "io/plain_row.hpp"
+#include "io/formats/csv_writer.hpp"
+#include "io/formats/plain_row.hpp"
 
 namespace gyrocal {
 namespace {

@@ -9,7 +9,7 @@
 #include <filesystem>
 
 #include "app/procedure.hpp"
-#include "io/plan_file.hpp"
+#include "io/formats/plan_file.hpp"
 
 namespace gyrocal {
 namespace {

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/model.hpp"
-#include "io/c_header.hpp"
+#include "io/formats/c_header.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

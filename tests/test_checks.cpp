@@ -7,11 +7,11 @@
 
 #include "core/geometry.hpp"
 #include "core/pose_check.hpp"
+#include "core/random.hpp"
 #include "core/resolution_check.hpp"
 #include "core/rpm_check.hpp"
 #include "core/spectrum.hpp"
 #include "core/step_monitor.hpp"
-#include "core/random.hpp"
 
 namespace gyrocal {
 namespace {

@@ -11,8 +11,8 @@
 #include <thread>
 
 #include "core/model.hpp"
-#include "io/plan_file.hpp"
-#include "io/sim_config.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/sources/sim_config.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

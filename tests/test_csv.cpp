@@ -6,10 +6,10 @@
 #include <sstream>
 #include <vector>
 
-#include "io/csv_reader.hpp"
-#include "io/csv_writer.hpp"
-#include "io/number_parse.hpp"
-#include "io/plain_row.hpp"
+#include "io/formats/csv_reader.hpp"
+#include "io/formats/csv_writer.hpp"
+#include "io/formats/number_parse.hpp"
+#include "io/formats/plain_row.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

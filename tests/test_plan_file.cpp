@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "io/plan_file.hpp"
+#include "io/formats/plan_file.hpp"
 
 namespace gyrocal {
 namespace {

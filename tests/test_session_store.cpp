@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "io/session_store.hpp"
+#include "io/session/session_store.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

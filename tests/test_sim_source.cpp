@@ -4,10 +4,10 @@
 
 #include "core/capture_stats.hpp"
 #include "core/geometry.hpp"
-#include "core/reference_rate.hpp"
 #include "core/random.hpp"
-#include "io/sim_config.hpp"
-#include "io/sim_source.hpp"
+#include "core/reference_rate.hpp"
+#include "io/sources/sim_config.hpp"
+#include "io/sources/sim_source.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "io/source.hpp"
-#include "io/source_spec.hpp"
+#include "io/sources/source.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 namespace {

@@ -8,7 +8,7 @@
 #include "app/wizard.hpp"
 #include "app/wizard_view.hpp"
 #include "core/plan.hpp"
-#include "io/plan_file.hpp"
+#include "io/formats/plan_file.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {

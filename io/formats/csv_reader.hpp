@@ -13,7 +13,7 @@
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
-#include "io/plain_row.hpp"
+#include "io/formats/plain_row.hpp"
 
 namespace gyrocal {
 

@@ -1,4 +1,4 @@
-#include "io/fit_json.hpp"
+#include "io/formats/fit_json.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "io/sim_config.hpp"
+#include "io/sources/sim_config.hpp"
 
 #include <toml++/toml.h>
 #include <charconv>

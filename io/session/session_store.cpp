@@ -1,10 +1,10 @@
-#include "io/session_store.hpp"
+#include "io/session/session_store.hpp"
 
 #include <filesystem>
 
-#include "io/atomic_file.hpp"
-#include "io/json_text.hpp"
-#include "io/plan_file.hpp"
+#include "io/formats/json_text.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

@@ -1,4 +1,4 @@
-#include "io/plain_row.hpp"
+#include "io/formats/plain_row.hpp"
 
 #include <cstdint>
 #include <cstring>

@@ -1,12 +1,12 @@
-#include "io/csv_reader.hpp"
+#include "io/formats/csv_reader.hpp"
 
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 
-#include "io/number_parse.hpp"
-#include "io/plain_row.hpp"
+#include "io/formats/number_parse.hpp"
+#include "io/formats/plain_row.hpp"
 
 namespace gyrocal {
 

@@ -11,8 +11,8 @@
 #include <chrono>
 
 #include "core/random.hpp"
-#include "io/sim_config.hpp"
-#include "io/source.hpp"
+#include "io/sources/sim_config.hpp"
+#include "io/sources/source.hpp"
 
 namespace gyrocal {
 

@@ -1,4 +1,4 @@
-#include "io/sim_source.hpp"
+#include "io/sources/sim_source.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "io/source_spec.hpp"
+#include "io/sources/source_spec.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -9,7 +9,7 @@
 
 #include "core/model.hpp"
 #include "core/result.hpp"
-#include "io/source_spec.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 

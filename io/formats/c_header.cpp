@@ -1,4 +1,4 @@
-#include "io/c_header.hpp"
+#include "io/formats/c_header.hpp"
 
 #include <fmt/format.h>
 

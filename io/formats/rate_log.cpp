@@ -1,4 +1,4 @@
-#include "io/rate_log.hpp"
+#include "io/formats/rate_log.hpp"
 
 #include <sys/mman.h>
 
@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "core/sample_timing.hpp"
-#include "io/csv_reader.hpp"
+#include "io/formats/csv_reader.hpp"
 
 namespace gyrocal {
 

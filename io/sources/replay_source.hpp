@@ -4,9 +4,9 @@
 
 #include <optional>
 
-#include "io/csv_reader.hpp"
-#include "io/source.hpp"
-#include "io/source_spec.hpp"
+#include "io/formats/csv_reader.hpp"
+#include "io/sources/source.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 

@@ -1,8 +1,8 @@
-#include "io/source.hpp"
+#include "io/sources/source.hpp"
 
-#include "io/replay_source.hpp"
-#include "io/sim_source.hpp"
-#include "io/source_spec.hpp"
+#include "io/sources/replay_source.hpp"
+#include "io/sources/sim_source.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/fit.hpp"
-#include "io/session_store.hpp"
+#include "io/session/session_store.hpp"
 
 namespace gyrocal {
 

@@ -1,4 +1,4 @@
-#include "io/plan_file.hpp"
+#include "io/formats/plan_file.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/atomic_file.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

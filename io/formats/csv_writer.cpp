@@ -1,4 +1,4 @@
-#include "io/csv_writer.hpp"
+#include "io/formats/csv_writer.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "io/atomic_file.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

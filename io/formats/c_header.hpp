@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/fit_json.hpp"
+#include "io/formats/fit_json.hpp"
 
 namespace gyrocal {
 

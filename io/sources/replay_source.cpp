@@ -1,4 +1,4 @@
-#include "io/replay_source.hpp"
+#include "io/sources/replay_source.hpp"
 
 #include <algorithm>
 #include <cctype>
