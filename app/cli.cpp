@@ -25,6 +25,7 @@
 #include "io/formats/plan_file.hpp"
 #include "io/formats/rate_log.hpp"
 #include "io/session/atomic_file.hpp"
+#include "io/sources/source.hpp"
 
 namespace gyrocal {
 
@@ -284,7 +285,7 @@ int run_commands(int argc, char** argv) {
   auto* run_cmd =
       app.add_subcommand("run", "capture every step of the plan (resuming a session), then fit");
   run_cmd->add_option("--source", run.procedure.source,
-                      "source spec: sim[,key=value...] or replay:DIR (new session: sim)");
+                      "source spec: " + source_usage() + " (new session: sim)");
   run_cmd->add_option("--plan", run.procedure.plan,
                       "plan file, or 'default' (new session: default)");
   run_cmd
@@ -330,8 +331,7 @@ int run_commands(int argc, char** argv) {
   auto* wizard_cmd = app.add_subcommand(
       "wizard", "the operator's guided procedure on a terminal (docs/wizard.md)");
   wizard_cmd->add_option("--source", wizard.procedure.source,
-                         "sim[,key=value...] | replay:DIR; default: the simulated bench, paced "
-                         "in real time");
+                         source_usage() + "; default: the simulated bench, paced in real time");
   wizard_cmd->add_option("--plan", wizard.procedure.plan, "plan file, or 'default'");
   wizard_cmd
       ->add_option("--session", wizard.procedure.session_dir,

@@ -34,6 +34,10 @@ TEST(SourceSpec, OpenSourceExplainsWhatIsWrong) {
   auto unknown = open_source("usb:1");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("unknown kind 'usb'"), std::string::npos);
+  // The kinds this build has, from the one table that opens them.
+  EXPECT_NE(unknown.error().message.find("this build has: " + source_usage()), std::string::npos);
+  for (const SourceKind& k : source_kinds())
+    EXPECT_NE(source_usage().find(k.usage), std::string::npos) << k.kind;
   auto option = open_source("sim,nosie=0.1");
   ASSERT_FALSE(option.ok());
   EXPECT_NE(option.error().message.find("unknown sim option 'nosie'"), std::string::npos);

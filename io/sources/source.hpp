@@ -48,7 +48,23 @@ class Source {
   virtual std::vector<std::string> step_notes() const { return {}; }
 };
 
-// Opens a source from its spec ("sim,seed=3", "replay:DIR", ...); bad specs name the fix.
+struct SourceSpec;
+
+// One kind of source: its spec prefix, how it is written, what it is, and how it opens. Every
+// kind this build has is in one table (source_kinds), which also writes the usage that
+// `--help` and the unknown-kind message show, the way libsigrok picks a driver by prefix.
+struct SourceKind {
+  const char* kind;   // the spec's prefix: "sim"
+  const char* usage;  // "sim[,key=value...]"
+  const char* about;  // one line for --help
+  Result<std::unique_ptr<Source>> (*open)(const SourceSpec& spec);
+};
+const std::vector<SourceKind>& source_kinds();
+// "sim[,key=value...] | replay:DIR": every kind's usage.
+std::string source_usage();
+
+// Opens a source from its spec ("sim,seed=3", "replay:DIR", ...) through the table; bad specs
+// name the fix.
 Result<std::unique_ptr<Source>> open_source(const std::string& spec);
 
 }  // namespace gyrocal
