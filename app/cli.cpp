@@ -341,6 +341,8 @@ int run_commands(int argc, char** argv) {
                          "a tachometer reading, used without a magnetometer");
   wizard_cmd->add_flag("--auto", wizard.auto_start,
                        "start each step as soon as the previous one is stored");
+  wizard_cmd->add_flag("--fast", wizard.fast,
+                       "the simulated bench twenty times faster than real time (demos, tests)");
 
   std::string plan_arg = "default";
   auto* plan_cmd = app.add_subcommand("plan", "plans");

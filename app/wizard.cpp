@@ -13,6 +13,7 @@
 #include "app/text_report.hpp"
 #include "app/wizard_view.hpp"
 #include "io/session/atomic_file.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 
@@ -419,6 +420,21 @@ Result<int> run_wizard(const WizardOptions& options, Terminal& terminal) {
   // With no source, a new session opens on the simulated bench paced in real time.
   if (!procedure_options.source && !SessionStore::exists(procedure_options.session_dir))
     procedure_options.source = "sim,realtime=1";
+  if (options.fast) {
+    if (!procedure_options.source) {
+      // Resuming: the session's own source, paced faster (pacing is not part of its identity).
+      auto session = SessionStore::open(procedure_options.session_dir);
+      if (!session) return session.error();
+      procedure_options.source = session->data().source_spec;
+    }
+    auto spec = parse_source_spec(*procedure_options.source);
+    if (!spec) return spec.error();
+    if (spec->kind == "sim") {
+      spec->options.try_emplace("realtime", "1");
+      spec->options.try_emplace("speed", "20");
+      procedure_options.source = spec->to_string();
+    }
+  }
   auto procedure = Procedure::open(procedure_options);
   if (!procedure) return procedure.error();
   Wizard wizard(*procedure, terminal, options.auto_start);

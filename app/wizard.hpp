@@ -17,6 +17,9 @@ struct WizardOptions {
   // Start each step without waiting for Enter (the simulator and a replay place the cube
   // themselves: the step begins as soon as the previous one is stored).
   bool auto_start = false;
+  // The simulated bench twenty times faster than real time (demos, tests): a sim source gets
+  // realtime=1,speed=20 unless its spec says otherwise. Other sources are not affected.
+  bool fast = false;
 };
 
 // Runs the wizard until the operator quits; the exit code as `run`'s: 0 with a trustworthy

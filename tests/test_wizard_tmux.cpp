@@ -142,7 +142,7 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
 
 TEST(WizardTmux, ResizingMidStepRedrawsAtTheNewSize) {
   testing::TempDir dir;
-  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,realtime=1,speed=4 --session " +
+  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,speed=4 --fast --session " +
             dir / "s" + "; sleep 60");
   ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
   tmux.keys("Enter");
