@@ -91,7 +91,7 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   // A recorded source's steps are all measured now, before the session is touched: bad input
   // in any of its files stops the run with nothing written, and each file is read only once.
   std::vector<std::optional<Measured>> measured;
-  if ((*source)->is_recorded()) {
+  if ((*source)->traits().recorded) {
     for (size_t i = 0; i < plan.steps.size(); ++i) {
       auto record = measure_recorded_step(plan, i, **source, rpm, progress);
       if (!record) return record.error();
@@ -146,7 +146,7 @@ Result<StepCapture> Procedure::begin_capture(size_t index) {
   const Step& step = plan().steps.at(index);
   // A recorded source's samples are its file: the session copies it at commit.
   const std::string raw_path =
-      source_->is_recorded() ? std::string() : session_.path_of(session_.raw_file_for(step.id));
+      source_->traits().recorded ? std::string() : session_.path_of(session_.raw_file_for(step.id));
   return StepCapture::begin(plan(), index, *source_, operator_rpm_, raw_path);
 }
 
@@ -164,7 +164,7 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->status = StepStatus::kDone;
   }
   Status raw =
-      source_->is_recorded()
+      source_->traits().recorded
           ? copy_file_atomic(source_->recorded_file().value_or(""),
                              session_.path_of(session_.raw_file_for(plan().steps.at(index).id)))
           : capture.commit_raw();

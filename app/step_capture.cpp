@@ -96,7 +96,7 @@ Result<bool> StepCapture::poll(size_t max_samples) {
   for (size_t i = 0; i < *got; ++i) {
     const Sample& sample = s.buffer[i];
     if (s.samples == 0) s.t0 = sample.t_s;
-    if (!s.source->ends_steps_itself() && sample.t_s - s.t0 >= s.step->duration_s) {
+    if (!s.source->traits().ends_steps_itself && sample.t_s - s.t0 >= s.step->duration_s) {
       finish();
       return true;
     }

@@ -21,8 +21,7 @@ class ReplaySource final : public Source {
   Channels channels() const override { return reader_ ? reader_->channels() : Channels{}; }
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
-  bool ends_steps_itself() const override { return true; }
-  bool is_recorded() const override { return true; }
+  SourceTraits traits() const override { return {.ends_steps_itself = true, .recorded = true}; }
   std::optional<std::string> recorded_file() const override {
     return reader_ ? std::optional<std::string>(reader_->path()) : std::nullopt;
   }

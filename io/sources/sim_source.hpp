@@ -27,7 +27,7 @@ class SimSource final : public Source {
   Channels channels() const override { return {config_.accel, config_.mag, config_.temp}; }
   double nominal_rate_hz() const override { return config_.rate_hz; }
   double full_scale_dps() const override { return config_.full_scale_dps; }
-  bool ends_steps_itself() const override { return true; }
+  SourceTraits traits() const override { return {.ends_steps_itself = true}; }
 
   const SimConfig& config() const { return config_; }
   // The true platter rate about up (°/s) and its angle (°, about up from the step's start

@@ -14,6 +14,17 @@
 
 namespace gyrocal {
 
+// The few ways sources differ that the procedure must know of; one value, not a method each.
+struct SourceTraits {
+  // A step ends when the source says so (sim, replay) rather than after the plan's duration
+  // (a live device streams until told to stop).
+  bool ends_steps_itself = false;
+  // Every step's samples are already recorded (a replay): reading a step has no side effects
+  // and can be repeated, so the procedure reads all the steps before it writes anything, and
+  // bad input in any of them stops a run before it touches a session.
+  bool recorded = false;
+};
+
 class Source {
  public:
   virtual ~Source() = default;
@@ -34,12 +45,8 @@ class Source {
   virtual Channels channels() const = 0;
   virtual double nominal_rate_hz() const = 0;  // 0 when unknown
   virtual double full_scale_dps() const { return 2000; }
-  // Whether a step ends when the source says so (sim, replay) rather than by the plan's duration.
-  virtual bool ends_steps_itself() const = 0;
-  // Whether every step's samples are already recorded (a replay): reading a step has no
-  // side effects and can be repeated, so the procedure reads all the steps before it writes
-  // anything, and bad input in any of them stops a run before it touches a session.
-  virtual bool is_recorded() const { return false; }
+  // What kind of thing the source is, as the procedure needs to know (SourceTraits).
+  virtual SourceTraits traits() const = 0;
   // A file that already holds the current step's samples in the session's raw format (a
   // replay's input): the session keeps a byte-for-byte copy instead of writing them anew.
   virtual std::optional<std::string> recorded_file() const { return std::nullopt; }
