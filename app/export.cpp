@@ -1,6 +1,5 @@
 #include "app/export.hpp"
 
-#include "app/noise_analysis.hpp"
 #include "app/procedure.hpp"
 #include "io/formats/c_header.hpp"
 #include "io/formats/fit_json.hpp"
@@ -8,7 +7,8 @@
 
 namespace gyrocal {
 
-Result<std::string> export_text(const SessionStore& session, const std::string& format) {
+Result<std::string> export_text(const SessionStore& session, const std::string& format,
+                                const std::vector<StaticStepNoise>& noise) {
   auto fit = fit_from_json(session.data().fit);
   if (!fit) return fit.error();
   if (format == "json") return json_text(fit->json);
@@ -17,17 +17,16 @@ Result<std::string> export_text(const SessionStore& session, const std::string& 
       utc_now_iso8601(), GYROCAL_VERSION,
       d.source_spec,     d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
       session.dir(),     {}};
-  // The noise figures of the session's still records, when it has any long enough to tell.
-  for (size_t i = 0; i < d.steps.size(); ++i) {
-    const StepRecord& r = d.steps[i];
-    if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
-        r.capture.duration_s < 60)
-      continue;
-    auto noise = analyse_noise_file(session.path_of(r.raw_file), std::nullopt, "octave");
-    if (!noise) return noise.error();
-    for (const auto& line : noise_summary_lines(*noise)) info.noise.push_back(line);
-  }
+  for (const StaticStepNoise& step : noise)
+    for (const auto& line : noise_summary_lines(step.report)) info.noise.push_back(line);
   return render_c_header(*fit, info);
+}
+
+Result<std::string> export_text(const SessionStore& session, const std::string& format) {
+  if (format == "json") return export_text(session, format, {});
+  auto noise = analyse_static_steps(session);
+  if (!noise) return noise.error();
+  return export_text(session, format, *noise);
 }
 
 }  // namespace gyrocal

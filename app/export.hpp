@@ -3,13 +3,18 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
+#include "app/noise_analysis.hpp"
 #include "core/result.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {
 
-// `format`: "json" or "header". An error when the session has no fit.
+// `format`: "json" or "header". An error when the session has no fit. The header carries the
+// noise figures of `noise` (analyse_static_steps); without it, of the session's static steps.
+Result<std::string> export_text(const SessionStore& session, const std::string& format,
+                                const std::vector<StaticStepNoise>& noise);
 Result<std::string> export_text(const SessionStore& session, const std::string& format);
 
 }  // namespace gyrocal

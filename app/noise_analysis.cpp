@@ -73,4 +73,19 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
   return report;
 }
 
+Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& session) {
+  std::vector<StaticStepNoise> out;
+  const SessionData& d = session.data();
+  for (size_t i = 0; i < d.steps.size(); ++i) {
+    const StepRecord& r = d.steps[i];
+    if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
+        r.capture.duration_s < 60)
+      continue;
+    auto noise = analyse_noise_file(session.path_of(r.raw_file), std::nullopt, "octave");
+    if (!noise) return noise.error();
+    out.push_back({r.id, std::move(*noise)});
+  }
+  return out;
+}
+
 }  // namespace gyrocal

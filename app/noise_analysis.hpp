@@ -9,6 +9,7 @@
 
 #include "core/result.hpp"
 #include "io/formats/noise_export.hpp"
+#include "io/session/session_store.hpp"
 
 namespace gyrocal {
 
@@ -18,5 +19,14 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 // Reads the record, computes every axis's Allan curve and noise terms (the axes in parallel).
 Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
                                        const std::string& taus);
+
+// A session's static step captured long enough (a minute or more) to tell its noise.
+struct StaticStepNoise {
+  std::string step_id;
+  NoiseReport report;
+};
+// Every such step of the session, analysed at octave taus: the header export's noise figures
+// and the wizard's results.
+Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& session);
 
 }  // namespace gyrocal

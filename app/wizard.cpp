@@ -101,7 +101,8 @@ class Wizard {
       const int most = static_cast<int>(lines.size()) - 1 - visible;
       scroll_ = std::clamp(scroll_, 0, most);
       std::vector<std::string> window(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
-      window.push_back(lines.back() + "    ↑↓ PgUp PgDn: scroll");
+      window.push_back(
+          fit_line(lines.back() + "    ↑↓ PgUp PgDn: scroll", terminal_.width(), terminal_.utf8()));
       lines = std::move(window);
     } else {
       scroll_ = 0;
@@ -136,35 +137,31 @@ class Wizard {
     analyse_static_steps();
   }
 
-  // A static step long enough for an Allan curve: its deviation at octave taus and its noise
-  // terms, for the results screen and the imu.yaml export.
+  // The static steps long enough for an Allan curve: the first one's deviation at octave taus
+  // and noise terms for the results screen, all of them for the export.
   void analyse_static_steps() {
-    noise_.reset();
     noise_lines_.clear();
-    const SessionData& d = procedure_.session().data();
-    for (size_t i = 0; i < d.steps.size(); ++i) {
-      const StepRecord& r = d.steps[i];
-      if (plan().steps[i].role != StepRole::kStatic || r.status != StepStatus::kDone ||
-          r.capture.duration_s < 60)
-        continue;
-      auto noise =
-          analyse_noise_file(procedure_.session().path_of(r.raw_file), std::nullopt, "octave");
-      if (!noise) {
-        noise_lines_.push_back("static step " + r.id + ": " + noise.error().message);
-        continue;
-      }
-      noise_lines_.push_back("");
-      noise_lines_.push_back("static step " + r.id + ": overlapping Allan deviation, °/s (x y z)");
-      const auto& curve = noise->axes[0].curve;
-      for (size_t k = 0; k < curve.size(); ++k)
-        noise_lines_.push_back(fmt::format("  τ {:>9.4g} s  {:.3e}  {:.3e}  {:.3e}", curve[k].tau_s,
-                                           curve[k].adev, noise->axes[1].curve[k].adev,
-                                           noise->axes[2].curve[k].adev));
-      for (const std::string& line : noise_summary_lines(*noise))
-        noise_lines_.push_back("  " + line);
-      noise_ = std::move(*noise);
-      break;
+    auto noise = gyrocal::analyse_static_steps(procedure_.session());
+    static_noise_error_.reset();
+    static_noise_.clear();
+    if (!noise) {
+      static_noise_error_ = noise.error();
+      noise_lines_.push_back("static steps: " + noise.error().message);
+      return;
     }
+    static_noise_ = std::move(*noise);
+    if (static_noise_.empty()) return;
+    const StaticStepNoise& first = static_noise_.front();
+    noise_lines_.push_back("");
+    noise_lines_.push_back("static step " + first.step_id +
+                           ": overlapping Allan deviation, °/s (x y z)");
+    const auto& axes = first.report.axes;
+    for (size_t k = 0; k < axes[0].curve.size(); ++k)
+      noise_lines_.push_back(fmt::format("  τ {:>9.4g} s  {:.3e}  {:.3e}  {:.3e}",
+                                         axes[0].curve[k].tau_s, axes[0].curve[k].adev,
+                                         axes[1].curve[k].adev, axes[2].curve[k].adev));
+    for (const std::string& line : noise_summary_lines(first.report))
+      noise_lines_.push_back("  " + line);
   }
 
   void start_step() {
@@ -236,9 +233,14 @@ class Wizard {
 
   void export_files() {
     exported_.clear();
+    if (static_noise_error_) {
+      message_ = "export failed: " + static_noise_error_->message;
+      return;
+    }
     for (const auto& [format, name] :
          {std::pair{"json", "gyro_cal.json"}, std::pair{"header", "gyro_cal.h"}}) {
-      auto text = export_text(procedure_.session(), format);
+      // The static steps were analysed for the results screen: not again.
+      auto text = export_text(procedure_.session(), format, static_noise_);
       if (!text) {
         message_ = "export failed: " + text.error().message;
         return;
@@ -251,9 +253,9 @@ class Wizard {
       }
       exported_.push_back(path);
     }
-    if (noise_) {
+    if (!static_noise_.empty()) {
       const std::string path = procedure_.session().dir() + "/imu.yaml";
-      Status written = write_file_atomic(path, kalibr_imu_yaml(*noise_));
+      Status written = write_file_atomic(path, kalibr_imu_yaml(static_noise_.front().report));
       if (!written) {
         message_ = "export failed: " + written.error().message;
         return;
@@ -273,7 +275,7 @@ class Wizard {
       help_ = false;
       return;
     }
-    if (!typing_.empty() || typing_active_) {
+    if (typing_active_) {
       type_rpm(key);
       return;
     }
@@ -410,7 +412,8 @@ class Wizard {
   std::set<size_t> skipped_;
   std::optional<FitReport> report_;
   std::vector<std::string> report_lines_, exported_, noise_lines_;
-  std::optional<NoiseReport> noise_;
+  std::vector<StaticStepNoise> static_noise_;
+  std::optional<Error> static_noise_error_;
 };
 
 }  // namespace

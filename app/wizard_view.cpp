@@ -30,6 +30,12 @@ std::string fit_width(const std::string& s, int width) {
   return out;
 }
 
+// The signed axis the wedge tilts the up axis toward: "+Z", "−X".
+std::string tilt_direction(const Step& step) {
+  return std::string(step.tilt_deg * step.secondary.sign < 0 ? "−" : "+") +
+         static_cast<char>('X' + step.secondary.index);
+}
+
 std::string axis_label(const SignedAxis& a) {
   const char upper = static_cast<char>('X' + a.index);
   return a.sign < 0 ? std::string("−") + upper : std::string(1, upper);
@@ -213,16 +219,13 @@ std::vector<std::string> render_help() {
 std::string placement_instruction(const Step& step) {
   const std::string up = axis_label(step.principal) + " up";
   if (step.tilt_deg == 0) return up + ", flat on the platter (no wedge)";
-  return fmt::format("{}, on the {:g}° wedge tilted toward {}{}", up, std::abs(step.tilt_deg),
-                     step.tilt_deg * step.secondary.sign < 0 ? "−" : "+",
-                     static_cast<char>('X' + step.secondary.index));
+  return fmt::format("{}, on the {:g}° wedge tilted toward {}", up, std::abs(step.tilt_deg),
+                     tilt_direction(step));
 }
 
 std::vector<std::string> cube_drawing(const Step& step) {
   const std::string up = axis_label(step.principal);
-  const std::string toward =
-      fmt::format("{}{}", step.tilt_deg * step.secondary.sign < 0 ? "−" : "+",
-                  static_cast<char>('X' + step.secondary.index));
+  const std::string toward = tilt_direction(step);
   std::vector<std::string> out = {fmt::format("      {}", up), "      ↑", "   +-----+",
                                   "   |     |", "   +-----+"};
   if (step.tilt_deg == 0) {
@@ -298,6 +301,10 @@ std::string to_ascii(const std::string& line) {
   return out;
 }
 
+std::string fit_line(const std::string& line, int width, bool utf8) {
+  return fit_width(utf8 ? line : to_ascii(line), width);
+}
+
 std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
   std::vector<std::string> lines = std::visit(
       [](const auto& v) -> std::vector<std::string> {
@@ -308,7 +315,7 @@ std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
         return render_help();
       },
       view);
-  for (std::string& line : lines) line = fit_width(utf8 ? line : to_ascii(line), width);
+  for (std::string& line : lines) line = fit_line(line, width, utf8);
   return lines;
 }
 

@@ -68,5 +68,7 @@ std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double m
 std::vector<std::string> render(const WizardView& view, int width, bool utf8 = true);
 // The ASCII spelling of a UTF-8 line (LANG=C terminals).
 std::string to_ascii(const std::string& line);
+// One line as render() leaves it: in ASCII unless `utf8`, cut to `width` columns.
+std::string fit_line(const std::string& line, int width, bool utf8);
 
 }  // namespace gyrocal
