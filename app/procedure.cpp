@@ -142,11 +142,13 @@ Status Procedure::redo(const std::string& step_id) {
                    "' (steps: " + ids + ")");
 }
 
+std::string Procedure::raw_path_of(size_t index) const {
+  return session_.path_of(session_.raw_file_for(plan().steps.at(index).id));
+}
+
 Result<StepCapture> Procedure::begin_capture(size_t index) {
-  const Step& step = plan().steps.at(index);
   // A recorded source's samples are its file: the session copies it at commit.
-  const std::string raw_path =
-      source_->traits().recorded ? std::string() : session_.path_of(session_.raw_file_for(step.id));
+  const std::string raw_path = source_->traits().recorded ? std::string() : raw_path_of(index);
   return StepCapture::begin(plan(), index, *source_, operator_rpm_, raw_path);
 }
 
@@ -163,11 +165,9 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
     record->status = StepStatus::kDone;
   }
-  Status raw =
-      source_->traits().recorded
-          ? copy_file_atomic(source_->recorded_file().value_or(""),
-                             session_.path_of(session_.raw_file_for(plan().steps.at(index).id)))
-          : capture.commit_raw();
+  Status raw = source_->traits().recorded
+                   ? copy_file_atomic(source_->recorded_file().value_or(""), raw_path_of(index))
+                   : capture.commit_raw();
   if (!raw) return raw.error();
   return store(index, std::move(*record));
 }
@@ -200,8 +200,7 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   if (index < measured_.size()) measured.swap(measured_[index]);
   if (measured) {
     // Measured when the session was opened: the file is only copied now.
-    const std::string raw_path = session_.path_of(session_.raw_file_for(plan().steps[index].id));
-    Status copied = copy_file_atomic(measured->recorded_file, raw_path);
+    Status copied = copy_file_atomic(measured->recorded_file, raw_path_of(index));
     if (!copied) return copied.error();
     return store(index, std::move(measured->record));
   }

@@ -69,6 +69,8 @@ class Procedure {
     std::string recorded_file;
   };
   Result<StepRecord> store(size_t index, StepRecord record);
+  // Where step `index`'s raw samples live in the session.
+  std::string raw_path_of(size_t index) const;
 
   Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed,
             std::optional<double> rpm, std::vector<std::optional<Measured>> measured)

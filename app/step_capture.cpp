@@ -41,10 +41,12 @@ struct StepCapture::State {
     for (const Sample& c : counted) use(c);
     counted.clear();
   }
-  // The reference the final record will have: the magnetometer's as soon as it gives a rate.
-  ReferenceRate reference(std::string* magnetometer_note = nullptr) const {
-    std::optional<MagnetometerRate> rate;
-    if (magnetometer) rate = magnetometer->estimate(magnetometer_note);
+  // The magnetometer's rate so far (empty without one, or before it can tell, and why).
+  std::optional<MagnetometerRate> magnetometer_rate(std::string* why_not = nullptr) const {
+    return magnetometer ? magnetometer->estimate(why_not) : std::nullopt;
+  }
+  // The reference a record has: the magnetometer's as soon as it gives a rate.
+  ReferenceRate reference(const std::optional<MagnetometerRate>& rate) const {
     return choose_reference_rate(*plan, *step, rate, operator_rpm);
   }
 
@@ -131,7 +133,7 @@ StepProgress StepCapture::progress(bool with_checks) const {
   if (p.counted > 0) {
     p.capture = s.stats.summary();
     if (with_checks) {
-      p.reference = s.reference();
+      p.reference = s.reference(s.magnetometer_rate());
       p.checks = s.monitor.checks(*p.capture, *p.reference);
       if (const WelchSpectrum* w = s.monitor.spectrum(); w && w->segments() > 0) {
         p.spectrum_bin_hz = w->bin_hz();
@@ -158,8 +160,8 @@ void StepCapture::finish() {
                                              " samples; a capture needs at least two"};
     return;
   }
-  if (s.magnetometer) record.magnetometer = s.magnetometer->estimate(&record.magnetometer_note);
-  record.reference = choose_reference_rate(*s.plan, *s.step, record.magnetometer, s.operator_rpm);
+  record.magnetometer = s.magnetometer_rate(&record.magnetometer_note);
+  record.reference = s.reference(record.magnetometer);
   record.source_notes = s.source->step_notes();
   record.checks = s.monitor.checks(record.capture, record.reference);
   if (s.plan->checks.trim_to_line && !record.checks->lines.empty()) {
