@@ -4,12 +4,8 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <algorithm>
-#include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <future>
 #include <iostream>
 
 #include "app/export.hpp"
@@ -17,13 +13,10 @@
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard.hpp"
-#include "core/noise_terms.hpp"
-#include "io/formats/c_header.hpp"
 #include "io/formats/fit_json.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/noise_export.hpp"
 #include "io/formats/plan_file.hpp"
-#include "io/formats/rate_log.hpp"
 #include "io/session/atomic_file.hpp"
 #include "io/sources/source.hpp"
 

@@ -206,8 +206,8 @@ struct BootstrapSpread {
   double dispersion = 1;
 };
 
-// Records drawn from `truth` with `samples` samples at `rate_hz` (every `stride`-th cluster
-// size of the original), fitted with `mask`: the spread of each amplitude.
+// Records drawn from `truth` with `samples` samples at `rate_hz`, their curves at the cluster
+// sizes `sizes`, fitted with `mask`: the spread of each amplitude.
 BootstrapSpread bootstrap(const std::array<double, kTerms>& truth_c, Mask mask, int64_t samples,
                           double rate_hz, const std::vector<int64_t>& sizes, int draws,
                           uint64_t seed) {
@@ -291,12 +291,6 @@ const char* to_string(NoiseTerm term) {
   return kNames[static_cast<int>(term)];
 }
 
-NoiseAmplitudes NoiseTerms::amplitudes() const {
-  std::array<double, kTerms> a{};
-  for (int k = 0; k < kTerms; ++k) a[k] = terms[k].fitted ? terms[k].value : 0;
-  return {a[0], a[1], a[2], a[3], a[4]};
-}
-
 std::vector<NoiseTerm> NoiseTerms::fitted() const {
   std::vector<NoiseTerm> out;
   for (int k = 0; k < kTerms; ++k)
@@ -311,7 +305,6 @@ Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
   const Selection& sel = core->selection;
   NoiseTerms out;
   out.quantization_shown = core->quantization_shown;
-  out.criterion = sel.criterion;
   for (int k = 0; k < kTerms; ++k) {
     TermEstimate& t = out.terms[k];
     t.fitted = has(sel.mask, k);
@@ -359,12 +352,12 @@ Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
       out.bootstrap_decimation = d;
     }
   }
+  const std::array<double, kTerms> scale = term_scales(core->points);
   for (int k = 0; k < kTerms; ++k) {
     TermEstimate& t = out.terms[k];
     if (t.fitted) continue;
     t.std = 0;
-    t.upper = amplitude(
-        upper_limit(core->points, term_scales(core->points), sel.mask, k, out.dispersion), k);
+    t.upper = amplitude(upper_limit(core->points, scale, sel.mask, k, out.dispersion), k);
   }
 
   // The curve's own slopes, named by the term whose slope is nearest.

@@ -47,7 +47,6 @@ struct NoiseTerms {
   std::array<TermEstimate, kNoiseTermCount> terms;
   const TermEstimate& operator[](NoiseTerm t) const { return terms[static_cast<int>(t)]; }
   TermEstimate& operator[](NoiseTerm t) { return terms[static_cast<int>(t)]; }
-  NoiseAmplitudes amplitudes() const;  // the fitted values, 0 for the others
   std::vector<NoiseTerm> fitted() const;
 
   // Where the curve's log-log slope matches a term: −1 (Q), −1/2 (N), 0 (B), +1/2 (K), +1 (R).
@@ -58,7 +57,6 @@ struct NoiseTerms {
   };
   std::vector<Slope> slopes;
   bool quantization_shown = false;  // the shortest taus fall as τ^−1
-  double criterion = 0;             // the chosen subset's objective plus its penalty
   int bootstrap_draws = 0;
   int64_t bootstrap_decimation = 1;  // records longer than kMaxBootstrapSamples are averaged
   // The bootstrap's objective over its nominal χ² dof (≥ 1): how much the correlation of
