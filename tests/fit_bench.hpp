@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "core/axis.hpp"
 #include "core/fit.hpp"
 #include "core/geometry.hpp"
 #include "core/plan.hpp"
@@ -72,6 +73,19 @@ inline Plan flipped_plan() {
     s.principal.sign = -1;
     plan.steps.push_back(s);
   }
+  return plan;
+}
+
+// The seed's nine steps and a still one, z up, for the bias and the noise.
+inline Plan default_plan_with_still_step(double duration_s) {
+  Plan plan = default_plan();
+  Step still;
+  still.id = "still";
+  still.principal = *parse_axis("z");
+  still.secondary = *parse_axis("y");
+  still.role = StepRole::kStatic;
+  still.duration_s = duration_s;
+  plan.steps.push_back(still);
   return plan;
 }
 

@@ -14,6 +14,7 @@
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_config.hpp"
 #include "test_support.hpp"
+#include "tests/fit_bench.hpp"
 
 namespace gyrocal {
 namespace {
@@ -41,19 +42,6 @@ void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
   const ParamVector z = (theta_of(fit) - truth).cwiseQuotient(theta_of(fit, "std"));
   for (int i = 0; i < kParamCount; ++i)
     EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
-}
-
-// The seed's nine steps and a still one, z up, for the bias and the noise.
-Plan default_plan_with_still_step(double duration_s) {
-  Plan plan = default_plan();
-  Step still;
-  still.id = "still";
-  still.principal = *parse_axis("z");
-  still.secondary = *parse_axis("y");
-  still.role = StepRole::kStatic;
-  still.duration_s = duration_s;
-  plan.steps.push_back(still);
-  return plan;
 }
 
 std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
@@ -374,12 +362,19 @@ TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
             1e-6);
 }
 
-TEST(Cli, AnUnidentifiablePlanIsRefusedNamingTheParameters) {
-  TempDir dir;
+// The default plan cut to its first three steps (all x up): the gains of y and z, and more,
+// are left free.
+std::string unidentifiable_plan_file(const TempDir& dir) {
   Plan plan = default_plan();
   plan.steps.resize(3);
   testing::write_text(dir / "p.toml", plan_to_toml(plan));
-  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s");
+  return dir / "p.toml";
+}
+
+TEST(Cli, AnUnidentifiablePlanIsRefusedNamingTheParameters) {
+  TempDir dir;
+  const std::string plan = unidentifiable_plan_file(dir);
+  const auto r = gyrocal("run --plan " + plan + " --session " + dir / "s");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("cannot identify"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("gain ky"), std::string::npos) << r.err;
@@ -523,7 +518,7 @@ TEST(CliTemperature, BiasAgainstTemperatureIsFittedWhenTheStepsSpanEnough) {
 
 TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   testing::TempDir dir;
-  testing::write_text(dir / "p.toml", plan_to_toml(default_plan_with_still_step(300)));
+  testing::write_text(dir / "p.toml", plan_to_toml(testing::default_plan_with_still_step(300)));
   // A bias that neither walks nor follows the temperature: the still step measures the truth
   // itself, to its own small standard error.
   const auto r = gyrocal("run --source sim,bias_rw=0,bias_tc_x=0,bias_tc_y=0,bias_tc_z=0 --plan " +
@@ -562,7 +557,7 @@ TEST(CliChecks, ReplayedFaultsFailTheSameChecks) {
 
 TEST(CliStatic, UseStaticFalseLeavesTheStillStepOut) {
   testing::TempDir dir;
-  Plan plan = default_plan_with_still_step(60);
+  Plan plan = testing::default_plan_with_still_step(60);
   plan.fit.use_static = false;
   testing::write_text(dir / "p.toml", plan_to_toml(plan));
   const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s" + " --json");
@@ -592,10 +587,8 @@ TEST(CliJson, EveryStepFailedStillPrintsOneDocumentWithTheError) {
 
 TEST(CliJson, UnidentifiablePlanAndMissingSessionPrintTheErrorAsJson) {
   TempDir dir;
-  Plan plan = default_plan();
-  plan.steps.resize(3);
-  testing::write_text(dir / "p.toml", plan_to_toml(plan));
-  const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s --json");
+  const std::string plan = unidentifiable_plan_file(dir);
+  const auto r = gyrocal("run --plan " + plan + " --session " + dir / "s --json");
   EXPECT_EQ(r.exit_code, 2);
   const json j = json::parse(r.out);
   EXPECT_EQ(j["error"]["code"], "unidentified");

@@ -139,11 +139,7 @@ TEST(Fit, RefusesAPlanThatCannotIdentifyEveryParameter) {
 }
 
 TEST(Fit, StaticStepsPinTheBias) {
-  Plan with_static = default_plan();
-  Step still = with_static.steps[0];
-  still.id = "still";
-  still.role = StepRole::kStatic;
-  with_static.steps.push_back(still);
+  const Plan with_static = testing::default_plan_with_still_step(20);
   Bench bench;
   bench.placement_deg = 0.1;  // tilts that the biases, turning one way only, cannot tell apart
   const auto plain = fit_calibration(observe(default_plan(), bench));
@@ -238,11 +234,7 @@ TEST(Fit, OptionsAreValidated) {
 TEST(FitOptionsFor, UseStaticFalseKeepsStaticStepsOutOfTheTemperatureModel) {
   // Rotating steps at 25 °C and a still record at 30 °C: with the still step fitted, the bias
   // is modelled against temperature; left out, it must not switch that model on.
-  Plan plan = default_plan();
-  Step still = plan.steps[0];
-  still.id = "still";
-  still.role = StepRole::kStatic;
-  plan.steps.push_back(still);
+  Plan plan = testing::default_plan_with_still_step(20);
   std::vector<CapturedStep> steps;
   for (const Step& step : plan.steps) {
     CapturedStep c{&step, {}, {}};

@@ -10,6 +10,7 @@
 #include "core/plan.hpp"
 #include "io/formats/plan_file.hpp"
 #include "test_support.hpp"
+#include "tests/fit_bench.hpp"
 
 namespace gyrocal {
 namespace {
@@ -165,12 +166,7 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
 
 TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   testing::TempDir dir;
-  Plan plan = default_plan();
-  Step still = plan.steps[0];
-  still.id = "still";
-  still.role = StepRole::kStatic;
-  still.duration_s = 120;
-  plan.steps.push_back(still);
+  const Plan plan = testing::default_plan_with_still_step(120);
   testing::write_text(dir / "plan.toml", plan_to_toml(plan));
   std::deque<int> keys = {Terminal::kEnter};
   for (size_t i = 0; i < plan.steps.size(); ++i) keys.push_back(Terminal::kEnter);
