@@ -45,6 +45,19 @@ class Tmux {
   std::string socket_;
 };
 
+// Whether `path` holds a whole line within `seconds`: the shell creates the file before it
+// writes to it, so existing is not enough.
+bool wait_for_file(const std::string& path, double seconds = 20) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto written = [&] {
+    const std::string text = testing::read_text(path);
+    return !text.empty() && text.back() == '\n';
+  };
+  while (!written() && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return written();
+}
+
 TEST(WizardTmux, AnOperatorRunThroughEveryStepOnARealTerminal) {
   testing::TempDir dir;
   const std::string session = dir / "s";
@@ -70,20 +83,11 @@ TEST(WizardTmux, AnOperatorRunThroughEveryStepOnARealTerminal) {
   tmux.keys("e");
   ASSERT_FALSE(tmux.wait_for("gyro_cal.h").empty()) << tmux.screen();
   tmux.keys("q");
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!std::filesystem::exists(dir / "exit_code") && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(wait_for_file(dir / "exit_code"));
   EXPECT_EQ(testing::read_text(dir / "exit_code"), "0\n");
   const auto j = nlohmann::json::parse(testing::read_text(session + "/session.json"));
   for (const auto& step : j["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
   EXPECT_TRUE(std::filesystem::exists(session + "/gyro_cal.h"));
-}
-
-bool wait_for_file(const std::string& path, double seconds = 20) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  while (!std::filesystem::exists(path) && std::chrono::steady_clock::now() < end)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  return std::filesystem::exists(path);
 }
 
 TEST(WizardTmux, TheExportedFitIsRunsOnTheSameSeed) {
