@@ -31,6 +31,7 @@ find_package(fmt REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
+pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(tomlplusplus 3 REQUIRED)
 
 # core: the mathematics. Pure: Eigen and NLopt only, no files, terminal, clock or globals.
@@ -76,15 +77,23 @@ add_library(gyrocal_io STATIC
   io/formats/plain_row.cpp
   io/formats/plan_file.cpp
   io/formats/rate_log.cpp
+  io/hid/hex_text.cpp
+  io/hid/hid_layout.cpp
+  io/hid/hidapi_device.cpp
+  io/hid/report_descriptor.cpp
+  io/hid/vendor_layout.cpp
+  io/serial/line_format.cpp
   io/sources/replay_source.cpp
   io/session/session_store.cpp
   io/sources/sim_config.cpp
+  io/sources/hid_source.cpp
+  io/sources/serial_source.cpp
   io/sources/sim_source.cpp
   io/sources/source.cpp
   io/sources/source_spec.cpp
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
-  tomlplusplus::tomlplusplus PkgConfig::HIDAPI)
+  tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT)
 target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
 
 # app: composition (procedure, commands); main.cpp only calls into it.

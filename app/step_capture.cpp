@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/geometry.hpp"
 
 namespace gyrocal {
@@ -63,6 +65,8 @@ struct StepCapture::State {
   std::vector<Sample> counted, buffer;
   int64_t samples = 0;
   double t0 = 0, elapsed_s = 0;
+  // When the source last delivered (a live one that stays silent has stalled).
+  std::chrono::steady_clock::time_point last_sample_wall = std::chrono::steady_clock::now();
   std::optional<Result<StepRecord>> record;
 };
 
@@ -85,20 +89,38 @@ Result<StepCapture> StepCapture::begin(const Plan& plan, size_t index, Source& s
   return StepCapture(std::move(state));
 }
 
-Result<bool> StepCapture::poll(size_t max_samples) {
+double StepCapture::stall_after_s() const {
+  // Two seconds, or twenty sample periods of a slow logger, whichever is longer.
+  const double rate_hz = state_->source->nominal_rate_hz();
+  return std::max(2.0, rate_hz > 0 ? 20 / rate_hz : 0.0);
+}
+
+Result<bool> StepCapture::poll(size_t max_samples, std::chrono::milliseconds timeout) {
   if (finished_) return true;
   State& s = *state_;
   s.buffer.resize(std::max<size_t>(1, max_samples));
-  auto got = s.source->read(s.buffer);
+  auto got = s.source->read(s.buffer, timeout);
   if (!got) return got.error();
-  if (*got == 0) {
+  if (got->step_ended) {
     finish();
     return true;
   }
-  for (size_t i = 0; i < *got; ++i) {
+  const bool live = s.source->traits().live;
+  const auto now = std::chrono::steady_clock::now();
+  if (got->samples == 0) {
+    const double silent_s = std::chrono::duration<double>(now - s.last_sample_wall).count();
+    if (live && silent_s >= stall_after_s())
+      return Error{ErrorCode::kDevice,
+                   fmt::format("step {}: {} delivered nothing for {:.1f} s ({} samples before); "
+                               "check the cable and the device's power, then redo the step",
+                               s.step->id, s.source->spec(), silent_s, s.samples)};
+    return false;
+  }
+  s.last_sample_wall = now;
+  for (size_t i = 0; i < got->samples; ++i) {
     const Sample& sample = s.buffer[i];
     if (s.samples == 0) s.t0 = sample.t_s;
-    if (!s.source->traits().ends_steps_itself && sample.t_s - s.t0 >= s.step->duration_s) {
+    if (live && sample.t_s - s.t0 >= s.step->duration_s) {
       finish();
       return true;
     }

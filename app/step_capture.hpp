@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -61,9 +62,13 @@ class StepCapture {
   StepCapture& operator=(StepCapture&&) noexcept;
   ~StepCapture();
 
-  // Reads at most `max_samples` samples (one read of the source); true once the step has
-  // ended: the plan's duration reached, or the source ended it.
-  Result<bool> poll(size_t max_samples = 4096);
+  // Reads at most `max_samples` samples (one read of the source, waiting at most `timeout`);
+  // true once the step has ended: the plan's duration reached, or the source ended it. A live
+  // source that delivers nothing for stall_after_s() has stalled: an error that says so.
+  Result<bool> poll(size_t max_samples = 4096,
+                    std::chrono::milliseconds timeout = std::chrono::milliseconds(100));
+  // How long a live source may stay silent before the capture gives up on it.
+  double stall_after_s() const;
   bool finished() const { return finished_; }
   // The view of the capture now; `with_checks` computes the live checks too (they cost a
   // spectrum: a display asks for them a few times a second, not at every poll).

@@ -9,6 +9,7 @@ set(GYROCAL_UNIT_TESTS
   test_distributions
   test_csv
   test_fit
+  test_hid
   test_model
   test_noise_terms
   test_plan_file

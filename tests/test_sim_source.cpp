@@ -17,10 +17,10 @@ std::vector<Sample> capture(SimSource& sim, const Plan& plan, const Step& step) 
   EXPECT_TRUE(sim.begin_step(plan, step).ok());
   std::vector<Sample> all, buffer(1000);
   for (;;) {
-    auto n = sim.read(buffer);
+    auto n = sim.read(buffer, std::chrono::milliseconds(100));
     EXPECT_TRUE(n.ok());
-    if (*n == 0) break;
-    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<long>(*n));
+    if (n->step_ended) break;
+    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<long>(n->samples));
   }
   return all;
 }

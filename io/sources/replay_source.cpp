@@ -78,12 +78,13 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
   return ok_status();
 }
 
-Result<size_t> ReplaySource::read(std::span<Sample> out) {
-  if (!reader_) return size_t{0};
+Result<ReadResult> ReplaySource::read(std::span<Sample> out, std::chrono::milliseconds) {
+  if (!reader_) return ReadResult{.step_ended = true};
   auto n = reader_->read(out);
-  if (n && *n == 0 && reader_->rows() < 2)
+  if (!n) return n.error();
+  if (*n == 0 && reader_->rows() < 2)
     return bad_input(reader_->path() + ": fewer than two data rows after the header");
-  return n;
+  return ReadResult{.samples = *n, .step_ended = *n == 0};
 }
 
 }  // namespace gyrocal

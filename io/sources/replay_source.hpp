@@ -17,11 +17,11 @@ class ReplaySource final : public Source {
   std::string spec() const override { return spec_; }
   Status preflight(const Plan& plan) override;
   Status begin_step(const Plan& plan, const Step& step) override;
-  Result<size_t> read(std::span<Sample> out) override;
+  Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) override;
   Channels channels() const override { return reader_ ? reader_->channels() : Channels{}; }
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
-  SourceTraits traits() const override { return {.ends_steps_itself = true, .recorded = true}; }
+  SourceTraits traits() const override { return {.recorded = true}; }
   std::optional<std::string> recorded_file() const override {
     return reader_ ? std::optional<std::string>(reader_->path()) : std::nullopt;
   }

@@ -107,15 +107,17 @@ double SimSource::measure_axis(double x) const {
   return std::clamp(x, -config_.full_scale_dps, config_.full_scale_dps);
 }
 
-Result<size_t> SimSource::read(std::span<Sample> out) {
+Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
   const double dt = 1.0 / config_.rate_hz;
   const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
   const double walk = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt);
   const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
-  // In real time, hand out a tenth of a second at a time, as a device would.
+  // In real time, hand out a tenth of a second at a time, as a device would, and never more
+  // than the timeout's worth (the wait for them is the read's).
+  const double chunk_s = std::min(0.1, std::chrono::duration<double>(timeout).count());
   const size_t limit =
       config_.realtime
-          ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz * config_.speed / 10))
+          ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz * config_.speed * chunk_s))
           : out.size();
   size_t n = 0;
   for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
@@ -150,7 +152,7 @@ Result<size_t> SimSource::read(std::span<Sample> out) {
     std::this_thread::sleep_until(
         std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
   }
-  return n;
+  return ReadResult{.samples = n, .step_ended = n == 0};
 }
 
 }  // namespace gyrocal

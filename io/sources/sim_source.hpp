@@ -23,11 +23,11 @@ class SimSource final : public Source {
   std::string spec() const override { return spec_; }
   Status preflight(const Plan&) override { return ok_status(); }
   Status begin_step(const Plan& plan, const Step& step) override;
-  Result<size_t> read(std::span<Sample> out) override;
+  Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) override;
   Channels channels() const override { return {config_.accel, config_.mag, config_.temp}; }
   double nominal_rate_hz() const override { return config_.rate_hz; }
   double full_scale_dps() const override { return config_.full_scale_dps; }
-  SourceTraits traits() const override { return {.ends_steps_itself = true}; }
+  SourceTraits traits() const override { return {}; }
 
   const SimConfig& config() const { return config_; }
   // The true platter rate about up (°/s) and its angle (°, about up from the step's start

@@ -1,6 +1,8 @@
 #include "io/sources/source.hpp"
 
+#include "io/sources/hid_source.hpp"
 #include "io/sources/replay_source.hpp"
+#include "io/sources/serial_source.hpp"
 #include "io/sources/sim_source.hpp"
 #include "io/sources/source_spec.hpp"
 
@@ -26,6 +28,11 @@ const std::vector<SourceKind>& source_kinds() {
       {"sim", "sim[,key=value...]", "the simulated bench (docs/sources.md)", open_sim},
       {"replay", "replay:DIR", "recorded steps, one <step-id>.csv each (docs/csv.md)",
        ReplaySource::open},
+      {"serial", "serial:PATH[@BAUD][,format=mongoose|csv]",
+       "an IMU printing lines on a serial port (docs/devices.md)", SerialSource::open},
+      {"hid", "hid:VID:PID[:SERIAL] | hid:PATH[,layout=FILE.toml]",
+       "a USB HID sensor, or a raw-HID firmware with a layout file (docs/devices.md)",
+       HidSource::open},
   };
   return kinds;
 }

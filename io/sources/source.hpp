@@ -2,6 +2,7 @@
 // interface and is chosen by a spec string (source_spec.hpp).
 #pragma once
 
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <span>
@@ -16,13 +17,22 @@ namespace gyrocal {
 
 // The few ways sources differ that the procedure must know of; one value, not a method each.
 struct SourceTraits {
-  // A step ends when the source says so (sim, replay) rather than after the plan's duration
-  // (a live device streams until told to stop).
-  bool ends_steps_itself = false;
+  // A live device (serial, hid): it streams whether or not a step is being captured, so a step
+  // ends after the plan's duration rather than when the source says so (sim, replay); a read
+  // can time out, and a capture that receives nothing for a while has stalled.
+  bool live = false;
   // Every step's samples are already recorded (a replay): reading a step has no side effects
   // and can be repeated, so the procedure reads all the steps before it writes anything, and
   // bad input in any of them stops a run before it touches a session.
   bool recorded = false;
+};
+
+// What one read delivered: `samples` at the front of the buffer, and whether the step's data
+// are complete (sim and replay end each step themselves; a live device never does, and a read
+// that times out delivers 0 samples without ending anything).
+struct ReadResult {
+  size_t samples = 0;
+  bool step_ended = false;
 };
 
 class Source {
@@ -35,11 +45,13 @@ class Source {
   // every step's file is there and its header names the columns needed).
   virtual Status preflight(const Plan& plan) = 0;
   // Prepares the capture of one step: a simulator places its virtual cube, a replay opens the
-  // step's file, a device does nothing.
+  // step's file, a device drops what it buffered before (the cube was still being placed).
   virtual Status begin_step(const Plan& plan, const Step& step) = 0;
-  // Fills the front of `out` and returns how many samples it wrote. 0 means the step's data
-  // are complete (simulated and recorded sources end each step themselves).
-  virtual Result<size_t> read(std::span<Sample> out) = 0;
+  // Fills the front of `out`, waiting at most `timeout` for the first sample. A live device
+  // can be read at any time, in a step or not; sim and replay only within a step.
+  virtual Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) = 0;
+  // Releases the device (the destructor does too; a second close does nothing).
+  virtual void close() {}
 
   // Valid after begin_step.
   virtual Channels channels() const = 0;
