@@ -83,6 +83,7 @@ add_library(gyrocal_io STATIC
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
   io/serial/line_format.cpp
+  io/serial/serial_port.cpp
   io/sources/replay_source.cpp
   io/session/session_store.cpp
   io/sources/sim_config.cpp

@@ -10,11 +10,13 @@ set(GYROCAL_UNIT_TESTS
   test_csv
   test_fit
   test_hid
+  test_hid_source
   test_model
   test_noise_terms
   test_plan_file
   test_reference_rate
   test_session_store
+  test_serial
   test_sim_source
   test_source_spec
   test_step_capture

@@ -177,10 +177,12 @@ Status HidSource::warm_up() {
 }
 
 Status HidSource::begin_step(const Plan&, const Step&) {
-  // What the device buffered while the cube was being placed is not this step's.
+  // What the device buffered while the cube was being placed is not this step's: the
+  // operating system keeps a few dozen reports (hidraw 64), so a bounded drain empties it even
+  // while the device goes on streaming.
   early_.clear();
-  Sample s;
-  for (int i = 0; i < 100000; ++i) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
+  for (int i = 0; i < 1024 && std::chrono::steady_clock::now() < until; ++i) {
     if (!device_) break;
     auto n = device_->read(buffer_, 0);
     if (!n) return Error{n.error().code, "source '" + spec_ + "': " + n.error().message};

@@ -1,7 +1,6 @@
 #include "io/sources/serial_source.hpp"
 
 #include <fmt/format.h>
-#include <libserialport.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -15,33 +14,15 @@ namespace {
 
 constexpr size_t kMaxLine = 4096;  // a longer run without an end of line is not a reading
 
-std::string last_error() {
-  char* message = sp_last_error_message();
-  std::string out = message ? message : "no reason given";
-  sp_free_error_message(message);
-  return out;
-}
-
-std::string dialout_advice() {
-  return "add yourself to the port's group (sudo usermod -aG dialout $USER, then log in again), "
-         "or install gyrocal's udev rule: sudo cp data/udev/70-gyrocal.rules /etc/udev/rules.d/ "
-         "&& sudo udevadm control --reload-rules (docs/devices.md)";
-}
-
 }  // namespace
 
 SerialSource::SerialSource(std::string spec, std::string path, LineFormat format)
     : spec_(std::move(spec)), path_(std::move(path)), parser_(std::move(format)) {}
 
-SerialSource::~SerialSource() {
-  close();
-}
+SerialSource::~SerialSource() = default;
 
 void SerialSource::close() {
-  if (!port_) return;
-  sp_close(port_);
-  sp_free_port(port_);
-  port_ = nullptr;
+  port_.reset();
 }
 
 Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
@@ -80,33 +61,9 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
   auto source = std::unique_ptr<SerialSource>(new SerialSource(spec.to_string(), path, *format));
   source->rate_hz_ = rate_hz;
   source->full_scale_dps_ = full_scale;
-  if (sp_get_port_by_name(path.c_str(), &source->port_) != SP_OK) {
-    source->port_ = nullptr;
-    return Error{ErrorCode::kDevice,
-                 fmt::format("{}: no serial port {}; `gyrocal devices` lists the ports this "
-                             "machine has",
-                             where, path)};
-  }
-  if (sp_open(source->port_, SP_MODE_READ_WRITE) != SP_OK) {
-    const int error = errno;
-    const std::string why = last_error();
-    sp_free_port(source->port_);
-    source->port_ = nullptr;
-    if (error == EACCES || error == EPERM)
-      return Error{ErrorCode::kDevice,
-                   fmt::format("{}: permission denied on {}; {}", where, path, dialout_advice())};
-    if (!std::filesystem::exists(path))
-      return Error{ErrorCode::kDevice, fmt::format("{}: {} does not exist (unplugged?); `gyrocal "
-                                                   "devices` lists the serial ports",
-                                                   where, path)};
-    return Error{ErrorCode::kDevice, fmt::format("{}: cannot open {}: {}", where, path, why)};
-  }
-  sp_port* p = source->port_;
-  if (sp_set_baudrate(p, baud) != SP_OK || sp_set_bits(p, 8) != SP_OK ||
-      sp_set_parity(p, SP_PARITY_NONE) != SP_OK || sp_set_stopbits(p, 1) != SP_OK ||
-      sp_set_flowcontrol(p, SP_FLOWCONTROL_NONE) != SP_OK)
-    return Error{ErrorCode::kDevice, fmt::format("{}: cannot set {} to {} baud 8N1: {}", where,
-                                                 path, baud, last_error())};
+  auto port = open_serial_port(path, baud, where);
+  if (!port) return port.error();
+  source->port_ = std::move(*port);
   Status warm = source->warm_up();
   if (!warm) return warm.error();
   return std::unique_ptr<Source>(std::move(source));
@@ -139,15 +96,11 @@ Status SerialSource::warm_up() {
 Result<size_t> SerialSource::pump(std::span<Sample> out, size_t filled,
                                   std::chrono::milliseconds timeout) {
   char buffer[4096];
-  const auto wait_ms = static_cast<unsigned>(std::max<int64_t>(0, timeout.count()));
-  const int got = wait_ms > 0 ? sp_blocking_read_next(port_, buffer, sizeof buffer, wait_ms)
-                              : sp_nonblocking_read(port_, buffer, sizeof buffer);
-  if (got < 0)
-    return Error{ErrorCode::kDevice, fmt::format("source '{}': reading {} failed: {} (unplugged?)",
-                                                 spec_, path_, last_error())};
+  auto got = port_->read(buffer, static_cast<int>(timeout.count()));
+  if (!got) return got.error();
   const double t_host =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
-  pending_.append(buffer, static_cast<size_t>(got));
+  pending_.append(buffer, *got);
   size_t start = 0;
   for (;;) {
     const size_t end = pending_.find_first_of("\r\n", start);
@@ -203,7 +156,7 @@ void SerialSource::stamp_host_time(double t_arrival) {
 
 Status SerialSource::begin_step(const Plan&, const Step&) {
   // What arrived while the cube was being placed is not this step's.
-  if (port_) sp_flush(port_, SP_BUF_INPUT);
+  if (port_) port_->flush_input();
   pending_.clear();
   early_.clear();
   unreadable_ = 0;

@@ -1,5 +1,5 @@
 // Source `serial:PATH[@BAUD][,format=NAME][,...]`: an IMU that prints lines on a serial port
-// (a USB CDC-ACM or FTDI adapter), read through libserialport and parsed by a line format
+// (a USB CDC-ACM or FTDI adapter), read through libserialport (a pty through termios, serial_port.hpp) and parsed by a line format
 // (io/serial/line_format.hpp). Timestamps are the device's when its lines carry `t`, else the
 // host's monotonic clock when each line arrived; the step's notes say which.
 #pragma once
@@ -9,10 +9,9 @@
 #include <string>
 
 #include "io/serial/line_format.hpp"
+#include "io/serial/serial_port.hpp"
 #include "io/sources/source.hpp"
 #include "io/sources/source_spec.hpp"
-
-struct sp_port;
 
 namespace gyrocal {
 
@@ -41,7 +40,7 @@ class SerialSource final : public Source {
   void stamp_host_time(double t_arrival);
 
   std::string spec_, path_;
-  sp_port* port_ = nullptr;
+  std::unique_ptr<SerialPort> port_;
   LineParser parser_;
   std::string pending_;                  // bytes after the last end of line
   std::vector<Sample> early_;            // parsed but not yet handed out (warm-up, a full buffer)
