@@ -99,8 +99,11 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 
 # app: composition (procedure, commands); main.cpp only calls into it.
 add_library(gyrocal_app STATIC
+  app/capture_commands.cpp
   app/cli.cpp
+  app/device_commands.cpp
   app/export.cpp
+  app/interrupt.cpp
   app/ncurses_terminal.cpp
   app/noise_analysis.cpp
   app/procedure.cpp

@@ -8,7 +8,10 @@
 #include <cstring>
 #include <iostream>
 
+#include "app/capture_commands.hpp"
+#include "app/device_commands.hpp"
 #include "app/export.hpp"
+#include "app/interrupt.hpp"
 #include "app/noise_analysis.hpp"
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
@@ -343,6 +346,50 @@ int run_commands(int argc, char** argv) {
   auto* plan_show = plan_cmd->add_subcommand("show", "print a plan as a TOML file to edit");
   plan_show->add_option("--plan", plan_arg, "plan file, or 'default'")->capture_default_str();
 
+  RecordArgs record;
+  auto* record_cmd = app.add_subcommand(
+      "record", "write what a source delivers as a replay CSV file (docs/csv.md)");
+  record_cmd->add_option("--source", record.source, "source spec: " + source_usage())
+      ->capture_default_str();
+  record_cmd->add_option("--duration", record.duration_s,
+                         "seconds to record (a live device needs it; sim and replay: the step's)");
+  record_cmd->add_option("-o,--output", record.output, "the CSV file to write")->required();
+  record_cmd->add_option("--plan", record.plan, "sim and replay: the plan whose step to record")
+      ->capture_default_str();
+  record_cmd->add_option("--step", record.step, "sim and replay: the step (default: the first)");
+
+  CaptureArgs capture;
+  auto* capture_cmd = app.add_subcommand(
+      "capture", "capture one step of a session and exit (a fixture that places the IMU itself)");
+  capture_cmd->add_option("--session", capture.procedure.session_dir, "session directory")
+      ->required();
+  capture_cmd->add_option("--step", capture.step, "the step's id")->required();
+  capture_cmd->add_option("--source", capture.procedure.source, "source spec (new session: sim)");
+  capture_cmd->add_option("--plan", capture.procedure.plan, "plan file (new session: default)");
+  capture_cmd->add_option("--rpm", capture.procedure.operator_rpm, "a tachometer reading, rpm");
+  capture_cmd->add_flag("--json", capture.json, "print the step's record as JSON");
+
+  bool devices_json = false;
+  auto* devices_cmd =
+      app.add_subcommand("devices", "list the HID devices and serial ports (docs/devices.md)");
+  devices_cmd->add_flag("--json", devices_json, "print JSON");
+
+  auto* hid_cmd = app.add_subcommand("hid", "check a HID report descriptor before plugging in");
+  hid_cmd->require_subcommand(1);
+  std::string describe_path;
+  auto* hid_describe = hid_cmd->add_subcommand(
+      "describe", "print the fields a report descriptor declares and what gyrocal reads of them");
+  hid_describe->add_option("descriptor", describe_path, "the descriptor: binary or hex text")
+      ->required();
+  HidDecodeArgs decode;
+  auto* hid_decode = hid_cmd->add_subcommand(
+      "decode", "decode input reports (hex text, one a line) into replay CSV on standard output");
+  hid_decode->add_option("descriptor", decode.descriptor, "the descriptor: binary or hex text");
+  hid_decode->add_option("reports", decode.reports, "the reports (default: standard input)");
+  hid_decode->add_option("--layout", decode.layout, "a vendor layout file instead of a descriptor");
+  hid_decode->add_option("--rate", decode.rate_hz, "the t column's rate, Hz")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -355,6 +402,16 @@ int run_commands(int argc, char** argv) {
   if (export_cmd->parsed()) return command_export(export_session, export_format, export_output);
   if (plan_show->parsed()) return command_plan_show(plan_arg);
   if (noise_cmd->parsed()) return command_noise(noise);
+  if (record_cmd->parsed()) return command_record(record);
+  if (capture_cmd->parsed()) return command_capture(capture);
+  if (devices_cmd->parsed()) return command_devices(devices_json);
+  if (hid_describe->parsed()) return command_hid_describe(describe_path);
+  if (hid_decode->parsed()) {
+    // With --layout the one positional is the reports file.
+    if (!decode.layout.empty() && !decode.descriptor.empty() && decode.reports.empty())
+      std::swap(decode.descriptor, decode.reports);
+    return command_hid_decode(decode);
+  }
   return kExitBadInput;
 }
 

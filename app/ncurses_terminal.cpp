@@ -3,20 +3,14 @@
 #include <unistd.h>
 
 #include <clocale>
-#include <csignal>
 #include <string_view>
 
+#include "app/interrupt.hpp"
 #include "app/terminal.hpp"
 
 namespace gyrocal {
 
 namespace {
-
-volatile std::sig_atomic_t g_signal = 0;
-
-extern "C" void on_signal(int signal) {
-  g_signal = signal;
-}
 
 class NcursesTerminal : public Terminal {
  public:
@@ -50,10 +44,10 @@ class NcursesTerminal : public Terminal {
   int height() const override { return LINES; }
   bool utf8() const override { return utf8_; }
   int read_key(int timeout_ms) override {
-    if (g_signal) return kInterrupt;
+    if (interrupting_signal()) return kInterrupt;
     timeout(timeout_ms);
     const int c = getch();
-    if (g_signal) return kInterrupt;
+    if (interrupting_signal()) return kInterrupt;
     if (c == ERR || c == KEY_RESIZE) return kNoKey;  // a resize redraws at the next turn
     if (c == KEY_ENTER || c == '\r' || c == '\n') return kEnter;
     if (c == KEY_BACKSPACE || c == 8) return kBackspace;
@@ -95,15 +89,8 @@ Result<std::unique_ptr<Terminal>> open_ncurses_terminal() {
   const bool utf8 = std::string_view(nl_langinfo(CODESET)) == "UTF-8";
   SCREEN* screen = newterm(nullptr, stdout, stdin);
   if (!screen) return bad_input("cannot open the terminal (is TERM set?)");
-  struct sigaction action {};
-  action.sa_handler = on_signal;
-  sigemptyset(&action.sa_mask);
-  for (int signal : {SIGINT, SIGTERM, SIGHUP}) sigaction(signal, &action, nullptr);
+  catch_interrupts();
   return std::unique_ptr<Terminal>(new NcursesTerminal(screen, utf8));
-}
-
-int interrupting_signal() {
-  return g_signal;
 }
 
 }  // namespace gyrocal

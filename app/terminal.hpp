@@ -32,7 +32,5 @@ class Terminal {
 // locale is not UTF-8, and restored when destroyed. SIGINT, SIGTERM and SIGHUP become
 // kInterrupt keys, so that every exit goes through the destructor.
 Result<std::unique_ptr<Terminal>> open_ncurses_terminal();
-// The signal that interrupted the wizard, 0 if none: the exit code is then 128 + it.
-int interrupting_signal();
 
 }  // namespace gyrocal

@@ -46,6 +46,10 @@ Result<std::vector<DeviceInfo>> list_devices();
 // `gyrocal devices`.
 Result<std::unique_ptr<Transport>> open_device(const std::string& address);
 
+// The report descriptor Linux keeps in sysfs for a hidraw node ("/dev/hidraw3"), readable
+// without opening the device.
+Result<std::vector<uint8_t>> sysfs_report_descriptor(const std::string& hidraw_path);
+
 // The advice for a device this user may not open.
 std::string udev_advice();
 

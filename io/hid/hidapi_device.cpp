@@ -52,9 +52,11 @@ bool accessible(const char* path) {
   return ::access(path, R_OK | W_OK) == 0;
 }
 
+}  // namespace
+
 // hidapi 0.14 gives the descriptor itself; with 0.13 (Debian 12) Linux has it in sysfs beside
 // the hidraw node that hidapi opened.
-Result<std::vector<uint8_t>> sysfs_descriptor(const std::string& path) {
+Result<std::vector<uint8_t>> sysfs_report_descriptor(const std::string& path) {
   const std::string node = std::filesystem::path(path).filename().string();
   const std::string file = "/sys/class/hidraw/" + node + "/device/report_descriptor";
   std::ifstream in(file, std::ios::binary);
@@ -65,6 +67,8 @@ Result<std::vector<uint8_t>> sysfs_descriptor(const std::string& path) {
                              path, file)};
   return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
+
+namespace {
 
 class HidapiDevice final : public Transport {
  public:
@@ -95,7 +99,7 @@ class HidapiDevice final : public Transport {
     bytes.resize(*n);
     return bytes;
 #else
-    return sysfs_descriptor(path_);
+    return sysfs_report_descriptor(path_);
 #endif
   }
   std::string name() const override {

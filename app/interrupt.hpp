@@ -1,0 +1,12 @@
+// SIGINT, SIGTERM and SIGHUP caught as a flag, so that a long command (the wizard, `record`,
+// a capture) ends through its normal path: the terminal restored, what was recorded kept.
+#pragma once
+
+namespace gyrocal {
+
+// Installs the handlers (idempotent).
+void catch_interrupts();
+// The signal that arrived since, 0 if none: a command then exits with 128 + it.
+int interrupting_signal();
+
+}  // namespace gyrocal
