@@ -50,6 +50,7 @@ add_library(gyrocal_core STATIC
   core/identifiability.cpp
   core/model.cpp
   core/observations.cpp
+  core/placement_watch.cpp
   core/plan.cpp
   core/pose_check.cpp
   core/reference_rate.cpp

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <iostream>
 
 #include "app/cli.hpp"
@@ -52,6 +53,12 @@ int command_record(const RecordArgs& args) {
     if (!began) return fail(began.error());
   }
   SampleCsvWriter writer;
+  if (const auto parent = std::filesystem::path(args.output).parent_path(); !parent.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec)
+      return fail(io_error(fmt::format("cannot create {}: {}", parent.string(), ec.message())));
+  }
   Status opened = writer.open(args.output, s.channels());
   if (!opened) return fail(opened.error());
   catch_interrupts();

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
@@ -13,9 +14,11 @@
 #include "app/export.hpp"
 #include "app/interrupt.hpp"
 #include "app/noise_analysis.hpp"
+#include "app/placement_monitor.hpp"
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard.hpp"
+#include "app/wizard_view.hpp"
 #include "io/formats/fit_json.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/noise_export.hpp"
@@ -86,8 +89,52 @@ struct RunArgs {
   std::vector<std::string> redo;
   std::optional<double> rpm;
   bool json = false;
+  bool auto_start = false;  // a live device: start each step when the cube is placed
   FitChoice fit;
 };
+
+// Before a step on a live device: the operator places the cube, and the step starts when a
+// line arrives on standard input or, with --auto, when the pose and the rate are right. What
+// it waits for is said on standard error. Standard input at its end starts at once.
+Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start) {
+  const Step& step = procedure.plan().steps[index];
+  std::cerr << fmt::format("[{}/{}] {}: {}; {}\n", index + 1, procedure.plan().steps.size(),
+                           step.id, placement_instruction(step),
+                           auto_start ? "the step starts when the pose and the rate are right"
+                                      : "press Enter when it is placed");
+  if (!auto_start) {
+    static bool input_ended = false;
+    std::string line;
+    if (!input_ended && !std::getline(std::cin, line)) {
+      input_ended = true;
+      std::cerr << "gyrocal: note: standard input has ended: every step starts at once\n";
+    }
+    return ok_status();
+  }
+  catch_interrupts();
+  PlacementMonitor monitor(procedure.source(), procedure.plan(), step);
+  std::string said;
+  auto said_at = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  const bool tty = ::isatty(STDERR_FILENO);
+  for (;;) {
+    if (interrupting_signal())
+      return Error{ErrorCode::kDevice, "interrupted while waiting for the placement"};
+    Status polled = monitor.poll(std::chrono::milliseconds(100));
+    if (!polled) return polled;
+    const PlacementView v = monitor.view();
+    if (v.ready) break;
+    // Said again when it changes, and every five seconds otherwise: never a silent wait.
+    const auto now = std::chrono::steady_clock::now();
+    if (v.waiting != said || now - said_at > std::chrono::seconds(5)) {
+      std::cerr << (tty ? "\r" : "") << "waiting: " << v.waiting << (tty ? "\033[K" : "\n")
+                << std::flush;
+      said = v.waiting;
+      said_at = now;
+    }
+  }
+  if (tty) std::cerr << "\r\033[K";
+  return ok_status();
+}
 
 // The progress line of the step being captured (or, for a replay, read through before the
 // session is written), redrawn in place on a terminal.
@@ -137,8 +184,15 @@ int command_run(const RunArgs& args) {
           step.id, step.duration_s / 3600);
   }
   std::vector<std::string> failed;
+  const bool live = procedure.source().traits().live;
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
+    if (live) {
+      Status placed = wait_for_placement(procedure, index, args.auto_start);
+      if (!placed)
+        return failed_run(placed.error(), interrupting_signal() ? 128 + interrupting_signal()
+                                                                : exit_code_for(placed.error()));
+    }
     auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";
     if (!record) return failed_run(record.error(), exit_code_for(record.error()));
@@ -291,6 +345,9 @@ int run_commands(int argc, char** argv) {
                       "turntable speed measured by the operator (tachometer), rpm");
   run_cmd->add_option("--redo", run.redo, "capture this step again (repeatable)");
   run_cmd->add_flag("--json", run.json, "print the fit as JSON (docs/json.md)");
+  run_cmd->add_flag("--auto", run.auto_start,
+                    "a live device: start each step when the pose and the rate are right, not "
+                    "on a line of standard input");
   add_fit_options(run_cmd, run.fit);
 
   std::string fit_session_dir;

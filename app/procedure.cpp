@@ -115,6 +115,15 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured));
 }
 
+Status Procedure::reopen_source() {
+  const std::string spec = session_.data().source_spec;
+  source_->close();
+  auto source = open_source(spec);
+  if (!source) return source.error();
+  source_ = std::move(*source);
+  return ok_status();
+}
+
 std::vector<size_t> Procedure::steps_to_capture() const {
   std::vector<size_t> out;
   const auto& steps = session_.data().steps;

@@ -57,6 +57,11 @@ class Procedure {
   Status set_operator_rpm(double rpm);
   std::optional<double> operator_rpm() const { return operator_rpm_; }
   const Source& source() const { return *source_; }
+  // A live source streams between steps too: the wizard and `run --auto` read it to see the
+  // cube placed (placement_monitor.hpp). Not while a capture is under way.
+  Source& source() { return *source_; }
+  // Opens the session's source again: a device unplugged and plugged back in.
+  Status reopen_source();
   // begin_capture, polled to the end with `progress`, then commit: what `run` does per step.
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
