@@ -126,8 +126,7 @@ Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start) {
     // Said again when it changes, and every five seconds otherwise: never a silent wait.
     const auto now = std::chrono::steady_clock::now();
     if (v.waiting != said || now - said_at > std::chrono::seconds(5)) {
-      std::cerr << (tty ? "\r" : "") << "waiting: " << v.waiting << (tty ? "\033[K" : "\n")
-                << std::flush;
+      std::cerr << (tty ? "\r" : "") << v.waiting << (tty ? "\033[K" : "\n") << std::flush;
       said = v.waiting;
       said_at = now;
     }

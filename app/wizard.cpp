@@ -10,6 +10,7 @@
 #include "app/cli.hpp"
 #include "app/export.hpp"
 #include "app/noise_analysis.hpp"
+#include "app/placement_monitor.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard_view.hpp"
 #include "io/session/atomic_file.hpp"
@@ -39,7 +40,12 @@ class Wizard {
     using Clock = std::chrono::steady_clock;
     auto next_draw = Clock::now();
     while (!quit_) {
-      if (screen_ == Screen::kPlace && auto_start_ && !help_) start_step();
+      const bool live = procedure_.source().traits().live;
+      if (live && (screen_ == Screen::kStart || screen_ == Screen::kPlace)) watch_placement();
+      // The simulator and a replay place the cube themselves; a device starts when it is placed.
+      if (screen_ == Screen::kPlace && auto_start_ && !help_ &&
+          (!live || (placement_ && placement_->ready)))
+        start_step();
       if (screen_ == Screen::kCapture) {
         // Capture a little, draw at 4 Hz, and keep reading keys in between.
         poll_capture();
@@ -51,7 +57,8 @@ class Wizard {
         handle(terminal_.read_key(0));
       } else {
         draw();
-        handle(terminal_.read_key(250));
+        // A device streams while the cube is placed: read it often enough to keep up.
+        handle(terminal_.read_key(live && !source_lost_ ? 50 : 250));
       }
     }
     if (capture_) capture_->abort();
@@ -70,6 +77,7 @@ class Wizard {
       const SessionData& d = procedure_.session().data();
       view = StartView{d.source_spec,
                        procedure_.source().nominal_rate_hz(),
+                       placement_ ? placement_->rate_hz : 0.0,
                        procedure_.source().channels(),
                        plan().name,
                        plan().steps.size(),
@@ -92,6 +100,8 @@ class Wizard {
       if (screen_ == Screen::kFailed) v.problems = problems_;
       v.confirm_keep = confirm_keep_;
       v.note = message_;
+      if (screen_ == Screen::kPlace) v.placement = placement_;
+      v.auto_start = auto_start_;
       view = v;
     }
     std::vector<std::string> lines = render(view, terminal_.width(), terminal_.utf8());
@@ -164,8 +174,43 @@ class Wizard {
       noise_lines_.push_back("  " + line);
   }
 
+  // Between steps a live device streams: read it into the watch for the step to place (the
+  // first one to capture on the start screen), for the screen and --auto.
+  void watch_placement() {
+    if (source_lost_) return;
+    if (!monitor_ || monitor_index_ != index_) {
+      monitor_.emplace(procedure_.source(), plan(), plan().steps.at(index_));
+      monitor_index_ = index_;
+    }
+    Status polled = monitor_->poll(std::chrono::milliseconds(0));
+    if (!polled) {
+      lose_source(polled.error());
+      return;
+    }
+    placement_ = monitor_->view();
+  }
+
+  // A device that failed (unplugged, stalled): the screen says so, and Enter reconnects.
+  void lose_source(const Error& e) {
+    source_lost_ = true;
+    monitor_.reset();
+    placement_.reset();
+    auto_start_ = false;
+    message_ = "the device stopped; press Enter to reconnect\n" + e.message;
+  }
+
   void start_step() {
     const Step& step = plan().steps.at(index_);
+    monitor_.reset();  // the capture reads the source now
+    placement_.reset();
+    if (source_lost_) {
+      Status reopened = procedure_.reopen_source();
+      if (!reopened) {
+        message_ = "reconnecting failed; press Enter to try again\n" + reopened.error().message;
+        return;
+      }
+      source_lost_ = false;
+    }
     if (procedure_.session().data().steps.at(index_).status == StepStatus::kDone) {
       Status redo = procedure_.redo(step.id);  // captured again; the old one kept until then
       if (!redo) {
@@ -194,9 +239,13 @@ class Wizard {
   void poll_capture() {
     auto ended = capture_->poll();
     if (!ended) {
-      message_ = "the capture stopped: " + ended.error().message;
-      auto_start_ = false;
+      const std::string what = "the capture stopped, nothing of it kept: " + ended.error().message;
       abort_step();
+      if (procedure_.source().traits().live)
+        lose_source(Error{ended.error().code, what});
+      else
+        message_ = what;
+      auto_start_ = false;
       return;
     }
     if (!*ended) return;
@@ -404,6 +453,10 @@ class Wizard {
   int scroll_ = 0;
   size_t index_ = 0;
   std::optional<StepCapture> capture_;
+  std::optional<PlacementMonitor> monitor_;  // a live device between steps
+  size_t monitor_index_ = 0;
+  std::optional<PlacementView> placement_;
+  bool source_lost_ = false;  // a live device failed: Enter reconnects
   StepProgress progress_;
   std::vector<std::string> problems_;
   bool confirm_keep_ = false;

@@ -30,6 +30,41 @@ std::string fit_width(const std::string& s, int width) {
   return out;
 }
 
+// Prose (a message, a reason) in lines of at most `width` columns, broken at spaces and at
+// explicit newlines, each continuation indented by `indent` spaces: nothing said is cut off.
+void add_wrapped(std::vector<std::string>& out, const std::string& text, int width,
+                 int indent = 0) {
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t end = std::min(text.find('\n', start), text.size());
+    std::string rest = text.substr(start, end - start);
+    bool first = true;
+    do {
+      const std::string lead = first ? "" : std::string(static_cast<size_t>(indent), ' ');
+      const size_t room = static_cast<size_t>(std::max(8, width - static_cast<int>(lead.size())));
+      if (columns(rest) <= room) {
+        out.push_back(lead + rest);
+        break;
+      }
+      // The last space that keeps the line within `room` columns (a byte offset).
+      size_t cut = std::string::npos, n = 0;
+      for (size_t i = 0; i < rest.size() && n <= room; ++i) {
+        if ((static_cast<unsigned char>(rest[i]) & 0xC0) == 0x80) continue;
+        if (rest[i] == ' ') cut = i;
+        ++n;
+      }
+      if (cut == std::string::npos || cut == 0) {
+        out.push_back(lead + fit_width(rest, static_cast<int>(room)));
+        break;
+      }
+      out.push_back(lead + rest.substr(0, cut));
+      rest = rest.substr(cut + 1);
+      first = false;
+    } while (!rest.empty());
+    start = end + 1;
+  }
+}
+
 // The signed axis the wedge tilts the up axis toward: "+Z", "−X".
 std::string tilt_direction(const Step& step) {
   return std::string(step.tilt_deg * step.secondary.sign < 0 ? "−" : "+") +
@@ -68,8 +103,11 @@ std::vector<std::string> render_start(const StartView& v) {
   if (v.channels.mag) channels += ", magnetometer";
   if (v.channels.temp) channels += ", temperature";
   out.push_back(fmt::format("source    {}", v.source_spec));
-  out.push_back(v.rate_hz > 0
-                    ? fmt::format("          {:.6g} Hz; {}", v.rate_hz, channels)
+  const std::string seen = v.rate_seen_hz > 0 ? fmt::format("{:.4g} Hz seen", v.rate_seen_hz) : "";
+  out.push_back(v.rate_hz > 0 ? fmt::format("          {:.6g} Hz declared{}; {}", v.rate_hz,
+                                            seen.empty() ? "" : ", " + seen, channels)
+                : !seen.empty()
+                    ? fmt::format("          {}; {}", seen, channels)
                     : fmt::format("          rate measured once capturing; {}", channels));
   out.push_back(fmt::format("plan      {} ({} steps)", v.plan_name, v.steps));
   out.push_back(v.resumed ? fmt::format("session   {} (resumed: {} of {} steps done)",
@@ -90,7 +128,7 @@ std::vector<std::string> render_start(const StartView& v) {
   return out;
 }
 
-std::vector<std::string> render_step(const StepView& v) {
+std::vector<std::string> render_step(const StepView& v, int width) {
   std::vector<std::string> out;
   const Step& step = v.plan->steps.at(v.index);
   out.push_back(fmt::format("step {}/{}  {}  ({})", v.index + 1, v.plan->steps.size(), step.id,
@@ -102,7 +140,22 @@ std::vector<std::string> render_step(const StepView& v) {
                     ? placement_instruction(step) + " — the turntable stopped"
                     : placement_instruction(step));
   out.push_back("");
-  if (!v.note.empty()) out.push_back(v.note);
+  if (!v.note.empty()) add_wrapped(out, v.note, width, 2);
+  if (!v.capturing && v.placement) {
+    const PlacementView& w = *v.placement;
+    if (w.rate_hz > 0)
+      out.push_back(fmt::format("device    {:.4g} Hz seen, {:.2f} °/s; {}", w.rate_hz, w.rate_dps,
+                                w.pose.reason.empty() ? "pose not judged yet" : w.pose.reason));
+    add_wrapped(out,
+                w.ready ? (v.auto_start ? "placed and settled: starting"
+                                        : "placed and settled: press Enter to start")
+                        : w.waiting,
+                width, 9);
+    out.push_back("");
+    out.push_back(
+        "Enter: start    s: skip    b: back    ?: help    q: quit (the session is saved)");
+    return out;
+  }
   if (!v.capturing) {
     out.push_back("Place the cube as shown, start the turntable, then press Enter.");
     out.push_back("");
@@ -154,7 +207,7 @@ std::vector<std::string> render_step(const StepView& v) {
   }
   if (!v.problems.empty()) {
     out.push_back("The step failed its checks:");
-    for (const std::string& problem : v.problems) out.push_back("  " + problem);
+    for (const std::string& problem : v.problems) add_wrapped(out, "  " + problem, width, 4);
     out.push_back("");
     out.push_back(v.confirm_keep ? "Keep it anyway, with the warning recorded? y: keep    n: no"
                                  : "r: redo the step    k: keep it anyway    q: quit");
@@ -165,11 +218,11 @@ std::vector<std::string> render_step(const StepView& v) {
   return out;
 }
 
-std::vector<std::string> render_results(const ResultsView& v) {
+std::vector<std::string> render_results(const ResultsView& v, int width) {
   std::vector<std::string> out;
   out.push_back("results");
   out.push_back("");
-  if (!v.message.empty()) out.push_back(v.message);
+  if (!v.message.empty()) add_wrapped(out, v.message, width, 2);
   for (const std::string& line : v.report_lines) out.push_back(line);
   if (v.report) {
     out.push_back("residual per step (|r| in its own standard errors, # = 0.5):");
@@ -307,11 +360,11 @@ std::string fit_line(const std::string& line, int width, bool utf8) {
 
 std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
   std::vector<std::string> lines = std::visit(
-      [](const auto& v) -> std::vector<std::string> {
+      [width](const auto& v) -> std::vector<std::string> {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, StartView>) return render_start(v);
-        if constexpr (std::is_same_v<T, StepView>) return render_step(v);
-        if constexpr (std::is_same_v<T, ResultsView>) return render_results(v);
+        if constexpr (std::is_same_v<T, StepView>) return render_step(v, width);
+        if constexpr (std::is_same_v<T, ResultsView>) return render_results(v, width);
         return render_help();
       },
       view);

@@ -10,13 +10,15 @@
 
 #include "app/step_capture.hpp"
 #include "core/fit.hpp"
+#include "core/placement_watch.hpp"
 #include "core/plan.hpp"
 
 namespace gyrocal {
 
 struct StartView {
   std::string source_spec;
-  double rate_hz = 0;  // what the source declares (0: measured once capturing)
+  double rate_hz = 0;       // what the source declares (0: measured once capturing)
+  double rate_seen_hz = 0;  // a live device's stream, measured before any step (0: none yet)
   Channels channels;
   std::string plan_name;
   size_t steps = 0, done = 0;
@@ -38,6 +40,10 @@ struct StepView {
   std::vector<std::string> problems;
   bool confirm_keep = false;
   std::string note;  // a line for the operator (a skipped step, a kept warning)
+  // A live device while the cube is being placed: what it sees, and whether the step can
+  // start (by itself with --auto).
+  std::optional<PlacementView> placement;
+  bool auto_start = false;
 };
 
 struct ResultsView {

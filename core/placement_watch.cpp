@@ -45,7 +45,7 @@ PlacementView PlacementWatch::view() const {
   v.pose = pose_check(*plan_, *step_, has_accel_ ? std::optional(last_->accel) : std::nullopt,
                       last_->gyro);
   if (!before_) {
-    v.waiting = "watching the platter for one more second";
+    v.waiting = "waiting for one more second of samples";
     return v;
   }
   const bool rotating = step_->role != StepRole::kStatic;
@@ -61,12 +61,13 @@ PlacementView PlacementWatch::view() const {
     const Eigen::Vector3d a = last_->accel, b = before_->accel;
     const double moved = std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / std::numbers::pi;
     if (moved > kGravityStillDeg) {
-      v.waiting = strf("the cube is moving (gravity turned %.1f° in a second)", moved);
+      v.waiting =
+          strf("waiting for the cube to be still (gravity turned %.1f° in a second)", moved);
       return v;
     }
   }
   if (v.pose.status == CheckStatus::kFail) {
-    v.waiting = "pose: " + v.pose.reason;
+    v.waiting = "waiting for the pose: " + v.pose.reason;
     return v;
   }
   if (rotating) {

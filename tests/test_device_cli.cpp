@@ -2,20 +2,16 @@
 // record and capture, and `run --auto` on a serial device played on a real pty by the
 // simulator, whose truth the fit must recover.
 #include <gtest/gtest.h>
-#include <pty.h>
-#include <termios.h>
-#include <unistd.h>
 
 #include <fmt/format.h>
-#include <atomic>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "core/model.hpp"
 #include "fit_bench.hpp"
 #include "hid_descriptors.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_source.hpp"
+#include "pty_device.hpp"
 #include "test_support.hpp"
 
 namespace gyrocal {
@@ -117,54 +113,20 @@ TEST(DeviceCli, CaptureTakesOneStepAtATime) {
 // step on its own when it sees the cube placed and the platter settled.
 TEST(DeviceCli, RunOnASerialDeviceStartsEachStepWhenTheCubeIsPlaced) {
   TempDir dir;
-  int master = -1, slave = -1;
-  char name[256];
-  ASSERT_EQ(openpty(&master, &slave, name, nullptr, nullptr), 0);
-  termios raw{};
-  tcgetattr(slave, &raw);
-  cfmakeraw(&raw);
-  tcsetattr(slave, TCSANOW, &raw);
-  std::atomic<bool> stop{false};
-  std::thread firmware([&] {
-    Plan device_plan = default_plan();
-    for (Step& s : device_plan.steps) s.duration_s = 30;
-    SimSource sim(SimConfig{}, "sim");
-    std::vector<Sample> buffer(50);
-    double offset = 0;
-    for (const Step& step : device_plan.steps) {
-      if (!sim.begin_step(device_plan, step).ok()) return;
-      for (;;) {
-        auto r = sim.read(buffer, std::chrono::milliseconds(100));
-        if (!r.ok() || r->step_ended || stop) break;
-        std::string text;
-        for (size_t i = 0; i < r->samples; ++i) {
-          const Sample& s = buffer[i];
-          text += fmt::format(
-              "{:.4f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.5f},{:.3f},{:.3f},{:.3f},{:.3f}\n",
-              offset + s.t_s, s.gyro_dps.x(), s.gyro_dps.y(), s.gyro_dps.z(), s.accel_g.x(),
-              s.accel_g.y(), s.accel_g.z(), s.mag.x(), s.mag.y(), s.mag.z(), s.temp_c);
-        }
-        if (::write(master, text.data(), text.size()) < 0) return;
-        std::this_thread::sleep_for(std::chrono::microseconds(1000000 * 50 / 50 / 15));
-      }
-      offset += 35;
-      if (stop) return;
-    }
-    while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  });
+  testing::PtyDevice device;
+  Plan device_plan = default_plan();
+  for (Step& s : device_plan.steps) s.duration_s = 30;
+  device.play_steps(device_plan, 15);
   Plan plan = default_plan();
   for (Step& s : plan.steps) s.duration_s = 10;
   testing::write_text(dir / "plan.toml", plan_to_toml(plan));
   const auto r =
       gyrocal(fmt::format("run --source serial:{},format=csv --plan {} --session {} --auto --json",
-                          name, dir / "plan.toml", dir / "s"));
-  stop = true;
-  firmware.join();
-  ::close(master);
-  ::close(slave);
+                          device.path(), dir / "plan.toml", dir / "s"));
+  device.stop();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("the step starts when the pose and the rate are right"), std::string::npos);
-  EXPECT_NE(r.err.find("waiting: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("waiting for "), std::string::npos) << r.err;
   const json fit = json::parse(r.out);
   EXPECT_EQ(fit["steps"].size(), 9u);
   expect_truth_within_4_sigma(fit, "serial device");

@@ -1,11 +1,8 @@
 // The serial line formats, and the serial source on a real pseudo-terminal: a thread plays a
-// firmware on the pty's master side while the source reads the slave through libserialport.
+// firmware on the pty's master side while the source reads the slave (ptys go through termios,
+// real ports through libserialport: serial_port.hpp).
 #include <gtest/gtest.h>
-#include <pty.h>
-#include <termios.h>
-#include <unistd.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -14,6 +11,7 @@
 #include "core/plan.hpp"
 #include "io/serial/line_format.hpp"
 #include "io/sources/source.hpp"
+#include "pty_device.hpp"
 
 namespace gyrocal {
 namespace {
@@ -81,51 +79,7 @@ TEST(LineFormat, CsvTakesAHeaderOrTheCount) {
   EXPECT_NE(unknown.error().message.find("mongoose, csv"), std::string::npos);
 }
 
-// The master side of a pty, playing a firmware that prints a line every `period`.
-class FakeFirmware {
- public:
-  FakeFirmware() {
-    char name[256];
-    int slave = -1;
-    EXPECT_EQ(openpty(&master_, &slave, name, nullptr, nullptr), 0);
-    termios raw{};
-    tcgetattr(slave, &raw);
-    cfmakeraw(&raw);
-    tcsetattr(slave, TCSANOW, &raw);
-    ::close(slave);  // the source opens it again by name
-    path_ = name;
-  }
-  ~FakeFirmware() {
-    stop();
-    if (master_ >= 0) ::close(master_);
-  }
-  const std::string& path() const { return path_; }
-  void play(std::function<std::string(int)> line, std::chrono::milliseconds period, int count) {
-    thread_ = std::thread([this, line, period, count] {
-      for (int i = 0; i < count && !stop_; ++i) {
-        const std::string text = line(i);
-        if (::write(master_, text.data(), text.size()) < 0) return;
-        std::this_thread::sleep_for(period);
-      }
-    });
-  }
-  void stop() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-  // The cable pulled out: the slave's reads fail from now on.
-  void unplug() {
-    stop();
-    ::close(master_);
-    master_ = -1;
-  }
-
- private:
-  int master_ = -1;
-  std::string path_;
-  std::thread thread_;
-  std::atomic<bool> stop_{false};
-};
+using FakeFirmware = testing::PtyDevice;
 
 std::string mongoose_line(int i) {
   return "!ANG:,0.1,0.2,0.3,SEN:,0,0,256," + std::to_string(-200 + i % 3) + ",1,2,30,0,-40\r\n";

@@ -1,14 +1,18 @@
 // The wizard's screens as text, and its controller driven by scripted keys on a fake terminal.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+#include <chrono>
 #include <deque>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "app/wizard.hpp"
 #include "app/wizard_view.hpp"
 #include "core/plan.hpp"
 #include "io/formats/plan_file.hpp"
+#include "pty_device.hpp"
 #include "test_support.hpp"
 #include "tests/fit_bench.hpp"
 
@@ -102,6 +106,31 @@ TEST(WizardView, AsciiTerminalsGetEveryScreenSpelledOut) {
   EXPECT_TRUE(contains(render(v, 80, false), "X up, on the 30 deg wedge tilted toward +Z"));
   EXPECT_EQ(to_ascii("−Y up, 30° ▇ τ"), "-Y up, 30 deg * tau");
   EXPECT_EQ(to_ascii("ℵ"), "?");
+}
+
+TEST(WizardView, LongMessagesWrapAndALiveDeviceSaysWhatItWaitsFor) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.note =
+      "the device stopped; press Enter to reconnect\nsource 'serial:/dev/ttyACM0,format=csv': "
+      "reading /dev/ttyACM0 failed: the other end closed (unplugged?); the steps already "
+      "captured are saved";
+  PlacementView placement;
+  placement.rate_hz = 49.98;
+  placement.rate_dps = 198.7;
+  placement.pose.reason = "x up, 0.4° from the step's up axis";
+  placement.waiting = "waiting for the platter to settle: 0.81 % > 0.50 %";
+  v.placement = placement;
+  const auto lines = render(v, 80, true);
+  std::string all;
+  for (const auto& line : lines) {
+    EXPECT_LE(line.size(), 120u);
+    all += line + " ";
+  }
+  for (const char* words : {"press Enter to reconnect", "(unplugged?);", "captured are saved",
+                            "49.98 Hz seen", "waiting for the platter to settle: 0.81 % > 0.50 %"})
+    EXPECT_NE(all.find(words), std::string::npos) << words << "\n" << all;
 }
 
 TEST(WizardView, TheSpectrumRowShowsTheLine) {
@@ -224,6 +253,94 @@ TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   ASSERT_TRUE(run_wizard(options, second).ok());
   EXPECT_TRUE(second.showed("resumed: 2 of 9 steps done"));
   EXPECT_TRUE(second.showed("step 3/9  x-z-45"));
+}
+
+// A terminal whose operator presses `keys`, then waits (no key, as the time passes) until a
+// screen shows `until`, then quits; or quits after `limit`.
+class WaitingTerminal : public Terminal {
+ public:
+  WaitingTerminal(std::deque<int> keys, std::string until, std::chrono::seconds limit)
+      : keys_(std::move(keys)),
+        until_(std::move(until)),
+        deadline_(std::chrono::steady_clock::now() + limit) {}
+  void draw(const std::vector<std::string>& lines) override { screens.push_back(lines); }
+  int width() const override { return 120; }
+  int height() const override { return 60; }
+  int read_key(int timeout_ms) override {
+    if (!screens.empty() && contains(screens.back(), until_)) reached = true;
+    if (reached || std::chrono::steady_clock::now() > deadline_) return 'q';
+    if (!keys_.empty() && timeout_ms > 0) {
+      const int k = keys_.front();
+      keys_.pop_front();
+      return k;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+    return kNoKey;
+  }
+  bool showed(const std::string& text) const {
+    for (const auto& s : screens)
+      if (contains(s, text)) return true;
+    return false;
+  }
+  std::vector<std::vector<std::string>> screens;
+  bool reached = false;
+
+ private:
+  std::deque<int> keys_;
+  std::string until_;
+  std::chrono::steady_clock::time_point deadline_;
+};
+
+// A serial IMU played on a pty by the simulator, 30 s of device time per placement at 15×:
+// with --auto each step starts by itself once the cube is seen placed and the platter settled.
+TEST(Wizard, OnALiveDeviceEachStepStartsWhenTheCubeIsPlaced) {
+  testing::TempDir dir;
+  testing::PtyDevice device;
+  Plan device_plan = default_plan();
+  for (Step& s : device_plan.steps) s.duration_s = 30;
+  device.play_steps(device_plan, 15);
+  Plan plan = default_plan();
+  for (Step& s : plan.steps) s.duration_s = 10;
+  testing::write_text(dir / "plan.toml", plan_to_toml(plan));
+  WizardOptions options = on_sim(dir, "serial:" + device.path() + ",format=csv");
+  options.procedure.plan = dir / "plan.toml";
+  options.auto_start = true;
+  WaitingTerminal terminal({Terminal::kEnter}, "results", std::chrono::seconds(90));
+  const auto code = run_wizard(options, terminal);
+  device.stop();
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_TRUE(terminal.reached) << "the wizard did not reach its results";
+  EXPECT_TRUE(terminal.showed("Hz seen"));
+  EXPECT_TRUE(terminal.showed("waiting for "));
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+// The device unplugged mid-step: the screen says so and what to do, and nothing of the step is
+// stored.
+TEST(Wizard, AnUnpluggedDeviceIsSaidAndNothingOfTheStepIsKept) {
+  testing::TempDir dir;
+  auto device = std::make_unique<testing::PtyDevice>();
+  device->play([](int i) { return fmt::format("{},1,-200,3,0,0,1\n", i * 0.02); },
+               std::chrono::milliseconds(2), 100000);
+  WizardOptions options = on_sim(dir, "serial:" + device->path() + ",format=csv");
+  std::thread unplug([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(800));
+    device->unplug();
+  });
+  WaitingTerminal terminal({Terminal::kEnter, Terminal::kEnter}, "press Enter to reconnect",
+                           std::chrono::seconds(30));
+  const auto code = run_wizard(options, terminal);
+  unplug.join();
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  ASSERT_FALSE(terminal.screens.empty());
+  std::string last;
+  for (const auto& line : terminal.screens.back()) last += line + "\n";
+  EXPECT_TRUE(terminal.reached) << last;
+  EXPECT_TRUE(terminal.showed("unplugged?")) << last;
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(session["steps"][0]["status"], "pending");
+  EXPECT_FALSE(std::filesystem::exists(dir / "s/steps/x-z-0.csv.part"));
 }
 
 }  // namespace
