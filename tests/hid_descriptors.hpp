@@ -146,4 +146,15 @@ inline std::vector<uint8_t> laptop_hub_gyro_descriptor() {
   return d.bytes();
 }
 
+// A development board's raw HID interface, as Teensy-style firmwares declare it: a vendor
+// usage page (0xFFAB, usage 0x0200), 64 opaque input bytes and 64 output bytes, unnumbered.
+inline std::vector<uint8_t> raw_hid_descriptor() {
+  DescriptorBuilder d;
+  d.item(0x04, 0xFFAB, 2).item(0x08, 0x0200, 2).collection(1);
+  d.report_size(8).logical(0, 255).report_count(64).usage(0x01).input();
+  d.report_count(64).usage(0x02).item(0x90, 0x02);  // output
+  d.end_collection();
+  return d.bytes();
+}
+
 }  // namespace gyrocal::testing

@@ -2,6 +2,7 @@
 // reports decoded; hex text and vendor layouts; and the parsers fuzzed.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -304,6 +305,40 @@ TEST(VendorLayout, ErrorsNameTheFileAndLine) {
   auto unknown = parse_vendor_layout("report = 1\n", "v.toml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("v.toml:1: unknown key 'report'"), std::string::npos);
+}
+
+TEST(VendorLayout, ARawHidBoardIsRefusedAsASensorAndReadWithItsLayout) {
+  auto d = parse_report_descriptor(testing::raw_hid_descriptor());
+  ASSERT_TRUE(d.ok()) << d.error().message;
+  EXPECT_FALSE(d->numbered);
+  EXPECT_EQ(d->data_bytes(ReportKind::kInput, 0), 64u);
+  EXPECT_EQ(d->data_bytes(ReportKind::kOutput, 0), 64u);
+  auto as_sensor = sensor_layout(*d);
+  ASSERT_FALSE(as_sensor.ok());
+  EXPECT_NE(as_sensor.error().message.find("layout=FILE.toml"), std::string::npos);
+  // The firmware sends int16 little-endian gyro counts of 1/16.4 °/s at bytes 0..5, then
+  // accelerometer counts of 1/2048 g, then a float temperature.
+  std::string toml;
+  const char* names[] = {"gx", "gy", "gz", "ax", "ay", "az"};
+  for (int i = 0; i < 6; ++i)
+    toml += fmt::format("[[field]]\nchannel = \"{}\"\noffset = {}\ntype = \"i16\"\nscale = {}\n",
+                        names[i], 2 * i, i < 3 ? "0.06097560975609756" : "0.00048828125");
+  toml += "[[field]]\nchannel = \"temp\"\noffset = 12\ntype = \"f32\"\n";
+  auto l = parse_vendor_layout(toml, "board.toml");
+  ASSERT_TRUE(l.ok()) << l.error().message;
+  const Channels c = l->channels();
+  EXPECT_TRUE(c.accel && c.temp && !c.mag);
+  ReportDecoder decoder(*l, c);
+  std::vector<uint8_t> report(64, 0);
+  put16(report, 0, 3280);   // 200 °/s
+  put16(report, 10, 2048);  // 1 g on z
+  const float t = 31.5f;
+  std::memcpy(&report[12], &t, 4);
+  auto s = decoder.decode(report, 0);
+  ASSERT_TRUE(s.ok() && s->has_value());
+  EXPECT_NEAR((*s)->gyro_dps.x(), 200.0, 1e-12);
+  EXPECT_NEAR((*s)->accel_g.z(), 1.0, 1e-12);
+  EXPECT_EQ((*s)->temp_c, 31.5);
 }
 
 // Whatever bytes arrive, the parsers answer with a value or an error: never a crash, a hang or

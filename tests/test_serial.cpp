@@ -9,6 +9,7 @@
 
 #include "app/step_capture.hpp"
 #include "core/plan.hpp"
+#include "core/random.hpp"
 #include "io/serial/line_format.hpp"
 #include "io/sources/source.hpp"
 #include "pty_device.hpp"
@@ -77,6 +78,27 @@ TEST(LineFormat, CsvTakesAHeaderOrTheCount) {
   auto unknown = line_format("nmea", {}, "source 'serial:/dev/x'");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("mongoose, csv"), std::string::npos);
+}
+
+// Whatever a port delivers, a line parses or is refused with a reason: never a crash.
+TEST(LineFormat, FuzzedLinesAreParsedOrRefused) {
+  Random rng(14);
+  const std::string alphabet = "0123456789.-+eE,:;! \tSENANG!abc\x7f\xc3";
+  for (const char* name : {"mongoose", "csv"}) {
+    LineParser p = parser(name);
+    for (int trial = 0; trial < 5000; ++trial) {
+      std::string line = trial % 2 ? "!ANG:" : "";
+      const int n = static_cast<int>(rng.uniform() * 80);
+      for (int i = 0; i < n; ++i)
+        line += alphabet[static_cast<size_t>(rng.uniform() * static_cast<double>(alphabet.size()))];
+      auto r = p.parse(line);
+      if (!r) {
+        EXPECT_FALSE(r.error().message.empty());
+      } else if (*r) {
+        EXPECT_TRUE((*r)->sample.gyro_dps.allFinite());
+      }
+    }
+  }
 }
 
 using FakeFirmware = testing::PtyDevice;
