@@ -11,10 +11,12 @@
 #include <fmt/format.h>
 #include <atomic>
 #include <chrono>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <thread>
 
+#include "io/formats/plan_file.hpp"
 #include "io/sources/sim_source.hpp"
 
 namespace gyrocal::testing {
@@ -97,5 +99,17 @@ class PtyDevice {
   std::thread thread_;
   std::atomic<bool> stop_{false};
 };
+
+// The live bench of the run and wizard tests: `device` plays the simulator's default plan with
+// 30 s of device time per placement at 15× real time, and the plan written to `plan_path`
+// captures 10 s of each: the margin lets a step start late and still see one placement.
+inline void play_live_bench(PtyDevice& device, const std::string& plan_path) {
+  Plan device_plan = default_plan();
+  for (Step& s : device_plan.steps) s.duration_s = 30;
+  device.play_steps(device_plan, 15);
+  Plan plan = default_plan();
+  for (Step& s : plan.steps) s.duration_s = 10;
+  std::ofstream(plan_path) << plan_to_toml(plan);
+}
 
 }  // namespace gyrocal::testing

@@ -108,18 +108,12 @@ TEST(DeviceCli, CaptureTakesOneStepAtATime) {
   EXPECT_NE(unknown.err.find("its steps: x-z-0"), std::string::npos);
 }
 
-// A serial IMU on a pty: the simulator's samples of each step as csv lines (t,gx..temp) at 15×
-// real time, 30 s of device time per placement; the run captures 10 s of each, starting each
-// step on its own when it sees the cube placed and the platter settled.
+// A serial IMU on a pty, played by the simulator (play_live_bench): the run starts each step on
+// its own when it sees the cube placed and the platter settled.
 TEST(DeviceCli, RunOnASerialDeviceStartsEachStepWhenTheCubeIsPlaced) {
   TempDir dir;
   testing::PtyDevice device;
-  Plan device_plan = default_plan();
-  for (Step& s : device_plan.steps) s.duration_s = 30;
-  device.play_steps(device_plan, 15);
-  Plan plan = default_plan();
-  for (Step& s : plan.steps) s.duration_s = 10;
-  testing::write_text(dir / "plan.toml", plan_to_toml(plan));
+  testing::play_live_bench(device, dir / "plan.toml");
   const auto r =
       gyrocal(fmt::format("run --source serial:{},format=csv --plan {} --session {} --auto --json",
                           device.path(), dir / "plan.toml", dir / "s"));

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "app/step_capture.hpp"
+#include "capture_support.hpp"
 #include "hid_descriptors.hpp"
 #include "io/hid/hid_transport.hpp"
 #include "io/sources/hid_source.hpp"
@@ -130,10 +131,7 @@ TEST(HidSource, AnUnpluggedDeviceFailsTheCaptureWithTheReason) {
   DeviceLog log;
   auto source = open_scripted(log, 5000, "", /*unplug_after=*/true);
   ASSERT_TRUE(source.ok()) << source.error().message;
-  Plan plan = default_plan();
-  auto capture = StepCapture::begin(plan, 0, **source, std::nullopt, "");
-  ASSERT_TRUE(capture.ok());
-  auto record = capture_to_end(*capture, {});
+  auto record = testing::capture_step_to_end(**source, default_plan());
   ASSERT_FALSE(record.ok());
   EXPECT_NE(record.error().message.find("unplugged"), std::string::npos) << record.error().message;
 }

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "app/step_capture.hpp"
+#include "capture_support.hpp"
 #include "core/plan.hpp"
 #include "core/random.hpp"
 #include "io/serial/line_format.hpp"
@@ -177,10 +178,7 @@ TEST(SerialSource, ASilentDeviceStallsTheCapture) {
   firmware.play(mongoose_line, std::chrono::milliseconds(5), 40);  // then silence
   auto source = open_source("serial:" + firmware.path() + ",format=mongoose");
   ASSERT_TRUE(source.ok()) << source.error().message;
-  Plan plan = default_plan();
-  auto capture = StepCapture::begin(plan, 0, **source, std::nullopt, "");
-  ASSERT_TRUE(capture.ok());
-  auto record = capture_to_end(*capture, {});
+  auto record = testing::capture_step_to_end(**source, default_plan());
   ASSERT_FALSE(record.ok());
   EXPECT_NE(record.error().message.find("delivered nothing for 2.0 s"), std::string::npos)
       << record.error().message;

@@ -291,17 +291,12 @@ class WaitingTerminal : public Terminal {
   std::chrono::steady_clock::time_point deadline_;
 };
 
-// A serial IMU played on a pty by the simulator, 30 s of device time per placement at 15×:
-// with --auto each step starts by itself once the cube is seen placed and the platter settled.
+// A serial IMU on a pty, played by the simulator (play_live_bench): with --auto each step
+// starts by itself once the cube is seen placed and the platter settled.
 TEST(Wizard, OnALiveDeviceEachStepStartsWhenTheCubeIsPlaced) {
   testing::TempDir dir;
   testing::PtyDevice device;
-  Plan device_plan = default_plan();
-  for (Step& s : device_plan.steps) s.duration_s = 30;
-  device.play_steps(device_plan, 15);
-  Plan plan = default_plan();
-  for (Step& s : plan.steps) s.duration_s = 10;
-  testing::write_text(dir / "plan.toml", plan_to_toml(plan));
+  testing::play_live_bench(device, dir / "plan.toml");
   WizardOptions options = on_sim(dir, "serial:" + device.path() + ",format=csv");
   options.procedure.plan = dir / "plan.toml";
   options.auto_start = true;
