@@ -52,6 +52,7 @@ add_library(gyrocal_core STATIC
   core/observations.cpp
   core/placement_watch.cpp
   core/plan.cpp
+  core/plan_advisor.cpp
   core/pose_check.cpp
   core/reference_rate.cpp
   core/resolution_check.cpp
@@ -107,6 +108,8 @@ add_library(gyrocal_app STATIC
   app/interrupt.cpp
   app/ncurses_terminal.cpp
   app/noise_analysis.cpp
+  app/plan_advice.cpp
+  app/plan_commands.cpp
   app/procedure.cpp
   app/step_capture.cpp
   app/text_report.cpp

@@ -15,6 +15,8 @@
 #include "app/interrupt.hpp"
 #include "app/noise_analysis.hpp"
 #include "app/placement_monitor.hpp"
+#include "app/plan_advice.hpp"
+#include "app/plan_commands.hpp"
 #include "app/procedure.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard.hpp"
@@ -174,6 +176,12 @@ int command_run(const RunArgs& args) {
   if (procedure.resumed() && tty)
     std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
                              procedure.steps_done(), procedure.plan().steps.size());
+  // What the plan can achieve, before anything is captured (docs/plan.md, the plan advisor).
+  if (!procedure.steps_to_capture().empty())
+    for (const std::string& line : predicted_warnings(
+             procedure.plan(),
+             advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag)))
+      std::cerr << "gyrocal: note: " << line << "\n";
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
     if (step.role == StepRole::kStatic && step.duration_s < 3 * 3600)
@@ -217,6 +225,8 @@ int command_run(const RunArgs& args) {
     }
     return failed_run(report.error(), exit_code_for(report.error()));
   }
+  for (const std::string& line : achieved_warnings(procedure.session().data(), *report))
+    std::cerr << "gyrocal: warning: " << line << "\n";
   return report_fit(*report, procedure.session().data(), args.json);
 }
 
@@ -401,6 +411,39 @@ int run_commands(int argc, char** argv) {
   plan_cmd->require_subcommand(1);
   auto* plan_show = plan_cmd->add_subcommand("show", "print a plan as a TOML file to edit");
   plan_show->add_option("--plan", plan_arg, "plan file, or 'default'")->capture_default_str();
+  auto add_noise_options = [](CLI::App* cmd, NoiseChoice& noise) {
+    cmd->add_option("--noise", noise.noise_dps, "per-sample rate noise std, °/s (with --rate)");
+    cmd->add_option("--rate", noise.rate_hz, "the sample rate of --noise, Hz");
+    cmd->add_option("--density", noise.density, "a datasheet's rate noise density, °/s/√Hz");
+    cmd->add_option("--session", noise.session_dir, "a session's measured noise and placement");
+    cmd->add_option("--placement-deg", noise.placement_deg,
+                    "the fixture's placement error, ° (one σ)");
+  };
+  PlanCheckArgs plan_check;
+  auto* plan_check_cmd = plan_cmd->add_subcommand(
+      "check", "predict every parameter's standard error before capturing (docs/plan.md)");
+  plan_check_cmd->add_option("--plan", plan_check.plan, "plan file, or 'default'")
+      ->capture_default_str();
+  add_noise_options(plan_check_cmd, plan_check.noise);
+  plan_check_cmd->add_flag("--json", plan_check.json, "print JSON");
+  PlanSuggestArgs plan_suggest;
+  auto* plan_suggest_cmd = plan_cmd->add_subcommand(
+      "suggest", "propose a plan for a time budget, printed as a plan file");
+  plan_suggest_cmd
+      ->add_option("--budget", plan_suggest.budget_min, "minutes at the bench, placing included")
+      ->required();
+  plan_suggest_cmd
+      ->add_option("--placements", plan_suggest.placements,
+                   "what the fixture can do: seed,flipped,static")
+      ->capture_default_str();
+  plan_suggest_cmd->add_option("--step-s", plan_suggest.step_s, "each step's capture, s")
+      ->capture_default_str();
+  plan_suggest_cmd->add_option("--setup-s", plan_suggest.setup_s, "time to place the cube, s")
+      ->capture_default_str();
+  plan_suggest_cmd
+      ->add_option("--plan", plan_suggest.plan, "the plan whose turntable and tolerances to keep")
+      ->capture_default_str();
+  add_noise_options(plan_suggest_cmd, plan_suggest.noise);
 
   RecordArgs record;
   auto* record_cmd = app.add_subcommand(
@@ -457,6 +500,8 @@ int run_commands(int argc, char** argv) {
   if (fit_cmd->parsed()) return command_fit(fit_session_dir, fit_choice, fit_json);
   if (export_cmd->parsed()) return command_export(export_session, export_format, export_output);
   if (plan_show->parsed()) return command_plan_show(plan_arg);
+  if (plan_check_cmd->parsed()) return command_plan_check(plan_check);
+  if (plan_suggest_cmd->parsed()) return command_plan_suggest(plan_suggest);
   if (noise_cmd->parsed()) return command_noise(noise);
   if (record_cmd->parsed()) return command_record(record);
   if (capture_cmd->parsed()) return command_capture(capture);

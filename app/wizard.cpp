@@ -11,6 +11,7 @@
 #include "app/export.hpp"
 #include "app/noise_analysis.hpp"
 #include "app/placement_monitor.hpp"
+#include "app/plan_advice.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard_view.hpp"
 #include "io/session/atomic_file.hpp"
@@ -34,7 +35,12 @@ enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
 class Wizard {
  public:
   Wizard(Procedure& procedure, Terminal& terminal, bool auto_start)
-      : procedure_(procedure), terminal_(terminal), auto_start_(auto_start) {}
+      : procedure_(procedure),
+        terminal_(terminal),
+        auto_start_(auto_start),
+        advice_(predicted_warnings(
+            procedure.plan(),
+            advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag))) {}
 
   int run() {
     using Clock = std::chrono::steady_clock;
@@ -87,10 +93,15 @@ class Wizard {
                        plan().turntable.rpm,
                        to_string(plan().turntable.direction),
                        procedure_.operator_rpm(),
-                       typing_};
+                       typing_,
+                       advice_};
     } else if (screen_ == Screen::kResults) {
-      view = ResultsView{report_ ? &*report_ : nullptr, report_lines_, noise_lines_, exported_,
-                         message_};
+      view = ResultsView{report_ ? &*report_ : nullptr,
+                         report_lines_,
+                         noise_lines_,
+                         exported_,
+                         message_,
+                         achieved_};
     } else {
       StepView v;
       v.plan = &plan();
@@ -143,6 +154,7 @@ class Wizard {
     }
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
+    achieved_ = achieved_warnings(procedure_.session().data(), *report_);
     message_.clear();
     analyse_static_steps();
   }
@@ -465,6 +477,7 @@ class Wizard {
   std::set<size_t> skipped_;
   std::optional<FitReport> report_;
   std::vector<std::string> report_lines_, exported_, noise_lines_;
+  std::vector<std::string> advice_, achieved_;  // the plan advisor's, at the start and the end
   std::vector<StaticStepNoise> static_noise_;
   std::optional<Error> static_noise_error_;
 };

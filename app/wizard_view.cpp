@@ -94,7 +94,7 @@ void add_check(std::vector<std::string>& out, const char* name, const CheckResul
   out.push_back(fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason));
 }
 
-std::vector<std::string> render_start(const StartView& v) {
+std::vector<std::string> render_start(const StartView& v, int width) {
   std::vector<std::string> out;
   out.push_back("gyrocal wizard — gyroscope calibration on a turntable");
   out.push_back("");
@@ -119,6 +119,8 @@ std::vector<std::string> render_start(const StartView& v) {
   if (!v.typing.empty() || v.operator_rpm)
     out.push_back(fmt::format("          tachometer reading: {}_", v.typing));
   out.push_back("");
+  for (const std::string& line : v.advice) add_wrapped(out, "note: " + line, width, 6);
+  if (!v.advice.empty()) out.push_back("");
   out.push_back(v.channels.mag
                     ? "The magnetometer measures the platter's rate in every step."
                     : "No magnetometer: the plan's rpm is the reference (type a tachometer "
@@ -240,6 +242,7 @@ std::vector<std::string> render_results(const ResultsView& v, int width) {
       suspects += fmt::format("  {}: {}", i + 1, v.report->suspect_steps[i]);
     out.push_back(suspects);
   }
+  for (const std::string& line : v.advice) add_wrapped(out, "warning: " + line, width, 9);
   for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");
@@ -362,7 +365,7 @@ std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
   std::vector<std::string> lines = std::visit(
       [width](const auto& v) -> std::vector<std::string> {
         using T = std::decay_t<decltype(v)>;
-        if constexpr (std::is_same_v<T, StartView>) return render_start(v);
+        if constexpr (std::is_same_v<T, StartView>) return render_start(v, width);
         if constexpr (std::is_same_v<T, StepView>) return render_step(v, width);
         if constexpr (std::is_same_v<T, ResultsView>) return render_results(v, width);
         return render_help();

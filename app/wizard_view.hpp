@@ -28,6 +28,8 @@ struct StartView {
   std::string direction;               // "cw" or "ccw"
   std::optional<double> operator_rpm;  // typed tachometer reading
   std::string typing;                  // the reading being typed, when the operator types one
+  // The plan advisor's warnings: what the plan cannot reach, and the step that would.
+  std::vector<std::string> advice = {};
 };
 
 struct StepView {
@@ -53,6 +55,8 @@ struct ResultsView {
   std::vector<std::string> noise_lines;
   std::vector<std::string> exported;  // files written by the export key
   std::string message;
+  // Parameters whose std is beyond the plan's tolerance or their value, with the step to add.
+  std::vector<std::string> advice = {};
 };
 
 struct HelpView {};

@@ -60,6 +60,11 @@ struct FitThresholds {
   // Static steps' means enter the fit as zero-rate bias measurements (and, when their
   // temperatures differ, in the bias's temperature model); false leaves them out of both.
   bool use_static = true;
+  // The standard errors a calibration should reach: beyond them the plan advisor (`plan
+  // check`) calls a parameter weak and names the step that would fix it, and `run` warns.
+  double max_gain_std = 0.002;       // relative
+  double max_alpha_std_rad = 0.002;  // 0.11°
+  double max_bias_std_dps = 0.02;
 };
 
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`

@@ -14,6 +14,7 @@ set(GYROCAL_UNIT_TESTS
   test_model
   test_noise_terms
   test_placement_watch
+  test_plan_advisor
   test_plan_file
   test_reference_rate
   test_session_store

@@ -1,9 +1,11 @@
 // End to end: the real binary, on the simulated bench and on replayed files.
 #include <gtest/gtest.h>
+
 #include <signal.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 
 #include <chrono>
 #include <nlohmann/json.hpp>
@@ -632,6 +634,58 @@ TEST(CliJson, NonUtf8BytesInACutLineGiveValidJson) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NO_THROW(json::parse(r.out));
   EXPECT_NO_THROW(json::parse(testing::read_text(dir / "b/session.json")));
+}
+
+TEST(Cli, PlanCheckPredictsTheStandardErrorsAndNamesTheStepThatFixesAWeakOne) {
+  const auto r = gyrocal("plan check --density 0.03 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json p = json::parse(r.out);
+  EXPECT_GT(p["predicted_std"]["bias_dps"][0].get<double>(), 0.1);
+  EXPECT_LT(p["predicted_std"]["alpha_rad"]["yz"].get<double>(), 0.002);
+  EXPECT_GT(p["condition_number"].get<double>(), 10);
+  const auto& weak = p["weak"];
+  EXPECT_NE(std::find(weak.begin(), weak.end(), "bias bx"), weak.end()) << weak;
+  bool named = false;
+  for (const auto& f : p["fixes"])
+    if (f["parameter"] == "bias bx")
+      named = f.contains("add_step") && f["std_after"].get<double>() < 0.02;
+  EXPECT_TRUE(named) << p["fixes"];
+  // A per-sample std at a rate is the same density; a quieter sensor is predicted better.
+  const json same = json::parse(gyrocal("plan check --noise 0.3 --rate 100 --json").out);
+  EXPECT_NEAR(same["noise_density_dps_per_sqrt_hz"].get<double>(), 0.03, 1e-12);
+  const auto refused = gyrocal("plan check --noise 0.3");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--noise DPS needs --rate HZ"), std::string::npos) << refused.err;
+}
+
+TEST(Cli, PlanSuggestWritesAPlanThatBeatsTheSeedsForTheSameTime) {
+  TempDir dir;
+  const auto s = gyrocal("plan suggest --budget 20 --density 0.03");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(s.err.find("biases"), std::string::npos) << s.err;
+  testing::write_text(dir / "suggested.toml", s.out);
+  const auto check =
+      gyrocal("plan check --plan " + dir / "suggested.toml" + " --density 0.03 --json");
+  ASSERT_EQ(check.exit_code, 0) << check.err;
+  const json p = json::parse(check.out);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(p["predicted_std"]["bias_dps"][i].get<double>(), 0.02);
+  // The simulator confirms it: a run of the suggested plan pins the biases.
+  const auto run =
+      gyrocal("run --plan " + dir / "suggested.toml" + " --session " + dir / "s" + " --json");
+  ASSERT_NE(run.out.find("bias_dps"), std::string::npos) << run.err;
+  const json fit = json::parse(run.out);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(fit["std"]["bias_dps"][i].get<double>(), 0.02);
+}
+
+TEST(Cli, RunSaysWhatThePlanCannotReachBeforeAndAfter) {
+  TempDir dir;
+  const auto r = gyrocal("run --session " + dir / "s");
+  EXPECT_NE(r.err.find("gyrocal: note: plan 'default' predicts bias bx, bias by, bias bz"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("gyrocal: warning: bias bx, bias by, bias bz"), std::string::npos) << r.err;
+  const auto flipped = gyrocal("run --plan " + flipped_plan_file(dir) + " --session " + dir / "f");
+  EXPECT_EQ(flipped.err.find("predicts bias"), std::string::npos) << flipped.err;
 }
 
 }  // namespace

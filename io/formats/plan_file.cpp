@@ -155,10 +155,11 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   if (const toml::node* n = root.get("fit")) {
     const toml::table* t = n->as_table();
     if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
-    GYROCAL_TRY(only_keys(*t,
-                          {"p_value_min", "p_value_max", "accept_unchecked", "suspect_sigma",
-                           "temp_range_c", "use_static"},
-                          origin, "[fit]"));
+    GYROCAL_TRY(only_keys(
+        *t,
+        {"p_value_min", "p_value_max", "accept_unchecked", "suspect_sigma", "temp_range_c",
+         "use_static", "max_gain_std", "max_alpha_std_rad", "max_bias_std_dps"},
+        origin, "[fit]"));
     GYROCAL_TRY(read_number(*t, "temp_range_c", plan.fit.temp_range_c, origin));
     for (const auto& [key, field] :
          {std::pair{"use_static", &FitThresholds::use_static},
@@ -171,6 +172,14 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
     GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
     GYROCAL_TRY(read_number(*t, "p_value_max", plan.fit.p_value_max, origin));
     GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
+    for (const auto& [key, field] :
+         {std::pair{"max_gain_std", &FitThresholds::max_gain_std},
+          std::pair{"max_alpha_std_rad", &FitThresholds::max_alpha_std_rad},
+          std::pair{"max_bias_std_dps", &FitThresholds::max_bias_std_dps}}) {
+      GYROCAL_TRY(read_number(*t, key, plan.fit.*field, origin));
+      if (t->get(key) && !(plan.fit.*field > 0))
+        return bad_input(at(origin, *t->get(key)) + key + " must be positive");
+    }
   }
   if (const toml::node* n = root.get("checks")) {
     const toml::table* t = n->as_table();
@@ -253,6 +262,10 @@ std::string plan_to_toml(const Plan& plan) {
                  "steps spanning this many degC: the bias is fitted against temperature");
   s += commented(fmt::format("use_static = {}", plan.fit.use_static),
                  "static steps' means enter the fit as zero-rate bias measurements");
+  s += commented(fmt::format("max_gain_std = {}", plan.fit.max_gain_std),
+                 "the standard errors to reach: beyond, a parameter is weak (plan check)");
+  s += commented(fmt::format("max_alpha_std_rad = {}", plan.fit.max_alpha_std_rad), "radians");
+  s += commented(fmt::format("max_bias_std_dps = {}", plan.fit.max_bias_std_dps), "deg/s");
   s += "\n";
   s += commented("[checks]", "live checks of every step: docs/checks.md");
   for (const auto& [key, field] : check_fields())
