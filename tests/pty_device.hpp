@@ -4,12 +4,14 @@
 // lines (t,gx,gy,gz,ax,ay,az,mx,my,mz,temp), faster than real time.
 #pragma once
 
+#include <fcntl.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <fstream>
 #include <functional>
@@ -33,6 +35,9 @@ class PtyDevice {
     tcsetattr(slave, TCSANOW, &raw);
     slave_ = slave;  // kept open so that the pty lives between the source's opens
     path_ = name;
+    // Non-blocking: once nothing reads the slave its buffer fills, and a blocked write would
+    // keep stop() from joining the firmware's thread.
+    fcntl(master_, F_SETFL, fcntl(master_, F_GETFL) | O_NONBLOCK);
   }
   ~PtyDevice() {
     stop();
@@ -41,12 +46,27 @@ class PtyDevice {
   }
   const std::string& path() const { return path_; }
 
+  // Writes all of `text` unless stopped first; false when the pty is gone.
+  bool write_all(const std::string& text) {
+    size_t done = 0;
+    while (done < text.size() && !stop_) {
+      const ssize_t n = ::write(master_, text.data() + done, text.size() - done);
+      if (n > 0) {
+        done += static_cast<size_t>(n);
+      } else if (n < 0 && errno == EAGAIN) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));  // the reader is behind
+      } else {
+        return false;
+      }
+    }
+    return true;
+  }
+
   // Prints line(i) every `period`, `count` lines.
   void play(std::function<std::string(int)> line, std::chrono::milliseconds period, int count) {
     thread_ = std::thread([this, line, period, count] {
       for (int i = 0; i < count && !stop_; ++i) {
-        const std::string text = line(i);
-        if (::write(master_, text.data(), text.size()) < 0) return;
+        if (!write_all(line(i))) return;
         std::this_thread::sleep_for(period);
       }
     });
@@ -71,7 +91,7 @@ class PtyDevice {
                 offset + s.t_s, s.gyro_dps.x(), s.gyro_dps.y(), s.gyro_dps.z(), s.accel_g.x(),
                 s.accel_g.y(), s.accel_g.z(), s.mag.x(), s.mag.y(), s.mag.z(), s.temp_c);
           }
-          if (::write(master_, text.data(), text.size()) < 0) return;
+          if (!write_all(text)) return;
           const double seconds = static_cast<double>(r->samples) / SimConfig{}.rate_hz / speed;
           std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
         }
