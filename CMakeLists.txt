@@ -80,6 +80,7 @@ add_library(gyrocal_io STATIC
   io/formats/plan_file.cpp
   io/formats/rate_log.cpp
   io/hid/hex_text.cpp
+  io/report/gnuplot.cpp
   io/hid/hid_layout.cpp
   io/hid/hidapi_device.cpp
   io/hid/report_descriptor.cpp
@@ -111,6 +112,8 @@ add_library(gyrocal_app STATIC
   app/plan_advice.cpp
   app/plan_commands.cpp
   app/procedure.cpp
+  app/report.cpp
+  app/report_plots.cpp
   app/step_capture.cpp
   app/text_report.cpp
   app/wizard.cpp

@@ -18,6 +18,8 @@
 #include "app/plan_advice.hpp"
 #include "app/plan_commands.hpp"
 #include "app/procedure.hpp"
+#include "app/report.hpp"
+#include "app/report_plots.hpp"
 #include "app/text_report.hpp"
 #include "app/wizard.hpp"
 #include "app/wizard_view.hpp"
@@ -25,6 +27,7 @@
 #include "io/formats/json_text.hpp"
 #include "io/formats/noise_export.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/report/gnuplot.hpp"
 #include "io/session/atomic_file.hpp"
 #include "io/sources/source.hpp"
 
@@ -225,7 +228,8 @@ int command_run(const RunArgs& args) {
     }
     return failed_run(report.error(), exit_code_for(report.error()));
   }
-  for (const std::string& line : achieved_warnings(procedure.session().data(), *report))
+  for (const std::string& line :
+       achieved_warnings(procedure.session().data(), report->params, report->std))
     std::cerr << "gyrocal: warning: " << line << "\n";
   return report_fit(*report, procedure.session().data(), args.json);
 }
@@ -269,6 +273,7 @@ struct NoiseArgs {
   std::string taus = "octave";
   bool json = false;
   std::string kalibr;
+  std::string plot;  // an SVG of the Allan deviation
 };
 
 int command_noise(const NoiseArgs& args) {
@@ -277,6 +282,14 @@ int command_noise(const NoiseArgs& args) {
   const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
     Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
+    if (!written) return fail(written.error());
+  }
+  if (!args.plot.empty()) {
+    auto svg = gnuplot_svg(allan_script(
+        args.file + ": overlapping Allan deviation, 68 % band, fitted terms", report.axes));
+    if (!svg) return fail(svg.error());
+    Status written =
+        write_file_atomic(args.plot, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n" + *svg);
     if (!written) return fail(written.error());
   }
   if (args.json)
@@ -388,6 +401,14 @@ int run_commands(int argc, char** argv) {
       ->capture_default_str();
   noise_cmd->add_flag("--json", noise.json, "print JSON (docs/noise.md)");
   noise_cmd->add_option("--kalibr", noise.kalibr, "also write a Kalibr imu.yaml here");
+  noise_cmd->add_option("--plot", noise.plot, "also draw the Allan deviation into this SVG file");
+
+  std::string report_session, report_output = "report.html";
+  auto* report_cmd = app.add_subcommand(
+      "report", "a calibration report with plots, one HTML file (docs/report.md)");
+  report_cmd->add_option("--session", report_session, "session directory (fitted)")->required();
+  report_cmd->add_option("-o,--output", report_output, "the HTML file to write")
+      ->capture_default_str();
 
   WizardOptions wizard;
   auto* wizard_cmd = app.add_subcommand(
@@ -503,6 +524,7 @@ int run_commands(int argc, char** argv) {
   if (plan_check_cmd->parsed()) return command_plan_check(plan_check);
   if (plan_suggest_cmd->parsed()) return command_plan_suggest(plan_suggest);
   if (noise_cmd->parsed()) return command_noise(noise);
+  if (report_cmd->parsed()) return command_report(report_session, report_output);
   if (record_cmd->parsed()) return command_record(record);
   if (capture_cmd->parsed()) return command_capture(capture);
   if (devices_cmd->parsed()) return command_devices(devices_json);

@@ -230,31 +230,33 @@ std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInput
   return out;
 }
 
-std::vector<std::string> achieved_warnings(const SessionData& session, const FitReport& fit) {
+std::vector<std::string> achieved_warnings(const SessionData& session,
+                                           const CalibrationParams& params,
+                                           const ParamVector& fit_std) {
   const Plan& plan = session.plan;
-  const ParamVector value = fit.params.to_vector();
+  const ParamVector value = params.to_vector();
   const AdvisorInputs in = advisor_inputs_from(session);  // the noise and placement measured
   std::vector<std::string> out;
   for (const Group& g : kGroups) {
     std::vector<int> weak;
     int worst = -1;
     for (int k = g.first; k < g.first + g.count; ++k) {
-      const double ratio = fit.std[k] / parameter_tolerance(plan, k);
-      if (ratio > 1 || (k >= 3 && fit.std[k] > std::abs(value[k]))) {
+      const double ratio = fit_std[k] / parameter_tolerance(plan, k);
+      if (ratio > 1 || (k >= 3 && fit_std[k] > std::abs(value[k]))) {
         weak.push_back(k);
-        if (worst < 0 || ratio > fit.std[worst] / parameter_tolerance(plan, worst)) worst = k;
+        if (worst < 0 || ratio > fit_std[worst] / parameter_tolerance(plan, worst)) worst = k;
       }
     }
     if (worst < 0) continue;
-    const bool beyond_tolerance = fit.std[worst] > parameter_tolerance(plan, worst);
+    const bool beyond_tolerance = fit_std[worst] > parameter_tolerance(plan, worst);
     std::string line = fmt::format(
         "{}: {} is {} ± {}, the std beyond {}", names_of(weak, g), parameter_name(worst),
-        figure(worst, value[worst]), figure(worst, fit.std[worst]),
+        figure(worst, value[worst]), figure(worst, fit_std[worst]),
         beyond_tolerance ? fmt::format("the plan's tolerance {}",
                                        figure(worst, parameter_tolerance(plan, worst)))
                          : "the value itself");
     if (const auto fix = best_added_step(plan, in.prediction, worst);
-        fix && fix->std_after < 0.9 * fit.std[worst])
+        fix && fix->std_after < 0.9 * fit_std[worst])
       line += fmt::format("; add {} (predicted ±{})", describe_step(fix->step),
                           figure(worst, fix->std_after));
     out.push_back(line);

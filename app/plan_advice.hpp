@@ -39,7 +39,8 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
 // One line per parameter whose std exceeds its tolerance or (for an angle or a bias) its own
 // magnitude, each naming the step that would bring it down: what `run` and the wizard say at
 // the end of a fit. Empty when the fit reached every tolerance.
-std::vector<std::string> achieved_warnings(const SessionData& session, const FitReport& fit);
+std::vector<std::string> achieved_warnings(const SessionData& session,
+                                           const CalibrationParams& params, const ParamVector& std);
 // The same before anything is captured, from the plan's prediction: one line per weak one.
 std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInputs& in);
 

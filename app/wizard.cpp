@@ -154,7 +154,7 @@ class Wizard {
     }
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
-    achieved_ = achieved_warnings(procedure_.session().data(), *report_);
+    achieved_ = achieved_warnings(procedure_.session().data(), report_->params, report_->std);
     message_.clear();
     analyse_static_steps();
   }

@@ -298,6 +298,19 @@ std::vector<NoiseTerm> NoiseTerms::fitted() const {
   return out;
 }
 
+double term_avar(NoiseTerm term, double amplitude, double tau_s) {
+  const int k = static_cast<int>(term);
+  return kFactors[k] * amplitude * amplitude * std::pow(tau_s, kPowers[k]);
+}
+
+double model_avar(const NoiseTerms& terms, double tau_s) {
+  double sum = 0;
+  for (int k = 0; k < kTerms; ++k)
+    if (terms.terms[k].fitted)
+      sum += term_avar(static_cast<NoiseTerm>(k), terms.terms[k].value, tau_s);
+  return sum;
+}
+
 Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
                                    const NoiseFitOptions& options) {
   auto core = select_and_fit(curve);

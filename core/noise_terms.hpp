@@ -73,6 +73,11 @@ struct NoiseFitOptions {
   int64_t max_bootstrap_samples = int64_t{1} << 19;
 };
 
+// One term's Allan variance at τ for its amplitude (IEEE 952: 3Q²/τ², N²/τ, (2 ln 2/π)B²,
+// K²τ/3, R²τ²/2), and the fitted terms' sum: the model curve a plot draws.
+double term_avar(NoiseTerm term, double amplitude, double tau_s);
+double model_avar(const NoiseTerms& terms, double tau_s);
+
 // `curve`: from overlapping_allan_deviation(_of_sums), with its n and m (the record's length
 // and rate follow from them).
 Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,

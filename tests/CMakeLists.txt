@@ -32,7 +32,7 @@ foreach(name ${GYROCAL_UNIT_TESTS})
 endforeach()
 
 # Tests that run the real binary and, for the header, the real C and C++ compilers.
-foreach(name test_cli test_c_header test_device_cli test_noise_cli test_wizard_tmux)
+foreach(name test_cli test_c_header test_device_cli test_noise_cli test_report test_wizard_tmux)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
