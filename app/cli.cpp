@@ -180,11 +180,13 @@ int command_run(const RunArgs& args) {
     std::cerr << fmt::format("resuming session {}: {} of {} steps done\n", options.session_dir,
                              procedure.steps_done(), procedure.plan().steps.size());
   // What the plan can achieve, before anything is captured (docs/plan.md, the plan advisor).
-  if (!procedure.steps_to_capture().empty())
-    for (const std::string& line : predicted_warnings(
-             procedure.plan(),
-             advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag)))
+  if (!procedure.steps_to_capture().empty()) {
+    const AdvisorInputs advisor =
+        advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
+    if (tty) std::cerr << predicted_summary(procedure.plan(), advisor) << "\n";
+    for (const std::string& line : predicted_warnings(procedure.plan(), advisor))
       std::cerr << "gyrocal: note: " << line << "\n";
+  }
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
     if (step.role == StepRole::kStatic && step.duration_s < 3 * 3600)

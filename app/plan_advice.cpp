@@ -62,8 +62,8 @@ AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetome
     in.reference_origin = fmt::format("the magnetometer's rate, ±{:.2g} % per step (measured)",
                                       100 * *in.prediction.magnetometer_rate_rel_std);
   } else if (has_magnetometer && n == 0) {
-    in.prediction.magnetometer_rate_rel_std = 1e-4;
-    in.reference_origin = "the magnetometer's rate, assumed ±0.01 % per step";
+    in.prediction.magnetometer_rate_rel_std = 3e-5;
+    in.reference_origin = "the magnetometer's rate, assumed ±0.003 % per step";
   } else {
     in.reference_origin = fmt::format("the plan's rpm, ±{:g} % shared by every step",
                                       session.plan.turntable.rpm_std_pct);
@@ -199,6 +199,17 @@ std::string names_of(const std::vector<int>& weak, const Group& g) {
 }
 
 }  // namespace
+
+std::string predicted_summary(const Plan& plan, const AdvisorInputs& in) {
+  auto p = predict_plan(plan, in.prediction);
+  if (!p) return "plan '" + plan.name + "': " + p.error().message;
+  return fmt::format(
+      "plan '{}' predicts gains ±{}, angles ±{}, biases ±{} (noise {:.3g} °/s/√Hz, {}; placement "
+      "{:.3g}°)",
+      plan.name, figure(0, p->std.segment<3>(0).maxCoeff()),
+      figure(3, p->std.segment<6>(3).maxCoeff()), figure(9, p->std.segment<3>(9).maxCoeff()),
+      in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin, in.prediction.placement_deg);
+}
 
 std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInputs& in) {
   std::vector<std::string> out;

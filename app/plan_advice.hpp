@@ -30,7 +30,8 @@ struct NoiseChoice {
 };
 Result<AdvisorInputs> advisor_inputs(const Plan& plan, const NoiseChoice& choice);
 // The figures measured in a session (for `run` and the wizard); before a step is measured, a
-// source with a magnetometer is assumed to measure each step's rate to ±0.01 %.
+// source with a magnetometer is assumed to measure each step's rate to ±0.003 % (what a 20 s step
+// of the simulated bench gives).
 AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetometer = false);
 
 std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
@@ -41,6 +42,9 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
 // the end of a fit. Empty when the fit reached every tolerance.
 std::vector<std::string> achieved_warnings(const SessionData& session,
                                            const CalibrationParams& params, const ParamVector& std);
+// The plan's predicted standard errors in one line, the worst of each group: "plan 'default'
+// predicts gains ±4.3e-05, angles ±0.00074 rad, biases ±0.0012 °/s (noise …)".
+std::string predicted_summary(const Plan& plan, const AdvisorInputs& in);
 // The same before anything is captured, from the plan's prediction: one line per weak one.
 std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInputs& in);
 

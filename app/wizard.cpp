@@ -32,15 +32,23 @@ std::vector<std::string> split_lines(const std::string& text) {
 
 enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
 
+// What the start screen says of the plan: its predicted standard errors, then what it cannot
+// reach and the step that would.
+std::vector<std::string> plan_advice(const Procedure& procedure) {
+  const AdvisorInputs in =
+      advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
+  std::vector<std::string> lines = {predicted_summary(procedure.plan(), in)};
+  for (std::string& w : predicted_warnings(procedure.plan(), in)) lines.push_back(std::move(w));
+  return lines;
+}
+
 class Wizard {
  public:
   Wizard(Procedure& procedure, Terminal& terminal, bool auto_start)
       : procedure_(procedure),
         terminal_(terminal),
         auto_start_(auto_start),
-        advice_(predicted_warnings(
-            procedure.plan(),
-            advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag))) {}
+        advice_(plan_advice(procedure)) {}
 
   int run() {
     using Clock = std::chrono::steady_clock;

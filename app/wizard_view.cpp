@@ -119,7 +119,8 @@ std::vector<std::string> render_start(const StartView& v, int width) {
   if (!v.typing.empty() || v.operator_rpm)
     out.push_back(fmt::format("          tachometer reading: {}_", v.typing));
   out.push_back("");
-  for (const std::string& line : v.advice) add_wrapped(out, "note: " + line, width, 6);
+  for (size_t i = 0; i < v.advice.size(); ++i)
+    add_wrapped(out, (i ? "note: " : "") + v.advice[i], width, 6);
   if (!v.advice.empty()) out.push_back("");
   out.push_back(v.channels.mag
                     ? "The magnetometer measures the platter's rate in every step."

@@ -189,6 +189,7 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   EXPECT_TRUE(terminal.showed("verdict: trustworthy"));
   // The plan advisor on the start screen, and the achieved figures on the results screen: the
   // seed's nine steps cannot pin the biases, and each says which step would.
+  EXPECT_TRUE(terminal.showed("plan 'default' predicts gains ±"));
   EXPECT_TRUE(terminal.showed("note: plan 'default' predicts bias bx, bias by, bias bz"));
   EXPECT_TRUE(terminal.showed("warning: bias bx, bias by, bias bz"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"));
