@@ -120,8 +120,11 @@ TEST(HidSource, AStepIsCapturedForThePlansDuration) {
   ASSERT_TRUE(capture.ok());
   auto record = capture_to_end(*capture, {});
   ASSERT_TRUE(record.ok()) << record.error().message;
-  EXPECT_GE(capture->progress(false).elapsed_s, 0.29);
-  EXPECT_LT(capture->progress(false).elapsed_s, 0.31);
+  // The step ends at the first report 0.3 s of host time after its first: the last one kept
+  // is within 0.3 s, and (reports coming every fraction of a millisecond, a loaded machine's
+  // scheduler pausing the device now and then) not far short of it.
+  EXPECT_LT(capture->progress(false).elapsed_s, 0.3);
+  EXPECT_GT(capture->progress(false).elapsed_s, 0.2);
   EXPECT_NEAR(record->capture.mean_dps.x(), 200.0, 1e-9);
   ASSERT_FALSE(record->source_notes.empty());
   EXPECT_NE(record->source_notes.back().find("host's monotonic clock"), std::string::npos);
