@@ -17,12 +17,6 @@ namespace gyrocal {
 
 namespace {
 
-int fail(const Error& e) {
-  std::cerr << "gyrocal: error: " << e.message << "\n";
-  return e.code == ErrorCode::kBadInput || e.code == ErrorCode::kUnidentified ? kExitBadInput
-                                                                              : kExitFailure;
-}
-
 Result<size_t> step_index(const Plan& plan, const std::string& id) {
   std::string ids;
   for (size_t i = 0; i < plan.steps.size(); ++i) {

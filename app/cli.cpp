@@ -33,8 +33,6 @@
 
 namespace gyrocal {
 
-namespace {
-
 int exit_code_for(const Error& e) {
   switch (e.code) {
     case ErrorCode::kBadInput:
@@ -49,9 +47,12 @@ int exit_code_for(const Error& e) {
 
 int fail(const Error& e) {
   std::fflush(stdout);
+  std::cout.flush();
   std::cerr << "gyrocal: error: " << e.message << "\n";
   return exit_code_for(e);
 }
+
+namespace {
 
 // With --json a script gets one document on standard output whatever happens: the failure
 // as JSON (the session's steps when there is a session), the message on standard error.

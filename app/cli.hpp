@@ -8,4 +8,12 @@ enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitUnt
 
 int run_cli(int argc, char** argv);
 
+struct Error;
+// The exit code an error means (docs/cli.md): 2 for bad input or an unidentifiable plan, 1 for
+// the system (I/O, a device).
+int exit_code_for(const Error& e);
+// Prints "gyrocal: error: …" on standard error, after whatever standard output holds, and
+// returns the error's exit code: how every command ends on an error.
+int fail(const Error& e);
+
 }  // namespace gyrocal

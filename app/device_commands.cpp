@@ -21,11 +21,6 @@ namespace gyrocal {
 
 namespace {
 
-int fail(const Error& e) {
-  std::cerr << "gyrocal: error: " << e.message << "\n";
-  return e.code == ErrorCode::kBadInput ? kExitBadInput : kExitFailure;
-}
-
 Result<std::string> read_whole(const std::string& path, const char* what) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return bad_input(fmt::format("{}: cannot be read ({})", path, what));

@@ -13,12 +13,6 @@ namespace gyrocal {
 
 namespace {
 
-int fail(const Error& e) {
-  std::cerr << "gyrocal: error: " << e.message << "\n";
-  return e.code == ErrorCode::kBadInput || e.code == ErrorCode::kUnidentified ? kExitBadInput
-                                                                              : kExitFailure;
-}
-
 Result<int> placements_of(const std::string& list) {
   int bits = 0;
   std::stringstream in(list);

@@ -355,20 +355,11 @@ Result<std::string> report_html(const SessionStore& store) {
 
 int command_report(const std::string& session_dir, const std::string& output) {
   auto session = SessionStore::open(session_dir);
-  if (!session) {
-    std::cerr << "gyrocal: error: " << session.error().message << "\n";
-    return kExitBadInput;
-  }
+  if (!session) return fail(session.error());
   auto html = report_html(*session);
-  if (!html) {
-    std::cerr << "gyrocal: error: " << html.error().message << "\n";
-    return html.error().code == ErrorCode::kBadInput ? kExitBadInput : kExitFailure;
-  }
+  if (!html) return fail(html.error());
   Status written = write_file_atomic(output, *html);
-  if (!written) {
-    std::cerr << "gyrocal: error: " << written.error().message << "\n";
-    return kExitFailure;
-  }
+  if (!written) return fail(written.error());
   std::cerr << "wrote " << output << "\n";
   return html->find("Problems making this report") == std::string::npos ? kExitOk : kExitFailure;
 }

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "cli_support.hpp"
 #include "core/model.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_config.hpp"
@@ -25,9 +26,7 @@ using nlohmann::json;
 using testing::run_command;
 using testing::TempDir;
 
-testing::CommandResult gyrocal(const std::string& args) {
-  return run_command(std::string(GYROCAL_BINARY) + " " + args);
-}
+using testing::gyrocal;
 
 ParamVector theta_of(const json& j, const char* block = nullptr) {
   const json& b = block ? j.at(block) : j;

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "core/model.hpp"
 #include "fit_bench.hpp"
 #include "hid_descriptors.hpp"
@@ -20,9 +21,7 @@ namespace {
 using nlohmann::json;
 using testing::TempDir;
 
-testing::CommandResult gyrocal(const std::string& args) {
-  return testing::run_command(std::string(GYROCAL_BINARY) + " " + args);
-}
+using testing::gyrocal;
 
 std::string hex_lines(const std::vector<uint8_t>& bytes) {
   std::string out;

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "core/random.hpp"
 #include "test_support.hpp"
 
@@ -13,9 +14,7 @@ namespace {
 
 using nlohmann::json;
 
-testing::CommandResult gyrocal(const std::string& args) {
-  return testing::run_command(std::string(GYROCAL_BINARY) + " " + args);
-}
+using testing::gyrocal;
 
 // Two hours at 50 Hz: white noise 0.01 °/s/√Hz and a bias random walk 1e-4 °/s/√s.
 void write_still_record(const std::string& path, bool with_time) {

@@ -8,6 +8,7 @@
 #include <regex>
 #include <sstream>
 
+#include "cli_support.hpp"
 #include "io/formats/plan_file.hpp"
 #include "test_support.hpp"
 #include "tests/fit_bench.hpp"
@@ -18,9 +19,7 @@ namespace {
 using nlohmann::json;
 using testing::TempDir;
 
-testing::CommandResult gyrocal(const std::string& args) {
-  return testing::run_command(std::string(GYROCAL_BINARY) + " " + args);
-}
+using testing::gyrocal;
 
 // A session of the seed's plan with a ten-minute static step, fitted.
 std::string fitted_session(const TempDir& dir) {
