@@ -186,6 +186,9 @@ class Wizard {
     noise_lines_.push_back("static step " + first.step_id +
                            ": overlapping Allan deviation, °/s (x y z)");
     const auto& axes = first.report.axes;
+    for (const std::string& line :
+         allan_chart({axes[0].curve, axes[1].curve, axes[2].curve}, 60, 12))
+      noise_lines_.push_back("  " + line);
     for (size_t k = 0; k < axes[0].curve.size(); ++k)
       noise_lines_.push_back(fmt::format("  τ {:>9.4g} s  {:.3e}  {:.3e}  {:.3e}",
                                          axes[0].curve[k].tau_s, axes[0].curve[k].adev,

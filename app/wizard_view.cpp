@@ -295,6 +295,49 @@ std::vector<std::string> cube_drawing(const Step& step) {
   return out;
 }
 
+std::vector<std::string> allan_chart(const std::array<std::vector<AllanPoint>, 3>& curves,
+                                     int width, int height) {
+  double tau_lo = 1e300, tau_hi = 0, dev_lo = 1e300, dev_hi = 0;
+  for (const auto& curve : curves)
+    for (const AllanPoint& p : curve) {
+      if (!(p.adev > 0) || !(p.tau_s > 0)) continue;
+      tau_lo = std::min(tau_lo, p.tau_s);
+      tau_hi = std::max(tau_hi, p.tau_s);
+      dev_lo = std::min(dev_lo, p.adev);
+      dev_hi = std::max(dev_hi, p.adev);
+    }
+  if (tau_hi <= tau_lo || width < 10 || height < 3) return {};
+  const double y0 = std::log10(dev_lo), y1 = std::max(y0 + 0.1, std::log10(dev_hi));
+  const double x0 = std::log10(tau_lo), x1 = std::log10(tau_hi);
+  std::vector<std::string> grid(static_cast<size_t>(height),
+                                std::string(static_cast<size_t>(width), ' '));
+  for (int a = 0; a < 3; ++a)
+    for (const AllanPoint& p : curves[a]) {
+      if (!(p.adev > 0) || !(p.tau_s > 0)) continue;
+      const int col =
+          static_cast<int>(std::lround((std::log10(p.tau_s) - x0) / (x1 - x0) * (width - 1)));
+      const int row =
+          static_cast<int>(std::lround((y1 - std::log10(p.adev)) / (y1 - y0) * (height - 1)));
+      char& c = grid[static_cast<size_t>(std::clamp(row, 0, height - 1))]
+                    [static_cast<size_t>(std::clamp(col, 0, width - 1))];
+      c = c == ' ' || c == "xyz"[a] ? "xyz"[a] : '*';
+    }
+  // The decades within the range label the rows they fall on.
+  std::vector<std::string> labels(static_cast<size_t>(height));
+  for (double d = std::ceil(y0); d <= y1; ++d)
+    labels[static_cast<size_t>(std::lround((y1 - d) / (y1 - y0) * (height - 1)))] =
+        fmt::format("1e{}", static_cast<int>(d));
+  std::vector<std::string> out;
+  for (int r = 0; r < height; ++r)
+    out.push_back(
+        fmt::format("{:>7} |{}", labels[static_cast<size_t>(r)], grid[static_cast<size_t>(r)]));
+  out.push_back(fmt::format("{:>7} +{}", "", std::string(static_cast<size_t>(width), '-')));
+  out.push_back(fmt::format("{:>7}  τ {:<.3g} s{}{:.3g} s", "", tau_lo,
+                            std::string(static_cast<size_t>(std::max(1, width - 16)), ' '),
+                            tau_hi));
+  return out;
+}
+
 std::string progress_bar(double fraction, int width) {
   const int full = static_cast<int>(std::lround(std::clamp(fraction, 0.0, 1.0) * width));
   return std::string(static_cast<size_t>(full), '#') +

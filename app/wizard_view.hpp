@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "app/step_capture.hpp"
+#include "core/allan.hpp"
 #include "core/fit.hpp"
 #include "core/placement_watch.hpp"
 #include "core/plan.hpp"
@@ -72,6 +73,11 @@ std::string progress_bar(double fraction, int width);
 // The amplitude spectrum of one axis as a row of block characters (one per frequency column,
 // scaled between the row's floor and its peak), up to `max_hz`.
 std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width);
+// A log-log chart of the Allan deviation per axis (x, y, z marks; * where they meet), `width`
+// columns of plot and `height` rows, with the decades labelled: the curve to look at, on a
+// terminal. Empty without points.
+std::vector<std::string> allan_chart(const std::array<std::vector<AllanPoint>, 3>& curves,
+                                     int width, int height);
 
 // The lines of a screen, at most `width` columns each (the terminal's), the key line last;
 // `utf8` false: in ASCII (°, arrows, block characters and the like spelled out).

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -131,6 +132,28 @@ TEST(WizardView, LongMessagesWrapAndALiveDeviceSaysWhatItWaitsFor) {
   for (const char* words : {"press Enter to reconnect", "(unplugged?);", "captured are saved",
                             "49.98 Hz seen", "waiting for the platter to settle: 0.81 % > 0.50 %"})
     EXPECT_NE(all.find(words), std::string::npos) << words << "\n" << all;
+}
+
+TEST(WizardView, TheAllanChartFallsAsWhiteNoiseDoes) {
+  std::array<std::vector<AllanPoint>, 3> curves;
+  for (int a = 0; a < 3; ++a)
+    for (double tau = 0.02; tau < 700; tau *= 2) {
+      AllanPoint p;
+      p.tau_s = tau;
+      p.adev = (0.03 + 0.01 * a) / std::sqrt(tau);
+      curves[a].push_back(p);
+    }
+  const auto lines = allan_chart(curves, 60, 12);
+  ASSERT_EQ(lines.size(), 14u);
+  // The first row's marks are at the short taus, the last row's at the long ones.
+  const size_t top = lines.front().find_first_of("xyz*"), bottom = lines[11].find_last_of("xyz*");
+  ASSERT_NE(top, std::string::npos) << lines.front();
+  ASSERT_NE(bottom, std::string::npos) << lines[11];
+  EXPECT_LT(top, 20u);
+  EXPECT_GT(bottom, 50u);
+  EXPECT_TRUE(contains(lines, "1e-1 |")) << "the decades are labelled";
+  EXPECT_NE(lines.back().find("0.02 s"), std::string::npos) << lines.back();
+  EXPECT_TRUE(allan_chart({}, 60, 12).empty());
 }
 
 TEST(WizardView, TheSpectrumRowShowsTheLine) {
