@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <sstream>
 
 #include "cli_support.hpp"
@@ -35,6 +34,15 @@ std::string fitted_session(const TempDir& dir) {
   return dir / "s";
 }
 
+// The value of the first `name="..."` attribute from `at` on (empty when there is none).
+std::string attribute(const std::string& text, const std::string& name, size_t at = 0) {
+  const std::string key = name + "=\"";
+  const size_t begin = text.find(key, at);
+  if (begin == std::string::npos) return {};
+  const size_t end = text.find('"', begin + key.size());
+  return text.substr(begin + key.size(), end - begin - key.size());
+}
+
 std::vector<std::string> svgs_of(const std::string& html) {
   std::vector<std::string> out;
   for (size_t at = html.find("<svg"); at != std::string::npos; at = html.find("<svg", at + 1)) {
@@ -56,12 +64,9 @@ TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
   // bias against temperature.
   const auto svgs = svgs_of(html);
   EXPECT_EQ(svgs.size(), 2u + 2u * 10u + 1u + 1u);
-  const std::regex size(R"re(width="(\d+)" height="(\d+)")re");
   for (const std::string& svg : svgs) {
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(svg, m, size)) << svg.substr(0, 200);
-    EXPECT_EQ(m[1], "900");
-    EXPECT_GE(std::stoi(m[2]), 300);
+    EXPECT_EQ(attribute(svg, "width"), "900") << svg.substr(0, 200);
+    EXPECT_GE(std::stoi("0" + attribute(svg, "height")), 300) << svg.substr(0, 200);
     EXPECT_NE(svg.find("</svg>"), std::string::npos) << "a whole SVG document";
     // Not blank: past the axes, the plots' own groups draw marks (points, curves, bands).
     const size_t plots = svg.find("gnuplot_plot_1");
@@ -75,13 +80,13 @@ TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
   }
   // The parameters' numbers are the stored fit's, to the last digit.
   const json fit = json::parse(testing::read_text(session + "/session.json"))["fit"];
+  // A parameter's row: its value's and its standard error's data-value attributes.
   auto value_of = [&](const std::string& param) {
-    const std::regex row("data-param=\"" + param +
-                         "\"><td class=\"text\">[^<]*</td><td data-value=\"([^\"]+)\">"
-                         "[^<]*</td><td data-value=\"([^\"]+)\">");
-    std::smatch m;
-    EXPECT_TRUE(std::regex_search(html, m, row)) << param;
-    return std::make_pair(std::stod(m[1]), std::stod(m[2]));
+    const size_t row = html.find("data-param=\"" + param + "\"");
+    EXPECT_NE(row, std::string::npos) << param;
+    const size_t first = html.find("data-value=", row);
+    return std::make_pair(std::stod(attribute(html, "data-value", row)),
+                          std::stod(attribute(html, "data-value", first + 1)));
   };
   for (int i = 0; i < 3; ++i) {
     const auto [gain, gain_std] = value_of(fmt::format("gain {}", "xyz"[i]));
