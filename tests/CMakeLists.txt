@@ -30,6 +30,8 @@ foreach(name ${GYROCAL_UNIT_TESTS})
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
+target_compile_definitions(test_plan_advisor PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
 
 # Tests that run the real binary and, for the header, the real C and C++ compilers.
 foreach(name test_cli test_c_header test_device_cli test_noise_cli test_report test_wizard_tmux)

@@ -117,7 +117,8 @@ SimConfig modelled_bench(double noise, double placement_deg, uint64_t seed, doub
   return c;
 }
 
-void expect_spread_as_predicted(const Plan& plan, double noise, double placement_deg, int runs) {
+void expect_spread_as_predicted(const Plan& plan, double noise, double placement_deg, int runs,
+                                double tolerance) {
   auto predicted = predict_plan(plan, inputs(noise, placement_deg));
   ASSERT_TRUE(predicted.ok()) << predicted.error().message;
   Random draws(77);
@@ -153,17 +154,27 @@ void expect_spread_as_predicted(const Plan& plan, double noise, double placement
   }
   const ParamVector spread = (sum_sq / runs).cwiseSqrt();
   for (int k = 0; k < kParamCount; ++k)
-    EXPECT_NEAR(spread[k] / predicted->std[k], 1.0, 0.10)
+    EXPECT_NEAR(spread[k] / predicted->std[k], 1.0, tolerance)
         << plan.name << " " << kParamNames[k] << ": spread " << spread[k] << ", predicted "
         << predicted->std[k];
 }
 
+// 800 runs: a spread's sampling error is 2.5 %, so 10 % is four of them. The sanitizer build,
+// which checks memory rather than statistics and runs ten times slower, draws 200 against 20 %.
+#if GYROCAL_SANITIZED
+constexpr int kRuns = 200;
+constexpr double kTolerance = 0.20;
+#else
+constexpr int kRuns = 800;
+constexpr double kTolerance = 0.10;
+#endif
+
 TEST(PlanAdvisorMonteCarlo, TheSeedPlansFitsScatterAsPredicted) {
-  expect_spread_as_predicted(default_plan(), 0.03, 0.1, 800);
+  expect_spread_as_predicted(default_plan(), 0.03, 0.1, kRuns, kTolerance);
 }
 
 TEST(PlanAdvisorMonteCarlo, AFlippedAndStaticPlansFitsScatterAsPredicted) {
-  expect_spread_as_predicted(flipped_and_static_plan(), 0.03, 0.1, 800);
+  expect_spread_as_predicted(flipped_and_static_plan(), 0.03, 0.1, kRuns, kTolerance);
 }
 
 }  // namespace
