@@ -14,11 +14,16 @@ class PlacementMonitor {
  public:
   PlacementMonitor(Source& source, const Plan& plan, const Step& step)
       : source_(&source), watch_(plan, step, source.channels().accel) {}
-  // Reads what the source has, waiting at most `timeout` for it.
+  // Reads what the source has, waiting at most `timeout` for the first of it: as many reads as
+  // it takes to empty what has arrived (a 32 kHz device fills many buffers between two screen
+  // refreshes), at most 64 of them.
   Status poll(std::chrono::milliseconds timeout) {
-    auto got = source_->read(buffer_, timeout);
-    if (!got) return got.error();
-    for (size_t i = 0; i < got->samples; ++i) watch_.add(buffer_[i]);
+    for (int reads = 0; reads < 64; ++reads) {
+      auto got = source_->read(buffer_, reads == 0 ? timeout : std::chrono::milliseconds(0));
+      if (!got) return got.error();
+      for (size_t i = 0; i < got->samples; ++i) watch_.add(buffer_[i]);
+      if (got->samples < buffer_.size() || got->step_ended) break;
+    }
     return ok_status();
   }
   PlacementView view() const { return watch_.view(); }
