@@ -4,7 +4,6 @@
 
 #include <fstream>
 #include <iostream>
-#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -21,16 +20,8 @@ namespace gyrocal {
 
 namespace {
 
-Result<std::string> read_whole(const std::string& path, const char* what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return bad_input(fmt::format("{}: cannot be read ({})", path, what));
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 Result<hid::ReportDescriptor> load_descriptor(const std::string& path) {
-  auto content = read_whole(path, "a report descriptor: binary, or hex text");
-  if (!content) return content.error();
-  auto bytes = hid::descriptor_bytes(*content, path);
+  auto bytes = hid::read_descriptor_file(path);
   if (!bytes) return bytes.error();
   auto parsed = hid::parse_report_descriptor(*bytes);
   if (!parsed) return Error{parsed.error().code, path + ": " + parsed.error().message};

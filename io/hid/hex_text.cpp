@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cctype>
 
+#include "io/session/atomic_file.hpp"
+
 namespace gyrocal::hid {
 
 namespace {
@@ -87,6 +89,14 @@ Result<std::vector<uint8_t>> descriptor_bytes(const std::string& content, const 
   auto bytes = parse_hex_bytes(content, path);
   if (bytes && bytes->empty()) return bad_input(path + ": no bytes in it");
   return bytes;
+}
+
+Result<std::vector<uint8_t>> read_descriptor_file(const std::string& path) {
+  auto content = read_file(path);
+  if (!content)
+    return Error{content.error().code,
+                 content.error().message + " (a report descriptor: binary, or hex text)"};
+  return descriptor_bytes(*content, path);
 }
 
 }  // namespace gyrocal::hid

@@ -17,5 +17,7 @@ Result<std::vector<uint8_t>> parse_hex_bytes(std::string_view text, const std::s
 
 // A report descriptor file: the binary as sysfs gives it (report_descriptor), or hex text.
 Result<std::vector<uint8_t>> descriptor_bytes(const std::string& content, const std::string& path);
+// The same, read from the file at `path`.
+Result<std::vector<uint8_t>> read_descriptor_file(const std::string& path);
 
 }  // namespace gyrocal::hid

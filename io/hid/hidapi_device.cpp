@@ -10,11 +10,10 @@
 #include <cstring>
 #include <cwchar>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <mutex>
 
 #include "io/hid/hid_transport.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal::hid {
 
@@ -59,13 +58,13 @@ bool accessible(const char* path) {
 Result<std::vector<uint8_t>> sysfs_report_descriptor(const std::string& path) {
   const std::string node = std::filesystem::path(path).filename().string();
   const std::string file = "/sys/class/hidraw/" + node + "/device/report_descriptor";
-  std::ifstream in(file, std::ios::binary);
-  if (!in)
+  const auto content = read_file(file);
+  if (!content)
     return Error{ErrorCode::kDevice,
                  fmt::format("{}: the report descriptor cannot be read from {}; give it with "
                              "descriptor=FILE (`gyrocal hid describe` checks one)",
                              path, file)};
-  return std::vector<uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<uint8_t>(content->begin(), content->end());
 }
 
 namespace {

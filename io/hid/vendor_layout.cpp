@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+
 #include <array>
-#include <fstream>
 #include <set>
-#include <sstream>
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal::hid {
 
@@ -154,12 +154,11 @@ Result<Layout> parse_vendor_layout(const std::string& text, const std::string& o
 }
 
 Result<Layout> read_vendor_layout(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    return bad_input(path + ": cannot be read (the layout file of a vendor-defined HID device)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_vendor_layout(text.str(), path);
+  auto text = read_file(path);
+  if (!text)
+    return Error{text.error().code,
+                 text.error().message + " (the layout file of a vendor-defined HID device)"};
+  return parse_vendor_layout(*text, path);
 }
 
 }  // namespace gyrocal::hid

@@ -3,26 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 
 #include "io/hid/hex_text.hpp"
 #include "io/hid/vendor_layout.hpp"
 
 namespace gyrocal {
-
-namespace {
-
-Result<std::vector<uint8_t>> descriptor_from_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    return bad_input(path +
-                     ": cannot be read (descriptor=FILE: a report descriptor, binary or hex text)");
-  const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return hid::descriptor_bytes(content, path);
-}
-
-}  // namespace
 
 HidSource::HidSource(std::string spec, std::unique_ptr<hid::Transport> device, hid::Layout layout)
     : spec_(std::move(spec)), device_(std::move(device)), decoder_(std::move(layout), Channels{}) {}
@@ -63,7 +48,7 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
     layout = std::move(*vendor);
   } else {
     const auto file = spec.options.find("descriptor");
-    auto bytes = file != spec.options.end() ? descriptor_from_file(file->second)
+    auto bytes = file != spec.options.end() ? hid::read_descriptor_file(file->second)
                                             : device->report_descriptor();
     if (!bytes) return bytes.error();
     auto parsed = hid::parse_report_descriptor(*bytes);

@@ -1,7 +1,8 @@
 // Source `serial:PATH[@BAUD][,format=NAME][,...]`: an IMU that prints lines on a serial port
-// (a USB CDC-ACM or FTDI adapter), read through libserialport (a pty through termios, serial_port.hpp) and parsed by a line format
-// (io/serial/line_format.hpp). Timestamps are the device's when its lines carry `t`, else the
-// host's monotonic clock when each line arrived; the step's notes say which.
+// (a USB CDC-ACM or FTDI adapter), read through libserialport (a pty through termios:
+// serial_port.hpp) and parsed by a line format (io/serial/line_format.hpp). Timestamps are the
+// device's when its lines carry `t`, else the host's monotonic clock when each line arrived;
+// the step's notes say which.
 #pragma once
 
 #include <chrono>
