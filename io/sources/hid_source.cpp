@@ -179,9 +179,7 @@ Status HidSource::begin_step(const Plan&, const Step&) {
 }
 
 Result<ReadResult> HidSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
-  size_t filled = std::min(out.size(), early_.size());
-  std::copy_n(early_.begin(), filled, out.begin());
-  early_.erase(early_.begin(), early_.begin() + static_cast<long>(filled));
+  size_t filled = hand_out_held(early_, out);
   // Waits for the first report only; then takes what is already there.
   int wait_ms = filled > 0 ? 0 : static_cast<int>(timeout.count());
   while (filled < out.size()) {

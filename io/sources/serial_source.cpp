@@ -166,9 +166,7 @@ Status SerialSource::begin_step(const Plan&, const Step&) {
 
 Result<ReadResult> SerialSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
   if (!port_) return Error{ErrorCode::kDevice, "source '" + spec_ + "' is closed"};
-  size_t filled = std::min(out.size(), early_.size());
-  std::copy_n(early_.begin(), filled, out.begin());
-  early_.erase(early_.begin(), early_.begin() + static_cast<long>(filled));
+  size_t filled = hand_out_held(early_, out);
   if (filled == out.size()) return ReadResult{.samples = filled};
   auto n = pump(out, filled, filled > 0 ? std::chrono::milliseconds(0) : timeout);
   if (!n) return n.error();

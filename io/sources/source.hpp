@@ -2,6 +2,7 @@
 // interface and is chosen by a spec string (source_spec.hpp).
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -66,6 +67,15 @@ class Source {
   // the step is read (a replay: a last line cut short and left out).
   virtual std::vector<std::string> step_notes() const { return {}; }
 };
+
+// Moves to the front of `out` the samples a live source read ahead of the caller (its warm-up,
+// lines beyond a full buffer), oldest first, and returns how many.
+inline size_t hand_out_held(std::vector<Sample>& held, std::span<Sample> out) {
+  const size_t n = std::min(out.size(), held.size());
+  std::copy_n(held.begin(), n, out.begin());
+  held.erase(held.begin(), held.begin() + static_cast<long>(n));
+  return n;
+}
 
 struct SourceSpec;
 
