@@ -184,9 +184,9 @@ int command_run(const RunArgs& args) {
   if (!procedure.steps_to_capture().empty()) {
     const AdvisorInputs advisor =
         advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
-    if (tty) std::cerr << predicted_summary(procedure.plan(), advisor) << "\n";
-    for (const std::string& line : predicted_warnings(procedure.plan(), advisor))
-      std::cerr << "gyrocal: note: " << line << "\n";
+    const PredictedAdvice advice = predicted_advice(procedure.plan(), advisor);
+    if (tty) std::cerr << advice.summary << "\n";
+    for (const std::string& line : advice.warnings) std::cerr << "gyrocal: note: " << line << "\n";
   }
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];

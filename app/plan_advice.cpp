@@ -200,21 +200,18 @@ std::string names_of(const std::vector<int>& weak, const Group& g) {
 
 }  // namespace
 
-std::string predicted_summary(const Plan& plan, const AdvisorInputs& in) {
+PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in) {
   auto p = predict_plan(plan, in.prediction);
-  if (!p) return "plan '" + plan.name + "': " + p.error().message;
-  return fmt::format(
+  if (!p) return {"plan '" + plan.name + "': " + p.error().message, {}};
+  PredictedAdvice advice;
+  advice.summary = fmt::format(
       "plan '{}' predicts gains ±{}, angles ±{}, biases ±{} (noise {:.3g} °/s/√Hz, {}; placement "
       "{:.3g}°)",
       plan.name, figure(0, p->std.segment<3>(0).maxCoeff()),
       figure(3, p->std.segment<6>(3).maxCoeff()), figure(9, p->std.segment<3>(9).maxCoeff()),
       in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin, in.prediction.placement_deg);
-}
 
-std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInputs& in) {
-  std::vector<std::string> out;
-  auto p = predict_plan(plan, in.prediction);
-  if (!p) return out;
+  std::vector<std::string>& out = advice.warnings;
   for (const Group& g : kGroups) {
     // The group's worst weak parameter speaks for it.
     int worst = -1;
@@ -238,7 +235,7 @@ std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInput
       line += "; limited by " + p->limits[at];
     out.push_back(line);
   }
-  return out;
+  return advice;
 }
 
 std::vector<std::string> achieved_warnings(const SessionData& session,

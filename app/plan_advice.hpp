@@ -42,10 +42,14 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
 // the end of a fit. Empty when the fit reached every tolerance.
 std::vector<std::string> achieved_warnings(const SessionData& session,
                                            const CalibrationParams& params, const ParamVector& std);
-// The plan's predicted standard errors in one line, the worst of each group: "plan 'default'
-// predicts gains ±4.3e-05, angles ±0.00074 rad, biases ±0.0012 °/s (noise …)".
-std::string predicted_summary(const Plan& plan, const AdvisorInputs& in);
-// The same before anything is captured, from the plan's prediction: one line per weak one.
-std::vector<std::string> predicted_warnings(const Plan& plan, const AdvisorInputs& in);
+// Before anything is captured, from one prediction of the plan: its predicted standard errors
+// in one line, the worst of each group ("plan 'default' predicts gains ±4.3e-05, angles
+// ±0.00074 rad, biases ±0.0012 °/s (noise …)"), and one warning per group of weak parameters
+// with the step that would fix it.
+struct PredictedAdvice {
+  std::string summary;
+  std::vector<std::string> warnings;
+};
+PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in);
 
 }  // namespace gyrocal

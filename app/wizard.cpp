@@ -37,9 +37,9 @@ enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
 std::vector<std::string> plan_advice(const Procedure& procedure) {
   const AdvisorInputs in =
       advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
-  std::vector<std::string> lines = {predicted_summary(procedure.plan(), in)};
-  for (std::string& w : predicted_warnings(procedure.plan(), in)) lines.push_back(std::move(w));
-  return lines;
+  PredictedAdvice advice = predicted_advice(procedure.plan(), in);
+  advice.warnings.insert(advice.warnings.begin(), std::move(advice.summary));
+  return advice.warnings;
 }
 
 class Wizard {

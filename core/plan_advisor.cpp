@@ -114,18 +114,34 @@ std::vector<Step> candidate_steps(int placements, double duration_s) {
   return out;
 }
 
-std::optional<StepSuggestion> best_added_step(const Plan& plan, const PredictionInputs& in, int k) {
+namespace {
+
+// Every candidate step (candidate_steps, each as long as the plan's longest step) with the
+// parameters' std were it added: computed once, whichever parameters then ask.
+std::vector<std::pair<Step, ParamVector>> with_each_candidate(const Plan& plan,
+                                                              const PredictionInputs& in) {
   double longest = 0;
   for (const Step& s : plan.steps) longest = std::max(longest, s.duration_s);
-  std::optional<StepSuggestion> best;
   const ParamCovariance base = information_of(plan, in);
-  for (const Step& c : candidate_steps(7, longest)) {
-    const auto with = covariance_of(plan, base + step_information(plan, c, in), in);
-    if (!with) continue;
-    const double after = std::sqrt((*with)(k, k));
-    if (!best || after < best->std_after) best = StepSuggestion{c, after};
-  }
+  std::vector<std::pair<Step, ParamVector>> out;
+  for (const Step& c : candidate_steps(7, longest))
+    if (const auto with = covariance_of(plan, base + step_information(plan, c, in), in))
+      out.emplace_back(c, with->diagonal().cwiseSqrt());
+  return out;
+}
+
+std::optional<StepSuggestion> best_of(const std::vector<std::pair<Step, ParamVector>>& candidates,
+                                      int k) {
+  std::optional<StepSuggestion> best;
+  for (const auto& [step, std] : candidates)
+    if (!best || std[k] < best->std_after) best = StepSuggestion{step, std[k]};
   return best;
+}
+
+}  // namespace
+
+std::optional<StepSuggestion> best_added_step(const Plan& plan, const PredictionInputs& in, int k) {
+  return best_of(with_each_candidate(plan, in), k);
 }
 
 Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in) {
@@ -148,21 +164,21 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
     return Error{ErrorCode::kUnidentified, "plan '" + plan.name + "': the design is singular"};
   p.std = cov->diagonal().cwiseSqrt();
   p.condition_number = condition_of(*cov);
+  std::optional<std::vector<std::pair<Step, ParamVector>>> candidates;  // once a parameter is weak
   for (int k = 0; k < kParamCount; ++k) {
     if (p.std[k] <= parameter_tolerance(plan, k)) continue;
     p.weak.push_back(k);
-    auto best = best_added_step(plan, in, k);
+    if (!candidates) candidates = with_each_candidate(plan, in);
+    auto best = best_of(*candidates, k);
     std::string limit;
     if (best && best->std_after > 0.9 * p.std[k]) {
       best.reset();
       const double s = plan.turntable.rpm_std_pct / 100;
       limit = k < 3 && !in.magnetometer_rate_rel_std && s >= 0.5 * p.std[k]
                   ? strf(
-                        "the turntable's rpm uncertainty (±%g %%, turntable.rpm_std_pct), shared "
-                        "by every "
-                        "step: measure each step's rate (a magnetometer), or lower rpm_std_pct "
-                        "with a calibrated "
-                        "tachometer",
+                        "the turntable's rpm uncertainty (±%g %%, turntable.rpm_std_pct), "
+                        "shared by every step: measure each step's rate (a magnetometer), or "
+                        "lower rpm_std_pct with a calibrated tachometer",
                         plan.turntable.rpm_std_pct)
                   : "no single step lowers it by a tenth: lengthen the steps or repeat them";
     }
