@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "app/cli.hpp"
+#include "io/formats/csv_writer.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/hid/hex_text.hpp"
 #include "io/hid/hid_layout.hpp"
@@ -54,14 +55,6 @@ std::string usage_name(uint32_t u) {
   for (const auto& [id, name] : names)
     if (hid::usage_id(u) == id) return fmt::format("{} (0x20:{:04X})", name, id);
   return fmt::format("0x20:{:04X}", hid::usage_id(u));
-}
-
-// Six decimals with the trailing zeros dropped, as the session's CSV files are written.
-std::string number(double x) {
-  std::string s = fmt::format("{:.6f}", x);
-  while (!s.empty() && s.back() == '0') s.pop_back();
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  return s == "-0" ? "0" : s;
 }
 
 }  // namespace
@@ -138,8 +131,8 @@ int command_hid_decode(const HidDecodeArgs& args) {
   std::cout << fmt::format(
       "# decoded by gyrocal hid decode; t is the report's index / {:g} Hz (--rate)\n",
       args.rate_hz);
-  std::cout << "t,gx,gy,gz" << (channels.accel ? ",ax,ay,az" : "")
-            << (channels.mag ? ",mx,my,mz" : "") << (channels.temp ? ",temp" : "") << "\n";
+  std::cout << sample_csv_header(channels);
+
   std::string line;
   int64_t line_number = 0, reports = 0, samples = 0;
   while (std::getline(in, line)) {
@@ -151,16 +144,8 @@ int command_hid_decode(const HidDecodeArgs& args) {
     auto sample = decoder.decode(*bytes, static_cast<double>(reports++) / args.rate_hz);
     if (!sample) return fail(Error{sample.error().code, where + ": " + sample.error().message});
     if (!*sample) continue;
-    const Sample& s = **sample;
-    std::cout << number(s.t_s);
-    auto put = [](double x) { std::cout << ',' << number(x); };
-    for (int i = 0; i < 3; ++i) put(s.gyro_dps[i]);
-    if (channels.accel)
-      for (int i = 0; i < 3; ++i) put(s.accel_g[i]);
-    if (channels.mag)
-      for (int i = 0; i < 3; ++i) put(s.mag[i]);
-    if (channels.temp) put(s.temp_c);
-    std::cout << '\n';
+    char row[kMaxSampleRowBytes];
+    std::cout.write(row, write_sample_row(row, **sample, channels) - row);
     ++samples;
   }
   std::cout.flush();

@@ -17,6 +17,14 @@ SampleCsvWriter::~SampleCsvWriter() {
   abandon();
 }
 
+std::string sample_csv_header(const Channels& channels) {
+  std::string header = "t,gx,gy,gz";
+  if (channels.accel) header += ",ax,ay,az";
+  if (channels.mag) header += ",mx,my,mz";
+  if (channels.temp) header += ",temp";
+  return header + '\n';
+}
+
 Status SampleCsvWriter::open(const std::string& final_path, const Channels& channels) {
   abandon();
   final_path_ = final_path;
@@ -26,11 +34,7 @@ Status SampleCsvWriter::open(const std::string& final_path, const Channels& chan
   if (fd_ < 0) return io_error("cannot create " + part_path_ + ": " + std::strerror(errno));
   buffer_.assign(1 << 20, '\0');
   used_ = 0;
-  std::string header = "t,gx,gy,gz";
-  if (channels.accel) header += ",ax,ay,az";
-  if (channels.mag) header += ",mx,my,mz";
-  if (channels.temp) header += ",temp";
-  header += '\n';
+  const std::string header = sample_csv_header(channels);
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
   return ok_status();
@@ -59,13 +63,9 @@ void write_pair(char* out, unsigned v) {
 // Fixed point with six decimals, trailing zeros dropped: exact to 5e-7 of the unit. The digits
 // come two per table look-up, the whole part's length found first; the branches are on
 // magnitude only (ones on the sign or the trailing zeros would mispredict on noisy readings).
-void SampleCsvWriter::append_number(double x) {
-  char* out = buffer_.data() + used_;
-  if (!(std::abs(x) < 9e12)) {
-    const auto r = std::to_chars(out, out + 30, x);
-    used_ = static_cast<size_t>(r.ptr - buffer_.data());
-    return;
-  }
+namespace {
+char* write_number(char* out, double x) {
+  if (!(std::abs(x) < 9e12)) return std::to_chars(out, out + 30, x).ptr;
   const double scaled = x * 1e6;
   const auto v = static_cast<long long>(scaled + std::copysign(0.5, scaled));
   *out = '-';
@@ -92,23 +92,29 @@ void SampleCsvWriter::append_number(double x) {
                         pair_bits((frac / 100) % 100) << 24 | pair_bits(frac % 100) << 40;
   std::memcpy(out, &text, 8);
   const uint64_t values = (text - 0x3030303030303000) & 0x00FFFFFFFFFFFF00;  // zero bytes: 0s
-  out += values ? 8 - (__builtin_clzll(values) >> 3) : 0;
-  used_ = static_cast<size_t>(out - buffer_.data());
+  return out + (values ? 8 - (__builtin_clzll(values) >> 3) : 0);
+}
+}  // namespace
+
+char* write_sample_row(char* out, const Sample& s, const Channels& channels) {
+  auto field = [&](double x) {
+    *out++ = ',';
+    out = write_number(out, x);
+  };
+  out = write_number(out, s.t_s);
+  for (int i = 0; i < 3; ++i) field(s.gyro_dps[i]);
+  if (channels.accel)
+    for (int i = 0; i < 3; ++i) field(s.accel_g[i]);
+  if (channels.mag)
+    for (int i = 0; i < 3; ++i) field(s.mag[i]);
+  if (channels.temp) field(s.temp_c);
+  *out++ = '\n';
+  return out;
 }
 
 void SampleCsvWriter::append_row(const Sample& s) {
-  auto field = [&](double x) {
-    buffer_[used_++] = ',';
-    append_number(x);
-  };
-  append_number(s.t_s);
-  for (int i = 0; i < 3; ++i) field(s.gyro_dps[i]);
-  if (channels_.accel)
-    for (int i = 0; i < 3; ++i) field(s.accel_g[i]);
-  if (channels_.mag)
-    for (int i = 0; i < 3; ++i) field(s.mag[i]);
-  if (channels_.temp) field(s.temp_c);
-  buffer_[used_++] = '\n';
+  used_ =
+      static_cast<size_t>(write_sample_row(buffer_.data() + used_, s, channels_) - buffer_.data());
 }
 
 Status SampleCsvWriter::flush() {

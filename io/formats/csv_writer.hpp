@@ -11,6 +11,14 @@
 
 namespace gyrocal {
 
+// The header line (with its end) for these channels: t,gx,gy,gz[,ax,ay,az][,mx,my,mz][,temp].
+std::string sample_csv_header(const Channels& channels);
+// Room a row may take: eleven values of at most 31 characters and their separators.
+inline constexpr size_t kMaxSampleRowBytes = 11 * 32;
+// Writes one row (with its end) at `out`, which must have kMaxSampleRowBytes of room; returns
+// the end of what it wrote.
+char* write_sample_row(char* out, const Sample& s, const Channels& channels);
+
 class SampleCsvWriter {
  public:
   SampleCsvWriter() = default;
@@ -20,7 +28,7 @@ class SampleCsvWriter {
 
   Status open(const std::string& final_path, const Channels& channels);
   Status write(const Sample& s) {
-    if (buffer_.size() - used_ < kMaxRowBytes) {
+    if (buffer_.size() - used_ < kMaxSampleRowBytes) {
       Status flushed = flush();
       if (!flushed) return flushed;
     }
@@ -31,9 +39,7 @@ class SampleCsvWriter {
   void abandon();   // close and remove the .part file
 
  private:
-  static constexpr size_t kMaxRowBytes = 11 * 32;
   void append_row(const Sample& s);
-  void append_number(double x);
   Status flush();
 
   int fd_ = -1;
