@@ -33,8 +33,12 @@ pkg_check_modules(HIDAPI REQUIRED IMPORTED_TARGET hidapi-hidraw)
 pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(tomlplusplus 3 REQUIRED)
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+# FFTW's thread-safe planner (fftw_make_planner_thread_safe) lives in its threads library.
+find_library(FFTW3_THREADS_LIBRARY fftw3_threads REQUIRED)
+find_package(Threads REQUIRED)
 
-# core: the mathematics. Pure: Eigen and NLopt only, no files, terminal, clock or globals.
+# core: the mathematics. Pure: Eigen, NLopt and FFTW only, no files, terminal, clock or globals.
 add_library(gyrocal_core STATIC
   core/allan.cpp
   core/axis.cpp
@@ -43,6 +47,7 @@ add_library(gyrocal_core STATIC
   core/noise_simulation.cpp
   core/noise_terms.cpp
   core/check.cpp
+  core/decimator.cpp
   core/distributions.cpp
   core/fit.cpp
   core/fit_nlopt.cpp
@@ -54,6 +59,7 @@ add_library(gyrocal_core STATIC
   core/plan.cpp
   core/plan_advisor.cpp
   core/pose_check.cpp
+  core/real_fft.cpp
   core/reference_rate.cpp
   core/resolution_check.cpp
   core/rpm_check.cpp
@@ -62,11 +68,9 @@ add_library(gyrocal_core STATIC
   core/step_monitor.cpp
   core/variance_component.cpp
 )
-# The FFT's complex products without the C99 recovery of infinities and NaNs, which finite
-# readings never need (the readers refuse non-finite numbers): a fifth fewer instructions.
-set_source_files_properties(core/spectrum.cpp PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt)
+target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THREADS_LIBRARY}
+                      PkgConfig::FFTW3 Threads::Threads)
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC

@@ -296,7 +296,7 @@ Result<std::string> report_html(const SessionStore& store) {
         asd[a] = signal->spectrum->psd(a);
         for (double& v : asd[a]) v = std::sqrt(std::max(0.0, v));
       }
-      h += figure(spectrum_script(r.id, signal->spectrum->bin_hz(), asd,
+      h += figure(spectrum_script(r.id, signal->spectrum->frequencies_hz(), asd,
                                   r.checks ? r.checks->lines : std::vector<SpectralLine>{}),
                   "step " + r.id + ": spectrum, the lines found marked", problems);
     }

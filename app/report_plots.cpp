@@ -80,16 +80,17 @@ std::string residuals_script(const std::vector<StepPoint>& steps) {
   return s + "\n";
 }
 
-std::string spectrum_script(const std::string& step_id, double bin_hz,
+std::string spectrum_script(const std::string& step_id, const std::vector<double>& hz,
                             const std::array<std::vector<double>, 3>& asd,
                             const std::vector<SpectralLine>& lines) {
   std::vector<std::vector<double>> rows;
-  for (size_t k = 1; k < asd[0].size(); ++k)  // without DC: the mean is the step's reading
-    rows.push_back({static_cast<double>(k) * bin_hz, std::max(asd[0][k], 1e-12),
-                    std::max(asd[1][k], 1e-12), std::max(asd[2][k], 1e-12)});
+  for (size_t k = 1; k < asd[0].size() && k < hz.size(); ++k)  // without DC: the step's mean
+    rows.push_back({hz[k], std::max(asd[0][k], 1e-12), std::max(asd[1][k], 1e-12),
+                    std::max(asd[2][k], 1e-12)});
   std::string s =
       preamble(900, 340, "step " + step_id + ": amplitude spectral density", "Hz", "°/s/√Hz");
-  s += "set logscale y\nset format y '10^{%L}'\n";
+  // Log frequency: the platter's tenths of a hertz and a fast IMU's kilohertz on one plot.
+  s += "set logscale xy\nset format y '10^{%L}'\n";
   for (size_t i = 0; i < lines.size() && i < 8; ++i)
     s += fmt::format(
         "set label {} {} at {:.6g}, graph 0.92 center textcolor rgb '{}' font 'sans,9'\n"

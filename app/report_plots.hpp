@@ -25,8 +25,8 @@ struct StepPoint {
 std::string measured_vs_expected_script(const std::vector<StepPoint>& steps);
 // Residuals per step and axis with their ±1σ error bars.
 std::string residuals_script(const std::vector<StepPoint>& steps);
-// A step's amplitude spectral density per axis, the lines found labelled.
-std::string spectrum_script(const std::string& step_id, double bin_hz,
+// A step's amplitude spectral density per axis at the frequencies `hz`, the lines found labelled.
+std::string spectrum_script(const std::string& step_id, const std::vector<double>& hz,
                             const std::array<std::vector<double>, 3>& asd_dps_per_sqrt_hz,
                             const std::vector<SpectralLine>& lines);
 // A step's rate per axis about its mean, against time.

@@ -46,10 +46,10 @@ struct StepProgress {
   // as the final record (the magnetometer's as soon as it gives one), and that reference.
   std::optional<StepChecks> checks;
   std::optional<ReferenceRate> reference;
-  // With the checks: the amplitude spectral density per axis (°/s/√Hz) from 0 Hz in steps of
-  // spectrum_bin_hz, for a display; empty before the first whole segment.
+  // With the checks: the amplitude spectral density per axis (°/s/√Hz) at the frequencies
+  // spectrum_hz (from 0 Hz, rising), for a display; empty before the first whole segment.
   std::array<std::vector<double>, 3> spectrum_dps_per_sqrt_hz;
-  double spectrum_bin_hz = 0;
+  std::vector<double> spectrum_hz;
 };
 
 class StepCapture {

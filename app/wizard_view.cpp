@@ -185,14 +185,13 @@ std::vector<std::string> render_step(const StepView& v, int width) {
     add_check(out, "oscillation", p.checks->oscillation);
     add_check(out, "resolution", p.checks->resolution);
   }
-  if (p.spectrum_bin_hz > 0) {
-    const double max_hz = std::min(
-        5.0, p.spectrum_bin_hz * static_cast<double>(p.spectrum_dps_per_sqrt_hz[0].size()));
+  if (p.spectrum_hz.size() > 1) {
+    const double max_hz = std::min(5.0, p.spectrum_hz.back());
     out.push_back(fmt::format("spectrum  0 … {:.1f} Hz", max_hz));
     for (int a = 0; a < 3; ++a)
       out.push_back(
           fmt::format("  {}  {}", kAxisNames[a],
-                      spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_bin_hz, max_hz, 50)));
+                      spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_hz, max_hz, 50)));
     if (p.checks)
       for (const SpectralLine& line : p.checks->lines)
         out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
@@ -344,13 +343,14 @@ std::string progress_bar(double fraction, int width) {
          std::string(static_cast<size_t>(width - full), '.');
 }
 
-std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width) {
+std::string spectrum_row(const std::vector<double>& asd, const std::vector<double>& hz,
+                         double max_hz, int width) {
   static const char* const kBlocks[] = {" ", "▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"};
-  if (asd.size() < 2 || !(bin_hz > 0)) return {};
+  if (asd.size() < 2 || asd.size() != hz.size() || !(max_hz > 0)) return {};
   // Each column the largest bin it covers, on a log scale between the median and the peak.
   std::vector<double> cells(static_cast<size_t>(width), 0.0);
   for (size_t k = 1; k < asd.size(); ++k) {
-    const double f = static_cast<double>(k) * bin_hz;
+    const double f = hz[k];
     if (f > max_hz) break;
     const auto c = std::min(static_cast<size_t>(width) - 1,
                             static_cast<size_t>(f / max_hz * static_cast<double>(width)));

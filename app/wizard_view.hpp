@@ -72,7 +72,8 @@ std::vector<std::string> cube_drawing(const Step& step);
 std::string progress_bar(double fraction, int width);
 // The amplitude spectrum of one axis as a row of block characters (one per frequency column,
 // scaled between the row's floor and its peak), up to `max_hz`.
-std::string spectrum_row(const std::vector<double>& asd, double bin_hz, double max_hz, int width);
+std::string spectrum_row(const std::vector<double>& asd, const std::vector<double>& hz,
+                         double max_hz, int width);
 // A log-log chart of the Allan deviation per axis (x, y, z marks; * where they meet), `width`
 // columns of plot and `height` rows, with the decades labelled: the curve to look at, on a
 // terminal. Empty without points.

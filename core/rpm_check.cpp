@@ -23,7 +23,7 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
     window_end_s_ = t0_ + window_s_;
   }
   if (s.t_s >= window_end_s_ && window_n_ > 0) {
-    const double mean = window_sum_ / static_cast<double>(window_n_);
+    const double mean = (window_sum_ / static_cast<double>(window_n_)).norm();
     if (has_previous_ && std::abs(mean) > 0)
       last_change_pct_ = 100 * std::abs(mean - previous_mean_) / std::abs(mean);
     if (has_previous_ &&
@@ -44,12 +44,12 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
     current_start_ = held_.size();
     previous_mean_ = mean;
     has_previous_ = true;
-    window_sum_ = 0;
+    window_sum_.setZero();
     window_n_ = 0;
     while (window_end_s_ <= s.t_s) window_end_s_ += window_s_;
   }
   held_.push_back(s);
-  window_sum_ += s.gyro_dps.norm();
+  window_sum_ += s.gyro_dps;
   ++window_n_;
   if (s.t_s - t0_ > thresholds_.settle_max_s && !settled_) {
     // Give up waiting: count from here; the rpm check warns that it never settled.
@@ -73,17 +73,16 @@ RpmCheck::RpmCheck(const CheckThresholds& thresholds, bool rotating, double expe
       expected_rate_dps_(std::abs(expected_rate_dps)) {}
 
 void RpmCheck::add(const Sample& s) {
-  const double rate = s.gyro_dps.norm();
   if (total_++ == 0) t0_ = t_start_ = s.t_s;
   // Quarter windows: the steadiness check slides a whole window over them in quarter steps, so
   // a short touch is seen at full depth wherever it falls.
   if (s.t_s - t_start_ >= thresholds_.rpm_window_s / 4 && n_ > 0) {
-    windows_.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
-    sum_ = 0;
+    windows_.push_back({t_start_ - t0_, (sum_ / static_cast<double>(n_)).norm()});
+    sum_.setZero();
     n_ = 0;
     t_start_ = s.t_s;
   }
-  sum_ += rate;
+  sum_ += s.gyro_dps;
   ++n_;
 }
 
@@ -154,7 +153,7 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
   const double reference_rpm = reference.rpm();
   CheckResult r;
   std::vector<Window> quarters = windows_;
-  if (n_ > 0) quarters.push_back({t_start_ - t0_, sum_ / static_cast<double>(n_)});
+  if (n_ > 0) quarters.push_back({t_start_ - t0_, (sum_ / static_cast<double>(n_)).norm()});
   std::vector<Window> windows;
   for (size_t i = 0; i + 4 <= quarters.size(); ++i)
     windows.push_back({quarters[i].t_s, (quarters[i].mean + quarters[i + 1].mean +

@@ -1,5 +1,8 @@
 // Is the turntable running, settled and steady? Judged on the magnitude of the measured rate,
-// which is gain-independent as a relative figure.
+// which is gain-independent as a relative figure: the magnitude of each window's mean rate
+// vector (in the sensor's frame the platter's rate is constant), so that the noise, which grows
+// with the sample rate, averages out before the magnitude is taken, and a sample costs three
+// additions.
 //
 // Settling: the rate is averaged over 1 s windows; the platter has settled once two
 // consecutive windows agree within settle_pct. Samples before the first of those two windows
@@ -18,6 +21,7 @@
 // fit would take the speed error for a gain.
 #pragma once
 
+#include <Eigen/Core>
 #include <deque>
 #include <optional>
 #include <vector>
@@ -57,7 +61,7 @@ class Settler {
   double previous_mean_ = 0;
   bool has_previous_ = false;
   std::optional<double> last_change_pct_;
-  double window_sum_ = 0;
+  Eigen::Vector3d window_sum_ = Eigen::Vector3d::Zero();
   int64_t window_n_ = 0;
   double window_end_s_ = 0;
 };
@@ -78,7 +82,8 @@ class RpmCheck {
   bool rotating_;
   double expected_rate_dps_;
   std::vector<Window> windows_;  // one per quarter window: 14400 for an hour
-  double sum_ = 0, t_start_ = 0, t0_ = 0;
+  Eigen::Vector3d sum_ = Eigen::Vector3d::Zero();
+  double t_start_ = 0, t0_ = 0;
   int64_t n_ = 0, total_ = 0;
 };
 

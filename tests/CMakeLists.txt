@@ -20,6 +20,7 @@ set(GYROCAL_UNIT_TESTS
   test_session_store
   test_serial
   test_sim_source
+  test_spectrum
   test_source_spec
   test_step_capture
   test_uncertainty

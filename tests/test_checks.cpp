@@ -77,6 +77,40 @@ TEST(Checks, SettlingDropsThePlacementTransient) {
   EXPECT_EQ(c.rpm.status, CheckStatus::kPass) << c.rpm.reason;
 }
 
+// At 32 kHz a consumer gyro's noise is several °/s per sample: the rate checks judge window
+// means, so neither a still IMU nor a steady platter is mistaken for motion or unsteadiness.
+TEST(Checks, TheRateChecksAreNotFooledByTheNoiseOfAFastIMU) {
+  const double rate_hz = 32000, noise_dps = 0.03 * std::sqrt(rate_hz / 2);  // 0.03 °/s/√Hz
+  Plan plan = kPlan;
+  plan.steps[0].role = StepRole::kStatic;
+  for (const size_t index : {size_t{0}, size_t{1}}) {
+    const Step& step = plan.steps[index];
+    const bool still = step.role == StepRole::kStatic;
+    StepMonitor m(plan, step, rate_hz);
+    CaptureStats stats({rate_hz}, {true, false, false});
+    std::vector<Sample> counted;
+    Random rng(9);
+    for (int i = 0; i < static_cast<int>(step.duration_s * rate_hz); ++i) {
+      Sample s;
+      s.t_s = i / rate_hz;
+      s.gyro_dps = (still ? 0.0 : -200.0) * up_axis(step) +
+                   noise_dps * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal());
+      s.accel_g = up_axis(step);
+      if (m.add(s, counted)) stats.add(s);
+      for (const Sample& c : counted) stats.add(c);
+      counted.clear();
+    }
+    const auto c = m.checks(stats.summary(), {still ? 0.0 : -200, 0.01, RateSource::kNominal});
+    EXPECT_EQ(c.rpm.status, CheckStatus::kPass) << step.id << ": " << c.rpm.reason;
+    if (still) {
+      EXPECT_LT(c.rpm.value, 0.1) << c.rpm.reason;  // the noise of a quarter second's mean
+    } else {
+      EXPECT_LT(c.settled_after_s, 0.5) << c.rpm.reason;
+    }
+    EXPECT_EQ(c.oscillation.status, CheckStatus::kPass) << c.oscillation.reason;
+  }
+}
+
 TEST(Checks, ATouchFailsTheRpmCheckWithItsTime) {
   const Step& step = kPlan.steps[0];
   const auto c = monitor(

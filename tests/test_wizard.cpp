@@ -91,7 +91,7 @@ TEST(WizardView, AsciiTerminalsGetEveryScreenSpelledOut) {
   v.capturing = true;
   v.progress.phase = CapturePhase::kAveraging;
   v.progress.duration_s = 20;
-  v.progress.spectrum_bin_hz = 0.05;
+  for (int k = 0; k < 100; ++k) v.progress.spectrum_hz.push_back(0.05 * k);
   v.progress.spectrum_dps_per_sqrt_hz = {std::vector<double>(100, 0.01),
                                          std::vector<double>(100, 0.02),
                                          std::vector<double>(100, 0.03)};
@@ -159,7 +159,9 @@ TEST(WizardView, TheAllanChartFallsAsWhiteNoiseDoes) {
 TEST(WizardView, TheSpectrumRowShowsTheLine) {
   std::vector<double> asd(100, 0.01);
   asd[15] = 1.0;  // 0.75 Hz at 0.05 Hz per bin
-  const std::string row = spectrum_row(asd, 0.05, 5.0, 50);
+  std::vector<double> hz;
+  for (int k = 0; k < 100; ++k) hz.push_back(0.05 * k);
+  const std::string row = spectrum_row(asd, hz, 5.0, 50);
   size_t columns = 0;
   for (unsigned char c : row) columns += (c & 0xC0) != 0x80;
   EXPECT_EQ(columns, 50u);
