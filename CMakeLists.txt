@@ -34,6 +34,7 @@ pkg_check_modules(NCURSESW REQUIRED IMPORTED_TARGET ncursesw)
 pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(tomlplusplus 3 REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 # FFTW's thread-safe planner (fftw_make_planner_thread_safe) lives in its threads library.
 find_library(FFTW3_THREADS_LIBRARY fftw3_threads REQUIRED)
 find_package(Threads REQUIRED)
@@ -76,6 +77,7 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 add_library(gyrocal_io STATIC
   io/session/atomic_file.cpp
   io/formats/c_header.cpp
+  io/formats/content_hash.cpp
   io/formats/csv_reader.cpp
   io/formats/csv_writer.cpp
   io/formats/fit_json.cpp
@@ -101,7 +103,7 @@ add_library(gyrocal_io STATIC
   io/sources/source_spec.cpp
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
-  tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT)
+  tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT PkgConfig::XXHASH)
 target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
 
 # app: composition (procedure, commands); main.cpp only calls into it.

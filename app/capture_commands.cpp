@@ -114,6 +114,7 @@ int command_capture(const CaptureArgs& args) {
   auto opened = Procedure::open(args.procedure);
   if (!opened) return fail(opened.error());
   Procedure& procedure = *opened;
+  for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
   auto index = step_index(procedure.plan(), args.step);
   if (!index) return fail(index.error());
   const Step& step = procedure.plan().steps[*index];

@@ -168,6 +168,7 @@ int command_run(const RunArgs& args) {
     return args.json ? fail_json(opened.error(), nullptr, exit_code_for(opened.error()))
                      : fail(opened.error());
   Procedure& procedure = *opened;
+  for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
   auto failed_run = [&](const Error& e, int exit_code) {
     if (args.json) return fail_json(e, &procedure.session().data(), exit_code);
     fail(e);

@@ -1,6 +1,11 @@
 #include "app/procedure.hpp"
 
+#include <fmt/format.h>
+#include <sys/stat.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <vector>
@@ -38,6 +43,26 @@ nlohmann::json device_json(const Source& source) {
   return {{"rate_hz", source.nominal_rate_hz()},
           {"full_scale_dps", source.full_scale_dps()},
           {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
+}
+
+// A step kept as a hard link shares its file with the outside: one whose file has changed
+// since (its hash differs) is pending again, to be captured anew. Returns what was reset.
+Result<std::vector<std::string>> recapture_changed_links(SessionStore& store) {
+  std::vector<std::string> notes;
+  for (StepRecord& r : store.data().steps) {
+    if (r.raw_kept != KeptAs::kHardLink) continue;
+    if (const auto problem = raw_file_problem(store, r)) {
+      notes.push_back(*problem + "; the step is captured again");
+      r = StepRecord(r.id);
+    }
+  }
+  if (!notes.empty()) {
+    store.data().fit = nullptr;
+    store.data().updated_at = utc_now_iso8601();
+    Status saved = store.save();
+    if (!saved) return saved.error();
+  }
+  return notes;
 }
 
 // Reads one step of a recorded source through the live checks into a record, writing nothing.
@@ -95,7 +120,10 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
     for (size_t i = 0; i < plan.steps.size(); ++i) {
       auto record = measure_recorded_step(plan, i, **source, rpm, progress);
       if (!record) return record.error();
-      measured.emplace_back(Measured{std::move(*record), (*source)->recorded_file().value_or("")});
+      const std::optional<RecordedFile> file = (*source)->recorded_file();
+      if (!file)
+        return io_error("step " + plan.steps[i].id + ": the recording was not read through");
+      measured.emplace_back(Measured{std::move(*record), *file});
     }
   }
 
@@ -109,10 +137,16 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
     auto created = SessionStore::create(options.session_dir, std::move(data));
     if (!created) return created.error();
     store.emplace(std::move(*created));
-  } else {
-    remove_partial_files(options.session_dir);
   }
-  return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured));
+  std::vector<std::string> notes;
+  if (resuming) {
+    remove_partial_files(options.session_dir);
+    auto checked_raw = recapture_changed_links(*store);
+    if (!checked_raw) return checked_raw.error();
+    notes = std::move(*checked_raw);
+  }
+  return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured),
+                   std::move(notes));
 }
 
 Status Procedure::reopen_source() {
@@ -174,11 +208,37 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
     record->status = StepStatus::kDone;
   }
-  Status raw = source_->traits().recorded
-                   ? copy_file_atomic(source_->recorded_file().value_or(""), raw_path_of(index))
-                   : capture.commit_raw();
-  if (!raw) return raw.error();
+  if (source_->traits().recorded) {
+    const std::optional<RecordedFile> file = source_->recorded_file();
+    if (!file) return io_error("step " + record->id + ": the recording was not read through");
+    Status kept = keep_recorded(index, *file, *record);
+    if (!kept) return kept.error();
+  } else {
+    auto hash = capture.commit_raw();
+    if (!hash) return hash.error();
+    record->raw_xxh3 = *hash;
+  }
   return store(index, std::move(*record));
+}
+
+Status Procedure::keep_recorded(size_t index, const RecordedFile& file, StepRecord& record) {
+  // Measured from the file as it was then: a logger still appending to it, or an edit since,
+  // would leave the session a file that is not what its record says.
+  struct stat now {};
+  if (::stat(file.path.c_str(), &now) != 0)
+    return io_error(fmt::format("{}: cannot read it again: {}", file.path, std::strerror(errno)));
+  const int64_t modified_ns =
+      static_cast<int64_t>(now.st_mtim.tv_sec) * 1'000'000'000 + now.st_mtim.tv_nsec;
+  if (static_cast<uint64_t>(now.st_size) != file.bytes || modified_ns != file.modified_ns)
+    return bad_input(fmt::format(
+        "{} changed while gyrocal read it ({} bytes read, {} now): let whatever writes it finish, "
+        "then run again",
+        file.path, file.bytes, now.st_size));
+  auto kept = keep_file_atomic(file.path, raw_path_of(index));
+  if (!kept) return kept.error();
+  record.raw_xxh3 = file.xxh3;
+  record.raw_kept = *kept;
+  return ok_status();
 }
 
 Status Procedure::set_operator_rpm(double rpm) {
@@ -208,9 +268,9 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
   std::optional<Measured> measured;
   if (index < measured_.size()) measured.swap(measured_[index]);
   if (measured) {
-    // Measured when the session was opened: the file is only copied now.
-    Status copied = copy_file_atomic(measured->recorded_file, raw_path_of(index));
-    if (!copied) return copied.error();
+    // Measured when the session was opened: the file is only kept now.
+    Status kept = keep_recorded(index, measured->file, measured->record);
+    if (!kept) return kept.error();
     return store(index, std::move(measured->record));
   }
   auto capture = begin_capture(index);

@@ -66,24 +66,32 @@ class Procedure {
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
   Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
+  // What resuming found and did that the operator should know: a step whose raw file (a hard
+  // link to a replayed log) has changed since it was captured is pending again.
+  const std::vector<std::string>& notes() const { return notes_; }
 
  private:
   // A step measured but not yet stored, and the recorded file that holds its samples.
   struct Measured {
     StepRecord record;
-    std::string recorded_file;
+    RecordedFile file;
   };
   Result<StepRecord> store(size_t index, StepRecord record);
+  // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
+  // where it can), once it is known to still be what was measured; notes how in `record`.
+  Status keep_recorded(size_t index, const RecordedFile& file, StepRecord& record);
   // Where step `index`'s raw samples live in the session.
   std::string raw_path_of(size_t index) const;
 
   Procedure(SessionStore session, std::unique_ptr<Source> source, bool resumed,
-            std::optional<double> rpm, std::vector<std::optional<Measured>> measured)
+            std::optional<double> rpm, std::vector<std::optional<Measured>> measured,
+            std::vector<std::string> notes)
       : session_(std::move(session)),
         source_(std::move(source)),
         resumed_(resumed),
         operator_rpm_(rpm),
-        measured_(std::move(measured)) {}
+        measured_(std::move(measured)),
+        notes_(std::move(notes)) {}
 
   SessionStore session_;
   std::unique_ptr<Source> source_;
@@ -91,6 +99,7 @@ class Procedure {
   std::optional<double> operator_rpm_;
   std::vector<std::optional<Measured>> measured_;  // by step index; empty unless recorded
   std::set<size_t> redo_;                          // steps to capture again although done
+  std::vector<std::string> notes_;
 };
 
 // Fits a session's done steps and stores the fit in it (what `gyrocal fit` does).

@@ -83,7 +83,8 @@ struct StepSignal {
   std::vector<double> t;
   std::array<std::vector<double>, 3> rate;
 };
-Result<StepSignal> read_step_signal(const std::string& path, const CaptureSummary& capture) {
+Result<StepSignal> read_step_signal(const std::string& path, const StepRecord& record) {
+  const CaptureSummary& capture = record.capture;
   auto reader = CsvSampleReader::open(path);
   if (!reader) return reader.error();
   StepSignal out;
@@ -109,6 +110,11 @@ Result<StepSignal> read_step_signal(const std::string& path, const CaptureSummar
       in_block = 0;
     }
   }
+  // Plots of other samples than the step's would mislead: a file changed since, not plotted.
+  if (record.raw_xxh3 && reader->content_hash() != *record.raw_xxh3)
+    return bad_input(raw_file_changed(record, reader->content_hash()) +
+                     "; its spectrum and trace are not drawn: capture it again (run --redo " +
+                     record.id + ")");
   return out;
 }
 
@@ -128,7 +134,7 @@ std::string status_cell(const json& check) {
 
 }  // namespace
 
-Result<std::string> report_html(const SessionStore& store) {
+Result<ReportDocument> report_html(const SessionStore& store) {
   const SessionData& d = store.data();
   auto exported = fit_from_json(d.fit);
   if (!exported) return Error{exported.error().code, "report: " + exported.error().message};
@@ -284,7 +290,7 @@ Result<std::string> report_html(const SessionStore& store) {
   h += "<h2>Each step's signal</h2>\n";
   for (const StepRecord& r : d.steps) {
     if (r.status == StepStatus::kPending || r.raw_file.empty()) continue;
-    auto signal = read_step_signal(store.path_of(r.raw_file), r.capture);
+    auto signal = read_step_signal(store.path_of(r.raw_file), r);
     if (!signal) {
       problems.push_back(signal.error().message);
       h += "<p class=\"fail\">" + escape(signal.error().message) + "</p>\n";
@@ -350,18 +356,20 @@ Result<std::string> report_html(const SessionStore& store) {
     h += "</ul>\n";
   }
   h += "</body></html>\n";
-  return h;
+  return ReportDocument{std::move(h), std::move(problems)};
 }
 
 int command_report(const std::string& session_dir, const std::string& output) {
   auto session = SessionStore::open(session_dir);
   if (!session) return fail(session.error());
-  auto html = report_html(*session);
-  if (!html) return fail(html.error());
-  Status written = write_file_atomic(output, *html);
+  auto report = report_html(*session);
+  if (!report) return fail(report.error());
+  Status written = write_file_atomic(output, report->html);
   if (!written) return fail(written.error());
+  for (const std::string& problem : report->problems)
+    std::cerr << "gyrocal: report: " << problem << "\n";
   std::cerr << "wrote " << output << "\n";
-  return html->find("Problems making this report") == std::string::npos ? kExitOk : kExitFailure;
+  return report->problems.empty() ? kExitOk : kExitFailure;
 }
 
 }  // namespace gyrocal

@@ -5,14 +5,21 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/result.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {
 
+struct ReportDocument {
+  std::string html;
+  // What could not be drawn and why (also listed at the document's end).
+  std::vector<std::string> problems;
+};
+
 // The document for a fitted session. Every number in it is the session's stored fit's.
-Result<std::string> report_html(const SessionStore& session);
+Result<ReportDocument> report_html(const SessionStore& session);
 
 int command_report(const std::string& session_dir, const std::string& output);
 

@@ -206,11 +206,13 @@ Result<StepRecord> StepCapture::result() const {
   return *state_->record;
 }
 
-Status StepCapture::commit_raw() {
-  if (!state_->writer) return ok_status();
+Result<std::optional<uint64_t>> StepCapture::commit_raw() {
+  if (!state_->writer) return std::optional<uint64_t>();
   Status committed = state_->writer->commit();
+  const uint64_t hash = state_->writer->content_hash();
   state_->writer.reset();
-  return committed;
+  if (!committed) return committed.error();
+  return std::optional<uint64_t>(hash);
 }
 
 void StepCapture::abort() {

@@ -76,8 +76,9 @@ class StepCapture {
   // The finished step's record (capture, reference, checks, status); not stored anywhere yet.
   // The raw file, status time and session are Procedure::commit's.
   Result<StepRecord> result() const;
-  // Renames the raw samples into place (nothing without a raw path).
-  Status commit_raw();
+  // Renames the raw samples into place and gives their file's content hash (nothing without a
+  // raw path).
+  Result<std::optional<uint64_t>> commit_raw();
   // Removes the raw samples written so far: the capture leaves nothing behind.
   void abort();
 

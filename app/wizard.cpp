@@ -32,14 +32,16 @@ std::vector<std::string> split_lines(const std::string& text) {
 
 enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
 
-// What the start screen says of the plan: its predicted standard errors, then what it cannot
-// reach and the step that would.
+// What the start screen says: what resuming found (a changed step to capture again), the
+// plan's predicted standard errors, then what it cannot reach and the step that would.
 std::vector<std::string> plan_advice(const Procedure& procedure) {
   const AdvisorInputs in =
       advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
   PredictedAdvice advice = predicted_advice(procedure.plan(), in);
-  advice.warnings.insert(advice.warnings.begin(), std::move(advice.summary));
-  return advice.warnings;
+  std::vector<std::string> lines = procedure.notes();
+  lines.push_back(std::move(advice.summary));
+  lines.insert(lines.end(), advice.warnings.begin(), advice.warnings.end());
+  return lines;
 }
 
 class Wizard {

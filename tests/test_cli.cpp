@@ -14,6 +14,7 @@
 
 #include "cli_support.hpp"
 #include "core/model.hpp"
+#include "io/formats/content_hash.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_config.hpp"
 #include "test_support.hpp"
@@ -216,6 +217,59 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
   EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// A replay keeps each log as a hard link (the same file, nothing written twice) with the hash
+// of what it read, which equals the hash the simulator's session wrote; a log changed in place
+// since is found on resume and that step alone is captured again; the report says so too.
+TEST(Cli, AReplayKeepsItsLogsAsHardLinksAndCapturesAChangedOneAgain) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=5 --session " + dir / "a").exit_code, 0);
+  const std::string replay = "run --source replay:" + dir / "a/steps" + " --session " + dir / "b";
+  const auto first = gyrocal(replay);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const json a = json::parse(testing::read_text(dir / "a/session.json"));
+  const json b = json::parse(testing::read_text(dir / "b/session.json"));
+  for (size_t i = 0; i < a["steps"].size(); ++i) {
+    const std::string file = a["steps"][i]["raw_file"];
+    EXPECT_EQ(a["steps"][i]["raw_kept"], "written");
+    EXPECT_EQ(b["steps"][i]["raw_kept"], "hard_link");
+    EXPECT_EQ(a["steps"][i]["raw_xxh3"], b["steps"][i]["raw_xxh3"]) << file;
+    EXPECT_EQ(a["steps"][i]["raw_xxh3"], hash_hex(*hash_file(dir / "a/" + file))) << file;
+    struct stat sa {
+    }, sb{};
+    ASSERT_EQ(::stat((dir / "a/" + file).c_str(), &sa), 0);
+    ASSERT_EQ(::stat((dir / "b/" + file).c_str(), &sb), 0);
+    EXPECT_EQ(sa.st_ino, sb.st_ino) << file;
+  }
+
+  // The log rewritten in place, one row fewer: the session's link sees it.
+  const std::string log = dir / "a/steps/y-x-30.csv";
+  std::string text = testing::read_text(log);
+  text.resize(text.rfind('\n', text.size() - 2) + 1);
+  testing::write_text(log, text);
+  const auto resumed = gyrocal("run --session " + dir / "b" + " --json");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("step y-x-30: steps/y-x-30.csv no longer holds the samples"),
+            std::string::npos)
+      << resumed.err;
+  EXPECT_NE(resumed.err.find("hard link to the replayed file"), std::string::npos);
+  EXPECT_NE(resumed.err.find("captured again"), std::string::npos);
+  const json again = json::parse(testing::read_text(dir / "b/session.json"));
+  for (size_t i = 0; i < again["steps"].size(); ++i) {
+    const bool changed = again["steps"][i]["id"] == "y-x-30";
+    EXPECT_EQ(again["steps"][i]["capture"]["n"].get<int>(),
+              b["steps"][i]["capture"]["n"].get<int>() - (changed ? 1 : 0));
+  }
+  EXPECT_NE(again["fit"], nullptr);
+
+  // Changed once more: the report does not plot what the step was not measured from.
+  testing::write_text(log, text.substr(0, text.rfind('\n', text.size() - 2) + 1));
+  const auto report = gyrocal("report --session " + dir / "b" + " -o " + dir / "r.html");
+  EXPECT_EQ(report.exit_code, 1);
+  EXPECT_NE(report.err.find("no longer holds the samples"), std::string::npos) << report.err;
+  EXPECT_NE(testing::read_text(dir / "r.html").find("no longer holds the samples"),
+            std::string::npos);
 }
 
 // A replayed log whose logger stopped mid-line: the cut line is left out, the run goes on,

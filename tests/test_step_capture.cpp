@@ -124,5 +124,29 @@ TEST(StepCapture, ARedoKeepsTheOldCaptureUntilCommittedAndAnAbortLeavesNothing) 
   EXPECT_TRUE(procedure->steps_to_capture().empty());
 }
 
+// A replayed log that grows between being measured and being kept (a logger still writing
+// it) is refused by name: the session would otherwise keep other samples than it measured.
+TEST(StepCapture, AReplayedLogThatChangesBeforeItIsKeptIsRefused) {
+  testing::TempDir dir;
+  {
+    auto sim = Procedure::open({dir / "a", std::nullopt, "sim", std::nullopt});
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    for (size_t i = 0; i < sim->plan().steps.size(); ++i) ASSERT_TRUE(sim->capture(i).ok());
+  }
+  auto replay =
+      Procedure::open({dir / "b", std::nullopt, "replay:" + dir / "a/steps", std::nullopt});
+  ASSERT_TRUE(replay.ok()) << replay.error().message;
+  ASSERT_TRUE(replay->capture(0).ok());
+  EXPECT_EQ(replay->session().data().steps[0].raw_kept, KeptAs::kHardLink);
+  const std::string log = dir / "a/steps/" + replay->plan().steps[1].id + ".csv";
+  testing::write_text(log, testing::read_text(log) + "99,1,2,3,0,0,1,0,0,0,25\n");
+  auto kept = replay->capture(1);
+  ASSERT_FALSE(kept.ok());
+  EXPECT_NE(kept.error().message.find(log + " changed while gyrocal read it"), std::string::npos)
+      << kept.error().message;
+  EXPECT_EQ(replay->session().data().steps[1].status, StepStatus::kPending);
+  EXPECT_FALSE(std::filesystem::exists(dir / "b/steps/" + replay->plan().steps[1].id + ".csv"));
+}
+
 }  // namespace
 }  // namespace gyrocal

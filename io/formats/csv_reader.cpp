@@ -1,5 +1,7 @@
 #include "io/formats/csv_reader.hpp"
 
+#include <sys/stat.h>
+
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -37,6 +39,9 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   r.options_ = options;
   r.file_.reset(std::fopen(path.c_str(), "rb"));
   if (!r.file_) return bad_input(path + ": cannot open: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(::fileno(r.file_.get()), &st) == 0)
+    r.modified_ns_ = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
   r.buffer_.resize(kBufferSize + kRowPadding);
   Status header = r.parse_header();
   if (!header) return header.error();
@@ -71,6 +76,7 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     if (end_ == capacity) buffer_.resize(2 * capacity + kRowPadding);
     const size_t got =
         std::fread(buffer_.data() + end_, 1, buffer_.size() - kRowPadding - end_, file_.get());
+    hash_.update(buffer_.data() + end_, got);
     end_ += got;
     bytes_read_ += got;
     if (got == 0) eof_ = true;

@@ -13,6 +13,7 @@
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
+#include "io/formats/content_hash.hpp"
 #include "io/formats/plain_row.hpp"
 
 namespace gyrocal {
@@ -36,6 +37,11 @@ class CsvSampleReader {
   int64_t rows() const { return rows_; }
   // Bytes of the file consumed so far (lines handed out), for progress and size estimates.
   uint64_t bytes_consumed() const { return bytes_read_ - (end_ - begin_); }
+  // Bytes read from the file, their hash (content_hash.hpp) and the file's modification time
+  // when it was opened (ns since the epoch): once read() has returned 0, the whole file's.
+  uint64_t bytes_read() const { return bytes_read_; }
+  uint64_t content_hash() const { return hash_.digest(); }
+  int64_t modified_ns() const { return modified_ns_; }
   // What the reader let pass that the user should know: a last line cut short (the file ends
   // without a newline and the line does not parse, as when a logger stops mid-line) is left
   // out, not refused.
@@ -65,6 +71,8 @@ class CsvSampleReader {
   bool line_unterminated_ = false;  // the line last handed out ended the file without '\n'
   std::vector<std::string> notes_;
   uint64_t bytes_read_ = 0;
+  ContentHash hash_;
+  int64_t modified_ns_ = 0;
   int64_t line_ = 0, rows_ = 0;
   std::vector<int> field_column_;  // for each field of a row: which Column, or −1
   std::vector<std::string> header_;

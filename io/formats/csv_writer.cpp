@@ -34,6 +34,7 @@ Status SampleCsvWriter::open(const std::string& final_path, const Channels& chan
   if (fd_ < 0) return io_error("cannot create " + part_path_ + ": " + std::strerror(errno));
   buffer_.assign(1 << 20, '\0');
   used_ = 0;
+  hash_ = ContentHash();
   const std::string header = sample_csv_header(channels);
   std::memcpy(buffer_.data(), header.data(), header.size());
   used_ = header.size();
@@ -118,6 +119,7 @@ void SampleCsvWriter::append_row(const Sample& s) {
 }
 
 Status SampleCsvWriter::flush() {
+  hash_.update(buffer_.data(), used_);
   Status written = write_all(fd_, buffer_.data(), used_, part_path_);
   used_ = 0;
   return written;

@@ -8,6 +8,7 @@
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
+#include "io/formats/content_hash.hpp"
 
 namespace gyrocal {
 
@@ -37,6 +38,8 @@ class SampleCsvWriter {
   }
   Status commit();  // flush, fsync, rename into place
   void abandon();   // close and remove the .part file
+  // The hash of the file's bytes (content_hash.hpp), complete once committed.
+  uint64_t content_hash() const { return hash_.digest(); }
 
  private:
   void append_row(const Sample& s);
@@ -47,6 +50,7 @@ class SampleCsvWriter {
   Channels channels_;
   std::string buffer_;
   size_t used_ = 0;
+  ContentHash hash_;
 };
 
 }  // namespace gyrocal

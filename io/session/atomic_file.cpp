@@ -1,6 +1,9 @@
 #include "io/session/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <linux/fs.h>
+#include <sys/ioctl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -59,7 +62,7 @@ Status commit_file(const std::string& part_path, const std::string& final_path) 
 
 namespace {
 // The rest of `in` appended to `out`: in the kernel when it can (no trip through user space;
-// a reflink on filesystems that share blocks), else, from wherever the kernel stopped
+// a server-side copy on NFS), else, from wherever the kernel stopped
 // (EXDEV, ENOSYS, EINVAL...), through a buffer.
 Status copy_rest(int in, int out, const std::string& source, const std::string& part) {
   for (;;) {
@@ -80,23 +83,63 @@ Status copy_rest(int in, int out, const std::string& source, const std::string& 
 }
 }  // namespace
 
-Status copy_file_atomic(const std::string& source, const std::string& dest) {
+const char* to_string(KeptAs kept) {
+  switch (kept) {
+    case KeptAs::kHardLink:
+      return "hard_link";
+    case KeptAs::kReflink:
+      return "reflink";
+    case KeptAs::kCopy:
+      return "copy";
+  }
+  return "copy";
+}
+
+Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& dest) {
   const int in = ::open(source.c_str(), O_RDONLY | O_CLOEXEC);
   if (in < 0) return io_error(os_error("cannot open", source));
+  // Whatever holds the source's data now, on disk before the session names it.
+  if (::fsync(in) != 0 && errno != EINVAL && errno != EROFS) {
+    ::close(in);
+    return io_error(os_error("cannot flush", source));
+  }
+  struct stat from {
+  }, to{};
+  if (::fstat(in, &from) == 0 && ::stat(dest.c_str(), &to) == 0 && from.st_dev == to.st_dev &&
+      from.st_ino == to.st_ino) {
+    ::close(in);  // already the same file (a session replayed into itself)
+    return KeptAs::kHardLink;
+  }
   const std::string part = dest + ".part";
+  ::unlink(part.c_str());  // a leftover of an interrupted keep
+  if (::link(source.c_str(), part.c_str()) == 0) {
+    ::close(in);
+    Status committed = commit_file(part, dest);
+    if (!committed) return committed.error();
+    return KeptAs::kHardLink;
+  }
+  // EXDEV (another file system), EPERM (one that refuses links), EMLINK...: write a file.
   const int out = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (out < 0) {
     ::close(in);
     return io_error(os_error("cannot create", part));
   }
-  Status copied = copy_rest(in, out, source, part);
+  KeptAs kept = KeptAs::kReflink;
+  Status copied = ok_status();
+  if (::ioctl(out, FICLONE, in) != 0) {
+    kept = KeptAs::kCopy;
+    copied = copy_rest(in, out, source, part);
+  }
   ::close(in);
   if (!copied) {
     ::close(out);
-    return copied;
+    ::unlink(part.c_str());
+    return copied.error();
   }
   if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
-  return commit_file(part, dest);
+  Status committed = commit_file(part, dest);
+  if (!committed) return committed.error();
+  return kept;
 }
 
 Status make_directories(const std::string& path) {

@@ -12,8 +12,15 @@ namespace gyrocal {
 Status write_file_atomic(const std::string& path, const std::string& content);
 // Renames a finished .part file into place durably (fsync of file and directory).
 Status commit_file(const std::string& part_path, const std::string& final_path);
-// Copies a file durably: to DEST.part, fsync, rename.
-Status copy_file_atomic(const std::string& source, const std::string& dest);
+// How keep_file_atomic brought a file in.
+enum class KeptAs { kHardLink, kReflink, kCopy };
+const char* to_string(KeptAs kept);  // "hard_link", "reflink", "copy"
+// Makes `dest` durably hold what `source` holds, writing as little as the file system lets:
+// a hard link (no data written) where both are on one file system, else a reflink (shared
+// blocks: btrfs, XFS), else a copy in the kernel (copy_file_range), each made as DEST.part and
+// renamed into place. The source is fsynced first, so `dest` never names data a crash could
+// still take. A hard link shares the file with the outside: the caller keeps its hash.
+Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& dest);
 // Writes all `size` bytes to an open descriptor, retrying interrupted writes; `path` names it
 // in the error.
 Status write_all(int fd, const char* data, size_t size, const std::string& path);

@@ -1,7 +1,11 @@
 #include "io/session/session_store.hpp"
 
+#include <fmt/format.h>
+
+#include <charconv>
 #include <filesystem>
 
+#include "io/formats/content_hash.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/session/atomic_file.hpp"
@@ -83,6 +87,8 @@ json to_json_step(const StepRecord& s) {
   if (!s.magnetometer_note.empty()) j["magnetometer_note"] = s.magnetometer_note;
   if (!s.source_notes.empty()) j["source_notes"] = s.source_notes;
   j["raw_file"] = s.raw_file;
+  if (s.raw_xxh3) j["raw_xxh3"] = hash_hex(*s.raw_xxh3);
+  j["raw_kept"] = s.raw_kept ? to_string(*s.raw_kept) : "written";
   j["captured_at"] = s.captured_at;
   if (s.checks) j["checks"] = to_json(*s.checks);
   return j;
@@ -145,6 +151,18 @@ StepRecord step_from(const json& j) {
   s.magnetometer_note = j.value("magnetometer_note", "");
   s.source_notes = j.value("source_notes", std::vector<std::string>{});
   s.raw_file = j.value("raw_file", "");
+  if (j.contains("raw_xxh3")) {
+    const std::string hex = j.at("raw_xxh3").get<std::string>();
+    uint64_t hash = 0;
+    const auto [end, ec] = std::from_chars(hex.data(), hex.data() + hex.size(), hash, 16);
+    if (ec != std::errc() || end != hex.data() + hex.size() || hex.size() != 16)
+      throw json::other_error::create(
+          501, "step " + s.id + ": raw_xxh3 '" + hex + "' is not sixteen hex digits", &j);
+    s.raw_xxh3 = hash;
+  }
+  const std::string kept = j.value("raw_kept", "written");
+  for (const KeptAs k : {KeptAs::kHardLink, KeptAs::kReflink, KeptAs::kCopy})
+    if (kept == to_string(k)) s.raw_kept = k;
   s.captured_at = j.value("captured_at", "");
   if (j.contains("checks")) s.checks = checks_from(j["checks"]);
   return s;
@@ -278,6 +296,24 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     return bad_input(path + ": damaged session file: " + e.what());
   }
   return store;
+}
+
+std::string raw_file_changed(const StepRecord& r, uint64_t hash_now) {
+  return fmt::format(
+      "step {}: {} no longer holds the samples the step was measured from (its hash is {}, not "
+      "{}){}",
+      r.id, r.raw_file, hash_hex(hash_now), hash_hex(r.raw_xxh3.value_or(0)),
+      r.raw_kept == KeptAs::kHardLink
+          ? ": it is a hard link to the replayed file, which has been changed since"
+          : "");
+}
+
+std::optional<std::string> raw_file_problem(const SessionStore& store, const StepRecord& r) {
+  if (r.status == StepStatus::kPending || r.raw_file.empty() || !r.raw_xxh3) return std::nullopt;
+  auto hash = hash_file(store.path_of(r.raw_file));
+  if (!hash) return "step " + r.id + ": " + hash.error().message;
+  if (*hash == *r.raw_xxh3) return std::nullopt;
+  return raw_file_changed(r, *hash);
 }
 
 }  // namespace gyrocal

@@ -15,6 +15,7 @@
 #include "core/reference_rate.hpp"
 #include "core/result.hpp"
 #include "core/step_monitor.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 
@@ -34,6 +35,8 @@ struct StepRecord {
   std::string magnetometer_note;          // why no magnetometer rate, when there is none
   std::vector<std::string> source_notes;  // what the source noticed in the data (Source)
   std::string raw_file;                   // relative to the session directory
+  std::optional<uint64_t> raw_xxh3;       // its content hash (none in older sessions)
+  std::optional<KeptAs> raw_kept;         // how a recorded file was kept; none: written
   std::string captured_at;
   std::optional<StepChecks> checks;
 };
@@ -69,6 +72,12 @@ class SessionStore {
   std::string dir_;
   SessionData data_;
 };
+
+// Why a captured step's raw file no longer holds the bytes it was measured from (its hash
+// differs, or it cannot be read), or nothing; sessions without hashes are taken as they are.
+std::optional<std::string> raw_file_problem(const SessionStore& store, const StepRecord& record);
+// What a step's raw file whose hash is now `hash_now` and not the record's has become.
+std::string raw_file_changed(const StepRecord& record, uint64_t hash_now);
 
 nlohmann::json to_json(const CaptureSummary& c);
 nlohmann::json to_json(const ReferenceRate& r);

@@ -75,6 +75,7 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
   auto reader = CsvSampleReader::open(step_path(step), read_options());
   if (!reader) return reader.error();
   reader_.emplace(std::move(*reader));
+  read_through_ = false;
   return ok_status();
 }
 
@@ -84,7 +85,16 @@ Result<ReadResult> ReplaySource::read(std::span<Sample> out, std::chrono::millis
   if (!n) return n.error();
   if (*n == 0 && reader_->rows() < 2)
     return bad_input(reader_->path() + ": fewer than two data rows after the header");
+  if (*n == 0) read_through_ = true;
   return ReadResult{.samples = *n, .step_ended = *n == 0};
+}
+
+std::optional<RecordedFile> ReplaySource::recorded_file() const {
+  if (!reader_ || !read_through_) return std::nullopt;
+  return RecordedFile{.path = reader_->path(),
+                      .bytes = reader_->bytes_read(),
+                      .xxh3 = reader_->content_hash(),
+                      .modified_ns = reader_->modified_ns()};
 }
 
 }  // namespace gyrocal

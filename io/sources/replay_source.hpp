@@ -22,9 +22,7 @@ class ReplaySource final : public Source {
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
   SourceTraits traits() const override { return {.recorded = true}; }
-  std::optional<std::string> recorded_file() const override {
-    return reader_ ? std::optional<std::string>(reader_->path()) : std::nullopt;
-  }
+  std::optional<RecordedFile> recorded_file() const override;
   std::vector<std::string> step_notes() const override {
     return reader_ ? reader_->notes() : std::vector<std::string>{};
   }
@@ -36,6 +34,7 @@ class ReplaySource final : public Source {
   std::string spec_, dir_;
   double rate_hz_ = 0, full_scale_dps_ = 2000;
   std::optional<CsvSampleReader> reader_;
+  bool read_through_ = false;  // the step's file read to its end
 };
 
 }  // namespace gyrocal

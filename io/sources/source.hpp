@@ -36,6 +36,16 @@ struct ReadResult {
   bool step_ended = false;
 };
 
+// A file that already holds the current step's samples in the session's raw format (a
+// replay's input), as the source read it through: the session keeps the file itself (a hard
+// link where it can) instead of writing the samples anew, and checks it is still what was read.
+struct RecordedFile {
+  std::string path;
+  uint64_t bytes = 0;       // read from it
+  uint64_t xxh3 = 0;        // the hash of those bytes (content_hash.hpp)
+  int64_t modified_ns = 0;  // its modification time when the source opened it
+};
+
 class Source {
  public:
   virtual ~Source() = default;
@@ -60,9 +70,8 @@ class Source {
   virtual double full_scale_dps() const { return 2000; }
   // What kind of thing the source is, as the procedure needs to know (SourceTraits).
   virtual SourceTraits traits() const = 0;
-  // A file that already holds the current step's samples in the session's raw format (a
-  // replay's input): the session keeps a byte-for-byte copy instead of writing them anew.
-  virtual std::optional<std::string> recorded_file() const { return std::nullopt; }
+  // The current step's RecordedFile, once its samples have all been read.
+  virtual std::optional<RecordedFile> recorded_file() const { return std::nullopt; }
   // What the source noticed in the current step's data that the operator should know, once
   // the step is read (a replay: a last line cut short and left out).
   virtual std::vector<std::string> step_notes() const { return {}; }
