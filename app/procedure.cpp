@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <mutex>
+#include <thread>
 #include <vector>
 
 #include "core/capture_stats.hpp"
@@ -75,6 +79,58 @@ Result<StepRecord> measure_recorded_step(const Plan& plan, size_t index, Source&
 }
 }  // namespace
 
+Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recorded(
+    const Plan& plan, Source& source, std::optional<double> rpm, const ProgressFn& progress) {
+  // Reading a recorded step has no side effects, so the steps are shared out between as many
+  // workers as the machine has cores, each reading through its own opening of the source; the
+  // steps are taken in plan order, so every step before a failing one is measured and the
+  // error reported is the first in plan order, as if they were read one by one.
+  const size_t steps = plan.steps.size();
+  const size_t workers =
+      std::clamp<size_t>(std::thread::hardware_concurrency(), 1, std::max<size_t>(steps, 1));
+  std::vector<std::unique_ptr<Source>> openings;  // the workers' after the first's
+  for (size_t w = 1; w < workers; ++w) {
+    auto opened = open_source(source.spec());
+    if (!opened) return opened.error();
+    openings.push_back(std::move(*opened));
+  }
+  std::vector<std::optional<Result<Measured>>> results(steps);
+  std::atomic<size_t> next_step{0};
+  std::atomic<bool> failed{false};
+  std::mutex progress_lock;
+  ProgressFn report;
+  if (progress)
+    report = [&](const StepProgress& p) {
+      const std::lock_guard<std::mutex> lock(progress_lock);
+      progress(p);
+    };
+  auto work = [&](Source& from) {
+    for (size_t i = next_step++; i < steps && !failed; i = next_step++) {
+      auto record = measure_recorded_step(plan, i, from, rpm, report);
+      const std::optional<RecordedFile> file = from.recorded_file();
+      if (record && !file)
+        record = io_error("step " + plan.steps[i].id + ": the recording was not read through");
+      if (!record) {
+        failed = true;
+        results[i] = record.error();
+      } else {
+        results[i] = Measured{std::move(*record), *file};
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (const auto& opening : openings) threads.emplace_back(work, std::ref(*opening));
+  work(source);
+  for (std::thread& t : threads) t.join();
+  std::vector<std::optional<Measured>> measured;
+  for (auto& result : results) {
+    if (!result) break;  // after a failure: never taken
+    if (!*result) return result->error();
+    measured.emplace_back(std::move(**result));
+  }
+  return measured;
+}
+
 Result<Procedure> Procedure::open(const ProcedureOptions& options, const ProgressFn& progress) {
   const bool resuming = SessionStore::exists(options.session_dir);
   std::optional<SessionStore> store;
@@ -117,14 +173,9 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   // in any of its files stops the run with nothing written, and each file is read only once.
   std::vector<std::optional<Measured>> measured;
   if ((*source)->traits().recorded) {
-    for (size_t i = 0; i < plan.steps.size(); ++i) {
-      auto record = measure_recorded_step(plan, i, **source, rpm, progress);
-      if (!record) return record.error();
-      const std::optional<RecordedFile> file = (*source)->recorded_file();
-      if (!file)
-        return io_error("step " + plan.steps[i].id + ": the recording was not read through");
-      measured.emplace_back(Measured{std::move(*record), *file});
-    }
+    auto all = measure_recorded(plan, **source, rpm, progress);
+    if (!all) return all.error();
+    measured = std::move(*all);
   }
 
   if (!resuming) {

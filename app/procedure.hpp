@@ -76,6 +76,11 @@ class Procedure {
     StepRecord record;
     RecordedFile file;
   };
+  // Every step of a recorded source read through the live checks, in plan order.
+  static Result<std::vector<std::optional<Measured>>> measure_recorded(const Plan& plan,
+                                                                       Source& source,
+                                                                       std::optional<double> rpm,
+                                                                       const ProgressFn& progress);
   Result<StepRecord> store(size_t index, StepRecord record);
   // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
   // where it can), once it is known to still be what was measured; notes how in `record`.

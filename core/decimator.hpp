@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <vector>
 
@@ -20,7 +21,7 @@ namespace gyrocal {
 
 class Decimator {
  public:
-  static constexpr int kOrder = 4;  // N
+  static constexpr size_t kOrder = 4;  // N
 
   explicit Decimator(int factor);
   int factor() const { return factor_; }
@@ -31,15 +32,11 @@ class Decimator {
   double response(double f_over_rate) const;
 
  private:
-  struct Tap {
-    int ahead;  // which pending output, counted from the one the current block completes
-    double weight;
-  };
   int factor_;
-  std::vector<std::vector<Tap>> taps_;    // by phase n mod D
-  std::vector<Eigen::Vector3d> pending_;  // kOrder + 1 outputs in the making, a ring
+  std::vector<double> weights_;                  // [phase n mod D][output ahead 0 … N−1]
+  std::array<Eigen::Vector3d, kOrder> pending_;  // the outputs in the making, a ring
   int phase_ = 0;
-  size_t next_ = 0;      // ring index of the output the current block completes
+  size_t next_ = 0;      // ring slot of the output the next phase-0 input completes
   int64_t emitted_ = 0;  // outputs completed so far, given or not
   int64_t first_whole_ = 0;
 };

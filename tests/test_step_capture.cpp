@@ -148,5 +148,31 @@ TEST(StepCapture, AReplayedLogThatChangesBeforeItIsKeptIsRefused) {
   EXPECT_FALSE(std::filesystem::exists(dir / "b/steps/" + replay->plan().steps[1].id + ".csv"));
 }
 
+// The recorded steps are measured on several threads, but the error is the first in plan
+// order, as if they were read one by one, and nothing is written.
+TEST(StepCapture, AReplayWithTwoBadLogsNamesTheFirstInPlanOrder) {
+  testing::TempDir dir;
+  {
+    auto sim = Procedure::open({dir / "a", std::nullopt, "sim", std::nullopt});
+    ASSERT_TRUE(sim.ok()) << sim.error().message;
+    for (size_t i = 0; i < sim->plan().steps.size(); ++i) ASSERT_TRUE(sim->capture(i).ok());
+  }
+  const Plan plan = default_plan();
+  for (const size_t bad : {size_t{6}, size_t{2}}) {
+    const std::string log = dir / "a/steps/" + plan.steps[bad].id + ".csv";
+    std::string text = testing::read_text(log);
+    text.replace(text.find('\n', text.size() / 2) + 1, 1, "x");
+    testing::write_text(log, text);
+  }
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    auto replay =
+        Procedure::open({dir / "b", std::nullopt, "replay:" + dir / "a/steps", std::nullopt});
+    ASSERT_FALSE(replay.ok());
+    EXPECT_NE(replay.error().message.find(plan.steps[2].id + ".csv:"), std::string::npos)
+        << replay.error().message;
+    EXPECT_FALSE(std::filesystem::exists(dir / "b"));
+  }
+}
+
 }  // namespace
 }  // namespace gyrocal
