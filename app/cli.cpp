@@ -278,10 +278,11 @@ struct NoiseArgs {
   bool json = false;
   std::string kalibr;
   std::string plot;  // an SVG of the Allan deviation
+  bool no_terms = false;
 };
 
 int command_noise(const NoiseArgs& args) {
-  auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus);
+  auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus, !args.no_terms);
   if (!analysed) return fail(analysed.error());
   const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
@@ -404,8 +405,14 @@ int run_commands(int argc, char** argv) {
                    "octave, decade, all, or a list of taus in seconds: 0.1,1,10")
       ->capture_default_str();
   noise_cmd->add_flag("--json", noise.json, "print JSON (docs/noise.md)");
-  noise_cmd->add_option("--kalibr", noise.kalibr, "also write a Kalibr imu.yaml here");
+  auto* kalibr =
+      noise_cmd->add_option("--kalibr", noise.kalibr, "also write a Kalibr imu.yaml here");
   noise_cmd->add_option("--plot", noise.plot, "also draw the Allan deviation into this SVG file");
+  noise_cmd
+      ->add_flag("--no-terms", noise.no_terms,
+                 "the Allan deviation alone: no noise terms fitted (their bootstrap takes most of "
+                 "the time)")
+      ->excludes(kalibr);
 
   std::string report_session, report_output = "report.html";
   auto* report_cmd = app.add_subcommand(

@@ -39,7 +39,7 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 }
 
 Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
-                                       const std::string& taus) {
+                                       const std::string& taus, bool fit_terms) {
   auto log = load_rate_log(file, rate_hz);
   if (!log) return log.error();
   const int64_t n = log->n;
@@ -51,7 +51,7 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
   report.n = n;
   report.duration_s = log->duration_s;
   report.gaps = log->gaps;
-  if (log->duration_s < 3 * 3600)
+  if (fit_terms && log->duration_s < 3 * 3600)
     report.warnings.push_back(
         fmt::format("the record is {:.2g} h long: noise-model fits usually want 3 h or more (bias "
                     "instability and rate random "
@@ -67,6 +67,7 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
     axes[a] = std::async(std::launch::async, [&, a] {
       NoiseFitOptions options;
       options.seed = static_cast<uint64_t>(a) + 1;
+      options.fit_terms = fit_terms;
       return analyse_axis_noise(log->sums[a], log->rate_hz, *sizes, options);
     });
   for (int a = 0; a < 3; ++a) report.axes[a] = axes[a].get();

@@ -16,9 +16,10 @@ namespace gyrocal {
 // --taus: octave, decade, all, or a comma-separated list of taus in seconds.
 Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, double rate_hz);
 
-// Reads the record, computes every axis's Allan curve and noise terms (the axes in parallel).
+// Reads the record, computes every axis's Allan curve and, with `fit_terms`, its noise terms
+// (the axes in parallel).
 Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
-                                       const std::string& taus);
+                                       const std::string& taus, bool fit_terms = true);
 
 // A session's static step captured long enough (a minute or more) to tell its noise.
 struct StaticStepNoise {

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Times `gyrocal noise` (CSV parsing included) against a plain numpy implementation of the same
-overlapping Allan deviation (cumulative-sum form) on data already in memory, in one run, and
-prints the ratio. Usage: bench/noise_vs_numpy.py [GYROCAL_BINARY] [SECONDS] [RATE_HZ]
+"""Times `gyrocal noise --no-terms` (CSV parsing included) against a plain numpy implementation of
+the same overlapping Allan deviation (cumulative-sum form) on data already in memory, in one run,
+and prints the ratio; then the whole `gyrocal noise`, whose noise-term fit and bootstrap numpy's
+script has no counterpart for. Usage: bench/noise_vs_numpy.py [GYROCAL_BINARY] [SECONDS] [RATE_HZ]
 (defaults: build/gyrocal, 3600 s, 1000 Hz: 10.8 M values)."""
 import os
 import subprocess
@@ -42,15 +43,12 @@ def main():
         return np.cumsum(rng.normal(0, 1e-4 / np.sqrt(rate_hz), (n, 3)), axis=0) + rng.normal(0, 0.1, (n, 3))
 
     ms = octave_m(n)
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "still.csv")
-        y = record()
-        np.savetxt(path, np.column_stack([np.arange(n) / rate_hz, y]), delimiter=",", header="t,gx,gy,gz",
-                   comments="", fmt="%.6f")
-        del y
+
+    def run_gyrocal(path, extra):
+        """Wall seconds, peak memory (MB) and JSON output of `gyrocal noise PATH --json EXTRA`."""
         start = time.perf_counter()
         with tempfile.TemporaryFile("w+") as sink:
-            child = subprocess.Popen([binary, "noise", path, "--json"], stdout=sink)
+            child = subprocess.Popen([binary, "noise", path, "--json"] + extra, stdout=sink)
             # The child's own high-water mark (VmHWM starts afresh at exec), read until it exits.
             peak_kb = 0
             while child.poll() is None:
@@ -62,12 +60,22 @@ def main():
                 except OSError:
                     pass
                 time.sleep(0.002)
-            gyrocal_s = time.perf_counter() - start
+            seconds = time.perf_counter() - start
             if child.returncode != 0:
                 sys.exit(f"gyrocal noise failed with exit code {child.returncode}")
             sink.seek(0)
-            out = sink.read()
-        peak_mb = peak_kb / 1024.0
+            return seconds, peak_kb / 1024.0, sink.read()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "still.csv")
+        y = record()
+        np.savetxt(path, np.column_stack([np.arange(n) / rate_hz, y]), delimiter=",", header="t,gx,gy,gz",
+                   comments="", fmt="%.6f")
+        del y
+        # The same work as numpy's: the Allan deviation alone. Then the whole analysis, with the
+        # noise terms and their bootstrap intervals, which numpy's script does not do.
+        curve_s, curve_mb, out = run_gyrocal(path, ["--no-terms"])
+        whole_s, whole_mb, _ = run_gyrocal(path, [])
 
     y = record()
     start = time.perf_counter()
@@ -79,9 +87,10 @@ def main():
     theirs = np.array(json.loads(out)["axes"]["z"]["adev_dps"])
     agree = np.max(np.abs(theirs - ours_numpy) / ours_numpy)
     print(f"{n * 3 / 1e6:.1f} M values, octave taus ({len(ms)})")
-    print(f"numpy overlapping ADEV, data in memory: {numpy_s:.3f} s")
-    print(f"gyrocal noise, CSV parsing included:    {gyrocal_s:.3f} s (peak memory {peak_mb:.0f} MB)")
-    print(f"ratio numpy / gyrocal: {numpy_s / gyrocal_s:.2f}  (results agree to {agree:.1e} relative)")
+    print(f"numpy overlapping ADEV, data in memory:            {numpy_s:.3f} s")
+    print(f"gyrocal noise --no-terms, CSV parsing included:    {curve_s:.3f} s (peak memory {curve_mb:.0f} MB)")
+    print(f"ratio numpy / gyrocal: {numpy_s / curve_s:.2f}  (results agree to {agree:.1e} relative)")
+    print(f"gyrocal noise with the noise terms' fit and bootstrap: {whole_s:.3f} s (peak memory {whole_mb:.0f} MB)")
 
 
 if __name__ == "__main__":

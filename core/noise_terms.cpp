@@ -396,6 +396,10 @@ AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
                              const std::vector<int64_t>& sizes, const NoiseFitOptions& options) {
   AxisNoise out;
   out.curve = overlapping_allan_deviation_of_sums(sums, rate_hz, sizes);
+  if (!options.fit_terms) {
+    out.terms_note = "not fitted (asked for the Allan deviation alone)";
+    return out;
+  }
   // A first selection with the curve's own slopes, then every point's edf from the model's
   // slope, then the terms again with those.
   auto first = select_and_fit(out.curve);

@@ -71,6 +71,8 @@ struct NoiseFitOptions {
   // Bootstrap records longer than this are simulated at a lower rate (a power of two
   // fewer samples, the shortest taus left out); N's spread is then scaled back by √d.
   int64_t max_bootstrap_samples = int64_t{1} << 19;
+  // false: the Allan curve alone (its intervals from its own slopes), no terms fitted.
+  bool fit_terms = true;
 };
 
 // One term's Allan variance at τ for its amplitude (IEEE 952: 3Q²/τ², N²/τ, (2 ln 2/π)B²,

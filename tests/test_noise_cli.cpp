@@ -85,6 +85,26 @@ TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
   EXPECT_NE(text.out.find("noise density"), std::string::npos);
 }
 
+// --no-terms: the same Allan curve, no terms (and so no Kalibr file, which is made of them).
+TEST(NoiseCli, TheAllanDeviationAloneIsTheSameCurveWithoutTerms) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", true);
+  const auto whole = gyrocal("noise " + dir / "still.csv" + " --json");
+  const auto curve = gyrocal("noise " + dir / "still.csv" + " --json --no-terms");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  ASSERT_EQ(curve.exit_code, 0) << curve.err;
+  const json w = json::parse(whole.out), c = json::parse(curve.out);
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_EQ(c["axes"][axis]["adev_dps"], w["axes"][axis]["adev_dps"]) << axis;
+    EXPECT_TRUE(c["terms"][axis].is_null()) << axis;
+    EXPECT_FALSE(w["terms"][axis].is_null()) << axis;
+  }
+  const auto refused =
+      gyrocal("noise " + dir / "still.csv" + " --no-terms --kalibr " + dir / "k.yaml");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--kalibr excludes --no-terms"), std::string::npos) << refused.err;
+}
+
 TEST(NoiseCli, AOneHertzLogInSecondsIsValidAndMillisecondsAreNamed) {
   testing::TempDir dir;
   std::string seconds = "t,gx,gy,gz\n", millis = seconds;
