@@ -92,8 +92,7 @@ constexpr double kCrossoverOfLowRate = 0.2;
 }  // namespace
 
 WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s)
-    : rate_hz_(rate_hz),
-      low_(rate_hz / decimation_for(rate_hz),
+    : low_(rate_hz / decimation_for(rate_hz),
            segment_length(std::max(64.0, expected_duration_s * rate_hz / decimation_for(rate_hz)),
                           10.0 * rate_hz / decimation_for(rate_hz))) {
   const int factor = decimation_for(rate_hz);

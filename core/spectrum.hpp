@@ -88,7 +88,6 @@ class WelchSpectrum {
   // The low band's PSD with the decimator's droop divided out, bins 0 … low_top_.
   double low_psd(int axis, size_t k) const;
 
-  double rate_hz_;
   std::optional<Decimator> decimator_;  // none at 512 Hz and below
   WelchBand low_;
   std::optional<WelchBand> high_;
