@@ -82,6 +82,9 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
     if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
         r.capture.duration_s < 60)
       continue;
+    // Noise figures of other samples than the step's would mislead (a hard-linked log changed).
+    if (const auto problem = raw_file_problem(session, r))
+      return bad_input(*problem + "; capture it again (run --redo " + r.id + ")");
     auto noise = analyse_noise_file(session.path_of(r.raw_file), std::nullopt, "octave");
     if (!noise) return noise.error();
     out.push_back({r.id, std::move(*noise)});

@@ -586,6 +586,20 @@ TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   ASSERT_EQ(h.exit_code, 0) << h.err;
   EXPECT_NE(h.out.find("Noise (Allan deviation of the static step)"), std::string::npos) << h.out;
   EXPECT_NE(h.out.find("noise density"), std::string::npos);
+  // Replayed, the still step's log is a hard link: changed in place afterwards, its noise is
+  // not exported as the step's.
+  ASSERT_EQ(gyrocal("run --source replay:" + dir / "s/steps" + " --plan " + dir / "p.toml" +
+                    " --session " + dir / "r")
+                .exit_code,
+            0);
+  std::string still = testing::read_text(dir / "s/steps/still.csv");
+  still.resize(still.rfind('\n', still.size() - 2) + 1);
+  testing::write_text(dir / "s/steps/still.csv", still);
+  const auto changed = gyrocal("export --session " + dir / "r" + " --format header");
+  EXPECT_NE(changed.exit_code, 0);
+  EXPECT_NE(changed.err.find("steps/still.csv no longer holds the samples"), std::string::npos)
+      << changed.err;
+  EXPECT_NE(changed.err.find("--redo still"), std::string::npos) << changed.err;
   // Without a duration, a static step is the seed's hour.
   auto parsed = parse_plan(
       "[[step]]\nid = \"s\"\nprincipal = \"z\"\nsecondary = \"y\"\nrole = \"static\"\n", "p");
