@@ -104,7 +104,7 @@ WelchSpectrum::WelchSpectrum(double rate_hz, double expected_duration_s)
     crossover_hz_ = kCrossoverOfLowRate * low_rate_hz;
     low_top_ = static_cast<size_t>(std::floor(crossover_hz_ / low_.bin_hz()));
     // Bins of at most a third of the crossover, so that the lowest line the high band shows is
-    // resolved: 512 samples up to 17 kHz, 1024 above.
+    // resolved: 512 samples up to 17 kHz, 1024 up to 35 kHz.
     size_t length = 512;
     while (static_cast<double>(length) < 3 * rate_hz / crossover_hz_) length *= 2;
     length = std::min(length, segment_length(std::max(64.0, expected_duration_s * rate_hz),

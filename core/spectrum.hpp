@@ -7,9 +7,10 @@
 // D = ⌈f_s / 512 Hz⌉ (decimator.hpp: a fourth-order CIC, its passband droop divided out), so
 // that the segments hold the same few thousand samples at 500 Hz or 32 kHz. Above 512 Hz the
 // low band stops at a crossover of a fifth of its rate (CIC aliases at least 48 dB down) and
-// the high band, the raw stream in segments of 512 or 1024 samples (bins of at most a third of
-// the crossover), covers the rest up to f_s/2: a vibration at kilohertz is seen at its own
-// frequency. At 512 Hz and below, the low band alone covers everything.
+// the high band, the raw stream in segments of 512 samples up to 17 kHz, 1024 up to 35 kHz
+// (bins of at most a third of the crossover), covers the rest up to f_s/2: a vibration at
+// kilohertz is seen at its own frequency. At 512 Hz and below, the low band alone covers
+// everything.
 //
 // Each band: 50 % overlap, each segment detrended (least-squares line) and Hann-windowed (past
 // 16 segments they no longer overlap, past 32 one segment-length in four is analysed: long
