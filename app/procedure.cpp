@@ -49,16 +49,26 @@ nlohmann::json device_json(const Source& source) {
           {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
 }
 
-// A step kept as a hard link shares its file with the outside: one whose file has changed
-// since (its hash differs) is pending again, to be captured anew. Returns what was reset.
-Result<std::vector<std::string>> recapture_changed_links(SessionStore& store) {
+// A step kept as a hard link shares its file with the outside: the steps whose file has
+// changed since (its hash differs), by index, with what changed. They are captured again.
+std::vector<std::pair<size_t, std::string>> changed_links(const SessionStore& store) {
+  std::vector<std::pair<size_t, std::string>> out;
+  const std::vector<StepRecord>& steps = store.data().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].raw_kept == KeptAs::kHardLink)
+      if (auto problem = raw_file_problem(store, steps[i]))
+        out.emplace_back(i, std::move(*problem));
+  return out;
+}
+
+// Sets the changed steps back to pending (the fit with them) and says so.
+Result<std::vector<std::string>> reset_changed(
+    SessionStore& store, const std::vector<std::pair<size_t, std::string>>& changed) {
   std::vector<std::string> notes;
-  for (StepRecord& r : store.data().steps) {
-    if (r.raw_kept != KeptAs::kHardLink) continue;
-    if (const auto problem = raw_file_problem(store, r)) {
-      notes.push_back(*problem + "; the step is captured again");
-      r = StepRecord(r.id);
-    }
+  for (const auto& [index, problem] : changed) {
+    StepRecord& r = store.data().steps[index];
+    r = StepRecord(r.id);
+    notes.push_back(problem + "; the step is captured again");
   }
   if (!notes.empty()) {
     store.data().fit = nullptr;
@@ -80,14 +90,18 @@ Result<StepRecord> measure_recorded_step(const Plan& plan, size_t index, Source&
 }  // namespace
 
 Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recorded(
-    const Plan& plan, Source& source, std::optional<double> rpm, const ProgressFn& progress) {
+    const Plan& plan, Source& source, std::optional<double> rpm, const ProgressFn& progress,
+    const std::vector<bool>& wanted) {
   // Reading a recorded step has no side effects, so the steps are shared out between as many
   // workers as the machine has cores, each reading through its own opening of the source; the
   // steps are taken in plan order, so every step before a failing one is measured and the
   // error reported is the first in plan order, as if they were read one by one.
   const size_t steps = plan.steps.size();
+  std::vector<size_t> order;  // the wanted steps, in plan order
+  for (size_t i = 0; i < steps; ++i)
+    if (wanted[i]) order.push_back(i);
   const size_t workers =
-      std::clamp<size_t>(std::thread::hardware_concurrency(), 1, std::max<size_t>(steps, 1));
+      std::clamp<size_t>(std::thread::hardware_concurrency(), 1, std::max<size_t>(order.size(), 1));
   std::vector<std::unique_ptr<Source>> openings;  // the workers' after the first's
   for (size_t w = 1; w < workers; ++w) {
     auto opened = open_source(source.spec());
@@ -95,7 +109,7 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
     openings.push_back(std::move(*opened));
   }
   std::vector<std::optional<Result<Measured>>> results(steps);
-  std::atomic<size_t> next_step{0};
+  std::atomic<size_t> next{0};  // into `order`
   std::atomic<bool> failed{false};
   std::mutex progress_lock;
   ProgressFn report;
@@ -105,7 +119,8 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
       progress(p);
     };
   auto work = [&](Source& from) {
-    for (size_t i = next_step++; i < steps && !failed; i = next_step++) {
+    for (size_t k = next++; k < order.size() && !failed; k = next++) {
+      const size_t i = order[k];
       auto record = measure_recorded_step(plan, i, from, rpm, report);
       const std::optional<RecordedFile> file = from.recorded_file();
       if (record && !file)
@@ -122,11 +137,11 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
   for (const auto& opening : openings) threads.emplace_back(work, std::ref(*opening));
   work(source);
   for (std::thread& t : threads) t.join();
-  std::vector<std::optional<Measured>> measured;
-  for (auto& result : results) {
-    if (!result) break;  // after a failure: never taken
-    if (!*result) return result->error();
-    measured.emplace_back(std::move(**result));
+  std::vector<std::optional<Measured>> measured(steps);
+  for (const size_t i : order) {
+    if (!results[i]) break;  // after a failure: never taken
+    if (!*results[i]) return results[i]->error();
+    measured[i] = std::move(*results[i]).value();
   }
   return measured;
 }
@@ -169,11 +184,21 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   if (rpm && !(*rpm > 0 && *rpm < 1000)) return bad_input("--rpm must be between 0 and 1000");
   if (resuming && !rpm) rpm = store->data().operator_rpm;
 
-  // A recorded source's steps are all measured now, before the session is touched: bad input
-  // in any of its files stops the run with nothing written, and each file is read only once.
+  // What a run will capture: every step, or on resume those not done and the hard-linked ones
+  // whose log has changed since. A recorded source's are measured now, before the session is
+  // touched: bad input in any of those files stops the run with nothing written, and each file
+  // is read only once.
+  std::vector<std::pair<size_t, std::string>> changed;
+  std::vector<bool> wanted(plan.steps.size(), true);
+  if (resuming) {
+    changed = changed_links(*store);
+    for (size_t i = 0; i < wanted.size(); ++i)
+      wanted[i] = store->data().steps[i].status != StepStatus::kDone;
+    for (const auto& c : changed) wanted[c.first] = true;
+  }
   std::vector<std::optional<Measured>> measured;
   if ((*source)->traits().recorded) {
-    auto all = measure_recorded(plan, **source, rpm, progress);
+    auto all = measure_recorded(plan, **source, rpm, progress, wanted);
     if (!all) return all.error();
     measured = std::move(*all);
   }
@@ -192,9 +217,9 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   std::vector<std::string> notes;
   if (resuming) {
     remove_partial_files(options.session_dir);
-    auto checked_raw = recapture_changed_links(*store);
-    if (!checked_raw) return checked_raw.error();
-    notes = std::move(*checked_raw);
+    auto reset = reset_changed(*store, changed);
+    if (!reset) return reset.error();
+    notes = std::move(*reset);
   }
   return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured),
                    std::move(notes));

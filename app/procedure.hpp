@@ -31,8 +31,10 @@ class Procedure {
  public:
   // Creates the session or resumes it. A resumed session keeps its plan and source; asking
   // for different ones is an error (the steps already captured would not match). A recorded
-  // source (a replay) has every step measured here, before anything is written, with
-  // `progress` reporting on it; capture() then only stores the step.
+  // source (a replay) has every step a run will capture measured here (on resume: those not
+  // done, and hard-linked ones whose log changed), before anything is written, with `progress`
+  // reporting on it; capture() then only stores the step (a step asked for with redo() is
+  // read when captured).
   static Result<Procedure> open(const ProcedureOptions& options, const ProgressFn& progress = {});
 
   const Plan& plan() const { return session_.data().plan; }
@@ -76,11 +78,10 @@ class Procedure {
     StepRecord record;
     RecordedFile file;
   };
-  // Every step of a recorded source read through the live checks, in plan order.
-  static Result<std::vector<std::optional<Measured>>> measure_recorded(const Plan& plan,
-                                                                       Source& source,
-                                                                       std::optional<double> rpm,
-                                                                       const ProgressFn& progress);
+  // The `wanted` steps of a recorded source read through the live checks, by step index.
+  static Result<std::vector<std::optional<Measured>>> measure_recorded(
+      const Plan& plan, Source& source, std::optional<double> rpm, const ProgressFn& progress,
+      const std::vector<bool>& wanted);
   Result<StepRecord> store(size_t index, StepRecord record);
   // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
   // where it can), once it is known to still be what was measured; notes how in `record`.

@@ -396,6 +396,28 @@ TEST(Cli, BadReplayInputLeavesAResumedSessionUntouched) {
   EXPECT_EQ(testing::read_text(session + "/session.json"), before);
 }
 
+// A resumed replay reads only what it captures: a done step's log replaced by another file
+// since (the session's link still holds the samples it was measured from) is not read again.
+TEST(Cli, AResumedReplayReadsOnlyTheStepsItCaptures) {
+  TempDir dir;
+  ASSERT_EQ(
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  const std::string replay = dir / "replay";
+  std::filesystem::copy(dir / "a/steps", replay);
+  const std::string session = dir / "b";
+  ASSERT_EQ(gyrocal("run --source replay:" + replay + " --session " + session).exit_code, 0);
+  const json before = json::parse(testing::read_text(session + "/session.json"));
+  std::string text = testing::read_text(replay + "/z-y-45.csv");
+  text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
+  testing::write_text(replay + "/new.csv", text);
+  std::filesystem::rename(replay + "/new.csv", replay + "/z-y-45.csv");  // a new file
+  const auto r = gyrocal("run --session " + session + " --redo x-z-0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json after = json::parse(testing::read_text(session + "/session.json"));
+  EXPECT_EQ(after["steps"][8], before["steps"][8]);                        // z-y-45, untouched
+  EXPECT_EQ(after["steps"][0]["capture"], before["steps"][0]["capture"]);  // x-z-0, read again
+}
+
 TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
   TempDir dir;
   ASSERT_EQ(gyrocal("run --source sim,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
