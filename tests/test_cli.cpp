@@ -377,17 +377,24 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
 }
 
+// A simulated session's logs copied to DIR/replay and replayed into the session DIR/b, and
+// the text of replay/z-y-45.csv with a bad row in its middle.
+std::string replayed_session_and_a_bad_log(const TempDir& dir) {
+  EXPECT_EQ(
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  std::filesystem::copy(dir / "a/steps", dir / "replay");
+  EXPECT_EQ(gyrocal("run --source replay:" + dir / "replay" + " --session " + dir / "b").exit_code,
+            0);
+  std::string text = testing::read_text(dir / "replay/z-y-45.csv");
+  text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
+  return text;
+}
+
 TEST(Cli, BadReplayInputLeavesAResumedSessionUntouched) {
   TempDir dir;
-  ASSERT_EQ(
-      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
-  const std::string replay = dir / "replay";
-  std::filesystem::copy(dir / "a/steps", replay);
-  const std::string session = dir / "b";
-  ASSERT_EQ(gyrocal("run --source replay:" + replay + " --session " + session).exit_code, 0);
+  const std::string text = replayed_session_and_a_bad_log(dir);
+  const std::string replay = dir / "replay", session = dir / "b";
   const std::string before = testing::read_text(session + "/session.json");
-  std::string text = testing::read_text(replay + "/z-y-45.csv");
-  text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
   testing::write_text(replay + "/z-y-45.csv", text);
   const auto r = gyrocal("run --session " + session + " --redo x-z-0");
   EXPECT_EQ(r.exit_code, 2);
@@ -400,15 +407,9 @@ TEST(Cli, BadReplayInputLeavesAResumedSessionUntouched) {
 // since (the session's link still holds the samples it was measured from) is not read again.
 TEST(Cli, AResumedReplayReadsOnlyTheStepsItCaptures) {
   TempDir dir;
-  ASSERT_EQ(
-      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
-  const std::string replay = dir / "replay";
-  std::filesystem::copy(dir / "a/steps", replay);
-  const std::string session = dir / "b";
-  ASSERT_EQ(gyrocal("run --source replay:" + replay + " --session " + session).exit_code, 0);
+  const std::string text = replayed_session_and_a_bad_log(dir);
+  const std::string replay = dir / "replay", session = dir / "b";
   const json before = json::parse(testing::read_text(session + "/session.json"));
-  std::string text = testing::read_text(replay + "/z-y-45.csv");
-  text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
   testing::write_text(replay + "/new.csv", text);
   std::filesystem::rename(replay + "/new.csv", replay + "/z-y-45.csv");  // a new file
   const auto r = gyrocal("run --session " + session + " --redo x-z-0 --json");
