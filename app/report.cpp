@@ -297,11 +297,8 @@ Result<ReportDocument> report_html(const SessionStore& store) {
       continue;
     }
     if (signal->spectrum && signal->spectrum->segments() > 0) {
-      std::array<std::vector<double>, 3> asd;
-      for (int a = 0; a < 3; ++a) {
-        asd[a] = signal->spectrum->psd(a);
-        for (double& v : asd[a]) v = std::sqrt(std::max(0.0, v));
-      }
+      const std::array<std::vector<double>, 3> asd = {
+          signal->spectrum->asd(0), signal->spectrum->asd(1), signal->spectrum->asd(2)};
       h += figure(spectrum_script(r.id, signal->spectrum->frequencies_hz(), asd,
                                   r.checks ? r.checks->lines : std::vector<SpectralLine>{}),
                   "step " + r.id + ": spectrum, the lines found marked", problems);

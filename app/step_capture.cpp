@@ -159,10 +159,7 @@ StepProgress StepCapture::progress(bool with_checks) const {
       p.checks = s.monitor.checks(*p.capture, *p.reference);
       if (const WelchSpectrum* w = s.monitor.spectrum(); w && w->segments() > 0) {
         p.spectrum_hz = w->frequencies_hz();
-        for (int a = 0; a < 3; ++a) {
-          p.spectrum_dps_per_sqrt_hz[a] = w->psd(a);
-          for (double& v : p.spectrum_dps_per_sqrt_hz[a]) v = std::sqrt(std::max(0.0, v));
-        }
+        for (int a = 0; a < 3; ++a) p.spectrum_dps_per_sqrt_hz[a] = w->asd(a);
       }
     }
   }

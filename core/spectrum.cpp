@@ -147,6 +147,12 @@ std::vector<double> WelchSpectrum::psd(int axis) const {
   return out;
 }
 
+std::vector<double> WelchSpectrum::asd(int axis) const {
+  std::vector<double> out = psd(axis);
+  for (double& v : out) v = std::sqrt(std::max(0.0, v));
+  return out;
+}
+
 namespace {
 // The lines of one band and axis whose peaks lie in bins [from, to] of `p`, against the median
 // of those bins; `p` reaches at least two bins beyond `to` where it can.

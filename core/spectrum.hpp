@@ -82,6 +82,8 @@ class WelchSpectrum {
   // then the high band's above it; psd(axis) in (°/s)²/Hz at those frequencies.
   const std::vector<double>& frequencies_hz() const { return frequencies_hz_; }
   std::vector<double> psd(int axis) const;
+  // The amplitude spectral density at the same frequencies, √psd in °/s/√Hz: what plots show.
+  std::vector<double> asd(int axis) const;
   // Lines above the floor; `rotation_hz` names the platter's (0 when still).
   std::vector<SpectralLine> lines(double rotation_hz) const;
 

@@ -160,6 +160,7 @@ TEST_P(EveryRate, WhiteNoiseReadsItsLevelInBothBands) {
   for (int axis = 0; axis < 3; ++axis) {
     const std::vector<double> p = w.psd(axis);
     ASSERT_EQ(p.size(), hz.size());
+    EXPECT_EQ(w.asd(axis)[p.size() / 2], std::sqrt(p[p.size() / 2]));
     double low = 0, high = 0;
     int n_low = 0, n_high = 0;
     for (size_t k = 2; k + 1 < p.size(); ++k) {
