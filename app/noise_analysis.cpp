@@ -42,25 +42,30 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
                                        const std::string& taus, bool fit_terms) {
   auto log = load_rate_log(file, rate_hz);
   if (!log) return log.error();
-  const int64_t n = log->n;
-  auto sizes = parse_taus(taus, n, log->rate_hz);
+  return analyse_rate_log(*log, file, taus, fit_terms);
+}
+
+Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
+                                     const std::string& taus, bool fit_terms) {
+  const int64_t n = log.n;
+  auto sizes = parse_taus(taus, n, log.rate_hz);
   if (!sizes) return sizes.error();
   NoiseReport report;
   report.file = file;
-  report.rate_hz = log->rate_hz;
+  report.rate_hz = log.rate_hz;
   report.n = n;
-  report.duration_s = log->duration_s;
-  report.gaps = log->gaps;
-  if (fit_terms && log->duration_s < 3 * 3600)
+  report.duration_s = log.duration_s;
+  report.gaps = log.gaps;
+  if (fit_terms && log.duration_s < 3 * 3600)
     report.warnings.push_back(
         fmt::format("the record is {:.2g} h long: noise-model fits usually want 3 h or more (bias "
                     "instability and rate random "
                     "walk show only at long taus)",
-                    log->duration_s / 3600));
-  for (const std::string& note : log->notes) report.warnings.push_back(note);
-  if (log->gaps > 0)
+                    log.duration_s / 3600));
+  for (const std::string& note : log.notes) report.warnings.push_back(note);
+  if (log.gaps > 0)
     report.warnings.push_back(fmt::format(
-        "{} samples are missing: the Allan deviation assumes an even record", log->gaps));
+        "{} samples are missing: the Allan deviation assumes an even record", log.gaps));
   // The axes are independent and each bootstrap takes a while: one thread per axis.
   std::array<std::future<AxisNoise>, 3> axes;
   for (int a = 0; a < 3; ++a)
@@ -68,7 +73,7 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<do
       NoiseFitOptions options;
       options.seed = static_cast<uint64_t>(a) + 1;
       options.fit_terms = fit_terms;
-      return analyse_axis_noise(log->sums[a], log->rate_hz, *sizes, options);
+      return analyse_axis_noise(log.sums[a], log.rate_hz, *sizes, options);
     });
   for (int a = 0; a < 3; ++a) report.axes[a] = axes[a].get();
   return report;
@@ -82,10 +87,14 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
     if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
         r.capture.duration_s < 60)
       continue;
+    const std::string path = session.path_of(r.raw_file);
+    auto log = load_rate_log(path, std::nullopt);
+    if (!log) return log.error();
     // Noise figures of other samples than the step's would mislead (a hard-linked log changed).
-    if (const auto problem = raw_file_problem(session, r))
-      return bad_input(*problem + "; capture it again (run --redo " + r.id + ")");
-    auto noise = analyse_noise_file(session.path_of(r.raw_file), std::nullopt, "octave");
+    if (r.raw_xxh3 && log->xxh3 != *r.raw_xxh3)
+      return bad_input(raw_file_changed(r, log->xxh3) + "; capture it again (run --redo " + r.id +
+                       ")");
+    auto noise = analyse_rate_log(*log, path, "octave");
     if (!noise) return noise.error();
     out.push_back({r.id, std::move(*noise)});
   }

@@ -9,6 +9,7 @@
 
 #include "core/result.hpp"
 #include "io/formats/noise_export.hpp"
+#include "io/formats/rate_log.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {
@@ -20,6 +21,9 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 // (the axes in parallel).
 Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
                                        const std::string& taus, bool fit_terms = true);
+// The same for a record already read from `file`.
+Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
+                                     const std::string& taus, bool fit_terms = true);
 
 // A session's static step captured long enough (a minute or more) to tell its noise.
 struct StaticStepNoise {

@@ -64,6 +64,7 @@ Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rat
   log.duration_s = static_cast<double>(log.n) / log.rate_hz;
   log.gaps = timing.gaps();
   log.notes = reader->notes();
+  log.xxh3 = reader->content_hash();
   return log;
 }
 

@@ -20,6 +20,7 @@ struct RateLog {
   double duration_s = 0;
   int64_t gaps = 0;
   std::vector<std::string> notes;  // what the reader let pass (CsvSampleReader::notes)
+  uint64_t xxh3 = 0;               // the file's content hash (content_hash.hpp)
 };
 
 Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rate_hz);
