@@ -322,6 +322,7 @@ Result<ReportDocument> report_html(const SessionStore& store) {
       h += "</ul>\n";
     }
   } else if (!noise) {
+    problems.push_back(noise.error().message);
     h += "<p class=\"fail\">" + escape(noise.error().message) + "</p>\n";
   }
   std::vector<TemperaturePoint> temps;

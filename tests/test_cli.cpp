@@ -623,6 +623,11 @@ TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   EXPECT_NE(changed.err.find("steps/still.csv no longer holds the samples"), std::string::npos)
       << changed.err;
   EXPECT_NE(changed.err.find("--redo still"), std::string::npos) << changed.err;
+  const auto report = gyrocal("report --session " + dir / "r" + " -o " + dir / "r.html");
+  EXPECT_EQ(report.exit_code, 1);
+  EXPECT_NE(report.err.find("gyrocal: report: step still: steps/still.csv no longer holds"),
+            std::string::npos)
+      << report.err;
   // Without a duration, a static step is the seed's hour.
   auto parsed = parse_plan(
       "[[step]]\nid = \"s\"\nprincipal = \"z\"\nsecondary = \"y\"\nrole = \"static\"\n", "p");
