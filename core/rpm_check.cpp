@@ -72,12 +72,16 @@ RpmCheck::RpmCheck(const CheckThresholds& thresholds, bool rotating, double expe
       rotating_(rotating),
       expected_rate_dps_(std::abs(expected_rate_dps)) {}
 
+RpmCheck::Window RpmCheck::current_window() const {
+  return {t_start_ - t0_, (sum_ / static_cast<double>(n_)).norm()};
+}
+
 void RpmCheck::add(const Sample& s) {
   if (total_++ == 0) t0_ = t_start_ = s.t_s;
   // Quarter windows: the steadiness check slides a whole window over them in quarter steps, so
   // a short touch is seen at full depth wherever it falls.
   if (s.t_s - t_start_ >= thresholds_.rpm_window_s / 4 && n_ > 0) {
-    windows_.push_back({t_start_ - t0_, (sum_ / static_cast<double>(n_)).norm()});
+    windows_.push_back(current_window());
     sum_.setZero();
     n_ = 0;
     t_start_ = s.t_s;
@@ -153,7 +157,7 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
   const double reference_rpm = reference.rpm();
   CheckResult r;
   std::vector<Window> quarters = windows_;
-  if (n_ > 0) quarters.push_back({t_start_ - t0_, (sum_ / static_cast<double>(n_)).norm()});
+  if (n_ > 0) quarters.push_back(current_window());
   std::vector<Window> windows;
   for (size_t i = 0; i + 4 <= quarters.size(); ++i)
     windows.push_back({quarters[i].t_s, (quarters[i].mean + quarters[i + 1].mean +

@@ -78,6 +78,8 @@ class RpmCheck {
   struct Window {
     double t_s, mean;
   };
+  // The quarter window being summed: its start and the magnitude of its mean rate.
+  Window current_window() const;
   CheckThresholds thresholds_;
   bool rotating_;
   double expected_rate_dps_;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <set>
+
 #include "io/session/atomic_file.hpp"
 
 namespace gyrocal::hid {

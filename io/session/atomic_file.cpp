@@ -103,8 +103,8 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
     ::close(in);
     return io_error(os_error("cannot flush", source));
   }
-  struct stat from {
-  }, to{};
+  struct stat from {};
+  struct stat to {};
   if (::fstat(in, &from) == 0 && ::stat(dest.c_str(), &to) == 0 && from.st_dev == to.st_dev &&
       from.st_ino == to.st_ino) {
     ::close(in);  // already the same file (a session replayed into itself)
