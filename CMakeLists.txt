@@ -66,6 +66,7 @@ add_library(gyrocal_core STATIC
   core/rpm_check.cpp
   core/sample_timing.cpp
   core/spectrum.cpp
+  core/stamp_retimer.cpp
   core/step_monitor.cpp
   core/variance_component.cpp
 )

@@ -17,6 +17,8 @@ set(GYROCAL_UNIT_TESTS
   test_plan_advisor
   test_plan_file
   test_reference_rate
+  test_sample_timing
+  test_stamp_retimer
   test_session_store
   test_serial
   test_sim_source

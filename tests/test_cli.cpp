@@ -8,6 +8,8 @@
 #include <algorithm>
 
 #include <chrono>
+#include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -217,6 +219,39 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
   EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// A logger whose clock ticks more coarsely than it samples: every step's t rounded down to
+// 0.07 s (three or four rows a stamp at 50 Hz). The replay fits as the exact stamps do, and
+// says how it read them.
+TEST(Cli, ReplayOfCoarselyStampedLogsFitsAsTheExactStampsDo) {
+  TempDir dir;
+  const auto sim = gyrocal("run --source sim,seed=2 --session " + dir / "a" + " --json");
+  ASSERT_EQ(sim.exit_code, 0);
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "a/steps")) {
+    std::istringstream in(testing::read_text(entry.path().string()));
+    std::string line, out;
+    std::getline(in, line);
+    out = line + "\n";
+    while (std::getline(in, line)) {
+      const size_t comma = line.find(',');
+      const double t = std::floor(std::stod(line.substr(0, comma)) / 0.07 + 1e-9) * 0.07;
+      out += std::to_string(t) + line.substr(comma) + "\n";
+    }
+    testing::write_text(dir / ("coarse/" + entry.path().filename().string()), out);
+  }
+  const auto replay =
+      gyrocal("run --source replay:" + dir / "coarse" + " --session " + dir / "b" + " --json");
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  EXPECT_NE(replay.err.find("rows repeat the time stamp of the row before: the logger's clock "
+                            "ticks every 0.07 s"),
+            std::string::npos)
+      << replay.err;
+  const json a = json::parse(sim.out), b = json::parse(replay.out);
+  const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_NEAR(b["residual"]["p_value"].get<double>(), a["residual"]["p_value"].get<double>(),
+              0.005);
 }
 
 // A replay keeps each log as a hard link (the same file, nothing written twice) with the hash

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -29,6 +30,43 @@ void write_still_record(const std::string& path, bool with_time) {
       bias[a] += 1e-4 / std::sqrt(fs) * rng.normal();
       out << bias[a] + 0.01 * std::sqrt(fs) * rng.normal() << (a < 2 ? ',' : '\n');
     }
+  }
+}
+
+// The same still record with t rounded down to 0.1 s (five rows a stamp): the rate and the
+// Allan deviation are those of the exact stamps, and a note names the clock's tick.
+TEST(NoiseCli, CoarseTimeStampsGiveTheSameAllanDeviation) {
+  testing::TempDir dir;
+  std::ofstream exact(dir / "exact.csv"), coarse(dir / "coarse.csv");
+  exact << "t,gx,gy,gz\n";
+  coarse << "t,gx,gy,gz\n";
+  Random rng(9);
+  for (int i = 0; i < 20 * 60 * 50; ++i) {
+    const double t = i / 50.0;
+    char values[96];
+    std::snprintf(values, sizeof values, "%.6f,%.6f,%.6f\n", 0.07 * rng.normal(),
+                  0.07 * rng.normal(), 0.07 * rng.normal());
+    exact << t << ',' << values;
+    coarse << std::floor(t * 10 + 1e-9) / 10 << ',' << values;
+  }
+  exact.close();
+  coarse.close();
+  const auto a = gyrocal("noise " + dir / "exact.csv" + " --no-terms --json");
+  const auto b = gyrocal("noise " + dir / "coarse.csv" + " --no-terms --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const json ja = json::parse(a.out), jb = json::parse(b.out);
+  EXPECT_NE(jb["warnings"].dump().find("the logger's clock ticks every 0.1 s (5 rows a tick)"),
+            std::string::npos)
+      << jb["warnings"];
+  EXPECT_NEAR(jb["rate_hz"].get<double>(), 50, 1e-9);
+  EXPECT_EQ(jb["gaps"], 0);
+  for (const char* axis : {"x", "y", "z"}) {
+    ASSERT_EQ(ja["axes"][axis]["adev_dps"].size(), jb["axes"][axis]["adev_dps"].size());
+    for (size_t k = 0; k < ja["axes"][axis]["adev_dps"].size(); ++k)
+      EXPECT_NEAR(jb["axes"][axis]["adev_dps"][k].get<double>(),
+                  ja["axes"][axis]["adev_dps"][k].get<double>(),
+                  1e-9 * ja["axes"][axis]["adev_dps"][k].get<double>());
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -196,39 +197,87 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
   s.accel_g = {v[kAx], v[kAy], v[kAz]};
   s.mag = {v[kMx], v[kMy], v[kMz]};
   s.temp_c = v[kTemp];
-  if (rows_ > 0 && s.t_s < last_t_)
+  if (rows_ > 0 && s.t_s < raw_last_t_)
     return at_line("column 't': time goes backwards (" + std::to_string(s.t_s) + " s after " +
-                   std::to_string(last_t_) +
+                   std::to_string(raw_last_t_) +
                    " s): the logger restarted or rows are out of order; keep one run, in time "
                    "order, per file");
-  if (rows_ == 0) first_t_ = s.t_s;
-  last_t_ = s.t_s;
+  raw_last_t_ = s.t_s;
   ++rows_;
   return ok_status();
 }
 
 Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
   size_t n = 0;
-  const char *b, *e;
-  while (n < out.size() && next_line(b, e)) {
-    if (b == e || *b == '#') continue;
-    Status s = parse_row(b, e, out[n]);
-    if (!s && line_unterminated_) {
-      notes_.push_back(s.error().message +
-                       ": the file's last line, without a newline: left out (a log cut off "
-                       "mid-line)");
+  while (n < out.size()) {
+    if (ready_pos_ == ready_.size()) {
+      if (rows_done_) break;
+      ready_.clear();
+      ready_pos_ = 0;
+      Status parsed = read_rows(out.size() - n);
+      if (!parsed) return parsed.error();
       continue;
     }
-    if (!s) return s.error();
-    ++n;
+    const size_t k = std::min(out.size() - n, ready_.size() - ready_pos_);
+    std::copy_n(ready_.begin() + static_cast<std::ptrdiff_t>(ready_pos_), k,
+                out.begin() + static_cast<std::ptrdiff_t>(n));
+    ready_pos_ += k;
+    n += k;
   }
-  if (n == 0 && std::ferror(file_.get()))
-    return io_error(path_ + ": read error: " + std::strerror(errno));
   if (n == 0) {
     Status units = check_time_units();
     if (!units) return units.error();
   }
   return n;
+}
+
+Status CsvSampleReader::read_rows(size_t wanted) {
+  const char *b, *e;
+  const size_t before = ready_.size();
+  while (ready_.size() < wanted && !rows_done_) {
+    if (!next_line(b, e)) {
+      if (std::ferror(file_.get()))
+        return io_error(path_ + ": read error: " + std::strerror(errno));
+      retimer_.finish(ready_);
+      rows_done_ = true;
+      if (retimer_.repeated() > 0) notes_.push_back(repeated_stamp_note());
+      break;
+    }
+    if (b == e || *b == '#') continue;
+    Sample s;
+    const double stamp_before = raw_last_t_;
+    Status parsed = parse_row(b, e, s);
+    if (!parsed && line_unterminated_) {
+      notes_.push_back(parsed.error().message +
+                       ": the file's last line, without a newline: left out (a log cut off "
+                       "mid-line)");
+      continue;
+    }
+    if (!parsed) return parsed;
+    rows_since_stamp_ = rows_ > 1 && s.t_s == stamp_before ? rows_since_stamp_ + 1 : 0;
+    if (static_cast<size_t>(rows_since_stamp_) >= kMaxRowsPerStamp)
+      return at_line("column 't' stays at " + std::to_string(s.t_s) + " s for " +
+                     std::to_string(kMaxRowsPerStamp) +
+                     " rows: the time column does not advance; leave it out and give the "
+                     "sample rate");
+    retimer_.add(s, ready_);
+  }
+  if (ready_.size() > before) {
+    if (!any_ready_) first_t_ = ready_[before].t_s;
+    any_ready_ = true;
+    last_t_ = ready_.back().t_s;
+  }
+  return ok_status();
+}
+
+std::string CsvSampleReader::repeated_stamp_note() const {
+  char tick[96] = "";
+  if (retimer_.tick_s())
+    std::snprintf(tick, sizeof tick, ": the logger's clock ticks every %.3g s (%.3g rows a tick)",
+                  *retimer_.tick_s(), *retimer_.rows_per_tick());
+  return path_ + ": " + std::to_string(retimer_.repeated()) + " of " + std::to_string(rows_) +
+         " rows repeat the time stamp of the row before" + tick +
+         "; read as the clock's resolution, the samples timed on the line through its ticks";
 }
 
 // A t column in seconds says the rate; in milliseconds (a common logger default) it says a
@@ -239,6 +288,10 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
 Status CsvSampleReader::check_time_units() {
   if (!has_t_ || rows_ < 2) return ok_status();
   const double span = last_t_ - first_t_;
+  if (!(span > 0))
+    return bad_input(path_ + ": column 't' does not advance (all " + std::to_string(rows_) +
+                     " rows at " + std::to_string(first_t_) +
+                     " s): leave the column out and give the sample rate (docs/csv.md)");
   const double rate_hz = static_cast<double>(rows_ - 1) / span;
   char figures[96];
   std::snprintf(figures, sizeof figures, "%lld samples in %.6g s (%.3g Hz)",

@@ -2,6 +2,11 @@
 // optional ax,ay,az (g), mx,my,mz (any unit), temp (°C); other columns are ignored; blank
 // lines and lines starting with '#' are skipped. Every error names the file, the line and the
 // column. Streaming: memory is one read buffer, whatever the file's length.
+//
+// Rows that repeat the time stamp of the row before come from a logger whose clock ticks more
+// coarsely than it samples (50 Hz stamped every 0.1 s): the stamps are the clock's resolution,
+// and the samples are timed on the line through the ticks (core/stamp_retimer.hpp); a note
+// says so. Exact stamps pass unchanged.
 #pragma once
 
 #include <cstdio>
@@ -13,6 +18,7 @@
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
+#include "core/stamp_retimer.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/plain_row.hpp"
 
@@ -55,6 +61,10 @@ class CsvSampleReader {
   Status parse_row(const char* begin, const char* end, Sample& s);
   Status parse_fields(const char* begin, const char* end, double* values) const;
   Status check_time_units();
+  // Parses rows through the retimer into ready_ until it holds `wanted` samples or the file
+  // ends.
+  Status read_rows(size_t wanted);
+  std::string repeated_stamp_note() const;
   Error at_line(const std::string& message) const;
 
   struct FileCloser {
@@ -80,7 +90,16 @@ class CsvSampleReader {
   PlainRowParser plain_row_ = nullptr;  // the fast path; parse_fields does the rest
   Channels channels_;
   bool has_t_ = false;
-  double first_t_ = 0, last_t_ = 0;
+  double raw_last_t_ = 0;            // the last row's stamp as written
+  double first_t_ = 0, last_t_ = 0;  // the first and last sample's time as handed out
+  bool any_ready_ = false;
+  // Repeated stamps (see above), and the samples ready to hand out.
+  static constexpr size_t kMaxRowsPerStamp = size_t{1} << 18;
+  StampRetimer retimer_;
+  std::vector<Sample> ready_;
+  size_t ready_pos_ = 0;
+  int64_t rows_since_stamp_ = 0;
+  bool rows_done_ = false;
 };
 
 }  // namespace gyrocal
