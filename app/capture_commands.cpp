@@ -106,11 +106,12 @@ int command_record(const RecordArgs& args) {
               << args.output << ")\n";
     return kExitFailure;
   }
-  if (const int signal = interrupting_signal()) return 128 + signal;
+  if (const int code = interrupted_exit_code()) return code;
   return kExitOk;
 }
 
 int command_capture(const CaptureArgs& args) {
+  catch_interrupts();  // the step in progress is discarded, the session kept
   auto opened = Procedure::open(args.procedure);
   if (!opened) return fail(opened.error());
   Procedure& procedure = *opened;

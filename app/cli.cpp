@@ -40,7 +40,12 @@ int exit_code_for(const Error& e) {
       return kExitBadInput;
     case ErrorCode::kIo:
     case ErrorCode::kDevice:
+    case ErrorCode::kSolver:
       return kExitFailure;
+    case ErrorCode::kInterrupted: {
+      const int code = interrupted_exit_code();
+      return code ? code : kExitFailure;
+    }
   }
   return kExitFailure;
 }
@@ -117,14 +122,15 @@ Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start) {
     }
     return ok_status();
   }
-  catch_interrupts();
   PlacementMonitor monitor(procedure.source(), procedure.plan(), step);
   std::string said;
   auto said_at = std::chrono::steady_clock::now() - std::chrono::seconds(10);
   const bool tty = ::isatty(STDERR_FILENO);
   for (;;) {
     if (interrupting_signal())
-      return Error{ErrorCode::kDevice, "interrupted while waiting for the placement"};
+      return Error{ErrorCode::kInterrupted,
+                   fmt::format("interrupted ({}) while waiting for the placement of step {}",
+                               strsignal(interrupting_signal()), step.id)};
     Status polled = monitor.poll(std::chrono::milliseconds(100));
     if (!polled) return polled;
     const PlacementView v = monitor.view();
@@ -158,6 +164,8 @@ void print_progress(const StepProgress& p) {
 }
 
 int command_run(const RunArgs& args) {
+  // Ctrl-C, SIGTERM and SIGHUP stop the step in progress within a poll, keeping the session.
+  catch_interrupts();
   ProcedureOptions options = args.procedure;
   options.operator_rpm = args.rpm;
   const bool tty = ::isatty(STDERR_FILENO);
@@ -203,13 +211,19 @@ int command_run(const RunArgs& args) {
     const Step& step = procedure.plan().steps[index];
     if (live) {
       Status placed = wait_for_placement(procedure, index, args.auto_start);
-      if (!placed)
-        return failed_run(placed.error(), interrupting_signal() ? 128 + interrupting_signal()
-                                                                : exit_code_for(placed.error()));
+      if (!placed) return failed_run(placed.error(), exit_code_for(placed.error()));
     }
     auto record = procedure.capture(index, progress);
     if (tty) std::cerr << "\r\033[K";
-    if (!record) return failed_run(record.error(), exit_code_for(record.error()));
+    if (!record) {
+      Error e = record.error();
+      if (e.code == ErrorCode::kInterrupted)
+        e.message += fmt::format(
+            "; the session keeps its {} steps done: gyrocal run --session {} "
+            "resumes",
+            procedure.steps_done(), options.session_dir);
+      return failed_run(e, exit_code_for(e));
+    }
     if (tty)
       std::cerr << fmt::format("[{}/{}] ", index + 1, procedure.plan().steps.size())
                 << format_step_line(*record, step) << "\n";
@@ -318,11 +332,11 @@ int command_wizard(const WizardOptions& options) {
   auto code = run_wizard(options, **terminal);
   terminal->reset();  // the terminal restored before anything is printed
   if (!code) return fail(code.error());
-  if (const int signal = interrupting_signal()) {
-    std::cerr << "gyrocal: wizard interrupted (" << strsignal(signal)
+  if (const int code = interrupted_exit_code()) {
+    std::cerr << "gyrocal: wizard interrupted (" << strsignal(interrupting_signal())
               << "); the session is saved: gyrocal wizard --session "
               << options.procedure.session_dir << " resumes\n";
-    return 128 + signal;
+    return code;
   }
   return *code;
 }

@@ -23,4 +23,9 @@ int interrupting_signal() {
   return g_signal;
 }
 
+int interrupted_exit_code() {
+  const int signal = g_signal;
+  return signal ? 128 + signal : 0;
+}
+
 }  // namespace gyrocal

@@ -8,5 +8,7 @@ namespace gyrocal {
 void catch_interrupts();
 // The signal that arrived since, 0 if none: a command then exits with 128 + it.
 int interrupting_signal();
+// 128 + that signal (130 for Ctrl-C), the shell's convention; 0 when none arrived.
+int interrupted_exit_code();
 
 }  // namespace gyrocal

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
+#include "app/interrupt.hpp"
 #include "core/geometry.hpp"
 
 namespace gyrocal {
@@ -212,6 +214,21 @@ Result<std::optional<uint64_t>> StepCapture::commit_raw() {
   return std::optional<uint64_t>(hash);
 }
 
+Error StepCapture::fail(Error error) {
+  State& s = *state_;
+  if (s.writer && s.samples > 0 && error.code == ErrorCode::kDevice) {
+    auto kept = s.writer->keep_as_failed();
+    s.writer.reset();
+    if (kept)
+      error.message += fmt::format(
+          "; the {} samples read before are kept in {} for diagnosis (not part of the session)",
+          s.samples, *kept);
+    return error;
+  }
+  abort();
+  return error;
+}
+
 void StepCapture::abort() {
   if (state_ && state_->writer) {
     state_->writer->abandon();
@@ -225,11 +242,14 @@ Result<StepRecord> capture_to_end(StepCapture& capture,
   std::optional<StepChecks> last_checks;  // shown until the next refresh
   std::optional<ReferenceRate> last_reference;
   for (;;) {
-    auto ended = capture.poll();
-    if (!ended) {
+    if (const int signal = interrupting_signal()) {
       capture.abort();
-      return ended.error();
+      return Error{ErrorCode::kInterrupted,
+                   fmt::format("interrupted ({}) during step {}: the step in progress is discarded",
+                               strsignal(signal), capture.progress(false).step->id)};
     }
+    auto ended = capture.poll();
+    if (!ended) return capture.fail(ended.error());
     if (*ended) break;
     if (progress) {
       // A display wants the checks twice a second or more: refresh them twice a second of

@@ -81,6 +81,10 @@ class StepCapture {
   Result<std::optional<uint64_t>> commit_raw();
   // Removes the raw samples written so far: the capture leaves nothing behind.
   void abort();
+  // Ends a capture that failed with `error`. A device that failed part way leaves its samples
+  // for diagnosis, outside the session (steps/ID.csv.failed), and the message says where;
+  // anything else is aborted. The error, to pass on.
+  Error fail(Error error);
 
  private:
   struct State;
@@ -92,7 +96,9 @@ class StepCapture {
 };
 
 // Runs a capture to its end, reporting progress with the checks every half second of wall
-// time: what `run` does for each step, and how a recorded source is read through.
+// time: what `run` does for each step, and how a recorded source is read through. A signal
+// caught by catch_interrupts() (app/interrupt.hpp) stops it within one poll (at most 0.1 s
+// of waiting), the step discarded: an ErrorCode::kInterrupted.
 Result<StepRecord> capture_to_end(StepCapture& capture,
                                   const std::function<void(const StepProgress&)>& progress);
 

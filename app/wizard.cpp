@@ -264,8 +264,10 @@ class Wizard {
   void poll_capture() {
     auto ended = capture_->poll();
     if (!ended) {
-      const std::string what = "the capture stopped, nothing of it kept: " + ended.error().message;
-      abort_step();
+      const std::string what =
+          "the capture stopped, nothing of it stored: " + capture_->fail(ended.error()).message;
+      capture_.reset();
+      screen_ = Screen::kPlace;
       if (procedure_.source().traits().live)
         lose_source(Error{ended.error().code, what});
       else

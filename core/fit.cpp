@@ -435,7 +435,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     report.evaluations = refined.evaluations;
     report.message = refined.message;
     if (refined.termination == FitTermination::kFailure)
-      return Error{ErrorCode::kBadInput, refined.message};
+      return Error{ErrorCode::kSolver, refined.message};
   }
   report.params = params;
   report.sensitivity = sensitivity_matrix(params);

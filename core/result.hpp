@@ -13,9 +13,12 @@ enum class ErrorCode {
   kUnidentified,  // the plan cannot determine all parameters (exit 2)
   kIo,            // the operating system refused a read or write (exit 1)
   kDevice,        // a source failed while capturing (exit 1)
+  kSolver,        // the optimiser failed on inputs it was given as valid (exit 1)
+  kInterrupted,   // a signal (Ctrl-C, SIGTERM, SIGHUP) stopped the command (exit 128 + signal)
 };
 
-// The error's name in JSON and messages: bad_input, unidentified, io, device.
+// The error's name in JSON and messages: bad_input, unidentified, io, device, solver,
+// interrupted.
 inline const char* to_string(ErrorCode code) {
   switch (code) {
     case ErrorCode::kBadInput:
@@ -26,6 +29,10 @@ inline const char* to_string(ErrorCode code) {
       return "io";
     case ErrorCode::kDevice:
       return "device";
+    case ErrorCode::kSolver:
+      return "solver";
+    case ErrorCode::kInterrupted:
+      return "interrupted";
   }
   return "unknown";
 }

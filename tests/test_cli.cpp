@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -150,8 +151,21 @@ TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
               plan.c_str(), "--session", session.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    // 18 steps of 5 s at 20× real time (0.25 s each): kill it somewhere in the middle of a step.
-    std::this_thread::sleep_for(std::chrono::milliseconds(attempt == 0 ? 1130 : 3240));
+    // 18 steps of 5 s at 20× real time (0.25 s each): killed as soon as the session has
+    // stored 2 (or 11) steps, during the next one, however loaded the machine is.
+    const int stored_before_kill = attempt == 0 ? 2 : 11;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (std::chrono::steady_clock::now() < give_up) {
+      int stored = 0;
+      try {
+        const json j = json::parse(testing::read_text(session + "/session.json"));
+        for (const auto& s : j["steps"]) stored += s["status"] == "done";
+      } catch (const json::exception&) {
+        // not written yet
+      }
+      if (stored >= stored_before_kill) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
     ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
@@ -172,6 +186,90 @@ TEST(Cli, KillDuringRunThenRerunGivesTheSameResult) {
     for (const auto& e : std::filesystem::directory_iterator(session + "/steps"))
       EXPECT_NE(e.path().extension(), ".part") << e.path();
   }
+}
+
+// Ctrl-C in the middle of a 20 s step stops the run at once (not at the step's end), discards
+// the step, keeps the session, exits 130 and, with --json, still prints one document.
+TEST(Cli, CtrlCStopsTheStepInProgressAndKeepsTheSession) {
+  TempDir dir;
+  const std::string session = dir / "s", out = dir / "out.json";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::freopen(out.c_str(), "w", stdout);
+    ::freopen("/dev/null", "w", stderr);
+    ::execl(GYROCAL_BINARY, GYROCAL_BINARY, "run", "--source", "sim,realtime=1", "--session",
+            session.c_str(), "--json", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // The first step is being captured once its raw file is being written.
+  const std::string part = session + "/steps/x-z-0.csv.part";
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!std::filesystem::exists(part) && std::chrono::steady_clock::now() < give_up)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(std::filesystem::exists(part));
+  const auto sent = std::chrono::steady_clock::now();
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  const double waited_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+  EXPECT_LT(waited_s, 10) << "it waited for the step to end";
+  const json reply = json::parse(testing::read_text(out));
+  EXPECT_EQ(reply["error"]["code"], "interrupted");
+  EXPECT_NE(reply["error"]["message"].get<std::string>().find("resumes"), std::string::npos);
+  const json stored = json::parse(testing::read_text(session + "/session.json"));
+  EXPECT_EQ(stored["steps"][0]["status"], "pending");
+  EXPECT_FALSE(std::filesystem::exists(part));
+}
+
+// A session directory from elsewhere is data: a raw_file outside it (absolute, with .., or a
+// symbolic link that leads out) and an unknown name in session.json are refused by name, and
+// nothing of the outside file is read or quoted.
+TEST(Cli, ASessionFromElsewhereCannotLeadOutsideItself) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --source sim,seed=4 --session " + dir / "a").exit_code, 0);
+  const std::string original = testing::read_text(dir / "a/session.json");
+  testing::write_text(dir / "secret.txt", "top secret line\n");
+  auto edited = [&](const std::function<void(json&)>& edit) {
+    json j = json::parse(original);
+    edit(j);
+    testing::write_text(dir / "a/session.json", j.dump());
+  };
+  const std::vector<std::pair<std::string, std::function<void(json&)>>> cases = {
+      {"is not a path inside the session",
+       [&](json& j) { j["steps"][0]["raw_file"] = dir / "secret.txt"; }},
+      {"is not a path inside the session",
+       [&](json& j) { j["steps"][0]["raw_file"] = "steps/../../secret.txt"; }},
+      {"step status 'dun' is not one of done, failed, pending",
+       [&](json& j) { j["steps"][1]["status"] = "dun"; }},
+      {"raw_kept 'symlink' is not one of", [&](json& j) { j["steps"][1]["raw_kept"] = "symlink"; }},
+      {"check status 'ok' is not one of",
+       [&](json& j) { j["steps"][2]["checks"]["rpm"]["status"] = "ok"; }},
+      {"reference source 'guess' is not one of",
+       [&](json& j) { j["steps"][2]["reference"]["source"] = "guess"; }},
+  };
+  for (const auto& [expected, edit] : cases) {
+    edited(edit);
+    for (const std::string& command :
+         std::vector<std::string>{"report -o " + dir / "r.html", "fit", "export"}) {
+      const auto r = gyrocal(command + " --session " + dir / "a");
+      EXPECT_EQ(r.exit_code, 2) << command << ": " << r.err;
+      EXPECT_NE(r.err.find(expected), std::string::npos) << command << ": " << r.err;
+      EXPECT_EQ(r.err.find("top secret"), std::string::npos) << r.err;
+    }
+  }
+  // A symbolic link in place of a step's log, leading out.
+  testing::write_text(dir / "a/session.json", original);
+  const std::string raw = dir / "a/steps/x-z-0.csv";
+  std::filesystem::remove(raw);
+  std::filesystem::create_symlink(dir / "secret.txt", raw);
+  const auto r = gyrocal("report -o " + dir / "r.html --session " + dir / "a");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("outside the session directory (a symbolic link)"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("top secret"), std::string::npos) << r.err;
 }
 
 TEST(Cli, ResumeKeepsThePlanAndSourceAndRedoRecaptures) {

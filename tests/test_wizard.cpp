@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -293,7 +295,10 @@ class WaitingTerminal : public Terminal {
       : keys_(std::move(keys)),
         until_(std::move(until)),
         deadline_(std::chrono::steady_clock::now() + limit) {}
-  void draw(const std::vector<std::string>& lines) override { screens.push_back(lines); }
+  void draw(const std::vector<std::string>& lines) override {
+    screens.push_back(lines);
+    if (on_draw) on_draw(lines);
+  }
   int width() const override { return 120; }
   int height() const override { return 60; }
   int read_key(int timeout_ms) override {
@@ -314,6 +319,7 @@ class WaitingTerminal : public Terminal {
   }
   std::vector<std::vector<std::string>> screens;
   bool reached = false;
+  std::function<void(const std::vector<std::string>&)> on_draw;  // after each screen is drawn
 
  private:
   std::deque<int> keys_;
@@ -341,31 +347,39 @@ TEST(Wizard, OnALiveDeviceEachStepStartsWhenTheCubeIsPlaced) {
   for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
 }
 
-// The device unplugged mid-step: the screen says so and what to do, and nothing of the step is
-// stored.
-TEST(Wizard, AnUnpluggedDeviceIsSaidAndNothingOfTheStepIsKept) {
+// The device unplugged mid-step (once the step has counted samples, whatever the machine's
+// load): the screen says so and what to do, nothing of the step is stored, and the samples
+// read before are kept apart for diagnosis.
+TEST(Wizard, AnUnpluggedDeviceIsSaidAndItsSamplesAreKeptApart) {
   testing::TempDir dir;
   auto device = std::make_unique<testing::PtyDevice>();
   device->play([](int i) { return fmt::format("{},1,-200,3,0,0,1\n", i * 0.02); },
                std::chrono::milliseconds(2), 100000);
   WizardOptions options = on_sim(dir, "serial:" + device->path() + ",format=csv");
-  std::thread unplug([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(800));
-    device->unplug();
-  });
   WaitingTerminal terminal({Terminal::kEnter, Terminal::kEnter}, "press Enter to reconnect",
-                           std::chrono::seconds(30));
+                           std::chrono::seconds(60));
+  bool unplugged = false;
+  terminal.on_draw = [&](const std::vector<std::string>& lines) {
+    if (!unplugged && contains(lines, "averaging")) {
+      device->unplug();
+      unplugged = true;
+    }
+  };
   const auto code = run_wizard(options, terminal);
-  unplug.join();
   ASSERT_TRUE(code.ok()) << code.error().message;
   ASSERT_FALSE(terminal.screens.empty());
   std::string last;
   for (const auto& line : terminal.screens.back()) last += line + "\n";
   EXPECT_TRUE(terminal.reached) << last;
   EXPECT_TRUE(terminal.showed("unplugged?")) << last;
+  EXPECT_TRUE(terminal.showed("kept in")) << last;
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
   EXPECT_EQ(session["steps"][0]["status"], "pending");
   EXPECT_FALSE(std::filesystem::exists(dir / "s/steps/x-z-0.csv.part"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s/steps/x-z-0.csv"));
+  const std::string kept = testing::read_text(dir / "s/steps/x-z-0.csv.failed");
+  EXPECT_TRUE(kept.starts_with("t,gx,gy,gz")) << kept.substr(0, 80);
+  EXPECT_GT(std::count(kept.begin(), kept.end(), '\n'), 2);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "io/formats/number_parse.hpp"
 #include "io/formats/plain_row.hpp"
+#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 
@@ -39,7 +40,7 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   r.path_ = path;
   r.options_ = options;
   r.file_.reset(std::fopen(path.c_str(), "rb"));
-  if (!r.file_) return bad_input(path + ": cannot open: " + std::strerror(errno));
+  if (!r.file_) return file_error("cannot open " + path, errno);
   struct stat st {};
   if (::fstat(::fileno(r.file_.get()), &st) == 0)
     r.modified_ns_ = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
@@ -237,7 +238,7 @@ Status CsvSampleReader::read_rows(size_t wanted) {
   while (ready_.size() < wanted && !rows_done_) {
     if (!next_line(b, e)) {
       if (std::ferror(file_.get()))
-        return io_error(path_ + ": read error: " + std::strerror(errno));
+        return file_error(path_ + ": read error", errno);
       retimer_.finish(ready_);
       rows_done_ = true;
       if (retimer_.repeated() > 0) notes_.push_back(repeated_stamp_note());

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 
 #include "io/session/atomic_file.hpp"
@@ -127,13 +128,38 @@ Status SampleCsvWriter::flush() {
 
 Status SampleCsvWriter::commit() {
   Status flushed = flush();
-  if (!flushed) return flushed;
-  if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
+  if (flushed && ::fsync(fd_) != 0)
+    flushed = io_error("cannot flush " + part_path_ + ": " + std::strerror(errno));
+  if (flushed && ::close(fd_) != 0) {
     fd_ = -1;
-    return io_error("cannot flush " + part_path_ + ": " + std::strerror(errno));
+    flushed = io_error("cannot flush " + part_path_ + ": " + std::strerror(errno));
+  }
+  if (!flushed) {
+    abandon();
+    ::unlink(part_path_.c_str());
+    return flushed;
   }
   fd_ = -1;
   return commit_file(part_path_, final_path_);
+}
+
+Result<std::string> SampleCsvWriter::keep_as_failed() {
+  if (fd_ < 0) return io_error("no capture in progress to keep");
+  const std::string kept = final_path_ + ".failed";
+  Status flushed = flush();
+  if (!flushed) {
+    abandon();
+    return flushed.error();
+  }
+  ::close(fd_);
+  fd_ = -1;
+  if (std::rename(part_path_.c_str(), kept.c_str()) != 0) {
+    const Error e =
+        io_error("cannot rename " + part_path_ + " to " + kept + ": " + std::strerror(errno));
+    ::unlink(part_path_.c_str());
+    return e;
+  }
+  return kept;
 }
 
 void SampleCsvWriter::abandon() {

@@ -36,8 +36,11 @@ class SampleCsvWriter {
     append_row(s);
     return ok_status();
   }
-  Status commit();  // flush, fsync, rename into place
+  Status commit();  // flush, fsync, rename into place; on failure the .part file is removed
   void abandon();   // close and remove the .part file
+  // A capture that failed part way (a device unplugged): what was written so far, renamed to
+  // NAME.failed for diagnosis, outside what the session reads; its path.
+  Result<std::string> keep_as_failed();
   // The hash of the file's bytes (content_hash.hpp), complete once committed.
   uint64_t content_hash() const { return hash_.digest(); }
 

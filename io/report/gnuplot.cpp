@@ -4,8 +4,11 @@
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -53,7 +56,14 @@ Result<std::string> gnuplot_svg(const std::string& script) {
   TempFile script_file, errors;
   if (script_file.path().empty() || errors.path().empty())
     return io_error("cannot create a temporary file for gnuplot");
-  std::ofstream(script_file.path()) << script;
+  {
+    std::ofstream out(script_file.path(), std::ios::binary);
+    out << script;
+    out.flush();
+    if (!out)
+      return io_error("cannot write the gnuplot script to " + script_file.path() + ": " +
+                      std::strerror(errno));
+  }
   const std::string command = "gnuplot " + script_file.path() + " 2>" + errors.path();
   FILE* pipe = ::popen(command.c_str(), "r");
   if (!pipe) return io_error("cannot run gnuplot");
@@ -64,9 +74,18 @@ Result<std::string> gnuplot_svg(const std::string& script) {
   const int status = ::pclose(pipe);
   std::stringstream message;
   message << std::ifstream(errors.path()).rdbuf();
-  if (!WIFEXITED(status) || WEXITSTATUS(status) == 127)
+  if (status == -1)
+    return io_error(std::string("cannot wait for gnuplot: ") + std::strerror(errno));
+  // Killed by a signal: seen directly, or as the shell's 128 + signal.
+  const int signal = WIFSIGNALED(status)                              ? WTERMSIG(status)
+                     : WIFEXITED(status) && WEXITSTATUS(status) > 128 ? WEXITSTATUS(status) - 128
+                                                                      : 0;
+  if (signal)
+    return io_error(std::string("gnuplot was killed by a signal (") + strsignal(signal) + ")" +
+                    (message.str().empty() ? "" : ": " + message.str()));
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
     return io_error("gnuplot is not installed: scripts/setup installs it (Debian's gnuplot-nox)");
-  if (WEXITSTATUS(status) != 0 || svg.find("<svg") == std::string::npos)
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || svg.find("<svg") == std::string::npos)
     return io_error("gnuplot failed: " + message.str());
   return svg.substr(svg.find("<svg"));  // without the XML prolog, to sit inside HTML
 }

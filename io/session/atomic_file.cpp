@@ -9,8 +9,6 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 namespace gyrocal {
 
@@ -21,10 +19,32 @@ std::string os_error(const std::string& what, const std::string& path) {
 
 Status sync_directory_of(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (fd < 0) return io_error(os_error("cannot open directory", dir));
-  ::fsync(fd);
+  const std::string name = dir.empty() ? "." : dir;
+  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return io_error(os_error("cannot open directory", name));
+  // EINVAL: a file system that cannot sync a directory (it has nothing to sync).
+  const bool synced = ::fsync(fd) == 0 || errno == EINVAL;
+  const int sync_errno = errno;
   ::close(fd);
+  errno = sync_errno;
+  if (!synced) return io_error(os_error("cannot flush directory", name));
+  return ok_status();
+}
+
+// Closes `fd` after a failure and removes the half-written `part`, keeping the failure's errno
+// for the message.
+Error abandon_part(int fd, const std::string& part, const std::string& what) {
+  const int failure = errno;
+  if (fd >= 0) ::close(fd);
+  ::unlink(part.c_str());
+  errno = failure;
+  return io_error(os_error(what, part));
+}
+
+// fsync and close; on failure the part file is removed.
+Status flush_and_close(int fd, const std::string& part) {
+  if (::fsync(fd) != 0) return abandon_part(fd, part, "cannot flush");
+  if (::close(fd) != 0) return abandon_part(-1, part, "cannot flush");
   return ok_status();
 }
 }  // namespace
@@ -48,15 +68,20 @@ Status write_file_atomic(const std::string& path, const std::string& content) {
   Status written = write_all(fd, content.data(), content.size(), part);
   if (!written) {
     ::close(fd);
+    ::unlink(part.c_str());
     return written;
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) return io_error(os_error("cannot flush", part));
+  Status flushed = flush_and_close(fd, part);
+  if (!flushed) return flushed;
   return commit_file(part, path);
 }
 
 Status commit_file(const std::string& part_path, const std::string& final_path) {
-  if (std::rename(part_path.c_str(), final_path.c_str()) != 0)
-    return io_error(os_error("cannot rename " + part_path + " to", final_path));
+  if (std::rename(part_path.c_str(), final_path.c_str()) != 0) {
+    const Error e = io_error(os_error("cannot rename " + part_path + " to", final_path));
+    ::unlink(part_path.c_str());
+    return e;
+  }
   return sync_directory_of(final_path);
 }
 
@@ -100,8 +125,9 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
   if (in < 0) return io_error(os_error("cannot open", source));
   // Whatever holds the source's data now, on disk before the session names it.
   if (::fsync(in) != 0 && errno != EINVAL && errno != EROFS) {
+    const Error e = io_error(os_error("cannot flush", source));
     ::close(in);
-    return io_error(os_error("cannot flush", source));
+    return e;
   }
   struct stat from {};
   struct stat to {};
@@ -121,8 +147,9 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
   // EXDEV (another file system), EPERM (one that refuses links), EMLINK...: write a file.
   const int out = ::open(part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (out < 0) {
+    const Error e = io_error(os_error("cannot create", part));
     ::close(in);
-    return io_error(os_error("cannot create", part));
+    return e;
   }
   KeptAs kept = KeptAs::kReflink;
   Status copied = ok_status();
@@ -136,7 +163,8 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
     ::unlink(part.c_str());
     return copied.error();
   }
-  if (::fsync(out) != 0 || ::close(out) != 0) return io_error(os_error("cannot flush", part));
+  Status flushed = flush_and_close(out, part);
+  if (!flushed) return flushed.error();
   Status committed = commit_file(part, dest);
   if (!committed) return committed.error();
   return kept;
@@ -149,12 +177,42 @@ Status make_directories(const std::string& path) {
   return ok_status();
 }
 
+Error file_error(const std::string& what, int error_number) {
+  const std::string message = what + ": " + std::strerror(error_number);
+  switch (error_number) {
+    case ENOENT:
+    case ENOTDIR:
+    case EISDIR:
+    case ENAMETOOLONG:
+    case ELOOP:
+      return bad_input(message);
+    default:
+      return io_error(message + " (a system failure, not the file's content)");
+  }
+}
+
 Result<std::string> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return bad_input("cannot read " + path + ": " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  auto failed = [&](const char* what) { return file_error(std::string(what) + " " + path, errno); };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return failed("cannot open");
+  std::string content;
+  struct stat st {};
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode))
+    content.reserve(static_cast<size_t>(st.st_size));
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      auto e = failed("cannot read");
+      ::close(fd);
+      return e;
+    }
+    if (n == 0) break;
+    content.append(buffer, static_cast<size_t>(n));
+  }
+  ::close(fd);
+  return content;
 }
 
 }  // namespace gyrocal

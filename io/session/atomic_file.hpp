@@ -25,6 +25,11 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
 // in the error.
 Status write_all(int fd, const char* data, size_t size, const std::string& path);
 Status make_directories(const std::string& path);
+// The error of a failed open or read: `what` ("cannot open FILE") and the errno's text. A name
+// that leads nowhere (ENOENT, ENOTDIR, EISDIR, ...) is bad input (exit 2), for the user to
+// correct; a file that is there but cannot be read (EACCES, EIO, ...) is a system failure
+// (exit 1), and the message says so.
+Error file_error(const std::string& what, int error_number);
 Result<std::string> read_file(const std::string& path);
 
 }  // namespace gyrocal

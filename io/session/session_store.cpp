@@ -61,16 +61,44 @@ CaptureSummary capture_from(const json& j) {
   return c;
 }
 
-RateSource rate_source_from(const std::string& s) {
-  if (s == "magnetometer") return RateSource::kMagnetometer;
-  if (s == "operator") return RateSource::kOperator;
-  return RateSource::kNominal;
+// A session's own paths are relative and stay below it: a session.json from elsewhere is data,
+// and may not make gyrocal read (and quote) a file outside it.
+bool is_inside_session(const std::string& relative) {
+  if (relative.empty()) return true;
+  const std::filesystem::path p(relative);
+  if (p.is_absolute() || relative.find('\0') != std::string::npos) return false;
+  for (const auto& part : p)
+    if (part == "..") return false;
+  return true;
 }
 
-StepStatus status_from(const std::string& s) {
-  if (s == "done") return StepStatus::kDone;
-  if (s == "failed") return StepStatus::kFailed;
-  return StepStatus::kPending;
+// A name from a stored file, one of `names`, else an error that names what was found and what
+// is allowed: a damaged or foreign session is refused, never read as a default.
+template <class E>
+E enum_from(const json& j, const char* what,
+            std::initializer_list<std::pair<const char*, E>> names) {
+  const std::string s = j.get<std::string>();
+  std::string allowed;
+  for (const auto& [name, value] : names) {
+    if (s == name) return value;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(name);
+  }
+  throw json::other_error::create(501, std::string(what) + " '" + s + "' is not one of " + allowed,
+                                  &j);
+}
+
+RateSource rate_source_from(const json& j) {
+  return enum_from<RateSource>(j, "reference source",
+                               {{"magnetometer", RateSource::kMagnetometer},
+                                {"operator", RateSource::kOperator},
+                                {"nominal", RateSource::kNominal}});
+}
+
+StepStatus status_from(const json& j) {
+  return enum_from<StepStatus>(j, "step status",
+                               {{"done", StepStatus::kDone},
+                                {"failed", StepStatus::kFailed},
+                                {"pending", StepStatus::kPending}});
 }
 
 json to_json_step(const StepRecord& s) {
@@ -94,16 +122,18 @@ json to_json_step(const StepRecord& s) {
   return j;
 }
 
-CheckStatus check_status_from(const std::string& s) {
-  if (s == "pass") return CheckStatus::kPass;
-  if (s == "warn") return CheckStatus::kWarn;
-  if (s == "fail") return CheckStatus::kFail;
-  return CheckStatus::kNotApplicable;
+CheckStatus check_status_from(const json& j) {
+  return enum_from<CheckStatus>(
+      j, "check status",
+      {{"pass", CheckStatus::kPass},
+       {"warn", CheckStatus::kWarn},
+       {"fail", CheckStatus::kFail},
+       {to_string(CheckStatus::kNotApplicable), CheckStatus::kNotApplicable}});
 }
 
 CheckResult check_from(const json& j) {
   CheckResult r;
-  r.status = check_status_from(j.at("status").get<std::string>());
+  r.status = check_status_from(j.at("status"));
   r.value = j.at("value").is_null() ? 0.0 : j.at("value").get<double>();
   r.threshold = j.at("threshold").is_null() ? 0.0 : j.at("threshold").get<double>();
   r.reason = j.at("reason").get<std::string>();
@@ -118,12 +148,14 @@ StepChecks checks_from(const json& j) {
   c.pose = check_from(j.at("pose"));
   for (const auto& l : j.at("oscillation").at("lines")) {
     SpectralLine line;
-    line.axis = l.at("axis").get<std::string>() == "x"   ? 0
-                : l.at("axis").get<std::string>() == "y" ? 1
-                                                         : 2;
+    line.axis = enum_from<int>(l.at("axis"), "line axis", {{"x", 0}, {"y", 1}, {"z", 2}});
     line.hz = l.at("hz").get<double>();
     line.amplitude_dps = l.at("amplitude_dps").get<double>();
     line.kind = l.at("kind").get<std::string>();
+    if (line.kind != "line" && line.kind != "platter" &&
+        !line.kind.starts_with("platter harmonic "))
+      throw json::other_error::create(
+          501, "line kind '" + line.kind + "' is not line, platter or platter harmonic N", &l);
     c.lines.push_back(line);
   }
   c.step_dps = vec_from(j.at("resolution").at("step_dps"));
@@ -134,13 +166,13 @@ StepChecks checks_from(const json& j) {
 StepRecord step_from(const json& j) {
   StepRecord s;
   s.id = j.at("id").get<std::string>();
-  s.status = status_from(j.at("status").get<std::string>());
+  s.status = status_from(j.at("status"));
   if (s.status == StepStatus::kPending) return s;
   s.capture = capture_from(j.at("capture"));
   const json& r = j.at("reference");
   s.reference.rate_about_up_dps = r.at("rate_about_up_dps").get<double>();
   s.reference.std_dps = r.at("std_dps").get<double>();
-  s.reference.source = rate_source_from(r.at("source").get<std::string>());
+  s.reference.source = rate_source_from(r.at("source"));
   if (j.contains("magnetometer")) {
     const json& m = j["magnetometer"];
     s.magnetometer =
@@ -151,6 +183,12 @@ StepRecord step_from(const json& j) {
   s.magnetometer_note = j.value("magnetometer_note", "");
   s.source_notes = j.value("source_notes", std::vector<std::string>{});
   s.raw_file = j.value("raw_file", "");
+  if (!is_inside_session(s.raw_file))
+    throw json::other_error::create(
+        501,
+        "step " + s.id + ": raw_file '" + s.raw_file +
+            "' is not a path inside the session directory (an absolute path, or one with ..)",
+        &j);
   if (j.contains("raw_xxh3")) {
     const std::string hex = j.at("raw_xxh3").get<std::string>();
     uint64_t hash = 0;
@@ -160,12 +198,36 @@ StepRecord step_from(const json& j) {
           501, "step " + s.id + ": raw_xxh3 '" + hex + "' is not sixteen hex digits", &j);
     s.raw_xxh3 = hash;
   }
-  const std::string kept = j.value("raw_kept", "written");
-  for (const KeptAs k : {KeptAs::kHardLink, KeptAs::kReflink, KeptAs::kCopy})
-    if (kept == to_string(k)) s.raw_kept = k;
+  if (j.contains("raw_kept"))
+    s.raw_kept =
+        enum_from<std::optional<KeptAs>>(j.at("raw_kept"), "raw_kept",
+                                         {{"written", std::nullopt},
+                                          {to_string(KeptAs::kHardLink), KeptAs::kHardLink},
+                                          {to_string(KeptAs::kReflink), KeptAs::kReflink},
+                                          {to_string(KeptAs::kCopy), KeptAs::kCopy}});
   s.captured_at = j.value("captured_at", "");
   if (j.contains("checks")) s.checks = checks_from(j["checks"]);
   return s;
+}
+
+// A raw file that is a symbolic link (or lies below one) leading out of the session.
+Status raw_files_stay_inside(const std::string& dir, const std::vector<StepRecord>& steps) {
+  std::error_code ec;
+  const std::filesystem::path root = std::filesystem::weakly_canonical(dir, ec);
+  if (ec) return ok_status();  // nothing to resolve against: the reads will say what is wrong
+  for (const StepRecord& r : steps) {
+    if (r.raw_file.empty()) continue;
+    const std::filesystem::path real =
+        std::filesystem::weakly_canonical(std::filesystem::path(dir) / r.raw_file, ec);
+    if (ec) continue;
+    const std::filesystem::path inside = real.lexically_relative(root);
+    if (inside.empty() || *inside.begin() == "..")
+      return bad_input("step " + r.id + ": raw_file '" + r.raw_file + "' leads to " +
+                       real.string() +
+                       ", outside the session directory (a symbolic link): refused; a session's "
+                       "files stay inside it");
+  }
+  return ok_status();
 }
 
 }  // namespace
@@ -292,6 +354,8 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     for (size_t i = 0; i < d.steps.size(); ++i)
       if (d.steps[i].id != d.plan.steps[i].id)
         return bad_input(path + ": step '" + d.steps[i].id + "' is not in the plan");
+    Status inside = raw_files_stay_inside(dir, d.steps);
+    if (!inside) return bad_input(path + ": " + inside.error().message);
   } catch (const json::exception& e) {
     return bad_input(path + ": damaged session file: " + e.what());
   }
