@@ -113,11 +113,11 @@ int command_record(const RecordArgs& args) {
 int command_capture(const CaptureArgs& args) {
   catch_interrupts();  // the step in progress is discarded, the session kept
   auto opened = Procedure::open(args.procedure);
-  if (!opened) return fail(opened.error());
+  if (!opened) return fail(opened.error(), args.json);
   Procedure& procedure = *opened;
   for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
   auto index = step_index(procedure.plan(), args.step);
-  if (!index) return fail(index.error());
+  if (!index) return fail(index.error(), args.json);
   const Step& step = procedure.plan().steps[*index];
   const bool tty = ::isatty(STDERR_FILENO);
   ProgressFn progress;
@@ -129,7 +129,12 @@ int command_capture(const CaptureArgs& args) {
     };
   auto record = procedure.capture(*index, progress);
   if (tty) std::cerr << "\r\033[K";
-  if (!record) return fail(record.error());
+  if (!record) {
+    Error e = record.error();
+    if (e.code == ErrorCode::kInterrupted)
+      e.message += "; the session is kept: capture the step again to retry";
+    return fail(e, args.json);
+  }
   for (const std::string& note : record->source_notes)
     std::cerr << "gyrocal: step " << step.id << ": note: " << note << "\n";
   for (const std::string& problem : record->checks->problems())

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
+#include <sstream>
+#include <string_view>
 
 #include "app/capture_commands.hpp"
 #include "app/device_commands.hpp"
@@ -50,11 +52,21 @@ int exit_code_for(const Error& e) {
   return kExitFailure;
 }
 
-int fail(const Error& e) {
+int fail(const Error& e, bool json) {
+  if (json) std::cout << json_text(error_to_json(e));
   std::fflush(stdout);
   std::cout.flush();
   std::cerr << "gyrocal: error: " << e.message << "\n";
   return exit_code_for(e);
+}
+
+bool json_requested(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") return false;
+    if (arg == "--json") return true;
+  }
+  return false;
 }
 
 namespace {
@@ -297,19 +309,19 @@ struct NoiseArgs {
 
 int command_noise(const NoiseArgs& args) {
   auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus, !args.no_terms);
-  if (!analysed) return fail(analysed.error());
+  if (!analysed) return fail(analysed.error(), args.json);
   const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
     Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
-    if (!written) return fail(written.error());
+    if (!written) return fail(written.error(), args.json);
   }
   if (!args.plot.empty()) {
     auto svg = gnuplot_svg(allan_script(
         args.file + ": overlapping Allan deviation, 68 % band, fitted terms", report.axes));
-    if (!svg) return fail(svg.error());
+    if (!svg) return fail(svg.error(), args.json);
     Status written =
         write_file_atomic(args.plot, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n" + *svg);
-    if (!written) return fail(written.error());
+    if (!written) return fail(written.error(), args.json);
   }
   if (args.json)
     std::cout << json_text(noise_to_json(report));
@@ -356,14 +368,14 @@ int run_commands(int argc, char** argv);
 
 // The edge: nothing that escapes a command may end the process with an uncaught exception.
 int run_cli(int argc, char** argv) {
+  const bool json = json_requested(argc, argv);
   try {
     return run_commands(argc, argv);
   } catch (const std::bad_alloc&) {
-    std::cerr << "gyrocal: error: out of memory\n";
+    return fail(io_error("out of memory"), json);
   } catch (const std::exception& e) {
-    std::cerr << "gyrocal: error: " << e.what() << "\n";
+    return fail(io_error(e.what()), json);
   }
-  return kExitFailure;
 }
 
 namespace {
@@ -538,8 +550,21 @@ int run_commands(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
+    if (!json_requested(argc, argv)) {
+      const int code = app.exit(e);
+      return code == 0 ? kExitOk : kExitBadInput;
+    }
+    // --help or --version with --json: the text on standard error, the document on standard
+    // output; a usage error as an error document.
+    std::ostringstream text;
+    const int code = app.exit(e, text, text);
+    std::cerr << text.str();
+    if (code == 0) {
+      std::cout << json_text({{"help", text.str()}});
+      return kExitOk;
+    }
+    std::cout << json_text(error_to_json(bad_input(e.what())));
+    return kExitBadInput;
   }
   if (run_cmd->parsed()) return command_run(run);
   if (wizard_cmd->parsed()) return command_wizard(wizard);

@@ -13,7 +13,12 @@ struct Error;
 // the system (I/O, a device).
 int exit_code_for(const Error& e);
 // Prints "gyrocal: error: …" on standard error, after whatever standard output holds, and
-// returns the error's exit code: how every command ends on an error.
-int fail(const Error& e);
+// returns the error's exit code: how every command ends on an error. With `json` (the command
+// was given --json) standard output also gets the one document a script reads:
+// {"error": {"code", "message"}} (docs/json.md).
+int fail(const Error& e, bool json = false);
+// Whether the command line asks for JSON: a "--json" argument before any "--". Read before
+// the arguments are parsed, so that a usage error, too, answers in JSON.
+bool json_requested(int argc, char** argv);
 
 }  // namespace gyrocal

@@ -39,11 +39,11 @@ double worst(const ParamVector& std, int first, int count) {
 
 int command_plan_check(const PlanCheckArgs& args) {
   auto plan = load_plan(args.plan);
-  if (!plan) return fail(plan.error());
+  if (!plan) return fail(plan.error(), args.json);
   auto in = advisor_inputs(*plan, args.noise);
-  if (!in) return fail(in.error());
+  if (!in) return fail(in.error(), args.json);
   auto p = predict_plan(*plan, in->prediction);
-  if (!p) return fail(p.error());
+  if (!p) return fail(p.error(), args.json);
   if (args.json)
     std::cout << json_text(prediction_json(*plan, *in, *p));
   else

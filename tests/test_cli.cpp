@@ -830,6 +830,39 @@ TEST(CliJson, UnidentifiablePlanAndMissingSessionPrintTheErrorAsJson) {
 
 // Bytes from outside that are not UTF-8 — a Latin-1 directory name in the source spec and the
 // session — make valid JSON (replaced by U+FFFD), never an abort; later runs work too.
+// Every command that takes --json answers with one JSON document on every path: bad input,
+// a usage error, a missing file, --help.
+TEST(CliJson, EveryCommandAnswersInJsonWhateverFails) {
+  TempDir dir;
+  testing::write_text(dir / "bad.csv", "t,gx,gy\n0,1,2\n");
+  testing::write_text(dir / "plan.toml", "[turntable]\nrpm = -3\n");
+  const std::vector<std::pair<std::string, int>> cases = {
+      {"noise " + dir / "bad.csv" + " --json", 2},
+      {"noise " + dir / "missing.csv" + " --json", 2},
+      {"noise " + dir / "bad.csv" + " --json --rate -1", 2},
+      {"plan check --plan " + dir / "plan.toml" + " --json", 2},
+      {"plan check --json --density x", 2},
+      {"capture --session " + dir / "s" + " --step nope --json", 2},
+      {"capture --session " + dir / "s2" + " --step x-z-0 --source bogus --json", 2},
+      {"run --json --rpm", 2},
+      {"fit --json", 2},
+      {"fit --json --session " + dir / "none", 2},
+      {"devices --json --unknown", 2},
+      {"run --json --help", 0},
+  };
+  for (const auto& [command, code] : cases) {
+    const auto r = gyrocal(command);
+    EXPECT_EQ(r.exit_code, code) << command << ": " << r.err;
+    json j;
+    ASSERT_NO_THROW(j = json::parse(r.out)) << command << ": '" << r.out << "'";
+    if (code != 0) {
+      EXPECT_TRUE(j.at("error").at("code").is_string()) << command;
+      EXPECT_FALSE(j.at("error").at("message").get<std::string>().empty()) << command;
+      EXPECT_FALSE(r.err.empty()) << command;  // the message, for a person
+    }
+  }
+}
+
 TEST(CliJson, NonUtf8PathsGiveValidJson) {
   TempDir dir;
   ASSERT_EQ(gyrocal("run --source sim,seed=2 --session " + dir / "a").exit_code, 0);

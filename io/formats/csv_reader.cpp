@@ -237,8 +237,7 @@ Status CsvSampleReader::read_rows(size_t wanted) {
   const size_t before = ready_.size();
   while (ready_.size() < wanted && !rows_done_) {
     if (!next_line(b, e)) {
-      if (std::ferror(file_.get()))
-        return file_error(path_ + ": read error", errno);
+      if (std::ferror(file_.get())) return file_error(path_ + ": read error", errno);
       retimer_.finish(ready_);
       rows_done_ = true;
       if (retimer_.repeated() > 0) notes_.push_back(repeated_stamp_note());

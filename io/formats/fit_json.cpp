@@ -1,5 +1,7 @@
 #include "io/formats/fit_json.hpp"
 
+#include "io/formats/json_text.hpp"
+
 #include <cmath>
 
 namespace gyrocal {
@@ -130,7 +132,7 @@ json failure_to_json(const Error& error, const SessionData* session) {
       if (r.status == StepStatus::kFailed) j["suspect_steps"].push_back(r.id);
   }
   j["steps"] = session ? steps_json(*session, nullptr) : json::array();
-  j["error"] = {{"code", to_string(error.code)}, {"message", error.message}};
+  j["error"] = error_to_json(error)["error"];
   return j;
 }
 

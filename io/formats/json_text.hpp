@@ -10,10 +10,18 @@
 #include <string>
 #include <string_view>
 
+#include "core/result.hpp"
+
 namespace gyrocal {
 
 inline std::string json_text(const nlohmann::json& j) {
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+// The error document of a command given --json that failed before it had anything else to
+// say: {"error": {"code", "message"}}, the object `run`'s failure document carries too.
+inline nlohmann::json error_to_json(const Error& e) {
+  return {{"error", {{"code", to_string(e.code)}, {"message", e.message}}}};
 }
 
 // Whether `text` is well-formed UTF-8 (RFC 3629: no overlong forms, surrogates or code points
