@@ -10,7 +10,7 @@
 namespace gyrocal {
 
 Settler::Settler(const CheckThresholds& thresholds, bool rotating)
-    : thresholds_(thresholds), rotating_(rotating), settled_(!rotating) {}
+    : thresholds_(thresholds), settled_(!rotating) {}
 
 void Settler::add(const Sample& s, std::vector<Sample>& counted) {
   if (settled_) {

@@ -49,7 +49,6 @@ class Settler {
 
  private:
   CheckThresholds thresholds_;
-  bool rotating_;
   bool settled_ = false;
   double settled_at_s_ = 0, discarded_s_ = 0;
   double t0_ = 0;

@@ -37,14 +37,31 @@ endforeach()
 target_compile_definitions(test_plan_advisor PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
 
 # Tests that run the real binary and, for the header, the real C and C++ compilers.
-foreach(name test_cli test_c_header test_device_cli test_noise_cli test_report test_wizard_tmux)
+# The LD_PRELOAD shim that makes chosen system calls fail (test_faults).
+add_library(gyrocal_fault_shim SHARED tools/fault_shim.c)
+target_link_libraries(gyrocal_fault_shim PRIVATE ${CMAKE_DL_LIBS})
+# The shim intercepts the C library's calls: built without the sanitizers' runtime.
+target_compile_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
+target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
+
+foreach(name test_cli test_c_header test_device_cli test_faults test_noise_cli test_report
+             test_wizard_tmux)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     GYROCAL_BINARY="$<TARGET_FILE:gyrocal>"
     GYROCAL_C_COMPILER="${CMAKE_C_COMPILER}"
     GYROCAL_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
-    GYROCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  add_dependencies(${name} gyrocal)
+    GYROCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GYROCAL_FAULT_SHIM="$<TARGET_FILE:gyrocal_fault_shim>")
+  add_dependencies(${name} gyrocal gyrocal_fault_shim)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# Every fuzz target over its corpus and every crash a fuzzer ever found (tests/fuzz/).
+add_subdirectory(fuzz)
+add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
+target_link_libraries(test_fuzz_regressions PRIVATE gyrocal_fuzz_targets GTest::gtest_main)
+target_compile_definitions(test_fuzz_regressions PRIVATE
+  GYROCAL_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
+gtest_discover_tests(test_fuzz_regressions DISCOVERY_TIMEOUT 60)

@@ -1,6 +1,8 @@
 #include "io/formats/csv_reader.hpp"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -34,15 +36,20 @@ bool same_name(const std::string& a, const char* b) {
 }
 }  // namespace
 
+CsvSampleReader::File::~File() {
+  if (fd >= 0) ::close(fd);
+}
+
 Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
                                               const CsvReadOptions& options) {
   CsvSampleReader r;
   r.path_ = path;
   r.options_ = options;
-  r.file_.reset(std::fopen(path.c_str(), "rb"));
-  if (!r.file_) return file_error("cannot open " + path, errno);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return file_error("cannot open " + path, errno);
+  r.file_ = File(fd);
   struct stat st {};
-  if (::fstat(::fileno(r.file_.get()), &st) == 0)
+  if (::fstat(fd, &st) == 0)
     r.modified_ns_ = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
   r.buffer_.resize(kBufferSize + kRowPadding);
   Status header = r.parse_header();
@@ -76,8 +83,12 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
     // The last kRowPadding bytes stay readable past the data, for the parsers' wide loads.
     const size_t capacity = buffer_.size() - kRowPadding;
     if (end_ == capacity) buffer_.resize(2 * capacity + kRowPadding);
-    const size_t got =
-        std::fread(buffer_.data() + end_, 1, buffer_.size() - kRowPadding - end_, file_.get());
+    ssize_t read = -1;
+    do {
+      read = ::read(file_.fd, buffer_.data() + end_, buffer_.size() - kRowPadding - end_);
+    } while (read < 0 && errno == EINTR);
+    if (read < 0) read_errno_ = errno;
+    const size_t got = read > 0 ? static_cast<size_t>(read) : 0;
     hash_.update(buffer_.data() + end_, got);
     end_ += got;
     bytes_read_ += got;
@@ -88,9 +99,11 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
 Status CsvSampleReader::parse_header() {
   const char *b, *e;
   do {
-    if (!next_line(b, e))
+    if (!next_line(b, e)) {
+      if (read_errno_) return file_error(path_ + ": read error", read_errno_);
       return bad_input(path_ +
                        ": empty: expected a header row naming the columns, e.g. t,gx,gy,gz");
+    }
   } while (b == e || *b == '#');
   std::string line(b, e);
   // A byte-order mark, as spreadsheet programs write it, is not part of the first name.
@@ -237,7 +250,7 @@ Status CsvSampleReader::read_rows(size_t wanted) {
   const size_t before = ready_.size();
   while (ready_.size() < wanted && !rows_done_) {
     if (!next_line(b, e)) {
-      if (std::ferror(file_.get())) return file_error(path_ + ": read error", errno);
+      if (read_errno_) return file_error(path_ + ": read error", read_errno_);
       retimer_.finish(ready_);
       rows_done_ = true;
       if (retimer_.repeated() > 0) notes_.push_back(repeated_stamp_note());

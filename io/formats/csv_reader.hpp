@@ -9,8 +9,7 @@
 // says so. Exact stamps pass unchanged.
 #pragma once
 
-#include <cstdio>
-#include <memory>
+#include <utility>
 #include <optional>
 #include <span>
 #include <string>
@@ -67,12 +66,20 @@ class CsvSampleReader {
   std::string repeated_stamp_note() const;
   Error at_line(const std::string& message) const;
 
-  struct FileCloser {
-    void operator()(std::FILE* f) const {
-      if (f) std::fclose(f);
+  // The file's descriptor, read with read(2) in large blocks; closed when the reader goes.
+  struct File {
+    int fd = -1;
+    File() = default;
+    explicit File(int descriptor) : fd(descriptor) {}
+    File(File&& other) noexcept : fd(std::exchange(other.fd, -1)) {}
+    File& operator=(File&& other) noexcept {
+      std::swap(fd, other.fd);
+      return *this;
     }
+    ~File();
   };
-  std::unique_ptr<std::FILE, FileCloser> file_;
+  File file_;
+  int read_errno_ = 0;  // the errno of a failed read, 0 while none failed
   std::string path_;
   CsvReadOptions options_;
   std::vector<char> buffer_;  // the data, then kRowPadding bytes

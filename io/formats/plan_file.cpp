@@ -224,7 +224,8 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
 Result<Plan> load_plan(const std::string& path_or_default) {
   if (path_or_default == "default") return default_plan();
   auto text = read_file(path_or_default);
-  if (!text) return bad_input("plan " + path_or_default + ": " + text.error().message);
+  if (!text)
+    return Error{text.error().code, "plan " + path_or_default + ": " + text.error().message};
   return parse_plan(*text, path_or_default);
 }
 

@@ -1,0 +1,120 @@
+// Fuzz targets of the file formats: sample CSV (whole files and the fast row parsers), noise
+// logs, plan TOML and session.json with its stored fit.
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "app/export.hpp"
+#include "app/noise_analysis.hpp"
+#include "app/plan_advice.hpp"
+#include "io/formats/csv_reader.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/plain_row.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/session/session_store.hpp"
+#include "tests/fuzz/fuzz_targets.hpp"
+
+namespace gyrocal::fuzz {
+
+// A whole replay file, read to its end, with and without a declared rate (the first byte
+// chooses). Every sample handed out is finite and in time order.
+int csv_file(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string path = scratch_file("step.csv", text_of(data + 1, size - 1));
+  CsvReadOptions options;
+  if (data[0] & 1) options.rate_hz = 1 + (data[0] >> 1);
+  auto reader = CsvSampleReader::open(path, options);
+  if (!reader) return 0;
+  std::vector<Sample> buffer(1 + data[0] % 64);
+  double last_t = -HUGE_VAL;
+  for (;;) {
+    auto n = reader->read(buffer);
+    if (!n || *n == 0) break;
+    for (size_t i = 0; i < *n; ++i) {
+      FUZZ_CHECK(std::isfinite(buffer[i].t_s) && std::isfinite(buffer[i].gyro_dps.sum()));
+      FUZZ_CHECK(buffer[i].t_s >= last_t);
+      last_t = buffer[i].t_s;
+    }
+  }
+  return 0;
+}
+
+// One row through every fast parser this build has: they agree with each other, and a row
+// they accept has the values the general parser reads (std::strtod on each field).
+int csv_row(const uint8_t* data, size_t size) {
+  if (size < 2) return 0;
+  const size_t fields = 1 + data[0] % PlainRowFormat::kMaxFields;
+  int columns[PlainRowFormat::kMaxFields];
+  for (size_t f = 0; f < fields; ++f)
+    columns[f] = (data[1] >> (f % 8)) & 1 ? static_cast<int>(f % 11) : -1;
+  const PlainRowFormat format{fields, columns};
+  std::vector<char> row(data + 2, data + size);
+  const size_t length = row.size();
+  row.resize(length + kRowPadding, '\n');
+  std::vector<std::vector<double>> results;
+  std::vector<bool> accepted;
+  for (const auto& parser : plain_row_parsers()) {
+    std::vector<double> values(11, 0.0);
+    accepted.push_back(parser.parse(row.data(), row.data() + length, format, values.data()));
+    results.push_back(values);
+  }
+  for (size_t p = 1; p < results.size(); ++p) {
+    FUZZ_CHECK(accepted[p] == accepted[0]);
+    if (accepted[0]) FUZZ_CHECK(results[p] == results[0]);
+  }
+  if (!accepted[0]) return 0;
+  // The plain case: the fields are plain decimals; strtod reads the same values.
+  size_t start = 0;
+  for (size_t f = 0; f < fields; ++f) {
+    size_t end = start;
+    while (end < length && row[end] != ',') ++end;
+    if (columns[f] >= 0) {
+      const std::string field(row.data() + start, end - start);
+      FUZZ_CHECK(std::strtod(field.c_str(), nullptr) ==
+                 results[0][static_cast<size_t>(columns[f])]);
+    }
+    start = end + 1;
+  }
+  return 0;
+}
+
+// A still record for `gyrocal noise`: read, and its Allan deviation (the noise terms' bootstrap
+// is the numerics', not a parser's, and too slow to fuzz). The first line may name the taus.
+int noise_log(const uint8_t* data, size_t size) {
+  const Parts parts = split_parts(text_of(data, size));
+  const std::string path =
+      scratch_file("still.csv", parts.second.empty() ? parts.first : parts.second);
+  const std::string taus =
+      parts.second.empty() ? "octave" : std::string(parts.first.substr(0, 200));
+  auto report = analyse_noise_file(path, std::nullopt, taus, false);
+  if (report)
+    for (const auto& axis : report->axes)
+      for (const auto& point : axis.curve)
+        FUZZ_CHECK(point.adev >= 0 && point.ci_low <= point.ci_high);
+  return 0;
+}
+
+// A plan file: parsed, and a plan that parses writes a file that parses to the same plan.
+int plan_toml(const uint8_t* data, size_t size) {
+  auto plan = parse_plan(text_of(data, size), "fuzz.toml");
+  if (!plan) return 0;
+  const std::string written = plan_to_toml(*plan);
+  auto again = parse_plan(written, "written.toml");
+  FUZZ_CHECK(again.ok());
+  FUZZ_CHECK(plan_to_toml(*again) == written);
+  return 0;
+}
+
+// A session directory's session.json (its stored fit included), opened as `fit`, `export`,
+// `report` and the plan advisor open it, and exported in both formats.
+int session_json(const uint8_t* data, size_t size) {
+  const std::string path = scratch_file("session/session.json", text_of(data, size));
+  auto session = SessionStore::open(scratch_dir() + "/session");
+  if (!session) return 0;
+  (void)advisor_inputs_from(session->data(), true);
+  (void)fit_from_json(session->data().fit);
+  for (const char* format : {"json", "header"}) (void)export_text(*session, format);
+  return 0;
+}
+
+}  // namespace gyrocal::fuzz
