@@ -51,7 +51,9 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   struct stat st {};
   if (::fstat(fd, &st) == 0)
     r.modified_ns_ = static_cast<int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
-  r.buffer_.resize(kBufferSize + kRowPadding);
+  // A small file needs no more than itself (the buffer grows for a longer line).
+  const size_t wanted = st.st_size > 0 ? static_cast<size_t>(st.st_size) + 1 : kBufferSize;
+  r.buffer_.resize(std::clamp<size_t>(wanted, 4096, kBufferSize) + kRowPadding);
   Status header = r.parse_header();
   if (!header) return header.error();
   return r;

@@ -45,8 +45,9 @@ int csv_row(const uint8_t* data, size_t size) {
   if (size < 2) return 0;
   const size_t fields = 1 + data[0] % PlainRowFormat::kMaxFields;
   int columns[PlainRowFormat::kMaxFields];
+  // Each of the first eleven fields wanted or not, by the second byte's bits; the rest skipped.
   for (size_t f = 0; f < fields; ++f)
-    columns[f] = (data[1] >> (f % 8)) & 1 ? static_cast<int>(f % 11) : -1;
+    columns[f] = f < 11 && (data[1] >> (f % 8)) & 1 ? static_cast<int>(f) : -1;
   const PlainRowFormat format{fields, columns};
   std::vector<char> row(data + 2, data + size);
   const size_t length = row.size();

@@ -8,7 +8,8 @@
 namespace gyrocal::fuzz {
 
 const std::string& scratch_dir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes the directory runs after static destructors.
+  static const std::string* const dir = [] {
     // Memory-backed where the machine has it: the targets write their input every run.
     const std::string base = std::filesystem::exists("/dev/shm")
                                  ? std::string("/dev/shm")
@@ -20,9 +21,9 @@ const std::string& scratch_dir() {
       std::error_code ec;
       std::filesystem::remove_all(scratch_dir(), ec);
     });
-    return std::string(made);
+    return new std::string(made);
   }();
-  return dir;
+  return *dir;
 }
 
 std::string scratch_file(const std::string& name, std::string_view content) {
