@@ -71,6 +71,9 @@ class WelchBand {
 class WelchSpectrum {
  public:
   static constexpr double kLowBandMaxHz = 512;
+  // No IMU samples faster: a rate beyond it is a time column in the wrong unit, and the
+  // decimator's taps grow with the square of the rate.
+  static constexpr double kMaxRateHz = 1e6;
 
   WelchSpectrum(double rate_hz, double expected_duration_s);
   void add(const Eigen::Vector3d& gyro_dps);

@@ -27,7 +27,8 @@ StepMonitor::StepMonitor(const Plan& plan, const Step& step, double rate_hz)
       rate_hz_(rate_hz),
       settler_(plan.checks, step.role != StepRole::kStatic),
       rpm_(plan.checks, step.role != StepRole::kStatic, nominal_rate_about_up_dps(plan, step)) {
-  if (rate_hz_ > 0) spectrum_ = std::make_unique<WelchSpectrum>(rate_hz_, step.duration_s);
+  if (rate_hz_ > 0 && rate_hz_ <= WelchSpectrum::kMaxRateHz)
+    spectrum_ = std::make_unique<WelchSpectrum>(rate_hz_, step.duration_s);
 }
 
 void StepMonitor::count(const Sample& s) {
@@ -40,7 +41,7 @@ void StepMonitor::count(const Sample& s) {
   early_.push_back(s);
   if (early_.size() == 64) {
     const double span = early_.back().t_s - early_.front().t_s;
-    if (span > 0) {
+    if (span > 0 && 63 / span <= WelchSpectrum::kMaxRateHz) {
       rate_hz_ = 63 / span;
       spectrum_ = std::make_unique<WelchSpectrum>(rate_hz_, step_->duration_s);
       for (const Sample& e : early_) spectrum_->add(e.gyro_dps);

@@ -322,6 +322,10 @@ Status CsvSampleReader::check_time_units() {
     return bad_input(path_ + ": the t column puts " + figures + " but --rate says " + rate +
                      ": drop --rate to use t, or correct it");
   }
+  if (rate_hz > kMaxRateHz)
+    return bad_input(path_ + ": the t column puts " + figures +
+                     ": faster than any IMU samples; t must be in seconds: if it is in "
+                     "microseconds, divide it by 1e6, in nanoseconds by 1e9 (docs/csv.md)");
   if (rate_hz < kMinRateHz)
     return bad_input(path_ + ": the t column puts " + figures +
                      ": t must be in seconds; if it is in milliseconds, divide it by 1000 "

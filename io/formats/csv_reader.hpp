@@ -9,14 +9,15 @@
 // says so. Exact stamps pass unchanged.
 #pragma once
 
-#include <utility>
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/result.hpp"
 #include "core/sample.hpp"
+#include "core/spectrum.hpp"
 #include "core/stamp_retimer.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/plain_row.hpp"
@@ -35,7 +36,8 @@ class CsvSampleReader {
   // Fills the front of out; 0 at the end of the file. At the end, the t column is checked
   // against --rate and for milliseconds: fewer than kMinRateHz samples per second is refused
   // as not in seconds, fewer than kNoteRateHz passes with a note.
-  static constexpr double kMinRateHz = 0.2, kNoteRateHz = 2;
+  // Above kMaxRateHz (the spectrum's limit) t is refused as not in seconds either.
+  static constexpr double kMinRateHz = 0.2, kNoteRateHz = 2, kMaxRateHz = WelchSpectrum::kMaxRateHz;
   Result<size_t> read(std::span<Sample> out);
   const Channels& channels() const { return channels_; }
   const std::string& path() const { return path_; }
