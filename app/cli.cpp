@@ -344,11 +344,11 @@ int command_wizard(const WizardOptions& options) {
   auto code = run_wizard(options, **terminal);
   terminal->reset();  // the terminal restored before anything is printed
   if (!code) return fail(code.error());
-  if (const int code = interrupted_exit_code()) {
+  if (const int interrupted = interrupted_exit_code()) {
     std::cerr << "gyrocal: wizard interrupted (" << strsignal(interrupting_signal())
               << "); the session is saved: gyrocal wizard --session "
               << options.procedure.session_dir << " resumes\n";
-    return code;
+    return interrupted;
   }
   return *code;
 }
@@ -460,7 +460,9 @@ int run_commands(int argc, char** argv) {
   wizard_cmd->add_option("--rpm", wizard.procedure.operator_rpm,
                          "a tachometer reading, used without a magnetometer");
   wizard_cmd->add_flag("--auto", wizard.auto_start,
-                       "start each step as soon as the previous one is stored");
+                       "start each step by itself: on sim and replay as soon as the previous one "
+                       "is stored, on a live device when the cube is placed and the platter "
+                       "settled");
   wizard_cmd->add_flag("--fast", wizard.fast,
                        "the simulated bench twenty times faster than real time (demos, tests)");
 

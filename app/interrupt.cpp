@@ -7,7 +7,15 @@ namespace gyrocal {
 
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
+// The first signal asks the command to stop through its normal path; a second one (the
+// operator pressing Ctrl-C again at a command that does not stop) ends the process as the
+// signal does by default.
 extern "C" void on_signal(int signal) {
+  if (g_signal != 0) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
   g_signal = signal;
 }
 }  // namespace

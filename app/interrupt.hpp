@@ -1,5 +1,6 @@
 // SIGINT, SIGTERM and SIGHUP caught as a flag, so that a long command (the wizard, `record`,
-// a capture) ends through its normal path: the terminal restored, what was recorded kept.
+// a capture) ends through its normal path: the terminal restored, what was recorded kept. A
+// second signal ends the process at once, as it would uncaught.
 #pragma once
 
 namespace gyrocal {

@@ -123,14 +123,15 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
       const size_t i = order[k];
       // An exception here would end the process past the command's error handling: it is
       // carried to the caller as the step's error.
-      Result<StepRecord> record = io_error("");
-      try {
-        record = measure_recorded_step(plan, i, from, rpm, report);
-      } catch (const std::bad_alloc&) {
-        record = io_error("step " + plan.steps[i].id + ": out of memory while reading it");
-      } catch (const std::exception& e) {
-        record = io_error("step " + plan.steps[i].id + ": " + e.what());
-      }
+      auto record = [&]() -> Result<StepRecord> {
+        try {
+          return measure_recorded_step(plan, i, from, rpm, report);
+        } catch (const std::bad_alloc&) {
+          return io_error("step " + plan.steps[i].id + ": out of memory while reading it");
+        } catch (const std::exception& e) {
+          return io_error("step " + plan.steps[i].id + ": " + e.what());
+        }
+      }();
       const std::optional<RecordedFile> file = from.recorded_file();
       if (record && !file)
         record = io_error("step " + plan.steps[i].id + ": the recording was not read through");

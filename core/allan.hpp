@@ -1,5 +1,5 @@
-// Overlapping Allan deviation of a rate signal, with confidence intervals, and the IEEE 952
-// noise terms read from it.
+// Overlapping Allan deviation of a rate signal, with confidence intervals (the IEEE 952 noise
+// terms read from it are core/noise_terms.hpp's).
 //
 // Rate samples y_i (°/s) at interval τ0 integrate to the angle x_k = τ0·Σ_{i<k} y_i, N = n + 1
 // points. For a cluster of m samples, τ = m·τ0 and

@@ -9,7 +9,7 @@
 //   otherwise a white-noise curve could trade part of N for Q.
 // - The fit: in ln σ², each point compared through the χ² distribution of its estimate (the
 //   bias E ln(χ²_ν/ν) = ψ(ν/2) − ln(ν/2) removed, weighted by 1/ψ'(ν/2)), coefficients kept
-//   non-negative (NLopt).
+//   positive (the project's own bounded Levenberg–Marquardt on their logarithms).
 // - Uncertainties: a parametric bootstrap. Records of the same length are drawn from the
 //   fitted model (core/noise_simulation.hpp), their curves computed and fitted the same way;
 //   the spread of the terms is their standard error. That carries the correlation of

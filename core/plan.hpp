@@ -70,7 +70,7 @@ struct FitThresholds {
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`
 // fails the step.
 struct CheckThresholds {
-  double settle_pct = 0.5;    // two 0.5 s windows this close in rate: the platter has settled
+  double settle_pct = 0.5;    // two 1 s windows this close in rate (%): the platter has settled
   double settle_max_s = 8;    // longer unsettled fails the rpm check
   double rpm_window_s = 1;    // windows for the steadiness check
   double rpm_warn_pct = 0.5;  // a window's rate away from the step's mean
