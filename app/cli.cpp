@@ -119,14 +119,14 @@ struct RunArgs {
 // Before a step on a live device: the operator places the cube, and the step starts when a
 // line arrives on standard input or, with --auto, when the pose and the rate are right. What
 // it waits for is said on standard error. Standard input at its end starts at once.
-Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start) {
+// `input_ended` is set, and kept by the caller, once standard input has ended.
+Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start, bool& input_ended) {
   const Step& step = procedure.plan().steps[index];
   std::cerr << fmt::format("[{}/{}] {}: {}; {}\n", index + 1, procedure.plan().steps.size(),
                            step.id, placement_instruction(step),
                            auto_start ? "the step starts when the pose and the rate are right"
                                       : "press Enter when it is placed");
   if (!auto_start) {
-    static bool input_ended = false;
     std::string line;
     if (!input_ended && !std::getline(std::cin, line)) {
       input_ended = true;
@@ -219,10 +219,11 @@ int command_run(const RunArgs& args) {
   }
   std::vector<std::string> failed;
   const bool live = procedure.source().traits().live;
+  bool input_ended = false;  // no more lines on standard input: every step starts at once
   for (const size_t index : procedure.steps_to_capture()) {
     const Step& step = procedure.plan().steps[index];
     if (live) {
-      Status placed = wait_for_placement(procedure, index, args.auto_start);
+      Status placed = wait_for_placement(procedure, index, args.auto_start, input_ended);
       if (!placed) return failed_run(placed.error(), exit_code_for(placed.error()));
     }
     auto record = procedure.capture(index, progress);

@@ -91,27 +91,27 @@ class Wizard {
       view = HelpView{};
     } else if (screen_ == Screen::kStart) {
       const SessionData& d = procedure_.session().data();
-      view = StartView{d.source_spec,
-                       procedure_.source().nominal_rate_hz(),
-                       placement_ ? placement_->rate_hz : 0.0,
-                       procedure_.source().channels(),
-                       plan().name,
-                       plan().steps.size(),
-                       procedure_.steps_done(),
-                       procedure_.session().dir(),
-                       procedure_.resumed(),
-                       plan().turntable.rpm,
-                       to_string(plan().turntable.direction),
-                       procedure_.operator_rpm(),
-                       typing_,
-                       advice_};
+      view = StartView{.source_spec = d.source_spec,
+                       .rate_hz = procedure_.source().nominal_rate_hz(),
+                       .rate_seen_hz = placement_ ? placement_->rate_hz : 0.0,
+                       .channels = procedure_.source().channels(),
+                       .plan_name = plan().name,
+                       .steps = plan().steps.size(),
+                       .done = procedure_.steps_done(),
+                       .session_dir = procedure_.session().dir(),
+                       .resumed = procedure_.resumed(),
+                       .rpm = plan().turntable.rpm,
+                       .direction = to_string(plan().turntable.direction),
+                       .operator_rpm = procedure_.operator_rpm(),
+                       .typing = typing_,
+                       .advice = advice_};
     } else if (screen_ == Screen::kResults) {
-      view = ResultsView{report_ ? &*report_ : nullptr,
-                         report_lines_,
-                         noise_lines_,
-                         exported_,
-                         message_,
-                         achieved_};
+      view = ResultsView{.report = report_ ? &*report_ : nullptr,
+                         .report_lines = report_lines_,
+                         .noise_lines = noise_lines_,
+                         .exported = exported_,
+                         .message = message_,
+                         .advice = achieved_};
     } else {
       StepView v;
       v.plan = &plan();
