@@ -346,7 +346,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"t,gx,gy,gz\n0,1,2\n", ":2: 3 fields, but the header has 4"},
         BadCase{"t,gx,gy,gz\n0,1,2,3,4\n", ":2: more fields"},
         BadCase{"t,gx,gy,gz,mx,my\n0,1,2,3,4,5\n", "magnetometer needs all three"},
-        BadCase{"t,gx,gx,gy,gz\n", "appears twice"}));
+        BadCase{"t,gx,gx,gy,gz\n", "appears twice"},
+        // Nanoseconds read as seconds: 50 GHz (a replay of it once hung in the spectrum).
+        BadCase{"t,gx,gy,gz\n0,1,2,3\n2e-11,1,2,3\n4e-11,1,2,3\n",
+                "faster than any IMU samples; t must be in seconds: if it is in microseconds, "
+                "divide it by 1e6, in nanoseconds by 1e9"},
+        BadCase{"t,gx,gy,gz\n5,1,2,3\n5,1,2,3\n5,1,2,3\n", "column 't' does not advance"}));
 
 }  // namespace
 }  // namespace gyrocal
