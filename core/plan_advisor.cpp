@@ -191,7 +191,12 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
 Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in, double budget_s,
                                     int placements, double step_s, double setup_s) {
   if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
-  const int n = static_cast<int>(std::floor(budget_s / (step_s + setup_s)));
+  const double steps = std::floor(budget_s / (step_s + setup_s));
+  if (!(steps <= kMaxSuggestedSteps))
+    return bad_input(strf("the budget holds %.3g steps of %g s (%g s to place each), more than a "
+                          "bench session's %d: shorten the budget or lengthen the steps",
+                          steps, step_s, setup_s, kMaxSuggestedSteps));
+  const int n = static_cast<int>(steps);
   const std::vector<Step> candidates = candidate_steps(placements, step_s);
   if (candidates.empty()) return bad_input("no placements to choose from");
   Plan plan = base;

@@ -74,7 +74,9 @@ struct PlanSuggestion {
 
 // Greedy A-optimal design: steps of `step_s` added one at a time, each the candidate that most
 // lowers Σ (std_i / tolerance_i)², while the capture time plus `setup_s` per step stays within
-// `budget_s`. Starts from the plan's turntable, checks and fit settings.
+// `budget_s` (at most kMaxSuggestedSteps steps: a larger budget is refused). Starts from the
+// plan's turntable, checks and fit settings.
+inline constexpr int kMaxSuggestedSteps = 500;
 Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& inputs,
                                     double budget_s, int placements, double step_s, double setup_s);
 
