@@ -10,6 +10,8 @@ namespace gyrocal {
 
 namespace {
 
+constexpr double kMaxSimRateHz = 1e5;
+
 struct Key {
   const char* name;
   std::function<void(SimConfig&, double)> set;
@@ -105,8 +107,11 @@ Status SimConfig::set(const std::string& key, const std::string& value) {
   for (const Key& k : keys()) {
     if (key == k.name) {
       k.set(*this, *number);
-      if (!(rate_hz > 0)) return bad_input("sim option rate_hz must be > 0");
-      if (!(speed > 0)) return bad_input("sim option speed must be > 0");
+      // A simulated IMU samples as real ones do, and real time may run slower, never stand still.
+      if (!(rate_hz >= 1 && rate_hz <= kMaxSimRateHz))
+        return bad_input("sim option rate_hz must be from 1 to 100000 (Hz)");
+      if (!(speed >= 0.01 && speed <= 1e6))
+        return bad_input("sim option speed must be from 0.01 to 1e6 (times real time)");
       return ok_status();
     }
   }
