@@ -193,9 +193,10 @@ Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in
   if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
   const double steps = std::floor(budget_s / (step_s + setup_s));
   if (!(steps <= kMaxSuggestedSteps))
-    return bad_input(strf("the budget holds %.3g steps of %g s (%g s to place each), more than a "
-                          "bench session's %d: shorten the budget or lengthen the steps",
-                          steps, step_s, setup_s, kMaxSuggestedSteps));
+    return bad_input(
+        strf("the budget holds %.3g steps of %g s (%g s to place each), more than a "
+             "bench session's %d: shorten the budget or lengthen the steps",
+             steps, step_s, setup_s, kMaxSuggestedSteps));
   const int n = static_cast<int>(steps);
   const std::vector<Step> candidates = candidate_steps(placements, step_s);
   if (candidates.empty()) return bad_input("no placements to choose from");
