@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <filesystem>
+#include <span>
 
 #include "io/formats/content_hash.hpp"
 #include "io/formats/json_text.hpp"
@@ -75,8 +76,7 @@ bool is_inside_session(const std::string& relative) {
 // A name from a stored file, one of `names`, else an error that names what was found and what
 // is allowed: a damaged or foreign session is refused, never read as a default.
 template <class E>
-E enum_from(const json& j, const char* what,
-            std::initializer_list<std::pair<const char*, E>> names) {
+E enum_from(const json& j, const char* what, std::span<const std::pair<const char*, E>> names) {
   const std::string s = j.get<std::string>();
   std::string allowed;
   for (const auto& [name, value] : names) {
@@ -87,18 +87,29 @@ E enum_from(const json& j, const char* what,
                                   &j);
 }
 
+template <class E>
+E enum_from(const json& j, const char* what,
+            std::initializer_list<std::pair<const char*, E>> names) {
+  return enum_from(j, what,
+                   std::span<const std::pair<const char*, E>>(names.begin(), names.size()));
+}
+
+// The same for an enum written with its own to_string: one spelling of each name.
+template <class E>
+E enum_named(const json& j, const char* what, std::initializer_list<E> values) {
+  std::vector<std::pair<const char*, E>> names;
+  for (const E value : values) names.emplace_back(to_string(value), value);
+  return enum_from(j, what, std::span<const std::pair<const char*, E>>(names));
+}
+
 RateSource rate_source_from(const json& j) {
-  return enum_from<RateSource>(j, "reference source",
-                               {{"magnetometer", RateSource::kMagnetometer},
-                                {"operator", RateSource::kOperator},
-                                {"nominal", RateSource::kNominal}});
+  return enum_named(j, "reference source",
+                    {RateSource::kMagnetometer, RateSource::kOperator, RateSource::kNominal});
 }
 
 StepStatus status_from(const json& j) {
-  return enum_from<StepStatus>(j, "step status",
-                               {{"done", StepStatus::kDone},
-                                {"failed", StepStatus::kFailed},
-                                {"pending", StepStatus::kPending}});
+  return enum_named(j, "step status",
+                    {StepStatus::kDone, StepStatus::kFailed, StepStatus::kPending});
 }
 
 json to_json_step(const StepRecord& s) {
@@ -123,12 +134,9 @@ json to_json_step(const StepRecord& s) {
 }
 
 CheckStatus check_status_from(const json& j) {
-  return enum_from<CheckStatus>(
+  return enum_named(
       j, "check status",
-      {{"pass", CheckStatus::kPass},
-       {"warn", CheckStatus::kWarn},
-       {"fail", CheckStatus::kFail},
-       {to_string(CheckStatus::kNotApplicable), CheckStatus::kNotApplicable}});
+      {CheckStatus::kPass, CheckStatus::kWarn, CheckStatus::kFail, CheckStatus::kNotApplicable});
 }
 
 CheckResult check_from(const json& j) {
