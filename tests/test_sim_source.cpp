@@ -121,6 +121,19 @@ TEST(SimConfig, SpecKeysOverrideTheFile) {
       << e.error().message;
 }
 
+TEST(SimConfig, TheSeedIsAWholeNumberOf64Bits) {
+  SimConfig c;
+  ASSERT_TRUE(c.set("seed", "18446744073709551615").ok());
+  EXPECT_EQ(c.seed, 18446744073709551615u);  // every digit kept, which a double would round
+  ASSERT_TRUE(c.set("seed", "9007199254740993").ok());
+  EXPECT_EQ(c.seed, 9007199254740993u);
+  for (const char* bad : {"18446744073709551616", "1e70", "-3", "2.5", "x", ""}) {
+    const Status s = c.set("seed", bad);
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_NE(s.error().message.find("whole number"), std::string::npos) << s.error().message;
+  }
+}
+
 }  // namespace
 }  // namespace gyrocal
 

@@ -28,7 +28,6 @@ std::vector<Key> keys() {
     return [f](SimConfig& c, double v) { c.truth.alpha_rad.*f = v; };
   };
   return {
-      {"seed", [](SimConfig& c, double v) { c.seed = static_cast<uint64_t>(v); }},
       {"rate_hz", field(&SimConfig::rate_hz)},
       {"kx", gain(0)},
       {"ky", gain(1)},
@@ -81,7 +80,7 @@ std::vector<Key> keys() {
 std::string known_keys() {
   std::string s;
   for (const Key& k : keys()) s += (s.empty() ? "" : ", ") + std::string(k.name);
-  return s + ", tilt.STEP_ID, config";
+  return "seed, " + s + ", tilt.STEP_ID, config";
 }
 
 Result<double> parse_value(const std::string& key, const std::string& value) {
@@ -95,9 +94,23 @@ Result<double> parse_value(const std::string& key, const std::string& value) {
   return x;
 }
 
+// The seed is a whole number of 64 bits, read as one: through a double it would lose its low
+// digits above 2^53 and overflow beyond 2^64.
+Status set_seed(SimConfig& config, const std::string& value) {
+  uint64_t seed = 0;
+  const char* end = value.data() + value.size();
+  const auto [ptr, ec] = std::from_chars(value.data(), end, seed);
+  if (ec != std::errc() || ptr != end)
+    return bad_input("sim option seed='" + value +
+                     "' must be a whole number from 0 to 18446744073709551615");
+  config.seed = seed;
+  return ok_status();
+}
+
 }  // namespace
 
 Status SimConfig::set(const std::string& key, const std::string& value) {
+  if (key == "seed") return set_seed(*this, value);
   auto number = parse_value(key, value);
   if (!number) return number.error();
   if (key.rfind("tilt.", 0) == 0 && key.size() > 5) {
