@@ -10,6 +10,13 @@ namespace {
 bool is_coarse(int64_t repeats, int ticks) {
   return ticks > 0 && 3 * repeats >= ticks;
 }
+
+// Samples missing in a gap, saturated: a stamp a thousand years on is a broken clock, and its
+// count must neither overflow the conversion nor the running total.
+int64_t samples_in(double intervals) {
+  constexpr double kMaxSamples = 1e12;
+  return std::llround(std::clamp(intervals, 0.0, kMaxSamples));
+}
 }  // namespace
 
 SampleTiming::SampleTiming(double nominal_rate_hz) {
@@ -65,7 +72,7 @@ void SampleTiming::count_gap(double dt) {
   if (coarse_) {
     if (dt > 1.5 * median_dt_) lost_s_ += dt - median_dt_;
   } else if (nominal_dt_ > 0 && dt > 1.5 * nominal_dt_) {
-    gaps_ += std::llround(dt / nominal_dt_) - 1;
+    gaps_ += samples_in(dt / nominal_dt_) - 1;
   }
 }
 
@@ -79,7 +86,7 @@ int64_t SampleTiming::gaps() const {
     judged.decide_nominal();
     return judged.gaps();
   }
-  if (coarse_) return std::llround(lost_s_ * rate_hz());
+  if (coarse_) return samples_in(lost_s_ * rate_hz());
   return gaps_;
 }
 

@@ -305,6 +305,17 @@ TEST(VendorLayout, ErrorsNameTheFileAndLine) {
   auto unknown = parse_vendor_layout("report = 1\n", "v.toml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("v.toml:1: unknown key 'report'"), std::string::npos);
+  // TOML spells nan and inf; neither is an offset, a scale or an addend.
+  for (const char* field : {"offset = nan", "offset = inf", "offset = 1e300", "offset = 2.5",
+                            "offset = 0\nscale = inf", "offset = 0\nadd = nan"}) {
+    auto r = parse_vendor_layout(
+        std::string("[[field]]\nchannel = \"gx\"\ntype = \"i16\"\n") + field + "\n", "v.toml");
+    ASSERT_FALSE(r.ok()) << field;
+    EXPECT_NE(r.error().message.find("v.toml:"), std::string::npos) << r.error().message;
+    EXPECT_TRUE(r.error().message.find("finite") != std::string::npos ||
+                r.error().message.find("whole number of bytes") != std::string::npos)
+        << r.error().message;
+  }
 }
 
 TEST(VendorLayout, ARawHidBoardIsRefusedAsASensorAndReadWithItsLayout) {

@@ -85,6 +85,20 @@ TEST(SampleTiming, GapsAreCountedInSamplesForExactAndCoarseStamps) {
   EXPECT_NEAR(static_cast<double>(coarse.gaps()), 60, 5);  // to within a tick's rows
 }
 
+TEST(SampleTiming, AStampAgesAwayIsAHugeGapNotAnOverflow) {
+  SampleTiming exact;
+  for (int i = 0; i < 100; ++i) exact.add(i / 50.0);
+  for (int i = 0; i < 50; ++i) exact.add(1e300 * (i + 1));  // each one saturates
+  EXPECT_GT(exact.gaps(), 1'000'000'000'000);
+  EXPECT_LT(exact.gaps(), 100'000'000'000'000);
+  // A coarse clock's rate comes from its whole span, so the same stamps read as a slow record.
+  SampleTiming coarse;
+  for (int i = 0; i < 100; ++i) coarse.add(std::floor(i / 5.0) * 0.1);
+  for (int i = 0; i < 50; ++i) coarse.add(1e300 * (i + 1));
+  EXPECT_GE(coarse.gaps(), 0);
+  EXPECT_LT(coarse.gaps(), 1'000'000'000'000);
+}
+
 TEST(SampleTiming, ADeclaredRateSetsTheNominalInterval) {
   SampleTiming t(100);
   for (int i = 0; i < 50; ++i) t.add(i / 50.0);  // every other sample missing

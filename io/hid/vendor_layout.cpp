@@ -5,6 +5,7 @@
 #include <toml++/toml.h>
 
 #include <array>
+#include <cmath>
 #include <set>
 
 #include "io/session/atomic_file.hpp"
@@ -87,8 +88,8 @@ Result<Layout> parse_vendor_layout(const std::string& text, const std::string& o
         return bad_input(at(origin, node) + fmt::format("a field needs '{}'", key));
       }
       const auto v = n->value<double>();
-      if (!v || n->is_boolean())
-        return bad_input(at(origin, *n) + fmt::format("'{}' must be a number", key));
+      if (!v || n->is_boolean() || !std::isfinite(*v))
+        return bad_input(at(origin, *n) + fmt::format("'{}' must be a finite number", key));
       return *v;
     };
     auto channel_name = text_of("channel", nullptr);
@@ -116,8 +117,7 @@ Result<Layout> parse_vendor_layout(const std::string& text, const std::string& o
       return bad_input(at(origin, node) + "endian must be \"little\" or \"big\"");
     auto offset = number_of("offset", std::nullopt);
     if (!offset) return offset.error();
-    if (*offset < 0 || *offset > 4095 ||
-        *offset != static_cast<double>(static_cast<int64_t>(*offset)))
+    if (!(*offset >= 0 && *offset <= 4095) || *offset != std::floor(*offset))
       return bad_input(at(origin, node) + "offset must be a whole number of bytes from 0 to 4095");
     auto scale = number_of("scale", 1.0);
     if (!scale) return scale.error();
