@@ -54,34 +54,34 @@ find_package(Threads REQUIRED)
 
 # core: the mathematics. Pure: Eigen, NLopt and FFTW only, no files, terminal, clock or globals.
 add_library(gyrocal_core STATIC
-  core/allan.cpp
-  core/axis.cpp
-  core/capture_stats.cpp
-  core/line_free_sem.cpp
-  core/noise_simulation.cpp
-  core/noise_terms.cpp
-  core/check.cpp
-  core/decimator.cpp
-  core/distributions.cpp
-  core/fit.cpp
-  core/fit_nlopt.cpp
-  core/geometry.cpp
-  core/identifiability.cpp
-  core/model.cpp
-  core/observations.cpp
-  core/placement_watch.cpp
-  core/plan.cpp
-  core/plan_advisor.cpp
-  core/pose_check.cpp
-  core/real_fft.cpp
-  core/reference_rate.cpp
-  core/resolution_check.cpp
-  core/rpm_check.cpp
-  core/sample_timing.cpp
-  core/spectrum.cpp
-  core/stamp_retimer.cpp
-  core/step_monitor.cpp
-  core/variance_component.cpp
+  core/base/check.cpp
+  core/base/distributions.cpp
+  core/checks/capture_stats.cpp
+  core/checks/line_free_sem.cpp
+  core/checks/placement_watch.cpp
+  core/checks/pose_check.cpp
+  core/checks/reference_rate.cpp
+  core/checks/resolution_check.cpp
+  core/checks/rpm_check.cpp
+  core/checks/step_monitor.cpp
+  core/design/plan_advisor.cpp
+  core/dsp/decimator.cpp
+  core/dsp/real_fft.cpp
+  core/dsp/spectrum.cpp
+  core/fit/fit.cpp
+  core/fit/fit_nlopt.cpp
+  core/fit/identifiability.cpp
+  core/fit/observations.cpp
+  core/fit/variance_component.cpp
+  core/model/axis.cpp
+  core/model/geometry.cpp
+  core/model/model.cpp
+  core/model/plan.cpp
+  core/noise/allan.cpp
+  core/noise/noise_simulation.cpp
+  core/noise/noise_terms.cpp
+  core/timing/sample_timing.cpp
+  core/timing/stamp_retimer.cpp
 )
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THREADS_LIBRARY}
@@ -89,7 +89,6 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
-  io/session/atomic_file.cpp
   io/formats/c_header.cpp
   io/formats/content_hash.cpp
   io/formats/csv_reader.cpp
@@ -100,18 +99,19 @@ add_library(gyrocal_io STATIC
   io/formats/plan_file.cpp
   io/formats/rate_log.cpp
   io/hid/hex_text.cpp
-  io/report/gnuplot.cpp
   io/hid/hid_layout.cpp
   io/hid/hidapi_device.cpp
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
+  io/report/gnuplot.cpp
   io/serial/line_format.cpp
   io/serial/serial_port.cpp
-  io/sources/replay_source.cpp
+  io/session/atomic_file.cpp
   io/session/session_store.cpp
-  io/sources/sim_config.cpp
   io/sources/hid_source.cpp
+  io/sources/replay_source.cpp
   io/sources/serial_source.cpp
+  io/sources/sim_config.cpp
   io/sources/sim_source.cpp
   io/sources/source.cpp
   io/sources/source_spec.cpp
@@ -122,26 +122,26 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 
 # app: composition (procedure, commands); main.cpp only calls into it.
 add_library(gyrocal_app STATIC
-  app/capture_commands.cpp
-  app/cli.cpp
-  app/device_commands.cpp
-  app/export.cpp
-  app/interrupt.cpp
-  app/ncurses_terminal.cpp
-  app/noise_analysis.cpp
-  app/plan_advice.cpp
-  app/plan_commands.cpp
-  app/procedure.cpp
-  app/report.cpp
-  app/report_plots.cpp
-  app/step_capture.cpp
-  app/text_report.cpp
-  app/wizard.cpp
-  app/wizard_view.cpp
+  app/cli/cli.cpp
+  app/cli/interrupt.cpp
+  app/commands/capture_commands.cpp
+  app/commands/device_commands.cpp
+  app/commands/plan_commands.cpp
+  app/procedure/export.cpp
+  app/procedure/noise_analysis.cpp
+  app/procedure/plan_advice.cpp
+  app/procedure/procedure.cpp
+  app/procedure/step_capture.cpp
+  app/procedure/text_report.cpp
+  app/report/report.cpp
+  app/report/report_plots.cpp
+  app/wizard/ncurses_terminal.cpp
+  app/wizard/wizard.cpp
+  app/wizard/wizard_view.cpp
 )
 target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11 PkgConfig::NCURSESW)
 
-add_executable(gyrocal app/main.cpp)
+add_executable(gyrocal app/cli/main.cpp)
 target_link_libraries(gyrocal PRIVATE gyrocal_app)
 
 if(GYROCAL_TESTS)

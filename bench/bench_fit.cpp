@@ -2,9 +2,9 @@
 // search, as `gyrocal fit` runs it) and the NLopt refinement from the seed's θ0.
 #include <benchmark/benchmark.h>
 
-#include "core/fit.hpp"
-#include "core/geometry.hpp"
-#include "core/plan.hpp"
+#include "core/fit/fit.hpp"
+#include "core/model/geometry.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 namespace {

@@ -8,7 +8,7 @@
 
 #include <filesystem>
 
-#include "app/procedure.hpp"
+#include "app/procedure/procedure.hpp"
 #include "io/formats/plan_file.hpp"
 
 namespace gyrocal {

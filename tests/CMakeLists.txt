@@ -1,42 +1,45 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Unit tests, laid out as the sources are: tests/core, tests/io, tests/app.
 set(GYROCAL_UNIT_TESTS
-  test_allan
-  test_axis_geometry
-  test_capture_stats
-  test_checks
-  test_distributions
-  test_csv
-  test_fit
-  test_hid
-  test_hid_source
-  test_model
-  test_noise_terms
-  test_placement_watch
-  test_plan_advisor
-  test_plan_file
-  test_reference_rate
-  test_sample_timing
-  test_stamp_retimer
-  test_session_store
-  test_serial
-  test_sim_source
-  test_spectrum
-  test_source_spec
-  test_step_capture
-  test_uncertainty
-  test_wizard
+  core/test_allan
+  core/test_axis_geometry
+  core/test_capture_stats
+  core/test_checks
+  core/test_distributions
+  core/test_fit
+  core/test_model
+  core/test_noise_terms
+  core/test_placement_watch
+  core/test_plan_advisor
+  core/test_reference_rate
+  core/test_sample_timing
+  core/test_spectrum
+  core/test_stamp_retimer
+  core/test_uncertainty
+  io/test_csv
+  io/test_hid
+  io/test_hid_source
+  io/test_plan_file
+  io/test_serial
+  io/test_session_store
+  io/test_sim_source
+  io/test_source_spec
+  app/test_step_capture
+  app/test_wizard
 )
-foreach(name ${GYROCAL_UNIT_TESTS})
-  add_executable(${name} ${name}.cpp)
+foreach(path ${GYROCAL_UNIT_TESTS})
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
 target_compile_definitions(test_plan_advisor PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
 
-# Tests that run the real binary and, for the header, the real C and C++ compilers.
+# End-to-end tests (tests/e2e): the real binary and, for the header, the real C and C++
+# compilers.
 # The LD_PRELOAD shim that makes chosen system calls fail (test_faults).
 add_library(gyrocal_fault_shim SHARED tools/fault_shim.c)
 target_link_libraries(gyrocal_fault_shim PRIVATE ${CMAKE_DL_LIBS})
@@ -46,7 +49,7 @@ target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 
 foreach(name test_cli test_c_header test_device_cli test_faults test_noise_cli test_report
              test_wizard_tmux)
-  add_executable(${name} ${name}.cpp)
+  add_executable(${name} e2e/${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     GYROCAL_BINARY="$<TARGET_FILE:gyrocal>"
@@ -60,7 +63,7 @@ endforeach()
 
 # Every fuzz target over its corpus and every crash a fuzzer ever found (tests/fuzz/).
 add_subdirectory(fuzz)
-add_executable(test_fuzz_regressions test_fuzz_regressions.cpp)
+add_executable(test_fuzz_regressions fuzz/test_fuzz_regressions.cpp)
 target_link_libraries(test_fuzz_regressions PRIVATE gyrocal_fuzz_targets GTest::gtest_main)
 target_compile_definitions(test_fuzz_regressions PRIVATE
   GYROCAL_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "core/model.hpp"
+#include "core/model/model.hpp"
 
 namespace gyrocal {
 

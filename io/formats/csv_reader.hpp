@@ -5,7 +5,7 @@
 //
 // Rows that repeat the time stamp of the row before come from a logger whose clock ticks more
 // coarsely than it samples (50 Hz stamped every 0.1 s): the stamps are the clock's resolution,
-// and the samples are timed on the line through the ticks (core/stamp_retimer.hpp); a note
+// and the samples are timed on the line through the ticks (core/timing/stamp_retimer.hpp); a note
 // says so. Exact stamps pass unchanged.
 #pragma once
 
@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
-#include "core/spectrum.hpp"
-#include "core/stamp_retimer.hpp"
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
+#include "core/dsp/spectrum.hpp"
+#include "core/timing/stamp_retimer.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/plain_row.hpp"
 

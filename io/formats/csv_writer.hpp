@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
 #include "io/formats/content_hash.hpp"
 
 namespace gyrocal {

@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/fit.hpp"
+#include "core/fit/fit.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {

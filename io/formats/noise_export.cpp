@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <numbers>
 
-#include "core/axis.hpp"
+#include "core/model/axis.hpp"
 
 namespace gyrocal {
 

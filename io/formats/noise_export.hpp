@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/noise_terms.hpp"
+#include "core/noise/noise_terms.hpp"
 
 namespace gyrocal {
 

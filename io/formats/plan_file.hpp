@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "core/plan.hpp"
-#include "core/result.hpp"
+#include "core/model/plan.hpp"
+#include "core/base/result.hpp"
 
 namespace gyrocal {
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "core/sample_timing.hpp"
+#include "core/timing/sample_timing.hpp"
 #include "io/formats/csv_reader.hpp"
 
 namespace gyrocal {

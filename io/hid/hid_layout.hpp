@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
 #include "io/hid/report_descriptor.hpp"
 
 namespace gyrocal::hid {

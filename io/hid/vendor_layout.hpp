@@ -14,7 +14,7 @@
 
 #include <string>
 
-#include "core/result.hpp"
+#include "core/base/result.hpp"
 #include "io/hid/hid_layout.hpp"
 
 namespace gyrocal::hid {

@@ -13,8 +13,8 @@
 #include <string_view>
 #include <vector>
 
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
 
 namespace gyrocal {
 

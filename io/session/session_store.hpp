@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "core/capture_stats.hpp"
-#include "core/plan.hpp"
-#include "core/reference_rate.hpp"
-#include "core/result.hpp"
-#include "core/step_monitor.hpp"
+#include "core/checks/capture_stats.hpp"
+#include "core/model/plan.hpp"
+#include "core/checks/reference_rate.hpp"
+#include "core/base/result.hpp"
+#include "core/checks/step_monitor.hpp"
 #include "io/session/atomic_file.hpp"
 
 namespace gyrocal {

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <thread>
 
-#include "core/geometry.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 

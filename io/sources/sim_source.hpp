@@ -10,7 +10,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 
-#include "core/random.hpp"
+#include "core/base/random.hpp"
 #include "io/sources/sim_config.hpp"
 #include "io/sources/source.hpp"
 

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "core/plan.hpp"
-#include "core/result.hpp"
-#include "core/sample.hpp"
+#include "core/model/plan.hpp"
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
 
 namespace gyrocal {
 

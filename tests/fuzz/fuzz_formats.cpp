@@ -4,9 +4,9 @@
 #include <cstring>
 #include <vector>
 
-#include "app/export.hpp"
-#include "app/noise_analysis.hpp"
-#include "app/plan_advice.hpp"
+#include "app/procedure/export.hpp"
+#include "app/procedure/noise_analysis.hpp"
+#include "app/procedure/plan_advice.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/fit_json.hpp"
 #include "io/formats/plain_row.hpp"

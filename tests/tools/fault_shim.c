@@ -1,5 +1,5 @@
 /* An LD_PRELOAD shim that makes chosen system calls fail, for the fault tests
- * (tests/test_faults.cpp): a call on a descriptor whose path contains the text in its variable
+ * (tests/e2e/test_faults.cpp): a call on a descriptor whose path contains the text in its variable
  * fails with that errno, after the first GYROCAL_FAULT_SKIP such calls have passed.
  *   GYROCAL_FAULT_FSYNC=text   fsync fails with EIO
  *   GYROCAL_FAULT_WRITE=text   write fails with ENOSPC

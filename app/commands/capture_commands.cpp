@@ -1,0 +1,157 @@
+#include "app/commands/capture_commands.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "app/cli/cli.hpp"
+#include "app/cli/interrupt.hpp"
+#include "app/procedure/text_report.hpp"
+#include "io/formats/csv_writer.hpp"
+#include "io/formats/json_text.hpp"
+#include "io/formats/plan_file.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+Result<size_t> step_index(const Plan& plan, const std::string& id) {
+  std::string ids;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    if (plan.steps[i].id == id) return i;
+    ids += (i ? ", " : "") + plan.steps[i].id;
+  }
+  return bad_input(fmt::format("no step '{}' in the plan (its steps: {})", id, ids));
+}
+
+}  // namespace
+
+int command_record(const RecordArgs& args) {
+  if (args.output.empty()) return fail(bad_input("record needs -o FILE.csv"));
+  auto source = open_source(args.source);
+  if (!source) return fail(source.error());
+  Source& s = **source;
+  const bool live = s.traits().live;
+  if (live ? !(args.duration_s > 0) : args.duration_s < 0)
+    return fail(bad_input(live ? "record on a live device needs --duration S (seconds)"
+                               : "--duration must not be negative"));
+  if (!live) {
+    // Sim and replay deliver steps: record one, for its own length unless --duration cuts it.
+    auto plan = load_plan(args.plan);
+    if (!plan) return fail(plan.error());
+    auto index = args.step.empty() ? Result<size_t>(size_t{0}) : step_index(*plan, args.step);
+    if (!index) return fail(index.error());
+    Status began = s.begin_step(*plan, plan->steps[*index]);
+    if (!began) return fail(began.error());
+  }
+  SampleCsvWriter writer;
+  if (const auto parent = std::filesystem::path(args.output).parent_path(); !parent.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec)
+      return fail(io_error(fmt::format("cannot create {}: {}", parent.string(), ec.message())));
+  }
+  Status opened = writer.open(args.output, s.channels());
+  if (!opened) return fail(opened.error());
+  catch_interrupts();
+  const bool tty = ::isatty(STDERR_FILENO);
+  std::vector<Sample> buffer(4096);
+  int64_t samples = 0;
+  double t0 = 0, elapsed_s = 0;
+  std::optional<Error> stopped_by;
+  auto last_progress = std::chrono::steady_clock::now();
+  for (bool done = false; !done && !interrupting_signal();) {
+    auto got = s.read(buffer, std::chrono::milliseconds(100));
+    if (!got) {
+      stopped_by = got.error();
+      break;
+    }
+    if (got->step_ended) break;
+    for (size_t i = 0; i < got->samples; ++i) {
+      if (samples == 0) t0 = buffer[i].t_s;
+      elapsed_s = buffer[i].t_s - t0;
+      if (args.duration_s > 0 && elapsed_s >= args.duration_s) {
+        done = true;
+        break;
+      }
+      Status written = writer.write(buffer[i]);
+      if (!written) return fail(written.error());
+      ++samples;
+    }
+    if (tty && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {
+      last_progress = std::chrono::steady_clock::now();
+      std::cerr << fmt::format("\rrecording {:.1f}{} s, {} samples\033[K", elapsed_s,
+                               args.duration_s > 0 ? fmt::format(" / {:.1f}", args.duration_s) : "",
+                               samples)
+                << std::flush;
+    }
+  }
+  if (tty) std::cerr << "\r\033[K";
+  // What was recorded is kept whatever stopped it: an unplugged device or Ctrl-C loses nothing.
+  if (samples == 0) {
+    writer.abandon();
+    return fail(stopped_by ? *stopped_by
+                           : Error{ErrorCode::kDevice, s.spec() + " delivered no sample"});
+  }
+  Status committed = writer.commit();
+  if (!committed) return fail(committed.error());
+  s.close();
+  std::cerr << fmt::format("wrote {}: {} samples over {:.2f} s from {}\n", args.output, samples,
+                           elapsed_s, s.spec());
+  for (const std::string& note : s.step_notes()) std::cerr << "gyrocal: note: " << note << "\n";
+  if (stopped_by) {
+    std::cerr << "gyrocal: error: " << stopped_by->message << " (the samples before it are in "
+              << args.output << ")\n";
+    return kExitFailure;
+  }
+  if (const int code = interrupted_exit_code()) return code;
+  return kExitOk;
+}
+
+int command_capture(const CaptureArgs& args) {
+  catch_interrupts();  // the step in progress is discarded, the session kept
+  auto opened = Procedure::open(args.procedure);
+  if (!opened) return fail(opened.error(), args.json);
+  Procedure& procedure = *opened;
+  for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
+  auto index = step_index(procedure.plan(), args.step);
+  if (!index) return fail(index.error(), args.json);
+  const Step& step = procedure.plan().steps[*index];
+  const bool tty = ::isatty(STDERR_FILENO);
+  ProgressFn progress;
+  if (tty)
+    progress = [](const StepProgress& p) {
+      std::cerr << fmt::format("\r{} {:6.1f} / {:.1f} s  {} samples {}\033[K", p.step->id,
+                               p.elapsed_s, p.duration_s, p.samples, p.waiting)
+                << std::flush;
+    };
+  auto record = procedure.capture(*index, progress);
+  if (tty) std::cerr << "\r\033[K";
+  if (!record) {
+    Error e = record.error();
+    if (e.code == ErrorCode::kInterrupted)
+      e.message += "; the session is kept: capture the step again to retry";
+    return fail(e, args.json);
+  }
+  for (const std::string& note : record->source_notes)
+    std::cerr << "gyrocal: step " << step.id << ": note: " << note << "\n";
+  for (const std::string& problem : record->checks->problems())
+    std::cerr << "gyrocal: step " << step.id << ": " << problem << "\n";
+  if (args.json) {
+    nlohmann::json out = {{"step", step.id},
+                          {"status", to_string(record->status)},
+                          {"capture", to_json(record->capture)},
+                          {"checks", to_json(*record->checks)},
+                          {"steps_done", procedure.steps_done()},
+                          {"steps", procedure.plan().steps.size()}};
+    std::cout << json_text(out);
+  } else {
+    std::cout << format_step_line(*record, step) << "\n";
+  }
+  std::cout.flush();
+  return record->status == StepStatus::kFailed ? kExitUntrustworthy : kExitOk;
+}
+
+}  // namespace gyrocal

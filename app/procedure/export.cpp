@@ -1,0 +1,32 @@
+#include "app/procedure/export.hpp"
+
+#include "app/procedure/procedure.hpp"
+#include "io/formats/c_header.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/json_text.hpp"
+
+namespace gyrocal {
+
+Result<std::string> export_text(const SessionStore& session, const std::string& format,
+                                const std::vector<StaticStepNoise>& noise) {
+  auto fit = fit_from_json(session.data().fit);
+  if (!fit) return fit.error();
+  if (format == "json") return json_text(fit->json);
+  const SessionData& d = session.data();
+  HeaderInfo info{
+      utc_now_iso8601(), GYROCAL_VERSION,
+      d.source_spec,     d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
+      session.dir(),     {}};
+  for (const StaticStepNoise& step : noise)
+    for (const auto& line : noise_summary_lines(step.report)) info.noise.push_back(line);
+  return render_c_header(*fit, info);
+}
+
+Result<std::string> export_text(const SessionStore& session, const std::string& format) {
+  if (format == "json") return export_text(session, format, {});
+  auto noise = analyse_static_steps(session);
+  if (!noise) return noise.error();
+  return export_text(session, format, *noise);
+}
+
+}  // namespace gyrocal

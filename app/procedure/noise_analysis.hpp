@@ -1,0 +1,37 @@
+// `gyrocal noise`'s analysis of a still record, also used by the header export for a session's
+// static steps.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/base/result.hpp"
+#include "io/formats/noise_export.hpp"
+#include "io/formats/rate_log.hpp"
+#include "io/session/session_store.hpp"
+
+namespace gyrocal {
+
+// --taus: octave, decade, all, or a comma-separated list of taus in seconds.
+Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, double rate_hz);
+
+// Reads the record, computes every axis's Allan curve and, with `fit_terms`, its noise terms
+// (the axes in parallel).
+Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
+                                       const std::string& taus, bool fit_terms = true);
+// The same for a record already read from `file`.
+Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
+                                     const std::string& taus, bool fit_terms = true);
+
+// A session's static step captured long enough (a minute or more) to tell its noise.
+struct StaticStepNoise {
+  std::string step_id;
+  NoiseReport report;
+};
+// Every such step of the session, analysed at octave taus: the header export's noise figures
+// and the wizard's results.
+Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& session);
+
+}  // namespace gyrocal

@@ -1,0 +1,275 @@
+#include "app/procedure/plan_advice.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "core/model/geometry.hpp"
+#include "io/formats/plan_file.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+constexpr double kAssumedDensity = 0.03;  // an ITG-3200-class MEMS gyro, °/s/√Hz
+
+// "0.0051", "±0.20 °/s", in the parameter's unit.
+std::string figure(int k, double v) {
+  if (k < 3) return fmt::format("{:.2g}", v);
+  if (k < 9) return fmt::format("{:.2g} rad ({:.2g}°)", v, v * 180 / M_PI);
+  return fmt::format("{:.2g} °/s", v);
+}
+
+std::string describe_step(const Step& s) {
+  if (s.role == StepRole::kStatic)
+    return fmt::format("a static step ({:g} s, the platter stopped)", s.duration_s);
+  std::string pose = s.principal.name() + " up";
+  if (s.tilt_deg != 0)
+    pose += fmt::format(" on the {:g}° wedge toward {}", std::abs(s.tilt_deg), s.secondary.name());
+  return fmt::format("a step {} ({:g} s{})", pose, s.duration_s,
+                     s.principal.sign < 0 ? ", the cube flipped" : "");
+}
+
+std::string parameter_name(int k) {
+  return std::string(kParamNames[static_cast<size_t>(k)]);
+}
+
+}  // namespace
+
+AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetometer) {
+  AdvisorInputs in;
+  double sum = 0;
+  int n = 0, magnetometer = 0;
+  double rel_sum = 0;
+  for (const StepRecord& r : session.steps) {
+    if (r.status != StepStatus::kDone || r.capture.duration_s <= 0) continue;
+    for (int a = 0; a < 3; ++a) sum += std::pow(r.capture.sem_dps[a], 2) * r.capture.duration_s;
+    n += 3;
+    if (r.reference.source == RateSource::kMagnetometer && r.reference.rate_about_up_dps != 0) {
+      rel_sum += std::pow(r.reference.std_dps / r.reference.rate_about_up_dps, 2);
+      ++magnetometer;
+    }
+  }
+  if (n > 0) {
+    in.prediction.noise_density_dps_per_sqrt_hz = std::sqrt(sum / n);
+    in.noise_origin = fmt::format("measured: the session's {} steps' standard errors", n / 3);
+  } else {
+    in.prediction.noise_density_dps_per_sqrt_hz = kAssumedDensity;
+    in.noise_origin = "assumed: nothing measured yet";
+  }
+  if (magnetometer > 0) {
+    in.prediction.magnetometer_rate_rel_std = std::sqrt(rel_sum / magnetometer);
+    in.reference_origin = fmt::format("the magnetometer's rate, ±{:.2g} % per step (measured)",
+                                      100 * *in.prediction.magnetometer_rate_rel_std);
+  } else if (has_magnetometer && n == 0) {
+    in.prediction.magnetometer_rate_rel_std = 3e-5;
+    in.reference_origin = "the magnetometer's rate, assumed ±0.003 % per step";
+  } else {
+    in.reference_origin = fmt::format("the plan's rpm, ±{:g} % shared by every step",
+                                      session.plan.turntable.rpm_std_pct);
+  }
+  in.prediction.placement_deg = session.plan.turntable.placement_std_deg;
+  in.placement_origin = "the plan's placement_std_deg";
+  if (session.fit.is_object() && session.fit.value("placement_estimated", false)) {
+    in.prediction.placement_deg =
+        session.fit.value("placement_std_deg", in.prediction.placement_deg);
+    in.placement_origin = "estimated by the session's fit";
+  }
+  return in;
+}
+
+Result<AdvisorInputs> advisor_inputs(const Plan& plan, const NoiseChoice& c) {
+  AdvisorInputs in;
+  const int given = (c.noise_dps ? 1 : 0) + (c.density ? 1 : 0) + (c.session_dir ? 1 : 0);
+  if (given > 1)
+    return bad_input("give one noise figure: --noise with --rate, --density, or --session");
+  if (c.noise_dps && !c.rate_hz)
+    return bad_input("--noise DPS needs --rate HZ (the per-sample std's sample rate)");
+  if (c.session_dir) {
+    auto session = SessionStore::open(*c.session_dir);
+    if (!session) return session.error();
+    in = advisor_inputs_from(session->data());
+  } else {
+    in.prediction.placement_deg = plan.turntable.placement_std_deg;
+    in.placement_origin = "the plan's placement_std_deg";
+    in.reference_origin =
+        fmt::format("the plan's rpm, ±{:g} % shared by every step", plan.turntable.rpm_std_pct);
+    if (c.noise_dps) {
+      if (!(*c.noise_dps > 0) || !(*c.rate_hz > 0))
+        return bad_input("--noise and --rate must be positive");
+      in.prediction.noise_density_dps_per_sqrt_hz = *c.noise_dps / std::sqrt(*c.rate_hz);
+      in.noise_origin = fmt::format("{:g} °/s per sample at {:g} Hz", *c.noise_dps, *c.rate_hz);
+    } else if (c.density) {
+      if (!(*c.density > 0)) return bad_input("--density must be positive");
+      in.prediction.noise_density_dps_per_sqrt_hz = *c.density;
+      in.noise_origin = "the datasheet's density";
+    } else {
+      in.prediction.noise_density_dps_per_sqrt_hz = kAssumedDensity;
+      in.noise_origin = "assumed: give --noise with --rate, --density or --session";
+    }
+  }
+  if (c.placement_deg) {
+    if (!(*c.placement_deg >= 0)) return bad_input("--placement-deg must not be negative");
+    in.prediction.placement_deg = *c.placement_deg;
+    in.placement_origin = "--placement-deg";
+  }
+  return in;
+}
+
+std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p) {
+  std::string s = fmt::format("plan '{}': {} steps, {:.1f} min of capture\n", plan.name,
+                              plan.steps.size(), p.total_s / 60);
+  s += fmt::format("noise      {:.3g} °/s/√Hz ({})\n", in.prediction.noise_density_dps_per_sqrt_hz,
+                   in.noise_origin);
+  s += fmt::format("placement  {:.3g}° per direction ({})\n", in.prediction.placement_deg,
+                   in.placement_origin);
+  s += fmt::format("reference  {}\n\n", in.reference_origin);
+  s += "predicted standard errors (the fit's tolerance):\n";
+  for (int k = 0; k < kParamCount; ++k) {
+    const bool weak = p.std[k] > parameter_tolerance(plan, k);
+    s += fmt::format("  {:<9} {:<22} ({}){}\n", parameter_name(k), figure(k, p.std[k]),
+                     figure(k, parameter_tolerance(plan, k)), weak ? "  weak" : "");
+  }
+  s += fmt::format("condition number {:.3g} (1: the parameters are determined independently)\n",
+                   p.condition_number);
+  for (size_t i = 0; i < p.weak.size(); ++i) {
+    const int k = p.weak[i];
+    s += fmt::format("{}: ±{} > {}", parameter_name(k), figure(k, p.std[k]),
+                     figure(k, parameter_tolerance(plan, k)));
+    if (p.fixes[i])
+      s += fmt::format("; adding {} brings it to ±{}", describe_step(p.fixes[i]->step),
+                       figure(k, p.fixes[i]->std_after));
+    else if (!p.limits[i].empty())
+      s += "; limited by " + p.limits[i];
+    s += "\n";
+  }
+  return s;
+}
+
+nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p) {
+  nlohmann::json alpha = nlohmann::json::object();
+  for (int i = 0; i < 6; ++i)
+    alpha[std::string(kAlphaNames[static_cast<size_t>(i)])] = p.std[3 + i];
+  nlohmann::json weak = nlohmann::json::array(), fixes = nlohmann::json::array();
+  for (size_t i = 0; i < p.weak.size(); ++i) {
+    weak.push_back(parameter_name(p.weak[i]));
+    nlohmann::json fix = {{"parameter", parameter_name(p.weak[i])}, {"std", p.std[p.weak[i]]}};
+    if (p.fixes[i]) {
+      const Step& s = p.fixes[i]->step;
+      fix["add_step"] = {{"principal", s.principal.name()},
+                         {"secondary", s.secondary.name()},
+                         {"tilt_deg", s.tilt_deg},
+                         {"role", to_string(s.role)},
+                         {"duration_s", s.duration_s}};
+      fix["std_after"] = p.fixes[i]->std_after;
+    } else {
+      fix["limited_by"] = p.limits[i];
+    }
+    fixes.push_back(fix);
+  }
+  return {{"plan", plan.name},
+          {"capture_s", p.total_s},
+          {"noise_density_dps_per_sqrt_hz", in.prediction.noise_density_dps_per_sqrt_hz},
+          {"noise_origin", in.noise_origin},
+          {"placement_deg", in.prediction.placement_deg},
+          {"predicted_std",
+           {{"gain", {p.std[0], p.std[1], p.std[2]}},
+            {"alpha_rad", alpha},
+            {"bias_dps", {p.std[9], p.std[10], p.std[11]}}}},
+          {"condition_number", p.condition_number},
+          {"weak", weak},
+          {"fixes", fixes}};
+}
+
+namespace {
+
+// The parameters' groups, for one line each: gains, angles, biases.
+struct Group {
+  const char* name;
+  int first, count;
+};
+constexpr Group kGroups[] = {{"gains", 0, 3}, {"angles", 3, 6}, {"biases", 9, 3}};
+
+// "gain kx, gain ky" of the weak ones among a group's.
+std::string names_of(const std::vector<int>& weak, const Group& g) {
+  std::string out;
+  for (int k : weak)
+    if (k >= g.first && k < g.first + g.count) out += (out.empty() ? "" : ", ") + parameter_name(k);
+  return out;
+}
+
+}  // namespace
+
+PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in) {
+  auto p = predict_plan(plan, in.prediction);
+  if (!p) return {"plan '" + plan.name + "': " + p.error().message, {}};
+  PredictedAdvice advice;
+  advice.summary = fmt::format(
+      "plan '{}' predicts gains ±{}, angles ±{}, biases ±{} (noise {:.3g} °/s/√Hz, {}; placement "
+      "{:.3g}°)",
+      plan.name, figure(0, p->std.segment<3>(0).maxCoeff()),
+      figure(3, p->std.segment<6>(3).maxCoeff()), figure(9, p->std.segment<3>(9).maxCoeff()),
+      in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin, in.prediction.placement_deg);
+
+  std::vector<std::string>& out = advice.warnings;
+  for (const Group& g : kGroups) {
+    // The group's worst weak parameter speaks for it.
+    int worst = -1;
+    size_t at = 0;
+    for (size_t i = 0; i < p->weak.size(); ++i) {
+      const int k = p->weak[i];
+      if (k >= g.first && k < g.first + g.count && (worst < 0 || p->std[k] > p->std[worst])) {
+        worst = k;
+        at = i;
+      }
+    }
+    if (worst < 0) continue;
+    std::string line = fmt::format("plan '{}' predicts {} to ±{} > {} (noise {:.3g} °/s/√Hz, {})",
+                                   plan.name, names_of(p->weak, g), figure(worst, p->std[worst]),
+                                   figure(worst, parameter_tolerance(plan, worst)),
+                                   in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin);
+    if (p->fixes[at])
+      line += fmt::format("; {} would bring {} to ±{}", describe_step(p->fixes[at]->step),
+                          parameter_name(worst), figure(worst, p->fixes[at]->std_after));
+    else if (!p->limits[at].empty())
+      line += "; limited by " + p->limits[at];
+    out.push_back(line);
+  }
+  return advice;
+}
+
+std::vector<std::string> achieved_warnings(const SessionData& session,
+                                           const CalibrationParams& params,
+                                           const ParamVector& fit_std) {
+  const Plan& plan = session.plan;
+  const ParamVector value = params.to_vector();
+  const AdvisorInputs in = advisor_inputs_from(session);  // the noise and placement measured
+  std::vector<std::string> out;
+  for (const Group& g : kGroups) {
+    std::vector<int> weak;
+    int worst = -1;
+    for (int k = g.first; k < g.first + g.count; ++k) {
+      const double ratio = fit_std[k] / parameter_tolerance(plan, k);
+      if (ratio > 1 || (k >= 3 && fit_std[k] > std::abs(value[k]))) {
+        weak.push_back(k);
+        if (worst < 0 || ratio > fit_std[worst] / parameter_tolerance(plan, worst)) worst = k;
+      }
+    }
+    if (worst < 0) continue;
+    const bool beyond_tolerance = fit_std[worst] > parameter_tolerance(plan, worst);
+    std::string line = fmt::format(
+        "{}: {} is {} ± {}, the std beyond {}", names_of(weak, g), parameter_name(worst),
+        figure(worst, value[worst]), figure(worst, fit_std[worst]),
+        beyond_tolerance ? fmt::format("the plan's tolerance {}",
+                                       figure(worst, parameter_tolerance(plan, worst)))
+                         : "the value itself");
+    if (const auto fix = best_added_step(plan, in.prediction, worst);
+        fix && fix->std_after < 0.9 * fit_std[worst])
+      line += fmt::format("; add {} (predicted ±{})", describe_step(fix->step),
+                          figure(worst, fix->std_after));
+    out.push_back(line);
+  }
+  return out;
+}
+
+}  // namespace gyrocal

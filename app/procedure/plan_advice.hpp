@@ -1,0 +1,55 @@
+// The plan advisor's figures for the command line and the wizard: the noise and placement a
+// prediction assumes (given, or measured in a session), the prediction as text and JSON, and
+// the lines that warn of a parameter beyond its tolerance with the step that would fix it.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/fit/fit.hpp"
+#include "core/design/plan_advisor.hpp"
+#include "io/session/session_store.hpp"
+
+namespace gyrocal {
+
+// What a prediction assumes, and where each figure came from ("a session's 9 steps").
+struct AdvisorInputs {
+  PredictionInputs prediction;
+  std::string noise_origin, placement_origin, reference_origin;
+};
+
+// The noise is one of: a per-sample std at a rate (σ/√rate is the density), a datasheet
+// density, or a session's measured noise (its steps' standard errors × √duration) and
+// placement (its fit's estimate); otherwise 0.03 °/s/√Hz, said to be assumed.
+struct NoiseChoice {
+  std::optional<double> noise_dps, rate_hz, density;
+  std::optional<std::string> session_dir;
+  std::optional<double> placement_deg;
+};
+Result<AdvisorInputs> advisor_inputs(const Plan& plan, const NoiseChoice& choice);
+// The figures measured in a session (for `run` and the wizard); before a step is measured, a
+// source with a magnetometer is assumed to measure each step's rate to ±0.003 % (what a 20 s step
+// of the simulated bench gives).
+AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetometer = false);
+
+std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
+nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
+
+// One line per parameter whose std exceeds its tolerance or (for an angle or a bias) its own
+// magnitude, each naming the step that would bring it down: what `run` and the wizard say at
+// the end of a fit. Empty when the fit reached every tolerance.
+std::vector<std::string> achieved_warnings(const SessionData& session,
+                                           const CalibrationParams& params, const ParamVector& std);
+// Before anything is captured, from one prediction of the plan: its predicted standard errors
+// in one line, the worst of each group ("plan 'default' predicts gains ±4.3e-05, angles
+// ±0.00074 rad, biases ±0.0012 °/s (noise …)"), and one warning per group of weak parameters
+// with the step that would fix it.
+struct PredictedAdvice {
+  std::string summary;
+  std::vector<std::string> warnings;
+};
+PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in);
+
+}  // namespace gyrocal

@@ -1,0 +1,401 @@
+#include "app/procedure/procedure.hpp"
+
+#include <fmt/format.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "core/checks/capture_stats.hpp"
+#include "core/model/geometry.hpp"
+#include "core/fit/observations.hpp"
+#include "core/checks/step_monitor.hpp"
+#include "io/formats/fit_json.hpp"
+#include "io/formats/plan_file.hpp"
+#include "io/session/atomic_file.hpp"
+
+namespace gyrocal {
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+namespace {
+// Half-written step files from a capture that was interrupted: the step is captured again.
+void remove_partial_files(const std::string& session_dir) {
+  std::error_code ec;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::filesystem::path(session_dir) / "steps", ec))
+    if (entry.path().extension() == ".part") std::filesystem::remove(entry.path(), ec);
+}
+
+nlohmann::json device_json(const Source& source) {
+  const Channels ch = source.channels();
+  return {{"rate_hz", source.nominal_rate_hz()},
+          {"full_scale_dps", source.full_scale_dps()},
+          {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
+}
+
+// A step kept as a hard link shares its file with the outside: the steps whose file has
+// changed since (its hash differs), by index, with what changed. They are captured again.
+std::vector<std::pair<size_t, std::string>> changed_links(const SessionStore& store) {
+  std::vector<std::pair<size_t, std::string>> out;
+  const std::vector<StepRecord>& steps = store.data().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].raw_kept == KeptAs::kHardLink)
+      if (auto problem = raw_file_problem(store, steps[i]))
+        out.emplace_back(i, std::move(*problem));
+  return out;
+}
+
+// Sets the changed steps back to pending (the fit with them) and says so.
+Result<std::vector<std::string>> reset_changed(
+    SessionStore& store, const std::vector<std::pair<size_t, std::string>>& changed) {
+  std::vector<std::string> notes;
+  for (const auto& [index, problem] : changed) {
+    StepRecord& r = store.data().steps[index];
+    r = StepRecord(r.id);
+    notes.push_back(problem + "; the step is captured again");
+  }
+  if (!notes.empty()) {
+    store.data().fit = nullptr;
+    store.data().updated_at = utc_now_iso8601();
+    Status saved = store.save();
+    if (!saved) return saved.error();
+  }
+  return notes;
+}
+
+// Reads one step of a recorded source through the live checks into a record, writing nothing.
+Result<StepRecord> measure_recorded_step(const Plan& plan, size_t index, Source& source,
+                                         std::optional<double> operator_rpm,
+                                         const ProgressFn& progress) {
+  auto capture = StepCapture::begin(plan, index, source, operator_rpm, "");
+  if (!capture) return capture.error();
+  return capture_to_end(*capture, progress);
+}
+}  // namespace
+
+Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recorded(
+    const Plan& plan, Source& source, std::optional<double> rpm, const ProgressFn& progress,
+    const std::vector<bool>& wanted) {
+  // Reading a recorded step has no side effects, so the steps are shared out between as many
+  // workers as the machine has cores, each reading through its own opening of the source; the
+  // steps are taken in plan order, so every step before a failing one is measured and the
+  // error reported is the first in plan order, as if they were read one by one.
+  const size_t steps = plan.steps.size();
+  std::vector<size_t> order;  // the wanted steps, in plan order
+  for (size_t i = 0; i < steps; ++i)
+    if (wanted[i]) order.push_back(i);
+  const size_t workers =
+      std::clamp<size_t>(std::thread::hardware_concurrency(), 1, std::max<size_t>(order.size(), 1));
+  std::vector<std::unique_ptr<Source>> openings;  // the workers' after the first's
+  for (size_t w = 1; w < workers; ++w) {
+    auto opened = open_source(source.spec());
+    if (!opened) return opened.error();
+    openings.push_back(std::move(*opened));
+  }
+  std::vector<std::optional<Result<Measured>>> results(steps);
+  std::atomic<size_t> next{0};  // into `order`
+  std::atomic<bool> failed{false};
+  std::mutex progress_lock;
+  ProgressFn report;
+  if (progress)
+    report = [&](const StepProgress& p) {
+      const std::lock_guard<std::mutex> lock(progress_lock);
+      progress(p);
+    };
+  auto work = [&](Source& from) {
+    for (size_t k = next++; k < order.size() && !failed; k = next++) {
+      const size_t i = order[k];
+      // An exception here would end the process past the command's error handling: it is
+      // carried to the caller as the step's error.
+      auto record = [&]() -> Result<StepRecord> {
+        try {
+          return measure_recorded_step(plan, i, from, rpm, report);
+        } catch (const std::bad_alloc&) {
+          return io_error("step " + plan.steps[i].id + ": out of memory while reading it");
+        } catch (const std::exception& e) {
+          return io_error("step " + plan.steps[i].id + ": " + e.what());
+        }
+      }();
+      const std::optional<RecordedFile> file = from.recorded_file();
+      if (record && !file)
+        record = io_error("step " + plan.steps[i].id + ": the recording was not read through");
+      if (!record) {
+        failed = true;
+        results[i] = record.error();
+      } else {
+        results[i] = Measured{std::move(*record), *file};
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (const auto& opening : openings) threads.emplace_back(work, std::ref(*opening));
+  work(source);
+  for (std::thread& t : threads) t.join();
+  std::vector<std::optional<Measured>> measured(steps);
+  for (const size_t i : order) {
+    if (!results[i]) break;  // after a failure: never taken
+    if (!*results[i]) return results[i]->error();
+    measured[i] = std::move(*results[i]).value();
+  }
+  return measured;
+}
+
+Result<Procedure> Procedure::open(const ProcedureOptions& options, const ProgressFn& progress) {
+  const bool resuming = SessionStore::exists(options.session_dir);
+  std::optional<SessionStore> store;
+  Plan plan;
+  std::string source_spec;
+  if (resuming) {
+    auto opened = SessionStore::open(options.session_dir);
+    if (!opened) return opened.error();
+    store.emplace(std::move(*opened));
+    plan = store->data().plan;
+    if (options.plan) {
+      auto asked = load_plan(*options.plan);
+      if (!asked) return asked.error();
+      if (plan_to_toml(*asked) != plan_to_toml(plan))
+        return bad_input("session " + options.session_dir + " was made with plan '" + plan.name +
+                         "', not " + *options.plan +
+                         ": resume without --plan, or start a new --session");
+    }
+    source_spec = store->data().source_spec;
+  } else {
+    auto loaded = load_plan(options.plan.value_or("default"));
+    if (!loaded) return loaded.error();
+    plan = *loaded;
+  }
+
+  auto source = open_source(options.source.value_or(resuming ? source_spec : "sim"));
+  if (!source) return source.error();
+  if (resuming && (*source)->spec() != source_spec)
+    return bad_input("session " + options.session_dir + " was captured from source '" +
+                     source_spec + "', not '" + (*source)->spec() +
+                     "': resume without --source, or start a new --session");
+  Status checked = (*source)->preflight(plan);
+  if (!checked) return checked.error();
+
+  std::optional<double> rpm = options.operator_rpm;
+  if (rpm && !(*rpm > 0 && *rpm < 1000)) return bad_input("--rpm must be between 0 and 1000");
+  if (resuming && !rpm) rpm = store->data().operator_rpm;
+
+  // What a run will capture: every step, or on resume those not done and the hard-linked ones
+  // whose log has changed since. A recorded source's are measured now, before the session is
+  // touched: bad input in any of those files stops the run with nothing written, and each file
+  // is read only once.
+  std::vector<std::pair<size_t, std::string>> changed;
+  std::vector<bool> wanted(plan.steps.size(), true);
+  if (resuming) {
+    changed = changed_links(*store);
+    for (size_t i = 0; i < wanted.size(); ++i)
+      wanted[i] = store->data().steps[i].status != StepStatus::kDone;
+    for (const auto& c : changed) wanted[c.first] = true;
+  }
+  std::vector<std::optional<Measured>> measured;
+  if ((*source)->traits().recorded) {
+    auto all = measure_recorded(plan, **source, rpm, progress, wanted);
+    if (!all) return all.error();
+    measured = std::move(*all);
+  }
+
+  if (!resuming) {
+    SessionData data;
+    data.gyrocal_version = GYROCAL_VERSION;
+    data.created_at = data.updated_at = utc_now_iso8601();
+    data.plan = plan;
+    data.source_spec = (*source)->spec();
+    data.operator_rpm = rpm;
+    auto created = SessionStore::create(options.session_dir, std::move(data));
+    if (!created) return created.error();
+    store.emplace(std::move(*created));
+  }
+  std::vector<std::string> notes;
+  if (resuming) {
+    remove_partial_files(options.session_dir);
+    auto reset = reset_changed(*store, changed);
+    if (!reset) return reset.error();
+    notes = std::move(*reset);
+  }
+  return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured),
+                   std::move(notes));
+}
+
+Status Procedure::reopen_source() {
+  const std::string spec = session_.data().source_spec;
+  source_->close();
+  auto source = open_source(spec);
+  if (!source) return source.error();
+  source_ = std::move(*source);
+  return ok_status();
+}
+
+std::vector<size_t> Procedure::steps_to_capture() const {
+  std::vector<size_t> out;
+  const auto& steps = session_.data().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].status != StepStatus::kDone || redo_.count(i)) out.push_back(i);
+  return out;
+}
+
+size_t Procedure::steps_done() const {
+  size_t n = 0;
+  for (const auto& s : session_.data().steps) n += s.status == StepStatus::kDone;
+  return n;
+}
+
+Status Procedure::redo(const std::string& step_id) {
+  const auto& steps = plan().steps;
+  for (size_t i = 0; i < steps.size(); ++i)
+    if (steps[i].id == step_id) {
+      redo_.insert(i);  // the old capture stays in the session until the new one is committed
+      return ok_status();
+    }
+  std::string ids;
+  for (const auto& s : steps) ids += (ids.empty() ? "" : ", ") + s.id;
+  return bad_input("--redo " + step_id + ": no such step in plan '" + plan().name +
+                   "' (steps: " + ids + ")");
+}
+
+std::string Procedure::raw_path_of(size_t index) const {
+  return session_.path_of(session_.raw_file_for(plan().steps.at(index).id));
+}
+
+Result<StepCapture> Procedure::begin_capture(size_t index) {
+  // A recorded source's samples are its file: the session copies it at commit.
+  const std::string raw_path = source_->traits().recorded ? std::string() : raw_path_of(index);
+  return StepCapture::begin(plan(), index, *source_, operator_rpm_, raw_path);
+}
+
+Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool keep_failed) {
+  auto record = capture.result();
+  if (!record) {
+    capture.abort();
+    return record.error();
+  }
+  if (keep_failed && record->status == StepStatus::kFailed) {
+    std::string problems;
+    for (const std::string& p : record->checks->problems())
+      problems += (problems.empty() ? "" : "; ") + p;
+    record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
+    record->status = StepStatus::kDone;
+  }
+  if (source_->traits().recorded) {
+    const std::optional<RecordedFile> file = source_->recorded_file();
+    if (!file) return io_error("step " + record->id + ": the recording was not read through");
+    Status kept = keep_recorded(index, *file, *record);
+    if (!kept) return kept.error();
+  } else {
+    auto hash = capture.commit_raw();
+    if (!hash) return hash.error();
+    record->raw_xxh3 = *hash;
+  }
+  return store(index, std::move(*record));
+}
+
+Status Procedure::keep_recorded(size_t index, const RecordedFile& file, StepRecord& record) {
+  // Measured from the file as it was then: a logger still appending to it, or an edit since,
+  // would leave the session a file that is not what its record says.
+  struct stat now {};
+  if (::stat(file.path.c_str(), &now) != 0)
+    return io_error(fmt::format("{}: cannot read it again: {}", file.path, std::strerror(errno)));
+  const int64_t modified_ns =
+      static_cast<int64_t>(now.st_mtim.tv_sec) * 1'000'000'000 + now.st_mtim.tv_nsec;
+  if (static_cast<uint64_t>(now.st_size) != file.bytes || modified_ns != file.modified_ns)
+    return bad_input(fmt::format(
+        "{} changed while gyrocal read it ({} bytes read, {} now): let whatever writes it finish, "
+        "then run again",
+        file.path, file.bytes, now.st_size));
+  auto kept = keep_file_atomic(file.path, raw_path_of(index));
+  if (!kept) return kept.error();
+  record.raw_xxh3 = file.xxh3;
+  record.raw_kept = *kept;
+  return ok_status();
+}
+
+Status Procedure::set_operator_rpm(double rpm) {
+  if (!(rpm > 0 && rpm < 1000)) return bad_input("a tachometer reading is between 0 and 1000 rpm");
+  operator_rpm_ = rpm;
+  session_.data().operator_rpm = rpm;
+  session_.data().updated_at = utc_now_iso8601();
+  return session_.save();
+}
+
+Result<StepRecord> Procedure::store(size_t index, StepRecord record) {
+  const Step& step = plan().steps.at(index);
+  record.raw_file = session_.raw_file_for(step.id);
+  record.captured_at = utc_now_iso8601();
+  SessionData& data = session_.data();
+  data.steps[index] = record;
+  if (data.device.empty() || data.device.is_null()) data.device = device_json(*source_);
+  data.fit = nullptr;
+  data.updated_at = record.captured_at;
+  Status saved = session_.save();
+  if (!saved) return saved.error();
+  redo_.erase(index);
+  return record;
+}
+
+Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) {
+  std::optional<Measured> measured;
+  if (index < measured_.size()) measured.swap(measured_[index]);
+  if (measured) {
+    // Measured when the session was opened: the file is only kept now.
+    Status kept = keep_recorded(index, measured->file, measured->record);
+    if (!kept) return kept.error();
+    return store(index, std::move(measured->record));
+  }
+  auto capture = begin_capture(index);
+  if (!capture) return capture.error();
+  auto record = capture_to_end(*capture, progress);
+  if (!record) {
+    capture->abort();
+    return record.error();
+  }
+  return commit(index, *capture);
+}
+
+Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) {
+  return fit_session(session_, method, loss);
+}
+
+Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss loss) {
+  const Plan& plan = session.data().plan;
+  std::vector<CapturedStep> captured;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const StepRecord& r = session.data().steps[i];
+    if (r.status == StepStatus::kDone) captured.push_back({&plan.steps[i], r.capture, r.reference});
+  }
+  if (captured.empty())
+    return bad_input("session " + session.dir() + " has no captured steps to fit");
+  FitOptions options = fit_options_for(plan, captured);
+  options.method = method;
+  options.loss = loss;
+  // A step that failed its checks is left out of the fit and named for redoing.
+  for (const StepRecord& r : session.data().steps)
+    if (r.status == StepStatus::kFailed) options.failed_steps.push_back(r.id);
+  auto report = fit_calibration(make_observations(captured, plan.fit.use_static), options);
+  if (!report) return report.error();
+  SessionData& data = session.data();
+  data.fit = fit_to_json(*report, data);
+  data.updated_at = utc_now_iso8601();
+  Status saved = session.save();
+  if (!saved) return saved.error();
+  return report;
+}
+
+}  // namespace gyrocal

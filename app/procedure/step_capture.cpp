@@ -1,0 +1,274 @@
+#include "app/procedure/step_capture.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+
+#include <fmt/format.h>
+
+#include "app/cli/interrupt.hpp"
+#include "core/model/geometry.hpp"
+
+namespace gyrocal {
+
+const char* to_string(CapturePhase phase) {
+  switch (phase) {
+    case CapturePhase::kSettling:
+      return "settling";
+    case CapturePhase::kAveraging:
+      return "averaging";
+    case CapturePhase::kDone:
+      return "done";
+  }
+  return "?";
+}
+
+struct StepCapture::State {
+  State(const Plan& p, size_t i, Source& s, std::optional<double> rpm)
+      : plan(&p),
+        step(&p.steps.at(i)),
+        index(i),
+        source(&s),
+        operator_rpm(rpm),
+        channels(s.channels()),
+        stats({s.nominal_rate_hz(), s.full_scale_dps(), p.checks.trim_to_line}, channels),
+        monitor(p, *step, s.nominal_rate_hz()) {
+    if (channels.mag && step->role != StepRole::kStatic) magnetometer.emplace(up_axis(*step));
+  }
+
+  void use(const Sample& c) {
+    stats.add(c);
+    if (magnetometer) magnetometer->add(c.t_s, c.mag);
+  }
+  void use_released() {
+    for (const Sample& c : counted) use(c);
+    counted.clear();
+  }
+  // The magnetometer's rate so far (empty without one, or before it can tell, and why).
+  std::optional<MagnetometerRate> magnetometer_rate(std::string* why_not = nullptr) const {
+    return magnetometer ? magnetometer->estimate(why_not) : std::nullopt;
+  }
+  // The reference a record has: the magnetometer's as soon as it gives a rate.
+  ReferenceRate reference(const std::optional<MagnetometerRate>& rate) const {
+    return choose_reference_rate(*plan, *step, rate, operator_rpm);
+  }
+
+  const Plan* plan;
+  const Step* step;
+  size_t index;
+  Source* source;
+  std::optional<double> operator_rpm;
+  Channels channels;
+  CaptureStats stats;
+  std::optional<MagnetometerRateEstimator> magnetometer;
+  StepMonitor monitor;
+  std::unique_ptr<SampleCsvWriter> writer;
+  std::vector<Sample> counted, buffer;
+  int64_t samples = 0;
+  double t0 = 0, elapsed_s = 0;
+  // When the source last delivered (a live one that stays silent has stalled).
+  std::chrono::steady_clock::time_point last_sample_wall = std::chrono::steady_clock::now();
+  std::optional<Result<StepRecord>> record;
+};
+
+StepCapture::StepCapture(std::unique_ptr<State> state) : state_(std::move(state)) {}
+StepCapture::StepCapture(StepCapture&&) noexcept = default;
+StepCapture& StepCapture::operator=(StepCapture&&) noexcept = default;
+StepCapture::~StepCapture() = default;
+
+Result<StepCapture> StepCapture::begin(const Plan& plan, size_t index, Source& source,
+                                       std::optional<double> operator_rpm,
+                                       const std::string& raw_path) {
+  Status began = source.begin_step(plan, plan.steps.at(index));
+  if (!began) return began.error();
+  auto state = std::make_unique<State>(plan, index, source, operator_rpm);
+  if (!raw_path.empty()) {
+    state->writer = std::make_unique<SampleCsvWriter>();
+    Status opened = state->writer->open(raw_path, state->channels);
+    if (!opened) return opened.error();
+  }
+  return StepCapture(std::move(state));
+}
+
+double StepCapture::stall_after_s() const {
+  // Two seconds, or twenty sample periods of a slow logger, whichever is longer.
+  const double rate_hz = state_->source->nominal_rate_hz();
+  return std::max(2.0, rate_hz > 0 ? 20 / rate_hz : 0.0);
+}
+
+Result<bool> StepCapture::poll(size_t max_samples, std::chrono::milliseconds timeout) {
+  if (finished_) return true;
+  State& s = *state_;
+  s.buffer.resize(std::max<size_t>(1, max_samples));
+  auto got = s.source->read(s.buffer, timeout);
+  if (!got) return got.error();
+  if (got->step_ended) {
+    finish();
+    return true;
+  }
+  const bool live = s.source->traits().live;
+  const auto now = std::chrono::steady_clock::now();
+  if (got->samples == 0) {
+    const double silent_s = std::chrono::duration<double>(now - s.last_sample_wall).count();
+    if (live && silent_s >= stall_after_s())
+      return Error{ErrorCode::kDevice,
+                   fmt::format("step {}: {} delivered nothing for {:.1f} s ({} samples before); "
+                               "check the cable and the device's power, then redo the step",
+                               s.step->id, s.source->spec(), silent_s, s.samples)};
+    return false;
+  }
+  s.last_sample_wall = now;
+  for (size_t i = 0; i < got->samples; ++i) {
+    const Sample& sample = s.buffer[i];
+    if (s.samples == 0) s.t0 = sample.t_s;
+    if (live && sample.t_s - s.t0 >= s.step->duration_s) {
+      finish();
+      return true;
+    }
+    if (s.monitor.add(sample, s.counted))
+      s.use(sample);
+    else
+      s.use_released();
+    if (s.writer) {
+      Status written = s.writer->write(sample);
+      if (!written) return written.error();
+    }
+    ++s.samples;
+    s.elapsed_s = sample.t_s - s.t0;
+  }
+  return false;
+}
+
+StepProgress StepCapture::progress(bool with_checks) const {
+  const State& s = *state_;
+  StepProgress p;
+  p.step = s.step;
+  p.index = s.index;
+  p.count = s.plan->steps.size();
+  p.elapsed_s = s.elapsed_s;
+  p.duration_s = s.step->duration_s;
+  p.samples = s.samples;
+  p.counted = s.stats.count();
+  p.phase = finished_                              ? CapturePhase::kDone
+            : p.counted > 0 || s.monitor.settled() ? CapturePhase::kAveraging
+                                                   : CapturePhase::kSettling;
+  if (p.phase == CapturePhase::kSettling) p.waiting = s.monitor.waiting_reason();
+  if (p.counted > 0) {
+    p.capture = s.stats.summary();
+    if (with_checks) {
+      p.reference = s.reference(s.magnetometer_rate());
+      p.checks = s.monitor.checks(*p.capture, *p.reference);
+      if (const WelchSpectrum* w = s.monitor.spectrum(); w && w->segments() > 0) {
+        p.spectrum_hz = w->frequencies_hz();
+        for (int a = 0; a < 3; ++a) p.spectrum_dps_per_sqrt_hz[a] = w->asd(a);
+      }
+    }
+  }
+  return p;
+}
+
+void StepCapture::finish() {
+  State& s = *state_;
+  finished_ = true;
+  s.monitor.finish(s.counted);
+  s.use_released();
+  StepRecord record{s.step->id};
+  record.capture = s.stats.summary();
+  if (record.capture.n < 2) {
+    s.record = Error{ErrorCode::kDevice, "step " + s.step->id + ": the source delivered " +
+                                             std::to_string(record.capture.n) +
+                                             " samples; a capture needs at least two"};
+    return;
+  }
+  record.magnetometer = s.magnetometer_rate(&record.magnetometer_note);
+  record.reference = s.reference(record.magnetometer);
+  record.source_notes = s.source->step_notes();
+  record.checks = s.monitor.checks(record.capture, record.reference);
+  if (s.plan->checks.trim_to_line && !record.checks->lines.empty()) {
+    const auto trimmed = s.stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
+    if (trimmed) record.capture = *trimmed;
+  }
+  if (!record.checks->lines.empty()) {
+    std::vector<double> line_hz;
+    for (const SpectralLine& line : record.checks->lines) line_hz.push_back(line.hz);
+    record.capture.sem_dps = s.stats.sem_without_lines(line_hz);
+  }
+  record.status =
+      record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
+  s.record = std::move(record);
+}
+
+Result<StepRecord> StepCapture::result() const {
+  if (!finished_ || !state_->record)
+    return Error{ErrorCode::kDevice, "step " + state_->step->id + " has not ended yet"};
+  return *state_->record;
+}
+
+Result<std::optional<uint64_t>> StepCapture::commit_raw() {
+  if (!state_->writer) return std::optional<uint64_t>();
+  Status committed = state_->writer->commit();
+  const uint64_t hash = state_->writer->content_hash();
+  state_->writer.reset();
+  if (!committed) return committed.error();
+  return std::optional<uint64_t>(hash);
+}
+
+Error StepCapture::fail(Error error) {
+  State& s = *state_;
+  if (s.writer && s.samples > 0 && error.code == ErrorCode::kDevice) {
+    auto kept = s.writer->keep_as_failed();
+    s.writer.reset();
+    if (kept)
+      error.message += fmt::format(
+          "; the {} samples read before are kept in {} for diagnosis (not part of the session)",
+          s.samples, *kept);
+    return error;
+  }
+  abort();
+  return error;
+}
+
+void StepCapture::abort() {
+  if (state_ && state_->writer) {
+    state_->writer->abandon();
+    state_->writer.reset();
+  }
+}
+
+Result<StepRecord> capture_to_end(StepCapture& capture,
+                                  const std::function<void(const StepProgress&)>& progress) {
+  auto next_checks = std::chrono::steady_clock::now();
+  std::optional<StepChecks> last_checks;  // shown until the next refresh
+  std::optional<ReferenceRate> last_reference;
+  for (;;) {
+    if (const int signal = interrupting_signal()) {
+      capture.abort();
+      return Error{ErrorCode::kInterrupted,
+                   fmt::format("interrupted ({}) during step {}: the step in progress is discarded",
+                               strsignal(signal), capture.progress(false).step->id)};
+    }
+    auto ended = capture.poll();
+    if (!ended) return capture.fail(ended.error());
+    if (*ended) break;
+    if (progress) {
+      // A display wants the checks twice a second or more: refresh them twice a second of
+      // wall time (a replay running far faster than real time does not pay for thousands).
+      const auto now = std::chrono::steady_clock::now();
+      const bool with_checks = now >= next_checks;
+      if (with_checks) next_checks = now + std::chrono::milliseconds(500);
+      StepProgress p = capture.progress(with_checks);
+      if (p.checks) {
+        last_checks = p.checks;
+        last_reference = p.reference;
+      } else {
+        p.checks = last_checks;
+        p.reference = last_reference;
+      }
+      progress(p);
+    }
+  }
+  return capture.result();
+}
+
+}  // namespace gyrocal

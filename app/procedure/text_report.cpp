@@ -1,0 +1,104 @@
+#include "app/procedure/text_report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace gyrocal {
+
+std::string format_step_line(const StepRecord& r, const Step& step) {
+  const CaptureSummary& c = r.capture;
+  return fmt::format(
+      "{:<10} {:>6} samples {:6.1f} Hz  mean [{:9.4f} {:9.4f} {:9.4f}] dps  sem [{:.4f} {:.4f} "
+      "{:.4f}]  "
+      "rpm {:.3f} ({}){}",
+      step.id, c.n, c.rate_hz, c.mean_dps[0], c.mean_dps[1], c.mean_dps[2], c.sem_dps[0],
+      c.sem_dps[1], c.sem_dps[2], r.reference.rpm(), to_string(r.reference.source),
+      c.gaps > 0 ? fmt::format("  {} samples missing", c.gaps) : "");
+}
+
+std::string format_fit_report(const FitReport& report, const SessionData& session) {
+  std::string s;
+  const ParamVector theta = report.params.to_vector();
+  s += fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
+                   session.source_spec, to_string(report.method), to_string(report.loss));
+  s += "parameter       value        std error   95 % interval\n";
+  for (int i = 0; i < kParamCount; ++i) {
+    const char* unit = i < 3 ? "" : i < 9 ? " rad" : " deg/s";
+    s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e}   +/- {:.2e}{}\n", kParamNames[i], theta[i],
+                     report.std[i], report.ci95[i], unit);
+  }
+  s += report.placement.estimated
+           ? "95 % intervals: Student t on each variance's own degrees of freedom (the placement "
+             "error was estimated)\n"
+           : "95 % intervals: +/- 1.96 std (every variance was known)\n";
+  if (report.temperature) {
+    const TemperatureBias& t = *report.temperature;
+    s += fmt::format("\nbias against temperature, b(T) = b + slope * (T - {:.2f} C):\n",
+                     t.reference_c);
+    for (int a = 0; a < 3; ++a)
+      s += fmt::format("slope {}    {:>+12.6f}  {:>10.2e} deg/s/C\n", "xyz"[a],
+                       t.slope_dps_per_c[a], t.slope_std_dps_per_c[a]);
+  }
+  s += "\ncorrection matrix C (w = C * (raw - b)):\n";
+  for (int r = 0; r < 3; ++r)
+    s += fmt::format("  [{:+.6f} {:+.6f} {:+.6f}]\n", report.correction(r, 0),
+                     report.correction(r, 1), report.correction(r, 2));
+  s += fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof",
+                   report.rms_dps, report.sigma_dps, report.chi2, report.dof);
+  s += report.p_value ? fmt::format(", p-value {:.3g}\n", *report.p_value)
+                      : ", p-value n/a (no redundancy)\n";
+  const PlacementEstimate& pl = report.placement;
+  s += pl.estimated
+           ? fmt::format(
+                 "placement error {:.3f} +/- {:.3f} deg per direction (estimated; the "
+                 "plan's prior is {:g} deg)\n",
+                 pl.std_deg, pl.std_std_deg.value_or(0), pl.prior_deg)
+           : fmt::format(
+                 "placement error {:.3f} deg per direction (the plan's, not estimated: {})\n",
+                 pl.std_deg, pl.note);
+  s += report.loo_rms_dps ? fmt::format("leave-one-out rms {:.4f} dps\n", *report.loo_rms_dps)
+                          : "leave-one-out: n/a (no step can be left out)\n";
+  s += report.validation_rms_dps
+           ? fmt::format("held-out validation rms {:.4f} dps\n", *report.validation_rms_dps)
+           : "held-out validation: none (add steps with role = \"validate\" for an honest error)\n";
+  s += "\nstep        role       residual [x y z] dps            prediction z (left out or held "
+       "out)\n";
+  for (const StepResidual& r : report.steps) {
+    s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role),
+                     r.residual_dps[0], r.residual_dps[1], r.residual_dps[2]);
+    // A fitted step's z when left out; a validate step's against the fit it never entered.
+    if (const auto& z = r.loo_z ? r.loo_z : r.validation_z)
+      s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*z)[0], (*z)[1], (*z)[2]);
+    s += "\n";
+  }
+  std::string problems;
+  for (const StepRecord& r : session.steps)
+    if (r.checks)
+      for (const std::string& p : r.checks->problems()) problems += "  " + r.id + ": " + p + "\n";
+  s += problems.empty() ? "\nchecks: every captured step passed (docs/checks.md)\n"
+                        : "\nchecks:\n" + problems;
+  if (!report.suspect_steps.empty()) {
+    s += "\nsuspect steps (redo them: gyrocal run --redo STEP):";
+    for (const auto& id : report.suspect_steps) s += " " + id;
+    s += "\n";
+  }
+  const Verdict& v = report.verdict;
+  for (const std::string& w : v.warnings) s += "\nwarning: " + w + "\n";
+  switch (v.status) {
+    case VerdictStatus::kTrustworthy:
+      s += "\nverdict: trustworthy\n";
+      break;
+    case VerdictStatus::kNotTrustworthy:
+      s += "\nverdict: NOT trustworthy\n";
+      break;
+    case VerdictStatus::kNotChecked:
+      s += v.accepted ? "\nverdict: not checked (accepted by the plan: fit.accept_unchecked)\n"
+                      : "\nverdict: NOT checked (the plan can accept it: fit.accept_unchecked)\n";
+      break;
+  }
+  for (const std::string& r : v.reasons) s += "  - " + r + "\n";
+  return s;
+}
+
+}  // namespace gyrocal

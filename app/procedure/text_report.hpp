@@ -1,0 +1,14 @@
+// The human-readable fit report `run` and `fit` print when not asked for JSON.
+#pragma once
+
+#include <string>
+
+#include "core/fit/fit.hpp"
+#include "io/session/session_store.hpp"
+
+namespace gyrocal {
+
+std::string format_fit_report(const FitReport& report, const SessionData& session);
+std::string format_step_line(const StepRecord& record, const Step& step);
+
+}  // namespace gyrocal

@@ -1,0 +1,141 @@
+#include "core/base/distributions.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace gyrocal {
+
+// Series for P(a, x), good for x < a + 1 (Numerical Recipes §6.2).
+static double lower_series(double a, double x) {
+  double sum = 1.0 / a, term = sum, ap = a;
+  for (int i = 0; i < 10000; ++i) {
+    ap += 1;
+    term *= x / ap;
+    sum += term;
+    if (std::abs(term) < std::abs(sum) * 1e-16) break;
+  }
+  return sum * std::exp(-x + a * std::log(x) - std::lgamma(a));
+}
+
+// Continued fraction for Q(a, x), good for x ≥ a + 1 (modified Lentz).
+static double upper_fraction(double a, double x) {
+  constexpr double kTiny =
+      std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
+  double b = x + 1 - a, c = 1 / kTiny, d = 1 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2;
+    d = an * d + b;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = b + an / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1) < 1e-16) break;
+  }
+  return std::exp(-x + a * std::log(x) - std::lgamma(a)) * h;
+}
+
+double regularized_gamma_q(double a, double x) {
+  if (x <= 0) return 1.0;
+  if (x < a + 1) return 1.0 - lower_series(a, x);
+  return upper_fraction(a, x);
+}
+
+double chi_square_p_value(double chi2, int dof) {
+  return chi_square_p_value(chi2, static_cast<double>(dof));
+}
+
+double chi_square_p_value(double chi2, double dof) {
+  if (!(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
+  return regularized_gamma_q(0.5 * dof, 0.5 * chi2);
+}
+
+// Continued fraction for I_x(a, b), good for x < (a + 1) / (a + b + 2) (modified Lentz,
+// Numerical Recipes §6.4).
+static double beta_fraction(double a, double b, double x) {
+  constexpr double kTiny =
+      std::numeric_limits<double>::min() / std::numeric_limits<double>::epsilon();
+  const double qab = a + b, qap = a + 1, qam = a - 1;
+  double c = 1, d = 1 - qab * x / qap;
+  if (std::abs(d) < kTiny) d = kTiny;
+  d = 1 / d;
+  double h = d;
+  for (int m = 1; m < 10000; ++m) {
+    const double m2 = 2.0 * m;
+    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
+    d = 1 + aa * d;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    h *= d * c;
+    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+    d = 1 + aa * d;
+    if (std::abs(d) < kTiny) d = kTiny;
+    c = 1 + aa / c;
+    if (std::abs(c) < kTiny) c = kTiny;
+    d = 1 / d;
+    const double delta = d * c;
+    h *= delta;
+    if (std::abs(delta - 1) < 1e-16) break;
+  }
+  return h;
+}
+
+double regularized_beta(double a, double b, double x) {
+  if (x <= 0) return 0.0;
+  if (x >= 1) return 1.0;
+  const double front = std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
+                                a * std::log(x) + b * std::log1p(-x));
+  if (x < (a + 1) / (a + b + 2)) return front * beta_fraction(a, b, x) / a;
+  return 1.0 - front * beta_fraction(b, a, 1 - x) / b;
+}
+
+double student_t_cdf(double t, double dof) {
+  const double tail = 0.5 * regularized_beta(0.5 * dof, 0.5, dof / (dof + t * t));
+  return t >= 0 ? 1.0 - tail : tail;
+}
+
+double digamma(double x) {
+  double result = 0;
+  for (; x < 12; x += 1) result -= 1 / x;  // ψ(x) = ψ(x + 1) − 1/x
+  const double f = 1 / (x * x);
+  return result + std::log(x) - 0.5 / x -
+         f * (1.0 / 12 - f * (1.0 / 120 - f * (1.0 / 252 - f * (1.0 / 240))));
+}
+
+double trigamma(double x) {
+  double result = 0;
+  for (; x < 12; x += 1) result += 1 / (x * x);  // ψ'(x) = ψ'(x + 1) + 1/x²
+  const double f = 1 / (x * x);
+  return result + 1 / x + f / 2 +
+         f / x * (1.0 / 6 - f * (1.0 / 30 - f * (1.0 / 42 - f * (1.0 / 30))));
+}
+
+double chi_square_quantile(double p, double dof) {
+  if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
+  double lo = 0, hi = dof + 1;
+  while (1 - chi_square_p_value(hi, dof) < p && hi < 1e300) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-14 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (1 - chi_square_p_value(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double student_t_quantile(double p, double dof) {
+  if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
+  if (p < 0.5) return -student_t_quantile(1 - p, dof);
+  // Bracket, then bisect: the CDF is monotone, and 200 halvings reach round-off.
+  double lo = 0, hi = 1;
+  while (student_t_cdf(hi, dof) < p && hi < 1e300) hi *= 2;
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (student_t_cdf(mid, dof) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,170 @@
+// The calibration fit: the 12 parameters from the steps' averaged captures.
+//
+// Each step i gives a mean reading y_i (3 axes) with standard errors s_i, and a true rate
+// w_i = r_i·u_i from its reference rate r_i (σ_r,i) and its up axis u_i. Its covariance is
+//
+//   Σ_i = diag(s_i²) + M·(σ_r,i²·u_iu_iᵀ + r_i²·σ_p²·(I − u_iu_iᵀ))·Mᵀ
+//
+// (capture noise, the reference rate's own error along u, and the placement error: the
+// platter's axis tilted by σ_p per direction across u, two independent angles). σ_p is a
+// variance component estimated with the parameters by REML (core/fit/variance_component.hpp), so
+// a precise fixture gets errors the size of its capture noise and a crooked one honest larger
+// ones; the plan's placement_std_deg is the prior, used only when the fit has fewer than
+// `min_placement_dof` degrees of freedom to estimate it from.
+//
+// The linear path solves the generalised least-squares problem y_i = M·w_i + b exactly (QR on
+// the whitened system), with Σ_i at the M it converges to, and decomposes M into (K, α). The
+// NLopt path minimises the same χ² — or a Huber loss on the whitened residuals — over the
+// seed's nonlinear parameters θ, with analytic gradients, from that solution.
+//
+// With a temperature reference T0, the bias is b0 + b1·(T_i − T0) for each step's mean
+// temperature T_i: three more linear parameters.
+//
+// Uncertainty: cov(θ) = (Jᵀ Σ⁻¹ J)⁻¹ from the QR factor of the whitened Jacobian (for Huber,
+// the sandwich H⁻¹·(Jᵀψ²J)·H⁻¹ with H = Jᵀψ′J); a shared relative rpm uncertainty σ_s (one
+// turntable for all steps, known only nominally) adds k_i·k_j·σ_s² to the gains' block. σ_p
+// being estimated adds var(σ_p²)·F⁻¹(G − H·F⁻¹·H)F⁻¹ (Kackar–Harville), and the 95 % intervals
+// use Student's t on each variance's Satterthwaite degrees of freedom.
+// The χ² p-value tests the model against the noise, σ_p estimated included (a parametric
+// bootstrap, then). Steps with role `validate` are predicted, not fitted: their RMS error is
+// the honest σ. Leave-one-out prediction residuals (σ_p re-estimated without the step) flag
+// `suspect_steps`, removed one at a time, worst first, so that one bad step cannot make good
+// ones look bad. The verdict is decided here, once, with its reasons.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/model.hpp"
+#include "core/model/plan.hpp"
+#include "core/base/result.hpp"
+
+namespace gyrocal {
+
+struct FitObservation {
+  std::string step_id;
+  StepRole role = StepRole::kCalibrate;
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // u, unit vector in the sensor frame
+  double rate_about_up_dps = 0;                   // r: signed reference rate (0 for static)
+  double rate_std_dps = 0;                        // σ_r: this step's own reference error
+  Eigen::Vector3d mean_dps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sem_dps = Eigen::Vector3d::Zero();
+  std::optional<double> temp_c;  // the capture's mean temperature, when measured
+
+  Eigen::Vector3d true_rate_dps() const { return rate_about_up_dps * up; }
+};
+
+enum class FitMethod { kLinear, kNlopt };
+enum class FitLoss { kL2, kHuber };
+const char* to_string(FitMethod method);
+const char* to_string(FitLoss loss);
+
+struct FitOptions {
+  FitMethod method = FitMethod::kLinear;
+  FitLoss loss = FitLoss::kL2;       // kHuber needs kNlopt
+  double huber_delta = 1.345;        // in standard errors of the whitened residual
+  bool nlopt_seed_identity = false;  // start NLopt at the seed's θ0 instead of the closed form
+  double placement_std_deg = 0.1;    // σ_p's prior: used when it cannot be estimated
+  bool estimate_placement = true;    // estimate σ_p from the residuals (REML)
+  int min_placement_dof = 3;         // degrees of freedom needed to estimate σ_p
+  int p_value_draws = 400;           // bootstrap draws for the p-value when σ_p is estimated
+  double shared_rate_rel_std = 0;    // σ_s
+  double sem_floor_dps = 1e-6;       // keeps Σ invertible for perfectly quiet (simulated) data
+  double p_value_min = 0.001;        // below: not trustworthy
+  double p_value_max = 0.999;        // above: a warning, the noise is over-stated
+  double suspect_sigma = 4.0;
+  bool accept_unchecked = false;  // a fit with nothing to check it (dof 0) is still accepted
+  // Steps left out of the fit because they failed their live checks: named in the verdict.
+  std::vector<std::string> failed_steps;
+  // When set, the bias follows the temperature, b(T) = b0 + b1·(T − T0), T0 this value (°C):
+  // three more parameters, fitted in closed form (the NLopt path holds b1 at that solution).
+  std::optional<double> temperature_reference_c;
+  int max_evaluations = 20000;
+  double xtol_abs = 1e-10;  // NLopt's step tolerance, in standard errors of θ
+
+  bool is_valid(std::string* error) const;
+};
+
+struct StepResidual {
+  std::string step_id;
+  StepRole role = StepRole::kCalibrate;
+  Eigen::Vector3d residual_dps = Eigen::Vector3d::Zero();  // y − prediction (fit or validation)
+  Eigen::Vector3d sigma_dps = Eigen::Vector3d::Zero();     // sqrt(diag Σ_i)
+  double chi2 = 0;                                         // rᵀ Σ⁻¹ r
+  std::optional<Eigen::Vector3d> loo_residual_dps;         // prediction when left out
+  std::optional<Eigen::Vector3d> loo_z;                    // ... in its standard errors
+  // A validate step's residual in its standard errors, the parameters' uncertainty included.
+  std::optional<Eigen::Vector3d> validation_z;
+};
+
+enum class FitTermination { kConverged, kMaxEvaluations, kFailure };
+
+struct TemperatureBias {
+  double reference_c = 0;                                     // T0
+  Eigen::Vector3d slope_dps_per_c = Eigen::Vector3d::Zero();  // b1
+  Eigen::Vector3d slope_std_dps_per_c = Eigen::Vector3d::Zero();
+};
+
+// σ_p, the placement error the fit used: estimated, or the plan's prior and why.
+struct PlacementEstimate {
+  double std_deg = 0;
+  std::optional<double> std_std_deg;  // its standard error, when estimated
+  bool estimated = false;
+  double prior_deg = 0;
+  std::string note;  // why the prior was used, when it was
+};
+
+enum class VerdictStatus { kTrustworthy, kNotTrustworthy, kNotChecked };
+const char* to_string(VerdictStatus status);
+
+// Whether the fit can be used, decided once, with its reasons. `accepted` is what exit codes
+// and exports follow: trustworthy, or not checked in a plan that says it accepts that.
+struct Verdict {
+  VerdictStatus status = VerdictStatus::kTrustworthy;
+  bool accepted = true;
+  std::vector<std::string> reasons;   // why it is not trustworthy, or not checked
+  std::vector<std::string> warnings;  // worth knowing, not condemning
+};
+
+struct FitReport {
+  CalibrationParams params;
+  Eigen::Matrix3d sensitivity = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();
+  ParamCovariance covariance = ParamCovariance::Zero();
+  ParamVector std = ParamVector::Zero();
+  // Half-widths of the 95 % intervals: Student's t quantile × std, on each variance's
+  // degrees of freedom (`interval_dof`, Satterthwaite: how much of it rests on the estimated
+  // σ_p); 1e6 for a variance known in advance, where t is the normal 1.96.
+  ParamVector ci95 = ParamVector::Zero();
+  ParamVector interval_dof = ParamVector::Constant(1e6);
+  PlacementEstimate placement;
+  std::vector<StepResidual> steps;
+  double rms_dps = 0;    // RMS of the fitted steps' residuals, all axes
+  double sigma_dps = 0;  // sqrt(Σ r² / dof)
+  double chi2 = 0;
+  int dof = 0;  // 3 per fitted step − parameters − 1 when σ_p was estimated
+  std::optional<double> p_value;
+  std::optional<double> loo_rms_dps;
+  std::optional<double> validation_rms_dps;
+  std::vector<std::string> suspect_steps;
+  std::optional<TemperatureBias> temperature;  // when the fit modelled b(T)
+  FitMethod method = FitMethod::kLinear;
+  FitLoss loss = FitLoss::kL2;
+  FitTermination termination = FitTermination::kConverged;
+  int evaluations = 0;
+  std::string message;
+  Verdict verdict;
+
+  std::string brief_report() const;
+};
+
+Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations,
+                                  const FitOptions& options = {});
+
+// ∂(K·T⁻¹·w + b)/∂θ, 3×12, at θ for a true rate w.
+Eigen::Matrix<double, 3, kParamCount> prediction_jacobian(const CalibrationParams& p,
+                                                          const Eigen::Vector3d& w);
+
+}  // namespace gyrocal

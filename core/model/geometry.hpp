@@ -1,0 +1,25 @@
+// Where the platter's axis points in the sensor frame, and the true rate it imposes.
+// Conventions in docs/model.md: u = cos θ·e_p + sin θ·e_s; cw (seen from above) is a negative
+// rotation about up, so w = −Ω·u for cw and +Ω·u for ccw; Ω = 6·rpm °/s.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/model/plan.hpp"
+
+namespace gyrocal {
+
+inline constexpr double kDpsPerRpm = 6.0;  // 360° per revolution / 60 s per minute
+
+Eigen::Vector3d up_axis(const Step& step);
+
+// +1 for ccw, −1 for cw: the sign of the platter's rate about the up axis.
+double direction_sign(Direction direction);
+
+// The signed rate about u (°/s) that the plan expects for a step, before any measurement.
+double nominal_rate_about_up_dps(const Plan& plan, const Step& step);
+
+// The true rate vector in the sensor frame for a signed rate about up.
+Eigen::Vector3d true_rate_dps(const Step& step, double rate_about_up_dps);
+
+}  // namespace gyrocal

@@ -1,0 +1,56 @@
+#include "core/model/model.hpp"
+
+#include <Eigen/LU>
+
+namespace gyrocal {
+
+CalibrationParams CalibrationParams::from_vector(const ParamVector& theta) {
+  CalibrationParams p;
+  p.gain = theta.segment<3>(0);
+  p.alpha_rad = {theta[3], theta[4], theta[5], theta[6], theta[7], theta[8]};
+  p.bias_dps = theta.segment<3>(9);
+  return p;
+}
+
+ParamVector CalibrationParams::to_vector() const {
+  ParamVector theta;
+  theta << gain, alpha_rad.yz, alpha_rad.zy, alpha_rad.xz, alpha_rad.zx, alpha_rad.xy, alpha_rad.yx,
+      bias_dps;
+  return theta;
+}
+
+Eigen::Matrix3d misalignment_matrix(const Alpha& a) {
+  Eigen::Matrix3d t;
+  t << 1, -a.yz, a.zy,  //
+      a.xz, 1, -a.zx,   //
+      -a.xy, a.yx, 1;
+  return t;
+}
+
+Eigen::Matrix3d sensitivity_matrix(const CalibrationParams& p) {
+  return p.gain.asDiagonal() * misalignment_matrix(p.alpha_rad).inverse();
+}
+
+Eigen::Matrix3d correction_matrix(const CalibrationParams& p) {
+  return misalignment_matrix(p.alpha_rad) * p.gain.cwiseInverse().asDiagonal();
+}
+
+CalibrationParams decompose_sensitivity(const Eigen::Matrix3d& m, const Eigen::Vector3d& bias_dps) {
+  const Eigen::Matrix3d c = m.inverse();
+  CalibrationParams p;
+  p.gain = c.diagonal().cwiseInverse();
+  const Eigen::Matrix3d t = c * p.gain.asDiagonal();
+  p.alpha_rad = {-t(0, 1), t(0, 2), t(1, 0), -t(1, 2), -t(2, 0), t(2, 1)};
+  p.bias_dps = bias_dps;
+  return p;
+}
+
+Eigen::Vector3d apply_model(const CalibrationParams& p, const Eigen::Vector3d& w) {
+  return sensitivity_matrix(p) * w + p.bias_dps;
+}
+
+Eigen::Vector3d calibrate(const CalibrationParams& p, const Eigen::Vector3d& measured) {
+  return correction_matrix(p) * (measured - p.bias_dps);
+}
+
+}  // namespace gyrocal

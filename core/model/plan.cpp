@@ -1,0 +1,105 @@
+#include "core/model/plan.hpp"
+
+#include <cmath>
+#include <set>
+
+namespace gyrocal {
+
+const char* to_string(StepRole role) {
+  switch (role) {
+    case StepRole::kCalibrate:
+      return "calibrate";
+    case StepRole::kValidate:
+      return "validate";
+    case StepRole::kStatic:
+      return "static";
+  }
+  return "calibrate";
+}
+
+const char* to_string(Direction direction) {
+  return direction == Direction::kCw ? "cw" : "ccw";
+}
+
+std::optional<StepRole> parse_step_role(std::string_view text) {
+  if (text == "calibrate") return StepRole::kCalibrate;
+  if (text == "validate") return StepRole::kValidate;
+  if (text == "static") return StepRole::kStatic;
+  return std::nullopt;
+}
+
+std::optional<Direction> parse_direction(std::string_view text) {
+  if (text == "cw") return Direction::kCw;
+  if (text == "ccw") return Direction::kCcw;
+  return std::nullopt;
+}
+
+const Step* Plan::find_step(std::string_view id) const {
+  for (const Step& s : steps)
+    if (s.id == id) return &s;
+  return nullptr;
+}
+
+Plan default_plan() {
+  Plan plan;
+  plan.name = "default";
+  const struct { char p, s; } pairs[] = {{'x', 'z'}, {'y', 'x'}, {'z', 'y'}};
+  for (const auto& pair : pairs) {
+    for (int tilt : {0, 30, 45}) {
+      Step step;
+      step.id = std::string{pair.p} + "-" + pair.s + "-" + std::to_string(tilt);
+      step.principal = *parse_axis(std::string_view(&pair.p, 1));
+      step.secondary = *parse_axis(std::string_view(&pair.s, 1));
+      step.tilt_deg = tilt;
+      step.duration_s = 20;
+      plan.steps.push_back(step);
+    }
+  }
+  return plan;
+}
+
+static bool file_name_safe(const std::string& id) {
+  if (id.empty() || id.size() > 64 || id.front() == '.') return false;
+  for (char c : id) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '-' || c == '_' || c == '.';
+    if (!ok) return false;
+  }
+  return true;
+}
+
+Status validate_plan(const Plan& plan) {
+  auto fail = [](std::string m) { return Status(bad_input(std::move(m))); };
+  if (!(plan.turntable.rpm > 0 && plan.turntable.rpm < 1000))
+    return fail("turntable rpm must be between 0 and 1000 (got " +
+                std::to_string(plan.turntable.rpm) + ")");
+  if (!(plan.turntable.rpm_std_pct >= 0)) return fail("turntable rpm_std_pct must be >= 0");
+  if (!(plan.turntable.placement_std_deg >= 0))
+    return fail("turntable placement_std_deg must be >= 0");
+  if (!(plan.fit.p_value_min >= 0 && plan.fit.p_value_min < 1))
+    return fail("fit p_value_min must be in [0, 1)");
+  if (!(plan.fit.p_value_max > plan.fit.p_value_min && plan.fit.p_value_max <= 1))
+    return fail("fit p_value_max must be above p_value_min and at most 1");
+  if (!(plan.fit.suspect_sigma > 0)) return fail("fit suspect_sigma must be > 0");
+  if (plan.steps.empty()) return fail("the plan has no steps");
+  std::set<std::string> ids;
+  for (const Step& s : plan.steps) {
+    const std::string where = "step '" + s.id + "': ";
+    if (!file_name_safe(s.id))
+      return fail(where +
+                  "an id must be 1-64 characters of letters, digits, '-', '_' or '.', not starting "
+                  "with '.'");
+    if (!ids.insert(s.id).second) return fail(where + "the id is used twice");
+    if (s.principal.parallel_to(s.secondary))
+      return fail(where + "the secondary axis must be perpendicular to the principal axis (" +
+                  s.principal.name() + " and " + s.secondary.name() + ")");
+    if (!(std::abs(s.tilt_deg) <= 90)) return fail(where + "tilt_deg must be between -90 and 90");
+    if (!(s.duration_s > 0 && s.duration_s <= 7 * 86400.0))
+      return fail(where + "duration_s must be > 0 (and at most a week)");
+    if (s.rpm && !(*s.rpm > 0 && *s.rpm < 1000))
+      return fail(where + "rpm must be between 0 and 1000");
+  }
+  return ok_status();
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,113 @@
+// A plan: the turntable, the steps to capture and the thresholds that judge them.
+//
+// Each step places the cube with its principal axis p up, tilted by angle θ on a wedge toward
+// the secondary axis s, so the platter's up axis seen in the sensor frame is
+//   u = cos θ · e_p + sin θ · e_s.
+// The turntable turns at `rpm` in `direction`; clockwise seen from above (a record player)
+// is a negative rotation about up, so the true rate is w = −Ω·u for cw and +Ω·u for ccw,
+// with Ω = 6·rpm in °/s. Steps with role `static` have the turntable stopped (w = 0).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/model/axis.hpp"
+#include "core/base/result.hpp"
+
+namespace gyrocal {
+
+enum class StepRole { kCalibrate, kValidate, kStatic };
+enum class Direction { kCw, kCcw };
+
+const char* to_string(StepRole role);
+const char* to_string(Direction direction);
+std::optional<StepRole> parse_step_role(std::string_view text);
+std::optional<Direction> parse_direction(std::string_view text);
+
+struct Step {
+  std::string id;
+  SignedAxis principal{0, 1};
+  SignedAxis secondary{2, 1};
+  double tilt_deg = 0;
+  double duration_s = 20;
+  StepRole role = StepRole::kCalibrate;
+  // The operator's measured rpm for this step (a tachometer reading); overrides the plan's.
+  std::optional<double> rpm;
+};
+
+struct Turntable {
+  double rpm = 100.0 / 3.0;
+  Direction direction = Direction::kCw;
+  // Relative uncertainty of a nominal or operator rpm, in percent. It is one error shared by
+  // every step (the same turntable), so it enters the gains as a common scale uncertainty.
+  double rpm_std_pct = 0.5;
+  // How well a face sits on the platter and a wedge holds its angle, one standard deviation
+  // per step. It makes the expected rate uncertain perpendicular to u.
+  // The fit estimates it from the residuals (REML); this is the prior it uses when too few
+  // degrees of freedom remain to estimate it, and the fixture's expected figure for planning.
+  double placement_std_deg = 0.1;
+};
+
+struct FitThresholds {
+  double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
+  double p_value_max = 0.999;  // higher: a warning, the noise is over-stated
+  // A fit that nothing can check (no degree of freedom left, no step that can be left out)
+  // is "not checked"; true accepts it (exit 0) instead of failing the run (exit 3).
+  bool accept_unchecked = false;
+  double suspect_sigma = 4.0;  // leave-one-out residual, in its standard errors
+  double temp_range_c = 2.0;   // steps spanning this many °C: fit b(T) = b0 + b1·(T − T0)
+  // Static steps' means enter the fit as zero-rate bias measurements (and, when their
+  // temperatures differ, in the bias's temperature model); false leaves them out of both.
+  bool use_static = true;
+  // The standard errors a calibration should reach: beyond them the plan advisor (`plan
+  // check`) calls a parameter weak and names the step that would fix it, and `run` warns.
+  double max_gain_std = 0.002;       // relative
+  double max_alpha_std_rad = 0.002;  // 0.11°
+  double max_bias_std_dps = 0.02;
+};
+
+// Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`
+// fails the step.
+struct CheckThresholds {
+  double settle_pct = 0.5;    // two 1 s windows this close in rate (%): the platter has settled
+  double settle_max_s = 8;    // longer unsettled fails the rpm check
+  double rpm_window_s = 1;    // windows for the steadiness check
+  double rpm_warn_pct = 0.5;  // a window's rate away from the step's mean
+  double rpm_fail_pct = 1.5;
+  double rpm_drift_warn_pct = 1;       // change of rate over the step
+  double rpm_nominal_warn_pct = 3;     // reference rpm away from the plan's
+  double rpm_nominal_fail_pct = 10;    // the same, beyond belief: a wrong speed or reference
+  double rate_mismatch_warn_pct = 10;  // the gyro's rate magnitude away from the reference's
+  double oscillation_warn_dps = 0.5;   // amplitude of a spectral line
+  double oscillation_fail_dps = 2.0;
+  // The datasheet's resolution, when declared: the effective step fails beyond
+  // resolution_fail_factor LSB. Undeclared, a lattice fails only when the noise is too small
+  // to average it out of the mean (core/checks/resolution_check.hpp).
+  std::optional<double> lsb_dps;
+  double resolution_fail_factor = 3;
+  double pose_warn_deg = 1.5;  // gravity away from the step's up axis
+  double pose_fail_deg = 3;
+  double pose_rate_fail_deg = 6;  // without accelerometer: the raw rate's direction
+  // Average each step over a whole number of periods of its strongest spectral line.
+  bool trim_to_line = false;
+};
+
+struct Plan {
+  std::string name = "default";
+  Turntable turntable;
+  FitThresholds fit;
+  CheckThresholds checks;
+  std::vector<Step> steps;
+
+  const Step* find_step(std::string_view id) const;
+};
+
+// The seed's nine configurations (its table 1.1), 20 s each.
+Plan default_plan();
+
+// Checks a plan for things no capture can fix: empty or duplicate ids, ids that are not
+// file-name safe, a secondary axis parallel to the principal, out-of-range numbers.
+Status validate_plan(const Plan& plan);
+
+}  // namespace gyrocal

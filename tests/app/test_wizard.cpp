@@ -1,0 +1,386 @@
+// The wizard's screens as text, and its controller driven by scripted keys on a fake terminal.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "app/wizard/wizard.hpp"
+#include "app/wizard/wizard_view.hpp"
+#include "core/model/plan.hpp"
+#include "io/formats/plan_file.hpp"
+#include "tests/support/pty_device.hpp"
+#include "tests/support/test_support.hpp"
+#include "tests/support/fit_bench.hpp"
+
+namespace gyrocal {
+namespace {
+
+bool contains(const std::vector<std::string>& lines, const std::string& text) {
+  for (const auto& l : lines)
+    if (l.find(text) != std::string::npos) return true;
+  return false;
+}
+
+TEST(WizardView, SaysWhereToPlaceTheCube) {
+  const Plan plan = default_plan();
+  EXPECT_EQ(placement_instruction(plan.steps[0]), "X up, flat on the platter (no wedge)");
+  EXPECT_EQ(placement_instruction(plan.steps[1]), "X up, on the 30° wedge tilted toward +Z");
+  Step flipped = plan.steps[4];
+  flipped.principal.sign = -1;
+  EXPECT_EQ(placement_instruction(flipped), "−Y up, on the 30° wedge tilted toward +X");
+  const auto drawing = cube_drawing(plan.steps[1]);
+  EXPECT_TRUE(contains(drawing, "X"));
+  EXPECT_TRUE(contains(drawing, "30° wedge"));
+}
+
+TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
+  const Plan plan = default_plan();
+  StepView waiting;
+  waiting.plan = &plan;
+  waiting.index = 2;
+  const auto idle = render(waiting, 100);
+  EXPECT_TRUE(contains(idle, "step 3/9  x-z-45"));
+  EXPECT_TRUE(contains(idle, "X up, on the 45° wedge tilted toward +Z"));
+  EXPECT_TRUE(contains(idle, "Enter: start"));
+
+  StepView capturing = waiting;
+  capturing.capturing = true;
+  capturing.progress.phase = CapturePhase::kSettling;
+  capturing.progress.waiting = "waiting for the platter to settle: 0.80 % > 0.50 % between seconds";
+  EXPECT_TRUE(contains(render(capturing, 100), "0.80 % > 0.50 %"));  // never a silent wait
+
+  capturing.progress.phase = CapturePhase::kAveraging;
+  capturing.progress.waiting.clear();
+  capturing.progress.elapsed_s = 5;
+  capturing.progress.duration_s = 20;
+  const auto averaging = render(capturing, 100);
+  EXPECT_TRUE(contains(averaging, "5.0 / 20.0 s, 15.0 s left"));
+  EXPECT_TRUE(contains(averaging, "[########......................]"));
+  for (const auto& line : render(capturing, 40)) {
+    size_t columns = 0;
+    for (unsigned char c : line) columns += (c & 0xC0) != 0x80;
+    EXPECT_LE(columns, 40u) << line;
+  }
+}
+
+TEST(WizardView, AFailedStepSaysWhatWasSeenAndAsksBeforeKeepingIt) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kDone;
+  v.problems = {"pose fail: y up, tilted 19.9° toward +x; the step expects x up"};
+  const auto failed = render(v, 120);
+  EXPECT_TRUE(contains(failed, "The step failed its checks:"));
+  EXPECT_TRUE(contains(failed, "pose fail"));
+  EXPECT_TRUE(contains(failed, "r: redo the step    k: keep it anyway"));
+  v.confirm_keep = true;
+  EXPECT_TRUE(contains(render(v, 120), "Keep it anyway, with the warning recorded? y: keep"));
+}
+
+TEST(WizardView, AsciiTerminalsGetEveryScreenSpelledOut) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.index = 1;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kAveraging;
+  v.progress.duration_s = 20;
+  for (int k = 0; k < 100; ++k) v.progress.spectrum_hz.push_back(0.05 * k);
+  v.progress.spectrum_dps_per_sqrt_hz = {std::vector<double>(100, 0.01),
+                                         std::vector<double>(100, 0.02),
+                                         std::vector<double>(100, 0.03)};
+  v.progress.spectrum_dps_per_sqrt_hz[0][15] = 1;
+  for (const WizardView& view : {WizardView(v), WizardView(StartView{}), WizardView(HelpView{})}) {
+    const auto lines = render(view, 80, false);
+    ASSERT_LE(lines.size(), 40u);
+    for (const auto& line : lines) {
+      EXPECT_LE(line.size(), 80u) << line;
+      for (unsigned char c : line) EXPECT_LT(c, 0x80) << line;
+    }
+  }
+  EXPECT_TRUE(contains(render(v, 80, false), "X up, on the 30 deg wedge tilted toward +Z"));
+  EXPECT_EQ(to_ascii("−Y up, 30° ▇ τ"), "-Y up, 30 deg * tau");
+  EXPECT_EQ(to_ascii("ℵ"), "?");
+}
+
+TEST(WizardView, LongMessagesWrapAndALiveDeviceSaysWhatItWaitsFor) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.note =
+      "the device stopped; press Enter to reconnect\nsource 'serial:/dev/ttyACM0,format=csv': "
+      "reading /dev/ttyACM0 failed: the other end closed (unplugged?); the steps already "
+      "captured are saved";
+  PlacementView placement;
+  placement.rate_hz = 49.98;
+  placement.rate_dps = 198.7;
+  placement.pose.reason = "x up, 0.4° from the step's up axis";
+  placement.waiting = "waiting for the platter to settle: 0.81 % > 0.50 %";
+  v.placement = placement;
+  const auto lines = render(v, 80, true);
+  std::string all;
+  for (const auto& line : lines) {
+    EXPECT_LE(line.size(), 120u);
+    all += line + " ";
+  }
+  for (const char* words : {"press Enter to reconnect", "(unplugged?);", "captured are saved",
+                            "49.98 Hz seen", "waiting for the platter to settle: 0.81 % > 0.50 %"})
+    EXPECT_NE(all.find(words), std::string::npos) << words << "\n" << all;
+}
+
+TEST(WizardView, TheAllanChartFallsAsWhiteNoiseDoes) {
+  std::array<std::vector<AllanPoint>, 3> curves;
+  for (int a = 0; a < 3; ++a)
+    for (double tau = 0.02; tau < 700; tau *= 2) {
+      AllanPoint p;
+      p.tau_s = tau;
+      p.adev = (0.03 + 0.01 * a) / std::sqrt(tau);
+      curves[a].push_back(p);
+    }
+  const auto lines = allan_chart(curves, 60, 12);
+  ASSERT_EQ(lines.size(), 14u);
+  // The first row's marks are at the short taus, the last row's at the long ones.
+  const size_t top = lines.front().find_first_of("xyz*"), bottom = lines[11].find_last_of("xyz*");
+  ASSERT_NE(top, std::string::npos) << lines.front();
+  ASSERT_NE(bottom, std::string::npos) << lines[11];
+  EXPECT_LT(top, 20u);
+  EXPECT_GT(bottom, 50u);
+  EXPECT_TRUE(contains(lines, "1e-1 |")) << "the decades are labelled";
+  EXPECT_NE(lines.back().find("0.02 s"), std::string::npos) << lines.back();
+  EXPECT_TRUE(allan_chart({}, 60, 12).empty());
+}
+
+TEST(WizardView, TheSpectrumRowShowsTheLine) {
+  std::vector<double> asd(100, 0.01);
+  asd[15] = 1.0;  // 0.75 Hz at 0.05 Hz per bin
+  std::vector<double> hz;
+  for (int k = 0; k < 100; ++k) hz.push_back(0.05 * k);
+  const std::string row = spectrum_row(asd, hz, 5.0, 50);
+  size_t columns = 0;
+  for (unsigned char c : row) columns += (c & 0xC0) != 0x80;
+  EXPECT_EQ(columns, 50u);
+  EXPECT_NE(row.find("█"), std::string::npos);
+}
+
+// Keys handed out to blocking reads; none while a step is being captured (read_key(0)).
+class ScriptedTerminal : public Terminal {
+ public:
+  explicit ScriptedTerminal(std::deque<int> keys) : keys_(std::move(keys)) {}
+  void draw(const std::vector<std::string>& lines) override { screens.push_back(lines); }
+  int width() const override { return 120; }
+  int height() const override { return 60; }
+  int read_key(int timeout_ms) override {
+    if (timeout_ms == 0 || keys_.empty()) return keys_.empty() ? 'q' : kNoKey;
+    const int k = keys_.front();
+    keys_.pop_front();
+    return k;
+  }
+  std::vector<std::vector<std::string>> screens;
+  // Whether any screen drawn so far showed `text`.
+  bool showed(const std::string& text) const {
+    for (const auto& s : screens)
+      if (contains(s, text)) return true;
+    return false;
+  }
+
+ private:
+  std::deque<int> keys_;
+};
+
+// A wizard on a new session in `dir` from `source` (not paced: the simulator is instant).
+WizardOptions on_sim(const testing::TempDir& dir, const std::string& source = "sim") {
+  WizardOptions options;
+  options.procedure.session_dir = dir / "s";
+  options.procedure.source = source;
+  return options;
+}
+
+TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
+  testing::TempDir dir;
+  std::deque<int> keys = {Terminal::kEnter};                     // the start screen
+  for (int i = 0; i < 9; ++i) keys.push_back(Terminal::kEnter);  // place and start each step
+  keys.push_back('e');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  const auto code = run_wizard(on_sim(dir), terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_EQ(*code, 0);
+  EXPECT_TRUE(terminal.showed("verdict: trustworthy"));
+  // The plan advisor on the start screen, and the achieved figures on the results screen: the
+  // seed's nine steps cannot pin the biases, and each says which step would.
+  EXPECT_TRUE(terminal.showed("plan 'default' predicts gains ±"));
+  EXPECT_TRUE(terminal.showed("note: plan 'default' predicts bias bx, bias by, bias bz"));
+  EXPECT_TRUE(terminal.showed("warning: bias bx, bias by, bias bz"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.json"));
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
+  testing::TempDir dir;
+  const Plan plan = testing::default_plan_with_still_step(120);
+  testing::write_text(dir / "plan.toml", plan_to_toml(plan));
+  std::deque<int> keys = {Terminal::kEnter};
+  for (size_t i = 0; i < plan.steps.size(); ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('e');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  WizardOptions options = on_sim(dir);
+  options.procedure.plan = dir / "plan.toml";
+  ASSERT_TRUE(run_wizard(options, terminal).ok());
+  EXPECT_TRUE(terminal.showed("static step still: overlapping Allan deviation"));
+  EXPECT_TRUE(terminal.showed("imu.yaml"));
+  EXPECT_NE(testing::read_text(dir / "s/imu.yaml").find("gyroscope_noise_density"),
+            std::string::npos);
+}
+
+TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
+  // The wrong wedge under x-z-45 (40° instead of 45°): its pose check fails, the operator
+  // keeps it anyway (k, then y), the fit names it suspect, and key 1 goes to it.
+  testing::TempDir dir;
+  std::deque<int> keys = {Terminal::kEnter};
+  for (int i = 0; i < 9; ++i) {
+    keys.push_back(Terminal::kEnter);
+    if (i == 2) {
+      keys.push_back('k');
+      keys.push_back('y');
+    }
+  }
+  keys.push_back('1');
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  const auto code = run_wizard(on_sim(dir, "sim,tilt.x-z-45=40"), terminal);
+  ASSERT_TRUE(code.ok());
+  EXPECT_EQ(*code, 3);  // not trustworthy
+  EXPECT_TRUE(terminal.showed("1: x-z-45"));
+  ASSERT_FALSE(terminal.screens.empty());
+  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/9  x-z-45")) << terminal.screens.back()[0];
+  EXPECT_TRUE(contains(terminal.screens.back(), "redo the suspect step x-z-45"));
+  // The kept step's warning is in the session.
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(session["steps"][2]["status"], "done");
+  EXPECT_NE(session["steps"][2]["source_notes"].dump().find("kept by the operator"),
+            std::string::npos);
+}
+
+TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
+  testing::TempDir dir;
+  WizardOptions options = on_sim(dir);
+  {
+    ScriptedTerminal first({Terminal::kEnter, Terminal::kEnter, Terminal::kEnter, 'q'});
+    const auto code = run_wizard(options, first);
+    ASSERT_TRUE(code.ok());
+  }
+  options.procedure.source.reset();
+  ScriptedTerminal second({Terminal::kEnter, 'q'});
+  ASSERT_TRUE(run_wizard(options, second).ok());
+  EXPECT_TRUE(second.showed("resumed: 2 of 9 steps done"));
+  EXPECT_TRUE(second.showed("step 3/9  x-z-45"));
+}
+
+// A terminal whose operator presses `keys`, then waits (no key, as the time passes) until a
+// screen shows `until`, then quits; or quits after `limit`.
+class WaitingTerminal : public Terminal {
+ public:
+  WaitingTerminal(std::deque<int> keys, std::string until, std::chrono::seconds limit)
+      : keys_(std::move(keys)),
+        until_(std::move(until)),
+        deadline_(std::chrono::steady_clock::now() + limit) {}
+  void draw(const std::vector<std::string>& lines) override {
+    screens.push_back(lines);
+    if (on_draw) on_draw(lines);
+  }
+  int width() const override { return 120; }
+  int height() const override { return 60; }
+  int read_key(int timeout_ms) override {
+    if (!screens.empty() && contains(screens.back(), until_)) reached = true;
+    if (reached || std::chrono::steady_clock::now() > deadline_) return 'q';
+    if (!keys_.empty() && timeout_ms > 0) {
+      const int k = keys_.front();
+      keys_.pop_front();
+      return k;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(timeout_ms));
+    return kNoKey;
+  }
+  bool showed(const std::string& text) const {
+    for (const auto& s : screens)
+      if (contains(s, text)) return true;
+    return false;
+  }
+  std::vector<std::vector<std::string>> screens;
+  bool reached = false;
+  std::function<void(const std::vector<std::string>&)> on_draw;  // after each screen is drawn
+
+ private:
+  std::deque<int> keys_;
+  std::string until_;
+  std::chrono::steady_clock::time_point deadline_;
+};
+
+// A serial IMU on a pty, played by the simulator (play_live_bench): with --auto each step
+// starts by itself once the cube is seen placed and the platter settled.
+TEST(Wizard, OnALiveDeviceEachStepStartsWhenTheCubeIsPlaced) {
+  testing::TempDir dir;
+  testing::PtyDevice device;
+  testing::play_live_bench(device, dir / "plan.toml");
+  WizardOptions options = on_sim(dir, "serial:" + device.path() + ",format=csv");
+  options.procedure.plan = dir / "plan.toml";
+  options.auto_start = true;
+  WaitingTerminal terminal({Terminal::kEnter}, "results", std::chrono::seconds(90));
+  const auto code = run_wizard(options, terminal);
+  device.stop();
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_TRUE(terminal.reached) << "the wizard did not reach its results";
+  EXPECT_TRUE(terminal.showed("Hz seen"));
+  EXPECT_TRUE(terminal.showed("waiting for "));
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+// The device unplugged mid-step (once the step has counted samples, whatever the machine's
+// load): the screen says so and what to do, nothing of the step is stored, and the samples
+// read before are kept apart for diagnosis.
+TEST(Wizard, AnUnpluggedDeviceIsSaidAndItsSamplesAreKeptApart) {
+  testing::TempDir dir;
+  auto device = std::make_unique<testing::PtyDevice>();
+  device->play([](int i) { return fmt::format("{},1,-200,3,0,0,1\n", i * 0.02); },
+               std::chrono::milliseconds(2), 100000);
+  WizardOptions options = on_sim(dir, "serial:" + device->path() + ",format=csv");
+  WaitingTerminal terminal({Terminal::kEnter, Terminal::kEnter}, "press Enter to reconnect",
+                           std::chrono::seconds(60));
+  bool unplugged = false;
+  terminal.on_draw = [&](const std::vector<std::string>& lines) {
+    if (!unplugged && contains(lines, "averaging")) {
+      device->unplug();
+      unplugged = true;
+    }
+  };
+  const auto code = run_wizard(options, terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  ASSERT_FALSE(terminal.screens.empty());
+  std::string last;
+  for (const auto& line : terminal.screens.back()) last += line + "\n";
+  EXPECT_TRUE(terminal.reached) << last;
+  EXPECT_TRUE(terminal.showed("unplugged?")) << last;
+  EXPECT_TRUE(terminal.showed("kept in")) << last;
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(session["steps"][0]["status"], "pending");
+  EXPECT_FALSE(std::filesystem::exists(dir / "s/steps/x-z-0.csv.part"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s/steps/x-z-0.csv"));
+  const std::string kept = testing::read_text(dir / "s/steps/x-z-0.csv.failed");
+  EXPECT_TRUE(kept.starts_with("t,gx,gy,gz")) << kept.substr(0, 80);
+  EXPECT_GT(std::count(kept.begin(), kept.end(), '\n'), 2);
+}
+
+}  // namespace
+}  // namespace gyrocal

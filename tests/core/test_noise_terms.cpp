@@ -1,0 +1,188 @@
+// The noise-term fit against records of known noise: which terms it picks, and whether the
+// bootstrap standard errors and upper limits mean what they say (Monte Carlo).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/noise/noise_simulation.hpp"
+#include "core/noise/noise_terms.hpp"
+
+namespace gyrocal {
+namespace {
+
+AxisNoise analyse(const NoiseAmplitudes& truth, int64_t n, double rate_hz, uint64_t seed,
+                  const NoiseFitOptions& options = {}) {
+  const std::vector<double> sums = simulate_still_record_sums(truth, n, rate_hz, seed);
+  return analyse_axis_noise(sums, rate_hz, cluster_sizes(n, TauSpacing::kOctave), options);
+}
+
+TEST(NoiseSimulation, EachTermHasItsAllanVariance) {
+  // Each term alone, long records: the curve follows the model within its intervals.
+  const double rate = 100;
+  const std::pair<const char*, NoiseAmplitudes> terms[] = {
+      {"quantization", {.quantization = 1e-3}},
+      {"white", {.white = 0.005}},
+      {"bias instability", {.bias_instability = 0.002}},
+      {"rate random walk", {.rate_random_walk = 3e-4}},
+      {"rate ramp", {.rate_ramp = 1e-6}}};
+  for (const auto& [name, truth] : terms) {
+    const auto sums = simulate_still_record_sums(truth, 1 << 18, rate, 9);
+    const auto curve = overlapping_allan_deviation_of_sums(
+        sums, rate, cluster_sizes(1 << 18, TauSpacing::kOctave));
+    for (const AllanPoint& p : curve) {
+      if (p.m > (1 << 14)) break;  // the longest taus are too few averages to judge one record
+      if (truth.bias_instability > 0 && p.m < 8) continue;  // the flicker band starts at τ0
+      // Within four of the estimate's relative standard errors, 1/√(2 edf) for white FM's edf.
+      const double edf = overlapping_allan_edf((1 << 18) + 1, static_cast<double>(p.m), -1);
+      const double model = std::sqrt(model_allan_variance(truth, p.tau_s));
+      EXPECT_NEAR(p.adev / model, 1.0, 0.03 + 4 / std::sqrt(2 * edf))
+          << name << ", tau " << p.tau_s;
+    }
+  }
+}
+
+TEST(NoiseTerms, WhiteNoiseIsNotTradedForQuantization) {
+  // The case: white noise and a rate random walk; no quantisation in the record, so
+  // none may be fitted, and the noise density comes out right.
+  const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 5e-4};
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const AxisNoise axis = analyse(truth, 1 << 17, 100, seed);
+    ASSERT_TRUE(axis.terms.has_value()) << axis.terms_note;
+    const NoiseTerms& t = *axis.terms;
+    EXPECT_FALSE(t[NoiseTerm::kQuantization].fitted);
+    ASSERT_TRUE(t[NoiseTerm::kWhite].fitted);
+    EXPECT_NEAR(t[NoiseTerm::kWhite].value, 0.005, 4 * t[NoiseTerm::kWhite].std);
+    EXPECT_NEAR(t[NoiseTerm::kWhite].value, 0.005, 0.02 * 0.005);
+    EXPECT_TRUE(t[NoiseTerm::kRateRandomWalk].fitted) << "seed " << seed;
+  }
+}
+
+TEST(NoiseTerms, ATwoHourLogTakesTheLongRecordsBootstrap) {
+  // 2 h at 100 Hz is longer than a bootstrap record: the long-tau terms are drawn at a lower
+  // rate, N from shorter full-rate records scaled to the whole length.
+  const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 2e-4};
+  const AxisNoise axis = analyse(truth, 720000, 100, 77);
+  ASSERT_TRUE(axis.terms.has_value());
+  const NoiseTerms& t = *axis.terms;
+  EXPECT_GT(t.bootstrap_decimation, 1);
+  EXPECT_FALSE(t[NoiseTerm::kQuantization].fitted);
+  EXPECT_NEAR(t[NoiseTerm::kWhite].value, 0.005, 4 * t[NoiseTerm::kWhite].std);
+  EXPECT_LT(t[NoiseTerm::kWhite].std, 0.005 * 0.01);
+  ASSERT_TRUE(t[NoiseTerm::kRateRandomWalk].fitted);
+  EXPECT_NEAR(t[NoiseTerm::kRateRandomWalk].value, 2e-4, 4 * t[NoiseTerm::kRateRandomWalk].std);
+}
+
+TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
+  // 60 records of white noise and a rate random walk (55 min at 20 Hz each): the reported
+  // standard errors must match the spread of the estimates about the truth.
+  const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 5e-4};
+  double z2_white = 0, z2_walk = 0;
+  int walks = 0, covered_white = 0, covered_walk = 0;
+  const int runs = 60;
+  for (int r = 0; r < runs; ++r) {
+    NoiseFitOptions options;
+    options.seed = 100 + static_cast<uint64_t>(r);
+    const AxisNoise axis = analyse(truth, 1 << 16, 20, 500 + static_cast<uint64_t>(r), options);
+    ASSERT_TRUE(axis.terms.has_value());
+    const NoiseTerms& t = *axis.terms;
+    const TermEstimate& n = t[NoiseTerm::kWhite];
+    ASSERT_TRUE(n.fitted);
+    const double zn = (n.value - truth.white) / n.std;
+    z2_white += zn * zn;
+    covered_white += std::abs(zn) < 1.96;
+    const TermEstimate& k = t[NoiseTerm::kRateRandomWalk];
+    if (k.fitted) {
+      const double zk = (k.value - truth.rate_random_walk) / k.std;
+      z2_walk += zk * zk;
+      covered_walk += std::abs(zk) < 1.96;
+      ++walks;
+    } else {
+      EXPECT_GT(k.upper, 0);
+    }
+  }
+  EXPECT_GT(std::sqrt(z2_white / runs), 0.8);
+  EXPECT_LT(std::sqrt(z2_white / runs), 1.2);
+  EXPECT_GE(covered_white, 0.88 * runs);
+  ASSERT_GE(walks, runs * 9 / 10);
+  EXPECT_GT(std::sqrt(z2_walk / walks), 0.8);
+  EXPECT_LT(std::sqrt(z2_walk / walks), 1.2);
+  EXPECT_GE(covered_walk, 0.88 * walks);
+}
+
+TEST(NoiseTerms, UnsupportedTermsAreUpperLimits) {
+  // Pure white noise: only N is fitted; the others are bounded above 0, with no std.
+  const AxisNoise axis = analyse({.white = 0.01}, 1 << 16, 100, 3);
+  ASSERT_TRUE(axis.terms.has_value());
+  const NoiseTerms& t = *axis.terms;
+  EXPECT_EQ(t.fitted(), std::vector<NoiseTerm>{NoiseTerm::kWhite});
+  for (NoiseTerm term :
+       {NoiseTerm::kBiasInstability, NoiseTerm::kRateRandomWalk, NoiseTerm::kRateRamp}) {
+    EXPECT_FALSE(t[term].fitted);
+    EXPECT_GT(t[term].upper, 0) << to_string(term);
+    EXPECT_EQ(t[term].std, 0);
+  }
+}
+
+TEST(NoiseTerms, UpperLimitsHoldAWeakTermWithoutBeingFarAboveIt) {
+  // A rate random walk at a third of what 11 min at 100 Hz can detect: where it is not
+  // fitted, its upper limit must lie above the truth (95 % nominal), and not many times above.
+  const NoiseAmplitudes truth{.white = 0.01, .rate_random_walk = 5e-5};
+  int not_fitted = 0, held = 0;
+  std::vector<double> ratios;
+  for (int r = 0; r < 40; ++r) {
+    NoiseFitOptions options;
+    options.bootstrap_draws = 8;  // for the dispersion only
+    const AxisNoise axis = analyse(truth, 1 << 16, 100, 900 + static_cast<uint64_t>(r), options);
+    ASSERT_TRUE(axis.terms.has_value());
+    const TermEstimate& k = (*axis.terms)[NoiseTerm::kRateRandomWalk];
+    if (k.fitted) continue;
+    ++not_fitted;
+    held += k.upper >= truth.rate_random_walk;
+    ratios.push_back(k.upper / truth.rate_random_walk);
+  }
+  ASSERT_GE(not_fitted, 35);
+  EXPECT_GE(held, not_fitted * 9 / 10);
+  std::sort(ratios.begin(), ratios.end());
+  EXPECT_LT(ratios[ratios.size() / 2], 5.0);
+}
+
+TEST(NoiseTerms, QuantizationIsFittedWhenTheCurveShowsIt) {
+  const NoiseAmplitudes truth{.quantization = 2e-3, .white = 0.002};
+  const AxisNoise axis = analyse(truth, 1 << 16, 100, 4);
+  ASSERT_TRUE(axis.terms.has_value());
+  const NoiseTerms& t = *axis.terms;
+  EXPECT_TRUE(t.quantization_shown);
+  ASSERT_TRUE(t[NoiseTerm::kQuantization].fitted);
+  EXPECT_NEAR(t[NoiseTerm::kQuantization].value, 2e-3, 4 * t[NoiseTerm::kQuantization].std);
+  EXPECT_NEAR(t[NoiseTerm::kWhite].value, 0.002, 4 * t[NoiseTerm::kWhite].std);
+}
+
+TEST(NoiseTerms, IntervalsCoverTheModelAtEveryTau) {
+  // White FM of 1000 points, many records: each tau's 68 % interval holds the truth about
+  // 68 % of the time, at the longest taus too (where few averages remain).
+  const int runs = 400;
+  std::vector<int> covered;
+  std::vector<double> taus;
+  for (int r = 0; r < runs; ++r) {
+    NoiseFitOptions options;
+    options.bootstrap_draws = 0;  // the intervals only
+    const AxisNoise axis =
+        analyse({.white = 1.0}, 1000, 1, 7000 + static_cast<uint64_t>(r), options);
+    if (covered.empty()) {
+      covered.assign(axis.curve.size(), 0);
+      for (const AllanPoint& p : axis.curve) taus.push_back(p.tau_s);
+    }
+    for (size_t i = 0; i < axis.curve.size(); ++i) {
+      const AllanPoint& p = axis.curve[i];
+      const double truth = 1.0 / std::sqrt(p.tau_s);
+      covered[i] += p.ci_low <= truth && truth <= p.ci_high;
+    }
+  }
+  for (size_t i = 0; i < covered.size(); ++i)
+    EXPECT_NEAR(static_cast<double>(covered[i]) / runs, 0.683, 0.06) << "tau " << taus[i];
+}
+
+}  // namespace
+}  // namespace gyrocal

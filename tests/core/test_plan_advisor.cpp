@@ -1,0 +1,181 @@
+// The plan advisor: its prediction is the fit's own covariance at noise-free observations, and
+// the fits of simulated plans scatter as it predicts (Monte Carlo), within 10 % per parameter.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/checks/capture_stats.hpp"
+#include "core/fit/fit.hpp"
+#include "core/model/geometry.hpp"
+#include "core/fit/observations.hpp"
+#include "core/design/plan_advisor.hpp"
+#include "core/base/random.hpp"
+#include "io/sources/sim_source.hpp"
+#include "tests/support/fit_bench.hpp"
+
+namespace gyrocal {
+namespace {
+
+PredictionInputs inputs(double noise, double placement_deg) {
+  PredictionInputs in;
+  in.noise_density_dps_per_sqrt_hz = noise;
+  in.placement_deg = placement_deg;
+  return in;
+}
+
+Plan flipped_and_static_plan() {
+  Plan plan = default_plan();
+  plan.name = "flipped+static";
+  const size_t n = plan.steps.size();
+  for (size_t i = 0; i < n; ++i) {
+    Step s = plan.steps[i];
+    s.id = "flip-" + s.id;
+    s.principal.sign = -1;
+    plan.steps.push_back(s);
+  }
+  Step still = plan.steps.front();
+  still.id = "still";
+  still.role = StepRole::kStatic;
+  still.duration_s = 120;
+  plan.steps.push_back(still);
+  return plan;
+}
+
+TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
+  const PredictionInputs in = inputs(0.03, 0.2);
+  for (const Plan& plan : {default_plan(), flipped_and_static_plan()}) {
+    std::vector<FitObservation> obs;
+    for (const Step& s : plan.steps) {
+      FitObservation o;
+      o.step_id = s.id;
+      o.role = s.role;
+      o.up = up_axis(s);
+      o.rate_about_up_dps = s.role == StepRole::kStatic ? 0 : nominal_rate_about_up_dps(plan, s);
+      o.mean_dps = o.true_rate_dps();
+      o.sem_dps = Eigen::Vector3d::Constant(0.03 / std::sqrt(s.duration_s));
+      obs.push_back(o);
+    }
+    FitOptions options;
+    options.estimate_placement = false;
+    options.placement_std_deg = 0.2;
+    options.shared_rate_rel_std = plan.turntable.rpm_std_pct / 100;
+    auto fit = fit_calibration(obs, options);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    auto p = predict_plan(plan, in);
+    ASSERT_TRUE(p.ok()) << p.error().message;
+    for (int k = 0; k < kParamCount; ++k)
+      EXPECT_NEAR(p->std[k] / fit->std[k], 1.0, 1e-6) << plan.name << " " << kParamNames[k];
+  }
+}
+
+TEST(PlanAdvisor, TheSeedPlansBiasesAreWeakAndAStaticStepFixesThem) {
+  auto p = predict_plan(default_plan(), inputs(0.03, 0.1));
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  EXPECT_GT(p->std[9], 0.1) << "the nine seed steps pin the biases only to tenths of a °/s";
+  ASSERT_FALSE(p->weak.empty());
+  for (size_t i = 0; i < p->weak.size(); ++i) {
+    if (p->weak[i] < 9) continue;
+    ASSERT_TRUE(p->fixes[i].has_value());
+    EXPECT_LT(p->fixes[i]->std_after, p->std[p->weak[i]] / 10) << kParamNames[p->weak[i]];
+  }
+  EXPECT_GT(p->condition_number, 10);
+  auto better = predict_plan(flipped_and_static_plan(), inputs(0.03, 0.1));
+  ASSERT_TRUE(better.ok());
+  EXPECT_LT(better->std[9], 0.01);
+  Plan two = default_plan();
+  two.steps.resize(2);
+  auto unidentified = predict_plan(two, {});
+  ASSERT_FALSE(unidentified.ok());
+  EXPECT_EQ(unidentified.error().code, ErrorCode::kUnidentified);
+}
+
+TEST(PlanAdvisor, TheSuggestionBeatsTheSeedPlanForTheSameTime) {
+  const PredictionInputs in = inputs(0.03, 0.1);
+  auto s = suggest_plan(default_plan(), in, 20 * 60, 7, 60, 60);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_EQ(s->plan.steps.size(), 10u);
+  for (int k = 9; k < 12; ++k)
+    EXPECT_LT(s->prediction.std[k], s->default_prediction.std[k] / 5) << kParamNames[k];
+}
+
+// The simulated bench with only what the fit models: white noise, the placement error, and
+// the turntable's speed error (drawn per run, as the plan's rpm_std_pct says).
+SimConfig modelled_bench(double noise, double placement_deg, uint64_t seed, double rpm_error_pct) {
+  SimConfig c;
+  c.seed = seed;
+  c.rate_hz = 10;
+  c.noise_dps_per_sqrt_hz = noise;
+  c.placement_deg = placement_deg;
+  c.lsb_dps = 0;
+  c.bias_rw_dps_per_sqrt_s = 0;
+  c.bias_tc_dps_per_c = Eigen::Vector3d::Zero();
+  c.ripple_dps = 0;
+  c.rpm_drift_pct_per_min = 0;
+  c.rpm_error_pct = rpm_error_pct;
+  c.mag = false;
+  c.temp = false;
+  return c;
+}
+
+void expect_spread_as_predicted(const Plan& plan, double noise, double placement_deg, int runs,
+                                double tolerance) {
+  auto predicted = predict_plan(plan, inputs(noise, placement_deg));
+  ASSERT_TRUE(predicted.ok()) << predicted.error().message;
+  Random draws(77);
+  ParamVector sum_sq = ParamVector::Zero();
+  const ParamVector truth = SimConfig{}.truth.to_vector();
+  std::vector<Sample> buffer(4096);
+  for (int run = 0; run < runs; ++run) {
+    SimSource sim(modelled_bench(noise, placement_deg, 1000 + static_cast<uint64_t>(run),
+                                 plan.turntable.rpm_std_pct * draws.normal()),
+                  "sim");
+    std::vector<CaptureSummary> summaries;
+    std::vector<CapturedStep> captured;
+    summaries.reserve(plan.steps.size());
+    for (const Step& step : plan.steps) {
+      ASSERT_TRUE(sim.begin_step(plan, step).ok());
+      CaptureStats stats({sim.nominal_rate_hz(), sim.full_scale_dps(), false}, sim.channels());
+      for (;;) {
+        auto r = sim.read(buffer, std::chrono::milliseconds(100));
+        ASSERT_TRUE(r.ok());
+        if (r->step_ended) break;
+        for (size_t i = 0; i < r->samples; ++i) stats.add(buffer[i]);
+      }
+      summaries.push_back(stats.summary());
+    }
+    for (size_t i = 0; i < plan.steps.size(); ++i)
+      captured.push_back({&plan.steps[i], summaries[i],
+                          choose_reference_rate(plan, plan.steps[i], std::nullopt, std::nullopt)});
+    FitOptions options = fit_options_for(plan, captured);
+    options.p_value_draws = 50;
+    auto fit = fit_calibration(make_observations(captured, plan.fit.use_static), options);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    sum_sq += (fit->params.to_vector() - truth).cwiseAbs2();
+  }
+  const ParamVector spread = (sum_sq / runs).cwiseSqrt();
+  for (int k = 0; k < kParamCount; ++k)
+    EXPECT_NEAR(spread[k] / predicted->std[k], 1.0, tolerance)
+        << plan.name << " " << kParamNames[k] << ": spread " << spread[k] << ", predicted "
+        << predicted->std[k];
+}
+
+// 800 runs: a spread's sampling error is 2.5 %, so 10 % is four of them. The sanitizer build,
+// which checks memory rather than statistics and runs ten times slower, draws 200 against 20 %.
+#if GYROCAL_SANITIZED
+constexpr int kRuns = 200;
+constexpr double kTolerance = 0.20;
+#else
+constexpr int kRuns = 800;
+constexpr double kTolerance = 0.10;
+#endif
+
+TEST(PlanAdvisorMonteCarlo, TheSeedPlansFitsScatterAsPredicted) {
+  expect_spread_as_predicted(default_plan(), 0.03, 0.1, kRuns, kTolerance);
+}
+
+TEST(PlanAdvisorMonteCarlo, AFlippedAndStaticPlansFitsScatterAsPredicted) {
+  expect_spread_as_predicted(flipped_and_static_plan(), 0.03, 0.1, kRuns, kTolerance);
+}
+
+}  // namespace
+}  // namespace gyrocal

@@ -1,0 +1,212 @@
+// Monte Carlo: the fit's figures of its own accuracy mean what they say. Over many draws of the
+// same bench, the reported 95 % intervals (ci95: Student's t × std, σ_p being estimated) cover
+// the truth 95 % of the time, the errors in their standard errors have an RMS of 1, and the
+// p-values are uniform when the model is right —
+// for a precise fixture, the plan's expected one, and a crooked one, with σ_p estimated.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/fit/fit.hpp"
+#include "core/model/plan.hpp"
+#include "core/fit/variance_component.hpp"
+#include "tests/support/fit_bench.hpp"
+
+namespace gyrocal {
+namespace {
+
+using testing::Bench;
+using testing::kTruth;
+using testing::observe;
+
+// Kolmogorov–Smirnov distance of a sample from the uniform distribution on [0, 1].
+double ks_uniform_distance(std::vector<double> p) {
+  std::sort(p.begin(), p.end());
+  const auto n = static_cast<double>(p.size());
+  double d = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    d = std::max({d, (static_cast<double>(i) + 1) / n - p[i], p[i] - static_cast<double>(i) / n});
+  return d;
+}
+// The KS test's critical distance at the 1 % level, for n large (Smirnov's asymptotic form).
+double ks_critical_1pct(size_t n) {
+  return 1.628 / std::sqrt(static_cast<double>(n));
+}
+
+struct GroupStats {
+  int covered = 0, count = 0;
+  double sum_z2 = 0;
+  double coverage() const { return static_cast<double>(covered) / count; }
+  double rms_z() const { return std::sqrt(sum_z2 / count); }
+};
+
+struct MonteCarlo {
+  GroupStats gain, alpha, bias;
+  std::vector<double> p_values;
+  double mean_placement_deg = 0;
+};
+
+MonteCarlo run_monte_carlo(const Plan& plan, double placement_deg, double prior_deg, int draws) {
+  MonteCarlo mc;
+  for (int seed = 1; seed <= draws; ++seed) {
+    Bench bench;
+    bench.seed = static_cast<unsigned>(seed) * 7919u + static_cast<unsigned>(placement_deg * 1e4);
+    bench.placement_deg = placement_deg;
+    FitOptions options;
+    options.placement_std_deg = prior_deg;  // only a starting point: σ_p is estimated
+    const auto report = fit_calibration(observe(plan, bench), options);
+    EXPECT_TRUE(report.ok());
+    if (!report.ok()) continue;
+    const ParamVector error = report->params.to_vector() - kTruth.to_vector();
+    const ParamVector z = error.cwiseQuotient(report->std);
+    for (int i = 0; i < kParamCount; ++i) {
+      GroupStats& g = i < 3 ? mc.gain : i < 9 ? mc.alpha : mc.bias;
+      g.covered += std::abs(error[i]) <= report->ci95[i];
+      ++g.count;
+      g.sum_z2 += z[i] * z[i];
+    }
+    if (report->p_value) mc.p_values.push_back(*report->p_value);
+    mc.mean_placement_deg += report->placement.std_deg / draws;
+  }
+  return mc;
+}
+
+void expect_calibrated(const MonteCarlo& mc, const std::string& bench) {
+  for (const auto& [name, g] :
+       {std::pair{"gain", &mc.gain}, std::pair{"alpha", &mc.alpha}, std::pair{"bias", &mc.bias}}) {
+    EXPECT_NEAR(g->coverage(), 0.95, 0.03) << bench << ": " << name;
+    EXPECT_GT(g->rms_z(), 0.85) << bench << ": " << name << " std over-stated";
+    EXPECT_LT(g->rms_z(), 1.15) << bench << ": " << name << " std under-stated";
+  }
+  EXPECT_LT(ks_uniform_distance(mc.p_values), ks_critical_1pct(mc.p_values.size()))
+      << bench << ": p-values not uniform";
+}
+
+constexpr int kDraws = 160;
+
+TEST(Uncertainty, PreciseFixtureGetsCaptureNoiseSizedErrors) {
+  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.0, 0.1, kDraws);
+  expect_calibrated(mc, "placement 0");
+  EXPECT_LT(mc.mean_placement_deg, 0.01);  // the prior (0.1°) is not what the fit used
+}
+
+TEST(Uncertainty, ExpectedFixtureIsCalibrated) {
+  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.1, 0.1, kDraws);
+  expect_calibrated(mc, "placement 0.1");
+  EXPECT_NEAR(mc.mean_placement_deg, 0.1, 0.015);
+}
+
+TEST(Uncertainty, CrookedFixtureIsCalibratedAndNotCondemned) {
+  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.3, 0.1, kDraws);
+  expect_calibrated(mc, "placement 0.3");
+  EXPECT_NEAR(mc.mean_placement_deg, 0.3, 0.04);
+  const auto condemned =
+      std::count_if(mc.p_values.begin(), mc.p_values.end(), [](double p) { return p < 0.001; });
+  EXPECT_LE(condemned, 2);
+}
+
+TEST(Uncertainty, FlippedPlanIsCalibrated) {
+  // Twice the steps, biases well determined: the same honesty with a different design.
+  expect_calibrated(run_monte_carlo(testing::flipped_plan(), 0.1, 0.1, kDraws / 2),
+                    "flipped plan, placement 0.1");
+}
+
+TEST(Uncertainty, ThePlacementStdErrorMatchesItsSpread) {
+  std::vector<double> estimates;
+  double sum_reported = 0;
+  for (unsigned seed = 1; seed <= 120; ++seed) {
+    Bench bench;
+    bench.seed = 5000 + seed;
+    bench.placement_deg = 0.2;
+    const auto report = fit_calibration(observe(testing::flipped_plan(), bench), {});
+    ASSERT_TRUE(report.ok());
+    ASSERT_TRUE(report->placement.std_std_deg.has_value());
+    estimates.push_back(report->placement.std_deg);
+    sum_reported += *report->placement.std_std_deg;
+  }
+  double mean = 0, var = 0;
+  for (double e : estimates) mean += e / estimates.size();
+  for (double e : estimates) var += (e - mean) * (e - mean) / (estimates.size() - 1);
+  const double reported = sum_reported / estimates.size();
+  EXPECT_NEAR(mean, 0.2, 0.01);
+  EXPECT_NEAR(reported / std::sqrt(var), 1.0, 0.2);
+}
+
+TEST(Uncertainty, ValidationZScoresIncludeTheParametersUncertainty) {
+  // The held-out steps' z must be N(0, 1): without the calibration's own uncertainty at their
+  // rate they would be too large.
+  Plan plan = testing::flipped_plan();
+  for (Step& s : plan.steps)
+    if (s.id.rfind("flip-", 0) == 0) s.role = StepRole::kValidate;
+  double sum_z2 = 0;
+  int n = 0;
+  for (unsigned seed = 1; seed <= 100; ++seed) {
+    Bench bench;
+    bench.seed = 9000 + seed;
+    bench.placement_deg = 0.05;
+    const auto report = fit_calibration(observe(plan, bench), {});
+    ASSERT_TRUE(report.ok());
+    for (const StepResidual& r : report->steps)
+      if (r.validation_z) {
+        sum_z2 += r.validation_z->squaredNorm();
+        n += 3;
+      }
+  }
+  EXPECT_NEAR(std::sqrt(sum_z2 / n), 1.0, 0.1);
+}
+
+TEST(Uncertainty, HuberCovarianceIsNotInflatedByOneOutlier) {
+  // One knocked capture: the L2 fit's χ² is huge, but a robust covariance judges the
+  // parameters by the bounded influence the outlier has, not by it.
+  Bench bench;
+  bench.placement_deg = 0.02;
+  auto clean = observe(testing::flipped_plan(), bench);
+  auto knocked = clean;
+  knocked[4].mean_dps.x() += 3.0;
+  FitOptions huber;
+  huber.method = FitMethod::kNlopt;
+  huber.loss = FitLoss::kHuber;
+  huber.estimate_placement = false;
+  huber.placement_std_deg = 0.02;
+  const auto a = fit_calibration(clean, huber);
+  const auto b = fit_calibration(knocked, huber);
+  ASSERT_TRUE(a.ok() && b.ok());
+  for (int i = 0; i < kParamCount; ++i) {
+    EXPECT_LT(b->std[i], 2.5 * a->std[i]) << kParamNames[i];  // χ²/dof would give 100×
+    EXPECT_GT(b->std[i], 0.7 * a->std[i]) << kParamNames[i];
+  }
+}
+
+TEST(VarianceComponent, RemlRecoversAKnownVarianceWithoutBias) {
+  // y = β0 + e with cov = I + λ·diag(1, 1, 0) per block: λ seen in two of the three rows.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> normal;
+  const double lambda = 4.0;
+  double sum = 0, sum_std = 0, sum2 = 0;
+  const int runs = 300;
+  for (int run = 0; run < runs; ++run) {
+    std::vector<VarianceBlock> blocks;
+    for (int i = 0; i < 12; ++i) {
+      VarianceBlock b;
+      b.z = Eigen::Vector4d(1, normal(rng), normal(rng), normal(rng));
+      b.b = Eigen::Vector3d(1, 1, 0).asDiagonal();
+      for (int k = 0; k < 3; ++k)
+        b.y[k] = 2 * b.z[0] + 0.5 * b.z[1] + normal(rng) * std::sqrt(1 + lambda * b.b(k, k));
+      blocks.push_back(b);
+    }
+    const VarianceFit fit = fit_variance_component(blocks, 1.0);
+    ASSERT_TRUE(fit.ok);
+    sum += fit.lambda;
+    sum2 += fit.lambda * fit.lambda;
+    sum_std += fit.lambda_std;
+  }
+  const double mean = sum / runs, sd = std::sqrt(sum2 / runs - mean * mean);
+  EXPECT_NEAR(mean, lambda, 3 * sd / std::sqrt(runs) + 0.05);
+  EXPECT_NEAR(sum_std / runs / sd, 1.0, 0.2);
+}
+
+}  // namespace
+}  // namespace gyrocal

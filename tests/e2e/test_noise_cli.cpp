@@ -1,0 +1,187 @@
+// `gyrocal noise` end to end: a simulated still record written as CSV, analysed by the binary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_support.hpp"
+#include "core/base/random.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+using nlohmann::json;
+
+using testing::gyrocal;
+
+// Two hours at 50 Hz: white noise 0.01 °/s/√Hz and a bias random walk 1e-4 °/s/√s.
+void write_still_record(const std::string& path, bool with_time) {
+  std::ofstream out(path);
+  out << (with_time ? "t,gx,gy,gz\n" : "gx,gy,gz\n");
+  Random rng(5);
+  const double fs = 50;
+  double bias[3] = {0.2, -0.1, 0.05};
+  for (int i = 0; i < 2 * 3600 * 50; ++i) {
+    if (with_time) out << i / fs << ',';
+    for (int a = 0; a < 3; ++a) {
+      bias[a] += 1e-4 / std::sqrt(fs) * rng.normal();
+      out << bias[a] + 0.01 * std::sqrt(fs) * rng.normal() << (a < 2 ? ',' : '\n');
+    }
+  }
+}
+
+// The same still record with t rounded down to 0.1 s (five rows a stamp): the rate and the
+// Allan deviation are those of the exact stamps, and a note names the clock's tick.
+TEST(NoiseCli, CoarseTimeStampsGiveTheSameAllanDeviation) {
+  testing::TempDir dir;
+  std::ofstream exact(dir / "exact.csv"), coarse(dir / "coarse.csv");
+  exact << "t,gx,gy,gz\n";
+  coarse << "t,gx,gy,gz\n";
+  Random rng(9);
+  for (int i = 0; i < 20 * 60 * 50; ++i) {
+    const double t = i / 50.0;
+    char values[96];
+    std::snprintf(values, sizeof values, "%.6f,%.6f,%.6f\n", 0.07 * rng.normal(),
+                  0.07 * rng.normal(), 0.07 * rng.normal());
+    exact << t << ',' << values;
+    coarse << std::floor(t * 10 + 1e-9) / 10 << ',' << values;
+  }
+  exact.close();
+  coarse.close();
+  const auto a = gyrocal("noise " + dir / "exact.csv" + " --no-terms --json");
+  const auto b = gyrocal("noise " + dir / "coarse.csv" + " --no-terms --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const json ja = json::parse(a.out), jb = json::parse(b.out);
+  EXPECT_NE(jb["warnings"].dump().find("the logger's clock ticks every 0.1 s (5 rows a tick)"),
+            std::string::npos)
+      << jb["warnings"];
+  EXPECT_NEAR(jb["rate_hz"].get<double>(), 50, 1e-9);
+  EXPECT_EQ(jb["gaps"], 0);
+  for (const char* axis : {"x", "y", "z"}) {
+    ASSERT_EQ(ja["axes"][axis]["adev_dps"].size(), jb["axes"][axis]["adev_dps"].size());
+    for (size_t k = 0; k < ja["axes"][axis]["adev_dps"].size(); ++k)
+      EXPECT_NEAR(jb["axes"][axis]["adev_dps"][k].get<double>(),
+                  ja["axes"][axis]["adev_dps"][k].get<double>(),
+                  1e-9 * ja["axes"][axis]["adev_dps"][k].get<double>());
+  }
+}
+
+TEST(NoiseCli, JsonContractAndRecoveredTerms) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", true);
+  const auto r = gyrocal("noise " + dir / "still.csv" + " --json --kalibr " + dir / "imu.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 50, 1e-6);
+  for (const char* axis : {"x", "y", "z"}) {
+    const json& a = j["axes"][axis];
+    ASSERT_EQ(a["tau_s"].size(), a["adev_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["ci_low_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["ci_high_dps"].size());
+    ASSERT_EQ(a["tau_s"].size(), a["n"].size());
+    EXPECT_EQ(a["tau_s"][0].get<double>(), 0.02);
+    const json& t = j["terms"][axis];
+    EXPECT_NEAR(t["noise_density_dps_per_sqrt_hz"].get<double>(), 0.01, 0.0005) << axis;
+    EXPECT_NEAR(t["arw_deg_per_sqrt_h"].get<double>(), 0.6, 0.03) << axis;
+    for (const char* key :
+         {"noise_density_dps_per_sqrt_hz", "arw_deg_per_sqrt_h", "bias_instability_deg_per_h",
+          "rate_random_walk_deg_per_h_per_sqrt_h"}) {
+      ASSERT_TRUE(t.contains(key)) << key;
+      ASSERT_TRUE(t.contains(std::string(key) + "_std")) << key;
+      ASSERT_TRUE(t.contains(std::string(key) + "_upper")) << key;
+    }
+    // White noise and a random walk, nothing else: those two are fitted, the rest bounded.
+    EXPECT_EQ(t["fitted"], json::array({"white", "rate_random_walk"})) << axis;
+    EXPECT_TRUE(t["quantization_deg"].is_null());
+    EXPECT_GT(t["quantization_deg_upper"].get<double>(), 0);
+    EXPECT_TRUE(t["noise_density_dps_per_sqrt_hz_upper"].is_null());
+    EXPECT_GT(t["rate_random_walk_deg_per_h_per_sqrt_h_std"].get<double>(), 0);
+  }
+  EXPECT_FALSE(j["warnings"].empty());  // two hours: shorter than the 3 h a noise model wants
+  const std::string yaml = testing::read_text(dir / "imu.yaml");
+  EXPECT_NE(yaml.find("gyroscope_noise_density: 1.7"), std::string::npos)
+      << yaml;  // 0.01 °/s/√Hz in rad
+  EXPECT_NE(yaml.find("update_rate: 50"), std::string::npos);
+  EXPECT_NE(yaml.find("gyroscope_random_walk:"), std::string::npos);
+}
+
+TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", false);
+  EXPECT_EQ(gyrocal("noise " + dir / "still.csv").exit_code, 2);
+  const auto r = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus 0.1,1,10 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["axes"]["x"]["tau_s"], json::array({0.1, 1.0, 10.0}));
+  EXPECT_EQ(gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus 0.1,abc").exit_code, 2);
+  const auto text = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus decade");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("noise density"), std::string::npos);
+}
+
+// --no-terms: the same Allan curve, no terms (and so no Kalibr file, which is made of them).
+TEST(NoiseCli, TheAllanDeviationAloneIsTheSameCurveWithoutTerms) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", true);
+  const auto whole = gyrocal("noise " + dir / "still.csv" + " --json");
+  const auto curve = gyrocal("noise " + dir / "still.csv" + " --json --no-terms");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  ASSERT_EQ(curve.exit_code, 0) << curve.err;
+  const json w = json::parse(whole.out), c = json::parse(curve.out);
+  for (const char* axis : {"x", "y", "z"}) {
+    EXPECT_EQ(c["axes"][axis]["adev_dps"], w["axes"][axis]["adev_dps"]) << axis;
+    EXPECT_TRUE(c["terms"][axis].is_null()) << axis;
+    EXPECT_FALSE(w["terms"][axis].is_null()) << axis;
+  }
+  const auto refused =
+      gyrocal("noise " + dir / "still.csv" + " --no-terms --kalibr " + dir / "k.yaml");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("--kalibr excludes --no-terms"), std::string::npos) << refused.err;
+}
+
+TEST(NoiseCli, AOneHertzLogInSecondsIsValidAndMillisecondsAreNamed) {
+  testing::TempDir dir;
+  std::string seconds = "t,gx,gy,gz\n", millis = seconds;
+  Random rng(2);
+  for (int i = 0; i < 4000; ++i) {
+    const std::string rates = std::to_string(0.01 * rng.normal()) + "," +
+                              std::to_string(0.01 * rng.normal()) + "," +
+                              std::to_string(0.01 * rng.normal()) + "\n";
+    seconds += std::to_string(i) + "," + rates;
+    millis += std::to_string(20 * i) + "," + rates;  // 50 Hz, t in ms
+  }
+  testing::write_text(dir / "slow.csv", seconds);
+  testing::write_text(dir / "ms.csv", millis);
+  const auto slow = gyrocal("noise " + dir / "slow.csv" + " --json");
+  ASSERT_EQ(slow.exit_code, 0) << slow.err;
+  const json j = json::parse(slow.out);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 1.0, 1e-9);
+  EXPECT_NE(j["warnings"].dump().find("if it is in milliseconds"), std::string::npos);
+  EXPECT_EQ(gyrocal("noise " + dir / "slow.csv" + " --rate 1").exit_code, 0);
+  const auto conflict = gyrocal("noise " + dir / "slow.csv" + " --rate 100");
+  EXPECT_EQ(conflict.exit_code, 2);
+  EXPECT_NE(conflict.err.find("but --rate says 100 Hz"), std::string::npos) << conflict.err;
+  const auto ms = gyrocal("noise " + dir / "ms.csv");
+  EXPECT_EQ(ms.exit_code, 2);
+  EXPECT_NE(ms.err.find("if it is in milliseconds, divide it by 1000"), std::string::npos)
+      << ms.err;
+  const auto ms_rate = gyrocal("noise " + dir / "ms.csv" + " --rate 50");
+  EXPECT_EQ(ms_rate.exit_code, 2);
+  EXPECT_NE(ms_rate.err.find("t is in milliseconds"), std::string::npos) << ms_rate.err;
+}
+
+TEST(NoiseCli, BadInputNamesTheFile) {
+  testing::TempDir dir;
+  testing::write_text(dir / "bad.csv", "t,gx,gy,gz\n0,1,2,3\n0.02,1,x,3\n");
+  const auto r = gyrocal("noise " + dir / "bad.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.csv:3: column 'gy'"), std::string::npos) << r.err;
+  EXPECT_EQ(gyrocal("noise " + dir / "missing.csv").exit_code, 2);
+}
+
+}  // namespace
+}  // namespace gyrocal

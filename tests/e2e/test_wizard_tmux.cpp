@@ -1,0 +1,197 @@
+// The wizard on a real terminal: the binary in a tmux session, driven by keys, read back from
+// the screen.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "tests/support/test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+class Tmux {
+ public:
+  explicit Tmux(const std::string& command)
+      : socket_("gyrocal-test-" + std::to_string(::getpid())) {
+    testing::run_command("tmux -L " + socket_ + " new-session -d -x 120 -y 60 '" + command + "'");
+  }
+  ~Tmux() { testing::run_command("tmux -L " + socket_ + " kill-server"); }
+  std::string screen() const {
+    return testing::run_command("tmux -L " + socket_ + " capture-pane -p").out;
+  }
+  void keys(const std::string& keys) const {
+    testing::run_command("tmux -L " + socket_ + " send-keys " + keys);
+  }
+  void resize(int columns, int rows) const {
+    testing::run_command("tmux -L " + socket_ + " resize-window -x " + std::to_string(columns) +
+                         " -y " + std::to_string(rows));
+  }
+  // The screen once it shows `text`, or empty after `seconds`.
+  std::string wait_for(const std::string& text, double seconds = 60) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      std::string s = screen();
+      if (s.find(text) != std::string::npos) return s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    return {};
+  }
+
+ private:
+  std::string socket_;
+};
+
+// Whether `path` holds a whole line within `seconds`: the shell creates the file before it
+// writes to it, so existing is not enough.
+bool wait_for_file(const std::string& path, double seconds = 20) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto written = [&] {
+    const std::string text = testing::read_text(path);
+    return !text.empty() && text.back() == '\n';
+  };
+  while (!written() && std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  return written();
+}
+
+TEST(WizardTmux, AnOperatorRunThroughEveryStepOnARealTerminal) {
+  testing::TempDir dir;
+  const std::string session = dir / "s";
+  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,realtime=1,speed=40 --session " +
+            session + "; echo $? > " + dir / "exit_code" + "; sleep 60");
+  ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty()) << tmux.screen();
+  EXPECT_NE(tmux.screen().find("session   " + session + " (new)"), std::string::npos);
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("X up, flat on the platter").empty()) << tmux.screen();
+  tmux.keys("Enter");
+  // The live panel while the step is averaged: the reference, the checks, the progress bar.
+  const std::string live = tmux.wait_for("averaging [", 10);
+  ASSERT_FALSE(live.empty()) << tmux.screen();
+  EXPECT_NE(live.find("reference"), std::string::npos) << live;
+  EXPECT_NE(live.find("rpm "), std::string::npos) << live;
+  EXPECT_NE(live.find("s left"), std::string::npos) << live;
+  for (int step = 2; step <= 9; ++step) {
+    ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/9").empty()) << tmux.screen();
+    ASSERT_FALSE(tmux.wait_for("Enter: start").empty()) << tmux.screen();
+    tmux.keys("Enter");
+  }
+  ASSERT_FALSE(tmux.wait_for("gyrocal fit: plan 'default'").empty()) << tmux.screen();
+  tmux.keys("e");
+  ASSERT_FALSE(tmux.wait_for("gyro_cal.h").empty()) << tmux.screen();
+  tmux.keys("q");
+  ASSERT_TRUE(wait_for_file(dir / "exit_code"));
+  EXPECT_EQ(testing::read_text(dir / "exit_code"), "0\n");
+  const auto j = nlohmann::json::parse(testing::read_text(session + "/session.json"));
+  for (const auto& step : j["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+  EXPECT_TRUE(std::filesystem::exists(session + "/gyro_cal.h"));
+}
+
+TEST(WizardTmux, TheExportedFitIsRunsOnTheSameSeed) {
+  testing::TempDir dir;
+  const std::string session = dir / "w";
+  Tmux tmux(std::string(GYROCAL_BINARY) +
+            " wizard --auto --source sim,seed=7,realtime=1,speed=50 "
+            "--session " +
+            session + "; echo $? > " + dir / "exit_code" + "; sleep 60");
+  ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty()) << tmux.screen();
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("gyrocal fit: plan 'default'").empty()) << tmux.screen();
+  tmux.keys("e");
+  ASSERT_FALSE(tmux.wait_for("gyro_cal.json").empty()) << tmux.screen();
+  tmux.keys("q");
+  ASSERT_TRUE(wait_for_file(dir / "exit_code"));
+  const auto run = testing::run_command(
+      std::string(GYROCAL_BINARY) + " run --source sim,seed=7 --session " + dir / "r" + " --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto wizard_fit = nlohmann::json::parse(testing::read_text(session + "/gyro_cal.json"));
+  const auto run_fit = nlohmann::json::parse(run.out);
+  for (const char* key : {"gain", "bias_dps"})
+    for (int i = 0; i < 3; ++i)
+      EXPECT_DOUBLE_EQ(wizard_fit[key][i].get<double>(), run_fit[key][i].get<double>()) << key;
+  EXPECT_EQ(wizard_fit["std"], run_fit["std"]);
+}
+
+TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
+  testing::TempDir dir;
+  const std::string session = dir / "s";
+  {
+    Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,realtime=1,speed=20 --session " +
+              session + "; sleep 60");
+    ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
+    tmux.keys("Enter");
+    for (int step = 1; step <= 2; ++step) {
+      ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/9").empty());
+      ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
+      tmux.keys("Enter");
+    }
+    ASSERT_FALSE(tmux.wait_for("step 3/9").empty());
+    ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
+    tmux.keys("Enter");
+    ASSERT_FALSE(tmux.wait_for("averaging [").empty()) << tmux.screen();
+    testing::run_command("pkill -9 -f 'wizard --source sim,realtime=1,speed=20 --session " +
+                         session + "'");
+  }
+  Tmux again(std::string(GYROCAL_BINARY) + " wizard --session " + session + "; sleep 60");
+  ASSERT_FALSE(again.wait_for("resumed: 2 of 9 steps done", 10).empty()) << again.screen();
+  again.keys("Enter");
+  ASSERT_FALSE(again.wait_for("step 3/9  x-z-45").empty()) << again.screen();
+  for (const auto& e : std::filesystem::directory_iterator(session + "/steps"))
+    EXPECT_NE(e.path().extension(), ".part") << e.path();
+  again.keys("q");
+}
+
+TEST(WizardTmux, ResizingMidStepRedrawsAtTheNewSize) {
+  testing::TempDir dir;
+  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,speed=4 --fast --session " +
+            dir / "s" + "; sleep 60");
+  ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("averaging [").empty());
+  tmux.resize(80, 24);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  const std::string small = tmux.wait_for("averaging [");
+  ASSERT_FALSE(small.empty()) << tmux.screen();
+  size_t rows = 0;
+  for (size_t start = 0; start < small.size();) {
+    const size_t end = std::min(small.find('\n', start), small.size());
+    size_t columns = 0;
+    for (size_t i = start; i < end; ++i)
+      columns += (static_cast<unsigned char>(small[i]) & 0xC0) != 0x80;
+    EXPECT_LE(columns, 80u);
+    ++rows;
+    start = end + 1;
+  }
+  EXPECT_LE(rows, 24u);
+  EXPECT_NE(small.find("a: abort the step"), std::string::npos) << small;  // the key line kept
+  tmux.keys("q");
+}
+
+TEST(WizardTmux, CtrlCRestoresTheTerminal) {
+  testing::TempDir dir;
+  const std::string script = dir / "run.sh";
+  // The shell ignores the interrupt (it would end the script); the wizard handles it.
+  testing::write_text(script, "trap '' INT\nstty -g > " + dir / "before" + "\n" + GYROCAL_BINARY +
+                                  " wizard --source sim,realtime=1,speed=2 --session " + dir / "s" +
+                                  "\necho $? > " + dir / "exit_code" + "\nstty -g > " +
+                                  dir / "after" + "\nsleep 60\n");
+  Tmux tmux("sh " + script);
+  ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
+  tmux.keys("Enter");
+  ASSERT_FALSE(tmux.wait_for("averaging [").empty());
+  tmux.keys("C-c");
+  ASSERT_TRUE(wait_for_file(dir / "after"));
+  EXPECT_EQ(testing::read_text(dir / "before"), testing::read_text(dir / "after"));
+  EXPECT_EQ(testing::read_text(dir / "exit_code"), "130\n");  // 128 + SIGINT
+  EXPECT_NE(tmux.screen().find("wizard interrupted"), std::string::npos) << tmux.screen();
+}
+
+}  // namespace
+}  // namespace gyrocal

@@ -1,0 +1,170 @@
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/checks/capture_stats.hpp"
+#include "core/model/geometry.hpp"
+#include "core/base/random.hpp"
+#include "core/checks/reference_rate.hpp"
+#include "io/sources/sim_config.hpp"
+#include "io/sources/sim_source.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+std::vector<Sample> capture(SimSource& sim, const Plan& plan, const Step& step) {
+  EXPECT_TRUE(sim.begin_step(plan, step).ok());
+  std::vector<Sample> all, buffer(1000);
+  for (;;) {
+    auto n = sim.read(buffer, std::chrono::milliseconds(100));
+    EXPECT_TRUE(n.ok());
+    if (n->step_ended) break;
+    all.insert(all.end(), buffer.begin(), buffer.begin() + static_cast<long>(n->samples));
+  }
+  return all;
+}
+
+SimConfig quiet() {
+  SimConfig c;
+  c.noise_dps_per_sqrt_hz = 0;
+  c.lsb_dps = 0;
+  c.bias_rw_dps_per_sqrt_s = 0;
+  c.bias_tc_dps_per_c = Eigen::Vector3d::Zero();
+  c.ripple_dps = 0;
+  c.rpm_drift_pct_per_min = 0;
+  c.placement_deg = 0;
+  c.accel_noise_g = 0;
+  c.mag_noise_ut = 0;
+  return c;
+}
+
+TEST(SimSource, FollowsThePlanStep) {
+  const Plan plan = default_plan();
+  SimSource sim(quiet(), "sim");
+  const Step& step = *plan.find_step("x-z-30");
+  const auto samples = capture(sim, plan, step);
+  ASSERT_EQ(samples.size(), 1000u);  // 20 s at 50 Hz
+  const double omega = -plan.turntable.rpm * 6 * 1.003;
+  const Eigen::Vector3d expected = apply_model(sim.config().truth, omega * up_axis(step));
+  EXPECT_LT((samples[500].gyro_dps - expected).norm(), 1e-9);
+  EXPECT_LT((samples[10].accel_g - up_axis(step)).norm(), 1e-12);
+  EXPECT_EQ(samples[999].t_s, 999 / 50.0);
+}
+
+TEST(SimSource, IsDeterministicPerStepWhateverCameBefore) {
+  const Plan plan = default_plan();
+  SimSource a(SimConfig{}, "sim"), b(SimConfig{}, "sim");
+  for (const Step& s : plan.steps) capture(a, plan, s);  // a has simulated every step first
+  const auto again = capture(a, plan, plan.steps[4]);
+  const auto fresh = capture(b, plan, plan.steps[4]);
+  ASSERT_EQ(again.size(), fresh.size());
+  for (size_t i = 0; i < again.size(); i += 50) EXPECT_EQ(again[i].gyro_dps, fresh[i].gyro_dps);
+}
+
+TEST(SimSource, MagnetometerShowsThePlatterRate) {
+  const Plan plan = default_plan();
+  SimSource sim(SimConfig{}, "sim");
+  const Step& step = plan.steps[7];
+  const auto samples = capture(sim, plan, step);
+  MagnetometerRateEstimator e(up_axis(step));
+  for (const auto& s : samples) e.add(s.t_s, s.mag);
+  const auto r = e.estimate();
+  ASSERT_TRUE(r);
+  double mean_rate = 0;
+  for (const auto& s : samples)
+    mean_rate += sim.platter_at(s.t_s).rate_dps / static_cast<double>(samples.size());
+  EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
+  EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
+}
+
+TEST(SimSource, QuantisesAndTruncates) {
+  const Plan plan = default_plan();
+  SimConfig c;
+  SimSource lsb(c, "sim");
+  for (const auto& s : capture(lsb, plan, plan.steps[0]))
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::remainder(s.gyro_dps[i] * 14.375, 1.0), 0, 1e-9);
+  c.truncate_to_int = true;
+  SimSource cast(c, "sim,truncate=1");
+  for (const auto& s : capture(cast, plan, plan.steps[0]))
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(s.gyro_dps[i], std::trunc(s.gyro_dps[i]));
+}
+
+TEST(SimSource, StaticStepsDoNotTurn) {
+  Plan plan = default_plan();
+  plan.steps[0].role = StepRole::kStatic;
+  SimSource sim(quiet(), "sim");
+  const auto samples = capture(sim, plan, plan.steps[0]);
+  EXPECT_LT((samples[100].gyro_dps - sim.config().truth.bias_dps).norm(), 1e-9);
+  EXPECT_LT((samples[100].mag - samples[900].mag).norm(), 1e-9);
+}
+
+TEST(SimConfig, SpecKeysOverrideTheFile) {
+  testing::TempDir dir;
+  testing::write_text(
+      dir / "bench.toml",
+      "noise = 0.05\nkx = 1.01\nseed = 9\ntruncate = true\n[tilt]\n\"x-z-45\" = 40\n");
+  auto spec = parse_source_spec("sim,config=" + dir / "bench.toml" + ",kx=1.02");
+  ASSERT_TRUE(spec.ok());
+  auto c = sim_config_from_spec(*spec);
+  ASSERT_TRUE(c.ok()) << c.error().message;
+  EXPECT_EQ(c->noise_dps_per_sqrt_hz, 0.05);
+  EXPECT_EQ(c->truth.gain.x(), 1.02);
+  EXPECT_EQ(c->seed, 9u);
+  EXPECT_TRUE(c->truncate_to_int);
+  EXPECT_EQ(c->tilt_fault_deg.at("x-z-45"), 40);
+  testing::write_text(dir / "bad.toml", "noise = 0.05\nnoize = 1\n");
+  auto bad = parse_source_spec("sim,config=" + dir / "bad.toml");
+  auto e = sim_config_from_spec(*bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find("bad.toml:2: unknown sim option 'noize'"), std::string::npos)
+      << e.error().message;
+}
+
+TEST(SimConfig, TheSeedIsAWholeNumberOf64Bits) {
+  SimConfig c;
+  ASSERT_TRUE(c.set("seed", "18446744073709551615").ok());
+  EXPECT_EQ(c.seed, 18446744073709551615u);  // every digit kept, which a double would round
+  ASSERT_TRUE(c.set("seed", "9007199254740993").ok());
+  EXPECT_EQ(c.seed, 9007199254740993u);
+  for (const char* bad : {"18446744073709551616", "1e70", "-3", "2.5", "x", ""}) {
+    const Status s = c.set("seed", bad);
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_NE(s.error().message.find("whole number"), std::string::npos) << s.error().message;
+  }
+}
+
+}  // namespace
+}  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+TEST(Random, NormalDeviatesHaveTheNormalMomentsAndTails) {
+  Random rng(42);
+  const int n = 2000000;
+  double sum = 0, sum2 = 0, sum4 = 0;
+  int beyond_2 = 0, beyond_tail = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.normal();
+    sum += x;
+    sum2 += x * x;
+    sum4 += x * x * x * x;
+    beyond_2 += std::abs(x) > 2;
+    beyond_tail += x > 3.6;  // inside the ziggurat's tail region (r ≈ 3.44)
+  }
+  EXPECT_NEAR(sum / n, 0, 0.003);
+  EXPECT_NEAR(sum2 / n, 1, 0.004);
+  EXPECT_NEAR(sum4 / n, 3, 0.03);
+  EXPECT_NEAR(beyond_2 / double(n), 0.0455003, 0.0006);
+  EXPECT_NEAR(beyond_tail / double(n), 1.59109e-4, 3e-5);
+}
+
+TEST(Random, IsDeterministicForASeed) {
+  Random a(7), b(7), c(8);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(a.normal(), b.normal());
+  EXPECT_NE(a.next(), c.next());
+}
+
+}  // namespace
+}  // namespace gyrocal
