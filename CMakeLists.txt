@@ -89,6 +89,7 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
+  io/files/atomic_file.cpp
   io/formats/c_header.cpp
   io/formats/content_hash.cpp
   io/formats/csv_reader.cpp
@@ -106,7 +107,6 @@ add_library(gyrocal_io STATIC
   io/report/gnuplot.cpp
   io/serial/line_format.cpp
   io/serial/serial_port.cpp
-  io/session/atomic_file.cpp
   io/session/session_store.cpp
   io/sources/hid_source.cpp
   io/sources/replay_source.cpp
@@ -123,10 +123,17 @@ target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}
 # app: composition (procedure, commands); main.cpp only calls into it.
 add_library(gyrocal_app STATIC
   app/cli/cli.cpp
-  app/cli/interrupt.cpp
   app/commands/capture_commands.cpp
   app/commands/device_commands.cpp
+  app/commands/fit_commands.cpp
+  app/commands/fit_output.cpp
+  app/commands/noise_command.cpp
   app/commands/plan_commands.cpp
+  app/commands/report_command.cpp
+  app/commands/run_command.cpp
+  app/commands/wizard_command.cpp
+  app/exit/exit_code.cpp
+  app/exit/interrupt.cpp
   app/procedure/export.cpp
   app/procedure/noise_analysis.cpp
   app/procedure/plan_advice.cpp

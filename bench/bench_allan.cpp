@@ -3,8 +3,8 @@
 // whose bootstrap draws 32 records of 2^19 samples twice.
 #include <benchmark/benchmark.h>
 
-#include "core/noise/noise_terms.hpp"
 #include "core/base/random.hpp"
+#include "core/noise/noise_terms.hpp"
 
 namespace gyrocal {
 namespace {

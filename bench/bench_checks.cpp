@@ -4,10 +4,10 @@
 // figure to read is ns per sample (1/items_per_second): it must not grow with the rate.
 #include <benchmark/benchmark.h>
 
-#include "core/checks/capture_stats.hpp"
-#include "core/model/geometry.hpp"
 #include "core/base/random.hpp"
+#include "core/checks/capture_stats.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 namespace {

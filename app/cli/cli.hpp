@@ -1,24 +1,11 @@
-// The gyrocal command line. Exit codes (docs/cli.md): 0 ok; 1 the system failed (I/O, device);
-// 2 usage or bad input; 3 a step failed its checks or the fit is not trustworthy.
+// The gyrocal command line: every command added by its own file in app/commands/, parsed, and
+// the one given run. Exit codes: app/exit/exit_code.hpp, docs/cli.md.
 #pragma once
 
 namespace gyrocal {
 
-enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitUntrustworthy = 3 };
-
+// The whole program: main() only calls this. Nothing escapes it as an exception; --json gets
+// one document on standard output on every path.
 int run_cli(int argc, char** argv);
-
-struct Error;
-// The exit code an error means (docs/cli.md): 2 for bad input or an unidentifiable plan, 1 for
-// the system (I/O, a device).
-int exit_code_for(const Error& e);
-// Prints "gyrocal: error: …" on standard error, after whatever standard output holds, and
-// returns the error's exit code: how every command ends on an error. With `json` (the command
-// was given --json) standard output also gets the one document a script reads:
-// {"error": {"code", "message"}} (docs/json.md).
-int fail(const Error& e, bool json = false);
-// Whether the command line asks for JSON: a "--json" argument before any "--". Read before
-// the arguments are parsed, so that a usage error, too, answers in JSON.
-bool json_requested(int argc, char** argv);
 
 }  // namespace gyrocal

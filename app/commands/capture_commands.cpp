@@ -5,13 +5,15 @@
 
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
-#include "app/cli/cli.hpp"
-#include "app/cli/interrupt.hpp"
+#include "app/exit/exit_code.hpp"
+#include "app/exit/interrupt.hpp"
 #include "app/procedure/text_report.hpp"
 #include "io/formats/csv_writer.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/sources/source.hpp"
 
 namespace gyrocal {
 
@@ -152,6 +154,34 @@ int command_capture(const CaptureArgs& args) {
   }
   std::cout.flush();
   return record->status == StepStatus::kFailed ? kExitUntrustworthy : kExitOk;
+}
+
+void add_record_command(CLI::App& app, int& exit_code) {
+  auto record = std::make_shared<RecordArgs>();
+  auto* cmd = app.add_subcommand("record",
+                                 "write what a source delivers as a replay CSV file (docs/csv.md)");
+  cmd->add_option("--source", record->source, "source spec: " + source_usage())
+      ->capture_default_str();
+  cmd->add_option("--duration", record->duration_s,
+                  "seconds to record (a live device needs it; sim and replay: the step's)");
+  cmd->add_option("-o,--output", record->output, "the CSV file to write")->required();
+  cmd->add_option("--plan", record->plan, "sim and replay: the plan whose step to record")
+      ->capture_default_str();
+  cmd->add_option("--step", record->step, "sim and replay: the step (default: the first)");
+  cmd->callback([record, &exit_code] { exit_code = command_record(*record); });
+}
+
+void add_capture_command(CLI::App& app, int& exit_code) {
+  auto capture = std::make_shared<CaptureArgs>();
+  auto* cmd = app.add_subcommand(
+      "capture", "capture one step of a session and exit (a fixture that places the IMU itself)");
+  cmd->add_option("--session", capture->procedure.session_dir, "session directory")->required();
+  cmd->add_option("--step", capture->step, "the step's id")->required();
+  cmd->add_option("--source", capture->procedure.source, "source spec (new session: sim)");
+  cmd->add_option("--plan", capture->procedure.plan, "plan file (new session: default)");
+  cmd->add_option("--rpm", capture->procedure.operator_rpm, "a tachometer reading, rpm");
+  cmd->add_flag("--json", capture->json, "print the step's record as JSON");
+  cmd->callback([capture, &exit_code] { exit_code = command_capture(*capture); });
 }
 
 }  // namespace gyrocal

@@ -3,6 +3,7 @@
 // exits (a production fixture that moves the IMU itself). docs/cli.md.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
@@ -25,5 +26,9 @@ struct CaptureArgs {
   bool json = false;
 };
 int command_capture(const CaptureArgs& args);
+
+// The `record` and `capture` subcommands; the exit code of the one given lands in `exit_code`.
+void add_record_command(CLI::App& app, int& exit_code);
+void add_capture_command(CLI::App& app, int& exit_code);
 
 }  // namespace gyrocal

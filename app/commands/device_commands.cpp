@@ -4,10 +4,11 @@
 
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "app/cli/cli.hpp"
+#include "app/exit/exit_code.hpp"
 #include "io/formats/csv_writer.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/hid/hex_text.hpp"
@@ -222,6 +223,41 @@ int command_devices(bool json) {
   }
   std::cout.flush();
   return hid_devices && ports ? kExitOk : kExitFailure;
+}
+
+void add_devices_command(CLI::App& app, int& exit_code) {
+  auto json = std::make_shared<bool>(false);
+  auto* cmd =
+      app.add_subcommand("devices", "list the HID devices and serial ports (docs/devices.md)");
+  cmd->add_flag("--json", *json, "print JSON");
+  cmd->callback([json, &exit_code] { exit_code = command_devices(*json); });
+}
+
+void add_hid_commands(CLI::App& app, int& exit_code) {
+  auto* hid = app.add_subcommand("hid", "check a HID report descriptor before plugging in");
+  hid->require_subcommand(1);
+  auto describe_path = std::make_shared<std::string>();
+  auto* describe = hid->add_subcommand(
+      "describe", "print the fields a report descriptor declares and what gyrocal reads of them");
+  describe->add_option("descriptor", *describe_path, "the descriptor: binary or hex text")
+      ->required();
+  describe->callback(
+      [describe_path, &exit_code] { exit_code = command_hid_describe(*describe_path); });
+  auto decode = std::make_shared<HidDecodeArgs>();
+  auto* decode_cmd = hid->add_subcommand(
+      "decode", "decode input reports (hex text, one a line) into replay CSV on standard output");
+  decode_cmd->add_option("descriptor", decode->descriptor, "the descriptor: binary or hex text");
+  decode_cmd->add_option("reports", decode->reports, "the reports (default: standard input)");
+  decode_cmd->add_option("--layout", decode->layout,
+                         "a vendor layout file instead of a descriptor");
+  decode_cmd->add_option("--rate", decode->rate_hz, "the t column's rate, Hz")
+      ->capture_default_str();
+  decode_cmd->callback([decode, &exit_code] {
+    // With --layout the one positional is the reports file.
+    if (!decode->layout.empty() && !decode->descriptor.empty() && decode->reports.empty())
+      std::swap(decode->descriptor, decode->reports);
+    exit_code = command_hid_decode(*decode);
+  });
 }
 
 }  // namespace gyrocal

@@ -3,6 +3,7 @@
 // tools before plugging in). docs/devices.md.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 
@@ -20,5 +21,9 @@ struct HidDecodeArgs {
   double rate_hz = 100;    // the t column: report index / rate
 };
 int command_hid_decode(const HidDecodeArgs& args);
+
+// The `devices` and `hid` subcommands; the exit code of the one given lands in `exit_code`.
+void add_devices_command(CLI::App& app, int& exit_code);
+void add_hid_commands(CLI::App& app, int& exit_code);
 
 }  // namespace gyrocal

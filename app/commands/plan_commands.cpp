@@ -3,9 +3,10 @@
 #include <fmt/format.h>
 
 #include <iostream>
+#include <memory>
 #include <sstream>
 
-#include "app/cli/cli.hpp"
+#include "app/exit/exit_code.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
 
@@ -79,6 +80,63 @@ int command_plan_suggest(const PlanSuggestArgs& args) {
                              worst(a, first, count), unit, worst(b, first, count), unit,
                              worst(b, first, count) / worst(a, first, count));
   return kExitOk;
+}
+
+namespace {
+
+int command_plan_show(const std::string& plan_arg) {
+  auto plan = load_plan(plan_arg);
+  if (!plan) return fail(plan.error());
+  std::cout << plan_to_toml(*plan);
+  return kExitOk;
+}
+
+void add_noise_options(CLI::App* cmd, NoiseChoice& noise) {
+  cmd->add_option("--noise", noise.noise_dps, "per-sample rate noise std, °/s (with --rate)");
+  cmd->add_option("--rate", noise.rate_hz, "the sample rate of --noise, Hz");
+  cmd->add_option("--density", noise.density, "a datasheet's rate noise density, °/s/√Hz");
+  cmd->add_option("--session", noise.session_dir, "a session's measured noise and placement");
+  cmd->add_option("--placement-deg", noise.placement_deg,
+                  "the fixture's placement error, ° (one σ)");
+}
+
+void add_plan_check(CLI::App* plan, int& exit_code) {
+  auto args = std::make_shared<PlanCheckArgs>();
+  auto* cmd = plan->add_subcommand(
+      "check", "predict every parameter's standard error before capturing (docs/plan.md)");
+  cmd->add_option("--plan", args->plan, "plan file, or 'default'")->capture_default_str();
+  add_noise_options(cmd, args->noise);
+  cmd->add_flag("--json", args->json, "print JSON");
+  cmd->callback([args, &exit_code] { exit_code = command_plan_check(*args); });
+}
+
+void add_plan_suggest(CLI::App* plan, int& exit_code) {
+  auto args = std::make_shared<PlanSuggestArgs>();
+  auto* cmd =
+      plan->add_subcommand("suggest", "propose a plan for a time budget, printed as a plan file");
+  cmd->add_option("--budget", args->budget_min, "minutes at the bench, placing included")
+      ->required();
+  cmd->add_option("--placements", args->placements, "what the fixture can do: seed,flipped,static")
+      ->capture_default_str();
+  cmd->add_option("--step-s", args->step_s, "each step's capture, s")->capture_default_str();
+  cmd->add_option("--setup-s", args->setup_s, "time to place the cube, s")->capture_default_str();
+  cmd->add_option("--plan", args->plan, "the plan whose turntable and tolerances to keep")
+      ->capture_default_str();
+  add_noise_options(cmd, args->noise);
+  cmd->callback([args, &exit_code] { exit_code = command_plan_suggest(*args); });
+}
+
+}  // namespace
+
+void add_plan_commands(CLI::App& app, int& exit_code) {
+  auto* plan = app.add_subcommand("plan", "plans");
+  plan->require_subcommand(1);
+  auto plan_arg = std::make_shared<std::string>("default");
+  auto* show = plan->add_subcommand("show", "print a plan as a TOML file to edit");
+  show->add_option("--plan", *plan_arg, "plan file, or 'default'")->capture_default_str();
+  show->callback([plan_arg, &exit_code] { exit_code = command_plan_show(*plan_arg); });
+  add_plan_check(plan, exit_code);
+  add_plan_suggest(plan, exit_code);
 }
 
 }  // namespace gyrocal

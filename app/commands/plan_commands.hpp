@@ -1,6 +1,8 @@
-// `gyrocal plan check` and `gyrocal plan suggest`: the plan advisor on the command line.
+// `gyrocal plan show` (a plan as the TOML file to edit), `plan check` and `plan suggest`: the
+// plan advisor on the command line (docs/plan.md).
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <string>
 
 #include "app/procedure/plan_advice.hpp"
@@ -22,5 +24,8 @@ struct PlanSuggestArgs {
   NoiseChoice noise;
 };
 int command_plan_suggest(const PlanSuggestArgs& args);
+
+// The `plan` subcommand and its three; the exit code of the one given lands in `exit_code`.
+void add_plan_commands(CLI::App& app, int& exit_code);
 
 }  // namespace gyrocal

@@ -56,12 +56,9 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
   report.n = n;
   report.duration_s = log.duration_s;
   report.gaps = log.gaps;
-  if (fit_terms && log.duration_s < 3 * 3600)
-    report.warnings.push_back(
-        fmt::format("the record is {:.2g} h long: noise-model fits usually want 3 h or more (bias "
-                    "instability and rate random "
-                    "walk show only at long taus)",
-                    log.duration_s / 3600));
+  if (const std::string short_record = short_record_warning(log.duration_s);
+      fit_terms && !short_record.empty())
+    report.warnings.push_back("the record " + short_record);
   for (const std::string& note : log.notes) report.warnings.push_back(note);
   if (log.gaps > 0)
     report.warnings.push_back(fmt::format(

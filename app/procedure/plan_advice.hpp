@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/fit/fit.hpp"
 #include "core/design/plan_advisor.hpp"
+#include "core/fit/fit.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {

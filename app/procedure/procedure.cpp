@@ -15,12 +15,12 @@
 #include <vector>
 
 #include "core/checks/capture_stats.hpp"
-#include "core/model/geometry.hpp"
-#include "core/fit/observations.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/fit/observations.hpp"
+#include "core/model/geometry.hpp"
+#include "io/files/atomic_file.hpp"
 #include "io/formats/fit_json.hpp"
 #include "io/formats/plan_file.hpp"
-#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

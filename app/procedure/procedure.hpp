@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "app/procedure/step_capture.hpp"
-#include "core/fit/fit.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/fit/fit.hpp"
 #include "io/session/session_store.hpp"
 #include "io/sources/source.hpp"
 

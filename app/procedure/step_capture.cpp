@@ -7,7 +7,7 @@
 
 #include <fmt/format.h>
 
-#include "app/cli/interrupt.hpp"
+#include "app/exit/interrupt.hpp"
 #include "core/model/geometry.hpp"
 
 namespace gyrocal {

@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "core/checks/capture_stats.hpp"
-#include "core/fit/observations.hpp"
 #include "core/checks/reference_rate.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/fit/observations.hpp"
 #include "io/formats/csv_writer.hpp"
 #include "io/session/session_store.hpp"
 #include "io/sources/source.hpp"
@@ -97,7 +97,7 @@ class StepCapture {
 
 // Runs a capture to its end, reporting progress with the checks every half second of wall
 // time: what `run` does for each step, and how a recorded source is read through. A signal
-// caught by catch_interrupts() (app/cli/interrupt.hpp) stops it within one poll (at most 0.1 s
+// caught by catch_interrupts() (app/exit/interrupt.hpp) stops it within one poll (at most 0.1 s
 // of waiting), the step discarded: an ErrorCode::kInterrupted.
 Result<StepRecord> capture_to_end(StepCapture& capture,
                                   const std::function<void(const StepProgress&)>& progress);

@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <iostream>
-
-#include "app/cli/cli.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/procedure.hpp"
@@ -13,7 +10,6 @@
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/fit_json.hpp"
 #include "io/report/gnuplot.hpp"
-#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 
@@ -355,19 +351,6 @@ Result<ReportDocument> report_html(const SessionStore& store) {
   }
   h += "</body></html>\n";
   return ReportDocument{std::move(h), std::move(problems)};
-}
-
-int command_report(const std::string& session_dir, const std::string& output) {
-  auto session = SessionStore::open(session_dir);
-  if (!session) return fail(session.error());
-  auto report = report_html(*session);
-  if (!report) return fail(report.error());
-  Status written = write_file_atomic(output, report->html);
-  if (!written) return fail(written.error());
-  for (const std::string& problem : report->problems)
-    std::cerr << "gyrocal: report: " << problem << "\n";
-  std::cerr << "wrote " << output << "\n";
-  return report->problems.empty() ? kExitOk : kExitFailure;
 }
 
 }  // namespace gyrocal

@@ -21,6 +21,4 @@ struct ReportDocument {
 // The document for a fitted session. Every number in it is the session's stored fit's.
 Result<ReportDocument> report_html(const SessionStore& session);
 
-int command_report(const std::string& session_dir, const std::string& output);
-
 }  // namespace gyrocal

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "core/noise/noise_terms.hpp"
 #include "core/dsp/spectrum.hpp"
+#include "core/noise/noise_terms.hpp"
 
 namespace gyrocal {
 

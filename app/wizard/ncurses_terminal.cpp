@@ -5,7 +5,7 @@
 #include <clocale>
 #include <string_view>
 
-#include "app/cli/interrupt.hpp"
+#include "app/exit/interrupt.hpp"
 #include "app/wizard/terminal.hpp"
 
 namespace gyrocal {

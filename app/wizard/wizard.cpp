@@ -7,14 +7,14 @@
 #include <set>
 #include <sstream>
 
-#include "app/cli/cli.hpp"
+#include "app/exit/exit_code.hpp"
 #include "app/procedure/export.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/placement_monitor.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/text_report.hpp"
 #include "app/wizard/wizard_view.hpp"
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 #include "io/sources/source_spec.hpp"
 
 namespace gyrocal {

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "app/procedure/step_capture.hpp"
-#include "core/noise/allan.hpp"
-#include "core/fit/fit.hpp"
 #include "core/checks/placement_watch.hpp"
+#include "core/fit/fit.hpp"
 #include "core/model/plan.hpp"
+#include "core/noise/allan.hpp"
 
 namespace gyrocal {
 

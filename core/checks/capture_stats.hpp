@@ -21,8 +21,8 @@
 #include <span>
 #include <vector>
 
-#include "core/checks/line_free_sem.hpp"
 #include "core/base/sample.hpp"
+#include "core/checks/line_free_sem.hpp"
 #include "core/timing/sample_timing.hpp"
 
 namespace gyrocal {

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/checks/pose_check.hpp"
 #include "core/base/text.hpp"
+#include "core/checks/pose_check.hpp"
 
 namespace gyrocal {
 

@@ -10,8 +10,8 @@
 #include <string>
 
 #include "core/base/check.hpp"
-#include "core/model/plan.hpp"
 #include "core/base/sample.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

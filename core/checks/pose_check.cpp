@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/model/geometry.hpp"
 #include "core/base/text.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 

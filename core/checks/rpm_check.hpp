@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "core/base/check.hpp"
-#include "core/model/plan.hpp"
-#include "core/checks/reference_rate.hpp"
 #include "core/base/sample.hpp"
+#include "core/checks/reference_rate.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

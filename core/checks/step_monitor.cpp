@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/model/geometry.hpp"
 #include "core/base/text.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 

@@ -7,14 +7,14 @@
 #include <optional>
 #include <vector>
 
-#include "core/checks/capture_stats.hpp"
 #include "core/base/check.hpp"
-#include "core/model/plan.hpp"
+#include "core/checks/capture_stats.hpp"
 #include "core/checks/pose_check.hpp"
 #include "core/checks/reference_rate.hpp"
 #include "core/checks/resolution_check.hpp"
 #include "core/checks/rpm_check.hpp"
 #include "core/dsp/spectrum.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

@@ -7,10 +7,10 @@
 #include <map>
 #include <numbers>
 
-#include "core/fit/fit.hpp"
-#include "core/model/geometry.hpp"
-#include "core/fit/identifiability.hpp"
 #include "core/base/text.hpp"
+#include "core/fit/fit.hpp"
+#include "core/fit/identifiability.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 

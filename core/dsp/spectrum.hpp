@@ -29,8 +29,8 @@
 
 #include "core/base/check.hpp"
 #include "core/dsp/decimator.hpp"
-#include "core/model/plan.hpp"
 #include "core/dsp/real_fft.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "core/base/distributions.hpp"
+#include "core/base/text.hpp"
 #include "core/fit/fit_nlopt.hpp"
 #include "core/fit/identifiability.hpp"
-#include "core/base/text.hpp"
 #include "core/fit/variance_component.hpp"
 
 namespace gyrocal {

@@ -37,9 +37,9 @@
 #include <string>
 #include <vector>
 
+#include "core/base/result.hpp"
 #include "core/model/model.hpp"
 #include "core/model/plan.hpp"
-#include "core/base/result.hpp"
 
 namespace gyrocal {
 

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "core/checks/capture_stats.hpp"
+#include "core/checks/reference_rate.hpp"
 #include "core/fit/fit.hpp"
 #include "core/model/plan.hpp"
-#include "core/checks/reference_rate.hpp"
 
 namespace gyrocal {
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "core/model/axis.hpp"
 #include "core/base/result.hpp"
+#include "core/model/axis.hpp"
 
 namespace gyrocal {
 

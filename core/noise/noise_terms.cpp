@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "core/base/distributions.hpp"
+#include "core/base/text.hpp"
 
 namespace gyrocal {
 
@@ -415,6 +416,14 @@ AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
   else
     out.terms_note = terms.error().message;
   return out;
+}
+
+std::string short_record_warning(double duration_s) {
+  if (duration_s >= kNoiseFitRecordS) return "";
+  return strf(
+      "lasts %.2g h; noise-model fits (bias instability, rate random walk) usually want "
+      "%.0f h or more",
+      duration_s / 3600, kNoiseFitRecordS / 3600);
 }
 
 }  // namespace gyrocal

@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
+#include "core/base/result.hpp"
 #include "core/noise/allan.hpp"
 #include "core/noise/noise_simulation.hpp"
-#include "core/base/result.hpp"
 
 namespace gyrocal {
 
@@ -84,6 +84,12 @@ double model_avar(const NoiseTerms& terms, double tau_s);
 // and rate follow from them).
 Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
                                    const NoiseFitOptions& options = {});
+
+// Bias instability and rate random walk show only at long taus: a still record shorter than
+// this is warned about when its noise terms are to be read (docs/noise.md).
+constexpr double kNoiseFitRecordS = 3 * 3600;
+// "lasts 0.5 h; noise-model fits … want 3 h or more" for a record shorter than that, else empty.
+std::string short_record_warning(double duration_s);
 
 struct AxisNoise {
   std::vector<AllanPoint> curve;

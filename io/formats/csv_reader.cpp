@@ -10,9 +10,9 @@
 #include <cmath>
 #include <cstring>
 
+#include "io/files/atomic_file.hpp"
 #include "io/formats/number_parse.hpp"
 #include "io/formats/plain_row.hpp"
-#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal {
 

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal {
 

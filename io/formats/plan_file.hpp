@@ -5,8 +5,8 @@
 #include <string>
 #include <string_view>
 
-#include "core/model/plan.hpp"
 #include "core/base/result.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

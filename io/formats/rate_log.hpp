@@ -1,6 +1,6 @@
 // A whole rate log, for the noise analysis, kept as what the Allan deviation needs: per axis
-// the running sums S_k = Σ_{i<k} (y_i − y_0) (°/s · samples, k = 0..n; see core/noise/allan.hpp), its
-// sample rate (given, or measured from t) and its missing samples. One array per axis, filled
+// the running sums S_k = Σ_{i<k} (y_i − y_0) (°/s · samples, k = 0..n; see core/noise/allan.hpp),
+// its sample rate (given, or measured from t) and its missing samples. One array per axis, filled
 // as the CSV (docs/csv.md) is read.
 #pragma once
 

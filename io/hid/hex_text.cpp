@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cctype>
 
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal::hid {
 

@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <mutex>
 
+#include "io/files/atomic_file.hpp"
 #include "io/hid/hid_transport.hpp"
-#include "io/session/atomic_file.hpp"
 
 namespace gyrocal::hid {
 

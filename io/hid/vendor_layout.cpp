@@ -8,7 +8,7 @@
 #include <cmath>
 #include <set>
 
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal::hid {
 

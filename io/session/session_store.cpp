@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <span>
 
+#include "io/files/atomic_file.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
-#include "io/session/atomic_file.hpp"
 
 namespace gyrocal {
 

@@ -10,12 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "core/checks/capture_stats.hpp"
-#include "core/model/plan.hpp"
-#include "core/checks/reference_rate.hpp"
 #include "core/base/result.hpp"
+#include "core/checks/capture_stats.hpp"
+#include "core/checks/reference_rate.hpp"
 #include "core/checks/step_monitor.hpp"
-#include "io/session/atomic_file.hpp"
+#include "core/model/plan.hpp"
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal {
 

@@ -7,8 +7,8 @@
 #include <map>
 #include <string>
 
-#include "core/model/model.hpp"
 #include "core/base/result.hpp"
+#include "core/model/model.hpp"
 #include "io/sources/source_spec.hpp"
 
 namespace gyrocal {

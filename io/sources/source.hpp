@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "core/model/plan.hpp"
 #include "core/base/result.hpp"
 #include "core/base/sample.hpp"
+#include "core/model/plan.hpp"
 
 namespace gyrocal {
 

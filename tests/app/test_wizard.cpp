@@ -15,9 +15,9 @@
 #include "app/wizard/wizard_view.hpp"
 #include "core/model/plan.hpp"
 #include "io/formats/plan_file.hpp"
+#include "tests/support/fit_bench.hpp"
 #include "tests/support/pty_device.hpp"
 #include "tests/support/test_support.hpp"
-#include "tests/support/fit_bench.hpp"
 
 namespace gyrocal {
 namespace {

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <vector>
 
-#include "core/noise/allan.hpp"
 #include "core/base/distributions.hpp"
 #include "core/base/random.hpp"
+#include "core/noise/allan.hpp"
 
 namespace gyrocal {
 namespace {

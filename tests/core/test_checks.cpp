@@ -5,13 +5,13 @@
 #include <numbers>
 #include <random>
 
-#include "core/model/geometry.hpp"
-#include "core/checks/pose_check.hpp"
 #include "core/base/random.hpp"
+#include "core/checks/pose_check.hpp"
 #include "core/checks/resolution_check.hpp"
 #include "core/checks/rpm_check.hpp"
-#include "core/dsp/spectrum.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/dsp/spectrum.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 namespace {

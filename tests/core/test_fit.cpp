@@ -7,8 +7,8 @@
 
 #include "core/fit/fit.hpp"
 #include "core/fit/fit_nlopt.hpp"
-#include "core/model/geometry.hpp"
 #include "core/fit/observations.hpp"
+#include "core/model/geometry.hpp"
 #include "core/model/plan.hpp"
 #include "tests/support/fit_bench.hpp"
 

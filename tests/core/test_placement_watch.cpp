@@ -1,8 +1,8 @@
 // The placement watch: a stream of samples judged for the step to come.
 #include <gtest/gtest.h>
 
-#include "core/model/geometry.hpp"
 #include "core/checks/placement_watch.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 namespace {

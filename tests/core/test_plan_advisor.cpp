@@ -4,12 +4,12 @@
 
 #include <cmath>
 
-#include "core/checks/capture_stats.hpp"
-#include "core/fit/fit.hpp"
-#include "core/model/geometry.hpp"
-#include "core/fit/observations.hpp"
-#include "core/design/plan_advisor.hpp"
 #include "core/base/random.hpp"
+#include "core/checks/capture_stats.hpp"
+#include "core/design/plan_advisor.hpp"
+#include "core/fit/fit.hpp"
+#include "core/fit/observations.hpp"
+#include "core/model/geometry.hpp"
 #include "io/sources/sim_source.hpp"
 #include "tests/support/fit_bench.hpp"
 

@@ -5,9 +5,9 @@
 #include <numbers>
 #include <random>
 
-#include "core/model/geometry.hpp"
-#include "core/fit/observations.hpp"
 #include "core/checks/reference_rate.hpp"
+#include "core/fit/observations.hpp"
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 namespace {

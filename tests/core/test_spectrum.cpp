@@ -7,8 +7,8 @@
 #include <complex>
 #include <numbers>
 
-#include "core/dsp/decimator.hpp"
 #include "core/base/random.hpp"
+#include "core/dsp/decimator.hpp"
 #include "core/dsp/real_fft.hpp"
 #include "core/dsp/spectrum.hpp"
 

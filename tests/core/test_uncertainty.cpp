@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/fit/fit.hpp"
-#include "core/model/plan.hpp"
 #include "core/fit/variance_component.hpp"
+#include "core/model/plan.hpp"
 #include "tests/support/fit_bench.hpp"
 
 namespace gyrocal {

@@ -15,13 +15,13 @@
 #include <sstream>
 #include <thread>
 
-#include "tests/support/cli_support.hpp"
 #include "core/model/model.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_config.hpp"
-#include "tests/support/test_support.hpp"
+#include "tests/support/cli_support.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace gyrocal {
 namespace {

@@ -6,12 +6,12 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "tests/support/cli_support.hpp"
 #include "core/model/model.hpp"
-#include "tests/support/fit_bench.hpp"
-#include "tests/support/hid_descriptors.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_source.hpp"
+#include "tests/support/cli_support.hpp"
+#include "tests/support/fit_bench.hpp"
+#include "tests/support/hid_descriptors.hpp"
 #include "tests/support/pty_device.hpp"
 #include "tests/support/test_support.hpp"
 

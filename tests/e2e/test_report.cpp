@@ -7,10 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "tests/support/cli_support.hpp"
 #include "io/formats/plan_file.hpp"
-#include "tests/support/test_support.hpp"
+#include "tests/support/cli_support.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace gyrocal {
 namespace {

@@ -8,11 +8,11 @@
 #include <numbers>
 
 #include "core/base/random.hpp"
-#include "tests/support/hid_descriptors.hpp"
 #include "io/hid/hex_text.hpp"
 #include "io/hid/hid_layout.hpp"
 #include "io/hid/report_descriptor.hpp"
 #include "io/hid/vendor_layout.hpp"
+#include "tests/support/hid_descriptors.hpp"
 
 namespace gyrocal::hid {
 namespace {

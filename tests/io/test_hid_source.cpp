@@ -8,11 +8,11 @@
 #include <thread>
 
 #include "app/procedure/step_capture.hpp"
-#include "tests/support/capture_support.hpp"
-#include "tests/support/hid_descriptors.hpp"
 #include "io/hid/hid_transport.hpp"
 #include "io/sources/hid_source.hpp"
 #include "io/sources/source_spec.hpp"
+#include "tests/support/capture_support.hpp"
+#include "tests/support/hid_descriptors.hpp"
 
 namespace gyrocal {
 namespace {

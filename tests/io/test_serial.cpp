@@ -8,11 +8,11 @@
 #include <thread>
 
 #include "app/procedure/step_capture.hpp"
-#include "tests/support/capture_support.hpp"
-#include "core/model/plan.hpp"
 #include "core/base/random.hpp"
+#include "core/model/plan.hpp"
 #include "io/serial/line_format.hpp"
 #include "io/sources/source.hpp"
+#include "tests/support/capture_support.hpp"
 #include "tests/support/pty_device.hpp"
 
 namespace gyrocal {

@@ -2,8 +2,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "io/files/atomic_file.hpp"
 #include "io/formats/content_hash.hpp"
-#include "io/session/atomic_file.hpp"
 #include "io/session/session_store.hpp"
 #include "tests/support/test_support.hpp"
 

@@ -2,10 +2,10 @@
 
 #include <vector>
 
-#include "core/checks/capture_stats.hpp"
-#include "core/model/geometry.hpp"
 #include "core/base/random.hpp"
+#include "core/checks/capture_stats.hpp"
 #include "core/checks/reference_rate.hpp"
+#include "core/model/geometry.hpp"
 #include "io/sources/sim_config.hpp"
 #include "io/sources/sim_source.hpp"
 #include "tests/support/test_support.hpp"

@@ -8,8 +8,8 @@
 #include <random>
 #include <vector>
 
-#include "core/model/axis.hpp"
 #include "core/fit/fit.hpp"
+#include "core/model/axis.hpp"
 #include "core/model/geometry.hpp"
 #include "core/model/plan.hpp"
 

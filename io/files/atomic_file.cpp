@@ -1,4 +1,4 @@
-#include "io/session/atomic_file.hpp"
+#include "io/files/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <linux/fs.h>

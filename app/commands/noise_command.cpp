@@ -1,0 +1,75 @@
+#include "app/commands/noise_command.hpp"
+
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "app/exit/exit_code.hpp"
+#include "app/procedure/noise_analysis.hpp"
+#include "app/report/report_plots.hpp"
+#include "io/files/atomic_file.hpp"
+#include "io/formats/json_text.hpp"
+#include "io/formats/noise_export.hpp"
+#include "io/report/gnuplot.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+struct NoiseArgs {
+  std::string file;
+  std::optional<double> rate_hz;
+  std::string taus = "octave";
+  bool json = false;
+  std::string kalibr;
+  std::string plot;  // an SVG of the Allan deviation
+  bool no_terms = false;
+};
+
+int command_noise(const NoiseArgs& args) {
+  auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus, !args.no_terms);
+  if (!analysed) return fail(analysed.error(), args.json);
+  const NoiseReport& report = *analysed;
+  if (!args.kalibr.empty()) {
+    Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
+    if (!written) return fail(written.error(), args.json);
+  }
+  if (!args.plot.empty()) {
+    auto svg = gnuplot_svg(allan_script(
+        args.file + ": overlapping Allan deviation, 68 % band, fitted terms", report.axes));
+    if (!svg) return fail(svg.error(), args.json);
+    Status written =
+        write_file_atomic(args.plot, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n" + *svg);
+    if (!written) return fail(written.error(), args.json);
+  }
+  if (args.json)
+    std::cout << json_text(noise_to_json(report));
+  else
+    std::cout << noise_to_text(report);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_noise_command(CLI::App& app, int& exit_code) {
+  auto noise = std::make_shared<NoiseArgs>();
+  auto* cmd =
+      app.add_subcommand("noise", "Allan deviation and noise terms of a rate log (the IMU still)");
+  cmd->add_option("file", noise->file, "CSV with gx,gy,gz (and t, unless --rate is given)")
+      ->required();
+  cmd->add_option("--rate", noise->rate_hz, "sample rate, Hz (default: from the t column)");
+  cmd->add_option("--taus", noise->taus,
+                  "octave, decade, all, or a list of taus in seconds: 0.1,1,10")
+      ->capture_default_str();
+  cmd->add_flag("--json", noise->json, "print JSON (docs/noise.md)");
+  auto* kalibr = cmd->add_option("--kalibr", noise->kalibr, "also write a Kalibr imu.yaml here");
+  cmd->add_option("--plot", noise->plot, "also draw the Allan deviation into this SVG file");
+  cmd->add_flag("--no-terms", noise->no_terms,
+                "the Allan deviation alone: no noise terms fitted (their bootstrap takes most of "
+                "the time)")
+      ->excludes(kalibr);
+  cmd->callback([noise, &exit_code] { exit_code = command_noise(*noise); });
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,223 @@
+#include "app/commands/run_command.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+#include <memory>
+
+#include "app/exit/exit_code.hpp"
+#include "app/exit/interrupt.hpp"
+#include "app/procedure/placement_monitor.hpp"
+#include "app/procedure/plan_advice.hpp"
+#include "app/procedure/text_report.hpp"
+#include "app/wizard/wizard_view.hpp"
+#include "core/noise/noise_terms.hpp"
+#include "io/sources/source.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+// Before a step on a live device: the operator places the cube, and the step starts when a
+// line arrives on standard input or, with --auto, when the pose and the rate are right. What
+// it waits for is said on standard error. Standard input at its end starts at once.
+// `input_ended` is set, and kept by the caller, once standard input has ended.
+Status wait_for_placement(Procedure& procedure, size_t index, bool auto_start, bool& input_ended) {
+  const Step& step = procedure.plan().steps[index];
+  std::cerr << fmt::format("[{}/{}] {}: {}; {}\n", index + 1, procedure.plan().steps.size(),
+                           step.id, placement_instruction(step),
+                           auto_start ? "the step starts when the pose and the rate are right"
+                                      : "press Enter when it is placed");
+  if (!auto_start) {
+    std::string line;
+    if (!input_ended && !std::getline(std::cin, line)) {
+      input_ended = true;
+      std::cerr << "gyrocal: note: standard input has ended: every step starts at once\n";
+    }
+    return ok_status();
+  }
+  PlacementMonitor monitor(procedure.source(), procedure.plan(), step);
+  std::string said;
+  auto said_at = std::chrono::steady_clock::now() - std::chrono::seconds(10);
+  const bool tty = ::isatty(STDERR_FILENO);
+  for (;;) {
+    if (interrupting_signal())
+      return Error{ErrorCode::kInterrupted,
+                   fmt::format("interrupted ({}) while waiting for the placement of step {}",
+                               strsignal(interrupting_signal()), step.id)};
+    Status polled = monitor.poll(std::chrono::milliseconds(100));
+    if (!polled) return polled;
+    const PlacementView v = monitor.view();
+    if (v.ready) break;
+    // Said again when it changes, and every five seconds otherwise: never a silent wait.
+    const auto now = std::chrono::steady_clock::now();
+    if (v.waiting != said || now - said_at > std::chrono::seconds(5)) {
+      std::cerr << (tty ? "\r" : "") << v.waiting << (tty ? "\033[K" : "\n") << std::flush;
+      said = v.waiting;
+      said_at = now;
+    }
+  }
+  if (tty) std::cerr << "\r\033[K";
+  return ok_status();
+}
+
+// The progress line of the step being captured (or, for a replay, read through before the
+// session is written), redrawn in place on a terminal.
+void print_progress(const StepProgress& p) {
+  std::string status;
+  if (!p.waiting.empty())
+    status = " " + p.waiting;  // never a silent wait
+  else if (p.checks)
+    for (const auto& [name, r] :
+         {std::pair{"rpm", &p.checks->rpm}, std::pair{"osc", &p.checks->oscillation},
+          std::pair{"res", &p.checks->resolution}, std::pair{"pose", &p.checks->pose}})
+      status += fmt::format(" {} {}", name, to_string(r->status));
+  std::cerr << fmt::format("\r[{}/{}] {:<10} {:6.1f} / {:.1f} s  {} samples {}\033[K", p.index + 1,
+                           p.count, p.step->id, p.elapsed_s, p.step->duration_s, p.samples, status)
+            << std::flush;
+}
+
+// One run over an opened procedure: what it says before capturing, the captures, the fit.
+class Run {
+ public:
+  Run(const RunArgs& args, Procedure& procedure, ProgressFn progress)
+      : args_(args), procedure_(procedure), progress_(std::move(progress)) {}
+
+  int failed(const Error& e, int exit_code) const {
+    if (args_.json) return fail_json(e, &procedure_.session().data(), exit_code);
+    fail(e);
+    return exit_code;
+  }
+
+  // The session resumed, what the plan can achieve before anything is captured (docs/plan.md,
+  // the plan advisor), and static steps too short for a noise model.
+  void announce() const {
+    if (procedure_.resumed() && tty_)
+      std::cerr << fmt::format("resuming session {}: {} of {} steps done\n",
+                               args_.procedure.session_dir, procedure_.steps_done(),
+                               procedure_.plan().steps.size());
+    if (procedure_.steps_to_capture().empty()) return;
+    const AdvisorInputs advisor =
+        advisor_inputs_from(procedure_.session().data(), procedure_.source().channels().mag);
+    const PredictedAdvice advice = predicted_advice(procedure_.plan(), advisor);
+    if (tty_) std::cerr << advice.summary << "\n";
+    for (const std::string& line : advice.warnings) std::cerr << "gyrocal: note: " << line << "\n";
+    for (const size_t index : procedure_.steps_to_capture()) {
+      const Step& step = procedure_.plan().steps[index];
+      if (const std::string short_record = short_record_warning(step.duration_s);
+          step.role == StepRole::kStatic && !short_record.empty())
+        std::cerr << "gyrocal: note: static step " << step.id << " " << short_record << "\n";
+    }
+  }
+
+  // Every step still to capture; the ids of those that failed their checks.
+  Result<std::vector<std::string>> capture_all() {
+    std::vector<std::string> failed;
+    const bool live = procedure_.source().traits().live;
+    bool input_ended = false;  // no more lines on standard input: every step starts at once
+    for (const size_t index : procedure_.steps_to_capture()) {
+      const Step& step = procedure_.plan().steps[index];
+      if (live) {
+        Status placed = wait_for_placement(procedure_, index, args_.auto_start, input_ended);
+        if (!placed) return placed.error();
+      }
+      auto record = procedure_.capture(index, progress_);
+      if (tty_) std::cerr << "\r\033[K";
+      if (!record) return resumable(record.error());
+      if (tty_)
+        std::cerr << fmt::format("[{}/{}] ", index + 1, procedure_.plan().steps.size())
+                  << format_step_line(*record, step) << "\n";
+      // Warnings and failures are messages: always on standard error, terminal or not.
+      for (const std::string& note : record->source_notes)
+        std::cerr << "gyrocal: step " << step.id << ": note: " << note << "\n";
+      for (const std::string& problem : record->checks->problems())
+        std::cerr << "gyrocal: step " << step.id << ": " << problem << "\n";
+      if (record->status == StepStatus::kFailed) failed.push_back(step.id);
+    }
+    return failed;
+  }
+
+  int fit(const std::vector<std::string>& failed_steps) const {
+    auto report = procedure_.fit(args_.fit.fit_method(), args_.fit.fit_loss());
+    if (!report) {
+      // Without its failed steps the plan may not determine the fit: that is the steps' fault.
+      if (failed_steps.empty()) return failed(report.error(), exit_code_for(report.error()));
+      const int code = failed(report.error(), kExitUntrustworthy);
+      std::cerr << "gyrocal: " << failed_steps.size() << " step(s) failed their checks; redo them:";
+      for (const auto& id : failed_steps) std::cerr << " --redo " << id;
+      std::cerr << "\n";
+      return code;
+    }
+    for (const std::string& line :
+         achieved_warnings(procedure_.session().data(), report->params, report->std))
+      std::cerr << "gyrocal: warning: " << line << "\n";
+    return print_fit(*report, procedure_.session().data(), args_.json);
+  }
+
+ private:
+  // An interrupted capture says how to go on: the session keeps what was done.
+  Error resumable(Error e) const {
+    if (e.code == ErrorCode::kInterrupted)
+      e.message += fmt::format(
+          "; the session keeps its {} steps done: gyrocal run --session {} "
+          "resumes",
+          procedure_.steps_done(), args_.procedure.session_dir);
+    return e;
+  }
+
+  const RunArgs& args_;
+  Procedure& procedure_;
+  ProgressFn progress_;
+  bool tty_ = ::isatty(STDERR_FILENO);
+};
+
+}  // namespace
+
+int command_run(const RunArgs& args) {
+  // Ctrl-C, SIGTERM and SIGHUP stop the step in progress within a poll, keeping the session.
+  catch_interrupts();
+  ProcedureOptions options = args.procedure;
+  options.operator_rpm = args.rpm;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const ProgressFn progress = tty ? ProgressFn(print_progress) : ProgressFn();
+  auto opened = Procedure::open(options, progress);
+  if (tty) std::cerr << "\r\033[K";
+  if (!opened)
+    return args.json ? fail_json(opened.error(), nullptr, exit_code_for(opened.error()))
+                     : fail(opened.error());
+  Procedure& procedure = *opened;
+  for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
+  Run run(args, procedure, progress);
+  for (const auto& id : args.redo) {
+    Status s = procedure.redo(id);
+    if (!s) return run.failed(s.error(), exit_code_for(s.error()));
+  }
+  run.announce();
+  auto failed_steps = run.capture_all();
+  if (!failed_steps) return run.failed(failed_steps.error(), exit_code_for(failed_steps.error()));
+  return run.fit(*failed_steps);
+}
+
+void add_run_command(CLI::App& app, int& exit_code) {
+  auto run = std::make_shared<RunArgs>();
+  auto* cmd =
+      app.add_subcommand("run", "capture every step of the plan (resuming a session), then fit");
+  cmd->add_option("--source", run->procedure.source,
+                  "source spec: " + source_usage() + " (new session: sim)");
+  cmd->add_option("--plan", run->procedure.plan, "plan file, or 'default' (new session: default)");
+  cmd->add_option("--session", run->procedure.session_dir, "session directory, created or resumed")
+      ->capture_default_str();
+  cmd->add_option("--rpm", run->rpm, "turntable speed measured by the operator (tachometer), rpm");
+  cmd->add_option("--redo", run->redo, "capture this step again (repeatable)");
+  cmd->add_flag("--json", run->json, "print the fit as JSON (docs/json.md)");
+  cmd->add_flag("--auto", run->auto_start,
+                "a live device: start each step when the pose and the rate are right, not "
+                "on a line of standard input");
+  add_fit_options(cmd, run->fit);
+  cmd->callback([run, &exit_code] { exit_code = command_run(*run); });
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,28 @@
+// `gyrocal run`: every step of the plan captured (resuming a session), then the fit. What a
+// script or a production fixture calls; the wizard without a terminal falls back to it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/commands/fit_output.hpp"
+#include "app/procedure/procedure.hpp"
+
+namespace gyrocal {
+
+struct RunArgs {
+  ProcedureOptions procedure;
+  std::vector<std::string> redo;
+  std::optional<double> rpm;
+  bool json = false;
+  bool auto_start = false;  // a live device: start each step when the cube is placed
+  FitChoice fit;
+};
+int command_run(const RunArgs& args);
+
+// The `run` subcommand; its exit code lands in `exit_code` when it is the one given.
+void add_run_command(CLI::App& app, int& exit_code);
+
+}  // namespace gyrocal
