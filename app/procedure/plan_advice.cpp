@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 #include "io/formats/plan_file.hpp"
 
@@ -15,8 +16,14 @@ constexpr double kAssumedDensity = 0.03;  // an ITG-3200-class MEMS gyro, °/s/�
 
 // "0.0051", "±0.20 °/s", in the parameter's unit.
 std::string figure(int k, double v) {
-  if (k < 3) return fmt::format("{:.2g}", v);
-  if (k < 9) return fmt::format("{:.2g} rad ({:.2g}°)", v, v * 180 / M_PI);
+  switch (param_block(k)) {
+    case ParamBlock::kGain:
+      return fmt::format("{:.2g}", v);
+    case ParamBlock::kAlpha:
+      return fmt::format("{:.2g} rad ({:.2g}°)", v, v * kDegPerRad);
+    case ParamBlock::kBias:
+      break;
+  }
   return fmt::format("{:.2g} °/s", v);
 }
 

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/base/units.hpp"
 #include "core/checks/capture_stats.hpp"
 #include "core/checks/step_monitor.hpp"
 #include "core/fit/observations.hpp"
@@ -191,7 +192,8 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
   if (!checked) return checked.error();
 
   std::optional<double> rpm = options.operator_rpm;
-  if (rpm && !(*rpm > 0 && *rpm < 1000)) return bad_input("--rpm must be between 0 and 1000");
+  if (rpm && !plausible_rpm(*rpm))
+    return bad_input(fmt::format("--rpm must be between 0 and {:g}", kMaxTurntableRpm));
   if (resuming && !rpm) rpm = store->data().operator_rpm;
 
   // What a run will capture: every step, or on resume those not done and the hard-linked ones
@@ -328,7 +330,9 @@ Status Procedure::keep_recorded(size_t index, const RecordedFile& file, StepReco
 }
 
 Status Procedure::set_operator_rpm(double rpm) {
-  if (!(rpm > 0 && rpm < 1000)) return bad_input("a tachometer reading is between 0 and 1000 rpm");
+  if (!plausible_rpm(rpm))
+    return bad_input(
+        fmt::format("a tachometer reading is between 0 and {:g} rpm", kMaxTurntableRpm));
   operator_rpm_ = rpm;
   session_.data().operator_rpm = rpm;
   session_.data().updated_at = utc_now_iso8601();

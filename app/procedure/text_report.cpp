@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "core/base/units.hpp"
+
 namespace gyrocal {
 
 std::string format_step_line(const StepRecord& r, const Step& step) {
@@ -24,7 +26,7 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
                    session.source_spec, to_string(report.method), to_string(report.loss));
   s += "parameter       value        std error   95 % interval\n";
   for (int i = 0; i < kParamCount; ++i) {
-    const char* unit = i < 3 ? "" : i < 9 ? " rad" : " deg/s";
+    const char* unit = param_unit_suffix(i);
     s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e}   +/- {:.2e}{}\n", kParamNames[i], theta[i],
                      report.std[i], report.ci95[i], unit);
   }
@@ -37,7 +39,7 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
     s += fmt::format("\nbias against temperature, b(T) = b + slope * (T - {:.2f} C):\n",
                      t.reference_c);
     for (int a = 0; a < 3; ++a)
-      s += fmt::format("slope {}    {:>+12.6f}  {:>10.2e} deg/s/C\n", "xyz"[a],
+      s += fmt::format("slope {}    {:>+12.6f}  {:>10.2e} deg/s/C\n", kAxisNames[a],
                        t.slope_dps_per_c[a], t.slope_std_dps_per_c[a]);
   }
   s += "\ncorrection matrix C (w = C * (raw - b)):\n";

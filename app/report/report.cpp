@@ -6,6 +6,7 @@
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/procedure.hpp"
 #include "app/report/report_plots.hpp"
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/fit_json.hpp"
@@ -177,7 +178,7 @@ Result<ReportDocument> report_html(const SessionStore& store) {
         escape(name), escape(name), cell(v), cell(s, "{:.3g}"), v - c, v + c);
   };
   for (int i = 0; i < 3; ++i)
-    row(fmt::format("gain {}", "xyz"[i]), fit["gain"][i], fit["std"]["gain"][i],
+    row(fmt::format("gain {}", kAxisNames[i]), fit["gain"][i], fit["std"]["gain"][i],
         fit["ci95"]["gain"][i]);
   for (const auto& name : kAlphaNames) {
     const std::string n(name);
@@ -185,7 +186,7 @@ Result<ReportDocument> report_html(const SessionStore& store) {
         fit["ci95"]["alpha_rad"][n]);
   }
   for (int i = 0; i < 3; ++i)
-    row(fmt::format("bias_dps {}", "xyz"[i]), fit["bias_dps"][i], fit["std"]["bias_dps"][i],
+    row(fmt::format("bias_dps {}", kAxisNames[i]), fit["bias_dps"][i], fit["std"]["bias_dps"][i],
         fit["ci95"]["bias_dps"][i]);
   h += "</table>\n";
   const json& res = fit.at("residual");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/base/units.hpp"
 #include "core/model/axis.hpp"
 
 namespace gyrocal {
@@ -174,8 +175,7 @@ std::vector<std::string> render_step(const StepView& v, int width) {
                     m.x(), m.y(), m.z(), p.capture->n, p.capture->rate_hz));
   }
   if (p.reference && p.reference->rate_about_up_dps != 0)
-    out.push_back(fmt::format("reference {:.3f} rpm ({})",
-                              std::abs(p.reference->rate_about_up_dps) / 6.0,
+    out.push_back(fmt::format("reference {:.3f} rpm ({})", p.reference->rpm(),
                               to_string(p.reference->source)));
   if (p.checks) {
     add_check(out, "rpm", p.checks->rpm);
@@ -195,7 +195,7 @@ std::vector<std::string> render_step(const StepView& v, int width) {
     if (p.checks)
       for (const SpectralLine& line : p.checks->lines)
         out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
-                                  line.hz * 60, line.amplitude_dps, kAxisNames[line.axis],
+                                  line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
                                   line.kind));
   }
   out.push_back("");
@@ -319,7 +319,7 @@ std::vector<std::string> allan_chart(const std::array<std::vector<AllanPoint>, 3
           static_cast<int>(std::lround((y1 - std::log10(p.adev)) / (y1 - y0) * (height - 1)));
       char& c = grid[static_cast<size_t>(std::clamp(row, 0, height - 1))]
                     [static_cast<size_t>(std::clamp(col, 0, width - 1))];
-      c = c == ' ' || c == "xyz"[a] ? "xyz"[a] : '*';
+      c = c == ' ' || c == kAxisNames[a][0] ? kAxisNames[a][0] : '*';
     }
   // The decades within the range label the rows they fall on.
   std::vector<std::string> labels(static_cast<size_t>(height));

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 #include "core/checks/pose_check.hpp"
 
 namespace gyrocal {
@@ -59,7 +60,7 @@ PlacementView PlacementWatch::view() const {
   }
   if (has_accel_) {
     const Eigen::Vector3d a = last_->accel, b = before_->accel;
-    const double moved = std::atan2(a.cross(b).norm(), a.dot(b)) * 180 / std::numbers::pi;
+    const double moved = std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
     if (moved > kGravityStillDeg) {
       v.waiting =
           strf("waiting for the cube to be still (gravity turned %.1f° in a second)", moved);

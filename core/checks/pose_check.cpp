@@ -5,12 +5,12 @@
 #include <numbers>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 
 namespace gyrocal {
 
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
@@ -18,7 +18,7 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 std::string signed_axis(int index, double value) {
   std::string s = value < 0 ? "-" : "+";
-  s += "xyz"[index];
+  s += kAxisNames[index];
   return s;
 }
 }  // namespace
@@ -26,7 +26,7 @@ std::string signed_axis(int index, double value) {
 std::string describe_pose(const Eigen::Vector3d& up) {
   Eigen::Index face = 0;
   up.cwiseAbs().maxCoeff(&face);
-  std::string s = std::string(up[face] < 0 ? "-" : "") + "xyz"[face] + " up";
+  std::string s = std::string(up[face] < 0 ? "-" : "") + kAxisNames[face] + " up";
   const double tilt = std::acos(std::min(1.0, std::abs(up[face]))) * kDegPerRad;
   if (tilt >= 0.5) {
     Eigen::Vector3d rest = up;
@@ -43,7 +43,7 @@ static std::string describe_step(const Step& step) {
   std::string s = step.principal.name() + " up";
   if (step.tilt_deg != 0) {
     const bool negative = (step.secondary.sign < 0) != (step.tilt_deg < 0);
-    const std::string toward = std::string(negative ? "-" : "+") + "xyz"[step.secondary.index];
+    const std::string toward = std::string(negative ? "-" : "+") + kAxisNames[step.secondary.index];
     s += strf(", %g° toward %s", std::abs(step.tilt_deg), toward.c_str());
   }
   return s;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 
 namespace gyrocal {
@@ -122,7 +123,6 @@ std::optional<MagnetometerRate> MagnetometerRateEstimator::estimate(std::string*
       std::sqrt(sse / static_cast<double>(n - 2) / stt) * std::sqrt((1 + rho) / (1 - rho));
 
   MagnetometerRate out;
-  constexpr double kDegPerRad = 180.0 / std::numbers::pi;
   out.rate_about_up_dps = -slope * kDegPerRad;
   out.std_dps = slope_se * kDegPerRad;
   out.circle_radius = radius;

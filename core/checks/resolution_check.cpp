@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 
 namespace gyrocal {
 
@@ -58,7 +59,7 @@ std::string axis_list(const std::array<bool, 3>& which) {
     if (!which[a]) continue;
     if (!out.empty()) out += ", ";
     out += 'g';
-    out += "xyz"[a];
+    out += kAxisNames[a];
   }
   return out;
 }

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 
 namespace gyrocal {
@@ -190,7 +191,6 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
     r.value = mean;
     r.threshold = 0.2 * expected_rate_dps_;
     // A log in rad/s (as ROS and many drivers write) reads the expected rate times π/180.
-    constexpr double kRadPerDeg = std::numbers::pi / 180;
     if (std::abs(mean / (expected_rate_dps_ * kRadPerDeg) - 1) < 0.1)
       r.reason = strf(
           "the gyro reads %.3f where %.0f °/s is expected: its columns look like rad/s; gyrocal "

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/identifiability.hpp"
 #include "core/model/geometry.hpp"
@@ -15,8 +16,6 @@
 namespace gyrocal {
 
 namespace {
-
-constexpr double kDegToRad = std::numbers::pi / 180;
 
 bool fitted(const Plan& plan, const Step& step) {
   return step.role == StepRole::kCalibrate ||
@@ -29,7 +28,7 @@ bool fitted(const Plan& plan, const Step& step) {
 ParamCovariance step_information(const Plan& plan, const Step& step, const PredictionInputs& in) {
   const Eigen::Vector3d u = up_axis(step);
   const double r = step.role == StepRole::kStatic ? 0.0 : nominal_rate_about_up_dps(plan, step);
-  const double lambda = std::pow(in.placement_deg * kDegToRad, 2);
+  const double lambda = std::pow(in.placement_deg * kRadPerDeg, 2);
   const double sem = in.noise_density_dps_per_sqrt_hz / std::sqrt(step.duration_s);
   const double own = in.magnetometer_rate_rel_std ? *in.magnetometer_rate_rel_std * r : 0.0;
   const Eigen::Matrix3d uu = u * u.transpose();
@@ -82,9 +81,15 @@ double objective(const Plan& plan, const ParamCovariance& cov) {
 }  // namespace
 
 double parameter_tolerance(const Plan& plan, int k) {
-  return k < 3   ? plan.fit.max_gain_std
-         : k < 9 ? plan.fit.max_alpha_std_rad
-                 : plan.fit.max_bias_std_dps;
+  switch (param_block(k)) {
+    case ParamBlock::kGain:
+      return plan.fit.max_gain_std;
+    case ParamBlock::kAlpha:
+      return plan.fit.max_alpha_std_rad;
+    case ParamBlock::kBias:
+      break;
+  }
+  return plan.fit.max_bias_std_dps;
 }
 
 std::vector<Step> candidate_steps(int placements, double duration_s) {
@@ -174,7 +179,8 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
     if (best && best->std_after > 0.9 * p.std[k]) {
       best.reset();
       const double s = plan.turntable.rpm_std_pct / 100;
-      limit = k < 3 && !in.magnetometer_rate_rel_std && s >= 0.5 * p.std[k]
+      limit = param_block(k) == ParamBlock::kGain && !in.magnetometer_rate_rel_std &&
+                      s >= 0.5 * p.std[k]
                   ? strf(
                         "the turntable's rpm uncertainty (±%g %%, turntable.rpm_std_pct), "
                         "shared by every step: measure each step's rate (a magnetometer), or "

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 
 namespace gyrocal {
 
@@ -233,7 +234,7 @@ CheckResult oscillation_check(const std::vector<SpectralLine>& lines, const Chec
   r.value = top.amplitude_dps;
   const char* axis = top.axis == 0 ? "x" : top.axis == 1 ? "y" : "z";
   const std::string what =
-      strf("a %.2f Hz (%.1f rpm) %s of %.2f °/s on %s", top.hz, top.hz * 60,
+      strf("a %.2f Hz (%.1f rpm) %s of %.2f °/s on %s", top.hz, top.hz * kRpmPerHz,
            top.kind == "line" ? "line" : top.kind.c_str(), top.amplitude_dps, axis);
   if (top.amplitude_dps > t.oscillation_fail_dps) {
     r.status = CheckStatus::kFail;

@@ -8,6 +8,7 @@
 
 #include "core/base/distributions.hpp"
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
 #include "core/fit/fit_nlopt.hpp"
 #include "core/fit/identifiability.hpp"
 #include "core/fit/variance_component.hpp"
@@ -89,7 +90,6 @@ Eigen::Matrix<double, 3, kParamCount> prediction_jacobian(const CalibrationParam
 
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kNormal975 = 1.959963984540054;
 constexpr double kKnownDof = 1e6;  // degrees of freedom of a variance known in advance
 
@@ -149,7 +149,7 @@ Eigen::Matrix3d covariance_of(const VarianceBlock& b, double lambda) {
 }
 
 double prior_lambda(const FitOptions& options) {
-  const double rad = options.placement_std_deg * kDegToRad;
+  const double rad = options.placement_std_deg * kRadPerDeg;
   return rad * rad;
 }
 
@@ -402,14 +402,14 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   const double lambda = linear.vc.lambda;
   report.placement.prior_deg = options.placement_std_deg;
   report.placement.estimated = !not_estimated;
-  report.placement.std_deg = std::sqrt(lambda) / kDegToRad;
+  report.placement.std_deg = std::sqrt(lambda) / kRadPerDeg;
   if (not_estimated) {
     report.placement.note = *not_estimated;
   } else {
     // λ ± its standard error mapped to σ_p: the delta method away from 0, finite at 0.
     const double sd = linear.vc.lambda_std;
     report.placement.std_std_deg =
-        0.5 * (std::sqrt(lambda + sd) - std::sqrt(std::max(0.0, lambda - sd))) / kDegToRad;
+        0.5 * (std::sqrt(lambda + sd) - std::sqrt(std::max(0.0, lambda - sd))) / kRadPerDeg;
   }
 
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);

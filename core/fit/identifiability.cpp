@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/base/units.hpp"
 #include "core/model/model.hpp"
 
 namespace gyrocal {
@@ -39,7 +40,7 @@ Identifiability check_identifiability(const std::vector<Eigen::Vector3d>& rates)
     if (!column_free[j]) continue;
     for (int idx : kColumnParams[j]) out.unidentified.emplace_back(kParamNames[idx]);
     columns += columns.empty() ? "" : ", ";
-    columns += "xyz"[j];
+    columns += kAxisNames[j];
   }
   if (bias_free)
     for (int idx : {9, 10, 11}) out.unidentified.emplace_back(kParamNames[idx]);

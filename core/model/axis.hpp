@@ -7,6 +7,8 @@
 #include <string>
 #include <string_view>
 
+#include "core/base/units.hpp"
+
 namespace gyrocal {
 
 struct SignedAxis {
@@ -21,7 +23,5 @@ struct SignedAxis {
 
 // Parses "x", "+y", "-z" (case-insensitive). Empty on anything else.
 std::optional<SignedAxis> parse_axis(std::string_view text);
-
-inline constexpr const char* kAxisNames[3] = {"x", "y", "z"};
 
 }  // namespace gyrocal

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/base/units.hpp"
+
 namespace gyrocal {
 
 Eigen::Vector3d up_axis(const Step& step) {
-  const double theta = step.tilt_deg * std::numbers::pi / 180.0;
+  const double theta = step.tilt_deg * kRadPerDeg;
   return std::cos(theta) * step.principal.unit() + std::sin(theta) * step.secondary.unit();
 }
 

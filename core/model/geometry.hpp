@@ -5,11 +5,10 @@
 
 #include <Eigen/Core>
 
+#include "core/base/units.hpp"
 #include "core/model/plan.hpp"
 
 namespace gyrocal {
-
-inline constexpr double kDpsPerRpm = 6.0;  // 360° per revolution / 60 s per minute
 
 Eigen::Vector3d up_axis(const Step& step);
 

@@ -31,6 +31,24 @@ struct Alpha {
   double yz = 0, zy = 0, xz = 0, zx = 0, xy = 0, yx = 0;
 };
 inline constexpr std::array<std::string_view, 6> kAlphaNames = {"yz", "zy", "xz", "zx", "xy", "yx"};
+// θ's three blocks, in order: the gains (entries 0–2, no unit), the non-orthogonality angles
+// (3–8, rad) and the biases (9–11, °/s).
+enum class ParamBlock { kGain, kAlpha, kBias };
+constexpr ParamBlock param_block(int k) {
+  return k < 3 ? ParamBlock::kGain : k < 9 ? ParamBlock::kAlpha : ParamBlock::kBias;
+}
+// " rad", " deg/s" or "": the unit of θ's entry k as the text reports print it.
+constexpr const char* param_unit_suffix(int k) {
+  switch (param_block(k)) {
+    case ParamBlock::kGain:
+      return "";
+    case ParamBlock::kAlpha:
+      return " rad";
+    case ParamBlock::kBias:
+      return " deg/s";
+  }
+  return "";
+}
 // Names of θ's entries, in order, as they appear in messages.
 inline constexpr std::array<std::string_view, kParamCount> kParamNames = {
     "gain kx",  "gain ky",  "gain kz",  "alpha yz", "alpha zy", "alpha xz",

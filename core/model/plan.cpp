@@ -3,6 +3,9 @@
 #include <cmath>
 #include <set>
 
+#include "core/base/text.hpp"
+#include "core/base/units.hpp"
+
 namespace gyrocal {
 
 const char* to_string(StepRole role) {
@@ -70,9 +73,9 @@ static bool file_name_safe(const std::string& id) {
 
 Status validate_plan(const Plan& plan) {
   auto fail = [](std::string m) { return Status(bad_input(std::move(m))); };
-  if (!(plan.turntable.rpm > 0 && plan.turntable.rpm < 1000))
-    return fail("turntable rpm must be between 0 and 1000 (got " +
-                std::to_string(plan.turntable.rpm) + ")");
+  if (!plausible_rpm(plan.turntable.rpm))
+    return fail(strf("turntable rpm must be between 0 and %g (got %f)", kMaxTurntableRpm,
+                     plan.turntable.rpm));
   if (!(plan.turntable.rpm_std_pct >= 0)) return fail("turntable rpm_std_pct must be >= 0");
   if (!(plan.turntable.placement_std_deg >= 0))
     return fail("turntable placement_std_deg must be >= 0");
@@ -96,8 +99,8 @@ Status validate_plan(const Plan& plan) {
     if (!(std::abs(s.tilt_deg) <= 90)) return fail(where + "tilt_deg must be between -90 and 90");
     if (!(s.duration_s > 0 && s.duration_s <= 7 * 86400.0))
       return fail(where + "duration_s must be > 0 (and at most a week)");
-    if (s.rpm && !(*s.rpm > 0 && *s.rpm < 1000))
-      return fail(where + "rpm must be between 0 and 1000");
+    if (s.rpm && !plausible_rpm(*s.rpm))
+      return fail(where + strf("rpm must be between 0 and %g", kMaxTurntableRpm));
   }
   return ok_status();
 }

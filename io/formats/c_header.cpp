@@ -78,7 +78,7 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
                    optional_figure(j, "validation_rms_dps", "deg/s"));
   s += " * Parameters (value +- standard error):\n";
   for (int i = 0; i < kParamCount; ++i) {
-    const char* unit = i < 3 ? "" : i < 9 ? " rad" : " deg/s";
+    const char* unit = param_unit_suffix(i);
     s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}{}\n", kParamNames[i], fit.params.to_vector()[i],
                      fit.std[i], unit);
   }

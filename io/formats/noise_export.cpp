@@ -5,21 +5,12 @@
 #include <algorithm>
 #include <numbers>
 
+#include "core/base/units.hpp"
 #include "core/model/axis.hpp"
 
 namespace gyrocal {
 
 using nlohmann::json;
-
-double arw_deg_per_sqrt_h(double n) {
-  return n * 60.0;
-}
-double bias_instability_deg_per_h(double b) {
-  return b * 3600.0;
-}
-double rrw_deg_per_h_per_sqrt_h(double k) {
-  return k * 3600.0 * 60.0;
-}
 
 const std::vector<TermFigure>& term_figures() {
   static const std::vector<TermFigure> figures = {
@@ -158,7 +149,6 @@ std::vector<std::string> noise_summary_lines(const NoiseReport& r) {
 }
 
 std::string kalibr_imu_yaml(const NoiseReport& r) {
-  constexpr double kRadPerDeg = std::numbers::pi / 180.0;
   // A term the data bound but do not show enters at its upper limit: a filter tuned to it
   // errs toward trusting the gyro less.
   double density = 0, walk = 0;

@@ -19,11 +19,6 @@ struct NoiseReport {
   std::vector<std::string> warnings;
 };
 
-// Unit conversions of the IEEE 952 amplitudes (rate unit °/s) to the usual gyro figures.
-double arw_deg_per_sqrt_h(double white_dps_sqrt_s);        // N · 60
-double bias_instability_deg_per_h(double b_dps);           // B · 3600
-double rrw_deg_per_h_per_sqrt_h(double k_dps_per_sqrt_s);  // K · 3600 · 60
-
 // One reported figure of a term: its JSON key, its label in text, unit and scale from °/s.
 struct TermFigure {
   NoiseTerm term;

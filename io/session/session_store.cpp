@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <span>
 
+#include "core/base/units.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/formats/content_hash.hpp"
 #include "io/formats/json_text.hpp"
@@ -270,9 +271,9 @@ json to_json(const StepChecks& c) {
             {"settled_after_s", c.settled_after_s}};
   j["oscillation"]["lines"] = json::array();
   for (const SpectralLine& l : c.lines)
-    j["oscillation"]["lines"].push_back({{"axis", std::string(1, "xyz"[l.axis])},
+    j["oscillation"]["lines"].push_back({{"axis", std::string(kAxisNames[l.axis])},
                                          {"hz", l.hz},
-                                         {"rpm", l.hz * 60},
+                                         {"rpm", l.hz * kRpmPerHz},
                                          {"amplitude_dps", l.amplitude_dps},
                                          {"kind", l.kind}});
   j["resolution"]["step_dps"] = vec(c.step_dps);

@@ -5,12 +5,12 @@
 #include <numbers>
 #include <thread>
 
+#include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 
 namespace gyrocal {
 
 namespace {
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // u tilted by the small angles (a1, a2) about two axes perpendicular to it and to each other:
 // with a1, a2 independent N(0, σ²) the tilt is σ per direction across u, as the fit models it.
@@ -43,7 +43,7 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   Step placed = step;
   if (const auto it = config_.tilt_fault_deg.find(step.id); it != config_.tilt_fault_deg.end())
     placed.tilt_deg = it->second;
-  const double placement_rad = config_.placement_deg * kDegToRad;
+  const double placement_rad = config_.placement_deg * kRadPerDeg;
   const double tilt1 = placement_rad * rng_.normal(), tilt2 = placement_rad * rng_.normal();
   up_true_ = perturb(up_axis(placed), tilt1, tilt2).normalized();
 
@@ -90,7 +90,7 @@ double SimSource::disturbance(double t, bool integral) const {
 // the angle is its integral.
 SimSource::Platter SimSource::platter_at(double t) const {
   if (rate_sign_ == 0) return {0, phase0_deg_};
-  const double w = 2 * std::numbers::pi * config_.ripple_rpm / 60.0;
+  const double w = 2 * std::numbers::pi * config_.ripple_rpm / kRpmPerHz;
   const double k = config_.rpm_drift_pct_per_min / 100 / 60.0;
   const double phase = w * t + ripple_phase_;
   const double sin_phase = std::sin(phase), cos_phase = std::cos(phase);  // one sincos
@@ -137,7 +137,7 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
         s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
     if (config_.mag) {
       // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
-      const double psi = platter.angle_deg * kDegToRad;
+      const double psi = platter.angle_deg * kRadPerDeg;
       const double c = std::cos(psi), sn = std::sin(psi);
       const Eigen::Vector3d rotated(c * field_world.x() + sn * field_world.y(),
                                     -sn * field_world.x() + c * field_world.y(), field_world.z());
