@@ -68,6 +68,7 @@ add_library(gyrocal_core STATIC
   core/dsp/decimator.cpp
   core/dsp/real_fft.cpp
   core/dsp/spectrum.cpp
+  core/fit/error_model.cpp
   core/fit/fit.cpp
   core/fit/fit_nlopt.cpp
   core/fit/identifiability.cpp

@@ -8,6 +8,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_capture_stats
   core/test_checks
   core/test_distributions
+  core/test_error_model
   core/test_fit
   core/test_model
   core/test_noise_terms

@@ -9,6 +9,7 @@
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "core/fit/error_model.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/identifiability.hpp"
 #include "core/model/geometry.hpp"
@@ -22,19 +23,20 @@ bool fitted(const Plan& plan, const Step& step) {
          (step.role == StepRole::kStatic && plan.fit.use_static);
 }
 
-// The information one step adds, Jᵀ Σ⁻¹ J at the nominal sensor (M = I), Σ as the fit's error
-// model has it (core/fit/fit.cpp, block_of): capture noise, the reference's own error and the
-// tilt's second-order shortening along u, the placement error across u.
+// The information one step adds, Jᵀ Σ⁻¹ J at the nominal sensor (M = I), Σ the fit's error
+// model (core/fit/error_model.hpp) at the assumed noise, reference error and placement.
 ParamCovariance step_information(const Plan& plan, const Step& step, const PredictionInputs& in) {
   const Eigen::Vector3d u = up_axis(step);
   const double r = step.role == StepRole::kStatic ? 0.0 : nominal_rate_about_up_dps(plan, step);
   const double lambda = std::pow(in.placement_deg * kRadPerDeg, 2);
   const double sem = in.noise_density_dps_per_sqrt_hz / std::sqrt(step.duration_s);
   const double own = in.magnetometer_rate_rel_std ? *in.magnetometer_rate_rel_std * r : 0.0;
-  const Eigen::Matrix3d uu = u * u.transpose();
-  Eigen::Matrix3d cov = (own * own + r * r * lambda * lambda) * uu +
-                        r * r * lambda * (Eigen::Matrix3d::Identity() - uu);
-  cov.diagonal().array() += std::max(sem * sem, 1e-24);
+  // A floor far below any noise keeps Σ invertible for a noiseless prediction.
+  constexpr double kSemFloorDps = 1e-12;
+  const Eigen::Matrix3d cov =
+      step_error_covariance({u, r, own, Eigen::Vector3d::Constant(sem)},
+                            Eigen::Matrix3d::Identity(), kSemFloorDps, lambda)
+          .at(lambda);
   const auto j = prediction_jacobian(CalibrationParams{}, r * u);
   return j.transpose() * cov.ldlt().solve(j);
 }

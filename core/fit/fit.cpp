@@ -9,6 +9,7 @@
 #include "core/base/distributions.hpp"
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "core/fit/error_model.hpp"
 #include "core/fit/fit_nlopt.hpp"
 #include "core/fit/identifiability.hpp"
 #include "core/fit/variance_component.hpp"
@@ -113,25 +114,16 @@ Eigen::VectorXd regressors(const FitObservation& o, const FitOptions& options) {
   return z;
 }
 
-// A step's covariance at M in two parts: what it knows of itself (capture noise, its reference
-// rate's own error along u), and the shape that σ_p² (rad²) multiplies (rate² across u).
-//
-// The tilt also shortens the rate along u, to r·cos θ: by r·θ²/2, whose spread is r·σ_p²
-// (θ² is σ_p² times a χ² with 2 dof). Second order, but at σ_p = 0.3° and 200 °/s that is
-// 0.005 °/s, as large as a 20 s capture's noise: it enters the known part at the current
-// estimate `lambda_now` (its mean, −r·σ_p², is common to every step and goes into the gains,
-// by σ_p², 3 % of their std at 0.3°).
+// A step's covariance at M (core/fit/error_model.hpp) with its regressors and reading.
 VarianceBlock block_of(const FitObservation& o, const Eigen::Matrix3d& m, const FitOptions& options,
                        double lambda_now) {
   VarianceBlock b;
   b.z = regressors(o, options);
   b.y = o.mean_dps;
-  const Eigen::Matrix3d uu = o.up * o.up.transpose();
-  const double r = o.rate_about_up_dps;
-  const double along_var = o.rate_std_dps * o.rate_std_dps + r * r * lambda_now * lambda_now;
-  b.a = along_var * m * uu * m.transpose();
-  b.a.diagonal() += o.sem_dps.cwiseMax(options.sem_floor_dps).cwiseAbs2();
-  b.b = r * r * m * (Eigen::Matrix3d::Identity() - uu) * m.transpose();
+  const StepErrorCovariance c = step_error_covariance(
+      {o.up, o.rate_about_up_dps, o.rate_std_dps, o.sem_dps}, m, options.sem_floor_dps, lambda_now);
+  b.a = c.known;
+  b.b = c.placement;
   return b;
 }
 
