@@ -357,91 +357,110 @@ Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_
   return v;
 }
 
-}  // namespace
-
-Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations,
-                                  const FitOptions& options) {
-  std::string why;
-  if (!options.is_valid(&why)) return bad_input("fit options: " + why);
-
+// The observations split into the fitted and the held-out ones, refused when they cannot make
+// a fit: a non-finite figure, a missing temperature the model needs, a plan that leaves a
+// parameter undetermined.
+struct FitInputs {
   std::vector<const FitObservation*> fitted, validated;
+};
+
+Result<FitInputs> fit_inputs(const std::vector<FitObservation>& observations,
+                             const FitOptions& options) {
+  FitInputs in;
   for (const auto& o : observations) {
     if (!o.mean_dps.allFinite() || !o.sem_dps.allFinite() || !std::isfinite(o.rate_about_up_dps))
       return bad_input("step '" + o.step_id +
                        "' has a non-finite mean, standard error or reference rate");
-    (o.role == StepRole::kValidate ? validated : fitted).push_back(&o);
+    (o.role == StepRole::kValidate ? in.validated : in.fitted).push_back(&o);
   }
   if (options.temperature_reference_c)
-    for (const auto* o : fitted)
+    for (const auto* o : in.fitted)
       if (!o->temp_c)
         return bad_input("step '" + o->step_id +
                          "' has no temperature, but the fit models the bias against it");
-  const Identifiability id = check_identifiability(true_rates(fitted));
+  const Identifiability id = check_identifiability(true_rates(in.fitted));
   if (!id.complete) {
     std::string names;
     for (const auto& n : id.unidentified) names += (names.empty() ? "" : ", ") + n;
     return Error{ErrorCode::kUnidentified,
                  "the plan cannot identify " + names + ": " + id.explanation};
   }
+  return in;
+}
 
-  FitReport report;
-  report.method = options.method;
-  report.loss = options.loss;
-  const std::optional<std::string> not_estimated = why_placement_not_estimated(fitted, options);
-  const LinearSolution linear = linear_fit(fitted, options, !not_estimated, prior_lambda(options));
-  if (!linear.vc.ok)
-    return bad_input("the steps' covariances are singular: a step has no capture noise");
-  const double lambda = linear.vc.lambda;
-  report.placement.prior_deg = options.placement_std_deg;
-  report.placement.estimated = !not_estimated;
-  report.placement.std_deg = std::sqrt(lambda) / kRadPerDeg;
+// σ_p as the report gives it: estimated with its standard error, or the prior and why.
+PlacementEstimate placement_of(const VarianceFit& vc,
+                               const std::optional<std::string>& not_estimated,
+                               const FitOptions& options) {
+  PlacementEstimate p;
+  const double lambda = vc.lambda;
+  p.prior_deg = options.placement_std_deg;
+  p.estimated = !not_estimated;
+  p.std_deg = std::sqrt(lambda) / kRadPerDeg;
   if (not_estimated) {
-    report.placement.note = *not_estimated;
+    p.note = *not_estimated;
   } else {
     // λ ± its standard error mapped to σ_p: the delta method away from 0, finite at 0.
-    const double sd = linear.vc.lambda_std;
-    report.placement.std_std_deg =
+    const double sd = vc.lambda_std;
+    p.std_std_deg =
         0.5 * (std::sqrt(lambda + sd) - std::sqrt(std::max(0.0, lambda - sd))) / kRadPerDeg;
   }
+  return p;
+}
 
-  CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
-  report.message = "closed-form generalised least squares";
-  // The model's prediction for an observation, with the temperature term when there is one.
-  auto predict = [&](const CalibrationParams& p, const FitObservation& o) -> Eigen::Vector3d {
-    return apply_model(p, o.true_rate_dps()) + linear.b1 * temperature_offset(o, options);
-  };
-
-  if (options.method == FitMethod::kNlopt) {
-    const auto blocks = blocks_at(fitted, linear.m, options, lambda);
-    std::vector<detail::WhitenedObservation> wobs;
-    for (size_t i = 0; i < fitted.size(); ++i)
-      wobs.push_back({fitted[i]->true_rate_dps(),
-                      fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options),
-                      whitener_of(covariance_of(blocks[i], lambda))});
-    const ParamVector start = options.nlopt_seed_identity
-                                  ? CalibrationParams::identity().to_vector()
-                                  : params.to_vector();
-    const detail::NloptOutcome refined = detail::refine_with_nlopt(wobs, start, options);
-    params = CalibrationParams::from_vector(refined.theta);
-    report.termination = refined.termination;
-    report.evaluations = refined.evaluations;
-    report.message = refined.message;
-    if (refined.termination == FitTermination::kFailure)
-      return Error{ErrorCode::kSolver, refined.message};
+// The model's prediction for an observation, with the temperature term when there is one.
+struct Predictor {
+  Eigen::Vector3d b1;
+  const FitOptions& options;
+  Eigen::Vector3d operator()(const CalibrationParams& p, const FitObservation& o) const {
+    return apply_model(p, o.true_rate_dps()) + b1 * temperature_offset(o, options);
   }
-  report.params = params;
-  report.sensitivity = sensitivity_matrix(params);
-  report.correction = correction_matrix(params);
+};
 
-  // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
-  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options, lambda);
+// The NLopt refinement of the closed form's θ, with Σ fixed at the closed form's M and λ.
+Status refine_nlopt(const std::vector<const FitObservation*>& fitted, const LinearSolution& linear,
+                    const FitOptions& options, CalibrationParams& params, FitReport& report) {
+  const double lambda = linear.vc.lambda;
+  const auto blocks = blocks_at(fitted, linear.m, options, lambda);
+  std::vector<detail::WhitenedObservation> wobs;
+  for (size_t i = 0; i < fitted.size(); ++i)
+    wobs.push_back({fitted[i]->true_rate_dps(),
+                    fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options),
+                    whitener_of(covariance_of(blocks[i], lambda))});
+  const ParamVector start =
+      options.nlopt_seed_identity ? CalibrationParams::identity().to_vector() : params.to_vector();
+  const detail::NloptOutcome refined = detail::refine_with_nlopt(wobs, start, options);
+  params = CalibrationParams::from_vector(refined.theta);
+  report.termination = refined.termination;
+  report.evaluations = refined.evaluations;
+  report.message = refined.message;
+  if (refined.termination == FitTermination::kFailure)
+    return Error{ErrorCode::kSolver, refined.message};
+  return ok_status();
+}
+
+// The fitted steps' residuals at the final θ, whitened by one Σ at the final M, and the
+// matrices the covariance needs: H = Σ JᵀWBWJ and G = Σ JᵀWBWBWJ, how the solution moves with
+// σ_p² (parameter_covariance). Each step's residual goes into the report, with χ².
+struct WhitenedSystem {
+  Eigen::MatrixXd j;  // W·J, stacked
+  Eigen::VectorXd r;  // W·(y − prediction), stacked
+  Eigen::MatrixXd h, g;
+  std::vector<Eigen::Vector3d> residuals;
+};
+
+WhitenedSystem whitened_system(const std::vector<const FitObservation*>& fitted,
+                               const std::vector<VarianceBlock>& blocks, double lambda,
+                               const Predictor& predict, const FitOptions& options,
+                               FitReport& report) {
+  const CalibrationParams& params = report.params;
   const int n_params = width(options);
   const auto rows = static_cast<Eigen::Index>(3 * fitted.size());
-  Eigen::MatrixXd whitened_j(rows, n_params);
-  Eigen::VectorXd whitened_r(rows);
-  // H = Σ JᵀWBWJ and G = Σ JᵀWBWBWJ: how the solution moves with σ_p² (below).
-  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n_params, n_params), g = h;
-  std::vector<Eigen::Vector3d> fit_residuals;
+  WhitenedSystem s{Eigen::MatrixXd(rows, n_params),
+                   Eigen::VectorXd(rows),
+                   Eigen::MatrixXd::Zero(n_params, n_params),
+                   Eigen::MatrixXd::Zero(n_params, n_params),
+                   {}};
   for (size_t i = 0; i < fitted.size(); ++i) {
     const FitObservation& o = *fitted[i];
     StepResidual sr;
@@ -456,69 +475,77 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     report.chi2 += sr.chi2;
     const Eigen::MatrixXd j = full_jacobian(params, o, options);
     const auto at = static_cast<Eigen::Index>(3 * i);
-    whitened_j.middleRows<3>(at) = w * j;
+    s.j.middleRows<3>(at) = w * j;
     const Eigen::Matrix3d w_full = w.transpose() * w;  // Σ_i⁻¹
     const Eigen::Matrix3d wbw = w_full * blocks[i].b * w_full;
-    h += j.transpose() * wbw * j;
-    g += j.transpose() * (wbw * blocks[i].b * w_full) * j;
-    whitened_r.segment<3>(at) = z;
-    fit_residuals.push_back(sr.residual_dps);
+    s.h += j.transpose() * wbw * j;
+    s.g += j.transpose() * (wbw * blocks[i].b * w_full) * j;
+    s.r.segment<3>(at) = z;
+    s.residuals.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }
-  report.dof = static_cast<int>(rows) - n_params - (report.placement.estimated ? 1 : 0);
-  report.rms_dps = rms(fit_residuals);
-  if (report.dof > 0) {
-    if (report.placement.estimated) {
-      report.p_value =
-          variance_component_p_value(blocks, lambda, report.chi2, options.p_value_draws);
-    } else {
-      report.p_value = chi_square_p_value(report.chi2, report.dof);
-    }
-    double sum2 = 0;
-    for (const auto& r : fit_residuals) sum2 += r.squaredNorm();
-    report.sigma_dps = std::sqrt(sum2 / report.dof);
-  }
+  return s;
+}
 
-  const Eigen::MatrixXd f_inv = inverse_normal_matrix(whitened_j);  // the L2 covariance
-  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
+// Degrees of freedom, RMS, p-value (χ², or the variance component's when σ_p was estimated)
+// and the residuals' σ.
+void add_goodness_of_fit(const WhitenedSystem& system, const std::vector<VarianceBlock>& blocks,
+                         double lambda, const FitOptions& options, FitReport& report) {
+  report.dof =
+      static_cast<int>(system.r.size()) - width(options) - (report.placement.estimated ? 1 : 0);
+  report.rms_dps = rms(system.residuals);
+  if (report.dof <= 0) return;
+  if (report.placement.estimated) {
+    report.p_value = variance_component_p_value(blocks, lambda, report.chi2, options.p_value_draws);
+  } else {
+    report.p_value = chi_square_p_value(report.chi2, report.dof);
+  }
+  double sum2 = 0;
+  for (const auto& r : system.residuals) sum2 += r.squaredNorm();
+  report.sigma_dps = std::sqrt(sum2 / report.dof);
+}
+
+// The covariance of θ[, b1]: F⁻¹ for L2, the sandwich for Huber, plus the correction for σ_p²
+// being estimated. `dvar_dlambda` gets how each variance moves with λ (for the intervals).
+Eigen::MatrixXd parameter_covariance(const WhitenedSystem& system, const Eigen::MatrixXd& f_inv,
+                                     double var_lambda, bool placement_estimated,
+                                     const FitOptions& options, Eigen::VectorXd& dvar_dlambda) {
+  const Eigen::Index rows = system.r.size();
+  const int n_params = width(options);
   Eigen::MatrixXd covariance = f_inv;
   if (options.loss == FitLoss::kHuber) {
     // The sandwich: H = Jᵀψ′J (the curvature the Huber loss has) and Jᵀψ²J (the spread its
     // bounded score has), with the small-sample factor N/(N − p).
     Eigen::VectorXd psi(rows), psi_prime(rows);
     for (Eigen::Index r = 0; r < rows; ++r) {
-      const double z = whitened_r[r];
+      const double z = system.r[r];
       psi[r] = std::clamp(z, -options.huber_delta, options.huber_delta);
       psi_prime[r] = std::abs(z) <= options.huber_delta ? 1.0 : 0.0;
     }
     const Eigen::MatrixXd h_inv =
-        inverse_normal_matrix(psi_prime.cwiseSqrt().asDiagonal() * whitened_j);
-    const Eigen::MatrixXd jp = psi.asDiagonal() * whitened_j;
+        inverse_normal_matrix(psi_prime.cwiseSqrt().asDiagonal() * system.j);
+    const Eigen::MatrixXd jp = psi.asDiagonal() * system.j;
     const double small_sample = static_cast<double>(rows) / std::max<double>(1, rows - n_params);
     covariance = small_sample * h_inv * (jp.transpose() * jp) * h_inv;
   }
   // How each variance moves with λ, for the intervals' degrees of freedom: ∂F⁻¹/∂λ = F⁻¹HF⁻¹.
-  Eigen::VectorXd dvar_dlambda = Eigen::VectorXd::Zero(n_params);
-  if (report.placement.estimated) {
+  dvar_dlambda = Eigen::VectorXd::Zero(n_params);
+  if (placement_estimated) {
     // σ_p² is estimated, not known: the solution moves with it by ∂θ/∂λ = −F⁻¹JᵀWBPy, which
     // adds var(λ)·F⁻¹(G − H·F⁻¹·H)F⁻¹ to the covariance (Kackar and Harville's correction; F⁻¹
     // the L2 covariance). Without it the intervals of a crooked fixture are too narrow.
-    covariance += var_lambda * f_inv * (g - h * f_inv * h) * f_inv;
-    dvar_dlambda = (f_inv * h * f_inv).diagonal();
+    covariance += var_lambda * f_inv * (system.g - system.h * f_inv * system.h) * f_inv;
+    dvar_dlambda = (f_inv * system.h * f_inv).diagonal();
   }
-  report.covariance = covariance.topLeftCorner<kParamCount, kParamCount>();
-  if (options.temperature_reference_c) {
-    report.temperature =
-        TemperatureBias{*options.temperature_reference_c, linear.b1,
-                        covariance.bottomRightCorner<3, 3>().diagonal().cwiseSqrt()};
-  }
-  const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
-  report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
-  report.std = report.covariance.diagonal().cwiseSqrt();
-  // The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
-  // ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
-  // ν is the plug-in variance's, F⁻¹: the Kackar–Harville term is not a function of λ that
-  // its own spread propagates through, and counting it would claim dof that λ does not have.
+  return covariance;
+}
+
+// The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
+// ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
+// ν is the plug-in variance's, F⁻¹: the Kackar–Harville term is not a function of λ that
+// its own spread propagates through, and counting it would claim dof that λ does not have.
+void add_intervals(const Eigen::MatrixXd& f_inv, const Eigen::VectorXd& dvar_dlambda,
+                   double var_lambda, FitReport& report) {
   for (int k = 0; k < kParamCount; ++k) {
     const double var = f_inv(k, k);
     const double var_of_var = dvar_dlambda[k] * dvar_dlambda[k] * var_lambda;
@@ -529,8 +556,19 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
                                              : student_t_quantile(0.975, report.interval_dof[k])) *
         report.std[k];
   }
+}
 
-  // Leave-one-out predictions of every fitted step that the others can still determine.
+// The steps that condemn the fit: by leave-one-out, and by carrying most of a failing χ².
+struct FitSuspects {
+  std::vector<Suspect> loo;
+  std::vector<std::string> chi2;
+};
+
+// Leave-one-out predictions of every fitted step that the others can still determine, the
+// suspects they point at, and the steps that carry most of a failing χ² even when their
+// neighbours mask them.
+FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted, double lambda,
+                              const FitOptions& options, FitReport& report) {
   std::vector<Eigen::Vector3d> loo;
   std::vector<std::optional<double>> loo_max_z(fitted.size());
   for (size_t i = 0; i < fitted.size(); ++i) {
@@ -543,30 +581,33 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     loo.push_back(p.residual);
   }
   if (!loo.empty()) report.loo_rms_dps = rms(loo);
-  const std::vector<Suspect> loo_suspects =
-      find_suspects(fitted, report.sensitivity, options, lambda, loo_max_z);
-  for (const Suspect& s : loo_suspects) report.suspect_steps.push_back(s.step_id);
-  // A step that carries most of a failing χ² is suspect too, even when its neighbours mask it.
-  std::vector<std::string> chi2_suspects;
+  FitSuspects suspects;
+  suspects.loo = find_suspects(fitted, report.sensitivity, options, lambda, loo_max_z);
+  for (const Suspect& s : suspects.loo) report.suspect_steps.push_back(s.step_id);
   if (report.p_value && *report.p_value < options.p_value_min) {
     for (const StepResidual& sr : report.steps)
       if (sr.chi2 > 0.5 * report.chi2 &&
           std::find(report.suspect_steps.begin(), report.suspect_steps.end(), sr.step_id) ==
               report.suspect_steps.end()) {
         report.suspect_steps.push_back(sr.step_id);
-        chi2_suspects.push_back(sr.step_id);
+        suspects.chi2.push_back(sr.step_id);
       }
   }
+  return suspects;
+}
 
-  // Held-out validation: the honest error of the calibration on data it never saw, judged
-  // against the step's own noise plus the calibration's uncertainty at its rate.
+// Held-out validation: the honest error of the calibration on data it never saw, judged
+// against the step's own noise plus the calibration's uncertainty at its rate.
+void add_validation(const std::vector<const FitObservation*>& validated, double lambda,
+                    const Predictor& predict, const Eigen::MatrixXd& covariance,
+                    const FitOptions& options, FitReport& report) {
   std::vector<Eigen::Vector3d> validation;
   for (const auto* o : validated) {
     StepResidual sr;
     sr.step_id = o->step_id;
     sr.role = o->role;
-    sr.residual_dps = o->mean_dps - predict(params, *o);
-    const Eigen::MatrixXd j = full_jacobian(params, *o, options);
+    sr.residual_dps = o->mean_dps - predict(report.params, *o);
+    const Eigen::MatrixXd j = full_jacobian(report.params, *o, options);
     const Eigen::Matrix3d cov =
         covariance_of(block_of(*o, report.sensitivity, options, lambda), lambda) +
         j * covariance * j.transpose();
@@ -577,9 +618,64 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
     report.steps.push_back(sr);
   }
   if (!validation.empty()) report.validation_rms_dps = rms(validation);
+}
 
+}  // namespace
+
+Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations,
+                                  const FitOptions& options) {
+  std::string why;
+  if (!options.is_valid(&why)) return bad_input("fit options: " + why);
+  auto inputs = fit_inputs(observations, options);
+  if (!inputs) return inputs.error();
+  const std::vector<const FitObservation*>& fitted = inputs->fitted;
+
+  // The closed form, with σ_p estimated or given; NLopt refines θ from it when asked.
+  FitReport report;
+  report.method = options.method;
+  report.loss = options.loss;
+  const std::optional<std::string> not_estimated = why_placement_not_estimated(fitted, options);
+  const LinearSolution linear = linear_fit(fitted, options, !not_estimated, prior_lambda(options));
+  if (!linear.vc.ok)
+    return bad_input("the steps' covariances are singular: a step has no capture noise");
+  const double lambda = linear.vc.lambda;
+  report.placement = placement_of(linear.vc, not_estimated, options);
+  CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
+  report.message = "closed-form generalised least squares";
+  if (options.method == FitMethod::kNlopt) {
+    Status refined = refine_nlopt(fitted, linear, options, params, report);
+    if (!refined) return refined.error();
+  }
+  report.params = params;
+  report.sensitivity = sensitivity_matrix(params);
+  report.correction = correction_matrix(params);
+
+  // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
+  const Predictor predict{linear.b1, options};
+  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options, lambda);
+  const WhitenedSystem system = whitened_system(fitted, blocks, lambda, predict, options, report);
+  add_goodness_of_fit(system, blocks, lambda, options, report);
+
+  const Eigen::MatrixXd f_inv = inverse_normal_matrix(system.j);  // the L2 covariance
+  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
+  Eigen::VectorXd dvar_dlambda;
+  const Eigen::MatrixXd covariance = parameter_covariance(
+      system, f_inv, var_lambda, report.placement.estimated, options, dvar_dlambda);
+  report.covariance = covariance.topLeftCorner<kParamCount, kParamCount>();
+  if (options.temperature_reference_c) {
+    report.temperature =
+        TemperatureBias{*options.temperature_reference_c, linear.b1,
+                        covariance.bottomRightCorner<3, 3>().diagonal().cwiseSqrt()};
+  }
+  const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
+  report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
+  report.std = report.covariance.diagonal().cwiseSqrt();
+  add_intervals(f_inv, dvar_dlambda, var_lambda, report);
+
+  const FitSuspects suspects = add_leave_one_out(fitted, lambda, options, report);
+  add_validation(inputs->validated, lambda, predict, covariance, options, report);
   for (const std::string& id : options.failed_steps) report.suspect_steps.push_back(id);
-  report.verdict = decide_verdict(report, loo_suspects, chi2_suspects, fitted.size(), options);
+  report.verdict = decide_verdict(report, suspects.loo, suspects.chi2, fitted.size(), options);
   return report;
 }
 
