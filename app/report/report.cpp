@@ -129,16 +129,20 @@ std::string status_cell(const json& check) {
                      escape(status));
 }
 
-}  // namespace
+// What every section reads: the session, its stored fit (as JSON and typed), and the list
+// of what could not be drawn.
+struct ReportContext {
+  const SessionStore& store;
+  const SessionData& d;
+  const json& fit;
+  const ExportedFit& exported;
+  std::vector<std::string>& problems;
+};
 
-Result<ReportDocument> report_html(const SessionStore& store) {
-  const SessionData& d = store.data();
-  auto exported = fit_from_json(d.fit);
-  if (!exported) return Error{exported.error().code, "report: " + exported.error().message};
-  const json& fit = d.fit;
-  std::vector<std::string> problems;
+std::string head_section(const ReportContext& c) {
+  const SessionData& d = c.d;
   std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
-  h += fmt::format("<title>gyrocal report: {}</title>\n{}\n</head><body>\n", escape(store.dir()),
+  h += fmt::format("<title>gyrocal report: {}</title>\n{}\n</head><body>\n", escape(c.store.dir()),
                    kStyle);
   h += fmt::format(
       "<h1>Gyroscope calibration report</h1>\n<table>\n"
@@ -150,32 +154,45 @@ Result<ReportDocument> report_html(const SessionStore& store) {
       "<tr><th class=\"text\">captured</th><td class=\"text\">{} to {}</td></tr>\n"
       "<tr><th class=\"text\">report made</th><td class=\"text\">{} by gyrocal "
       "{}</td></tr>\n</table>\n",
-      escape(store.dir()), escape(d.source_spec), escape(d.device.dump()), escape(d.plan.name),
+      escape(c.store.dir()), escape(d.source_spec), escape(d.device.dump()), escape(d.plan.name),
       d.plan.steps.size(), d.plan.turntable.rpm, to_string(d.plan.turntable.direction),
       escape(d.created_at), escape(d.updated_at), utc_now_iso8601(), GYROCAL_VERSION);
+  return h;
+}
 
-  // The verdict and its reasons.
-  const json& verdict = fit.at("verdict");
+// The verdict and its reasons.
+std::string verdict_section(const ReportContext& c) {
+  const json& verdict = c.fit.at("verdict");
   const std::string status = verdict.value("status", "");
-  h += fmt::format("<h2>Verdict</h2>\n<p class=\"verdict {}\" id=\"verdict\">{}{}</p>\n",
-                   escape(status), escape(status),
-                   verdict.value("accepted", false) ? " (accepted)" : " (not accepted)");
+  std::string h = fmt::format("<h2>Verdict</h2>\n<p class=\"verdict {}\" id=\"verdict\">{}{}</p>\n",
+                              escape(status), escape(status),
+                              verdict.value("accepted", false) ? " (accepted)" : " (not accepted)");
   for (const char* list : {"reasons", "warnings"})
     if (!verdict.at(list).empty()) {
       h += fmt::format("<p>{}:</p><ul>\n", list);
       for (const auto& r : verdict.at(list)) h += "<li>" + escape(r.get<std::string>()) + "</li>\n";
       h += "</ul>\n";
     }
+  return h;
+}
 
-  // The parameters, from the stored fit.
-  h += "<h2>Parameters</h2>\n<table id=\"parameters\">\n<tr><th "
-       "class=\"text\">parameter</th><th>value</th>"
-       "<th>standard error</th><th>95 % interval</th></tr>\n";
+// "none" for a figure the fit does not have, else the figure.
+std::string optional_dps(const json& value) {
+  return value.is_null() ? "none" : fmt::format("{:.4g} °/s", value.get<double>());
+}
+
+// The parameters, from the stored fit, and the residuals' summary.
+std::string parameters_section(const ReportContext& c) {
+  const json& fit = c.fit;
+  std::string h =
+      "<h2>Parameters</h2>\n<table id=\"parameters\">\n<tr><th "
+      "class=\"text\">parameter</th><th>value</th>"
+      "<th>standard error</th><th>95 % interval</th></tr>\n";
   auto row = [&](const std::string& name, const json& value, const json& std, const json& ci) {
-    const double v = value.get<double>(), s = std.get<double>(), c = ci.get<double>();
+    const double v = value.get<double>(), s = std.get<double>(), i = ci.get<double>();
     h += fmt::format(
         "<tr data-param=\"{}\"><td class=\"text\">{}</td>{}{}<td>[{:.6g}, {:.6g}]</td></tr>\n",
-        escape(name), escape(name), cell(v), cell(s, "{:.3g}"), v - c, v + c);
+        escape(name), escape(name), cell(v), cell(s, "{:.3g}"), v - i, v + i);
   };
   for (int i = 0; i < 3; ++i)
     row(fmt::format("gain {}", kAxisNames[i]), fit["gain"][i], fit["std"]["gain"][i],
@@ -198,16 +215,15 @@ Result<ReportDocument> report_html(const SessionStore& store) {
       res["p_value"].is_null() ? "none" : fmt::format("{:.3g}", res["p_value"].get<double>()),
       res.value("placement_std_deg", 0.0),
       res.value("placement_estimated", false) ? "estimated" : "the plan's prior",
-      fit["loo_rms_dps"].is_null() ? "none"
-                                   : fmt::format("{:.4g} °/s", fit["loo_rms_dps"].get<double>()),
-      fit["validation_rms_dps"].is_null()
-          ? "none"
-          : fmt::format("{:.4g} °/s", fit["validation_rms_dps"].get<double>()));
+      optional_dps(fit["loo_rms_dps"]), optional_dps(fit["validation_rms_dps"]));
+  return h;
+}
 
-  // What the plan predicted, with the noise and placement measured here, against what was achieved.
-  const AdvisorInputs inputs = advisor_inputs_from(d);
-  auto predicted = predict_plan(d.plan, inputs.prediction);
-  h += "<h2>Predicted and achieved uncertainty</h2>\n";
+// What the plan predicted, with the noise and placement measured here, against what was achieved.
+std::string uncertainty_section(const ReportContext& c) {
+  const AdvisorInputs inputs = advisor_inputs_from(c.d);
+  auto predicted = predict_plan(c.d.plan, inputs.prediction);
+  std::string h = "<h2>Predicted and achieved uncertainty</h2>\n";
   if (predicted) {
     h += fmt::format(
         "<p>The plan advisor's prediction with the noise ({:.3g} °/s/√Hz, {}) and placement "
@@ -221,27 +237,43 @@ Result<ReportDocument> report_html(const SessionStore& store) {
     for (int k = 0; k < kParamCount; ++k)
       h += fmt::format(
           "<tr><td class=\"text\">{}</td><td>{:.3g}</td><td>{:.3g}</td><td>{:.3g}</td></tr>\n",
-          kParamNames[static_cast<size_t>(k)], predicted->std[k], exported->std[k],
-          parameter_tolerance(d.plan, k));
+          kParamNames[static_cast<size_t>(k)], predicted->std[k], c.exported.std[k],
+          parameter_tolerance(c.d.plan, k));
     h += "</table>\n";
   } else {
     h += "<p>" + escape(predicted.error().message) + "</p>\n";
   }
-  const auto warnings = achieved_warnings(d, exported->params, exported->std);
+  const auto warnings = achieved_warnings(c.d, c.exported.params, c.exported.std);
   if (!warnings.empty()) {
     h += "<ul>\n";
     for (const std::string& w : warnings) h += "<li class=\"warn\">" + escape(w) + "</li>\n";
     h += "</ul>\n";
   }
+  return h;
+}
 
-  // Every step with its checks.
-  h += "<h2>Steps</h2>\n<table id=\"steps\"><tr><th class=\"text\">step</th><th "
-       "class=\"text\">role</th><th class=\"text\">"
-       "status</th><th>samples</th><th>mean (°/s)</th><th>reference rpm</th><th "
-       "class=\"text\">rpm</th><th class=\"text\">"
-       "oscillation</th><th class=\"text\">resolution</th><th class=\"text\">pose</th></tr>\n";
-  std::vector<StepPoint> points;
-  for (const json& s : fit.at("steps")) {
+// A fitted step as the fit plots draw it; nothing for a step without residuals.
+std::optional<StepPoint> step_point(const SessionData& d, const json& s) {
+  if (!s.contains("residual_dps") || s["residual_dps"].is_null()) return std::nullopt;
+  const std::string id = s.value("id", "");
+  const Step* step = d.plan.find_step(id);
+  const StepRecord* record = nullptr;
+  for (const StepRecord& r : d.steps)
+    if (r.id == id) record = &r;
+  if (!step || !record) return std::nullopt;
+  return StepPoint{id, vec3(s["mean_dps"]), record->reference.rate_about_up_dps * up_axis(*step),
+                   vec3(s["residual_dps"]), vec3(s["sigma_dps"])};
+}
+
+// Every step with its checks, and the checks' reasons.
+std::string steps_section(const ReportContext& c) {
+  std::string h =
+      "<h2>Steps</h2>\n<table id=\"steps\"><tr><th class=\"text\">step</th><th "
+      "class=\"text\">role</th><th class=\"text\">"
+      "status</th><th>samples</th><th>mean (°/s)</th><th>reference rpm</th><th "
+      "class=\"text\">rpm</th><th class=\"text\">"
+      "oscillation</th><th class=\"text\">resolution</th><th class=\"text\">pose</th></tr>\n";
+  for (const json& s : c.fit.at("steps")) {
     const std::string id = s.value("id", "");
     h += fmt::format(
         "<tr data-step=\"{}\"><td class=\"text\">{}</td><td class=\"text\">{}</td><td "
@@ -253,43 +285,42 @@ Result<ReportDocument> report_html(const SessionStore& store) {
                        s.value("n", 0), m.x(), m.y(), m.z(), s.value("reference_rpm", 0.0),
                        escape(s.value("rpm_source", "")));
       const json checks = s.value("checks", json::object());
-      for (const char* c : {"rpm", "oscillation", "resolution", "pose"})
-        h += status_cell(checks.value(c, json::object()));
+      for (const char* check : {"rpm", "oscillation", "resolution", "pose"})
+        h += status_cell(checks.value(check, json::object()));
     }
     h += "</tr>\n";
-    if (s.contains("residual_dps") && !s["residual_dps"].is_null()) {
-      const Step* step = d.plan.find_step(id);
-      const StepRecord* record = nullptr;
-      for (const StepRecord& r : d.steps)
-        if (r.id == id) record = &r;
-      if (!step || !record) continue;
-      points.push_back({id, vec3(s["mean_dps"]),
-                        record->reference.rate_about_up_dps * up_axis(*step),
-                        vec3(s["residual_dps"]), vec3(s["sigma_dps"])});
-    }
   }
   h += "</table>\n<details><summary>the checks' reasons</summary><ul>\n";
-  for (const json& s : fit.at("steps"))
-    for (const char* c : {"rpm", "oscillation", "resolution", "pose"})
-      if (s.contains("checks") && s["checks"].contains(c))
-        h += fmt::format("<li>{} {}: {}</li>\n", escape(s.value("id", "")), c,
-                         escape(s["checks"][c].value("reason", "")));
+  for (const json& s : c.fit.at("steps"))
+    for (const char* check : {"rpm", "oscillation", "resolution", "pose"})
+      if (s.contains("checks") && s["checks"].contains(check))
+        h += fmt::format("<li>{} {}: {}</li>\n", escape(s.value("id", "")), check,
+                         escape(s["checks"][check].value("reason", "")));
   h += "</ul></details>\n";
+  return h;
+}
 
-  h += "<h2>Fit</h2>\n";
+std::string fit_section(const ReportContext& c) {
+  std::vector<StepPoint> points;
+  for (const json& s : c.fit.at("steps"))
+    if (auto point = step_point(c.d, s)) points.push_back(*point);
+  std::string h = "<h2>Fit</h2>\n";
   if (!points.empty()) {
     h += figure(measured_vs_expected_script(points),
-                "measured − expected rate per step and axis, with the fitted model", problems);
-    h += figure(residuals_script(points), "residuals per step with ±1σ error bars", problems);
+                "measured − expected rate per step and axis, with the fitted model", c.problems);
+    h += figure(residuals_script(points), "residuals per step with ±1σ error bars", c.problems);
   }
+  return h;
+}
 
-  // Each step's spectrum and trace, from its raw samples.
-  h += "<h2>Each step's signal</h2>\n";
-  for (const StepRecord& r : d.steps) {
+// Each step's spectrum and trace, from its raw samples.
+std::string signals_section(const ReportContext& c) {
+  std::string h = "<h2>Each step's signal</h2>\n";
+  for (const StepRecord& r : c.d.steps) {
     if (r.status == StepStatus::kPending || r.raw_file.empty()) continue;
-    auto signal = read_step_signal(store.path_of(r.raw_file), r);
+    auto signal = read_step_signal(c.store.path_of(r.raw_file), r);
     if (!signal) {
-      problems.push_back(signal.error().message);
+      c.problems.push_back(signal.error().message);
       h += "<p class=\"fail\">" + escape(signal.error().message) + "</p>\n";
       continue;
     }
@@ -298,58 +329,87 @@ Result<ReportDocument> report_html(const SessionStore& store) {
           signal->spectrum->asd(0), signal->spectrum->asd(1), signal->spectrum->asd(2)};
       h += figure(spectrum_script(r.id, signal->spectrum->frequencies_hz(), asd,
                                   r.checks ? r.checks->lines : std::vector<SpectralLine>{}),
-                  "step " + r.id + ": spectrum, the lines found marked", problems);
+                  "step " + r.id + ": spectrum, the lines found marked", c.problems);
     }
     h += figure(trace_script(r.id, signal->t, signal->rate, r.capture.mean_dps),
-                "step " + r.id + ": rate trace", problems);
+                "step " + r.id + ": rate trace", c.problems);
   }
+  return h;
+}
 
-  // The noise of the static steps, and the bias against temperature.
-  auto noise = analyse_static_steps(store);
-  if (noise && !noise->empty()) {
-    h += "<h2>Noise (static steps)</h2>\n";
-    for (const StaticStepNoise& n : *noise) {
-      h += figure(allan_script("step " + n.step_id +
-                                   ": overlapping Allan deviation, 68 % band, fitted terms",
-                               n.report.axes),
-                  "step " + n.step_id + ": Allan deviation", problems);
-      h += "<ul>\n";
-      for (const std::string& line : noise_summary_lines(n.report))
-        h += "<li>" + escape(line) + "</li>\n";
-      h += "</ul>\n";
-    }
-  } else if (!noise) {
-    problems.push_back(noise.error().message);
-    h += "<p class=\"fail\">" + escape(noise.error().message) + "</p>\n";
+// The noise of the static steps.
+std::string noise_section(const ReportContext& c) {
+  auto noise = analyse_static_steps(c.store);
+  if (!noise) {
+    c.problems.push_back(noise.error().message);
+    return "<p class=\"fail\">" + escape(noise.error().message) + "</p>\n";
   }
+  if (noise->empty()) return "";
+  std::string h = "<h2>Noise (static steps)</h2>\n";
+  for (const StaticStepNoise& n : *noise) {
+    h += figure(
+        allan_script("step " + n.step_id + ": overlapping Allan deviation, 68 % band, fitted terms",
+                     n.report.axes),
+        "step " + n.step_id + ": Allan deviation", c.problems);
+    h += "<ul>\n";
+    for (const std::string& line : noise_summary_lines(n.report))
+      h += "<li>" + escape(line) + "</li>\n";
+    h += "</ul>\n";
+  }
+  return h;
+}
+
+// The bias against temperature: the static steps' means, and the fitted slope over the range
+// the captures spanned.
+std::string temperature_section(const ReportContext& c) {
   std::vector<TemperaturePoint> temps;
   double lo = 1e300, hi = -1e300;
-  for (const StepRecord& r : d.steps) {
+  for (const StepRecord& r : c.d.steps) {
     if (r.status == StepStatus::kPending || !r.capture.temp_mean_c) continue;
     lo = std::min(lo, *r.capture.temp_mean_c);
     hi = std::max(hi, *r.capture.temp_mean_c);
-    const Step* step = d.plan.find_step(r.id);
+    const Step* step = c.d.plan.find_step(r.id);
     if (step && step->role == StepRole::kStatic)
       temps.push_back({*r.capture.temp_mean_c, r.capture.mean_dps});
   }
-  if (exported->temperature || !temps.empty()) {
-    h += "<h2>Bias and temperature</h2>\n";
-    std::optional<std::pair<double, double>> range;
-    Eigen::Vector3d slope = Eigen::Vector3d::Zero();
-    double reference = 0;
-    if (exported->temperature && hi > lo) {
-      range = std::make_pair(lo, hi);
-      slope = exported->temperature->slope_dps_per_c;
-      reference = exported->temperature->reference_c;
-    }
-    h += figure(temperature_script(temps, range, reference, exported->params.bias_dps, slope),
-                "bias against temperature", problems);
+  if (!c.exported.temperature && temps.empty()) return "";
+  std::optional<std::pair<double, double>> range;
+  Eigen::Vector3d slope = Eigen::Vector3d::Zero();
+  double reference = 0;
+  if (c.exported.temperature && hi > lo) {
+    range = std::make_pair(lo, hi);
+    slope = c.exported.temperature->slope_dps_per_c;
+    reference = c.exported.temperature->reference_c;
   }
-  if (!problems.empty()) {
-    h += "<h2>Problems making this report</h2>\n<ul>\n";
-    for (const std::string& p : problems) h += "<li class=\"fail\">" + escape(p) + "</li>\n";
-    h += "</ul>\n";
-  }
+  return "<h2>Bias and temperature</h2>\n" +
+         figure(temperature_script(temps, range, reference, c.exported.params.bias_dps, slope),
+                "bias against temperature", c.problems);
+}
+
+std::string problems_section(const std::vector<std::string>& problems) {
+  if (problems.empty()) return "";
+  std::string h = "<h2>Problems making this report</h2>\n<ul>\n";
+  for (const std::string& p : problems) h += "<li class=\"fail\">" + escape(p) + "</li>\n";
+  return h + "</ul>\n";
+}
+
+}  // namespace
+
+Result<ReportDocument> report_html(const SessionStore& store) {
+  auto exported = fit_from_json(store.data().fit);
+  if (!exported) return Error{exported.error().code, "report: " + exported.error().message};
+  std::vector<std::string> problems;
+  const ReportContext c{store, store.data(), store.data().fit, *exported, problems};
+  std::string h = head_section(c);
+  h += verdict_section(c);
+  h += parameters_section(c);
+  h += uncertainty_section(c);
+  h += steps_section(c);
+  h += fit_section(c);
+  h += signals_section(c);
+  h += noise_section(c);
+  h += temperature_section(c);
+  h += problems_section(problems);
   h += "</body></html>\n";
   return ReportDocument{std::move(h), std::move(problems)};
 }
