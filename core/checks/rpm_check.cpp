@@ -96,10 +96,11 @@ namespace {
 constexpr double kRecordSpeedsRpm[] = {100.0 / 6, 100.0 / 3, 45, 78};
 
 // A record-player speed other than the plan's that `rpm`, as the gyro reads it, matches
-// within 6 % (a MEMS gyro's scale tolerance), or 0. The nearest other speed is 35 % away.
-double other_record_speed(double rpm, double nominal_rpm) {
+// (CheckThresholds::record_speed_match_pct), or 0.
+double other_record_speed(double rpm, double nominal_rpm, const CheckThresholds& t) {
   for (const double speed : kRecordSpeedsRpm)
-    if (std::abs(speed - nominal_rpm) > 0.1 * nominal_rpm && std::abs(rpm - speed) < 0.06 * speed)
+    if (std::abs(speed - nominal_rpm) > t.record_speed_apart_pct / 100 * nominal_rpm &&
+        std::abs(rpm - speed) < t.record_speed_match_pct / 100 * speed)
       return speed;
   return 0;
 }
@@ -135,7 +136,7 @@ std::optional<CheckResult> speed_problem(const CheckThresholds& t, double gyro_d
   }
   r.value = std::abs(mismatch_pct);
   r.threshold = t.rate_mismatch_warn_pct;
-  const double speed = other_record_speed(gyro_rpm, nominal_rpm);
+  const double speed = other_record_speed(gyro_rpm, nominal_rpm, t);
   if (reference.source == RateSource::kNominal && speed > 0) {
     r.status = CheckStatus::kFail;
     r.reason = strf(
@@ -151,12 +152,90 @@ std::optional<CheckResult> speed_problem(const CheckThresholds& t, double gyro_d
       gyro_rpm, mismatch_pct, source, reference_rpm);
   return r;
 }
+
+// A static step: still, or turning when it should not.
+CheckResult static_result(double mean_dps, const CheckThresholds& t) {
+  CheckResult r;
+  r.value = mean_dps;
+  r.threshold = t.static_rate_fail_dps;
+  r.status = mean_dps > r.threshold ? CheckStatus::kFail : CheckStatus::kPass;
+  r.reason = r.status == CheckStatus::kFail
+                 ? strf(
+                       "the IMU turns at %.1f °/s in a static step: stop the turntable and redo "
+                       "the step",
+                       mean_dps)
+                 : strf("still: %.3f °/s", mean_dps);
+  return r;
+}
+
+// A rotating step whose rate is far below the expected: the turntable stopped, or a log in
+// rad/s (as ROS and many drivers write), which reads the expected rate times π/180.
+std::optional<CheckResult> not_turning(double mean_dps, double expected_dps,
+                                       const CheckThresholds& t) {
+  if (!(mean_dps < t.stopped_rate_fraction * expected_dps)) return std::nullopt;
+  CheckResult r;
+  r.status = CheckStatus::kFail;
+  r.value = mean_dps;
+  r.threshold = t.stopped_rate_fraction * expected_dps;
+  if (std::abs(mean_dps / (expected_dps * kRadPerDeg) - 1) < 0.1)
+    r.reason = strf(
+        "the gyro reads %.3f where %.0f °/s is expected: its columns look like rad/s; gyrocal "
+        "reads °/s (docs/csv.md) — multiply gx, gy, gz by 57.29578",
+        mean_dps, expected_dps);
+  else
+    r.reason = strf(
+        "the turntable is not turning (%.1f °/s measured, %.0f °/s expected): start it and "
+        "redo the step",
+        mean_dps, expected_dps);
+  return r;
+}
+
+// Steadiness over the step's windows: the worst window, the drift, then a speed warning.
+CheckResult steadiness(const std::vector<RpmCheck::Window>& windows, double mean,
+                       const Settler& settler, const std::optional<CheckResult>& speed_warning,
+                       double reference_rpm, const CheckThresholds& t) {
+  const RpmCheck::Window* worst_window = &windows.front();
+  for (const auto& w : windows)
+    if (std::abs(w.mean - mean) > std::abs(worst_window->mean - mean)) worst_window = &w;
+  const double dev_pct = 100 * (worst_window->mean - mean) / mean;
+  const double drift_pct =
+      windows.size() > 1 ? 100 * (windows.back().mean - windows.front().mean) / mean : 0;
+  CheckResult r;
+  r.value = std::abs(dev_pct);
+  r.threshold = t.rpm_fail_pct;
+  if (std::abs(dev_pct) <= t.rpm_fail_pct && settler.settled_at_s() < 0) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf(
+        "the rate did not settle within %.0f s (counted from there): a strong ripple, or the "
+        "platter still recovering",
+        t.settle_max_s);
+  } else if (std::abs(dev_pct) > t.rpm_fail_pct) {
+    r.status = CheckStatus::kFail;
+    r.reason = strf("rpm %s %.1f%% at %.1f s: something touched the platter — redo the step",
+                    dev_pct < 0 ? "fell" : "rose", std::abs(dev_pct),
+                    worst_window->t_s + settler.discarded_s());
+  } else if (std::abs(dev_pct) > t.rpm_warn_pct) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf("rpm varied by %.2f%% (at %.1f s)", std::abs(dev_pct),
+                    worst_window->t_s + settler.discarded_s());
+  } else if (std::abs(drift_pct) > t.rpm_drift_warn_pct) {
+    r.status = CheckStatus::kWarn;
+    r.reason = strf("rpm drifted %+.2f%% over the step", drift_pct);
+  } else if (speed_warning) {
+    r = *speed_warning;
+  } else {
+    r.status = CheckStatus::kPass;
+    r.reason = strf("steady within %.2f%%, drift %+.2f%%, %.3f rpm, settled after %.1f s",
+                    std::abs(dev_pct), drift_pct, reference_rpm, settler.discarded_s());
+  }
+  return r;
+}
+
 }  // namespace
 
-CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& reference,
-                             double nominal_rpm) const {
-  const double reference_rpm = reference.rpm();
-  CheckResult r;
+// The steadiness windows: each the mean of four quarter windows, sliding by a quarter; one
+// window of everything when the step is shorter than a window.
+std::vector<RpmCheck::Window> RpmCheck::windows() const {
   std::vector<Window> quarters = windows_;
   if (n_ > 0) quarters.push_back(current_window());
   std::vector<Window> windows;
@@ -169,79 +248,26 @@ CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& refere
     for (const auto& q : quarters) m += q.mean / static_cast<double>(quarters.size());
     windows.push_back({0, m});
   }
-  if (windows.empty()) {
+  return windows;
+}
+
+CheckResult RpmCheck::result(const Settler& settler, const ReferenceRate& reference,
+                             double nominal_rpm) const {
+  const std::vector<Window> all = windows();
+  if (all.empty()) {
+    CheckResult r;
     r.reason = "no samples";
     return r;
   }
   double mean = 0;
-  for (const auto& w : windows) mean += w.mean / static_cast<double>(windows.size());
-  if (!rotating_) {
-    r.value = mean;
-    r.threshold = 5;
-    r.status = mean > r.threshold ? CheckStatus::kFail : CheckStatus::kPass;
-    r.reason = r.status == CheckStatus::kFail ? strf(
-                                                    "the IMU turns at %.1f °/s in a static step: "
-                                                    "stop the turntable and redo the step",
-                                                    mean)
-                                              : strf("still: %.3f °/s", mean);
-    return r;
-  }
-  if (mean < 0.2 * expected_rate_dps_) {
-    r.status = CheckStatus::kFail;
-    r.value = mean;
-    r.threshold = 0.2 * expected_rate_dps_;
-    // A log in rad/s (as ROS and many drivers write) reads the expected rate times π/180.
-    if (std::abs(mean / (expected_rate_dps_ * kRadPerDeg) - 1) < 0.1)
-      r.reason = strf(
-          "the gyro reads %.3f where %.0f °/s is expected: its columns look like rad/s; gyrocal "
-          "reads °/s (docs/csv.md) — multiply gx, gy, gz by 57.29578",
-          mean, expected_rate_dps_);
-    else
-      r.reason = strf(
-          "the turntable is not turning (%.1f °/s measured, %.0f °/s expected): start it and "
-          "redo the step",
-          mean, expected_rate_dps_);
-    return r;
-  }
+  for (const auto& w : all) mean += w.mean / static_cast<double>(all.size());
+  if (!rotating_) return static_result(mean, thresholds_);
+  if (auto stopped = not_turning(mean, expected_rate_dps_, thresholds_)) return *stopped;
   // A wrong speed first: it makes the other figures moot.
   const std::optional<CheckResult> speed =
       nominal_rpm > 0 ? speed_problem(thresholds_, mean, reference, nominal_rpm) : std::nullopt;
   if (speed && speed->status == CheckStatus::kFail) return *speed;
-  // The worst window, the drift, then a speed warning.
-  const Window* worst_window = &windows.front();
-  for (const auto& w : windows)
-    if (std::abs(w.mean - mean) > std::abs(worst_window->mean - mean)) worst_window = &w;
-  const double dev_pct = 100 * (worst_window->mean - mean) / mean;
-  const double drift_pct =
-      windows.size() > 1 ? 100 * (windows.back().mean - windows.front().mean) / mean : 0;
-  r.value = std::abs(dev_pct);
-  r.threshold = thresholds_.rpm_fail_pct;
-  if (std::abs(dev_pct) <= thresholds_.rpm_fail_pct && settler.settled_at_s() < 0) {
-    r.status = CheckStatus::kWarn;
-    r.reason = strf(
-        "the rate did not settle within %.0f s (counted from there): a strong ripple, or the "
-        "platter still recovering",
-        thresholds_.settle_max_s);
-  } else if (std::abs(dev_pct) > thresholds_.rpm_fail_pct) {
-    r.status = CheckStatus::kFail;
-    r.reason = strf("rpm %s %.1f%% at %.1f s: something touched the platter — redo the step",
-                    dev_pct < 0 ? "fell" : "rose", std::abs(dev_pct),
-                    worst_window->t_s + settler.discarded_s());
-  } else if (std::abs(dev_pct) > thresholds_.rpm_warn_pct) {
-    r.status = CheckStatus::kWarn;
-    r.reason = strf("rpm varied by %.2f%% (at %.1f s)", std::abs(dev_pct),
-                    worst_window->t_s + settler.discarded_s());
-  } else if (std::abs(drift_pct) > thresholds_.rpm_drift_warn_pct) {
-    r.status = CheckStatus::kWarn;
-    r.reason = strf("rpm drifted %+.2f%% over the step", drift_pct);
-  } else if (speed) {
-    r = *speed;
-  } else {
-    r.status = CheckStatus::kPass;
-    r.reason = strf("steady within %.2f%%, drift %+.2f%%, %.3f rpm, settled after %.1f s",
-                    std::abs(dev_pct), drift_pct, reference_rpm, settler.discarded_s());
-  }
-  return r;
+  return steadiness(all, mean, settler, speed, reference.rpm(), thresholds_);
 }
 
 }  // namespace gyrocal

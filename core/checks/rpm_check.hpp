@@ -73,12 +73,15 @@ class RpmCheck {
   CheckResult result(const Settler& settler, const ReferenceRate& reference,
                      double nominal_rpm) const;
 
- private:
+  // A window's start and the magnitude of its mean rate.
   struct Window {
     double t_s, mean;
   };
-  // The quarter window being summed: its start and the magnitude of its mean rate.
+
+ private:
+  // The quarter window being summed.
   Window current_window() const;
+  std::vector<Window> windows() const;
   CheckThresholds thresholds_;
   bool rotating_;
   double expected_rate_dps_;

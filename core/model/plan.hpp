@@ -79,6 +79,13 @@ struct CheckThresholds {
   double rpm_nominal_warn_pct = 3;     // reference rpm away from the plan's
   double rpm_nominal_fail_pct = 10;    // the same, beyond belief: a wrong speed or reference
   double rate_mismatch_warn_pct = 10;  // the gyro's rate magnitude away from the reference's
+  // A record player set to another of its speeds (16⅔, 33⅓, 45, 78 rpm): one more than
+  // record_speed_apart_pct from the plan's that the gyro reads within record_speed_match_pct
+  // (a MEMS gyro's scale tolerance) fails the step. The nearest two speeds are 35 % apart.
+  double record_speed_match_pct = 6;
+  double record_speed_apart_pct = 10;
+  double static_rate_fail_dps = 5;     // a static step turning faster is not still
+  double stopped_rate_fraction = 0.2;  // below this part of the expected rate: not turning
   double oscillation_warn_dps = 0.5;   // amplitude of a spectral line
   double oscillation_fail_dps = 2.0;
   // The datasheet's resolution, when declared: the effective step fails beyond

@@ -3,8 +3,10 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <optional>
 #include <set>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "io/files/atomic_file.hpp"
@@ -46,26 +48,176 @@ Result<std::string> read_string(const toml::table& t, const char* key, const std
   return *v;
 }
 
-// The [checks] keys, one name each, as in docs/checks.md.
-const std::vector<std::pair<const char*, double CheckThresholds::*>>& check_fields() {
-  static const std::vector<std::pair<const char*, double CheckThresholds::*>> fields = {
-      {"settle_pct", &CheckThresholds::settle_pct},
-      {"settle_max_s", &CheckThresholds::settle_max_s},
-      {"rpm_window_s", &CheckThresholds::rpm_window_s},
-      {"rpm_warn_pct", &CheckThresholds::rpm_warn_pct},
-      {"rpm_fail_pct", &CheckThresholds::rpm_fail_pct},
-      {"rpm_drift_warn_pct", &CheckThresholds::rpm_drift_warn_pct},
-      {"rpm_nominal_warn_pct", &CheckThresholds::rpm_nominal_warn_pct},
-      {"rpm_nominal_fail_pct", &CheckThresholds::rpm_nominal_fail_pct},
-      {"rate_mismatch_warn_pct", &CheckThresholds::rate_mismatch_warn_pct},
-      {"oscillation_warn_dps", &CheckThresholds::oscillation_warn_dps},
-      {"oscillation_fail_dps", &CheckThresholds::oscillation_fail_dps},
-      {"resolution_fail_factor", &CheckThresholds::resolution_fail_factor},
-      {"pose_warn_deg", &CheckThresholds::pose_warn_deg},
-      {"pose_fail_deg", &CheckThresholds::pose_fail_deg},
-      {"pose_rate_fail_deg", &CheckThresholds::pose_rate_fail_deg},
+// The keys of a plan section, each spelled once: the reader allows and reads these, the writer
+// writes them in this order with their comment (docs/plan.md, docs/checks.md).
+template <class Section>
+struct PlanKey {
+  const char* name;
+  std::variant<double Section::*, bool Section::*, Direction Section::*,
+               std::optional<double> Section::*>
+      field;
+  const char* comment = nullptr;  // none: written bare
+  bool positive = false;          // a number that must be > 0
+};
+
+const std::vector<PlanKey<Turntable>>& turntable_keys() {
+  static const std::vector<PlanKey<Turntable>> keys = {
+      {"rpm", &Turntable::rpm, "nominal speed; 33.333 rpm = 200 deg/s"},
+      {"direction", &Turntable::direction, "seen from above; a record player turns cw"},
+      {"rpm_std_pct", &Turntable::rpm_std_pct, "uncertainty of a nominal or operator rpm, percent"},
+      {"placement_std_deg", &Turntable::placement_std_deg,
+       "prior of the placement error per direction, one sigma (estimated by the fit)"},
   };
-  return fields;
+  return keys;
+}
+
+const std::vector<PlanKey<FitThresholds>>& fit_keys() {
+  using F = FitThresholds;
+  static const std::vector<PlanKey<F>> keys = {
+      {"p_value_min", &F::p_value_min, "a chi-square p-value below this is not trustworthy"},
+      {"p_value_max", &F::p_value_max, "above this, a warning: the noise is over-stated"},
+      {"accept_unchecked", &F::accept_unchecked,
+       "accept a fit that nothing can check (no degree of freedom left)"},
+      {"suspect_sigma", &F::suspect_sigma, "leave-one-out residual that makes a step suspect"},
+      {"temp_range_c", &F::temp_range_c,
+       "steps spanning this many degC: the bias is fitted against temperature"},
+      {"use_static", &F::use_static,
+       "static steps' means enter the fit as zero-rate bias measurements"},
+      {"max_gain_std", &F::max_gain_std,
+       "the standard errors to reach: beyond, a parameter is weak (plan check)", true},
+      {"max_alpha_std_rad", &F::max_alpha_std_rad, "radians", true},
+      {"max_bias_std_dps", &F::max_bias_std_dps, "deg/s", true},
+  };
+  return keys;
+}
+
+// The [checks] keys, one name each, as in docs/checks.md.
+const std::vector<PlanKey<CheckThresholds>>& check_keys() {
+  using C = CheckThresholds;
+  static const std::vector<PlanKey<C>> keys = {
+      {"settle_pct", &C::settle_pct},
+      {"settle_max_s", &C::settle_max_s},
+      {"rpm_window_s", &C::rpm_window_s},
+      {"rpm_warn_pct", &C::rpm_warn_pct},
+      {"rpm_fail_pct", &C::rpm_fail_pct},
+      {"rpm_drift_warn_pct", &C::rpm_drift_warn_pct},
+      {"rpm_nominal_warn_pct", &C::rpm_nominal_warn_pct},
+      {"rpm_nominal_fail_pct", &C::rpm_nominal_fail_pct},
+      {"rate_mismatch_warn_pct", &C::rate_mismatch_warn_pct},
+      {"record_speed_match_pct", &C::record_speed_match_pct},
+      {"record_speed_apart_pct", &C::record_speed_apart_pct},
+      {"static_rate_fail_dps", &C::static_rate_fail_dps},
+      {"stopped_rate_fraction", &C::stopped_rate_fraction},
+      {"oscillation_warn_dps", &C::oscillation_warn_dps},
+      {"oscillation_fail_dps", &C::oscillation_fail_dps},
+      {"resolution_fail_factor", &C::resolution_fail_factor},
+      {"pose_warn_deg", &C::pose_warn_deg},
+      {"pose_fail_deg", &C::pose_fail_deg},
+      {"pose_rate_fail_deg", &C::pose_rate_fail_deg},
+      {"lsb_dps", &C::lsb_dps, "the datasheet's resolution, deg/s", true},
+      {"trim_to_line", &C::trim_to_line,
+       "average over whole periods of the strongest spectral line"},
+  };
+  return keys;
+}
+
+template <class... F>
+struct Overloaded : F... {
+  using F::operator()...;
+};
+template <class... F>
+Overloaded(F...) -> Overloaded<F...>;
+
+// One key's value from its node into the section, or why it cannot be.
+template <class Section>
+Status read_key(const toml::node& n, const PlanKey<Section>& key, Section& section,
+                const std::string& origin) {
+  const std::string where = at(origin, n) + key.name;
+  return std::visit(Overloaded{
+                        [&](double Section::*f) -> Status {
+                          const auto v = n.value<double>();
+                          if (!v || n.is_boolean()) return bad_input(where + " must be a number");
+                          if (key.positive && !(*v > 0))
+                            return bad_input(where + " must be positive");
+                          section.*f = *v;
+                          return ok_status();
+                        },
+                        [&](bool Section::*f) -> Status {
+                          const auto b = n.value_exact<bool>();
+                          if (!b) return bad_input(where + " must be true or false");
+                          section.*f = *b;
+                          return ok_status();
+                        },
+                        [&](Direction Section::*f) -> Status {
+                          const auto text = n.value<std::string>();
+                          if (!text) return bad_input(where + " must be a string");
+                          const auto parsed = parse_direction(*text);
+                          if (!parsed)
+                            return bad_input(where + " '" + *text + "' is not cw or ccw");
+                          section.*f = *parsed;
+                          return ok_status();
+                        },
+                        [&](std::optional<double> Section::*f) -> Status {
+                          const auto v = n.value<double>();
+                          if (!v || n.is_boolean() || !(*v > 0))
+                            return bad_input(where +
+                                             " must be a positive number of deg/s (the datasheet's "
+                                             "resolution), or left out when not known");
+                          section.*f = *v;
+                          return ok_status();
+                        },
+                    },
+                    key.field);
+}
+
+// A section table: only its keys, each read when present.
+template <class Section>
+Status read_section(const toml::node& node, const char* name,
+                    const std::vector<PlanKey<Section>>& keys, Section& section,
+                    const std::string& origin) {
+  const toml::table* t = node.as_table();
+  if (!t)
+    return bad_input(at(origin, node) + fmt::format("{0} must be a table: [{0}]", name));
+  std::set<std::string> known;
+  for (const auto& k : keys) known.insert(k.name);
+  Status only = only_keys(*t, known, origin, fmt::format("[{}]", name));
+  if (!only) return only;
+  for (const auto& k : keys)
+    if (const toml::node* n = t->get(k.name)) {
+      Status read = read_key(*n, k, section, origin);
+      if (!read) return read;
+    }
+  return ok_status();
+}
+
+// "key = value", then its comment in a column of its own.
+std::string commented(const std::string& assignment, std::string_view comment) {
+  return fmt::format("{:<28} # {}\n", assignment, comment);
+}
+
+template <class Section>
+std::string write_section(const std::vector<PlanKey<Section>>& keys, const Section& section) {
+  std::string s;
+  for (const auto& k : keys) {
+    const std::string value = std::visit(
+        Overloaded{
+            [&](double Section::*f) { return fmt::format("{}", section.*f); },
+            [&](bool Section::*f) { return fmt::format("{}", section.*f); },
+            [&](Direction Section::*f) { return fmt::format("\"{}\"", to_string(section.*f)); },
+            [&](std::optional<double> Section::*f) {
+              return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
+            },
+        },
+        k.field);
+    if (value.empty()) {  // an optional figure not declared: shown commented out
+      s += commented(fmt::format("# {} = 0.0696", k.name),
+                     "not declared: the lattice is judged by the noise");
+      continue;
+    }
+    const std::string assignment = fmt::format("{} = {}", k.name, value);
+    s += k.comment ? commented(assignment, k.comment) : assignment + "\n";
+  }
+  return s;
 }
 
 #define GYROCAL_TRY(expr)       \
@@ -134,77 +286,12 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
   auto name = read_string(root, "name", origin);
   if (!name) return name.error();
   plan.name = name->empty() ? "unnamed" : *name;
-  if (const toml::node* n = root.get("turntable")) {
-    const toml::table* t = n->as_table();
-    if (!t) return bad_input(at(origin, *n) + "turntable must be a table: [turntable]");
-    GYROCAL_TRY(only_keys(*t, {"rpm", "direction", "rpm_std_pct", "placement_std_deg"}, origin,
-                          "[turntable]"));
-    GYROCAL_TRY(read_number(*t, "rpm", plan.turntable.rpm, origin));
-    GYROCAL_TRY(read_number(*t, "rpm_std_pct", plan.turntable.rpm_std_pct, origin));
-    GYROCAL_TRY(read_number(*t, "placement_std_deg", plan.turntable.placement_std_deg, origin));
-    auto dir = read_string(*t, "direction", origin);
-    if (!dir) return dir.error();
-    if (!dir->empty()) {
-      const auto parsed = parse_direction(*dir);
-      if (!parsed)
-        return bad_input(at(origin, *t->get("direction")) + "direction '" + *dir +
-                         "' is not cw or ccw");
-      plan.turntable.direction = *parsed;
-    }
-  }
-  if (const toml::node* n = root.get("fit")) {
-    const toml::table* t = n->as_table();
-    if (!t) return bad_input(at(origin, *n) + "fit must be a table: [fit]");
-    GYROCAL_TRY(only_keys(
-        *t,
-        {"p_value_min", "p_value_max", "accept_unchecked", "suspect_sigma", "temp_range_c",
-         "use_static", "max_gain_std", "max_alpha_std_rad", "max_bias_std_dps"},
-        origin, "[fit]"));
-    GYROCAL_TRY(read_number(*t, "temp_range_c", plan.fit.temp_range_c, origin));
-    for (const auto& [key, field] :
-         {std::pair{"use_static", &FitThresholds::use_static},
-          std::pair{"accept_unchecked", &FitThresholds::accept_unchecked}})
-      if (const toml::node* u = t->get(key)) {
-        const auto b = u->value_exact<bool>();
-        if (!b) return bad_input(at(origin, *u) + key + " must be true or false");
-        plan.fit.*field = *b;
-      }
-    GYROCAL_TRY(read_number(*t, "p_value_min", plan.fit.p_value_min, origin));
-    GYROCAL_TRY(read_number(*t, "p_value_max", plan.fit.p_value_max, origin));
-    GYROCAL_TRY(read_number(*t, "suspect_sigma", plan.fit.suspect_sigma, origin));
-    for (const auto& [key, field] :
-         {std::pair{"max_gain_std", &FitThresholds::max_gain_std},
-          std::pair{"max_alpha_std_rad", &FitThresholds::max_alpha_std_rad},
-          std::pair{"max_bias_std_dps", &FitThresholds::max_bias_std_dps}}) {
-      GYROCAL_TRY(read_number(*t, key, plan.fit.*field, origin));
-      if (t->get(key) && !(plan.fit.*field > 0))
-        return bad_input(at(origin, *t->get(key)) + key + " must be positive");
-    }
-  }
-  if (const toml::node* n = root.get("checks")) {
-    const toml::table* t = n->as_table();
-    if (!t) return bad_input(at(origin, *n) + "checks must be a table: [checks]");
-    std::set<std::string> known;
-    for (const auto& [key, field] : check_fields()) known.insert(key);
-    known.insert("trim_to_line");
-    known.insert("lsb_dps");
-    if (const toml::node* u = t->get("lsb_dps")) {
-      const auto v = u->value<double>();
-      if (!v || u->is_boolean() || !(*v > 0))
-        return bad_input(at(origin, *u) +
-                         "lsb_dps must be a positive number of deg/s (the datasheet's "
-                         "resolution), or left out when not known");
-      plan.checks.lsb_dps = *v;
-    }
-    if (const toml::node* u = t->get("trim_to_line")) {
-      const auto b = u->value_exact<bool>();
-      if (!b) return bad_input(at(origin, *u) + "trim_to_line must be true or false");
-      plan.checks.trim_to_line = *b;
-    }
-    GYROCAL_TRY(only_keys(*t, known, origin, "[checks]"));
-    for (const auto& [key, field] : check_fields())
-      GYROCAL_TRY(read_number(*t, key, plan.checks.*field, origin));
-  }
+  if (const toml::node* n = root.get("turntable"))
+    GYROCAL_TRY(read_section(*n, "turntable", turntable_keys(), plan.turntable, origin));
+  if (const toml::node* n = root.get("fit"))
+    GYROCAL_TRY(read_section(*n, "fit", fit_keys(), plan.fit, origin));
+  if (const toml::node* n = root.get("checks"))
+    GYROCAL_TRY(read_section(*n, "checks", check_keys(), plan.checks, origin));
   if (const toml::node* n = root.get("step")) {
     const toml::array* steps = n->as_array();
     if (!steps) return bad_input(at(origin, *n) + "steps are written as [[step]] tables");
@@ -229,54 +316,18 @@ Result<Plan> load_plan(const std::string& path_or_default) {
   return parse_plan(*text, path_or_default);
 }
 
-namespace {
-// "key = value", then its comment in a column of its own.
-std::string commented(const std::string& assignment, std::string_view comment) {
-  return fmt::format("{:<28} # {}\n", assignment, comment);
-}
-}  // namespace
-
 std::string plan_to_toml(const Plan& plan) {
   std::string s;
   s += "# gyrocal plan: the turntable, the steps to capture and the thresholds that judge them.\n";
   s += "# Format: docs/plan.md. Edit and pass with: gyrocal run --plan FILE\n";
   s += fmt::format("name = \"{}\"\n\n", plan.name);
   s += "[turntable]\n";
-  s += commented(fmt::format("rpm = {}", plan.turntable.rpm),
-                 "nominal speed; 33.333 rpm = 200 deg/s");
-  s += commented(fmt::format("direction = \"{}\"", to_string(plan.turntable.direction)),
-                 "seen from above; a record player turns cw");
-  s += commented(fmt::format("rpm_std_pct = {}", plan.turntable.rpm_std_pct),
-                 "uncertainty of a nominal or operator rpm, percent");
-  s += commented(fmt::format("placement_std_deg = {}", plan.turntable.placement_std_deg),
-                 "prior of the placement error per direction, one sigma (estimated by the fit)");
+  s += write_section(turntable_keys(), plan.turntable);
   s += "\n[fit]\n";
-  s += commented(fmt::format("p_value_min = {}", plan.fit.p_value_min),
-                 "a chi-square p-value below this is not trustworthy");
-  s += commented(fmt::format("p_value_max = {}", plan.fit.p_value_max),
-                 "above this, a warning: the noise is over-stated");
-  s += commented(fmt::format("accept_unchecked = {}", plan.fit.accept_unchecked),
-                 "accept a fit that nothing can check (no degree of freedom left)");
-  s += commented(fmt::format("suspect_sigma = {}", plan.fit.suspect_sigma),
-                 "leave-one-out residual that makes a step suspect");
-  s += commented(fmt::format("temp_range_c = {}", plan.fit.temp_range_c),
-                 "steps spanning this many degC: the bias is fitted against temperature");
-  s += commented(fmt::format("use_static = {}", plan.fit.use_static),
-                 "static steps' means enter the fit as zero-rate bias measurements");
-  s += commented(fmt::format("max_gain_std = {}", plan.fit.max_gain_std),
-                 "the standard errors to reach: beyond, a parameter is weak (plan check)");
-  s += commented(fmt::format("max_alpha_std_rad = {}", plan.fit.max_alpha_std_rad), "radians");
-  s += commented(fmt::format("max_bias_std_dps = {}", plan.fit.max_bias_std_dps), "deg/s");
+  s += write_section(fit_keys(), plan.fit);
   s += "\n";
   s += commented("[checks]", "live checks of every step: docs/checks.md");
-  for (const auto& [key, field] : check_fields())
-    s += fmt::format("{} = {}\n", key, plan.checks.*field);
-  s += plan.checks.lsb_dps
-           ? commented(fmt::format("lsb_dps = {}", *plan.checks.lsb_dps),
-                       "the datasheet's resolution, deg/s")
-           : commented("# lsb_dps = 0.0696", "not declared: the lattice is judged by the noise");
-  s += commented(fmt::format("trim_to_line = {}", plan.checks.trim_to_line),
-                 "average over whole periods of the strongest spectral line");
+  s += write_section(check_keys(), plan.checks);
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = \"{}\"\n", step.id);
