@@ -48,8 +48,9 @@ Result<Layout> parse_vendor_layout(const std::string& text, const std::string& o
   Layout layout;
   int64_t report_id = 0;
   if (const toml::node* id = root.get("report_id")) {
-    const auto v = id->value<int64_t>();
-    if (!v || id->is_floating_point() || *v < 0 || *v > 255)
+    // value_exact: an integer node only (value<int64_t> would convert a float, out of range).
+    const auto v = id->value_exact<int64_t>();
+    if (!v || *v < 0 || *v > 255)
       return bad_input(at(origin, *id) + "report_id must be an integer from 0 (unnumbered) to 255");
     report_id = *v;
   }

@@ -305,6 +305,13 @@ TEST(VendorLayout, ErrorsNameTheFileAndLine) {
   auto unknown = parse_vendor_layout("report = 1\n", "v.toml");
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.error().message.find("v.toml:1: unknown key 'report'"), std::string::npos);
+  for (const char* id : {"1e300", "2.0", "-1", "256", "\"3\""}) {
+    auto r = parse_vendor_layout(std::string("report_id = ") + id + "\n", "v.toml");
+    ASSERT_FALSE(r.ok()) << id;
+    EXPECT_NE(r.error().message.find("v.toml:1: report_id must be an integer from 0"),
+              std::string::npos)
+        << r.error().message;
+  }
   // TOML spells nan and inf; neither is an offset, a scale or an addend.
   for (const char* field : {"offset = nan", "offset = inf", "offset = 1e300", "offset = 2.5",
                             "offset = 0\nscale = inf", "offset = 0\nadd = nan"}) {
