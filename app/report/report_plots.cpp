@@ -95,8 +95,9 @@ std::string spectrum_script(const std::string& step_id, const std::vector<double
     s += fmt::format(
         "set label {} {} at {:.6g}, graph 0.92 center textcolor rgb '{}' font 'sans,9'\n"
         "set arrow {} from {:.6g}, graph 0 to {:.6g}, graph 0.88 nohead dt 2 lc rgb '#888888'\n",
-        i + 1, gnuplot_quoted(fmt::format("{:.2f} Hz {}", lines[i].hz, lines[i].kind)), lines[i].hz,
-        kAxisColours[std::clamp(lines[i].axis, 0, 2)], i + 1, lines[i].hz, lines[i].hz);
+        i + 1, gnuplot_quoted(fmt::format("{:.2f} Hz {}", lines[i].hz, kind_name(lines[i]))),
+        lines[i].hz, kAxisColours[std::clamp(lines[i].axis, 0, 2)], i + 1, lines[i].hz,
+        lines[i].hz);
   s += datablock("d", rows) + "plot ";
   for (int a = 0; a < 3; ++a)
     s += fmt::format("{}$d using 1:{} with lines lw 1.2 lc rgb '{}' title '{}'", a ? ", " : "",

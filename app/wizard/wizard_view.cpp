@@ -196,7 +196,7 @@ std::vector<std::string> render_step(const StepView& v, int width) {
       for (const SpectralLine& line : p.checks->lines)
         out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
                                   line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
-                                  line.kind));
+                                  kind_name(line)));
   }
   out.push_back("");
   if (!p.waiting.empty()) {

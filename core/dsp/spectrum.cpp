@@ -179,12 +179,40 @@ std::vector<SpectralLine> band_lines(const std::vector<double>& p, double df, si
     const double w0 = p[k - 1], w1 = p[k], w2 = p[k + 1];
     line.hz = df * (static_cast<double>(k) + (w2 - w0) / (w0 + w1 + w2));
     line.amplitude_dps = std::sqrt(2 * power);
-    line.kind = "line";
     out.push_back(line);
   }
   return out;
 }
 }  // namespace
+
+std::string kind_name(const SpectralLine& line) {
+  switch (line.kind) {
+    case LineKind::kLine:
+      return "line";
+    case LineKind::kPlatter:
+      return "platter";
+    case LineKind::kPlatterHarmonic:
+      break;
+  }
+  return strf("platter harmonic %d", line.harmonic);
+}
+
+bool set_kind_from_name(SpectralLine& line, std::string_view name) {
+  constexpr std::string_view kHarmonic = "platter harmonic ";
+  line.harmonic = 0;
+  if (name == "line") {
+    line.kind = LineKind::kLine;
+  } else if (name == "platter") {
+    line.kind = LineKind::kPlatter;
+  } else if (name.size() == kHarmonic.size() + 1 && name.starts_with(kHarmonic) &&
+             name.back() >= '2' && name.back() <= '8') {
+    line.kind = LineKind::kPlatterHarmonic;
+    line.harmonic = name.back() - '0';
+  } else {
+    return false;
+  }
+  return true;
+}
 
 std::vector<SpectralLine> WelchSpectrum::lines(double rotation_hz) const {
   std::vector<SpectralLine> out;
@@ -208,9 +236,10 @@ std::vector<SpectralLine> WelchSpectrum::lines(double rotation_hz) const {
   for (SpectralLine& line : out) {
     if (rotation_hz <= 0) continue;
     const double harmonic = std::round(line.hz / rotation_hz);
-    if (harmonic >= 1 && harmonic <= 8 && std::abs(line.hz - harmonic * rotation_hz) <= df)
-      line.kind =
-          harmonic == 1 ? "platter" : strf("platter harmonic %d", static_cast<int>(harmonic));
+    if (harmonic >= 1 && harmonic <= 8 && std::abs(line.hz - harmonic * rotation_hz) <= df) {
+      line.kind = harmonic == 1 ? LineKind::kPlatter : LineKind::kPlatterHarmonic;
+      line.harmonic = harmonic == 1 ? 0 : static_cast<int>(harmonic);
+    }
   }
   std::sort(out.begin(), out.end(),
             [](const auto& a, const auto& b) { return a.amplitude_dps > b.amplitude_dps; });
@@ -235,7 +264,7 @@ CheckResult oscillation_check(const std::vector<SpectralLine>& lines, const Chec
   const char* axis = top.axis == 0 ? "x" : top.axis == 1 ? "y" : "z";
   const std::string what =
       strf("a %.2f Hz (%.1f rpm) %s of %.2f °/s on %s", top.hz, top.hz * kRpmPerHz,
-           top.kind == "line" ? "line" : top.kind.c_str(), top.amplitude_dps, axis);
+           kind_name(top).c_str(), top.amplitude_dps, axis);
   if (top.amplitude_dps > t.oscillation_fail_dps) {
     r.status = CheckStatus::kFail;
     r.reason = what +
@@ -243,7 +272,9 @@ CheckResult oscillation_check(const std::vector<SpectralLine>& lines, const Chec
                "the step";
   } else if (top.amplitude_dps > t.oscillation_warn_dps) {
     r.status = CheckStatus::kWarn;
-    r.reason = what + (top.kind == "line" ? ": not the platter's rotation — a motor ripple?" : "");
+    r.reason =
+        what +
+        (top.kind == LineKind::kLine ? ": not the platter's rotation — a motor ripple?" : "");
   } else {
     r.status = CheckStatus::kPass;
     r.reason = what + ", below the warning level";

@@ -25,6 +25,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/base/check.hpp"
@@ -34,12 +35,22 @@
 
 namespace gyrocal {
 
+// What a line is: the platter's rotation, one of its harmonics (2 to 8), or anything else (a
+// motor's ripple, a vibration).
+enum class LineKind { kLine, kPlatter, kPlatterHarmonic };
+
 struct SpectralLine {
   int axis = 0;
   double hz = 0;
   double amplitude_dps = 0;
-  std::string kind;  // "platter", "platter harmonic N", "line"
+  LineKind kind = LineKind::kLine;
+  int harmonic = 0;  // kPlatterHarmonic: which, 2 to 8
 };
+
+// "line", "platter", "platter harmonic N": the name in messages, plots and session.json.
+std::string kind_name(const SpectralLine& line);
+// Sets `line`'s kind from its name; false for any other text.
+bool set_kind_from_name(SpectralLine& line, std::string_view name);
 
 // One Welch estimate of a three-axis stream at one rate, in segments of `length` samples.
 class WelchBand {

@@ -160,11 +160,10 @@ StepChecks checks_from(const json& j) {
     line.axis = enum_from<int>(l.at("axis"), "line axis", {{"x", 0}, {"y", 1}, {"z", 2}});
     line.hz = l.at("hz").get<double>();
     line.amplitude_dps = l.at("amplitude_dps").get<double>();
-    line.kind = l.at("kind").get<std::string>();
-    if (line.kind != "line" && line.kind != "platter" &&
-        !line.kind.starts_with("platter harmonic "))
+    const auto kind = l.at("kind").get<std::string>();
+    if (!set_kind_from_name(line, kind))
       throw json::other_error::create(
-          501, "line kind '" + line.kind + "' is not line, platter or platter harmonic N", &l);
+          501, "line kind '" + kind + "' is not line, platter or platter harmonic 2 to 8", &l);
     c.lines.push_back(line);
   }
   c.step_dps = vec_from(j.at("resolution").at("step_dps"));
@@ -275,7 +274,7 @@ json to_json(const StepChecks& c) {
                                          {"hz", l.hz},
                                          {"rpm", l.hz * kRpmPerHz},
                                          {"amplitude_dps", l.amplitude_dps},
-                                         {"kind", l.kind}});
+                                         {"kind", kind_name(l)}});
   j["resolution"]["step_dps"] = vec(c.step_dps);
   return j;
 }

@@ -179,7 +179,7 @@ TEST(Checks, MotorRippleIsFoundAndMeasured) {
   ASSERT_FALSE(weak.lines.empty());
   EXPECT_NEAR(weak.lines[0].hz, 0.75, 0.03);
   EXPECT_NEAR(weak.lines[0].amplitude_dps, 0.3, 0.05);
-  EXPECT_EQ(weak.lines[0].kind, "line");
+  EXPECT_EQ(kind_name(weak.lines[0]), "line");
   EXPECT_EQ(weak.lines[0].axis, 2);
   EXPECT_EQ(weak.oscillation.status, CheckStatus::kPass);
   const auto medium = with(1.0);
@@ -200,8 +200,9 @@ TEST(Checks, LinesAtThePlatterFrequencyAreNamedSo) {
   }
   const auto lines = w.lines(0.5556);
   ASSERT_GE(lines.size(), 2u);
-  EXPECT_EQ(lines[0].kind, "platter");
-  EXPECT_EQ(lines[1].kind, "platter harmonic 2");
+  EXPECT_EQ(lines[0].kind, LineKind::kPlatter);
+  EXPECT_EQ(kind_name(lines[1]), "platter harmonic 2");
+  EXPECT_EQ(lines[1].harmonic, 2);
 }
 
 // A long capture: 16 half-overlapping segments, 16 adjacent ones, then one segment-length in
@@ -320,6 +321,19 @@ TEST(Checks, PoseFromTheRateWithoutAccelerometer) {
   EXPECT_EQ(pose_check(kPlan, step, std::nullopt, -200 * up_axis(other)).status,
             CheckStatus::kFail);
   EXPECT_EQ(describe_pose(Eigen::Vector3d(0, 0, -1)), "-z up");
+}
+
+TEST(SpectralLine, KindNamesRoundTripAndOthersAreRefused) {
+  for (const char* name : {"line", "platter", "platter harmonic 2", "platter harmonic 8"}) {
+    SpectralLine line;
+    ASSERT_TRUE(set_kind_from_name(line, name)) << name;
+    EXPECT_EQ(kind_name(line), name);
+  }
+  for (const char* name : {"", "Line", "platter harmonic 1", "platter harmonic 9",
+                           "platter harmonic 22", "platter harmonic "}) {
+    SpectralLine line;
+    EXPECT_FALSE(set_kind_from_name(line, name)) << name;
+  }
 }
 
 }  // namespace

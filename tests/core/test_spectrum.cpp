@@ -145,7 +145,7 @@ TEST_P(EveryRate, FindsEachLineAtItsFrequencyAndStrength) {
     EXPECT_NEAR(l->amplitude_dps, tone.amplitude_dps, 0.1 * tone.amplitude_dps)
         << rate_hz << " Hz, line at " << tone.hz;
   }
-  EXPECT_EQ(line_near(lines, 0, 100.0 / 3 / 60, 0.03)->kind, "platter");
+  EXPECT_EQ(line_near(lines, 0, 100.0 / 3 / 60, 0.03)->kind, LineKind::kPlatter);
   EXPECT_EQ(lines.size(), tones.size()) << "a spurious line";
 }
 
