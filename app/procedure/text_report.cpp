@@ -19,6 +19,19 @@ std::string format_step_line(const StepRecord& r, const Step& step) {
       c.gaps > 0 ? fmt::format("  {} samples missing", c.gaps) : "");
 }
 
+std::string verdict_line(const Verdict& v) {
+  switch (v.status) {
+    case VerdictStatus::kTrustworthy:
+      return "verdict: trustworthy";
+    case VerdictStatus::kNotTrustworthy:
+      return "verdict: NOT trustworthy";
+    case VerdictStatus::kNotChecked:
+      break;
+  }
+  return v.accepted ? "verdict: not checked (accepted by the plan: fit.accept_unchecked)"
+                    : "verdict: NOT checked (the plan can accept it: fit.accept_unchecked)";
+}
+
 std::string format_fit_report(const FitReport& report, const SessionData& session) {
   std::string s;
   const ParamVector theta = report.params.to_vector();
@@ -87,18 +100,9 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
   }
   const Verdict& v = report.verdict;
   for (const std::string& w : v.warnings) s += "\nwarning: " + w + "\n";
-  switch (v.status) {
-    case VerdictStatus::kTrustworthy:
-      s += "\nverdict: trustworthy\n";
-      break;
-    case VerdictStatus::kNotTrustworthy:
-      s += "\nverdict: NOT trustworthy\n";
-      break;
-    case VerdictStatus::kNotChecked:
-      s += v.accepted ? "\nverdict: not checked (accepted by the plan: fit.accept_unchecked)\n"
-                      : "\nverdict: NOT checked (the plan can accept it: fit.accept_unchecked)\n";
-      break;
-  }
+  s += "\n";
+  s += verdict_line(v);
+  s += "\n";
   for (const std::string& r : v.reasons) s += "  - " + r + "\n";
   return s;
 }

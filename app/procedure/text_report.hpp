@@ -9,6 +9,8 @@
 namespace gyrocal {
 
 std::string format_fit_report(const FitReport& report, const SessionData& session);
+// The verdict's line in that report: "verdict: trustworthy", "verdict: NOT trustworthy", ...
+std::string verdict_line(const Verdict& verdict);
 std::string format_step_line(const StepRecord& record, const Step& step);
 
 }  // namespace gyrocal

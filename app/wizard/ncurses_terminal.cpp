@@ -32,12 +32,15 @@ class NcursesTerminal : public Terminal {
     endwin();
     delscreen(screen_);
   }
-  void draw(const std::vector<std::string>& lines) override {
+  void draw(const Drawing& screen) override {
     erase();
-    for (size_t i = 0; i < lines.size() && static_cast<int>(i) < LINES; ++i) {
-      mvaddstr(static_cast<int>(i), 0, lines[i].c_str());
-      if (colour_) colour_status(static_cast<int>(i), lines[i]);
-    }
+    for (size_t i = 0; i < screen.lines.size() && static_cast<int>(i) < LINES; ++i)
+      mvaddstr(static_cast<int>(i), 0, screen.lines[i].c_str());
+    if (colour_)
+      for (const ToneMark& m : screen.marks)
+        if (static_cast<int>(m.row) < LINES)
+          mvchgat(static_cast<int>(m.row), static_cast<int>(m.column), static_cast<int>(m.length),
+                  A_BOLD, pair_of(m.tone), nullptr);
     refresh();
   }
   int width() const override { return COLS; }
@@ -60,19 +63,16 @@ class NcursesTerminal : public Terminal {
 
  private:
   enum Pair : short { kPass = 1, kWarn = 2, kFail = 3 };
-  // The check status words in colour (the text stays readable in monochrome).
-  void colour_status(int row, const std::string& line) {
-    for (const auto& [word, pair] :
-         {std::pair{" ok  ", kPass}, std::pair{" WARN ", kWarn}, std::pair{" FAIL ", kFail},
-          std::pair{"verdict: trustworthy", kPass}, std::pair{"verdict: NOT", kFail}}) {
-      const size_t at = line.find(word);
-      if (at == std::string::npos) continue;
-      size_t column = 0;  // code points before the word
-      for (size_t i = 0; i < at; ++i)
-        column += (static_cast<unsigned char>(line[i]) & 0xC0) != 0x80;
-      mvchgat(row, static_cast<int>(column), static_cast<int>(std::string_view(word).size()),
-              A_BOLD, pair, nullptr);
+  static short pair_of(Tone tone) {
+    switch (tone) {
+      case Tone::kPass:
+        return kPass;
+      case Tone::kWarn:
+        return kWarn;
+      case Tone::kFail:
+        break;
     }
+    return kFail;
   }
 
   SCREEN* screen_;

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "app/wizard/wizard_view.hpp"
 #include "core/base/result.hpp"
 
 namespace gyrocal {
@@ -19,7 +20,8 @@ class Terminal {
   // SIGINT, SIGTERM or SIGHUP arrived: the wizard quits, saving what is done.
   static constexpr int kInterrupt = 0x1100;
   virtual ~Terminal() = default;
-  virtual void draw(const std::vector<std::string>& lines) = 0;
+  // The screen's lines from the top, its marked statuses in their tones where there is colour.
+  virtual void draw(const Drawing& screen) = 0;
   virtual int width() const = 0;
   virtual int height() const = 0;
   // Whether the terminal shows UTF-8; otherwise the lines are drawn in ASCII.

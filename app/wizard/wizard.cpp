@@ -125,20 +125,28 @@ class Wizard {
       v.auto_start = auto_start_;
       view = v;
     }
-    std::vector<std::string> lines = render(view, terminal_.width(), terminal_.utf8());
+    Drawing screen = render_screen(view, terminal_.width(), terminal_.utf8());
     // Taller than the terminal: the key line stays at the bottom, the rest scrolls.
     const int visible = std::max(1, terminal_.height() - 1);
+    const std::vector<std::string>& lines = screen.lines;
     if (static_cast<int>(lines.size()) > visible + 1) {
       const int most = static_cast<int>(lines.size()) - 1 - visible;
       scroll_ = std::clamp(scroll_, 0, most);
-      std::vector<std::string> window(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
-      window.push_back(
+      Drawing window;
+      window.lines.assign(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
+      window.lines.push_back(
           fit_line(lines.back() + "    ↑↓ PgUp PgDn: scroll", terminal_.width(), terminal_.utf8()));
-      lines = std::move(window);
+      for (ToneMark m : screen.marks) {
+        if (m.row < static_cast<size_t>(scroll_) || m.row >= static_cast<size_t>(scroll_ + visible))
+          continue;
+        m.row -= static_cast<size_t>(scroll_);
+        window.marks.push_back(m);
+      }
+      screen = std::move(window);
     } else {
       scroll_ = 0;
     }
-    terminal_.draw(lines);
+    terminal_.draw(screen);
   }
 
   // The next step to capture after the skipped ones, or the results when none is left.

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <string_view>
 
+#include "app/procedure/text_report.hpp"
 #include "core/base/units.hpp"
 #include "core/model/axis.hpp"
 
@@ -91,12 +94,43 @@ const char* status_mark(CheckStatus s) {
   return "?   ";
 }
 
-void add_check(std::vector<std::string>& out, const char* name, const CheckResult& r) {
-  out.push_back(fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason));
+// A screen's lines as the render functions build them, with the tones of their statuses.
+struct Lines : std::vector<std::string> {
+  std::vector<ToneMark> marks;
+  void mark(size_t column, size_t length, Tone tone) {
+    marks.push_back({size() - 1, column, length, tone});
+  }
+};
+
+std::optional<Tone> tone_of(CheckStatus s) {
+  switch (s) {
+    case CheckStatus::kPass:
+      return Tone::kPass;
+    case CheckStatus::kWarn:
+      return Tone::kWarn;
+    case CheckStatus::kFail:
+      return Tone::kFail;
+    case CheckStatus::kNotApplicable:
+      break;
+  }
+  return std::nullopt;
 }
 
-std::vector<std::string> render_start(const StartView& v, int width) {
-  std::vector<std::string> out;
+Tone tone_of(const Verdict& v) {
+  if (v.status == VerdictStatus::kTrustworthy) return Tone::kPass;
+  return v.status == VerdictStatus::kNotChecked && v.accepted ? Tone::kWarn : Tone::kFail;
+}
+
+void add_check(Lines& out, const char* name, const CheckResult& r) {
+  out.push_back(fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason));
+  constexpr size_t kStatusColumn = 15;  // after "  " and the name's 12 columns and a space
+  if (const auto tone = tone_of(r.status))
+    out.mark(kStatusColumn, std::string_view(status_mark(r.status)).find_last_not_of(' ') + 1,
+             *tone);
+}
+
+Lines render_start(const StartView& v, int width) {
+  Lines out;
   out.push_back("gyrocal wizard — gyroscope calibration on a turntable");
   out.push_back("");
   std::string channels = "gyro";
@@ -132,8 +166,8 @@ std::vector<std::string> render_start(const StartView& v, int width) {
   return out;
 }
 
-std::vector<std::string> render_step(const StepView& v, int width) {
-  std::vector<std::string> out;
+Lines render_step(const StepView& v, int width) {
+  Lines out;
   const Step& step = v.plan->steps.at(v.index);
   out.push_back(fmt::format("step {}/{}  {}  ({})", v.index + 1, v.plan->steps.size(), step.id,
                             to_string(step.role)));
@@ -220,12 +254,16 @@ std::vector<std::string> render_step(const StepView& v, int width) {
   return out;
 }
 
-std::vector<std::string> render_results(const ResultsView& v, int width) {
-  std::vector<std::string> out;
+Lines render_results(const ResultsView& v, int width) {
+  Lines out;
   out.push_back("results");
   out.push_back("");
   if (!v.message.empty()) add_wrapped(out, v.message, width, 2);
-  for (const std::string& line : v.report_lines) out.push_back(line);
+  const std::string verdict = v.report ? verdict_line(v.report->verdict) : std::string();
+  for (const std::string& line : v.report_lines) {
+    out.push_back(line);
+    if (v.report && line == verdict) out.mark(0, verdict.size(), tone_of(v.report->verdict));
+  }
   if (v.report) {
     out.push_back("residual per step (|r| in its own standard errors, # = 0.5):");
     for (const StepResidual& s : v.report->steps) {
@@ -254,20 +292,20 @@ std::vector<std::string> render_results(const ResultsView& v, int width) {
   return out;
 }
 
-std::vector<std::string> render_help() {
-  return {"gyrocal wizard — keys",
-          "",
-          "  Enter  start the step (the cube placed as drawn, the turntable turning)",
-          "  s      skip the step (it stays to be captured)",
-          "  b      back to the previous step (to capture it again)",
-          "  a      abort the step being captured (nothing of it is kept)",
-          "  r      redo: the step that failed, or on the results a suspect step",
-          "  k      keep a failed step anyway, its warning recorded",
-          "  t      type a tachometer reading on the start screen",
-          "  e      export the calibration (results screen)",
-          "  q      quit: the session is saved; gyrocal wizard --session DIR resumes",
-          "",
-          "Any key returns."};
+Lines render_help() {
+  Lines out;
+  out.assign({"gyrocal wizard — keys", "",
+              "  Enter  start the step (the cube placed as drawn, the turntable turning)",
+              "  s      skip the step (it stays to be captured)",
+              "  b      back to the previous step (to capture it again)",
+              "  a      abort the step being captured (nothing of it is kept)",
+              "  r      redo: the step that failed, or on the results a suspect step",
+              "  k      keep a failed step anyway, its warning recorded",
+              "  t      type a tachometer reading on the start screen",
+              "  e      export the calibration (results screen)",
+              "  q      quit: the session is saved; gyrocal wizard --session DIR resumes", "",
+              "Any key returns."});
+  return out;
 }
 
 }  // namespace
@@ -405,9 +443,9 @@ std::string fit_line(const std::string& line, int width, bool utf8) {
   return fit_width(utf8 ? line : to_ascii(line), width);
 }
 
-std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
-  std::vector<std::string> lines = std::visit(
-      [width](const auto& v) -> std::vector<std::string> {
+Drawing render_screen(const WizardView& view, int width, bool utf8) {
+  Lines lines = std::visit(
+      [width](const auto& v) -> Lines {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, StartView>) return render_start(v, width);
         if constexpr (std::is_same_v<T, StepView>) return render_step(v, width);
@@ -415,8 +453,14 @@ std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
         return render_help();
       },
       view);
-  for (std::string& line : lines) line = fit_line(line, width, utf8);
-  return lines;
+  Drawing screen;
+  for (const std::string& line : lines) screen.lines.push_back(fit_line(line, width, utf8));
+  screen.marks = std::move(lines.marks);
+  return screen;
+}
+
+std::vector<std::string> render(const WizardView& view, int width, bool utf8) {
+  return render_screen(view, width, utf8).lines;
 }
 
 }  // namespace gyrocal

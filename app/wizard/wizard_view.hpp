@@ -80,8 +80,25 @@ std::string spectrum_row(const std::vector<double>& asd, const std::vector<doubl
 std::vector<std::string> allan_chart(const std::array<std::vector<AllanPoint>, 3>& curves,
                                      int width, int height);
 
-// The lines of a screen, at most `width` columns each (the terminal's), the key line last;
-// `utf8` false: in ASCII (°, arrows, block characters and the like spelled out).
+// The tone a part of a line is drawn in where the terminal has colour (the text says the same
+// in monochrome): a check's status, the verdict.
+enum class Tone { kPass, kWarn, kFail };
+struct ToneMark {
+  size_t row = 0;
+  size_t column = 0;  // in code points; the text before a mark is ASCII
+  size_t length = 0;
+  Tone tone = Tone::kPass;
+};
+struct Drawing {
+  std::vector<std::string> lines;
+  std::vector<ToneMark> marks;
+};
+
+// A screen: its lines, at most `width` columns each (the terminal's), the key line last, and
+// the tones of its statuses; `utf8` false: in ASCII (°, arrows, block characters and the like
+// spelled out).
+Drawing render_screen(const WizardView& view, int width, bool utf8 = true);
+// Its lines alone.
 std::vector<std::string> render(const WizardView& view, int width, bool utf8 = true);
 // The ASCII spelling of a UTF-8 line (LANG=C terminals).
 std::string to_ascii(const std::string& line);

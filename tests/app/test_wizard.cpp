@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -83,6 +84,41 @@ TEST(WizardView, AFailedStepSaysWhatWasSeenAndAsksBeforeKeepingIt) {
   EXPECT_TRUE(contains(failed, "r: redo the step    k: keep it anyway"));
   v.confirm_keep = true;
   EXPECT_TRUE(contains(render(v, 120), "Keep it anyway, with the warning recorded? y: keep"));
+}
+
+// The statuses carry their tone in the screen value: the terminal colours the marked columns,
+// which hold the status word, and nothing else.
+TEST(WizardView, ChecksAndTheVerdictAreMarkedInTheirTones) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kAveraging;
+  StepChecks checks;
+  checks.rpm = {CheckStatus::kFail, 2, 1.5, "rpm fell 2.0% at 3.0 s: something touched it"};
+  checks.pose = {CheckStatus::kWarn, 2, 1.5, "x up, tilted 2.0° toward +z"};
+  checks.oscillation = {CheckStatus::kPass, 0.1, 2, "no line said FAIL here"};
+  v.progress.checks = checks;
+  const Drawing screen = render_screen(v, 120);
+  std::map<std::string, Tone> marked;
+  for (const ToneMark& m : screen.marks) {
+    ASSERT_LT(m.row, screen.lines.size());
+    marked[screen.lines[m.row].substr(m.column, m.length)] = m.tone;
+  }
+  EXPECT_EQ(marked.size(), 3u);  // n/a is not coloured, nor a "FAIL" inside a reason
+  EXPECT_EQ(marked.at("FAIL"), Tone::kFail);
+  EXPECT_EQ(marked.at("WARN"), Tone::kWarn);
+  EXPECT_EQ(marked.at("ok"), Tone::kPass);
+
+  FitReport report;
+  report.verdict.status = VerdictStatus::kNotTrustworthy;
+  ResultsView results;
+  results.report = &report;
+  results.report_lines = {"gyrocal fit", "verdict: NOT trustworthy", "  - why"};
+  const Drawing done = render_screen(results, 120);
+  ASSERT_EQ(done.marks.size(), 1u);
+  EXPECT_EQ(done.lines[done.marks[0].row], "verdict: NOT trustworthy");
+  EXPECT_EQ(done.marks[0].tone, Tone::kFail);
 }
 
 TEST(WizardView, AsciiTerminalsGetEveryScreenSpelledOut) {
@@ -174,7 +210,7 @@ TEST(WizardView, TheSpectrumRowShowsTheLine) {
 class ScriptedTerminal : public Terminal {
  public:
   explicit ScriptedTerminal(std::deque<int> keys) : keys_(std::move(keys)) {}
-  void draw(const std::vector<std::string>& lines) override { screens.push_back(lines); }
+  void draw(const Drawing& screen) override { screens.push_back(screen.lines); }
   int width() const override { return 120; }
   int height() const override { return 60; }
   int read_key(int timeout_ms) override {
@@ -295,9 +331,9 @@ class WaitingTerminal : public Terminal {
       : keys_(std::move(keys)),
         until_(std::move(until)),
         deadline_(std::chrono::steady_clock::now() + limit) {}
-  void draw(const std::vector<std::string>& lines) override {
-    screens.push_back(lines);
-    if (on_draw) on_draw(lines);
+  void draw(const Drawing& screen) override {
+    screens.push_back(screen.lines);
+    if (on_draw) on_draw(screen.lines);
   }
   int width() const override { return 120; }
   int height() const override { return 60; }

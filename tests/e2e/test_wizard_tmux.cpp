@@ -23,6 +23,10 @@ class Tmux {
   std::string screen() const {
     return testing::run_command("tmux -L " + socket_ + " capture-pane -p").out;
   }
+  // The screen with its colours as escape sequences.
+  std::string screen_in_colour() const {
+    return testing::run_command("tmux -L " + socket_ + " capture-pane -p -e").out;
+  }
   void keys(const std::string& keys) const {
     testing::run_command("tmux -L " + socket_ + " send-keys " + keys);
   }
@@ -74,6 +78,8 @@ TEST(WizardTmux, AnOperatorRunThroughEveryStepOnARealTerminal) {
   EXPECT_NE(live.find("reference"), std::string::npos) << live;
   EXPECT_NE(live.find("rpm "), std::string::npos) << live;
   EXPECT_NE(live.find("s left"), std::string::npos) << live;
+  // The checks' statuses in colour: green and bold "ok" (the screen value marks them).
+  EXPECT_NE(tmux.screen_in_colour().find("\033[32mok"), std::string::npos);
   for (int step = 2; step <= 9; ++step) {
     ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/9").empty()) << tmux.screen();
     ASSERT_FALSE(tmux.wait_for("Enter: start").empty()) << tmux.screen();
