@@ -114,7 +114,9 @@ int command_record(const RecordArgs& args) {
 
 int command_capture(const CaptureArgs& args) {
   catch_interrupts();  // the step in progress is discarded, the session kept
-  auto opened = Procedure::open(args.procedure);
+  ProcedureOptions options = args.procedure;
+  options.measure_recordings_first = false;  // one step is captured: it alone is read
+  auto opened = Procedure::open(options);
   if (!opened) return fail(opened.error(), args.json);
   Procedure& procedure = *opened;
   for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";

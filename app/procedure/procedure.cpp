@@ -209,7 +209,7 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
     for (const auto& c : changed) wanted[c.first] = true;
   }
   std::vector<std::optional<Measured>> measured;
-  if ((*source)->traits().recorded) {
+  if ((*source)->traits().recorded && options.measure_recordings_first) {
     auto all = measure_recorded(plan, **source, rpm, progress, wanted);
     if (!all) return all.error();
     measured = std::move(*all);

@@ -23,6 +23,10 @@ struct ProcedureOptions {
   std::optional<std::string> plan;     // path or "default"; a new session defaults to "default"
   std::optional<std::string> source;   // spec; a new session defaults to "sim"
   std::optional<double> operator_rpm;  // a tachometer reading for every step
+  // A recorded source's steps all measured at open(), before the session is touched (`run`);
+  // false reads each step when it is captured (the wizard, `capture`), so that opening a long
+  // replay does not stall behind a blank screen for steps the operator may never reach.
+  bool measure_recordings_first = true;
 };
 
 using ProgressFn = std::function<void(const StepProgress&)>;  // StepProgress: step_capture.hpp

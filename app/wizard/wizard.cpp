@@ -527,6 +527,8 @@ Result<int> run_wizard(const WizardOptions& options, Terminal& terminal) {
       procedure_options.source = spec->to_string();
     }
   }
+  // The wizard captures a step when the operator starts it, the first screen at once.
+  procedure_options.measure_recordings_first = false;
   auto procedure = Procedure::open(procedure_options);
   if (!procedure) return procedure.error();
   Wizard wizard(*procedure, terminal, options.auto_start);

@@ -66,16 +66,19 @@ struct FitOptions {
   FitLoss loss = FitLoss::kL2;       // kHuber needs kNlopt
   double huber_delta = 1.345;        // in standard errors of the whitened residual
   bool nlopt_seed_identity = false;  // start NLopt at the seed's θ0 instead of the closed form
-  double placement_std_deg = 0.1;    // σ_p's prior: used when it cannot be estimated
-  bool estimate_placement = true;    // estimate σ_p from the residuals (REML)
-  int min_placement_dof = 3;         // degrees of freedom needed to estimate σ_p
-  int p_value_draws = 400;           // bootstrap draws for the p-value when σ_p is estimated
-  double shared_rate_rel_std = 0;    // σ_s
-  double sem_floor_dps = 1e-6;       // keeps Σ invertible for perfectly quiet (simulated) data
-  double p_value_min = 0.001;        // below: not trustworthy
-  double p_value_max = 0.999;        // above: a warning, the noise is over-stated
-  double suspect_sigma = 4.0;
-  bool accept_unchecked = false;  // a fit with nothing to check it (dof 0) is still accepted
+  // σ_p's prior, used when it cannot be estimated. This and the verdict's thresholds below
+  // default to the plan's (core/model/plan.hpp), where an operator sets them.
+  double placement_std_deg = Turntable{}.placement_std_deg;
+  bool estimate_placement = true;  // estimate σ_p from the residuals (REML)
+  int min_placement_dof = 3;       // degrees of freedom needed to estimate σ_p
+  int p_value_draws = 400;         // bootstrap draws for the p-value when σ_p is estimated
+  double shared_rate_rel_std = 0;  // σ_s
+  double sem_floor_dps = 1e-6;     // keeps Σ invertible for perfectly quiet (simulated) data
+  double p_value_min = FitThresholds{}.p_value_min;  // below: not trustworthy
+  double p_value_max = FitThresholds{}.p_value_max;  // above: a warning, the noise is over-stated
+  double suspect_sigma = FitThresholds{}.suspect_sigma;
+  // A fit with nothing to check it (dof 0) is still accepted.
+  bool accept_unchecked = FitThresholds{}.accept_unchecked;
   // Steps left out of the fit because they failed their live checks: named in the verdict.
   std::vector<std::string> failed_steps;
   // When set, the bias follows the temperature, b(T) = b0 + b1·(T − T0), T0 this value (°C):

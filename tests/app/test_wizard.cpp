@@ -261,6 +261,33 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
 }
 
+// On a replay the wizard reads a step's log when that step is captured: its first screen comes
+// at once, and a broken log is said at its own step, not before the wizard has opened.
+TEST(Wizard, AReplayIsReadStepByStepNotAtOpen) {
+  testing::TempDir dir;
+  {
+    ProcedureOptions sim;
+    sim.session_dir = dir / "a";
+    sim.source = "sim";
+    auto recorded = Procedure::open(sim);
+    ASSERT_TRUE(recorded.ok()) << recorded.error().message;
+    for (size_t i = 0; i < recorded->plan().steps.size(); ++i)
+      ASSERT_TRUE(recorded->capture(i).ok());
+  }
+  testing::write_text(dir / "a/steps/z-y-45.csv", "t,gx,gy,gz\nnot,a,number,here\n");
+  ScriptedTerminal terminal({'q'});
+  const auto code = run_wizard(on_sim(dir, "replay:" + dir / "a/steps"), terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_TRUE(terminal.showed("gyrocal wizard"));
+  // `run` reads every log first and refuses the replay before writing anything.
+  ProcedureOptions replay;
+  replay.session_dir = dir / "r";
+  replay.source = "replay:" + dir / "a/steps";
+  auto run = Procedure::open(replay);
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.error().message.find("z-y-45"), std::string::npos) << run.error().message;
+}
+
 TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   testing::TempDir dir;
   const Plan plan = testing::default_plan_with_still_step(120);
