@@ -90,13 +90,13 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
+  io/export/c_header.cpp
+  io/export/fit_json.cpp
+  io/export/noise_export.cpp
   io/files/atomic_file.cpp
-  io/formats/c_header.cpp
-  io/formats/content_hash.cpp
+  io/files/content_hash.cpp
   io/formats/csv_reader.cpp
   io/formats/csv_writer.cpp
-  io/formats/fit_json.cpp
-  io/formats/noise_export.cpp
   io/formats/plain_row.cpp
   io/formats/plan_file.cpp
   io/formats/rate_log.cpp

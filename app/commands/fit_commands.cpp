@@ -8,8 +8,8 @@
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/export.hpp"
 #include "app/procedure/procedure.hpp"
+#include "io/export/fit_json.hpp"
 #include "io/files/atomic_file.hpp"
-#include "io/formats/fit_json.hpp"
 
 namespace gyrocal {
 

@@ -4,7 +4,7 @@
 
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/text_report.hpp"
-#include "io/formats/fit_json.hpp"
+#include "io/export/fit_json.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/session/session_store.hpp"
 

@@ -8,9 +8,9 @@
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/report/report_plots.hpp"
+#include "io/export/noise_export.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/formats/json_text.hpp"
-#include "io/formats/noise_export.hpp"
 #include "io/report/gnuplot.hpp"
 
 namespace gyrocal {

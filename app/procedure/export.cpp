@@ -1,8 +1,8 @@
 #include "app/procedure/export.hpp"
 
 #include "app/procedure/procedure.hpp"
-#include "io/formats/c_header.hpp"
-#include "io/formats/fit_json.hpp"
+#include "io/export/c_header.hpp"
+#include "io/export/fit_json.hpp"
 #include "io/formats/json_text.hpp"
 
 namespace gyrocal {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/base/result.hpp"
-#include "io/formats/noise_export.hpp"
+#include "io/export/noise_export.hpp"
 #include "io/formats/rate_log.hpp"
 #include "io/session/session_store.hpp"
 

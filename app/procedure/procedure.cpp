@@ -19,8 +19,8 @@
 #include "core/checks/step_monitor.hpp"
 #include "core/fit/observations.hpp"
 #include "core/model/geometry.hpp"
+#include "io/export/fit_json.hpp"
 #include "io/files/atomic_file.hpp"
-#include "io/formats/fit_json.hpp"
 #include "io/formats/plan_file.hpp"
 
 namespace gyrocal {

@@ -8,8 +8,8 @@
 #include "app/report/report_plots.hpp"
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
+#include "io/export/fit_json.hpp"
 #include "io/formats/csv_reader.hpp"
-#include "io/formats/fit_json.hpp"
 #include "io/report/gnuplot.hpp"
 
 namespace gyrocal {

@@ -19,7 +19,7 @@
 #include "core/base/sample.hpp"
 #include "core/dsp/spectrum.hpp"
 #include "core/timing/stamp_retimer.hpp"
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 #include "io/formats/plain_row.hpp"
 
 namespace gyrocal {

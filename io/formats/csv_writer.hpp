@@ -8,7 +8,7 @@
 
 #include "core/base/result.hpp"
 #include "core/base/sample.hpp"
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 
 namespace gyrocal {
 

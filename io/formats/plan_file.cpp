@@ -176,8 +176,7 @@ Status read_section(const toml::node& node, const char* name,
                     const std::vector<PlanKey<Section>>& keys, Section& section,
                     const std::string& origin) {
   const toml::table* t = node.as_table();
-  if (!t)
-    return bad_input(at(origin, node) + fmt::format("{0} must be a table: [{0}]", name));
+  if (!t) return bad_input(at(origin, node) + fmt::format("{0} must be a table: [{0}]", name));
   std::set<std::string> known;
   for (const auto& k : keys) known.insert(k.name);
   Status only = only_keys(*t, known, origin, fmt::format("[{}]", name));

@@ -8,7 +8,7 @@
 
 #include "core/base/units.hpp"
 #include "io/files/atomic_file.hpp"
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
 

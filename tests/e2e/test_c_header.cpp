@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "core/model/model.hpp"
-#include "io/formats/c_header.hpp"
+#include "io/export/c_header.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {

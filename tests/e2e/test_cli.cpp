@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "core/model/model.hpp"
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/sources/sim_config.hpp"
 #include "tests/support/cli_support.hpp"

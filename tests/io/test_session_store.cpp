@@ -3,7 +3,7 @@
 #include <unistd.h>
 
 #include "io/files/atomic_file.hpp"
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 #include "io/session/session_store.hpp"
 #include "tests/support/test_support.hpp"
 

@@ -1,4 +1,4 @@
-#include "io/formats/content_hash.hpp"
+#include "io/files/content_hash.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>

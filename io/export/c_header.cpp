@@ -1,4 +1,4 @@
-#include "io/formats/c_header.hpp"
+#include "io/export/c_header.hpp"
 
 #include <fmt/format.h>
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/formats/fit_json.hpp"
+#include "io/export/fit_json.hpp"
 
 namespace gyrocal {
 

@@ -1,4 +1,4 @@
-#include "io/formats/fit_json.hpp"
+#include "io/export/fit_json.hpp"
 
 #include "io/formats/json_text.hpp"
 

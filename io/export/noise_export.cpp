@@ -1,4 +1,4 @@
-#include "io/formats/noise_export.hpp"
+#include "io/export/noise_export.hpp"
 
 #include <fmt/format.h>
 
