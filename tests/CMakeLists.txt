@@ -69,3 +69,9 @@ target_link_libraries(test_fuzz_regressions PRIVATE gyrocal_fuzz_targets GTest::
 target_compile_definitions(test_fuzz_regressions PRIVATE
   GYROCAL_FUZZ_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz")
 gtest_discover_tests(test_fuzz_regressions DISCOVERY_TIMEOUT 60)
+
+# The layout: every room includes only what its README.md allows (tests/tools/check_layout.py).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME Layout.RoomsIncludeOnlyWhatTheirReadmeAllows
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/tools/check_layout.py
+                 ${PROJECT_SOURCE_DIR})
