@@ -166,6 +166,71 @@ Lines render_start(const StartView& v, int width) {
   return out;
 }
 
+constexpr const char* kPlaceKeys =
+    "Enter: start    s: skip    b: back    ?: help    q: quit (the session is saved)";
+
+// Before the step starts: what a live device shows while the cube is placed.
+void add_placement(Lines& out, const StepView& v, int width) {
+  const PlacementView& w = *v.placement;
+  if (w.rate_hz > 0)
+    out.push_back(fmt::format("device    {:.4g} Hz seen, {:.2f} °/s; {}", w.rate_hz, w.rate_dps,
+                              w.pose.reason.empty() ? "pose not judged yet" : w.pose.reason));
+  add_wrapped(out,
+              w.ready ? (v.auto_start ? "placed and settled: starting"
+                                      : "placed and settled: press Enter to start")
+                      : w.waiting,
+              width, 9);
+}
+
+// While capturing: the mean rate, the reference and every check.
+void add_live_checks(Lines& out, const StepView& v) {
+  const StepProgress& p = v.progress;
+  if (p.capture) {
+    const Eigen::Vector3d& m = p.capture->mean_dps;
+    out.push_back(
+        fmt::format("rate      x {:+9.3f}  y {:+9.3f}  z {:+9.3f} °/s  ({} samples, {:.1f} Hz)",
+                    m.x(), m.y(), m.z(), p.capture->n, p.capture->rate_hz));
+  }
+  if (p.reference && p.reference->rate_about_up_dps != 0)
+    out.push_back(fmt::format("reference {:.3f} rpm ({})", p.reference->rpm(),
+                              to_string(p.reference->source)));
+  if (!p.checks) return;
+  add_check(out, "rpm", p.checks->rpm);
+  out.push_back(fmt::format("               (steadiness: warn beyond {:g} %, fail beyond {:g} %)",
+                            v.plan->checks.rpm_warn_pct, v.plan->checks.rpm_fail_pct));
+  add_check(out, "pose", p.checks->pose);
+  add_check(out, "oscillation", p.checks->oscillation);
+  add_check(out, "resolution", p.checks->resolution);
+}
+
+// The spectrum up to 5 Hz per axis, and the lines the oscillation check found.
+void add_spectrum(Lines& out, const StepProgress& p) {
+  if (p.spectrum_hz.size() <= 1) return;
+  const double max_hz = std::min(5.0, p.spectrum_hz.back());
+  out.push_back(fmt::format("spectrum  0 … {:.1f} Hz", max_hz));
+  for (int a = 0; a < 3; ++a)
+    out.push_back(
+        fmt::format("  {}  {}", kAxisNames[a],
+                    spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_hz, max_hz, 50)));
+  if (p.checks)
+    for (const SpectralLine& line : p.checks->lines)
+      out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
+                                line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
+                                kind_name(line)));
+}
+
+// What the capture waits for, or its progress bar.
+void add_progress(Lines& out, const StepProgress& p) {
+  if (!p.waiting.empty()) {
+    out.push_back(p.waiting);
+  } else if (p.phase == CapturePhase::kAveraging) {
+    const double fraction = p.duration_s > 0 ? std::clamp(p.elapsed_s / p.duration_s, 0.0, 1.0) : 0;
+    out.push_back(fmt::format("averaging [{}] {:5.1f} / {:.1f} s, {:.1f} s left",
+                              progress_bar(fraction, 30), p.elapsed_s, p.duration_s,
+                              std::max(0.0, p.duration_s - p.elapsed_s)));
+  }
+}
+
 Lines render_step(const StepView& v, int width) {
   Lines out;
   const Step& step = v.plan->steps.at(v.index);
@@ -179,68 +244,19 @@ Lines render_step(const StepView& v, int width) {
                     : placement_instruction(step));
   out.push_back("");
   if (!v.note.empty()) add_wrapped(out, v.note, width, 2);
-  if (!v.capturing && v.placement) {
-    const PlacementView& w = *v.placement;
-    if (w.rate_hz > 0)
-      out.push_back(fmt::format("device    {:.4g} Hz seen, {:.2f} °/s; {}", w.rate_hz, w.rate_dps,
-                                w.pose.reason.empty() ? "pose not judged yet" : w.pose.reason));
-    add_wrapped(out,
-                w.ready ? (v.auto_start ? "placed and settled: starting"
-                                        : "placed and settled: press Enter to start")
-                        : w.waiting,
-                width, 9);
-    out.push_back("");
-    out.push_back(
-        "Enter: start    s: skip    b: back    ?: help    q: quit (the session is saved)");
-    return out;
-  }
   if (!v.capturing) {
-    out.push_back("Place the cube as shown, start the turntable, then press Enter.");
+    if (v.placement)
+      add_placement(out, v, width);
+    else
+      out.push_back("Place the cube as shown, start the turntable, then press Enter.");
     out.push_back("");
-    out.push_back(
-        "Enter: start    s: skip    b: back    ?: help    q: quit (the session is saved)");
+    out.push_back(kPlaceKeys);
     return out;
   }
-  const StepProgress& p = v.progress;
-  if (p.capture) {
-    const Eigen::Vector3d& m = p.capture->mean_dps;
-    out.push_back(
-        fmt::format("rate      x {:+9.3f}  y {:+9.3f}  z {:+9.3f} °/s  ({} samples, {:.1f} Hz)",
-                    m.x(), m.y(), m.z(), p.capture->n, p.capture->rate_hz));
-  }
-  if (p.reference && p.reference->rate_about_up_dps != 0)
-    out.push_back(fmt::format("reference {:.3f} rpm ({})", p.reference->rpm(),
-                              to_string(p.reference->source)));
-  if (p.checks) {
-    add_check(out, "rpm", p.checks->rpm);
-    out.push_back(fmt::format("               (steadiness: warn beyond {:g} %, fail beyond {:g} %)",
-                              v.plan->checks.rpm_warn_pct, v.plan->checks.rpm_fail_pct));
-    add_check(out, "pose", p.checks->pose);
-    add_check(out, "oscillation", p.checks->oscillation);
-    add_check(out, "resolution", p.checks->resolution);
-  }
-  if (p.spectrum_hz.size() > 1) {
-    const double max_hz = std::min(5.0, p.spectrum_hz.back());
-    out.push_back(fmt::format("spectrum  0 … {:.1f} Hz", max_hz));
-    for (int a = 0; a < 3; ++a)
-      out.push_back(
-          fmt::format("  {}  {}", kAxisNames[a],
-                      spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_hz, max_hz, 50)));
-    if (p.checks)
-      for (const SpectralLine& line : p.checks->lines)
-        out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
-                                  line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
-                                  kind_name(line)));
-  }
+  add_live_checks(out, v);
+  add_spectrum(out, v.progress);
   out.push_back("");
-  if (!p.waiting.empty()) {
-    out.push_back(p.waiting);
-  } else if (p.phase == CapturePhase::kAveraging) {
-    const double fraction = p.duration_s > 0 ? std::clamp(p.elapsed_s / p.duration_s, 0.0, 1.0) : 0;
-    out.push_back(fmt::format("averaging [{}] {:5.1f} / {:.1f} s, {:.1f} s left",
-                              progress_bar(fraction, 30), p.elapsed_s, p.duration_s,
-                              std::max(0.0, p.duration_s - p.elapsed_s)));
-  }
+  add_progress(out, v.progress);
   if (!v.problems.empty()) {
     out.push_back("The step failed its checks:");
     for (const std::string& problem : v.problems) add_wrapped(out, "  " + problem, width, 4);
