@@ -32,17 +32,15 @@ std::string verdict_line(const Verdict& v) {
                     : "verdict: NOT checked (the plan can accept it: fit.accept_unchecked)";
 }
 
-std::string format_fit_report(const FitReport& report, const SessionData& session) {
-  std::string s;
+namespace {
+
+// Every parameter with its standard error and 95 % interval, and the temperature slopes.
+std::string parameters_text(const FitReport& report) {
+  std::string s = "parameter       value        std error   95 % interval\n";
   const ParamVector theta = report.params.to_vector();
-  s += fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
-                   session.source_spec, to_string(report.method), to_string(report.loss));
-  s += "parameter       value        std error   95 % interval\n";
-  for (int i = 0; i < kParamCount; ++i) {
-    const char* unit = param_unit_suffix(i);
+  for (int i = 0; i < kParamCount; ++i)
     s += fmt::format("{:<10} {:>+12.6f}  {:>10.2e}   +/- {:.2e}{}\n", kParamNames[i], theta[i],
-                     report.std[i], report.ci95[i], unit);
-  }
+                     report.std[i], report.ci95[i], param_unit_suffix(i));
   s += report.placement.estimated
            ? "95 % intervals: Student t on each variance's own degrees of freedom (the placement "
              "error was estimated)\n"
@@ -59,8 +57,13 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
   for (int r = 0; r < 3; ++r)
     s += fmt::format("  [{:+.6f} {:+.6f} {:+.6f}]\n", report.correction(r, 0),
                      report.correction(r, 1), report.correction(r, 2));
-  s += fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof",
-                   report.rms_dps, report.sigma_dps, report.chi2, report.dof);
+  return s;
+}
+
+// χ², the placement error, leave-one-out and validation: how well the model fits.
+std::string goodness_text(const FitReport& report) {
+  std::string s = fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof",
+                              report.rms_dps, report.sigma_dps, report.chi2, report.dof);
   s += report.p_value ? fmt::format(", p-value {:.3g}\n", *report.p_value)
                       : ", p-value n/a (no redundancy)\n";
   const PlacementEstimate& pl = report.placement;
@@ -77,8 +80,14 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
   s += report.validation_rms_dps
            ? fmt::format("held-out validation rms {:.4f} dps\n", *report.validation_rms_dps)
            : "held-out validation: none (add steps with role = \"validate\" for an honest error)\n";
-  s += "\nstep        role       residual [x y z] dps            prediction z (left out or held "
-       "out)\n";
+  return s;
+}
+
+// Each step's residual, with its prediction z when left out or held out.
+std::string residuals_text(const FitReport& report) {
+  std::string s =
+      "\nstep        role       residual [x y z] dps            prediction z (left out or held "
+      "out)\n";
   for (const StepResidual& r : report.steps) {
     s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role),
                      r.residual_dps[0], r.residual_dps[1], r.residual_dps[2]);
@@ -87,12 +96,17 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
       s += fmt::format("   [{:+6.2f} {:+6.2f} {:+6.2f}]", (*z)[0], (*z)[1], (*z)[2]);
     s += "\n";
   }
+  return s;
+}
+
+// The checks' problems, the suspect steps, and the verdict with its warnings and reasons.
+std::string judgement_text(const FitReport& report, const SessionData& session) {
   std::string problems;
   for (const StepRecord& r : session.steps)
     if (r.checks)
       for (const std::string& p : r.checks->problems()) problems += "  " + r.id + ": " + p + "\n";
-  s += problems.empty() ? "\nchecks: every captured step passed (docs/checks.md)\n"
-                        : "\nchecks:\n" + problems;
+  std::string s = problems.empty() ? "\nchecks: every captured step passed (docs/checks.md)\n"
+                                   : "\nchecks:\n" + problems;
   if (!report.suspect_steps.empty()) {
     s += "\nsuspect steps (redo them: gyrocal run --redo STEP):";
     for (const auto& id : report.suspect_steps) s += " " + id;
@@ -104,6 +118,19 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
   s += verdict_line(v);
   s += "\n";
   for (const std::string& r : v.reasons) s += "  - " + r + "\n";
+  return s;
+}
+
+}  // namespace
+
+std::string format_fit_report(const FitReport& report, const SessionData& session) {
+  std::string s =
+      fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
+                  session.source_spec, to_string(report.method), to_string(report.loss));
+  s += parameters_text(report);
+  s += goodness_text(report);
+  s += residuals_text(report);
+  s += judgement_text(report, session);
   return s;
 }
 
