@@ -157,39 +157,74 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
   return measured;
 }
 
-Result<Procedure> Procedure::open(const ProcedureOptions& options, const ProgressFn& progress) {
-  const bool resuming = SessionStore::exists(options.session_dir);
+namespace {
+
+// The session resumed (with its own plan, which --plan may only repeat) or the plan of a new one.
+struct Opening {
   std::optional<SessionStore> store;
   Plan plan;
-  std::string source_spec;
-  if (resuming) {
-    auto opened = SessionStore::open(options.session_dir);
-    if (!opened) return opened.error();
-    store.emplace(std::move(*opened));
-    plan = store->data().plan;
-    if (options.plan) {
-      auto asked = load_plan(*options.plan);
-      if (!asked) return asked.error();
-      if (plan_to_toml(*asked) != plan_to_toml(plan))
-        return bad_input("session " + options.session_dir + " was made with plan '" + plan.name +
-                         "', not " + *options.plan +
-                         ": resume without --plan, or start a new --session");
-    }
-    source_spec = store->data().source_spec;
-  } else {
+};
+
+Result<Opening> open_or_plan(const ProcedureOptions& options, bool resuming) {
+  Opening o;
+  if (!resuming) {
     auto loaded = load_plan(options.plan.value_or("default"));
     if (!loaded) return loaded.error();
-    plan = *loaded;
+    o.plan = *loaded;
+    return o;
   }
+  auto opened = SessionStore::open(options.session_dir);
+  if (!opened) return opened.error();
+  o.store.emplace(std::move(*opened));
+  o.plan = o.store->data().plan;
+  if (options.plan) {
+    auto asked = load_plan(*options.plan);
+    if (!asked) return asked.error();
+    if (plan_to_toml(*asked) != plan_to_toml(o.plan))
+      return bad_input("session " + options.session_dir + " was made with plan '" + o.plan.name +
+                       "', not " + *options.plan +
+                       ": resume without --plan, or start a new --session");
+  }
+  return o;
+}
 
-  auto source = open_source(options.source.value_or(resuming ? source_spec : "sim"));
+// The source: the session's own on resume (--source may only repeat it), checked against the
+// plan before anything is captured.
+Result<std::unique_ptr<Source>> open_checked_source(const ProcedureOptions& options,
+                                                    const Opening& o) {
+  const std::string stored = o.store ? o.store->data().source_spec : "sim";
+  auto source = open_source(options.source.value_or(stored));
   if (!source) return source.error();
-  if (resuming && (*source)->spec() != source_spec)
-    return bad_input("session " + options.session_dir + " was captured from source '" +
-                     source_spec + "', not '" + (*source)->spec() +
+  if (o.store && (*source)->spec() != stored)
+    return bad_input("session " + options.session_dir + " was captured from source '" + stored +
+                     "', not '" + (*source)->spec() +
                      "': resume without --source, or start a new --session");
-  Status checked = (*source)->preflight(plan);
+  Status checked = (*source)->preflight(o.plan);
   if (!checked) return checked.error();
+  return source;
+}
+
+Result<SessionStore> create_session(const ProcedureOptions& options, const Plan& plan,
+                                    const Source& source, std::optional<double> rpm) {
+  SessionData data;
+  data.gyrocal_version = GYROCAL_VERSION;
+  data.created_at = data.updated_at = utc_now_iso8601();
+  data.plan = plan;
+  data.source_spec = source.spec();
+  data.operator_rpm = rpm;
+  return SessionStore::create(options.session_dir, std::move(data));
+}
+
+}  // namespace
+
+Result<Procedure> Procedure::open(const ProcedureOptions& options, const ProgressFn& progress) {
+  const bool resuming = SessionStore::exists(options.session_dir);
+  auto opening = open_or_plan(options, resuming);
+  if (!opening) return opening.error();
+  std::optional<SessionStore>& store = opening->store;
+  const Plan& plan = opening->plan;
+  auto source = open_checked_source(options, *opening);
+  if (!source) return source.error();
 
   std::optional<double> rpm = options.operator_rpm;
   if (rpm && !plausible_rpm(*rpm))
@@ -215,23 +250,16 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
     measured = std::move(*all);
   }
 
-  if (!resuming) {
-    SessionData data;
-    data.gyrocal_version = GYROCAL_VERSION;
-    data.created_at = data.updated_at = utc_now_iso8601();
-    data.plan = plan;
-    data.source_spec = (*source)->spec();
-    data.operator_rpm = rpm;
-    auto created = SessionStore::create(options.session_dir, std::move(data));
-    if (!created) return created.error();
-    store.emplace(std::move(*created));
-  }
   std::vector<std::string> notes;
   if (resuming) {
     remove_partial_files(options.session_dir);
     auto reset = reset_changed(*store, changed);
     if (!reset) return reset.error();
     notes = std::move(*reset);
+  } else {
+    auto created = create_session(options, plan, **source, rpm);
+    if (!created) return created.error();
+    store.emplace(std::move(*created));
   }
   return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured),
                    std::move(notes));
