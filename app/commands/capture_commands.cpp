@@ -30,69 +30,95 @@ Result<size_t> step_index(const Plan& plan, const std::string& id) {
 
 }  // namespace
 
+namespace {
+
+// The source made ready: a live device as it is, sim and replay placed on the step to record.
+Status prepare_record_source(Source& s, const RecordArgs& args) {
+  const bool live = s.traits().live;
+  if (live ? !(args.duration_s > 0) : args.duration_s < 0)
+    return bad_input(live ? "record on a live device needs --duration S (seconds)"
+                          : "--duration must not be negative");
+  if (live) return ok_status();
+  // Sim and replay deliver steps: record one, for its own length unless --duration cuts it.
+  auto plan = load_plan(args.plan);
+  if (!plan) return plan.error();
+  auto index = args.step.empty() ? Result<size_t>(size_t{0}) : step_index(*plan, args.step);
+  if (!index) return index.error();
+  return s.begin_step(*plan, plan->steps[*index]);
+}
+
+Status open_record_file(SampleCsvWriter& writer, const std::string& output,
+                        const Channels& channels) {
+  if (const auto parent = std::filesystem::path(output).parent_path(); !parent.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(parent, ec);
+    if (ec) return io_error(fmt::format("cannot create {}: {}", parent.string(), ec.message()));
+  }
+  return writer.open(output, channels);
+}
+
+struct Recorded {
+  int64_t samples = 0;
+  double elapsed_s = 0;
+  std::optional<Error> stopped_by;  // the source's error that ended it early
+};
+
+// Samples from the source into the file until the step or --duration ends, a signal arrives
+// or the source fails, with a progress line on a terminal.
+Result<Recorded> record_samples(Source& s, SampleCsvWriter& writer, double duration_s) {
+  const bool tty = ::isatty(STDERR_FILENO);
+  std::vector<Sample> buffer(4096);
+  Recorded r;
+  double t0 = 0;
+  auto last_progress = std::chrono::steady_clock::now();
+  for (bool done = false; !done && !interrupting_signal();) {
+    auto got = s.read(buffer, std::chrono::milliseconds(100));
+    if (!got) {
+      r.stopped_by = got.error();
+      break;
+    }
+    if (got->step_ended) break;
+    for (size_t i = 0; i < got->samples; ++i) {
+      if (r.samples == 0) t0 = buffer[i].t_s;
+      r.elapsed_s = buffer[i].t_s - t0;
+      if (duration_s > 0 && r.elapsed_s >= duration_s) {
+        done = true;
+        break;
+      }
+      Status written = writer.write(buffer[i]);
+      if (!written) return written.error();
+      ++r.samples;
+    }
+    if (tty && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {
+      last_progress = std::chrono::steady_clock::now();
+      std::cerr << fmt::format("\rrecording {:.1f}{} s, {} samples\033[K", r.elapsed_s,
+                               duration_s > 0 ? fmt::format(" / {:.1f}", duration_s) : "",
+                               r.samples)
+                << std::flush;
+    }
+  }
+  if (tty) std::cerr << "\r\033[K";
+  return r;
+}
+
+}  // namespace
+
 int command_record(const RecordArgs& args) {
   if (args.output.empty()) return fail(bad_input("record needs -o FILE.csv"));
   auto source = open_source(args.source);
   if (!source) return fail(source.error());
   Source& s = **source;
-  const bool live = s.traits().live;
-  if (live ? !(args.duration_s > 0) : args.duration_s < 0)
-    return fail(bad_input(live ? "record on a live device needs --duration S (seconds)"
-                               : "--duration must not be negative"));
-  if (!live) {
-    // Sim and replay deliver steps: record one, for its own length unless --duration cuts it.
-    auto plan = load_plan(args.plan);
-    if (!plan) return fail(plan.error());
-    auto index = args.step.empty() ? Result<size_t>(size_t{0}) : step_index(*plan, args.step);
-    if (!index) return fail(index.error());
-    Status began = s.begin_step(*plan, plan->steps[*index]);
-    if (!began) return fail(began.error());
-  }
+  Status prepared = prepare_record_source(s, args);
+  if (!prepared) return fail(prepared.error());
   SampleCsvWriter writer;
-  if (const auto parent = std::filesystem::path(args.output).parent_path(); !parent.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(parent, ec);
-    if (ec)
-      return fail(io_error(fmt::format("cannot create {}: {}", parent.string(), ec.message())));
-  }
-  Status opened = writer.open(args.output, s.channels());
+  Status opened = open_record_file(writer, args.output, s.channels());
   if (!opened) return fail(opened.error());
   catch_interrupts();
-  const bool tty = ::isatty(STDERR_FILENO);
-  std::vector<Sample> buffer(4096);
-  int64_t samples = 0;
-  double t0 = 0, elapsed_s = 0;
-  std::optional<Error> stopped_by;
-  auto last_progress = std::chrono::steady_clock::now();
-  for (bool done = false; !done && !interrupting_signal();) {
-    auto got = s.read(buffer, std::chrono::milliseconds(100));
-    if (!got) {
-      stopped_by = got.error();
-      break;
-    }
-    if (got->step_ended) break;
-    for (size_t i = 0; i < got->samples; ++i) {
-      if (samples == 0) t0 = buffer[i].t_s;
-      elapsed_s = buffer[i].t_s - t0;
-      if (args.duration_s > 0 && elapsed_s >= args.duration_s) {
-        done = true;
-        break;
-      }
-      Status written = writer.write(buffer[i]);
-      if (!written) return fail(written.error());
-      ++samples;
-    }
-    if (tty && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {
-      last_progress = std::chrono::steady_clock::now();
-      std::cerr << fmt::format("\rrecording {:.1f}{} s, {} samples\033[K", elapsed_s,
-                               args.duration_s > 0 ? fmt::format(" / {:.1f}", args.duration_s) : "",
-                               samples)
-                << std::flush;
-    }
-  }
-  if (tty) std::cerr << "\r\033[K";
+  auto recorded = record_samples(s, writer, args.duration_s);
+  if (!recorded) return fail(recorded.error());
   // What was recorded is kept whatever stopped it: an unplugged device or Ctrl-C loses nothing.
-  if (samples == 0) {
+  const std::optional<Error>& stopped_by = recorded->stopped_by;
+  if (recorded->samples == 0) {
     writer.abandon();
     return fail(stopped_by ? *stopped_by
                            : Error{ErrorCode::kDevice, s.spec() + " delivered no sample"});
@@ -100,8 +126,8 @@ int command_record(const RecordArgs& args) {
   Status committed = writer.commit();
   if (!committed) return fail(committed.error());
   s.close();
-  std::cerr << fmt::format("wrote {}: {} samples over {:.2f} s from {}\n", args.output, samples,
-                           elapsed_s, s.spec());
+  std::cerr << fmt::format("wrote {}: {} samples over {:.2f} s from {}\n", args.output,
+                           recorded->samples, recorded->elapsed_s, s.spec());
   for (const std::string& note : s.step_notes()) std::cerr << "gyrocal: note: " << note << "\n";
   if (stopped_by) {
     std::cerr << "gyrocal: error: " << stopped_by->message << " (the samples before it are in "
