@@ -50,42 +50,48 @@ void MagnetometerRateEstimator::add(double t_s, const Eigen::Vector3d& mag) {
   points_.push_back({t_s, mag.dot(e1_), mag.dot(e2_)});
 }
 
-std::optional<MagnetometerRate> MagnetometerRateEstimator::estimate(std::string* why_not) const {
-  auto fail = [&](const char* reason) -> std::optional<MagnetometerRate> {
-    if (why_not) *why_not = reason;
-    return std::nullopt;
-  };
-  const auto n = static_cast<Eigen::Index>(points_.size());
-  if (n < 20) return fail("fewer than 20 magnetometer samples");
+namespace {
 
-  // Kåsa circle fit: x² + y² + D·x + E·y + F = 0, linear in (D, E, F).
+using Point = MagnetometerRateEstimator::Point;
+
+struct Circle {
+  double cx = 0, cy = 0, radius = 0;
+  double noise = 0;  // the points' RMS distance from it
+};
+
+// Kåsa circle fit: x² + y² + D·x + E·y + F = 0, linear in (D, E, F). Nothing when the points
+// do not lie on a circle.
+std::optional<Circle> fit_circle(const std::vector<Point>& points) {
+  const auto n = static_cast<Eigen::Index>(points.size());
   Eigen::MatrixXd a(n, 3);
   Eigen::VectorXd rhs(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Point& p = points_[i];
+    const Point& p = points[i];
     a.row(i) << p.x, p.y, 1.0;
     rhs[i] = -(p.x * p.x + p.y * p.y);
   }
   const Eigen::Vector3d def = a.colPivHouseholderQr().solve(rhs);
-  const double cx = -0.5 * def[0], cy = -0.5 * def[1];
-  const double r2 = cx * cx + cy * cy - def[2];
-  if (!(r2 > 0)) return fail("the magnetometer does not turn in the platter's plane");
-  const double radius = std::sqrt(r2);
+  Circle c;
+  c.cx = -0.5 * def[0];
+  c.cy = -0.5 * def[1];
+  const double r2 = c.cx * c.cx + c.cy * c.cy - def[2];
+  if (!(r2 > 0)) return std::nullopt;
+  c.radius = std::sqrt(r2);
   double scatter2 = 0;
-  for (const Point& p : points_) {
-    const double d = std::hypot(p.x - cx, p.y - cy) - radius;
+  for (const Point& p : points) {
+    const double d = std::hypot(p.x - c.cx, p.y - c.cy) - c.radius;
     scatter2 += d * d;
   }
-  const double noise = std::sqrt(scatter2 / static_cast<double>(n));
-  if (radius < 5 * noise)
-    return fail(
-        "the field perpendicular to the spin axis is too weak against the magnetometer noise");
+  c.noise = std::sqrt(scatter2 / static_cast<double>(n));
+  return c;
+}
 
-  // Unwrapped angle about the fitted centre, and its straight-line fit against time.
-  std::vector<double> phi(n);
+// The angle of each point about the circle's centre, unwrapped.
+std::vector<double> unwrapped_angles(const std::vector<Point>& points, const Circle& c) {
+  std::vector<double> phi(points.size());
   double previous = 0, offset = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double raw = std::atan2(points_[i].y - cy, points_[i].x - cx);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double raw = std::atan2(points[i].y - c.cy, points[i].x - c.cx);
     if (i > 0) {
       const double step = raw + offset - previous;
       if (step > std::numbers::pi) offset -= 2 * std::numbers::pi;
@@ -94,39 +100,66 @@ std::optional<MagnetometerRate> MagnetometerRateEstimator::estimate(std::string*
     phi[i] = raw + offset;
     previous = phi[i];
   }
-  const double turns = std::abs(phi.back() - phi.front()) / (2 * std::numbers::pi);
-  if (turns < 1) return fail("the platter made less than one turn");
+  return phi;
+}
 
+struct AngleRate {
+  double slope_rad_s = 0;
+  double slope_se = 0;  // widened for the residuals' lag-1 correlation
+};
+
+// The straight-line fit of the angle against time.
+AngleRate angle_rate(const std::vector<Point>& points, const std::vector<double>& phi) {
+  const auto n = static_cast<Eigen::Index>(points.size());
   double t_mean = 0, phi_mean = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    t_mean += points_[i].t;
+    t_mean += points[i].t;
     phi_mean += phi[i];
   }
   t_mean /= static_cast<double>(n);
   phi_mean /= static_cast<double>(n);
   double stt = 0, stp = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double dt = points_[i].t - t_mean;
+    const double dt = points[i].t - t_mean;
     stt += dt * dt;
     stp += dt * (phi[i] - phi_mean);
   }
-  const double slope = stp / stt;  // rad/s
+  AngleRate r;
+  r.slope_rad_s = stp / stt;
   double sse = 0, lag1 = 0, last = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
-    const double res = phi[i] - phi_mean - slope * (points_[i].t - t_mean);
+    const double res = phi[i] - phi_mean - r.slope_rad_s * (points[i].t - t_mean);
     sse += res * res;
     if (i > 0) lag1 += res * last;
     last = res;
   }
   const double rho = sse > 0 ? std::clamp(lag1 / sse, 0.0, 0.99) : 0.0;
-  const double slope_se =
-      std::sqrt(sse / static_cast<double>(n - 2) / stt) * std::sqrt((1 + rho) / (1 - rho));
+  r.slope_se = std::sqrt(sse / static_cast<double>(n - 2) / stt) * std::sqrt((1 + rho) / (1 - rho));
+  return r;
+}
 
+}  // namespace
+
+std::optional<MagnetometerRate> MagnetometerRateEstimator::estimate(std::string* why_not) const {
+  auto fail = [&](const char* reason) -> std::optional<MagnetometerRate> {
+    if (why_not) *why_not = reason;
+    return std::nullopt;
+  };
+  if (points_.size() < 20) return fail("fewer than 20 magnetometer samples");
+  const std::optional<Circle> circle = fit_circle(points_);
+  if (!circle) return fail("the magnetometer does not turn in the platter's plane");
+  if (circle->radius < 5 * circle->noise)
+    return fail(
+        "the field perpendicular to the spin axis is too weak against the magnetometer noise");
+  const std::vector<double> phi = unwrapped_angles(points_, *circle);
+  const double turns = std::abs(phi.back() - phi.front()) / (2 * std::numbers::pi);
+  if (turns < 1) return fail("the platter made less than one turn");
+  const AngleRate rate = angle_rate(points_, phi);
   MagnetometerRate out;
-  out.rate_about_up_dps = -slope * kDegPerRad;
-  out.std_dps = slope_se * kDegPerRad;
-  out.circle_radius = radius;
-  out.noise = noise;
+  out.rate_about_up_dps = -rate.slope_rad_s * kDegPerRad;
+  out.std_dps = rate.slope_se * kDegPerRad;
+  out.circle_radius = circle->radius;
+  out.noise = circle->noise;
   out.turns = turns;
   return out;
 }

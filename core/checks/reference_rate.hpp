@@ -44,10 +44,12 @@ class MagnetometerRateEstimator {
   // or a field too weak against its noise in the plane of rotation.
   std::optional<MagnetometerRate> estimate(std::string* why_not = nullptr) const;
 
- private:
+  // A field reading projected on the platter's plane, at its time.
   struct Point {
     double t, x, y;
   };
+
+ private:
   Eigen::Vector3d e1_, e2_;
   std::vector<Point> points_;
   int64_t stride_ = 1;
