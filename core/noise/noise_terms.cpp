@@ -312,6 +312,72 @@ double model_avar(const NoiseTerms& terms, double tau_s) {
   return sum;
 }
 
+namespace {
+
+// The terms' standard errors by parametric bootstrap of the record behind the curve: the whole
+// record when it is short enough; else the long-tau terms from the whole duration at a lower
+// rate (d samples averaged) and the short-tau terms (Q, N) from the full rate over a shorter
+// record, their spread scaled to the whole record's length (their variance goes as 1/N).
+void add_bootstrap_spread(const std::vector<AllanPoint>& curve, const Selection& sel,
+                          const NoiseFitOptions& options, NoiseTerms& out) {
+  if (options.bootstrap_draws < 2) return;
+  // The record behind the curve: n = N + 1 − 2m sums' terms for N samples.
+  const AllanPoint& first = curve.front();
+  const int64_t samples = first.n + 2 * first.m - 1;
+  const double rate_hz = static_cast<double>(first.m) / first.tau_s;
+  std::vector<int64_t> sizes;
+  for (const AllanPoint& p : curve) sizes.push_back(p.m);
+  if (samples <= options.max_bootstrap_samples) {
+    const BootstrapSpread spread = bootstrap(sel.fit.c, sel.mask, samples, rate_hz, sizes,
+                                             options.bootstrap_draws, options.seed);
+    for (int k = 0; k < kTerms; ++k) out.terms[k].std = spread.std[k];
+    out.bootstrap_draws = spread.draws;
+    out.dispersion = spread.dispersion;
+    return;
+  }
+  int64_t d = 1;
+  while (samples / d > options.max_bootstrap_samples) d *= 2;
+  std::vector<int64_t> coarse;
+  for (int64_t m : sizes)
+    if (m % d == 0) coarse.push_back(m / d);
+  const BootstrapSpread slow =
+      bootstrap(sel.fit.c, sel.mask, samples / d, rate_hz / static_cast<double>(d), coarse,
+                options.bootstrap_draws, options.seed);
+  const int64_t short_samples = options.max_bootstrap_samples;
+  std::vector<int64_t> fine;
+  for (int64_t m : sizes)
+    if (2 * m < short_samples) fine.push_back(m);
+  const BootstrapSpread fast = bootstrap(sel.fit.c, sel.mask, short_samples, rate_hz, fine,
+                                         options.bootstrap_draws, options.seed + 1);
+  const double shrink =
+      std::sqrt(static_cast<double>(short_samples) / static_cast<double>(samples));
+  for (int k = 0; k < kTerms; ++k)
+    out.terms[k].std =
+        k <= static_cast<int>(NoiseTerm::kWhite) ? fast.std[k] * shrink : slow.std[k];
+  out.bootstrap_draws = std::min(slow.draws, fast.draws);
+  out.dispersion = slow.dispersion;
+  out.bootstrap_decimation = d;
+}
+
+// The curve's own slopes between neighbouring points, named by the term whose slope is nearest.
+std::vector<NoiseTerms::Slope> curve_slopes(const std::vector<AllanPoint>& curve) {
+  std::vector<const AllanPoint*> points;
+  for (const AllanPoint& p : curve)
+    if (p.adev > 0) points.push_back(&p);
+  std::vector<NoiseTerms::Slope> slopes;
+  for (size_t i = 0; i + 1 < points.size(); ++i) {
+    const double slope = std::log(points[i + 1]->adev / points[i]->adev) /
+                         std::log(points[i + 1]->tau_s / points[i]->tau_s);
+    int nearest = 0;
+    for (int k = 1; k < kTerms; ++k)
+      if (std::abs(slope - kPowers[k] / 2) < std::abs(slope - kPowers[nearest] / 2)) nearest = k;
+    slopes.push_back({std::sqrt(points[i]->tau_s * points[i + 1]->tau_s), slope, kNames[nearest]});
+  }
+  return slopes;
+}
+
+}  // namespace
+
 Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
                                    const NoiseFitOptions& options) {
   auto core = select_and_fit(curve);
@@ -324,48 +390,8 @@ Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
     t.fitted = has(sel.mask, k);
     if (t.fitted) t.value = amplitude(sel.fit.c[k], k);
   }
-
-  // The record behind the curve: n = N + 1 − 2m sums' terms for N samples.
-  const AllanPoint& first = curve.front();
-  const int64_t samples = first.n + 2 * first.m - 1;
-  const double rate_hz = static_cast<double>(first.m) / first.tau_s;
-  std::vector<int64_t> sizes;
-  for (const AllanPoint& p : curve) sizes.push_back(p.m);
-  if (options.bootstrap_draws >= 2) {
-    if (samples <= options.max_bootstrap_samples) {
-      const BootstrapSpread spread = bootstrap(sel.fit.c, sel.mask, samples, rate_hz, sizes,
-                                               options.bootstrap_draws, options.seed);
-      for (int k = 0; k < kTerms; ++k) out.terms[k].std = spread.std[k];
-      out.bootstrap_draws = spread.draws;
-      out.dispersion = spread.dispersion;
-    } else {
-      // Long records: the long-tau terms from the whole duration at a lower rate (d samples
-      // averaged), the short-tau terms (Q, N) from the full rate over a shorter record, their
-      // spread scaled to the whole record's length (their variance goes as 1/N).
-      int64_t d = 1;
-      while (samples / d > options.max_bootstrap_samples) d *= 2;
-      std::vector<int64_t> coarse;
-      for (int64_t m : sizes)
-        if (m % d == 0) coarse.push_back(m / d);
-      const BootstrapSpread slow =
-          bootstrap(sel.fit.c, sel.mask, samples / d, rate_hz / static_cast<double>(d), coarse,
-                    options.bootstrap_draws, options.seed);
-      const int64_t short_samples = options.max_bootstrap_samples;
-      std::vector<int64_t> fine;
-      for (int64_t m : sizes)
-        if (2 * m < short_samples) fine.push_back(m);
-      const BootstrapSpread fast = bootstrap(sel.fit.c, sel.mask, short_samples, rate_hz, fine,
-                                             options.bootstrap_draws, options.seed + 1);
-      const double shrink =
-          std::sqrt(static_cast<double>(short_samples) / static_cast<double>(samples));
-      for (int k = 0; k < kTerms; ++k)
-        out.terms[k].std =
-            k <= static_cast<int>(NoiseTerm::kWhite) ? fast.std[k] * shrink : slow.std[k];
-      out.bootstrap_draws = std::min(slow.draws, fast.draws);
-      out.dispersion = slow.dispersion;
-      out.bootstrap_decimation = d;
-    }
-  }
+  add_bootstrap_spread(curve, sel, options, out);
+  // A term not fitted gets its upper limit instead.
   const std::array<double, kTerms> scale = term_scales(core->points);
   for (int k = 0; k < kTerms; ++k) {
     TermEstimate& t = out.terms[k];
@@ -373,20 +399,7 @@ Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
     t.std = 0;
     t.upper = amplitude(upper_limit(core->points, scale, sel.mask, k, out.dispersion), k);
   }
-
-  // The curve's own slopes, named by the term whose slope is nearest.
-  std::vector<const AllanPoint*> points;
-  for (const AllanPoint& p : curve)
-    if (p.adev > 0) points.push_back(&p);
-  for (size_t i = 0; i + 1 < points.size(); ++i) {
-    const double slope = std::log(points[i + 1]->adev / points[i]->adev) /
-                         std::log(points[i + 1]->tau_s / points[i]->tau_s);
-    int nearest = 0;
-    for (int k = 1; k < kTerms; ++k)
-      if (std::abs(slope - kPowers[k] / 2) < std::abs(slope - kPowers[nearest] / 2)) nearest = k;
-    out.slopes.push_back(
-        {std::sqrt(points[i]->tau_s * points[i + 1]->tau_s), slope, kNames[nearest]});
-  }
+  out.slopes = curve_slopes(curve);
   out.message = "terms chosen over every subset, each kept only when significant at 1 %";
   if (!out.quantization_shown)
     out.message += " (quantization left out: the curve does not show it)";
