@@ -43,11 +43,9 @@ std::string correction_body(const char* bias) {
         r);
   return s;
 }
-}  // namespace
 
-std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
-  const Eigen::Matrix3d c = correction_matrix(fit.params);
-  const Eigen::Vector3d& b = fit.params.bias_dps;
+// The comment block: where the calibration comes from, how well it fits, every parameter.
+std::string header_comment(const ExportedFit& fit, const HeaderInfo& info) {
   const nlohmann::json& j = fit.json;
   const nlohmann::json residual = j.value("residual", nlohmann::json::object());
   std::string s;
@@ -87,8 +85,14 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
     for (const auto& line : info.noise) s += " *   " + sanitize_for_comment(line) + "\n";
   }
   s += " */\n";
-  s += "#ifndef GYROCAL_CALIBRATION_H\n#define GYROCAL_CALIBRATION_H\n\n";
-  s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
+  return s;
+}
+
+// The correction matrix, the bias and gyrocal_apply().
+std::string header_correction(const ExportedFit& fit) {
+  const Eigen::Matrix3d c = correction_matrix(fit.params);
+  const Eigen::Vector3d& b = fit.params.bias_dps;
+  std::string s;
   s += "/* Correction matrix C (dimensionless), row-major: w[i] = sum_j C[i][j] * (raw[j] - b[j]). "
        "*/\n";
   s += "static const float gyrocal_correction[3][3] = {\n";
@@ -102,27 +106,40 @@ std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
   s += "static inline void gyrocal_apply(const float raw_dps[3], float out_dps[3]) {\n";
   s += correction_body("gyrocal_bias_dps[{0}]");
   s += "}\n";
-  if (fit.temperature) {
-    const TemperatureBias& t = *fit.temperature;
-    s += "\n/* The bias follows the temperature: b(T) = b + slope * (T - T0), T in deg C. */\n";
-    s += fmt::format(
-        "#define GYROCAL_HAS_TEMPERATURE_MODEL 1\nstatic const float gyrocal_temp_reference_c = "
-        "{:#.9g}f;\n",
-        t.reference_c);
-    s += fmt::format("/* deg/s per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
-                     t.slope_std_dps_per_c[0], t.slope_std_dps_per_c[1], t.slope_std_dps_per_c[2]);
-    s += fmt::format(
-        "static const float gyrocal_bias_slope_dps_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
-        "{:#.9g}f}};\n\n",
-        t.slope_dps_per_c[0], t.slope_dps_per_c[1], t.slope_dps_per_c[2]);
-    s +=
-        "/* Calibrated rate (deg/s) from a raw reading (deg/s) at temperature temp_c (deg C). */\n";
-    s += "static inline void gyrocal_apply_temp(const float raw_dps[3], float temp_c, float "
-         "out_dps[3]) {\n";
-    s += "  const float dt = temp_c - gyrocal_temp_reference_c;\n";
-    s += correction_body("(gyrocal_bias_dps[{0}] + gyrocal_bias_slope_dps_per_c[{0}] * dt)");
-    s += "}\n";
-  }
+  return s;
+}
+
+// The bias's temperature model and gyrocal_apply_temp(), when the fit has one.
+std::string header_temperature(const TemperatureBias& t) {
+  std::string s;
+  s += "\n/* The bias follows the temperature: b(T) = b + slope * (T - T0), T in deg C. */\n";
+  s += fmt::format(
+      "#define GYROCAL_HAS_TEMPERATURE_MODEL 1\nstatic const float gyrocal_temp_reference_c = "
+      "{:#.9g}f;\n",
+      t.reference_c);
+  s += fmt::format("/* deg/s per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
+                   t.slope_std_dps_per_c[0], t.slope_std_dps_per_c[1], t.slope_std_dps_per_c[2]);
+  s += fmt::format(
+      "static const float gyrocal_bias_slope_dps_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
+      "{:#.9g}f}};\n\n",
+      t.slope_dps_per_c[0], t.slope_dps_per_c[1], t.slope_dps_per_c[2]);
+  s += "/* Calibrated rate (deg/s) from a raw reading (deg/s) at temperature temp_c (deg C). */\n";
+  s += "static inline void gyrocal_apply_temp(const float raw_dps[3], float temp_c, float "
+       "out_dps[3]) {\n";
+  s += "  const float dt = temp_c - gyrocal_temp_reference_c;\n";
+  s += correction_body("(gyrocal_bias_dps[{0}] + gyrocal_bias_slope_dps_per_c[{0}] * dt)");
+  s += "}\n";
+  return s;
+}
+
+}  // namespace
+
+std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
+  std::string s = header_comment(fit, info);
+  s += "#ifndef GYROCAL_CALIBRATION_H\n#define GYROCAL_CALIBRATION_H\n\n";
+  s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
+  s += header_correction(fit);
+  if (fit.temperature) s += header_temperature(*fit.temperature);
   s += "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";
   return s;
 }
