@@ -147,60 +147,78 @@ double Layout::lsb_dps() const {
   return lsb;
 }
 
+namespace {
+
+// A feature field gyrocal sets when it opens the device: the report interval, and the
+// reporting and power states it switches on.
+void add_feature(const ReportField& f, Layout& layout) {
+  const uint16_t id = usage_page(f.usage) == kSensorPage ? usage_id(f.usage) : 0;
+  if (f.is_variable() && id == 0x30E) layout.report_intervals.push_back(f);
+  auto selector = [&](uint16_t on) -> std::optional<int64_t> {
+    const auto it = std::find(f.selectors.begin(), f.selectors.end(), usage(kSensorPage, on));
+    if (it == f.selectors.end()) return std::nullopt;
+    return f.logical_min + (it - f.selectors.begin());
+  };
+  // Reporting state "all events" (0x841) and power state "D0 full power" (0x851), as
+  // named selectors or, in older descriptors, as a plain value one above the minimum.
+  if (auto on = selector(0x841))
+    layout.switches.push_back({f, *on});
+  else if (auto full = selector(0x851))
+    layout.switches.push_back({f, *full});
+  else if (f.is_variable() && (id == 0x316 || id == 0x319))
+    layout.switches.push_back({f, f.logical_min + 1});
+}
+
+// An input field of a HID Sensor channel, its counts scaled to the channel's unit through the
+// physical range, the unit exponent and the unit.
+Result<LayoutField> input_field(const ReportField& f, Channel channel) {
+  auto unit = unit_conversion(channel, f.unit, f.item_offset);
+  if (!unit) return unit.error();
+  LayoutField out;
+  out.channel = channel;
+  out.report_id = f.report_id;
+  out.bit_offset = f.bit_offset;
+  out.bit_size = f.bit_size;
+  out.encoding = f.is_signed() ? Encoding::kSigned : Encoding::kUnsigned;
+  const double power = std::pow(10.0, f.unit_exponent);
+  double per_count = power, at_zero = 0;
+  if (f.physical && f.logical_max != f.logical_min) {
+    const double slope = static_cast<double>(f.physical->second - f.physical->first) /
+                         static_cast<double>(f.logical_max - f.logical_min);
+    per_count = slope * power;
+    at_zero =
+        (static_cast<double>(f.physical->first) - slope * static_cast<double>(f.logical_min)) *
+        power;
+  }
+  out.scale = per_count * unit->scale;
+  out.offset = at_zero * unit->scale + unit->offset;
+  if (usable_range(f.logical_min, f.logical_max))
+    out.valid = std::make_pair(f.logical_min, f.logical_max);
+  out.origin = fmt::format(
+      "usage 0x{:04X}:{:04X} (descriptor byte {}), logical {}..{}{}, exponent {}, unit {}",
+      usage_page(f.usage), usage_id(f.usage), f.item_offset, f.logical_min, f.logical_max,
+      out.valid ? "" : " (not usable as a range)", f.unit_exponent, unit->name);
+  return out;
+}
+
+}  // namespace
+
 Result<Layout> sensor_layout(const ReportDescriptor& descriptor) {
   Layout layout;
   layout.numbered = descriptor.numbered;
   std::array<bool, kChannelCount> found{};
   for (const ReportField& f : descriptor.fields) {
     if (f.kind == ReportKind::kFeature) {
-      const uint16_t id = usage_page(f.usage) == kSensorPage ? usage_id(f.usage) : 0;
-      if (f.is_variable() && id == 0x30E) layout.report_intervals.push_back(f);
-      auto selector = [&](uint16_t on) -> std::optional<int64_t> {
-        const auto it = std::find(f.selectors.begin(), f.selectors.end(), usage(kSensorPage, on));
-        if (it == f.selectors.end()) return std::nullopt;
-        return f.logical_min + (it - f.selectors.begin());
-      };
-      // Reporting state "all events" (0x841) and power state "D0 full power" (0x851), as
-      // named selectors or, in older descriptors, as a plain value one above the minimum.
-      if (auto on = selector(0x841))
-        layout.switches.push_back({f, *on});
-      else if (auto full = selector(0x851))
-        layout.switches.push_back({f, *full});
-      else if (f.is_variable() && (id == 0x316 || id == 0x319))
-        layout.switches.push_back({f, f.logical_min + 1});
+      add_feature(f, layout);
       continue;
     }
     if (f.kind != ReportKind::kInput || f.is_constant() || !f.is_variable()) continue;
     const auto channel = sensor_channel(f.usage);
     if (!channel || found[index_of(*channel)]) continue;
-    auto unit = unit_conversion(*channel, f.unit, f.item_offset);
-    if (!unit) return unit.error();
-    LayoutField out;
-    out.channel = *channel;
-    out.report_id = f.report_id;
-    out.bit_offset = f.bit_offset;
-    out.bit_size = f.bit_size;
-    out.encoding = f.is_signed() ? Encoding::kSigned : Encoding::kUnsigned;
-    const double power = std::pow(10.0, f.unit_exponent);
-    double per_count = power, at_zero = 0;
-    if (f.physical && f.logical_max != f.logical_min) {
-      const double slope = static_cast<double>(f.physical->second - f.physical->first) /
-                           static_cast<double>(f.logical_max - f.logical_min);
-      per_count = slope * power;
-      at_zero =
-          (static_cast<double>(f.physical->first) - slope * static_cast<double>(f.logical_min)) *
-          power;
-    }
-    out.scale = per_count * unit->scale;
-    out.offset = at_zero * unit->scale + unit->offset;
-    if (usable_range(f.logical_min, f.logical_max))
-      out.valid = std::make_pair(f.logical_min, f.logical_max);
-    out.origin = fmt::format(
-        "usage 0x{:04X}:{:04X} (descriptor byte {}), logical {}..{}{}, exponent {}, unit {}",
-        usage_page(f.usage), usage_id(f.usage), f.item_offset, f.logical_min, f.logical_max,
-        out.valid ? "" : " (not usable as a range)", f.unit_exponent, unit->name);
+    auto field = input_field(f, *channel);
+    if (!field) return field.error();
     found[index_of(*channel)] = true;
-    layout.fields.push_back(out);
+    layout.fields.push_back(*field);
   }
   for (int k = 0; k < 3; ++k)
     if (!found[k])
@@ -208,7 +226,7 @@ Result<Layout> sensor_layout(const ReportDescriptor& descriptor) {
           "report descriptor: no input field for angular velocity {} (HID Sensor usage "
           "0x20:{:04X}); "
           "a device that does not follow the HID Sensor tables needs a vendor layout file "
-          "(hid:VID:PID,layout=FILE.toml, docs/hid.md)",
+          "(hid:VID:PID,layout=FILE.toml, docs/devices.md)",
           "XYZ"[k], 0x457 + k));
   for (int group = 1; group < 3; ++group) {  // a partial accelerometer or compass is left out
     const int first = 3 * group;

@@ -1,6 +1,6 @@
 // Vendor layout files: where a raw-HID firmware (a Teensy's or an Arduino's RawHID, which
 // declares only opaque vendor bytes) puts its readings, as a table the way libsigrok
-// describes wire formats. docs/hid.md gives the format:
+// describes wire formats. docs/devices.md gives the format:
 //
 //   report_id = 1            # the reports' id byte; leave out (or 0) for unnumbered reports
 //   [[field]]
