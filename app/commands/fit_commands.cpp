@@ -23,13 +23,9 @@ struct FitArgs {
 
 int command_fit(const FitArgs& args) {
   auto session = SessionStore::open(args.session_dir);
-  if (!session)
-    return args.json ? fail_json(session.error(), nullptr, exit_code_for(session.error()))
-                     : fail(session.error());
+  if (!session) return fail_fit(session.error(), nullptr, args.json);
   auto report = fit_session(*session, args.fit.fit_method(), args.fit.fit_loss());
-  if (!report)
-    return args.json ? fail_json(report.error(), &session->data(), exit_code_for(report.error()))
-                     : fail(report.error());
+  if (!report) return fail_fit(report.error(), &session->data(), args.json);
   return print_fit(*report, session->data(), args.json);
 }
 

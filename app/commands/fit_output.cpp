@@ -29,10 +29,18 @@ int print_fit(const FitReport& report, const SessionData& session, bool json) {
   return report.verdict.accepted ? kExitOk : kExitUntrustworthy;
 }
 
-int fail_json(const Error& e, const SessionData* session, int exit_code) {
+int fail_fit(const Error& e, const SessionData* session, bool json, int exit_code) {
+  if (!json) {
+    fail(e);
+    return exit_code;
+  }
   std::cout << json_text(failure_to_json(e, session)) << std::flush;
   std::cerr << "gyrocal: error: " << e.message << "\n";
   return exit_code;
+}
+
+int fail_fit(const Error& e, const SessionData* session, bool json) {
+  return fail_fit(e, session, json, exit_code_for(e));
 }
 
 }  // namespace gyrocal

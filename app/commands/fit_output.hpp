@@ -27,8 +27,10 @@ void add_fit_options(CLI::App* cmd, FitChoice& choice);
 // The fit as text or JSON on standard output; exit 0 if trustworthy, 3 if not.
 int print_fit(const FitReport& report, const SessionData& session, bool json);
 
-// With --json a script gets one document on standard output whatever happens: the failure
-// as JSON (the session's steps when there is a session), the message on standard error.
-int fail_json(const Error& e, const SessionData* session, int exit_code);
+// How `run` and `fit` end on an error: the message on standard error and, with `json`, one
+// document on standard output: the failure as the fit's JSON (the session's steps when there is
+// a session). Returns `exit_code`, by default the error's own.
+int fail_fit(const Error& e, const SessionData* session, bool json, int exit_code);
+int fail_fit(const Error& e, const SessionData* session, bool json);
 
 }  // namespace gyrocal

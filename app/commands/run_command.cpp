@@ -83,13 +83,11 @@ void print_progress(const StepProgress& p) {
 // One run over an opened procedure: what it says before capturing, the captures, the fit.
 class Run {
  public:
-  Run(const RunArgs& args, Procedure& procedure, ProgressFn progress)
-      : args_(args), procedure_(procedure), progress_(std::move(progress)) {}
+  Run(const RunArgs& args, Procedure& procedure, ProgressFn progress, bool tty)
+      : args_(args), procedure_(procedure), progress_(std::move(progress)), tty_(tty) {}
 
   int failed(const Error& e, int exit_code) const {
-    if (args_.json) return fail_json(e, &procedure_.session().data(), exit_code);
-    fail(e);
-    return exit_code;
+    return fail_fit(e, &procedure_.session().data(), args_.json, exit_code);
   }
 
   // The session resumed, what the plan can achieve before anything is captured (docs/plan.md,
@@ -171,7 +169,7 @@ class Run {
   const RunArgs& args_;
   Procedure& procedure_;
   ProgressFn progress_;
-  bool tty_ = ::isatty(STDERR_FILENO);
+  bool tty_;  // standard error is a terminal: progress lines redrawn in place
 };
 
 }  // namespace
@@ -185,12 +183,10 @@ int command_run(const RunArgs& args) {
   const ProgressFn progress = tty ? ProgressFn(print_progress) : ProgressFn();
   auto opened = Procedure::open(options, progress);
   if (tty) std::cerr << "\r\033[K";
-  if (!opened)
-    return args.json ? fail_json(opened.error(), nullptr, exit_code_for(opened.error()))
-                     : fail(opened.error());
+  if (!opened) return fail_fit(opened.error(), nullptr, args.json);
   Procedure& procedure = *opened;
   for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
-  Run run(args, procedure, progress);
+  Run run(args, procedure, progress, tty);
   for (const auto& id : args.redo) {
     Status s = procedure.redo(id);
     if (!s) return run.failed(s.error(), exit_code_for(s.error()));

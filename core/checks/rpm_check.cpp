@@ -1,7 +1,6 @@
 #include "core/checks/rpm_check.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <optional>
 
 #include "core/base/text.hpp"

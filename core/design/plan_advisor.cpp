@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <map>
-#include <numbers>
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"

@@ -1,7 +1,6 @@
 #include "core/model/geometry.hpp"
 
 #include <cmath>
-#include <numbers>
 
 #include "core/base/units.hpp"
 

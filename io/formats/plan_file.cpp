@@ -57,7 +57,7 @@ struct PlanKey {
                std::optional<double> Section::*>
       field;
   const char* comment = nullptr;  // none: written bare
-  bool positive = false;          // a number that must be > 0
+  bool positive = false;          // a number that must be > 0 (an optional figure always is)
 };
 
 const std::vector<PlanKey<Turntable>>& turntable_keys() {
@@ -114,7 +114,7 @@ const std::vector<PlanKey<CheckThresholds>>& check_keys() {
       {"pose_warn_deg", &C::pose_warn_deg},
       {"pose_fail_deg", &C::pose_fail_deg},
       {"pose_rate_fail_deg", &C::pose_rate_fail_deg},
-      {"lsb_dps", &C::lsb_dps, "the datasheet's resolution, deg/s", true},
+      {"lsb_dps", &C::lsb_dps, "the datasheet's resolution, deg/s"},
       {"trim_to_line", &C::trim_to_line,
        "average over whole periods of the strongest spectral line"},
   };
