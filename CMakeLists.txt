@@ -91,7 +91,6 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
   io/export/c_header.cpp
-  io/export/fit_json.cpp
   io/export/noise_export.cpp
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
@@ -108,6 +107,7 @@ add_library(gyrocal_io STATIC
   io/report/gnuplot.cpp
   io/serial/line_format.cpp
   io/serial/serial_port.cpp
+  io/session/fit_record.cpp
   io/session/session_store.cpp
   io/sources/hid_source.cpp
   io/sources/replay_source.cpp

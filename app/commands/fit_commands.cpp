@@ -1,5 +1,7 @@
 #include "app/commands/fit_commands.hpp"
 
+#include <fmt/format.h>
+
 #include <iostream>
 #include <memory>
 #include <string>
@@ -8,8 +10,8 @@
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/export.hpp"
 #include "app/procedure/procedure.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/files/atomic_file.hpp"
+#include "io/session/fit_record.hpp"
 
 namespace gyrocal {
 
@@ -33,17 +35,29 @@ struct ExportArgs {
   std::string session_dir;
   std::string format = "json";
   std::string output;
+  bool force = false;
 };
 
 int command_export(const ExportArgs& args) {
   auto session = SessionStore::open(args.session_dir);
   if (!session) return fail(session.error());
-  auto fit = fit_from_json(session->data().fit);
+  auto fit = stored_fit(*session);
   if (!fit) return fail(fit.error());
-  if (!fit->json.value("verdict", nlohmann::json::object()).value("accepted", false))
-    std::cerr
-        << "gyrocal: warning: exporting a fit that is not trustworthy (see `gyrocal fit --session "
-        << args.session_dir << "`)\n";
+  // A production fixture must not flash what the verdict refused: nothing is written unless
+  // asked for by name, and then the file says so (GYROCAL_TRUSTWORTHY 0, the verdict).
+  if (!fit->verdict.accepted) {
+    std::string why;
+    for (const std::string& r : fit->verdict.reasons) why += "\n  - " + r;
+    const std::string what = fmt::format("the fit of session {} is {}:{}", args.session_dir,
+                                         to_string(fit->verdict.status), why);
+    if (!args.force) {
+      std::cerr << "gyrocal: error: " << what
+                << "\nnothing written: fix the plan (gyrocal plan check --session "
+                << args.session_dir << "), or export it anyway with --force\n";
+      return kExitUntrustworthy;
+    }
+    std::cerr << "gyrocal: warning: " << what << "\nexported anyway (--force); the file says so\n";
+  }
   auto text = export_text(*session, args.format);
   if (!text) return fail(text.error());
   if (args.output.empty() || args.output == "-") {
@@ -76,6 +90,8 @@ void add_export_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"json", "header"}))
       ->capture_default_str();
   cmd->add_option("-o,--output", args->output, "output file (default: standard output)");
+  cmd->add_flag("--force", args->force,
+                "export a fit that is not trustworthy (exit 3 otherwise); the file says so");
   cmd->callback([args, &exit_code] { exit_code = command_export(*args); });
 }
 

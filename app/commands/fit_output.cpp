@@ -4,8 +4,8 @@
 
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/text_report.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/formats/json_text.hpp"
+#include "io/session/fit_record.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {
@@ -22,11 +22,11 @@ void add_fit_options(CLI::App* cmd, FitChoice& choice) {
 
 int print_fit(const FitReport& report, const SessionData& session, bool json) {
   if (json)
-    std::cout << json_text(session.fit);
+    std::cout << json_text(fit_to_json(report, session));
   else
     std::cout << format_fit_report(report, session);
   std::cout.flush();
-  return report.verdict.accepted ? kExitOk : kExitUntrustworthy;
+  return exit_code_for(report.verdict);
 }
 
 int fail_fit(const Error& e, const SessionData* session, bool json, int exit_code) {

@@ -68,17 +68,26 @@ int command_plan_suggest(const PlanSuggestArgs& args) {
   std::cout << plan_to_toml(s->plan) << std::flush;
   const ParamVector& a = s->prediction.std;
   const ParamVector& b = s->default_prediction.std;
+  const double minutes =
+      static_cast<double>(s->plan.steps.size()) * (args.step_s + args.setup_s) / 60;
   std::cerr << fmt::format(
-      "gyrocal: suggested {} steps of {:g} s ({:g} s to place each) within {:g} min; against the "
-      "seed's nine steps in the same time (noise {:.3g} °/s/√Hz, placement {:.3g}°):\n",
-      s->plan.steps.size(), args.step_s, args.setup_s, args.budget_min,
+      "gyrocal: suggested {} steps of {:g} s ({:g} s to place each): {:.3g} of the {:g} min; {}; "
+      "against the seed's nine steps in the same time (noise {:.3g} °/s/√Hz, placement {:.3g}°):\n",
+      s->plan.steps.size(), args.step_s, args.setup_s, minutes, args.budget_min,
+      s->prediction.weak.empty()
+          ? "every parameter within its tolerance"
+          : "NOT every parameter within its tolerance (plan check names them)",
       in->prediction.noise_density_dps_per_sqrt_hz, in->prediction.placement_deg);
-  for (const auto& [name, first, count, unit] :
-       {std::tuple{"gains", 0, 3, ""}, std::tuple{"angles", 3, 6, " rad"},
-        std::tuple{"biases", 9, 3, " °/s"}})
-    std::cerr << fmt::format("  {:<7} worst std {:.2g}{} vs {:.2g}{}: {:.3g}× better\n", name,
-                             worst(a, first, count), unit, worst(b, first, count), unit,
-                             worst(b, first, count) / worst(a, first, count));
+  for (const ParamBlock g : kParamBlocks) {
+    const int first = block_first(g), count = block_size(g);
+    const double mine = worst(a, first, count), seed = worst(b, first, count);
+    const double tolerance = base->fit.tolerance(g);
+    std::cerr << fmt::format("  {:<7} worst std {:.2g} vs {:.2g} ({} tolerance {:.2g}): {}\n",
+                             plural_name(g), mine, seed, mine <= tolerance ? "within" : "BEYOND",
+                             tolerance,
+                             mine <= seed ? fmt::format("{:.3g}× better", seed / mine)
+                                          : fmt::format("{:.3g}× WORSE", mine / seed));
+  }
   return kExitOk;
 }
 
@@ -104,7 +113,8 @@ void add_plan_check(CLI::App* plan, int& exit_code) {
   auto args = std::make_shared<PlanCheckArgs>();
   auto* cmd = plan->add_subcommand(
       "check", "predict every parameter's standard error before capturing (docs/plan.md)");
-  cmd->add_option("--plan", args->plan, "plan file, or 'default'")->capture_default_str();
+  cmd->add_option("--plan", args->plan, "plan file, or a built-in plan: default or seed")
+      ->capture_default_str();
   add_noise_options(cmd, args->noise);
   cmd->add_flag("--json", args->json, "print JSON");
   cmd->callback([args, &exit_code] { exit_code = command_plan_check(*args); });
@@ -133,7 +143,8 @@ void add_plan_commands(CLI::App& app, int& exit_code) {
   plan->require_subcommand(1);
   auto plan_arg = std::make_shared<std::string>("default");
   auto* show = plan->add_subcommand("show", "print a plan as a TOML file to edit");
-  show->add_option("--plan", *plan_arg, "plan file, or 'default'")->capture_default_str();
+  show->add_option("--plan", *plan_arg, "plan file, or a built-in plan: default or seed")
+      ->capture_default_str();
   show->callback([plan_arg, &exit_code] { exit_code = command_plan_show(*plan_arg); });
   add_plan_check(plan, exit_code);
   add_plan_suggest(plan, exit_code);

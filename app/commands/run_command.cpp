@@ -141,17 +141,15 @@ class Run {
   int fit(const std::vector<std::string>& failed_steps) const {
     auto report = procedure_.fit(args_.fit.fit_method(), args_.fit.fit_loss());
     if (!report) {
-      // Without its failed steps the plan may not determine the fit: that is the steps' fault.
-      if (failed_steps.empty()) return failed(report.error(), exit_code_for(report.error()));
-      const int code = failed(report.error(), kExitUntrustworthy);
-      std::cerr << "gyrocal: " << failed_steps.size() << " step(s) failed their checks; redo them:";
-      for (const auto& id : failed_steps) std::cerr << " --redo " << id;
-      std::cerr << "\n";
+      const int code = failed(report.error(), exit_code_for(report.error()));
+      if (!failed_steps.empty()) {
+        std::cerr << "gyrocal: " << failed_steps.size()
+                  << " step(s) failed their checks; redo them:";
+        for (const auto& id : failed_steps) std::cerr << " --redo " << id;
+        std::cerr << "\n";
+      }
       return code;
     }
-    for (const std::string& line :
-         achieved_warnings(procedure_.session().data(), report->params, report->std))
-      std::cerr << "gyrocal: warning: " << line << "\n";
     return print_fit(*report, procedure_.session().data(), args_.json);
   }
 
@@ -203,7 +201,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
       app.add_subcommand("run", "capture every step of the plan (resuming a session), then fit");
   cmd->add_option("--source", run->procedure.source,
                   "source spec: " + source_usage() + " (new session: sim)");
-  cmd->add_option("--plan", run->procedure.plan, "plan file, or 'default' (new session: default)");
+  cmd->add_option("--plan", run->procedure.plan,
+                  "plan file, or a built-in plan: default or seed (new session: default)");
   cmd->add_option("--session", run->procedure.session_dir, "session directory, created or resumed")
       ->capture_default_str();
   cmd->add_option("--rpm", run->rpm, "turntable speed measured by the operator (tachometer), rpm");

@@ -48,7 +48,8 @@ void add_wizard_command(CLI::App& app, int& exit_code) {
                                  "the operator's guided procedure on a terminal (docs/wizard.md)");
   cmd->add_option("--source", wizard->procedure.source,
                   source_usage() + "; default: the simulated bench, paced in real time");
-  cmd->add_option("--plan", wizard->procedure.plan, "plan file, or 'default'");
+  cmd->add_option("--plan", wizard->procedure.plan,
+                  "plan file, or a built-in plan: default or seed");
   cmd->add_option("--session", wizard->procedure.session_dir,
                   "session directory (created, or resumed)")
       ->capture_default_str();

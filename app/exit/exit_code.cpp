@@ -6,6 +6,7 @@
 
 #include "app/exit/interrupt.hpp"
 #include "core/base/result.hpp"
+#include "core/fit/fit.hpp"
 #include "io/formats/json_text.hpp"
 
 namespace gyrocal {
@@ -19,12 +20,18 @@ int exit_code_for(const Error& e) {
     case ErrorCode::kDevice:
     case ErrorCode::kSolver:
       return kExitFailure;
+    case ErrorCode::kChecksFailed:
+      return kExitUntrustworthy;
     case ErrorCode::kInterrupted: {
       const int code = interrupted_exit_code();
       return code ? code : kExitFailure;
     }
   }
   return kExitFailure;
+}
+
+int exit_code_for(const Verdict& v) {
+  return v.accepted ? kExitOk : kExitUntrustworthy;
 }
 
 int fail(const Error& e, bool json) {

@@ -2,16 +2,16 @@
 
 #include "app/procedure/procedure.hpp"
 #include "io/export/c_header.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/formats/json_text.hpp"
+#include "io/session/fit_record.hpp"
 
 namespace gyrocal {
 
 Result<std::string> export_text(const SessionStore& session, const std::string& format,
                                 const std::vector<StaticStepNoise>& noise) {
-  auto fit = fit_from_json(session.data().fit);
+  auto fit = stored_fit(session);
   if (!fit) return fit.error();
-  if (format == "json") return json_text(fit->json);
+  if (format == "json") return json_text(fit_to_json(*fit, session.data()));
   const SessionData& d = session.data();
   HeaderInfo info{
       utc_now_iso8601(), GYROCAL_VERSION,

@@ -16,15 +16,7 @@ constexpr double kAssumedDensity = 0.03;  // an ITG-3200-class MEMS gyro, °/s/�
 
 // "0.0051", "±0.20 °/s", in the parameter's unit.
 std::string figure(int k, double v) {
-  switch (param_block(k)) {
-    case ParamBlock::kGain:
-      return fmt::format("{:.2g}", v);
-    case ParamBlock::kAlpha:
-      return fmt::format("{:.2g} rad ({:.2g}°)", v, v * kDegPerRad);
-    case ParamBlock::kBias:
-      break;
-  }
-  return fmt::format("{:.2g} °/s", v);
+  return param_figure(k, v);
 }
 
 std::string describe_step(const Step& s) {
@@ -77,9 +69,8 @@ AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetome
   }
   in.prediction.placement_deg = session.plan.turntable.placement_std_deg;
   in.placement_origin = "the plan's placement_std_deg";
-  if (session.fit.is_object() && session.fit.value("placement_estimated", false)) {
-    in.prediction.placement_deg =
-        session.fit.value("placement_std_deg", in.prediction.placement_deg);
+  if (session.fit && session.fit->placement.estimated) {
+    in.prediction.placement_deg = session.fit->placement.std_deg;
     in.placement_origin = "estimated by the session's fit";
   }
   return in;
@@ -150,6 +141,9 @@ std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const Pla
       s += "; limited by " + p.limits[i];
     s += "\n";
   }
+  if (!p.weak.empty())
+    if (auto done = completion_of(plan, in.prediction); done && !done->added.empty())
+      s += "to complete the plan: " + completion_text(*done) + "\n";
   return s;
 }
 
@@ -189,6 +183,14 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
 }
 
 namespace {
+
+// The index of a group's largest std.
+int worst_of(const ParamVector& std, ParamBlock g) {
+  int worst = block_first(g);
+  for (int k = block_first(g); k < block_first(g) + block_size(g); ++k)
+    if (std[k] > std[worst]) worst = k;
+  return worst;
+}
 
 // The parameters' groups, for one line each: gains, angles, biases.
 struct Group {
@@ -235,48 +237,64 @@ PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in) {
                                    plan.name, names_of(p->weak, g), figure(worst, p->std[worst]),
                                    figure(worst, parameter_tolerance(plan, worst)),
                                    in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin);
-    if (p->fixes[at])
-      line += fmt::format("; {} would bring {} to ±{}", describe_step(p->fixes[at]->step),
-                          parameter_name(worst), figure(worst, p->fixes[at]->std_after));
-    else if (!p->limits[at].empty())
-      line += "; limited by " + p->limits[at];
+    if (!p->fixes[at] && !p->limits[at].empty()) line += "; limited by " + p->limits[at];
     out.push_back(line);
   }
+  if (!p->weak.empty())
+    if (auto done = completion_of(plan, in.prediction); done && !done->added.empty())
+      out.push_back("to complete the plan: " + completion_text(*done) +
+                    " (the wizard's start screen, or run --complete, adds them)");
   return advice;
 }
 
-std::vector<std::string> achieved_warnings(const SessionData& session,
-                                           const CalibrationParams& params,
-                                           const ParamVector& fit_std) {
-  const Plan& plan = session.plan;
-  const ParamVector value = params.to_vector();
-  const AdvisorInputs in = advisor_inputs_from(session);  // the noise and placement measured
-  std::vector<std::string> out;
-  for (const Group& g : kGroups) {
-    std::vector<int> weak;
-    int worst = -1;
-    for (int k = g.first; k < g.first + g.count; ++k) {
-      const double ratio = fit_std[k] / parameter_tolerance(plan, k);
-      if (ratio > 1 || (k >= 3 && fit_std[k] > std::abs(value[k]))) {
-        weak.push_back(k);
-        if (worst < 0 || ratio > fit_std[worst] / parameter_tolerance(plan, worst)) worst = k;
-      }
-    }
-    if (worst < 0) continue;
-    const bool beyond_tolerance = fit_std[worst] > parameter_tolerance(plan, worst);
-    std::string line = fmt::format(
-        "{}: {} is {} ± {}, the std beyond {}", names_of(weak, g), parameter_name(worst),
-        figure(worst, value[worst]), figure(worst, fit_std[worst]),
-        beyond_tolerance ? fmt::format("the plan's tolerance {}",
-                                       figure(worst, parameter_tolerance(plan, worst)))
-                         : "the value itself");
-    if (const auto fix = best_added_step(plan, in.prediction, worst);
-        fix && fix->std_after < 0.9 * fit_std[worst])
-      line += fmt::format("; add {} (predicted ±{})", describe_step(fix->step),
-                          figure(worst, fix->std_after));
-    out.push_back(line);
+Result<PlanCompletion> completion_of(const Plan& plan, const PredictionInputs& in) {
+  double longest = 0;
+  for (const Step& s : plan.steps) longest = std::max(longest, s.duration_s);
+  return complete_plan(plan, in, kAllPlacements, longest, kDefaultSetupS);
+}
+
+std::string added_steps_text(const PlanCompletion& c) {
+  std::string steps;
+  for (size_t i = 0; i < c.added.size(); ++i)
+    steps += (i == 0 ? "" : i + 1 == c.added.size() ? " and " : ", ") + describe_step(c.added[i]);
+  return fmt::format("add {} ({:.2g} min with placing)", steps, c.added_s / 60);
+}
+
+std::string completion_text(const PlanCompletion& c) {
+  if (c.added.empty()) return {};
+  std::string s = added_steps_text(c) + ": predicted ";
+  for (const ParamBlock g : kParamBlocks) {
+    const int worst = worst_of(c.prediction.std, g);
+    s += fmt::format("{}{} ±{}", g == ParamBlock::kGain ? "" : ", ", plural_name(g),
+                     figure(worst, c.prediction.std[worst]));
   }
-  return out;
+  if (c.prediction.weak.empty()) return s + ", every parameter within its tolerance";
+  std::string beyond;
+  for (const ParamBlock g : kParamBlocks)
+    for (const int k : c.prediction.weak)
+      if (param_block(k) == g) {
+        beyond += (beyond.empty() ? "" : " and ") + std::string(plural_name(g));
+        break;
+      }
+  return s + ", the " + beyond + " still beyond their tolerance";
+}
+
+PrecisionFix precision_fix_for(const SessionData& session) {
+  // The noise measured in the session, read once for whichever groups ask.
+  const AdvisorInputs in = advisor_inputs_from(session);
+  return [plan = session.plan, measured = in.prediction](int k, const FitReport& report) {
+    PredictionInputs prediction = measured;
+    prediction.placement_deg = report.placement.std_deg;  // what this fit estimates
+    auto done = completion_of(plan, prediction);
+    if (!done || done->added.empty() || !(done->prediction.std[k] < 0.9 * report.std[k]))
+      return "limited by " + what_limits(plan, prediction, k, report.std[k]);
+    std::string text = fmt::format("{} (predicted ±{})", added_steps_text(*done),
+                                   figure(k, done->prediction.std[k]));
+    if (done->prediction.std[k] > parameter_tolerance(plan, k))
+      text +=
+          ", still beyond: limited by " + what_limits(plan, prediction, k, done->prediction.std[k]);
+    return text;
+  };
 }
 
 }  // namespace gyrocal

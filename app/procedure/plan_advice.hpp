@@ -1,8 +1,9 @@
 // The plan advisor's figures for the command line and the wizard: the noise and placement a
 // prediction assumes (given, or measured in a session), the prediction as text and JSON, and
-// the lines that warn of a parameter beyond its tolerance with the step that would fix it.
+// the step that would bring a parameter within its tolerance.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -37,11 +38,18 @@ AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetome
 std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
 nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
 
-// One line per parameter whose std exceeds its tolerance or (for an angle or a bias) its own
-// magnitude, each naming the step that would bring it down: what `run` and the wizard say at
-// the end of a fit. Empty when the fit reached every tolerance.
-std::vector<std::string> achieved_warnings(const SessionData& session,
-                                           const CalibrationParams& params, const ParamVector& std);
+// The plan completed by the advisor (complete_plan: every placement, steps as long as the
+// plan's longest, kDefaultSetupS to place each), and what it adds in words ("add a static step
+// (20 s, the platter stopped) (1.3 min with placing): predicted gains ±…, angles ±…, biases ±…,
+// every parameter within its tolerance"); empty when it adds nothing.
+Result<PlanCompletion> completion_of(const Plan& plan, const PredictionInputs& in);
+std::string completion_text(const PlanCompletion& completion);
+
+// The fit's precision_fix (core/fit/fit.hpp) for a session: the added step that would bring a
+// parameter within its tolerance, predicted from the noise the session measured and the
+// placement error the fit estimates, or what limits it.
+using PrecisionFix = std::function<std::string(int k, const FitReport& report)>;
+PrecisionFix precision_fix_for(const SessionData& session);
 // Before anything is captured, from one prediction of the plan: its predicted standard errors
 // in one line, the worst of each group ("plan 'default' predicts gains ±4.3e-05, angles
 // ±0.00074 rad, biases ±0.0012 °/s (noise …)"), and one warning per group of weak parameters

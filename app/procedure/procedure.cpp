@@ -14,14 +14,15 @@
 #include <thread>
 #include <vector>
 
+#include "app/procedure/plan_advice.hpp"
 #include "core/base/units.hpp"
 #include "core/checks/capture_stats.hpp"
 #include "core/checks/step_monitor.hpp"
 #include "core/fit/observations.hpp"
 #include "core/model/geometry.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/session/fit_record.hpp"
 
 namespace gyrocal {
 
@@ -72,7 +73,7 @@ Result<std::vector<std::string>> reset_changed(
     notes.push_back(problem + "; the step is captured again");
   }
   if (!notes.empty()) {
-    store.data().fit = nullptr;
+    store.data().fit.reset();
     store.data().updated_at = utc_now_iso8601();
     Status saved = store.save();
     if (!saved) return saved.error();
@@ -374,7 +375,7 @@ Result<StepRecord> Procedure::store(size_t index, StepRecord record) {
   SessionData& data = session_.data();
   data.steps[index] = record;
   if (data.device.empty() || data.device.is_null()) data.device = device_json(*source_);
-  data.fit = nullptr;
+  data.fit.reset();
   data.updated_at = record.captured_at;
   Status saved = session_.save();
   if (!saved) return saved.error();
@@ -412,18 +413,36 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
     const StepRecord& r = session.data().steps[i];
     if (r.status == StepStatus::kDone) captured.push_back({&plan.steps[i], r.capture, r.reference});
   }
+  // A step that failed its checks is left out of the fit and named for redoing.
+  std::vector<std::string> failed;
+  for (const StepRecord& r : session.data().steps)
+    if (r.status == StepStatus::kFailed) failed.push_back(r.id);
+  const auto failed_list = [&] {
+    std::string list;
+    for (const std::string& id : failed) list += (list.empty() ? "" : ", ") + id;
+    return list;
+  };
+  if (captured.empty() && !failed.empty())
+    return Error{ErrorCode::kChecksFailed,
+                 fmt::format("every captured step of session {} failed its live checks ({}): "
+                             "nothing is left to fit; redo them (run --redo STEP)",
+                             session.dir(), failed_list())};
   if (captured.empty())
     return bad_input("session " + session.dir() + " has no captured steps to fit");
   FitOptions options = fit_options_for(plan, captured);
   options.method = method;
   options.loss = loss;
-  // A step that failed its checks is left out of the fit and named for redoing.
-  for (const StepRecord& r : session.data().steps)
-    if (r.status == StepStatus::kFailed) options.failed_steps.push_back(r.id);
+  options.failed_steps = failed;
+  options.precision_fix = precision_fix_for(session.data());
   auto report = fit_calibration(make_observations(captured, plan.fit.use_static), options);
+  if (!report && !failed.empty() && report.error().code == ErrorCode::kUnidentified)
+    return Error{ErrorCode::kChecksFailed,
+                 fmt::format("without the steps that failed their live checks ({}): {}",
+                             failed_list(), report.error().message)};
   if (!report) return report.error();
   SessionData& data = session.data();
-  data.fit = fit_to_json(*report, data);
+  data.fit = *report;
+  data.fit_problem.clear();
   data.updated_at = utc_now_iso8601();
   Status saved = session.save();
   if (!saved) return saved.error();

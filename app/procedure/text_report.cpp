@@ -32,6 +32,18 @@ std::string verdict_line(const Verdict& v) {
                     : "verdict: NOT checked (the plan can accept it: fit.accept_unchecked)";
 }
 
+std::string precision_line(const Verdict& v) {
+  static constexpr const char* kUnits[] = {"", " rad", " °/s"};
+  std::string s = "precision:";
+  for (size_t g = 0; g < v.precision.size(); ++g) {
+    const GroupPrecision& p = v.precision[g];
+    const char* state = p.ok ? "ok" : p.accepted_weak ? "weak, accepted" : "BEYOND tolerance";
+    s += fmt::format("{} {} {} (±{:.2g} {} {:.2g}{})", g ? "," : "", plural_name(p.group), state,
+                     p.worst_std, p.ok ? "≤" : ">", p.tolerance, kUnits[g]);
+  }
+  return s;
+}
+
 namespace {
 
 // Every parameter with its standard error and 95 % interval, and the temperature slopes.
@@ -115,8 +127,7 @@ std::string judgement_text(const FitReport& report, const SessionData& session) 
   const Verdict& v = report.verdict;
   for (const std::string& w : v.warnings) s += "\nwarning: " + w + "\n";
   s += "\n";
-  s += verdict_line(v);
-  s += "\n";
+  s += verdict_line(v) + "\n" + precision_line(v) + "\n";
   for (const std::string& r : v.reasons) s += "  - " + r + "\n";
   return s;
 }

@@ -11,6 +11,9 @@ namespace gyrocal {
 std::string format_fit_report(const FitReport& report, const SessionData& session);
 // The verdict's line in that report: "verdict: trustworthy", "verdict: NOT trustworthy", ...
 std::string verdict_line(const Verdict& verdict);
+// Its precision, a group each: "precision: gains ok (±0.0013 ≤ 0.002), angles ok (…), biases
+// BEYOND tolerance (±0.26 > 0.02 °/s)".
+std::string precision_line(const Verdict& verdict);
 std::string format_step_line(const StepRecord& record, const Step& step);
 
 }  // namespace gyrocal

@@ -8,9 +8,9 @@
 #include "app/report/report_plots.hpp"
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/report/gnuplot.hpp"
+#include "io/session/fit_record.hpp"
 
 namespace gyrocal {
 
@@ -115,27 +115,18 @@ Result<StepSignal> read_step_signal(const std::string& path, const StepRecord& r
   return out;
 }
 
-Eigen::Vector3d vec3(const json& j) {
-  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
-}
-
-std::string status_cell(const json& check) {
-  const std::string status = check.value("status", "n/a");
+std::string status_cell(const CheckResult& check) {
+  const std::string status = to_string(check.status);
   return fmt::format("<td class=\"text {}\">{}</td>",
-                     status == "pass"   ? "pass"
-                     : status == "warn" ? "warn"
-                     : status == "fail" ? "fail"
-                                        : "",
-                     escape(status));
+                     check.status == CheckStatus::kNotApplicable ? "" : status, escape(status));
 }
 
-// What every section reads: the session, its stored fit (as JSON and typed), and the list
-// of what could not be drawn.
+// What every section reads: the session, its stored fit, and the list of what could not be
+// drawn.
 struct ReportContext {
   const SessionStore& store;
   const SessionData& d;
-  const json& fit;
-  const ExportedFit& exported;
+  const FitReport& fit;
   std::vector<std::string>& problems;
 };
 
@@ -160,62 +151,69 @@ std::string head_section(const ReportContext& c) {
   return h;
 }
 
-// The verdict and its reasons.
+// The verdict, each group's precision, and the verdict's reasons and warnings.
 std::string verdict_section(const ReportContext& c) {
-  const json& verdict = c.fit.at("verdict");
-  const std::string status = verdict.value("status", "");
-  std::string h = fmt::format("<h2>Verdict</h2>\n<p class=\"verdict {}\" id=\"verdict\">{}{}</p>\n",
-                              escape(status), escape(status),
-                              verdict.value("accepted", false) ? " (accepted)" : " (not accepted)");
-  for (const char* list : {"reasons", "warnings"})
-    if (!verdict.at(list).empty()) {
-      h += fmt::format("<p>{}:</p><ul>\n", list);
-      for (const auto& r : verdict.at(list)) h += "<li>" + escape(r.get<std::string>()) + "</li>\n";
+  const Verdict& v = c.fit.verdict;
+  const std::string status = to_string(v.status);
+  std::string h =
+      fmt::format("<h2>Verdict</h2>\n<p class=\"verdict {}\" id=\"verdict\">{}{}</p>\n",
+                  escape(status), escape(status), v.accepted ? " (accepted)" : " (not accepted)");
+  h += "<table id=\"precision\"><tr><th class=\"text\">group</th><th>worst std</th>"
+       "<th>tolerance</th><th class=\"text\">precision</th></tr>\n";
+  for (const GroupPrecision& p : v.precision)
+    h += fmt::format(
+        "<tr data-group=\"{}\"><td class=\"text\">{}</td><td>{:.3g}</td><td>{:.3g}</td>"
+        "<td class=\"text {}\">{}</td></tr>\n",
+        to_string(p.group), plural_name(p.group), p.worst_std, p.tolerance,
+        p.ok              ? "pass"
+        : p.accepted_weak ? "warn"
+                          : "fail",
+        p.ok              ? "ok"
+        : p.accepted_weak ? "weak, accepted"
+                          : "beyond tolerance");
+  h += "</table>\n";
+  for (const auto& [name, list] : {std::pair{"reasons", &v.reasons}, {"warnings", &v.warnings}})
+    if (!list->empty()) {
+      h += fmt::format("<p>{}:</p><ul>\n", name);
+      for (const std::string& r : *list) h += "<li>" + escape(r) + "</li>\n";
       h += "</ul>\n";
     }
   return h;
 }
 
 // "none" for a figure the fit does not have, else the figure.
-std::string optional_dps(const json& value) {
-  return value.is_null() ? "none" : fmt::format("{:.4g} °/s", value.get<double>());
+std::string optional_dps(const std::optional<double>& value) {
+  return value ? fmt::format("{:.4g} °/s", *value) : "none";
 }
 
 // The parameters, from the stored fit, and the residuals' summary.
 std::string parameters_section(const ReportContext& c) {
-  const json& fit = c.fit;
+  const FitReport& fit = c.fit;
   std::string h =
       "<h2>Parameters</h2>\n<table id=\"parameters\">\n<tr><th "
       "class=\"text\">parameter</th><th>value</th>"
       "<th>standard error</th><th>95 % interval</th></tr>\n";
-  auto row = [&](const std::string& name, const json& value, const json& std, const json& ci) {
-    const double v = value.get<double>(), s = std.get<double>(), i = ci.get<double>();
+  const ParamVector value = fit.params.to_vector();
+  for (int k = 0; k < kParamCount; ++k) {
+    static constexpr const char* kBlockNames[] = {"gain", "alpha_rad", "bias_dps"};
+    const int in_block = k - block_first(param_block(k));
+    const std::string name = fmt::format("{} {}", kBlockNames[static_cast<int>(param_block(k))],
+                                         param_block(k) == ParamBlock::kAlpha
+                                             ? kAlphaNames.at(static_cast<size_t>(in_block))
+                                             : std::string_view(kAxisNames[in_block]));
+    const double v = value[k], i = fit.ci95[k];
     h += fmt::format(
         "<tr data-param=\"{}\"><td class=\"text\">{}</td>{}{}<td>[{:.6g}, {:.6g}]</td></tr>\n",
-        escape(name), escape(name), cell(v), cell(s, "{:.3g}"), v - i, v + i);
-  };
-  for (int i = 0; i < 3; ++i)
-    row(fmt::format("gain {}", kAxisNames[i]), fit["gain"][i], fit["std"]["gain"][i],
-        fit["ci95"]["gain"][i]);
-  for (const auto& name : kAlphaNames) {
-    const std::string n(name);
-    row("alpha_rad " + n, fit["alpha_rad"][n], fit["std"]["alpha_rad"][n],
-        fit["ci95"]["alpha_rad"][n]);
+        escape(name), escape(name), cell(v), cell(fit.std[k], "{:.3g}"), v - i, v + i);
   }
-  for (int i = 0; i < 3; ++i)
-    row(fmt::format("bias_dps {}", kAxisNames[i]), fit["bias_dps"][i], fit["std"]["bias_dps"][i],
-        fit["ci95"]["bias_dps"][i]);
   h += "</table>\n";
-  const json& res = fit.at("residual");
   h += fmt::format(
       "<p>RMS residual {:.4g} °/s; χ² {:.4g} on {} degrees of freedom, p-value {}; placement error "
       "{:.3g}° "
       "({}); leave-one-out RMS {}; validation RMS {}.</p>\n",
-      res.value("rms_dps", 0.0), res.value("chi2", 0.0), res.value("dof", 0),
-      res["p_value"].is_null() ? "none" : fmt::format("{:.3g}", res["p_value"].get<double>()),
-      res.value("placement_std_deg", 0.0),
-      res.value("placement_estimated", false) ? "estimated" : "the plan's prior",
-      optional_dps(fit["loo_rms_dps"]), optional_dps(fit["validation_rms_dps"]));
+      fit.rms_dps, fit.chi2, fit.dof, fit.p_value ? fmt::format("{:.3g}", *fit.p_value) : "none",
+      fit.placement.std_deg, fit.placement.estimated ? "estimated" : "the plan's prior",
+      optional_dps(fit.loo_rms_dps), optional_dps(fit.validation_rms_dps));
   return h;
 }
 
@@ -237,32 +235,25 @@ std::string uncertainty_section(const ReportContext& c) {
     for (int k = 0; k < kParamCount; ++k)
       h += fmt::format(
           "<tr><td class=\"text\">{}</td><td>{:.3g}</td><td>{:.3g}</td><td>{:.3g}</td></tr>\n",
-          kParamNames[static_cast<size_t>(k)], predicted->std[k], c.exported.std[k],
+          kParamNames[static_cast<size_t>(k)], predicted->std[k], c.fit.std[k],
           parameter_tolerance(c.d.plan, k));
     h += "</table>\n";
   } else {
     h += "<p>" + escape(predicted.error().message) + "</p>\n";
   }
-  const auto warnings = achieved_warnings(c.d, c.exported.params, c.exported.std);
-  if (!warnings.empty()) {
-    h += "<ul>\n";
-    for (const std::string& w : warnings) h += "<li class=\"warn\">" + escape(w) + "</li>\n";
-    h += "</ul>\n";
-  }
   return h;
 }
 
-// A fitted step as the fit plots draw it; nothing for a step without residuals.
-std::optional<StepPoint> step_point(const SessionData& d, const json& s) {
-  if (!s.contains("residual_dps") || s["residual_dps"].is_null()) return std::nullopt;
-  const std::string id = s.value("id", "");
-  const Step* step = d.plan.find_step(id);
+// A fitted step as the fit plots draw it.
+StepPoint step_point(const SessionData& d, const StepResidual& r) {
+  const Step* step = d.plan.find_step(r.step_id);
   const StepRecord* record = nullptr;
-  for (const StepRecord& r : d.steps)
-    if (r.id == id) record = &r;
-  if (!step || !record) return std::nullopt;
-  return StepPoint{id, vec3(s["mean_dps"]), record->reference.rate_about_up_dps * up_axis(*step),
-                   vec3(s["residual_dps"]), vec3(s["sigma_dps"])};
+  for (const StepRecord& s : d.steps)
+    if (s.id == r.step_id) record = &s;
+  if (!step || !record) return {};
+  return StepPoint{r.step_id, record->capture.mean_dps,
+                   record->reference.rate_about_up_dps * up_axis(*step), r.residual_dps,
+                   r.sigma_dps};
 }
 
 // Every step with its checks, and the checks' reasons.
@@ -273,37 +264,38 @@ std::string steps_section(const ReportContext& c) {
       "status</th><th>samples</th><th>mean (°/s)</th><th>reference rpm</th><th "
       "class=\"text\">rpm</th><th class=\"text\">"
       "oscillation</th><th class=\"text\">resolution</th><th class=\"text\">pose</th></tr>\n";
-  for (const json& s : c.fit.at("steps")) {
-    const std::string id = s.value("id", "");
+  for (size_t i = 0; i < c.d.steps.size(); ++i) {
+    const StepRecord& s = c.d.steps[i];
     h += fmt::format(
         "<tr data-step=\"{}\"><td class=\"text\">{}</td><td class=\"text\">{}</td><td "
         "class=\"text\">{}</td>",
-        escape(id), escape(id), escape(s.value("role", "")), escape(s.value("status", "")));
-    if (s.contains("mean_dps")) {
-      const Eigen::Vector3d m = vec3(s["mean_dps"]);
-      h += fmt::format("<td>{}</td><td>{:.4f} {:.4f} {:.4f}</td><td>{:.4f} ({})</td>",
-                       s.value("n", 0), m.x(), m.y(), m.z(), s.value("reference_rpm", 0.0),
-                       escape(s.value("rpm_source", "")));
-      const json checks = s.value("checks", json::object());
-      for (const char* check : {"rpm", "oscillation", "resolution", "pose"})
-        h += status_cell(checks.value(check, json::object()));
+        escape(s.id), escape(s.id), to_string(c.d.plan.steps.at(i).role), to_string(s.status));
+    if (s.status != StepStatus::kPending) {
+      const Eigen::Vector3d& m = s.capture.mean_dps;
+      h += fmt::format("<td>{}</td><td>{:.4f} {:.4f} {:.4f}</td><td>{:.4f} ({})</td>", s.capture.n,
+                       m.x(), m.y(), m.z(), s.reference.rpm(), to_string(s.reference.source));
+      const StepChecks checks = s.checks.value_or(StepChecks{});
+      for (const CheckResult* check :
+           {&checks.rpm, &checks.oscillation, &checks.resolution, &checks.pose})
+        h += status_cell(*check);
     }
     h += "</tr>\n";
   }
   h += "</table>\n<details><summary>the checks' reasons</summary><ul>\n";
-  for (const json& s : c.fit.at("steps"))
-    for (const char* check : {"rpm", "oscillation", "resolution", "pose"})
-      if (s.contains("checks") && s["checks"].contains(check))
-        h += fmt::format("<li>{} {}: {}</li>\n", escape(s.value("id", "")), check,
-                         escape(s["checks"][check].value("reason", "")));
+  for (const StepRecord& s : c.d.steps)
+    if (s.checks)
+      for (const auto& [name, check] : {std::pair{"rpm", &s.checks->rpm},
+                                        {"oscillation", &s.checks->oscillation},
+                                        {"resolution", &s.checks->resolution},
+                                        {"pose", &s.checks->pose}})
+        h += fmt::format("<li>{} {}: {}</li>\n", escape(s.id), name, escape(check->reason));
   h += "</ul></details>\n";
   return h;
 }
 
 std::string fit_section(const ReportContext& c) {
   std::vector<StepPoint> points;
-  for (const json& s : c.fit.at("steps"))
-    if (auto point = step_point(c.d, s)) points.push_back(*point);
+  for (const StepResidual& r : c.fit.steps) points.push_back(step_point(c.d, r));
   std::string h = "<h2>Fit</h2>\n";
   if (!points.empty()) {
     h += figure(measured_vs_expected_script(points),
@@ -372,17 +364,17 @@ std::string temperature_section(const ReportContext& c) {
     if (step && step->role == StepRole::kStatic)
       temps.push_back({*r.capture.temp_mean_c, r.capture.mean_dps});
   }
-  if (!c.exported.temperature && temps.empty()) return "";
+  if (!c.fit.temperature && temps.empty()) return "";
   std::optional<std::pair<double, double>> range;
   Eigen::Vector3d slope = Eigen::Vector3d::Zero();
   double reference = 0;
-  if (c.exported.temperature && hi > lo) {
+  if (c.fit.temperature && hi > lo) {
     range = std::make_pair(lo, hi);
-    slope = c.exported.temperature->slope_dps_per_c;
-    reference = c.exported.temperature->reference_c;
+    slope = c.fit.temperature->slope_dps_per_c;
+    reference = c.fit.temperature->reference_c;
   }
   return "<h2>Bias and temperature</h2>\n" +
-         figure(temperature_script(temps, range, reference, c.exported.params.bias_dps, slope),
+         figure(temperature_script(temps, range, reference, c.fit.params.bias_dps, slope),
                 "bias against temperature", c.problems);
 }
 
@@ -396,10 +388,10 @@ std::string problems_section(const std::vector<std::string>& problems) {
 }  // namespace
 
 Result<ReportDocument> report_html(const SessionStore& store) {
-  auto exported = fit_from_json(store.data().fit);
-  if (!exported) return Error{exported.error().code, "report: " + exported.error().message};
+  auto fit = stored_fit(store);
+  if (!fit) return Error{fit.error().code, "report: " + fit.error().message};
   std::vector<std::string> problems;
-  const ReportContext c{store, store.data(), store.data().fit, *exported, problems};
+  const ReportContext c{store, store.data(), *fit, problems};
   std::string h = head_section(c);
   h += verdict_section(c);
   h += parameters_section(c);

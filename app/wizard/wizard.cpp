@@ -78,7 +78,8 @@ class Wizard {
       }
     }
     if (capture_) capture_->abort();
-    if (report_) return report_->verdict.accepted ? kExitOk : kExitUntrustworthy;
+    if (report_) return exit_code_for(report_->verdict);
+    if (fit_error_) return exit_code_for(*fit_error_);  // the results said why nothing was fitted
     return kExitOk;
   }
 
@@ -110,8 +111,7 @@ class Wizard {
                          .report_lines = report_lines_,
                          .noise_lines = noise_lines_,
                          .exported = exported_,
-                         .message = message_,
-                         .advice = achieved_};
+                         .message = message_};
     } else {
       StepView v;
       v.plan = &plan();
@@ -164,7 +164,9 @@ class Wizard {
     screen_ = Screen::kResults;
     exported_.clear();
     auto report = procedure_.fit();
+    fit_error_.reset();
     if (!report) {
+      fit_error_ = report.error();
       report_.reset();
       report_lines_.clear();
       message_ = "nothing to fit yet: " + report.error().message;
@@ -172,7 +174,6 @@ class Wizard {
     }
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
-    achieved_ = achieved_warnings(procedure_.session().data(), report_->params, report_->std);
     message_.clear();
     analyse_static_steps();
   }
@@ -431,7 +432,22 @@ class Wizard {
         }
         break;
       case Screen::kResults:
-        if (key == 'e') export_files();
+        if (confirm_export_) {  // the fit is not trustworthy: asked once before writing
+          confirm_export_ = false;
+          message_.clear();
+          if (key == 'y') export_files();
+          break;
+        }
+        if (key == 'e') {
+          if (report_ && !report_->verdict.accepted) {
+            confirm_export_ = true;
+            message_ =
+                "The fit is NOT trustworthy (see the verdict). Export it anyway, marked "
+                "GYROCAL_TRUSTWORTHY 0?  y: export    any other key: no";
+          } else {
+            export_files();
+          }
+        }
         if (key == 'r') redo_suspect(0);
         if (key >= '1' && key <= '9') redo_suspect(static_cast<size_t>(key - '1'));
         if (key == 'b') {
@@ -499,8 +515,10 @@ class Wizard {
   bool typing_active_ = false;
   std::set<size_t> skipped_;
   std::optional<FitReport> report_;
+  std::optional<Error> fit_error_;  // why the results have no fit, when they have none
   std::vector<std::string> report_lines_, exported_, noise_lines_;
-  std::vector<std::string> advice_, achieved_;  // the plan advisor's, at the start and the end
+  std::vector<std::string> advice_;  // the plan advisor's, at the start
+  bool confirm_export_ = false;      // 'e' on a fit that is not trustworthy asks first
   std::vector<StaticStepNoise> static_noise_;
   std::optional<Error> static_noise_error_;
 };

@@ -275,11 +275,24 @@ Lines render_results(const ResultsView& v, int width) {
   out.push_back("results");
   out.push_back("");
   if (!v.message.empty()) add_wrapped(out, v.message, width, 2);
-  const std::string verdict = v.report ? verdict_line(v.report->verdict) : std::string();
-  for (const std::string& line : v.report_lines) {
-    out.push_back(line);
-    if (v.report && line == verdict) out.mark(0, verdict.size(), tone_of(v.report->verdict));
+  // What the operator decides on first: the verdict and each group's precision, said once
+  // (the text report below keeps its reasons).
+  std::string verdict, precision;
+  if (v.report) {
+    verdict = verdict_line(v.report->verdict);
+    precision = precision_line(v.report->verdict);
+    out.push_back(verdict);
+    out.mark(0, verdict.size(), tone_of(v.report->verdict));
+    add_wrapped(out, precision, width, 2);
+    if (!v.report->suspect_steps.empty()) {
+      std::string suspects = "suspect steps, a key each to redo it:";
+      for (size_t i = 0; i < v.report->suspect_steps.size() && i < 9; ++i)
+        suspects += fmt::format("  {}: {}", i + 1, v.report->suspect_steps[i]);
+      out.push_back(suspects);
+    }
   }
+  for (const std::string& line : v.report_lines)
+    if (!v.report || (line != verdict && line != precision)) out.push_back(line);
   if (v.report) {
     out.push_back("residual per step (|r| in its own standard errors, # = 0.5):");
     for (const StepResidual& s : v.report->steps) {
@@ -290,13 +303,6 @@ Lines render_results(const ResultsView& v, int width) {
                                 std::string(static_cast<size_t>(std::min(40.0, z * 2)), '#')));
     }
   }
-  if (v.report && !v.report->suspect_steps.empty()) {
-    std::string suspects = "suspect steps, a key each to redo it:";
-    for (size_t i = 0; i < v.report->suspect_steps.size() && i < 9; ++i)
-      suspects += fmt::format("  {}: {}", i + 1, v.report->suspect_steps[i]);
-    out.push_back(suspects);
-  }
-  for (const std::string& line : v.advice) add_wrapped(out, "warning: " + line, width, 9);
   for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");

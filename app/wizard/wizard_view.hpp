@@ -56,8 +56,6 @@ struct ResultsView {
   std::vector<std::string> noise_lines;
   std::vector<std::string> exported;  // files written by the export key
   std::string message;
-  // Parameters whose std is beyond the plan's tolerance or their value, with the step to add.
-  std::vector<std::string> advice = {};
 };
 
 struct HelpView {};

@@ -15,10 +15,11 @@ enum class ErrorCode {
   kDevice,        // a source failed while capturing (exit 1)
   kSolver,        // the optimiser failed on inputs it was given as valid (exit 1)
   kInterrupted,   // a signal (Ctrl-C, SIGTERM, SIGHUP) stopped the command (exit 128 + signal)
+  kChecksFailed,  // steps failed their live checks, and without them nothing can be fitted (exit 3)
 };
 
 // The error's name in JSON and messages: bad_input, unidentified, io, device, solver,
-// interrupted.
+// interrupted, checks_failed.
 inline const char* to_string(ErrorCode code) {
   switch (code) {
     case ErrorCode::kBadInput:
@@ -33,6 +34,8 @@ inline const char* to_string(ErrorCode code) {
       return "solver";
     case ErrorCode::kInterrupted:
       return "interrupted";
+    case ErrorCode::kChecksFailed:
+      return "checks_failed";
   }
   return "unknown";
 }

@@ -71,31 +71,96 @@ ParamCovariance information_of(const Plan& plan, const PredictionInputs& in) {
   return f;
 }
 
-// Σ (std_i / tolerance_i)²: what the suggestion minimises (unit-free).
-double objective(const Plan& plan, const ParamCovariance& cov) {
-  double sum = 0;
-  for (int k = 0; k < kParamCount; ++k)
-    sum += cov(k, k) / std::pow(parameter_tolerance(plan, k), 2);
-  return sum;
+// How far a design is from the plan's tolerances: first the parameters' excess over them,
+// Σ max(0, std/tol − 1)², zero once every parameter is within; then Σ (std/tol)², which orders
+// designs that all reach them. Unit-free; compared lexicographically.
+struct Shortfall {
+  double excess = 0, sum = 0;
+  bool operator<(const Shortfall& o) const {
+    return excess != o.excess ? excess < o.excess : sum < o.sum;
+  }
+};
+
+Shortfall shortfall_of(const Plan& plan, const ParamCovariance& cov) {
+  Shortfall f;
+  for (int k = 0; k < kParamCount; ++k) {
+    const double ratio = std::sqrt(std::max(0.0, cov(k, k))) / parameter_tolerance(plan, k);
+    f.excess += std::pow(std::max(0.0, ratio - 1), 2);
+    f.sum += ratio * ratio;
+  }
+  return f;
+}
+
+// The covariance of a design's information for judging it: a ridge far below any step's keeps
+// a design that does not yet determine everything comparable, and the shared rpm uncertainty
+// limits the gains as it does in the prediction.
+ParamCovariance judged_covariance(const Plan& plan, const ParamCovariance& information,
+                                  const PredictionInputs& in, double ridge) {
+  ParamCovariance cov =
+      (information + ridge * ParamCovariance::Identity()).ldlt().solve(ParamCovariance::Identity());
+  if (!in.magnetometer_rate_rel_std) {
+    const double s = plan.turntable.rpm_std_pct / 100;
+    cov.block<3, 3>(0, 0).array() += s * s;
+  }
+  return cov;
+}
+
+// Greedy design: from `information`, the candidate that most lowers the shortfall is added, one
+// at a time, until every parameter is within its tolerance, no candidate lowers the excess by a
+// hundredth (what is left is limited by something no step changes), or `max_added` steps.
+// Returns the chosen candidates' indexes, in order.
+std::vector<size_t> add_steps_greedily(const Plan& plan, ParamCovariance information,
+                                       const std::vector<ParamCovariance>& adds,
+                                       const PredictionInputs& in, int max_added) {
+  double scale = 0;
+  for (const ParamCovariance& a : adds) scale = std::max(scale, a.trace());
+  const double ridge = 1e-9 * scale;
+  std::vector<size_t> chosen;
+  Shortfall now = shortfall_of(plan, judged_covariance(plan, information, in, ridge));
+  while (static_cast<int>(chosen.size()) < max_added && now.excess > 0) {
+    Shortfall best_value{std::numeric_limits<double>::infinity(), 0};
+    size_t best = 0;
+    for (size_t c = 0; c < adds.size(); ++c) {
+      const Shortfall value =
+          shortfall_of(plan, judged_covariance(plan, information + adds[c], in, ridge));
+      if (value < best_value) {
+        best_value = value;
+        best = c;
+      }
+    }
+    if (!(best_value.excess < 0.99 * now.excess)) break;
+    information += adds[best];
+    chosen.push_back(best);
+    now = best_value;
+  }
+  return chosen;
+}
+
+// The placements whose steps the plan's fit would use: static ones only where it fits them.
+int usable(const Plan& plan, int placements) {
+  return plan.fit.use_static ? placements : placements & ~static_cast<int>(Placements::kStatic);
+}
+
+// The candidates' steps appended to a plan, a repeated one with "-2", "-3" after its id.
+void append_steps(const std::vector<Step>& candidates, const std::vector<size_t>& chosen,
+                  Plan& plan) {
+  for (const size_t c : chosen) {
+    Step s = candidates[c];
+    const std::string base = s.id;
+    for (int repeat = 2; plan.find_step(s.id); ++repeat) s.id = strf("%s-%d", base.c_str(), repeat);
+    plan.steps.push_back(s);
+  }
 }
 
 }  // namespace
 
 double parameter_tolerance(const Plan& plan, int k) {
-  switch (param_block(k)) {
-    case ParamBlock::kGain:
-      return plan.fit.max_gain_std;
-    case ParamBlock::kAlpha:
-      return plan.fit.max_alpha_std_rad;
-    case ParamBlock::kBias:
-      break;
-  }
-  return plan.fit.max_bias_std_dps;
+  return plan.fit.tolerance(param_block(k));
 }
 
 std::vector<Step> candidate_steps(int placements, double duration_s) {
   std::vector<Step> out;
-  const Plan seed = default_plan();
+  const Plan seed = seed_plan();
   for (const Step& s : seed.steps) {
     if (placements & static_cast<int>(Placements::kSeed)) {
       Step c = s;
@@ -130,7 +195,7 @@ std::vector<std::pair<Step, ParamVector>> with_each_candidate(const Plan& plan,
   for (const Step& s : plan.steps) longest = std::max(longest, s.duration_s);
   const ParamCovariance base = information_of(plan, in);
   std::vector<std::pair<Step, ParamVector>> out;
-  for (const Step& c : candidate_steps(7, longest))
+  for (const Step& c : candidate_steps(usable(plan, kAllPlacements), longest))
     if (const auto with = covariance_of(plan, base + step_information(plan, c, in), in))
       out.emplace_back(c, with->diagonal().cwiseSqrt());
   return out;
@@ -145,6 +210,17 @@ std::optional<StepSuggestion> best_of(const std::vector<std::pair<Step, ParamVec
 }
 
 }  // namespace
+
+std::string what_limits(const Plan& plan, const PredictionInputs& in, int k, double std) {
+  const double s = plan.turntable.rpm_std_pct / 100;
+  if (param_block(k) == ParamBlock::kGain && !in.magnetometer_rate_rel_std && s >= 0.5 * std)
+    return strf(
+        "the turntable's rpm uncertainty (±%g %%, turntable.rpm_std_pct), shared by every step: "
+        "measure each step's rate (a magnetometer), or lower rpm_std_pct with a calibrated "
+        "tachometer",
+        plan.turntable.rpm_std_pct);
+  return "no single step lowers it by a tenth: lengthen the steps or repeat them";
+}
 
 std::optional<StepSuggestion> best_added_step(const Plan& plan, const PredictionInputs& in, int k) {
   return best_of(with_each_candidate(plan, in), k);
@@ -179,20 +255,35 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
     std::string limit;
     if (best && best->std_after > 0.9 * p.std[k]) {
       best.reset();
-      const double s = plan.turntable.rpm_std_pct / 100;
-      limit = param_block(k) == ParamBlock::kGain && !in.magnetometer_rate_rel_std &&
-                      s >= 0.5 * p.std[k]
-                  ? strf(
-                        "the turntable's rpm uncertainty (±%g %%, turntable.rpm_std_pct), "
-                        "shared by every step: measure each step's rate (a magnetometer), or "
-                        "lower rpm_std_pct with a calibrated tachometer",
-                        plan.turntable.rpm_std_pct)
-                  : "no single step lowers it by a tenth: lengthen the steps or repeat them";
+      limit = what_limits(plan, in, k, p.std[k]);
     }
     p.fixes.push_back(best);
     p.limits.push_back(limit);
   }
   return p;
+}
+
+Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& in, int placements,
+                                     double step_s, double setup_s, int max_added) {
+  auto before = predict_plan(plan, in);
+  if (!before) return before.error();
+  if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
+  std::vector<Step> candidates = candidate_steps(usable(plan, placements), step_s);
+  if (candidates.empty()) return bad_input("no placements to choose from");
+  std::vector<ParamCovariance> adds;
+  for (const Step& c : candidates) adds.push_back(step_information(plan, c, in));
+  PlanCompletion out;
+  out.plan = plan;
+  append_steps(candidates, add_steps_greedily(plan, information_of(plan, in), adds, in, max_added),
+               out.plan);
+  out.added.assign(out.plan.steps.begin() + static_cast<std::ptrdiff_t>(plan.steps.size()),
+                   out.plan.steps.end());
+  for (const Step& s : out.added) out.added_s += s.duration_s + setup_s;
+  auto after = predict_plan(out.plan, in);
+  if (!after) return after.error();
+  out.prediction = *after;
+  out.before = *before;
+  return out;
 }
 
 Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in, double budget_s,
@@ -205,35 +296,14 @@ Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in
              "bench session's %d: shorten the budget or lengthen the steps",
              steps, step_s, setup_s, kMaxSuggestedSteps));
   const int n = static_cast<int>(steps);
-  const std::vector<Step> candidates = candidate_steps(placements, step_s);
+  const std::vector<Step> candidates = candidate_steps(usable(base, placements), step_s);
   if (candidates.empty()) return bad_input("no placements to choose from");
   Plan plan = base;
   plan.name = strf("suggested (%.0f min)", budget_s / 60);
   plan.steps.clear();
-  // Greedy: the information so far plus a ridge far below any step's, so that the first steps
-  // (before the design identifies everything) are compared on what they add.
-  ParamCovariance info = ParamCovariance::Zero();
   std::vector<ParamCovariance> adds;
   for (const Step& c : candidates) adds.push_back(step_information(plan, c, in));
-  const double ridge = 1e-9 * adds.front().trace();
-  std::map<std::string, int> used;
-  for (int i = 0; i < n; ++i) {
-    double best_value = std::numeric_limits<double>::infinity();
-    size_t best = 0;
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      const ParamCovariance trial = info + adds[c] + ridge * ParamCovariance::Identity();
-      const double value = objective(plan, trial.ldlt().solve(ParamCovariance::Identity()));
-      if (value < best_value) {
-        best_value = value;
-        best = c;
-      }
-    }
-    info += adds[best];
-    Step s = candidates[best];
-    const int repeat = ++used[s.id];
-    if (repeat > 1) s.id += strf("-%d", repeat);
-    plan.steps.push_back(s);
-  }
+  append_steps(candidates, add_steps_greedily(plan, ParamCovariance::Zero(), adds, in, n), plan);
   auto prediction = predict_plan(plan, in);
   if (!prediction)
     return Error{prediction.error().code,
@@ -242,7 +312,7 @@ Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in
                       budget_s / 60, n, step_s, setup_s) +
                      prediction.error().message};
   // The seed's nine steps, each lengthened so that the plan takes the same time.
-  Plan seed = default_plan();
+  Plan seed = seed_plan();
   seed.turntable = base.turntable;
   seed.fit = base.fit;
   const double each = budget_s / static_cast<double>(seed.steps.size()) - setup_s;

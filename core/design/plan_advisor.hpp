@@ -43,6 +43,9 @@ struct StepSuggestion {
 std::optional<StepSuggestion> best_added_step(const Plan& plan, const PredictionInputs& inputs,
                                               int k);
 
+// What limits parameter k at `std` when no added step lowers it by a tenth, in words.
+std::string what_limits(const Plan& plan, const PredictionInputs& inputs, int k, double std);
+
 struct PlanPrediction {
   ParamVector std = ParamVector::Zero();
   // sqrt(λmax/λmin) of the parameters' correlation matrix: the condition number of the design
@@ -64,7 +67,24 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
 // the same cubes flipped (the principal axis down, so the rate reverses in the sensor frame),
 // and a static step (the platter stopped).
 enum class Placements { kSeed = 1, kFlipped = 2, kStatic = 4 };
+inline constexpr int kAllPlacements = 7;
+inline constexpr double kDefaultSetupS = 60;  // to place the cube for a step
 std::vector<Step> candidate_steps(int placements, double duration_s);
+
+// A plan completed so that it reaches every tolerance it can: the steps the greedy design adds
+// (each the candidate that most lowers the parameters' excess over their tolerances,
+// Σ max(0, std/tol − 1)², until none is left, or no candidate lowers it by a hundredth, or
+// `max_added` steps). The criterion the default plan, `plan suggest` and `run --complete` share.
+struct PlanCompletion {
+  Plan plan;                // the plan with the steps added
+  std::vector<Step> added;  // none: the plan already reaches every tolerance it can
+  double added_s = 0;       // their capture time and `setup_s` each
+  PlanPrediction before, prediction;
+};
+inline constexpr int kMaxCompletionSteps = 12;
+Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& inputs,
+                                     int placements, double step_s, double setup_s,
+                                     int max_added = kMaxCompletionSteps);
 
 struct PlanSuggestion {
   Plan plan;
@@ -72,10 +92,11 @@ struct PlanSuggestion {
   PlanPrediction default_prediction;  // the seed's plan stretched to the same capture time
 };
 
-// Greedy A-optimal design: steps of `step_s` added one at a time, each the candidate that most
-// lowers Σ (std_i / tolerance_i)², while the capture time plus `setup_s` per step stays within
-// `budget_s` (at most kMaxSuggestedSteps steps: a larger budget is refused). Starts from the
-// plan's turntable, checks and fit settings.
+// A plan for a time budget, by the same greedy design from nothing: steps of `step_s` added
+// until every parameter is within its tolerance (the least time that reaches them), or the
+// budget (`setup_s` to place each step) is spent, or no step helps. Starts from the plan's
+// turntable, checks and fit settings; at most kMaxSuggestedSteps steps (a larger budget is
+// refused).
 inline constexpr int kMaxSuggestedSteps = 500;
 Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& inputs,
                                     double budget_s, int placements, double step_s, double setup_s);

@@ -42,6 +42,18 @@ bool FitOptions::is_valid(std::string* error) const {
   return true;
 }
 
+const char* to_string(FitTermination termination) {
+  switch (termination) {
+    case FitTermination::kConverged:
+      return "converged";
+    case FitTermination::kMaxEvaluations:
+      return "max evaluations";
+    case FitTermination::kFailure:
+      break;
+  }
+  return "failure";
+}
+
 const char* to_string(VerdictStatus status) {
   switch (status) {
     case VerdictStatus::kTrustworthy:
@@ -304,8 +316,55 @@ double rms(const std::vector<Eigen::Vector3d>& residuals) {
   return std::sqrt(sum / (3.0 * static_cast<double>(residuals.size())));
 }
 
-// The verdict: not trustworthy when anything condemns the fit, not checked when nothing
-// could, trustworthy otherwise.
+// A group's standard errors against its tolerance, and the step that would fix the worst.
+GroupPrecision group_precision(ParamBlock block, const FitReport& report,
+                               const FitOptions& options) {
+  const ParamVector& std = report.std;
+  GroupPrecision p;
+  p.group = block;
+  p.tolerance = options.tolerances.tolerance(block);
+  p.worst = block_first(block);
+  for (int k = block_first(block); k < block_first(block) + block_size(block); ++k) {
+    if (std[k] > std[p.worst]) p.worst = k;
+    if (!(std[k] <= p.tolerance)) p.beyond.push_back(k);
+  }
+  p.worst_std = std[p.worst];
+  p.ok = p.beyond.empty();
+  p.accepted_weak = !p.ok && options.tolerances.accepts_weak(block);
+  if (!p.ok && options.precision_fix) p.fix = options.precision_fix(p.worst, report);
+  return p;
+}
+
+// "biases beyond their tolerance: bias bx ±0.26 °/s, bias by ±0.25 °/s > 0.02 °/s
+// (fit.max_bias_std_dps); add …".
+std::string precision_text(const GroupPrecision& p, const ParamVector& std) {
+  static constexpr const char* kKeys[] = {"max_gain_std", "max_alpha_std_rad", "max_bias_std_dps"};
+  std::string list;
+  for (const int k : p.beyond)
+    list += strf("%s%s ±%s", list.empty() ? "" : ", ",
+                 std::string(kParamNames.at(static_cast<size_t>(k))).c_str(),
+                 param_figure(k, std[k]).c_str());
+  std::string text =
+      strf("%s beyond their tolerance: %s > %s (fit.%s)", plural_name(p.group), list.c_str(),
+           param_figure(p.worst, p.tolerance).c_str(), kKeys[static_cast<int>(p.group)]);
+  if (!p.fix.empty()) text += "; " + p.fix;
+  return text;
+}
+
+// An angle or a bias whose std exceeds its own magnitude, though within tolerance: consistent
+// with zero, still worth applying (its value is the best estimate).
+void add_consistent_with_zero(const FitReport& report, Verdict& v) {
+  const ParamVector value = report.params.to_vector();
+  for (int k = block_first(ParamBlock::kAlpha); k < kParamCount; ++k)
+    if (report.std[k] > std::abs(value[k]) &&
+        report.std[k] <= v.precision.at(static_cast<size_t>(param_block(k))).tolerance)
+      v.warnings.push_back(strf("%s is %+.2g ± %s: consistent with zero, applied as fitted",
+                                std::string(kParamNames.at(static_cast<size_t>(k))).c_str(),
+                                value[k], param_figure(k, report.std[k]).c_str()));
+}
+
+// The verdict: not trustworthy when anything condemns the fit or a group is beyond its
+// tolerance, not checked when nothing could check it, trustworthy otherwise.
 Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_suspects,
                        const std::vector<std::string>& chi2_suspects, size_t fitted,
                        const FitOptions& options) {
@@ -338,13 +397,32 @@ Verdict decide_verdict(const FitReport& report, const std::vector<Suspect>& loo_
         "leave-one-out cannot check the fit (add steps)");
 
   Verdict v;
-  v.status = !condemn.empty()     ? VerdictStatus::kNotTrustworthy
-             : !unchecked.empty() ? VerdictStatus::kNotChecked
-                                  : VerdictStatus::kTrustworthy;
+  v.consistent = condemn.empty();
+  std::vector<std::string> imprecise;
+  for (size_t g = 0; g < kParamBlocks.size(); ++g) {
+    v.precision[g] = group_precision(kParamBlocks[g], report, options);
+    const GroupPrecision& p = v.precision.at(g);
+    if (p.ok) continue;
+    if (p.accepted_weak)
+      v.warnings.push_back(precision_text(p, report.std) +
+                           strf("; accepted weak by the plan (fit.accept_weak): its exports "
+                                "mark the %s weak",
+                                plural_name(p.group)));
+    else
+      imprecise.push_back(
+          precision_text(p, report.std) +
+          strf("; or accept them weak: fit.accept_weak = [\"%s\"]", to_string(p.group)));
+  }
+  v.precise = imprecise.empty();
+  v.status = !condemn.empty() || !imprecise.empty() ? VerdictStatus::kNotTrustworthy
+             : !unchecked.empty()                   ? VerdictStatus::kNotChecked
+                                                    : VerdictStatus::kTrustworthy;
   v.accepted = v.status == VerdictStatus::kTrustworthy ||
                (v.status == VerdictStatus::kNotChecked && options.accept_unchecked);
   v.reasons = condemn;
+  v.reasons.insert(v.reasons.end(), imprecise.begin(), imprecise.end());
   v.reasons.insert(v.reasons.end(), unchecked.begin(), unchecked.end());
+  add_consistent_with_zero(report, v);
   if (report.p_value && *report.p_value > options.p_value_max)
     v.warnings.push_back(
         strf("p-value %.3g above p_value_max %.3g: the residuals are smaller "

@@ -33,6 +33,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -79,6 +81,14 @@ struct FitOptions {
   double suspect_sigma = FitThresholds{}.suspect_sigma;
   // A fit with nothing to check it (dof 0) is still accepted.
   bool accept_unchecked = FitThresholds{}.accept_unchecked;
+  // The standard errors every parameter must reach (precision), and the groups that may stay
+  // beyond them (fit.max_gain_std, max_alpha_std_rad, max_bias_std_dps, accept_weak).
+  ParamTolerances tolerances;
+  // What would bring parameter k of the fit so far (its std, its placement error) within its
+  // tolerance, in words ("add a static step (20 s, the platter stopped) (predicted ±0.0067 °/s)"):
+  // the plan advisor's suggestion, which the caller supplies (core/design depends on the fit,
+  // not the other way round). Empty: none known.
+  std::function<std::string(int k, const struct FitReport& report)> precision_fix;
   // Steps left out of the fit because they failed their live checks: named in the verdict.
   std::vector<std::string> failed_steps;
   // When set, the bias follows the temperature, b(T) = b0 + b1·(T − T0), T0 this value (°C):
@@ -103,6 +113,7 @@ struct StepResidual {
 };
 
 enum class FitTermination { kConverged, kMaxEvaluations, kFailure };
+const char* to_string(FitTermination termination);
 
 struct TemperatureBias {
   double reference_c = 0;                                     // T0
@@ -122,13 +133,31 @@ struct PlacementEstimate {
 enum class VerdictStatus { kTrustworthy, kNotTrustworthy, kNotChecked };
 const char* to_string(VerdictStatus status);
 
-// Whether the fit can be used, decided once, with its reasons. `accepted` is what exit codes
-// and exports follow: trustworthy, or not checked in a plan that says it accepts that.
+// One parameter group's precision: its standard errors against the plan's tolerance.
+struct GroupPrecision {
+  ParamBlock group = ParamBlock::kGain;
+  double worst_std = 0;  // the group's largest standard error
+  int worst = 0;         // whose (index into θ)
+  double tolerance = 0;
+  bool ok = true;              // every std of the group within the tolerance
+  bool accepted_weak = false;  // beyond it, and the plan accepts the group weak (accept_weak)
+  std::vector<int> beyond;     // the parameters beyond the tolerance
+  std::string fix;             // the step that would bring the worst within it, when known
+};
+
+// Whether the fit can be used, decided once, with its reasons: the model fits the data
+// (consistency: the p-value, no suspect or failed step) and every parameter is known well
+// enough to use (precision: each group's std within its tolerance, or accepted weak).
+// `accepted` is what exit codes and exports follow: trustworthy, or not checked in a plan that
+// says it accepts that.
 struct Verdict {
   VerdictStatus status = VerdictStatus::kTrustworthy;
   bool accepted = true;
-  std::vector<std::string> reasons;   // why it is not trustworthy, or not checked
-  std::vector<std::string> warnings;  // worth knowing, not condemning
+  bool consistent = true;
+  bool precise = true;
+  std::array<GroupPrecision, 3> precision{};  // gains, angles, biases (kParamBlocks' order)
+  std::vector<std::string> reasons;           // why it is not trustworthy, or not checked
+  std::vector<std::string> warnings;          // worth knowing, not condemning
 };
 
 struct FitReport {

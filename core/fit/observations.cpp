@@ -63,6 +63,7 @@ FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& st
   o.p_value_max = plan.fit.p_value_max;
   o.accept_unchecked = plan.fit.accept_unchecked;
   o.suspect_sigma = plan.fit.suspect_sigma;
+  o.tolerances = static_cast<const ParamTolerances&>(plan.fit);
   for (const auto& s : steps)
     if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&
         s.reference.rate_about_up_dps != 0)

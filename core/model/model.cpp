@@ -2,7 +2,52 @@
 
 #include <Eigen/LU>
 
+#include "core/base/text.hpp"
+#include "core/base/units.hpp"
+
 namespace gyrocal {
+
+const char* to_string(ParamBlock block) {
+  switch (block) {
+    case ParamBlock::kGain:
+      return "gain";
+    case ParamBlock::kAlpha:
+      return "alpha";
+    case ParamBlock::kBias:
+      break;
+  }
+  return "bias";
+}
+
+std::optional<ParamBlock> parse_param_block(std::string_view name) {
+  for (const ParamBlock b : kParamBlocks)
+    if (name == to_string(b)) return b;
+  return std::nullopt;
+}
+
+const char* plural_name(ParamBlock block) {
+  switch (block) {
+    case ParamBlock::kGain:
+      return "gains";
+    case ParamBlock::kAlpha:
+      return "angles";
+    case ParamBlock::kBias:
+      break;
+  }
+  return "biases";
+}
+
+std::string param_figure(int k, double v) {
+  switch (param_block(k)) {
+    case ParamBlock::kGain:
+      return strf("%.2g", v);
+    case ParamBlock::kAlpha:
+      return strf("%.2g rad (%.2g°)", v, v * kDegPerRad);
+    case ParamBlock::kBias:
+      break;
+  }
+  return strf("%.2g °/s", v);
+}
 
 CalibrationParams CalibrationParams::from_vector(const ParamVector& theta) {
   CalibrationParams p;

@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <optional>
+#include <string>
 #include <string_view>
 
 namespace gyrocal {
@@ -49,10 +51,27 @@ constexpr const char* param_unit_suffix(int k) {
   }
   return "";
 }
+inline constexpr std::array<ParamBlock, 3> kParamBlocks = {ParamBlock::kGain, ParamBlock::kAlpha,
+                                                           ParamBlock::kBias};
+constexpr int block_first(ParamBlock b) {
+  return b == ParamBlock::kGain ? 0 : b == ParamBlock::kAlpha ? 3 : 9;
+}
+constexpr int block_size(ParamBlock b) {
+  return b == ParamBlock::kAlpha ? 6 : 3;
+}
+// "gain", "alpha", "bias": a group's name in the plan (fit.accept_weak) and in JSON.
+const char* to_string(ParamBlock block);
+std::optional<ParamBlock> parse_param_block(std::string_view name);
+// "gains", "angles", "biases": a group's name in sentences.
+const char* plural_name(ParamBlock block);
+
 // Names of θ's entries, in order, as they appear in messages.
 inline constexpr std::array<std::string_view, kParamCount> kParamNames = {
     "gain kx",  "gain ky",  "gain kz",  "alpha yz", "alpha zy", "alpha xz",
     "alpha zx", "alpha xy", "alpha yx", "bias bx",  "bias by",  "bias bz"};
+
+// θ's entry k as messages print it: "0.0013", "0.0011 rad (0.063°)", "0.26 °/s".
+std::string param_figure(int k, double value);
 
 struct CalibrationParams {
   Eigen::Vector3d gain = Eigen::Vector3d::Ones();

@@ -1,5 +1,6 @@
 #include "core/model/plan.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -37,15 +38,31 @@ std::optional<Direction> parse_direction(std::string_view text) {
   return std::nullopt;
 }
 
+double ParamTolerances::tolerance(ParamBlock block) const {
+  switch (block) {
+    case ParamBlock::kGain:
+      return max_gain_std;
+    case ParamBlock::kAlpha:
+      return max_alpha_std_rad;
+    case ParamBlock::kBias:
+      break;
+  }
+  return max_bias_std_dps;
+}
+
+bool ParamTolerances::accepts_weak(ParamBlock block) const {
+  return std::find(accept_weak.begin(), accept_weak.end(), block) != accept_weak.end();
+}
+
 const Step* Plan::find_step(std::string_view id) const {
   for (const Step& s : steps)
     if (s.id == id) return &s;
   return nullptr;
 }
 
-Plan default_plan() {
+Plan seed_plan() {
   Plan plan;
-  plan.name = "default";
+  plan.name = "seed";
   const struct { char p, s; } pairs[] = {{'x', 'z'}, {'y', 'x'}, {'z', 'y'}};
   for (const auto& pair : pairs) {
     for (int tilt : {0, 30, 45}) {
@@ -59,6 +76,26 @@ Plan default_plan() {
     }
   }
   return plan;
+}
+
+Plan default_plan() {
+  Plan plan = seed_plan();
+  plan.name = "default";
+  // What the plan advisor adds to the seed's nine on the default bench to bring every parameter
+  // within its tolerance in the least time (tests/core/test_plan_advisor.cpp holds it to that):
+  // the platter stopped for 20 s measures the biases that the nine turning steps confound with
+  // the placement error.
+  Step still = plan.steps.front();
+  still.id = "static";
+  still.role = StepRole::kStatic;
+  plan.steps.push_back(still);
+  return plan;
+}
+
+std::optional<Plan> builtin_plan(std::string_view name) {
+  if (name == "default") return default_plan();
+  if (name == "seed") return seed_plan();
+  return std::nullopt;
 }
 
 static bool file_name_safe(const std::string& id) {
@@ -84,6 +121,9 @@ Status validate_plan(const Plan& plan) {
   if (!(plan.fit.p_value_max > plan.fit.p_value_min && plan.fit.p_value_max <= 1))
     return fail("fit p_value_max must be above p_value_min and at most 1");
   if (!(plan.fit.suspect_sigma > 0)) return fail("fit suspect_sigma must be > 0");
+  for (const ParamBlock b : kParamBlocks)
+    if (!(plan.fit.tolerance(b) > 0))
+      return fail(strf("fit: the %s' tolerance must be > 0", plural_name(b)));
   if (plan.steps.empty()) return fail("the plan has no steps");
   std::set<std::string> ids;
   for (const Step& s : plan.steps) {

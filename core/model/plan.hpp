@@ -14,6 +14,7 @@
 
 #include "core/base/result.hpp"
 #include "core/model/axis.hpp"
+#include "core/model/model.hpp"
 
 namespace gyrocal {
 
@@ -49,7 +50,22 @@ struct Turntable {
   double placement_std_deg = 0.1;
 };
 
-struct FitThresholds {
+// The standard errors a calibration must reach to be trustworthy (the verdict's precision):
+// beyond them the plan advisor (`plan check`) calls a parameter weak and names the step that
+// would fix it, and the fit is not trustworthy unless its group is in accept_weak.
+struct ParamTolerances {
+  double max_gain_std = 0.002;       // relative
+  double max_alpha_std_rad = 0.002;  // 0.11°
+  double max_bias_std_dps = 0.02;
+  // Groups the plan accepts beyond their tolerance: the fit stays trustworthy and its exports
+  // mark the group weak (firmware may keep its own estimate of it).
+  std::vector<ParamBlock> accept_weak;
+
+  double tolerance(ParamBlock block) const;
+  bool accepts_weak(ParamBlock block) const;
+};
+
+struct FitThresholds : ParamTolerances {
   double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
   double p_value_max = 0.999;  // higher: a warning, the noise is over-stated
   // A fit that nothing can check (no degree of freedom left, no step that can be left out)
@@ -60,11 +76,6 @@ struct FitThresholds {
   // Static steps' means enter the fit as zero-rate bias measurements (and, when their
   // temperatures differ, in the bias's temperature model); false leaves them out of both.
   bool use_static = true;
-  // The standard errors a calibration should reach: beyond them the plan advisor (`plan
-  // check`) calls a parameter weak and names the step that would fix it, and `run` warns.
-  double max_gain_std = 0.002;       // relative
-  double max_alpha_std_rad = 0.002;  // 0.11°
-  double max_bias_std_dps = 0.02;
 };
 
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`
@@ -110,8 +121,15 @@ struct Plan {
   const Step* find_step(std::string_view id) const;
 };
 
-// The seed's nine configurations (its table 1.1), 20 s each.
+// The seed's nine configurations (its table 1.1), 20 s each: plan "seed". They cannot
+// separate the biases from the placement error (every step turns the same way at one rate).
+Plan seed_plan();
+// Plan "default": the seed's nine and a static step of 20 s, the platter stopped, which brings
+// every parameter within the default tolerances on the default bench (docs/plan.md).
 Plan default_plan();
+// A built-in plan by name ("default", "seed"), or none.
+std::optional<Plan> builtin_plan(std::string_view name);
+inline constexpr const char* kBuiltinPlanNames = "default or seed";
 
 // Checks a plan for things no capture can fix: empty or duplicate ids, ids that are not
 // file-name safe, a secondary axis parallel to the principal, out-of-range numbers.

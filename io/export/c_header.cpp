@@ -24,9 +24,9 @@ std::string sanitize_for_comment(const std::string& text) {
 }
 
 namespace {
-std::string optional_figure(const nlohmann::json& j, const char* key, const char* unit) {
-  if (!j.contains(key) || j[key].is_null()) return "n/a";
-  return fmt::format("{:.4g} {}", j[key].get<double>(), unit);
+std::string optional_figure(const std::optional<double>& value, const char* unit) {
+  if (!value) return "n/a";
+  return fmt::format("{:.4g}{}{}", *value, *unit ? " " : "", unit);
 }
 
 // The body both apply functions share: d = raw − bias, out = C·d. `bias` is a format string of
@@ -44,10 +44,22 @@ std::string correction_body(const char* bias) {
   return s;
 }
 
+// The verdict, each group's precision, and why it is not trustworthy when it is not.
+std::string verdict_comment(const Verdict& v) {
+  std::string s = fmt::format(" * Verdict: {}{}\n", to_string(v.status),
+                              v.accepted ? "" : " (exported anyway: --force)");
+  for (const GroupPrecision& p : v.precision)
+    s += fmt::format(" *   {:<7} std {:.2g} {} tolerance {:.2g}: {}\n", plural_name(p.group),
+                     p.worst_std, p.ok ? "<=" : ">", p.tolerance,
+                     p.ok              ? "ok"
+                     : p.accepted_weak ? "weak (accepted by the plan)"
+                                       : "beyond tolerance");
+  for (const std::string& r : v.reasons) s += " *   - " + sanitize_for_comment(r) + "\n";
+  return s;
+}
+
 // The comment block: where the calibration comes from, how well it fits, every parameter.
-std::string header_comment(const ExportedFit& fit, const HeaderInfo& info) {
-  const nlohmann::json& j = fit.json;
-  const nlohmann::json residual = j.value("residual", nlohmann::json::object());
+std::string header_comment(const FitReport& fit, const HeaderInfo& info) {
   std::string s;
   s += "/*\n * gyrocal gyroscope calibration\n";
   s += fmt::format(" * generated {} by gyrocal {}\n", sanitize_for_comment(info.generated_at),
@@ -61,19 +73,16 @@ std::string header_comment(const ExportedFit& fit, const HeaderInfo& info) {
   s += " * to a reading in deg/s from the same firmware and full-scale range that was "
        "calibrated.\n *\n";
   s += fmt::format(" * Residual: sigma {} (dof {}), chi2 {}, p-value {}\n",
-                   optional_figure(residual, "sigma_dps", "deg/s"), residual.value("dof", 0),
-                   optional_figure(residual, "chi2", ""), optional_figure(residual, "p_value", ""));
+                   optional_figure(fit.sigma_dps, "deg/s"), fit.dof, optional_figure(fit.chi2, ""),
+                   optional_figure(fit.p_value, ""));
   s += fmt::format(" * Placement error {} +- {} per direction ({})\n",
-                   optional_figure(residual, "placement_std_deg", "deg"),
-                   optional_figure(residual, "placement_std_deg_std", "deg"),
-                   residual.value("placement_estimated", false) ? "estimated from the residuals"
-                                                                : "the plan's prior");
-  const nlohmann::json verdict = j.value("verdict", nlohmann::json::object());
-  s += fmt::format(" * Verdict: {}\n",
-                   sanitize_for_comment(verdict.value("status", std::string("unknown"))));
+                   optional_figure(fit.placement.std_deg, "deg"),
+                   optional_figure(fit.placement.std_std_deg, "deg"),
+                   fit.placement.estimated ? "estimated from the residuals" : "the plan's prior");
+  s += verdict_comment(fit.verdict);
   s += fmt::format(" * Leave-one-out RMS {}, held-out validation RMS {}\n",
-                   optional_figure(j, "loo_rms_dps", "deg/s"),
-                   optional_figure(j, "validation_rms_dps", "deg/s"));
+                   optional_figure(fit.loo_rms_dps, "deg/s"),
+                   optional_figure(fit.validation_rms_dps, "deg/s"));
   s += " * Parameters (value +- standard error):\n";
   for (int i = 0; i < kParamCount; ++i) {
     const char* unit = param_unit_suffix(i);
@@ -89,7 +98,7 @@ std::string header_comment(const ExportedFit& fit, const HeaderInfo& info) {
 }
 
 // The correction matrix, the bias and gyrocal_apply().
-std::string header_correction(const ExportedFit& fit) {
+std::string header_correction(const FitReport& fit) {
   const Eigen::Matrix3d c = correction_matrix(fit.params);
   const Eigen::Vector3d& b = fit.params.bias_dps;
   std::string s;
@@ -134,9 +143,26 @@ std::string header_temperature(const TemperatureBias& t) {
 
 }  // namespace
 
-std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info) {
+// Whether firmware may trust the calibration, as a whole and per group: 0 marks what the plan
+// accepted weak or --force exported anyway, so firmware can keep its own estimate of it.
+std::string header_trust_macros(const Verdict& v) {
+  std::string s =
+      "/* 1: trustworthy (docs/model.md); 0: exported anyway. Per group, 0: its std is\n"
+      "   beyond the plan's tolerance (keep an estimate of your own, e.g. the bias). */\n";
+  s += fmt::format("#define GYROCAL_TRUSTWORTHY {}\n",
+                   v.status == VerdictStatus::kTrustworthy ? 1 : 0);
+  for (const GroupPrecision& p : v.precision) {
+    std::string name = to_string(p.group);
+    for (char& ch : name) ch = static_cast<char>(ch - 'a' + 'A');
+    s += fmt::format("#define GYROCAL_{}_WITHIN_TOLERANCE {}\n", name, p.ok ? 1 : 0);
+  }
+  return s + "\n";
+}
+
+std::string render_c_header(const FitReport& fit, const HeaderInfo& info) {
   std::string s = header_comment(fit, info);
   s += "#ifndef GYROCAL_CALIBRATION_H\n#define GYROCAL_CALIBRATION_H\n\n";
+  s += header_trust_macros(fit.verdict);
   s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
   s += header_correction(fit);
   if (fit.temperature) s += header_temperature(*fit.temperature);

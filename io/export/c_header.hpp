@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/export/fit_json.hpp"
+#include "core/fit/fit.hpp"
 
 namespace gyrocal {
 
@@ -19,7 +19,7 @@ struct HeaderInfo {
   std::vector<std::string> noise;  // lines for the comment: the noise figures, when measured
 };
 
-std::string render_c_header(const ExportedFit& fit, const HeaderInfo& info);
+std::string render_c_header(const FitReport& fit, const HeaderInfo& info);
 
 // Printable ASCII only, no comment terminators, bounded length: safe inside a C comment.
 std::string sanitize_for_comment(const std::string& text);

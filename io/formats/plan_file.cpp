@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <toml++/toml.h>
+#include <algorithm>
 #include <optional>
 #include <set>
 #include <utility>
@@ -54,7 +55,7 @@ template <class Section>
 struct PlanKey {
   const char* name;
   std::variant<double Section::*, bool Section::*, Direction Section::*,
-               std::optional<double> Section::*>
+               std::optional<double> Section::*, std::vector<ParamBlock> Section::*>
       field;
   const char* comment = nullptr;  // none: written bare
   bool positive = false;          // a number that must be > 0 (an optional figure always is)
@@ -84,9 +85,11 @@ const std::vector<PlanKey<FitThresholds>>& fit_keys() {
       {"use_static", &F::use_static,
        "static steps' means enter the fit as zero-rate bias measurements"},
       {"max_gain_std", &F::max_gain_std,
-       "the standard errors to reach: beyond, a parameter is weak (plan check)", true},
+       "the standard errors to reach: beyond, not trustworthy (precision)", true},
       {"max_alpha_std_rad", &F::max_alpha_std_rad, "radians", true},
       {"max_bias_std_dps", &F::max_bias_std_dps, "deg/s", true},
+      {"accept_weak", &F::accept_weak,
+       "groups trustworthy beyond tolerance, marked weak: \"gain\", \"alpha\", \"bias\""},
   };
   return keys;
 }
@@ -128,6 +131,22 @@ struct Overloaded : F... {
 template <class... F>
 Overloaded(F...) -> Overloaded<F...>;
 
+// A list of parameter groups: ["gain", "alpha", "bias"], each at most once.
+Status read_groups(const toml::node& n, const std::string& where, std::vector<ParamBlock>& out) {
+  const toml::array* list = n.as_array();
+  const std::string expected = " must be a list of groups: [\"gain\", \"alpha\", \"bias\"]";
+  if (!list) return bad_input(where + expected);
+  std::vector<ParamBlock> groups;
+  for (const toml::node& item : *list) {
+    const auto name = item.value_exact<std::string>();
+    const auto group = name ? parse_param_block(*name) : std::nullopt;
+    if (!group) return bad_input(where + expected);
+    if (std::find(groups.begin(), groups.end(), *group) == groups.end()) groups.push_back(*group);
+  }
+  out = groups;
+  return ok_status();
+}
+
 // One key's value from its node into the section, or why it cannot be.
 template <class Section>
 Status read_key(const toml::node& n, const PlanKey<Section>& key, Section& section,
@@ -165,6 +184,9 @@ Status read_key(const toml::node& n, const PlanKey<Section>& key, Section& secti
                                              "resolution), or left out when not known");
                           section.*f = *v;
                           return ok_status();
+                        },
+                        [&](std::vector<ParamBlock> Section::*f) -> Status {
+                          return read_groups(n, where, section.*f);
                         },
                     },
                     key.field);
@@ -205,6 +227,12 @@ std::string write_section(const std::vector<PlanKey<Section>>& keys, const Secti
             [&](Direction Section::*f) { return fmt::format("\"{}\"", to_string(section.*f)); },
             [&](std::optional<double> Section::*f) {
               return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
+            },
+            [&](std::vector<ParamBlock> Section::*f) {
+              std::string list;
+              for (const ParamBlock b : section.*f)
+                list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", to_string(b));
+              return "[" + list + "]";
             },
         },
         k.field);
@@ -308,7 +336,7 @@ Result<Plan> parse_plan(std::string_view text, const std::string& origin) {
 }
 
 Result<Plan> load_plan(const std::string& path_or_default) {
-  if (path_or_default == "default") return default_plan();
+  if (auto builtin = builtin_plan(path_or_default)) return *builtin;
   auto text = read_file(path_or_default);
   if (!text)
     return Error{text.error().code, "plan " + path_or_default + ": " + text.error().message};

@@ -1,5 +1,7 @@
 #include "io/session/session_store.hpp"
 
+#include "io/session/fit_record.hpp"
+
 #include <fmt/format.h>
 
 #include <charconv>
@@ -321,9 +323,30 @@ Status SessionStore::save() {
   j["operator_rpm"] = data_.operator_rpm ? json(*data_.operator_rpm) : json(nullptr);
   j["steps"] = json::array();
   for (const auto& s : data_.steps) j["steps"].push_back(to_json_step(s));
-  j["fit"] = data_.fit;
+  j["fit"] = data_.fit ? fit_to_json(*data_.fit, data_) : json(nullptr);
   return write_file_atomic(path_of("session.json"), json_text(j));
 }
+
+namespace {
+
+// The stored fit, typed; one that cannot be read is left out with the reason, since the steps
+// it came from can be fitted again (`gyrocal fit`).
+void read_stored_fit(const json& fit, int version, SessionData& d) {
+  if (fit.is_null()) return;
+  if (version < 2) {
+    d.fit_problem = fmt::format(
+        "its fit was stored by an older gyrocal (session version {}, before the precision verdict)",
+        version);
+    return;
+  }
+  auto read = fit_from_json(fit);
+  if (read)
+    d.fit = std::move(*read);
+  else
+    d.fit_problem = "its stored fit is damaged: " + read.error().message;
+}
+
+}  // namespace
 
 Result<SessionStore> SessionStore::open(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "session.json").string();
@@ -356,7 +379,8 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     if (j.contains("operator_rpm") && !j["operator_rpm"].is_null())
       d.operator_rpm = j["operator_rpm"].get<double>();
     for (const auto& s : j.at("steps")) d.steps.push_back(step_from(s));
-    d.fit = j.value("fit", json());
+    read_stored_fit(j.value("fit", json()), version, d);
+    d.version = kSessionVersion;  // written back in this version's format
     if (d.steps.size() != d.plan.steps.size())
       return bad_input(path + ": the steps do not match the session's plan");
     for (size_t i = 0; i < d.steps.size(); ++i)

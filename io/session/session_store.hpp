@@ -14,12 +14,15 @@
 #include "core/checks/capture_stats.hpp"
 #include "core/checks/reference_rate.hpp"
 #include "core/checks/step_monitor.hpp"
+#include "core/fit/fit.hpp"
 #include "core/model/plan.hpp"
 #include "io/files/atomic_file.hpp"
 
 namespace gyrocal {
 
-inline constexpr int kSessionVersion = 1;
+// 2: the stored fit carries the verdict's precision (docs/session.md); a version-1 session's fit
+// is dropped on reading, to be fitted again from its steps.
+inline constexpr int kSessionVersion = 2;
 
 enum class StepStatus { kPending, kDone, kFailed };
 const char* to_string(StepStatus status);
@@ -50,7 +53,8 @@ struct SessionData {
   nlohmann::json device = nlohmann::json::object();  // rate_hz, channels, full_scale_dps
   std::optional<double> operator_rpm;                // --rpm given when the session was made
   std::vector<StepRecord> steps;                     // one per plan step, in plan order
-  nlohmann::json fit;                                // null until fitted
+  std::optional<FitReport> fit;                      // none until fitted
+  std::string fit_problem;  // why a stored fit was not read (older, damaged), when it was not
 
   StepRecord* find(const std::string& id);
 };

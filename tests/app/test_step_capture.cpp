@@ -115,7 +115,7 @@ TEST(StepCapture, ARedoKeepsTheOldCaptureUntilCommittedAndAnAbortLeavesNothing) 
   }
   EXPECT_EQ(testing::read_text(s + "/session.json"), session_before);
   EXPECT_EQ(inode(raw), raw_before);
-  EXPECT_EQ(procedure->steps_done(), 9u);
+  EXPECT_EQ(procedure->steps_done(), default_plan().steps.size());
   // Committed: the new capture replaces it, and the step is no longer to be redone.
   auto record = procedure->commit(0, *capture);
   ASSERT_TRUE(record.ok()) << record.error().message;

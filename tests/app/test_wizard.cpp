@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "app/exit/exit_code.hpp"
 #include "app/wizard/wizard.hpp"
 #include "app/wizard/wizard_view.hpp"
 #include "core/model/plan.hpp"
@@ -47,7 +48,7 @@ TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
   waiting.plan = &plan;
   waiting.index = 2;
   const auto idle = render(waiting, 100);
-  EXPECT_TRUE(contains(idle, "step 3/9  x-z-45"));
+  EXPECT_TRUE(contains(idle, "step 3/10  x-z-45"));
   EXPECT_TRUE(contains(idle, "X up, on the 45° wedge tilted toward +Z"));
   EXPECT_TRUE(contains(idle, "Enter: start"));
 
@@ -241,24 +242,59 @@ WizardOptions on_sim(const testing::TempDir& dir, const std::string& source = "s
 
 TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
   testing::TempDir dir;
-  std::deque<int> keys = {Terminal::kEnter};                     // the start screen
-  for (int i = 0; i < 9; ++i) keys.push_back(Terminal::kEnter);  // place and start each step
+  std::deque<int> keys = {Terminal::kEnter};  // the start screen
+  for (size_t i = 0; i < default_plan().steps.size(); ++i)
+    keys.push_back(Terminal::kEnter);  // place and start each step
   keys.push_back('e');
   keys.push_back('q');
   ScriptedTerminal terminal(keys);
   const auto code = run_wizard(on_sim(dir), terminal);
   ASSERT_TRUE(code.ok()) << code.error().message;
   EXPECT_EQ(*code, 0);
-  EXPECT_TRUE(terminal.showed("verdict: trustworthy"));
-  // The plan advisor on the start screen, and the achieved figures on the results screen: the
-  // seed's nine steps cannot pin the biases, and each says which step would.
   EXPECT_TRUE(terminal.showed("plan 'default' predicts gains ±"));
-  EXPECT_TRUE(terminal.showed("note: plan 'default' predicts bias bx, bias by, bias bz"));
-  EXPECT_TRUE(terminal.showed("warning: bias bx, bias by, bias bz"));
+  EXPECT_TRUE(terminal.showed("verdict: trustworthy"));
+  EXPECT_TRUE(terminal.showed("precision: gains ok"));
+  EXPECT_TRUE(terminal.showed("biases ok"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"));
   EXPECT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.json"));
+  EXPECT_NE(testing::read_text(dir / "s/gyro_cal.h").find("#define GYROCAL_TRUSTWORTHY 1"),
+            std::string::npos);
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
   for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+}
+
+// The seed's nine steps cannot pin the biases: the start screen says so with the step that
+// would, the results say the biases are beyond tolerance, and `e` asks before exporting.
+TEST(Wizard, TheSeedPlanIsNotTrustworthyAndExportAsksFirst) {
+  testing::TempDir dir;
+  std::deque<int> keys = {Terminal::kEnter};
+  for (size_t i = 0; i < seed_plan().steps.size(); ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('e');
+  keys.push_back('n');  // not exported
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  WizardOptions options = on_sim(dir);
+  options.procedure.plan = "seed";
+  const auto code = run_wizard(options, terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_EQ(*code, kExitUntrustworthy);
+  EXPECT_TRUE(terminal.showed("note: plan 'seed' predicts bias bx, bias by, bias bz"));
+  EXPECT_TRUE(terminal.showed("verdict: NOT trustworthy"));
+  EXPECT_TRUE(terminal.showed("biases BEYOND tolerance"));
+  EXPECT_TRUE(terminal.showed("Export it anyway, marked GYROCAL_TRUSTWORTHY 0?"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "s/gyro_cal.h"));
+
+  ScriptedTerminal again({Terminal::kEnter, 'e', 'y', 'q'});
+  WizardOptions resumed = on_sim(dir);
+  ASSERT_TRUE(run_wizard(resumed, again).ok());
+  ASSERT_TRUE(std::filesystem::exists(dir / "s/gyro_cal.h"))
+      << testing::join_lines(again.screens.back());
+  const std::string header = testing::read_text(dir / "s/gyro_cal.h");
+  EXPECT_NE(header.find("#define GYROCAL_TRUSTWORTHY 0"), std::string::npos);
+  EXPECT_NE(header.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 0"), std::string::npos);
+  const auto json = nlohmann::json::parse(testing::read_text(dir / "s/gyro_cal.json"));
+  EXPECT_FALSE(json["verdict"]["precision"]["bias"]["ok"].get<bool>());
+  EXPECT_TRUE(json["verdict"]["precision"]["gain"]["ok"].get<bool>());
 }
 
 // On a replay the wizard reads a step's log when that step is captured: its first screen comes
@@ -290,7 +326,7 @@ TEST(Wizard, AReplayIsReadStepByStepNotAtOpen) {
 
 TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   testing::TempDir dir;
-  const Plan plan = testing::default_plan_with_still_step(120);
+  const Plan plan = testing::seed_plan_with_still_step(120);
   testing::write_text(dir / "plan.toml", plan_to_toml(plan));
   std::deque<int> keys = {Terminal::kEnter};
   for (size_t i = 0; i < plan.steps.size(); ++i) keys.push_back(Terminal::kEnter);
@@ -300,7 +336,8 @@ TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   WizardOptions options = on_sim(dir);
   options.procedure.plan = dir / "plan.toml";
   ASSERT_TRUE(run_wizard(options, terminal).ok());
-  EXPECT_TRUE(terminal.showed("static step still: overlapping Allan deviation"));
+  EXPECT_TRUE(terminal.showed("static step still: overlapping Allan deviation"))
+      << testing::join_lines(terminal.screens.back());
   EXPECT_TRUE(terminal.showed("imu.yaml"));
   EXPECT_NE(testing::read_text(dir / "s/imu.yaml").find("gyroscope_noise_density"),
             std::string::npos);
@@ -311,7 +348,7 @@ TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
   // keeps it anyway (k, then y), the fit names it suspect, and key 1 goes to it.
   testing::TempDir dir;
   std::deque<int> keys = {Terminal::kEnter};
-  for (int i = 0; i < 9; ++i) {
+  for (size_t i = 0; i < default_plan().steps.size(); ++i) {
     keys.push_back(Terminal::kEnter);
     if (i == 2) {
       keys.push_back('k');
@@ -324,9 +361,9 @@ TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
   const auto code = run_wizard(on_sim(dir, "sim,tilt.x-z-45=40"), terminal);
   ASSERT_TRUE(code.ok());
   EXPECT_EQ(*code, 3);  // not trustworthy
-  EXPECT_TRUE(terminal.showed("1: x-z-45"));
+  EXPECT_TRUE(terminal.showed("1: x-z-45")) << testing::join_lines(terminal.screens.back());
   ASSERT_FALSE(terminal.screens.empty());
-  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/9  x-z-45")) << terminal.screens.back()[0];
+  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/10  x-z-45")) << terminal.screens.back()[0];
   EXPECT_TRUE(contains(terminal.screens.back(), "redo the suspect step x-z-45"));
   // The kept step's warning is in the session.
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
@@ -346,8 +383,8 @@ TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   options.procedure.source.reset();
   ScriptedTerminal second({Terminal::kEnter, 'q'});
   ASSERT_TRUE(run_wizard(options, second).ok());
-  EXPECT_TRUE(second.showed("resumed: 2 of 9 steps done"));
-  EXPECT_TRUE(second.showed("step 3/9  x-z-45"));
+  EXPECT_TRUE(second.showed("resumed: 2 of 10 steps done"));
+  EXPECT_TRUE(second.showed("step 3/10  x-z-45"));
 }
 
 // A terminal whose operator presses `keys`, then waits (no key, as the time passes) until a

@@ -44,8 +44,26 @@ TEST(Geometry, ClockwiseIsANegativeRateAboutUp) {
   EXPECT_EQ(nominal_rate_about_up_dps(plan, still), 0.0);
 }
 
-TEST(Plan, DefaultIsTheSeedsNineSteps) {
-  const Plan plan = default_plan();
+std::vector<std::string> plan_ids(const Plan& plan) {
+  std::vector<std::string> ids;
+  for (const Step& s : plan.steps) ids.push_back(s.id);
+  return ids;
+}
+
+TEST(Plan, DefaultIsTheSeedsNineAndAStaticStep) {
+  Plan plan = default_plan();
+  ASSERT_EQ(plan.steps.size(), 10u);
+  EXPECT_EQ(plan.steps.back().role, StepRole::kStatic);
+  EXPECT_EQ(plan.steps.back().duration_s, 20);
+  plan.steps.pop_back();
+  EXPECT_EQ(plan_ids(plan), plan_ids(seed_plan()));
+  EXPECT_EQ(builtin_plan("seed")->steps.size(), 9u);
+  EXPECT_EQ(builtin_plan("default")->name, "default");
+  EXPECT_FALSE(builtin_plan("other"));
+}
+
+TEST(Plan, SeedIsTheSeedsNineSteps) {
+  const Plan plan = seed_plan();
   ASSERT_EQ(plan.steps.size(), 9u);
   const char* ids[] = {"x-z-0",  "x-z-30", "x-z-45", "y-x-0", "y-x-30",
                        "y-x-45", "z-y-0",  "z-y-30", "z-y-45"};

@@ -26,7 +26,7 @@ TEST(Fit, RecoversNoiseFreeTruthExactly) {
   bench.sem_dps = 0;
   FitOptions options;
   options.placement_std_deg = 0;
-  const auto report = fit_calibration(observe(default_plan(), bench), options);
+  const auto report = fit_calibration(observe(seed_plan(), bench), options);
   ASSERT_TRUE(report.ok()) << report.error().message;
   EXPECT_LT((report->params.to_vector() - kTruth.to_vector()).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_LT(report->rms_dps, 1e-9);
@@ -63,7 +63,7 @@ TEST(Fit, ChiSquareIsConsistentWithTheNoise) {
   for (unsigned seed = 1; seed <= 30; ++seed) {
     Bench bench;
     bench.seed = seed;
-    const auto report = fit_calibration(observe(default_plan(), bench), options_for(bench));
+    const auto report = fit_calibration(observe(seed_plan(), bench), options_for(bench));
     ASSERT_TRUE(report.ok());
     chi2 += report->chi2;
     dof += report->dof;
@@ -74,7 +74,7 @@ TEST(Fit, ChiSquareIsConsistentWithTheNoise) {
 TEST(Fit, ClosedFormAndNloptAgree) {
   Bench bench;
   bench.placement_deg = 0.1;
-  const auto observations = observe(default_plan(), bench);
+  const auto observations = observe(seed_plan(), bench);
   FitOptions linear = options_for(bench);
   FitOptions nlopt = linear;
   nlopt.method = FitMethod::kNlopt;
@@ -93,7 +93,7 @@ TEST(Fit, ClosedFormAndNloptAgree) {
 TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
   Bench bench;
   std::vector<detail::WhitenedObservation> obs;
-  for (const auto& o : observe(default_plan(), bench))
+  for (const auto& o : observe(seed_plan(), bench))
     obs.push_back({o.true_rate_dps(), o.mean_dps, Eigen::Matrix3d::Identity() / 0.3});
   const ParamVector theta = kTruth.to_vector() + ParamVector::Constant(0.01);
   for (FitLoss loss : {FitLoss::kL2, FitLoss::kHuber}) {
@@ -127,7 +127,7 @@ TEST(Fit, PredictionJacobianMatchesFiniteDifferences) {
 }
 
 TEST(Fit, RefusesAPlanThatCannotIdentifyEveryParameter) {
-  Plan plan = default_plan();
+  Plan plan = seed_plan();
   plan.steps.resize(3);  // x up, tilted toward z only: nothing ever turns about y
   const auto report = fit_calibration(observe(plan, {}));
   ASSERT_FALSE(report.ok());
@@ -139,10 +139,10 @@ TEST(Fit, RefusesAPlanThatCannotIdentifyEveryParameter) {
 }
 
 TEST(Fit, StaticStepsPinTheBias) {
-  const Plan with_static = testing::default_plan_with_still_step(20);
+  const Plan with_static = testing::seed_plan_with_still_step(20);
   Bench bench;
   bench.placement_deg = 0.1;  // tilts that the biases, turning one way only, cannot tell apart
-  const auto plain = fit_calibration(observe(default_plan(), bench));
+  const auto plain = fit_calibration(observe(seed_plan(), bench));
   const auto pinned = fit_calibration(observe(with_static, bench));
   ASSERT_TRUE(plain.ok() && pinned.ok());
   for (int i = 9; i < 12; ++i) EXPECT_LT(pinned->std[i], 0.2 * plain->std[i]) << kParamNames[i];
@@ -163,9 +163,9 @@ TEST(Fit, ValidationStepsArePredictedNotFitted) {
 TEST(Fit, NamesTheStepWithAWrongWedge) {
   Bench bench;
   bench.placement_deg = 0.1;
-  auto observations = observe(default_plan(), bench);
+  auto observations = observe(seed_plan(), bench);
   // The cube sat on a 40° wedge where the plan said 45°: its measured rate is the 40° one.
-  Step wrong = *default_plan().find_step("y-x-45");
+  Step wrong = *seed_plan().find_step("y-x-45");
   wrong.tilt_deg = 40;
   observations[5].mean_dps = apply_model(kTruth, -200.0 * up_axis(wrong));
   const auto report = fit_calibration(observations, options_for(bench));
@@ -186,7 +186,7 @@ TEST(Fit, CleanDataHasNoSuspects) {
     Bench bench;
     bench.seed = seed;
     bench.placement_deg = 0.1;
-    const auto report = fit_calibration(observe(default_plan(), bench), options_for(bench));
+    const auto report = fit_calibration(observe(seed_plan(), bench), options_for(bench));
     ASSERT_TRUE(report.ok());
     EXPECT_TRUE(report->suspect_steps.empty()) << "seed " << seed;
     ASSERT_TRUE(report->loo_rms_dps.has_value());
@@ -211,7 +211,7 @@ TEST(Fit, HuberResistsOneOutlierBetterThanL2) {
 }
 
 TEST(Fit, SharedRateUncertaintyWidensOnlyTheGains) {
-  const auto observations = observe(default_plan(), {});
+  const auto observations = observe(seed_plan(), {});
   FitOptions shared;
   shared.shared_rate_rel_std = 0.005;
   const auto a = fit_calibration(observations);
@@ -228,13 +228,13 @@ TEST(Fit, OptionsAreValidated) {
   std::string why;
   EXPECT_FALSE(o.is_valid(&why));
   EXPECT_NE(why.find("nlopt"), std::string::npos);
-  EXPECT_FALSE(fit_calibration(observe(default_plan(), {}), o).ok());
+  EXPECT_FALSE(fit_calibration(observe(seed_plan(), {}), o).ok());
 }
 
 TEST(FitOptionsFor, UseStaticFalseKeepsStaticStepsOutOfTheTemperatureModel) {
   // Rotating steps at 25 °C and a still record at 30 °C: with the still step fitted, the bias
   // is modelled against temperature; left out, it must not switch that model on.
-  Plan plan = testing::default_plan_with_still_step(20);
+  Plan plan = testing::seed_plan_with_still_step(20);
   std::vector<CapturedStep> steps;
   for (const Step& step : plan.steps) {
     CapturedStep c{&step, {}, {}};
@@ -249,7 +249,7 @@ TEST(FitOptionsFor, UseStaticFalseKeepsStaticStepsOutOfTheTemperatureModel) {
 // Four steps (x, y, z up and a still one) determine all twelve parameters with nothing left:
 // the fit is "not checked" — not trustworthy, unless the plan accepts it.
 Plan four_step_plan() {
-  Plan plan = default_plan();
+  Plan plan = seed_plan();
   plan.steps = {plan.steps[0], plan.steps[3], plan.steps[6], plan.steps[0]};
   plan.steps[3].id = "still";
   plan.steps[3].role = StepRole::kStatic;
@@ -276,19 +276,24 @@ TEST(Verdict, NoDegreeOfFreedomIsNotChecked) {
 }
 
 TEST(Verdict, OverStatedNoiseWarnsButDoesNotCondemn) {
-  auto observations = observe(default_plan(), {});
+  auto observations = observe(seed_plan(), {});
   for (auto& o : observations) o.sem_dps *= 20;  // the captures claim 20× their real noise
-  const auto report = fit_calibration(observations);
+  FitOptions options;  // consistency alone: the seed's nine cannot reach the bias tolerance
+  options.tolerances.accept_weak = {ParamBlock::kGain, ParamBlock::kAlpha, ParamBlock::kBias};
+  const auto report = fit_calibration(observations, options);
   ASSERT_TRUE(report.ok());
   ASSERT_TRUE(report->p_value.has_value());
   EXPECT_GT(*report->p_value, 0.999);
   EXPECT_EQ(report->verdict.status, VerdictStatus::kTrustworthy);
-  ASSERT_FALSE(report->verdict.warnings.empty());
-  EXPECT_NE(report->verdict.warnings[0].find("over-stated"), std::string::npos);
+  EXPECT_TRUE(report->verdict.consistent);
+  bool said = false;
+  for (const std::string& w : report->verdict.warnings)
+    said = said || w.find("over-stated") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 TEST(Verdict, UnderStatedNoiseIsNotTrustworthy) {
-  auto observations = observe(default_plan(), {});
+  auto observations = observe(seed_plan(), {});
   for (auto& o : observations) o.sem_dps /= 10;  // along u nothing else explains the scatter
   const auto report = fit_calibration(observations);
   ASSERT_TRUE(report.ok());
@@ -300,7 +305,7 @@ TEST(Verdict, UnderStatedNoiseIsNotTrustworthy) {
 TEST(Verdict, FailedStepsAreNamedAndCondemn) {
   FitOptions options;
   options.failed_steps = {"x-z-45"};
-  const auto report = fit_calibration(observe(default_plan(), {}), options);
+  const auto report = fit_calibration(observe(seed_plan(), {}), options);
   ASSERT_TRUE(report.ok());
   EXPECT_EQ(report->verdict.status, VerdictStatus::kNotTrustworthy);
   ASSERT_EQ(report->suspect_steps.size(), 1u);

@@ -24,7 +24,7 @@ PredictionInputs inputs(double noise, double placement_deg) {
 }
 
 Plan flipped_and_static_plan() {
-  Plan plan = default_plan();
+  Plan plan = seed_plan();
   plan.name = "flipped+static";
   const size_t n = plan.steps.size();
   for (size_t i = 0; i < n; ++i) {
@@ -43,7 +43,7 @@ Plan flipped_and_static_plan() {
 
 TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
   const PredictionInputs in = inputs(0.03, 0.2);
-  for (const Plan& plan : {default_plan(), flipped_and_static_plan()}) {
+  for (const Plan& plan : {seed_plan(), flipped_and_static_plan()}) {
     std::vector<FitObservation> obs;
     for (const Step& s : plan.steps) {
       FitObservation o;
@@ -69,7 +69,7 @@ TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
 }
 
 TEST(PlanAdvisor, TheSeedPlansBiasesAreWeakAndAStaticStepFixesThem) {
-  auto p = predict_plan(default_plan(), inputs(0.03, 0.1));
+  auto p = predict_plan(seed_plan(), inputs(0.03, 0.1));
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_GT(p->std[9], 0.1) << "the nine seed steps pin the biases only to tenths of a °/s";
   ASSERT_FALSE(p->weak.empty());
@@ -82,7 +82,7 @@ TEST(PlanAdvisor, TheSeedPlansBiasesAreWeakAndAStaticStepFixesThem) {
   auto better = predict_plan(flipped_and_static_plan(), inputs(0.03, 0.1));
   ASSERT_TRUE(better.ok());
   EXPECT_LT(better->std[9], 0.01);
-  Plan two = default_plan();
+  Plan two = seed_plan();
   two.steps.resize(2);
   auto unidentified = predict_plan(two, {});
   ASSERT_FALSE(unidentified.ok());
@@ -91,11 +91,73 @@ TEST(PlanAdvisor, TheSeedPlansBiasesAreWeakAndAStaticStepFixesThem) {
 
 TEST(PlanAdvisor, TheSuggestionBeatsTheSeedPlanForTheSameTime) {
   const PredictionInputs in = inputs(0.03, 0.1);
-  auto s = suggest_plan(default_plan(), in, 20 * 60, 7, 60, 60);
+  auto s = suggest_plan(seed_plan(), in, 20 * 60, kAllPlacements, 60, 60);
   ASSERT_TRUE(s.ok()) << s.error().message;
-  EXPECT_EQ(s->plan.steps.size(), 10u);
   for (int k = 9; k < 12; ++k)
     EXPECT_LT(s->prediction.std[k], s->default_prediction.std[k] / 5) << kParamNames[k];
+}
+
+// The default bench: the simulator's noise and placement, each step's rate from its magnetometer.
+PredictionInputs default_bench() {
+  PredictionInputs in = inputs(SimConfig{}.noise_dps_per_sqrt_hz, SimConfig{}.placement_deg);
+  in.magnetometer_rate_rel_std = 3e-5;
+  return in;
+}
+
+// The default plan comes from the advisor's own criterion: the seed's nine completed, with the
+// fixture's placements and 20 s steps, until every parameter is within the default tolerances.
+TEST(PlanAdvisor, TheDefaultPlanIsTheSeedCompletedOnTheDefaultBench) {
+  auto done = complete_plan(seed_plan(), default_bench(), kAllPlacements, 20, kDefaultSetupS);
+  ASSERT_TRUE(done.ok()) << done.error().message;
+  EXPECT_TRUE(done->prediction.weak.empty());
+  EXPECT_FALSE(done->before.weak.empty()) << "the seed's nine reach every tolerance already";
+  const Plan plan = default_plan();
+  ASSERT_EQ(plan.steps.size(), done->plan.steps.size());
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const Step &a = plan.steps[i], &b = done->plan.steps[i];
+    EXPECT_EQ(a.id, b.id);
+    EXPECT_EQ(a.role, b.role);
+    EXPECT_EQ(a.duration_s, b.duration_s);
+    if (a.role != StepRole::kStatic) {  // a static step's pose does not matter
+      EXPECT_EQ(a.principal.name(), b.principal.name());
+      EXPECT_EQ(a.secondary.name(), b.secondary.name());
+      EXPECT_EQ(a.tilt_deg, b.tilt_deg);
+    }
+  }
+  auto seed = predict_plan(seed_plan(), default_bench());
+  ASSERT_TRUE(seed.ok());
+  EXPECT_GT(seed->std[9], seed_plan().fit.max_bias_std_dps) << "the seed's biases are weak";
+}
+
+// A plan that already reaches every tolerance is not lengthened.
+TEST(PlanAdvisor, ACompletePlanGetsNothingAdded) {
+  auto done = complete_plan(default_plan(), default_bench(), kAllPlacements, 20, kDefaultSetupS);
+  ASSERT_TRUE(done.ok());
+  EXPECT_TRUE(done->added.empty());
+  EXPECT_EQ(done->added_s, 0);
+}
+
+// The suggestion for a budget stops as soon as every parameter is within its tolerance: one
+// step fewer would leave one beyond (the least time the greedy design finds).
+TEST(PlanAdvisor, TheSuggestionReachesEveryToleranceAndStopsThere) {
+  auto s = suggest_plan(seed_plan(), default_bench(), 30 * 60, kAllPlacements, 60, 60);
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  EXPECT_TRUE(s->prediction.weak.empty());
+  EXPECT_LT(s->plan.steps.size(), 15u) << "the whole budget was spent";
+  Plan shorter = s->plan;
+  shorter.steps.pop_back();
+  auto less = predict_plan(shorter, default_bench());
+  EXPECT_TRUE(!less.ok() || !less->weak.empty());
+}
+
+// What no step can fix stops the completion instead of lengthening the plan without end: the
+// gains' shared rpm uncertainty without a magnetometer.
+TEST(PlanAdvisor, TheCompletionStopsAtWhatNoStepChanges) {
+  auto done = complete_plan(seed_plan(), inputs(0.03, 0.1), kAllPlacements, 20, kDefaultSetupS);
+  ASSERT_TRUE(done.ok());
+  EXPECT_LE(done->added.size(), 2u);
+  for (int k = 9; k < 12; ++k) EXPECT_LT(done->prediction.std[k], 0.02) << kParamNames[k];
+  EXPECT_GT(done->prediction.std[0], 0.002) << "the gains stay limited by the rpm";
 }
 
 // The simulated bench with only what the fit models: white noise, the placement error, and
@@ -170,7 +232,7 @@ constexpr double kTolerance = 0.10;
 #endif
 
 TEST(PlanAdvisorMonteCarlo, TheSeedPlansFitsScatterAsPredicted) {
-  expect_spread_as_predicted(default_plan(), 0.03, 0.1, kRuns, kTolerance);
+  expect_spread_as_predicted(seed_plan(), 0.03, 0.1, kRuns, kTolerance);
 }
 
 TEST(PlanAdvisorMonteCarlo, AFlippedAndStaticPlansFitsScatterAsPredicted) {

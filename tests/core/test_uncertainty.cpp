@@ -88,19 +88,19 @@ void expect_calibrated(const MonteCarlo& mc, const std::string& bench) {
 constexpr int kDraws = 160;
 
 TEST(Uncertainty, PreciseFixtureGetsCaptureNoiseSizedErrors) {
-  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.0, 0.1, kDraws);
+  const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.0, 0.1, kDraws);
   expect_calibrated(mc, "placement 0");
   EXPECT_LT(mc.mean_placement_deg, 0.01);  // the prior (0.1°) is not what the fit used
 }
 
 TEST(Uncertainty, ExpectedFixtureIsCalibrated) {
-  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.1, 0.1, kDraws);
+  const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.1, 0.1, kDraws);
   expect_calibrated(mc, "placement 0.1");
   EXPECT_NEAR(mc.mean_placement_deg, 0.1, 0.015);
 }
 
 TEST(Uncertainty, CrookedFixtureIsCalibratedAndNotCondemned) {
-  const MonteCarlo mc = run_monte_carlo(default_plan(), 0.3, 0.1, kDraws);
+  const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.3, 0.1, kDraws);
   expect_calibrated(mc, "placement 0.3");
   EXPECT_NEAR(mc.mean_placement_deg, 0.3, 0.04);
   const auto condemned =

@@ -11,15 +11,22 @@
 namespace gyrocal {
 namespace {
 
-ExportedFit sample_fit() {
-  ExportedFit fit;
+FitReport sample_fit() {
+  FitReport fit;
   fit.params = {{0.990, 0.967, 0.987},
                 {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
                 {0.0227, -0.0218, 0.0543}};
   fit.std = ParamVector::Constant(1e-3);
-  fit.json = {{"residual", {{"sigma_dps", 0.021}, {"dof", 15}, {"chi2", 14.2}, {"p_value", 0.51}}},
-              {"loo_rms_dps", 0.03},
-              {"validation_rms_dps", nullptr}};
+  fit.sigma_dps = 0.021;
+  fit.dof = 15;
+  fit.chi2 = 14.2;
+  fit.p_value = 0.51;
+  fit.loo_rms_dps = 0.03;
+  for (size_t g = 0; g < kParamBlocks.size(); ++g) {
+    fit.verdict.precision[g].group = kParamBlocks[g];
+    fit.verdict.precision[g].worst_std = 1e-3;
+    fit.verdict.precision[g].tolerance = 2e-3;
+  }
   return fit;
 }
 
@@ -106,11 +113,43 @@ TEST(CHeader, StatesUnitsAndUncertainty) {
   EXPECT_NE(h.find("sigma 0.021 deg/s (dof 15)"), std::string::npos);
   EXPECT_NE(h.find("gain kx"), std::string::npos);
   EXPECT_NE(h.find("#ifndef GYROCAL_CALIBRATION_H"), std::string::npos);
+  EXPECT_NE(h.find("#define GYROCAL_TRUSTWORTHY 1"), std::string::npos);
+  EXPECT_NE(h.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 1"), std::string::npos);
+}
+
+// A fit exported though not trustworthy says so, as a whole and for the group beyond tolerance,
+// where firmware can test it (#if), and the header still compiles.
+TEST(CHeader, MarksAFitThatIsNotTrustworthy) {
+  FitReport fit = sample_fit();
+  GroupPrecision& bias = fit.verdict.precision[2];
+  bias.worst_std = 0.26;
+  bias.tolerance = 0.02;
+  bias.ok = false;
+  bias.beyond = {9, 10, 11};
+  fit.verdict.status = VerdictStatus::kNotTrustworthy;
+  fit.verdict.accepted = false;
+  fit.verdict.reasons = {"biases beyond their tolerance: bias bx ±0.26 °/s > 0.02 °/s"};
+  const std::string h = render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}});
+  EXPECT_NE(h.find("#define GYROCAL_TRUSTWORTHY 0"), std::string::npos);
+  EXPECT_NE(h.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 0"), std::string::npos);
+  EXPECT_NE(h.find("#define GYROCAL_GAIN_WITHIN_TOLERANCE 1"), std::string::npos);
+  EXPECT_NE(h.find("Verdict: not trustworthy (exported anyway: --force)"), std::string::npos);
+  EXPECT_NE(h.find("biases  std 0.26 > tolerance 0.02: beyond tolerance"), std::string::npos);
+  testing::TempDir dir;
+  testing::write_text(dir / "calibration.h", h);
+  testing::write_text(dir / "weak.c",
+                      "#include \"calibration.h\"\n#if GYROCAL_BIAS_WITHIN_TOLERANCE\n#error "
+                      "marked within\n#endif\nint main(void) { return GYROCAL_TRUSTWORTHY; }\n");
+  const auto build = testing::run_command(
+      std::string(GYROCAL_C_COMPILER) + " -std=c99 -Wall -Wextra -Werror -pedantic -I" +
+      dir.path() + " " + dir / "weak.c" + " -o " + dir / "weak");
+  ASSERT_EQ(build.exit_code, 0) << build.err;
+  EXPECT_EQ(testing::run_command(dir / "weak").exit_code, 0);
 }
 
 TEST(CHeader, TemperatureModelCompilesAndApplies) {
   testing::TempDir dir;
-  ExportedFit fit = sample_fit();
+  FitReport fit = sample_fit();
   fit.temperature = TemperatureBias{25.0, {0.01, -0.02, 0.005}, {0.001, 0.001, 0.001}};
   testing::write_text(dir / "calibration.h",
                       render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}}));

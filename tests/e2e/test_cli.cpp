@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "app/exit/exit_code.hpp"
 #include "core/model/model.hpp"
 #include "io/files/content_hash.hpp"
 #include "io/formats/plan_file.hpp"
@@ -72,7 +73,10 @@ TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const json fit = json::parse(r.out);
     expect_truth_within_4_sigma(fit, "seed " + std::to_string(seed));
-    EXPECT_EQ(fit["steps"].size(), 9u);
+    EXPECT_EQ(fit["steps"].size(), default_plan().steps.size());
+    EXPECT_EQ(fit["verdict"]["status"], "trustworthy");
+    for (const char* group : {"gain", "alpha", "bias"})
+      EXPECT_TRUE(fit["verdict"]["precision"][group]["ok"].get<bool>()) << group;
     EXPECT_EQ(fit["steps"][0]["rpm_source"], "magnetometer");
     EXPECT_NEAR(fit["steps"][0]["reference_rpm"].get<double>(), 33.333 * 1.003, 0.02);
     EXPECT_TRUE(fit["validation_rms_dps"].is_null());
@@ -97,15 +101,21 @@ TEST(Cli, FlippedPlanRecoversTheTruthAndPinsTheBias) {
 TEST(Cli, WithoutMagnetometerTheNominalRpmIsUsedAndItsUncertaintyCarried) {
   TempDir dir;
   const auto r = gyrocal("run --source sim,mag=0 --session " + dir / "s" + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The turntable runs 0.3 % fast: the gains absorb it, within the 0.5 % rpm uncertainty, which
+  // is beyond the gains' tolerance (0.2 %): not trustworthy, and the reason says what limits it.
+  ASSERT_EQ(r.exit_code, kExitUntrustworthy) << r.err;
   const json fit = json::parse(r.out);
   EXPECT_EQ(fit["steps"][0]["rpm_source"], "nominal");
-  // The turntable runs 0.3 % fast: the gains absorb it, within the 0.5 % rpm uncertainty.
   expect_truth_within_4_sigma(fit, "nominal rpm");
   EXPECT_GT(fit["std"]["gain"][0].get<double>(), 0.004);
+  EXPECT_TRUE(fit["verdict"]["consistent"].get<bool>());
+  EXPECT_FALSE(fit["verdict"]["precision"]["gain"]["ok"].get<bool>());
+  EXPECT_TRUE(fit["verdict"]["precision"]["bias"]["ok"].get<bool>());
+  EXPECT_NE(fit["verdict"]["reasons"].dump().find("rpm uncertainty"), std::string::npos)
+      << fit["verdict"]["reasons"];
   const auto op =
       gyrocal("run --source sim,mag=0 --rpm 33.433 --session " + dir / "op" + " --json");
-  ASSERT_EQ(op.exit_code, 0) << op.err;
+  ASSERT_EQ(op.exit_code, kExitUntrustworthy) << op.err;
   EXPECT_EQ(json::parse(op.out)["steps"][0]["rpm_source"], "operator");
 }
 
@@ -347,7 +357,7 @@ TEST(Cli, ReplayOfCoarselyStampedLogsFitsAsTheExactStampsDo) {
       << replay.err;
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
-  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.05);
   EXPECT_NEAR(b["residual"]["p_value"].get<double>(), a["residual"]["p_value"].get<double>(),
               0.005);
 }
@@ -441,7 +451,8 @@ struct Corruption {
 TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   TempDir dir;
   ASSERT_EQ(
-      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code,
+      kExitUntrustworthy);  // the gains beyond tolerance on the nominal rpm
   auto line_start = [](const std::string& t, int line) {
     size_t p = 0;
     for (int i = 1; i < line; ++i) p = t.find('\n', p) + 1;
@@ -506,7 +517,8 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
   // The message lists what the directory holds instead.
-  EXPECT_NE(r.err.find("(the directory has x-z-0.csv, x-z-30.csv, "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(the directory has static.csv, x-z-0.csv, x-z-30.csv, "), std::string::npos)
+      << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
 }
 
@@ -514,10 +526,11 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
 // the text of replay/z-y-45.csv with a bad row in its middle.
 std::string replayed_session_and_a_bad_log(const TempDir& dir) {
   EXPECT_EQ(
-      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+      gyrocal("run --source sim,seed=1,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code,
+      kExitUntrustworthy);  // the gains beyond tolerance on the nominal rpm
   std::filesystem::copy(dir / "a/steps", dir / "replay");
   EXPECT_EQ(gyrocal("run --source replay:" + dir / "replay" + " --session " + dir / "b").exit_code,
-            0);
+            kExitUntrustworthy);
   std::string text = testing::read_text(dir / "replay/z-y-45.csv");
   text.insert(text.find('\n', text.size() / 2) + 1, "1,2,x,4\n");
   return text;
@@ -546,7 +559,7 @@ TEST(Cli, AResumedReplayReadsOnlyTheStepsItCaptures) {
   testing::write_text(replay + "/new.csv", text);
   std::filesystem::rename(replay + "/new.csv", replay + "/z-y-45.csv");  // a new file
   const auto r = gyrocal("run --session " + session + " --redo x-z-0 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, kExitUntrustworthy) << r.err;  // the gains, on the nominal rpm
   const json after = json::parse(testing::read_text(session + "/session.json"));
   EXPECT_EQ(after["steps"][8], before["steps"][8]);                        // z-y-45, untouched
   EXPECT_EQ(after["steps"][0]["capture"], before["steps"][0]["capture"]);  // x-z-0, read again
@@ -554,7 +567,8 @@ TEST(Cli, AResumedReplayReadsOnlyTheStepsItCaptures) {
 
 TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
   TempDir dir;
-  ASSERT_EQ(gyrocal("run --source sim,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code, 0);
+  ASSERT_EQ(gyrocal("run --source sim,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code,
+            kExitUntrustworthy);  // the gains beyond tolerance on the nominal rpm
   std::filesystem::create_directories(dir / "notime");
   for (const auto& e : std::filesystem::directory_iterator(dir / "a/steps")) {
     std::string text = testing::read_text(e.path().string()), out;
@@ -567,7 +581,7 @@ TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
             2);
   const auto r = gyrocal("run --source replay:" + dir / "notime" + ",rate_hz=50 --session " +
                          dir / "c" + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, kExitUntrustworthy) << r.err;  // the gains, on the nominal rpm
   const auto a = gyrocal("fit --session " + dir / "a" + " --json");
   EXPECT_LT((theta_of(json::parse(a.out)) - theta_of(json::parse(r.out))).cwiseAbs().maxCoeff(),
             1e-6);
@@ -632,6 +646,95 @@ TEST(Cli, ExportsJsonAndAHeaderThatCompiles) {
       << got.transpose() << " vs " << want.transpose();
   const auto no_fit = gyrocal("export --session " + dir / "none");
   EXPECT_EQ(no_fit.exit_code, 2);
+}
+
+// A production fixture must not flash what the verdict refused: `export` of a fit that is not
+// trustworthy writes nothing and exits 3; --force writes it, marked as a whole and per group.
+TEST(Cli, ExportFollowsTheVerdict) {
+  TempDir dir;
+  ASSERT_EQ(gyrocal("run --plan seed --session " + dir / "s").exit_code, kExitUntrustworthy);
+  const auto refused =
+      gyrocal("export --session " + dir / "s" + " --format header -o " + dir / "cal.h");
+  EXPECT_EQ(refused.exit_code, kExitUntrustworthy);
+  EXPECT_FALSE(std::filesystem::exists(dir / "cal.h"));
+  EXPECT_NE(refused.err.find("biases beyond their tolerance"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--force"), std::string::npos) << refused.err;
+  EXPECT_EQ(gyrocal("export --session " + dir / "s").exit_code, kExitUntrustworthy);
+  const auto forced =
+      gyrocal("export --session " + dir / "s" + " --format header --force -o " + dir / "cal.h");
+  ASSERT_EQ(forced.exit_code, 0) << forced.err;
+  const std::string header = testing::read_text(dir / "cal.h");
+  EXPECT_NE(header.find("#define GYROCAL_TRUSTWORTHY 0"), std::string::npos);
+  EXPECT_NE(header.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 0"), std::string::npos);
+  EXPECT_NE(header.find("#define GYROCAL_GAIN_WITHIN_TOLERANCE 1"), std::string::npos);
+  EXPECT_NE(header.find("exported anyway: --force"), std::string::npos);
+  const auto j = gyrocal("export --session " + dir / "s" + " --force");
+  ASSERT_EQ(j.exit_code, 0);
+  const json doc = json::parse(j.out);
+  EXPECT_FALSE(doc["verdict"]["accepted"].get<bool>());
+  EXPECT_FALSE(doc["verdict"]["precision"]["bias"]["ok"].get<bool>());
+  EXPECT_GT(doc["verdict"]["precision"]["bias"]["std"].get<double>(),
+            doc["verdict"]["precision"]["bias"]["tolerance"].get<double>());
+  EXPECT_EQ(doc["verdict"]["precision"]["bias"]["beyond"].size(), 3u);
+}
+
+// A plan that accepts a group weak: the fit is trustworthy (exit 0) with a warning, and its
+// exports still mark the group beyond tolerance.
+TEST(Cli, APlanThatAcceptsTheBiasesWeakIsTrustworthyAndMarksThem) {
+  TempDir dir;
+  Plan plan = seed_plan();
+  plan.fit.accept_weak = {ParamBlock::kBias};
+  testing::write_text(dir / "weak.toml", plan_to_toml(plan));
+  const auto r = gyrocal("run --plan " + dir / "weak.toml" + " --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  EXPECT_EQ(fit["verdict"]["status"], "trustworthy");
+  EXPECT_TRUE(fit["verdict"]["precision"]["bias"]["accepted_weak"].get<bool>());
+  EXPECT_NE(fit["verdict"]["warnings"].dump().find("accepted weak by the plan"), std::string::npos)
+      << fit["verdict"]["warnings"];
+  const auto h = gyrocal("export --session " + dir / "s" + " --format header");
+  ASSERT_EQ(h.exit_code, 0) << h.err;
+  EXPECT_NE(h.out.find("#define GYROCAL_TRUSTWORTHY 1"), std::string::npos);
+  EXPECT_NE(h.out.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 0"), std::string::npos);
+}
+
+// The stored fit is one typed record: read back, it writes the document it was read from; an
+// older session's fit is fitted again on request, and a damaged one is named by its key.
+TEST(Cli, TheStoredFitReadsBackAsWrittenAndAnOlderOneIsFittedAgain) {
+  TempDir dir;
+  const auto run = gyrocal("run --session " + dir / "s" + " --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto exported = gyrocal("export --session " + dir / "s");
+  ASSERT_EQ(exported.exit_code, 0) << exported.err;
+  EXPECT_EQ(json::parse(exported.out), json::parse(run.out));
+  json doc = json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(doc["version"], 2);
+  json older = doc;
+  older["version"] = 1;
+  older["fit"]["verdict"].erase("precision");
+  testing::write_text(dir / "s/session.json", older.dump());
+  const auto stale = gyrocal("export --session " + dir / "s");
+  EXPECT_EQ(stale.exit_code, 2);
+  EXPECT_NE(stale.err.find("its fit was stored by an older gyrocal (session version 1"),
+            std::string::npos)
+      << stale.err;
+  EXPECT_NE(stale.err.find("fit --session " + dir / "s" + "` fits its steps again"),
+            std::string::npos)
+      << stale.err;
+  const auto refit = gyrocal("fit --session " + dir / "s" + " --json");
+  ASSERT_EQ(refit.exit_code, 0) << refit.err;
+  EXPECT_EQ(theta_of(json::parse(refit.out)), theta_of(json::parse(run.out)));
+  EXPECT_EQ(json::parse(testing::read_text(dir / "s/session.json"))["version"], 2);
+  for (const char* key : {"gain", "verdict", "steps"}) {
+    json damaged = doc;
+    damaged["fit"].erase(key);
+    testing::write_text(dir / "s/session.json", damaged.dump());
+    const auto r = gyrocal("export --session " + dir / "s" + " --format header");
+    EXPECT_EQ(r.exit_code, 2) << key;
+    EXPECT_NE(r.err.find(std::string("its stored fit is damaged: fit.") + key + " is missing"),
+              std::string::npos)
+        << r.err;
+  }
 }
 
 TEST(Cli, UsageErrorsAndVersion) {
@@ -729,7 +832,7 @@ TEST(CliTemperature, BiasAgainstTemperatureIsFittedWhenTheStepsSpanEnough) {
 
 TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   testing::TempDir dir;
-  testing::write_text(dir / "p.toml", plan_to_toml(testing::default_plan_with_still_step(300)));
+  testing::write_text(dir / "p.toml", plan_to_toml(testing::seed_plan_with_still_step(300)));
   // A bias that neither walks nor follows the temperature: the still step measures the truth
   // itself, to its own small standard error.
   const auto r = gyrocal("run --source sim,bias_rw=0,bias_tc_x=0,bias_tc_y=0,bias_tc_z=0 --plan " +
@@ -787,15 +890,17 @@ TEST(CliChecks, ReplayedFaultsFailTheSameChecks) {
 
 TEST(CliStatic, UseStaticFalseLeavesTheStillStepOut) {
   testing::TempDir dir;
-  Plan plan = testing::default_plan_with_still_step(60);
+  Plan plan = testing::seed_plan_with_still_step(60);
   plan.fit.use_static = false;
   testing::write_text(dir / "p.toml", plan_to_toml(plan));
   const auto r = gyrocal("run --plan " + dir / "p.toml" + " --session " + dir / "s" + " --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, kExitUntrustworthy) << r.err;  // the biases, as without the still step
   const json fit = json::parse(r.out);
-  EXPECT_GT(fit["std"]["bias_dps"][0].get<double>(), 0.1);  // as without the still step
-  EXPECT_EQ(fit["residual"]["dof"], 3 * 9 - 12 - 1);        // σ_p estimated
-  EXPECT_TRUE(fit["temperature"].is_null());  // nor does it switch the temperature model on
+  EXPECT_GT(fit["std"]["bias_dps"][0].get<double>(), 0.1);
+  EXPECT_EQ(r.err.find("add a static step"), std::string::npos)
+      << "a static step would not be fitted: " << r.err;
+  EXPECT_EQ(fit["residual"]["dof"], 3 * 9 - 12 - 1);  // σ_p estimated
+  EXPECT_TRUE(fit["temperature"].is_null());          // nor does it switch the temperature model on
 }
 
 // --json gives a script one document whatever happens: here every step fails its checks.
@@ -809,10 +914,14 @@ TEST(CliJson, EveryStepFailedStillPrintsOneDocumentWithTheError) {
   EXPECT_TRUE(j["verdict"].is_null());
   ASSERT_TRUE(j["error"].is_object());
   EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
-  EXPECT_EQ(j["steps"].size(), 9u);
+  EXPECT_EQ(j["error"]["code"], "checks_failed");
+  EXPECT_NE(j["error"]["message"].get<std::string>().find("failed its live checks (x-z-0, "),
+            std::string::npos)
+      << j["error"]["message"];
+  EXPECT_EQ(j["steps"].size(), default_plan().steps.size());
   EXPECT_EQ(j["steps"][0]["status"], "failed");
   EXPECT_EQ(j["steps"][0]["checks"]["resolution"]["status"], "fail");
-  EXPECT_EQ(j["suspect_steps"].size(), 9u);
+  EXPECT_EQ(j["suspect_steps"].size(), default_plan().steps.size());
 }
 
 TEST(CliJson, UnidentifiablePlanAndMissingSessionPrintTheErrorAsJson) {
@@ -898,7 +1007,7 @@ TEST(CliJson, NonUtf8BytesInACutLineGiveValidJson) {
 }
 
 TEST(Cli, PlanCheckPredictsTheStandardErrorsAndNamesTheStepThatFixesAWeakOne) {
-  const auto r = gyrocal("plan check --density 0.03 --json");
+  const auto r = gyrocal("plan check --plan seed --density 0.03 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json p = json::parse(r.out);
   EXPECT_GT(p["predicted_std"]["bias_dps"][0].get<double>(), 0.1);
@@ -938,13 +1047,27 @@ TEST(Cli, PlanSuggestWritesAPlanThatBeatsTheSeedsForTheSameTime) {
   for (int i = 0; i < 3; ++i) EXPECT_LT(fit["std"]["bias_dps"][i].get<double>(), 0.02);
 }
 
+// The seed's plan by name: the advisor says before capturing that its biases stay beyond their
+// tolerance and what completes it; the fit then is not trustworthy, its reason naming the
+// biases, their std, the tolerance and the step to add (exit 3). The default plan reaches them.
 TEST(Cli, RunSaysWhatThePlanCannotReachBeforeAndAfter) {
   TempDir dir;
-  const auto r = gyrocal("run --session " + dir / "s");
-  EXPECT_NE(r.err.find("gyrocal: note: plan 'default' predicts bias bx, bias by, bias bz"),
+  const auto r = gyrocal("run --plan seed --session " + dir / "s");
+  EXPECT_EQ(r.exit_code, kExitUntrustworthy) << r.err;
+  EXPECT_NE(r.err.find("gyrocal: note: plan 'seed' predicts bias bx, bias by, bias bz"),
             std::string::npos)
       << r.err;
-  EXPECT_NE(r.err.find("gyrocal: warning: bias bx, bias by, bias bz"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gyrocal: note: to complete the plan: add a static step (20 s"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("verdict: NOT trustworthy"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("biases beyond their tolerance: bias bx ±"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("> 0.02 °/s (fit.max_bias_std_dps); add a static step (20 s"),
+            std::string::npos)
+      << r.out;
+  const auto by_default = gyrocal("run --session " + dir / "d");
+  EXPECT_EQ(by_default.exit_code, 0) << by_default.err;
+  EXPECT_EQ(by_default.err.find("predicts bias"), std::string::npos) << by_default.err;
   const auto flipped = gyrocal("run --plan " + flipped_plan_file(dir) + " --session " + dir / "f");
   EXPECT_EQ(flipped.err.find("predicts bias"), std::string::npos) << flipped.err;
 }

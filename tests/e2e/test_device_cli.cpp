@@ -121,7 +121,7 @@ TEST(DeviceCli, RunOnASerialDeviceStartsEachStepWhenTheCubeIsPlaced) {
   EXPECT_NE(r.err.find("the step starts when the pose and the rate are right"), std::string::npos);
   EXPECT_NE(r.err.find("waiting for "), std::string::npos) << r.err;
   const json fit = json::parse(r.out);
-  EXPECT_EQ(fit["steps"].size(), 9u);
+  EXPECT_EQ(fit["steps"].size(), default_plan().steps.size());
   expect_truth_within_4_sigma(fit, "serial device");
 }
 

@@ -22,7 +22,7 @@ using testing::gyrocal;
 
 // A session of the seed's plan with a ten-minute static step, fitted.
 std::string fitted_session(const TempDir& dir) {
-  Plan plan = default_plan();
+  Plan plan = seed_plan();
   Step still = plan.steps.front();
   still.id = "still";
   still.role = StepRole::kStatic;
@@ -99,6 +99,35 @@ TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
   for (const char* a : {"yz", "zy", "xz", "zx", "xy", "yx"})
     EXPECT_EQ(value_of(std::string("alpha_rad ") + a).first, fit["alpha_rad"][a].get<double>());
   EXPECT_NE(html.find(fit["verdict"]["status"].get<std::string>()), std::string::npos);
+  // The verdict box reads the verdict's precision: a row per group, ok or beyond.
+  for (const char* group : {"gain", "alpha", "bias"}) {
+    const size_t row = html.find(std::string("data-group=\"") + group + "\"");
+    ASSERT_NE(row, std::string::npos) << group;
+    const std::string state =
+        fit["verdict"]["precision"][group]["ok"].get<bool>() ? ">ok<" : ">beyond tolerance<";
+    const std::string tr = html.substr(row, html.find("</tr>", row) - row);
+    EXPECT_NE(tr.find(state), std::string::npos) << tr;
+  }
+}
+
+// The report reads the stored fit through one typed reader: a fit with a key missing is named
+// by its path with what to do, and an older session's fit is fitted again, never indexed blind.
+TEST(Report, AStoredFitWithAKeyMissingIsNamedNotIndexed) {
+  TempDir dir;
+  const std::string session = fitted_session(dir);
+  json doc = json::parse(testing::read_text(session + "/session.json"));
+  doc["fit"]["residual"].erase("chi2");
+  testing::write_text(session + "/session.json", doc.dump());
+  const auto r = gyrocal("report --session " + session + " -o " + dir / "r.html");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("its stored fit is damaged: fit.residual.chi2 is missing"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("`gyrocal fit --session " + session + "` fits its steps again"),
+            std::string::npos)
+      << r.err;
+  ASSERT_EQ(gyrocal("fit --session " + session).exit_code, 0);
+  EXPECT_EQ(gyrocal("report --session " + session + " -o " + dir / "r.html").exit_code, 0);
 }
 
 TEST(Report, HeadlessChromiumRendersItWithContent) {

@@ -1,5 +1,6 @@
 // The wizard on a real terminal: the binary in a tmux session, driven by keys, read back from
 // the screen.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "core/model/plan.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -80,12 +82,17 @@ TEST(WizardTmux, AnOperatorRunThroughEveryStepOnARealTerminal) {
   EXPECT_NE(live.find("s left"), std::string::npos) << live;
   // The checks' statuses in colour: green and bold "ok" (the screen value marks them).
   EXPECT_NE(tmux.screen_in_colour().find("\033[32mok"), std::string::npos);
-  for (int step = 2; step <= 9; ++step) {
-    ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/9").empty()) << tmux.screen();
+  const int steps = static_cast<int>(default_plan().steps.size());
+  for (int step = 2; step <= steps; ++step) {
+    ASSERT_FALSE(tmux.wait_for(fmt::format("step {}/{}", step, steps)).empty()) << tmux.screen();
     ASSERT_FALSE(tmux.wait_for("Enter: start").empty()) << tmux.screen();
     tmux.keys("Enter");
   }
   ASSERT_FALSE(tmux.wait_for("gyrocal fit: plan 'default'").empty()) << tmux.screen();
+  // The results open on the verdict and each group's precision.
+  const std::string results = tmux.screen();
+  EXPECT_NE(results.find("verdict: trustworthy"), std::string::npos) << results;
+  EXPECT_NE(results.find("precision: gains ok"), std::string::npos) << results;
   tmux.keys("e");
   ASSERT_FALSE(tmux.wait_for("gyro_cal.h").empty()) << tmux.screen();
   tmux.keys("q");
@@ -130,11 +137,11 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
     ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
     tmux.keys("Enter");
     for (int step = 1; step <= 2; ++step) {
-      ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/9").empty());
+      ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/10").empty());
       ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
       tmux.keys("Enter");
     }
-    ASSERT_FALSE(tmux.wait_for("step 3/9").empty());
+    ASSERT_FALSE(tmux.wait_for("step 3/10").empty());
     ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
     tmux.keys("Enter");
     ASSERT_FALSE(tmux.wait_for("averaging [").empty()) << tmux.screen();
@@ -142,9 +149,9 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
                          session + "'");
   }
   Tmux again(std::string(GYROCAL_BINARY) + " wizard --session " + session + "; sleep 60");
-  ASSERT_FALSE(again.wait_for("resumed: 2 of 9 steps done", 10).empty()) << again.screen();
+  ASSERT_FALSE(again.wait_for("resumed: 2 of 10 steps done", 10).empty()) << again.screen();
   again.keys("Enter");
-  ASSERT_FALSE(again.wait_for("step 3/9  x-z-45").empty()) << again.screen();
+  ASSERT_FALSE(again.wait_for("step 3/10  x-z-45").empty()) << again.screen();
   for (const auto& e : std::filesystem::directory_iterator(session + "/steps"))
     EXPECT_NE(e.path().extension(), ".part") << e.path();
   again.keys("q");

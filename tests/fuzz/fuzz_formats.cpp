@@ -7,10 +7,10 @@
 #include "app/procedure/export.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
-#include "io/export/fit_json.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/plain_row.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/session/fit_record.hpp"
 #include "io/session/session_store.hpp"
 #include "tests/fuzz/fuzz_targets.hpp"
 
@@ -113,7 +113,13 @@ int session_json(const uint8_t* data, size_t size) {
   auto session = SessionStore::open(scratch_dir() + "/session");
   if (!session) return 0;
   (void)advisor_inputs_from(session->data(), true);
-  (void)fit_from_json(session->data().fit);
+  // A stored fit read back writes the same document it was read from, and reads again.
+  if (const auto& fit = session->data().fit) {
+    const nlohmann::json written = fit_to_json(*fit, session->data());
+    auto again = fit_from_json(written);
+    FUZZ_CHECK(again.ok());
+    FUZZ_CHECK(fit_to_json(*again, session->data()) == written);
+  }
   for (const char* format : {"json", "header"}) (void)export_text(*session, format);
   return 0;
 }

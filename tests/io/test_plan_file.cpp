@@ -11,9 +11,35 @@ TEST(PlanFile, DefaultPlanRoundTripsThroughToml) {
   auto parsed = parse_plan(text, "plan.toml");
   ASSERT_TRUE(parsed.ok()) << parsed.error().message;
   EXPECT_EQ(plan_to_toml(*parsed), text);
-  ASSERT_EQ(parsed->steps.size(), 9u);
+  ASSERT_EQ(parsed->steps.size(), 10u);
   EXPECT_EQ(parsed->steps[8].id, "z-y-45");
+  EXPECT_EQ(parsed->steps[9].role, StepRole::kStatic);
   EXPECT_NEAR(parsed->turntable.rpm, 100.0 / 3, 1e-12);
+  EXPECT_EQ(load_plan("seed")->steps.size(), 9u);
+}
+
+// fit.accept_weak: a list of group names, written back as read; anything else is refused by name.
+TEST(PlanFile, AcceptWeakIsAListOfGroups) {
+  Plan plan = seed_plan();
+  plan.fit.accept_weak = {ParamBlock::kBias};
+  const std::string text = plan_to_toml(plan);
+  EXPECT_NE(text.find("accept_weak = [\"bias\"]"), std::string::npos);
+  auto parsed = parse_plan(text, "plan.toml");
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  ASSERT_EQ(parsed->fit.accept_weak.size(), 1u);
+  EXPECT_TRUE(parsed->fit.accepts_weak(ParamBlock::kBias));
+  EXPECT_FALSE(parsed->fit.accepts_weak(ParamBlock::kGain));
+  for (const char* bad :
+       {"accept_weak = \"bias\"", "accept_weak = [\"biases\"]", "accept_weak = [1]"}) {
+    auto refused = parse_plan(std::string("[fit]\n") + bad +
+                                  "\n[[step]]\nid = \"a\"\n"
+                                  "principal = \"z\"\nsecondary = \"x\"\n",
+                              "weak.toml");
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(refused.error().message.find("weak.toml:2: accept_weak must be a list of groups"),
+              std::string::npos)
+        << refused.error().message;
+  }
 }
 
 TEST(PlanFile, ReadsEveryField) {

@@ -18,7 +18,7 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
   data.operator_rpm = 33.4;
   auto store = SessionStore::create(dir / "s", data);
   ASSERT_TRUE(store.ok()) << store.error().message;
-  ASSERT_EQ(store->data().steps.size(), 9u);
+  ASSERT_EQ(store->data().steps.size(), default_plan().steps.size());
   StepRecord& r = store->data().steps[2];
   r.status = StepStatus::kDone;
   r.capture.n = 1000;
@@ -37,7 +37,7 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
   const SessionData& d = reopened->data();
   EXPECT_EQ(d.source_spec, "sim,seed=4");
   EXPECT_EQ(*d.operator_rpm, 33.4);
-  EXPECT_EQ(d.plan.steps.size(), 9u);
+  EXPECT_EQ(d.plan.steps.size(), default_plan().steps.size());
   EXPECT_EQ(d.steps[2].status, StepStatus::kDone);
   EXPECT_EQ(d.steps[2].capture.mean_dps, r.capture.mean_dps);
   EXPECT_EQ(*d.steps[2].capture.temp_mean_c, 24.5);

@@ -64,9 +64,9 @@ inline FitOptions options_for(const Bench& bench) {
   return o;
 }
 
-// The default plan plus the same steps with the cube turned over: biases well determined.
+// The seed plan plus the same steps with the cube turned over: biases well determined.
 inline Plan flipped_plan() {
-  Plan plan = default_plan();
+  Plan plan = seed_plan();
   for (size_t i = 0, n = plan.steps.size(); i < n; ++i) {
     Step s = plan.steps[i];
     s.id = "flip-" + s.id;
@@ -77,8 +77,8 @@ inline Plan flipped_plan() {
 }
 
 // The seed's nine steps and a still one, z up, for the bias and the noise.
-inline Plan default_plan_with_still_step(double duration_s) {
-  Plan plan = default_plan();
+inline Plan seed_plan_with_still_step(double duration_s) {
+  Plan plan = seed_plan();
   Step still;
   still.id = "still";
   still.principal = *parse_axis("z");

@@ -15,13 +15,11 @@ nlohmann::json fit_to_json(const FitReport& report, const SessionData& session);
 // (none without a session), and `error: {code, message}`. A script always gets one document.
 nlohmann::json failure_to_json(const Error& error, const SessionData* session);
 
-// Parameters back from that JSON (gain, alpha_rad, bias_dps, std), for exporters.
-struct ExportedFit {
-  CalibrationParams params;
-  ParamVector std = ParamVector::Zero();
-  std::optional<TemperatureBias> temperature;
-  nlohmann::json json;
-};
-Result<ExportedFit> fit_from_json(const nlohmann::json& j);
+// The fit back from that document, every field checked: what is missing or of the wrong kind
+// is named by its path ("fit.std.gain[1] must be a number").
+Result<FitReport> fit_from_json(const nlohmann::json& j);
+
+// A session's stored fit, or why there is none and how to make it (`gyrocal fit`).
+Result<FitReport> stored_fit(const SessionStore& store);
 
 }  // namespace gyrocal
