@@ -146,6 +146,26 @@ int command_capture(const CaptureArgs& args) {
   if (!opened) return fail(opened.error(), args.json);
   Procedure& procedure = *opened;
   for (const std::string& note : procedure.notes()) std::cerr << "gyrocal: note: " << note << "\n";
+  if (args.complete) {
+    auto extension = procedure.complete_plan();
+    if (!extension) return fail(extension.error(), args.json);
+    std::string ids;
+    for (const std::string& id : extension->step_ids) ids += " " + id;
+    std::cerr << (ids.empty() ? "gyrocal: note: --complete: nothing to add: the plan reaches "
+                                "every tolerance it can\n"
+                              : "gyrocal: note: --complete: added to the session's plan:" + ids +
+                                    ": " + extension->why + "\n");
+    if (args.step.empty()) {
+      if (args.json)
+        std::cout << json_text(nlohmann::json{{"added_steps", extension->step_ids},
+                                              {"why", extension->why},
+                                              {"steps", procedure.plan().steps.size()}});
+      return kExitOk;
+    }
+  }
+  if (args.step.empty())
+    return fail(bad_input("capture needs --step STEP (or --complete alone to extend the plan)"),
+                args.json);
   auto index = step_index(procedure.plan(), args.step);
   if (!index) return fail(index.error(), args.json);
   const Step& step = procedure.plan().steps[*index];
@@ -204,7 +224,10 @@ void add_capture_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand(
       "capture", "capture one step of a session and exit (a fixture that places the IMU itself)");
   cmd->add_option("--session", capture->procedure.session_dir, "session directory")->required();
-  cmd->add_option("--step", capture->step, "the step's id")->required();
+  cmd->add_option("--step", capture->step, "the step's id (required unless --complete)");
+  cmd->add_flag("--complete", capture->complete,
+                "first add the plan advisor's steps to the session's plan when it cannot reach "
+                "a tolerance (alone: add them and exit)");
   cmd->add_option("--source", capture->procedure.source, "source spec (new session: sim)");
   cmd->add_option("--plan", capture->procedure.plan, "plan file (new session: default)");
   cmd->add_option("--rpm", capture->procedure.operator_rpm, "a tachometer reading, rpm");

@@ -24,6 +24,7 @@ struct CaptureArgs {
   ProcedureOptions procedure;
   std::string step;
   bool json = false;
+  bool complete = false;  // add the plan advisor's steps to the session's plan first
 };
 int command_capture(const CaptureArgs& args);
 

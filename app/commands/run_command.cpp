@@ -80,6 +80,22 @@ void print_progress(const StepProgress& p) {
             << std::flush;
 }
 
+// The plan completed by the advisor, said on standard error: what was added and why.
+Status complete_plan(Procedure& procedure) {
+  auto extension = procedure.complete_plan();
+  if (!extension) return extension.error();
+  if (extension->step_ids.empty()) {
+    std::cerr << "gyrocal: note: --complete: plan '" << procedure.plan().name
+              << "' reaches every tolerance it can; nothing added\n";
+    return ok_status();
+  }
+  std::string ids;
+  for (const std::string& id : extension->step_ids) ids += (ids.empty() ? "" : ", ") + id;
+  std::cerr << "gyrocal: note: --complete: the session's plan now has steps " << ids << ": "
+            << extension->why << "\n";
+  return ok_status();
+}
+
 // One run over an opened procedure: what it says before capturing, the captures, the fit.
 class Run {
  public:
@@ -189,9 +205,28 @@ int command_run(const RunArgs& args) {
     Status s = procedure.redo(id);
     if (!s) return run.failed(s.error(), exit_code_for(s.error()));
   }
+  if (args.complete) {
+    Status completed = complete_plan(procedure);
+    if (!completed) return run.failed(completed.error(), exit_code_for(completed.error()));
+  }
   run.announce();
   auto failed_steps = run.capture_all();
   if (!failed_steps) return run.failed(failed_steps.error(), exit_code_for(failed_steps.error()));
+  if (args.complete) {
+    // Once more with what the steps measured: a fit still beyond a tolerance gets the steps the
+    // measured noise and placement call for, captured now.
+    const auto first = procedure.fit(args.fit.fit_method(), args.fit.fit_loss());
+    if (first && !first->verdict.precise) {
+      const size_t before = procedure.plan().steps.size();
+      Status completed = complete_plan(procedure);
+      if (!completed) return run.failed(completed.error(), exit_code_for(completed.error()));
+      if (procedure.plan().steps.size() > before) {
+        auto more = run.capture_all();
+        if (!more) return run.failed(more.error(), exit_code_for(more.error()));
+        failed_steps->insert(failed_steps->end(), more->begin(), more->end());
+      }
+    }
+  }
   return run.fit(*failed_steps);
 }
 
@@ -211,6 +246,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--auto", run->auto_start,
                 "a live device: start each step when the pose and the rate are right, not "
                 "on a line of standard input");
+  cmd->add_flag("--complete", run->complete,
+                "add the plan advisor's steps when the plan cannot reach a tolerance (before "
+                "capturing, and once more after a fit beyond one); stored in the session");
   add_fit_options(cmd, run->fit);
   cmd->callback([run, &exit_code] { exit_code = command_run(*run); });
 }

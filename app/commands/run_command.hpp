@@ -18,6 +18,9 @@ struct RunArgs {
   std::optional<double> rpm;
   bool json = false;
   bool auto_start = false;  // a live device: start each step when the cube is placed
+  // Complete the plan with the advisor's steps before capturing, and again once after a fit
+  // that is beyond a tolerance (with the noise and placement then measured).
+  bool complete = false;
   FitChoice fit;
 };
 int command_run(const RunArgs& args);

@@ -241,9 +241,11 @@ PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in) {
     out.push_back(line);
   }
   if (!p->weak.empty())
-    if (auto done = completion_of(plan, in.prediction); done && !done->added.empty())
+    if (auto done = completion_of(plan, in.prediction); done && !done->added.empty()) {
       out.push_back("to complete the plan: " + completion_text(*done) +
                     " (the wizard's start screen, or run --complete, adds them)");
+      advice.completes = true;
+    }
   return advice;
 }
 

@@ -57,6 +57,7 @@ PrecisionFix precision_fix_for(const SessionData& session);
 struct PredictedAdvice {
   std::string summary;
   std::vector<std::string> warnings;
+  bool completes = false;  // the last warning is the advisor's completion of the plan
 };
 PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in);
 

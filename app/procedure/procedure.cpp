@@ -181,7 +181,8 @@ Result<Opening> open_or_plan(const ProcedureOptions& options, bool resuming) {
   if (options.plan) {
     auto asked = load_plan(*options.plan);
     if (!asked) return asked.error();
-    if (plan_to_toml(*asked) != plan_to_toml(o.plan))
+    // The plan it was made with: steps added at the bench since do not make it another.
+    if (plan_to_toml(*asked) != plan_to_toml(o.store->data().original_plan()))
       return bad_input("session " + options.session_dir + " was made with plan '" + o.plan.name +
                        "', not " + *options.plan +
                        ": resume without --plan, or start a new --session");
@@ -400,6 +401,32 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
     return record.error();
   }
   return commit(index, *capture);
+}
+
+Result<PlanExtension> Procedure::complete_plan() {
+  if (source_->traits().recorded)
+    return bad_input(
+        "a recorded source has samples only for the steps it was recorded with: the plan cannot "
+        "be completed on a replay (capture the added steps from the device)");
+  SessionData& data = session_.data();
+  const AdvisorInputs in = advisor_inputs_from(data, source_->channels().mag);
+  auto done = completion_of(data.plan, in.prediction);
+  if (!done) return done.error();
+  PlanExtension extension{utc_now_iso8601(), {}, completion_text(*done)};
+  if (done->added.empty()) return extension;
+  Status valid = validate_plan(done->plan);
+  if (!valid) return valid.error();
+  for (const Step& s : done->added) {
+    extension.step_ids.push_back(s.id);
+    data.steps.emplace_back(s.id);
+  }
+  data.plan = done->plan;
+  data.plan_extensions.push_back(extension);
+  data.fit.reset();  // the plan it was fitted on has changed
+  data.updated_at = extension.at;
+  Status saved = session_.save();
+  if (!saved) return saved.error();
+  return extension;
 }
 
 Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) {

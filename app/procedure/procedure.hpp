@@ -72,6 +72,12 @@ class Procedure {
   Result<StepRecord> capture(size_t index, const ProgressFn& progress = {});
   // Fits the done steps and stores the fit in the session.
   Result<FitReport> fit(FitMethod method = FitMethod::kLinear, FitLoss loss = FitLoss::kL2);
+  // Completes this session's plan at the bench: the plan advisor's completion (docs/plan.md),
+  // predicted with what the session measured, appended to the plan, stored in the session
+  // with a record of what was added and why (a resume keeps them), and their steps captured
+  // next. No extension (an empty step list) when the plan already reaches every tolerance it
+  // can. A recorded source has no samples for steps it was not recorded with: refused.
+  Result<PlanExtension> complete_plan();
   // What resuming found and did that the operator should know: a step whose raw file (a hard
   // link to a replayed log) has changed since it was captured is pending again.
   const std::vector<std::string>& notes() const { return notes_; }

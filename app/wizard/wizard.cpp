@@ -34,14 +34,19 @@ enum class Screen { kStart, kPlace, kCapture, kFailed, kResults };
 
 // What the start screen says: what resuming found (a changed step to capture again), the
 // plan's predicted standard errors, then what it cannot reach and the step that would.
-std::vector<std::string> plan_advice(const Procedure& procedure) {
+struct StartAdvice {
+  std::vector<std::string> lines;
+  bool completes = false;  // the advisor has steps that complete the plan
+};
+
+StartAdvice plan_advice(const Procedure& procedure) {
   const AdvisorInputs in =
       advisor_inputs_from(procedure.session().data(), procedure.source().channels().mag);
   PredictedAdvice advice = predicted_advice(procedure.plan(), in);
-  std::vector<std::string> lines = procedure.notes();
-  lines.push_back(std::move(advice.summary));
-  lines.insert(lines.end(), advice.warnings.begin(), advice.warnings.end());
-  return lines;
+  StartAdvice out{procedure.notes(), advice.completes};
+  out.lines.push_back(std::move(advice.summary));
+  out.lines.insert(out.lines.end(), advice.warnings.begin(), advice.warnings.end());
+  return out;
 }
 
 class Wizard {
@@ -105,13 +110,15 @@ class Wizard {
                        .direction = to_string(plan().turntable.direction),
                        .operator_rpm = procedure_.operator_rpm(),
                        .typing = typing_,
-                       .advice = advice_};
+                       .advice = advice_.lines,
+                       .can_complete = can_complete_before()};
     } else if (screen_ == Screen::kResults) {
       view = ResultsView{.report = report_ ? &*report_ : nullptr,
                          .report_lines = report_lines_,
                          .noise_lines = noise_lines_,
                          .exported = exported_,
-                         .message = message_};
+                         .message = message_,
+                         .can_complete = can_complete_after()};
     } else {
       StepView v;
       v.plan = &plan();
@@ -174,6 +181,13 @@ class Wizard {
     }
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
+    results_complete_ = false;
+    if (!report_->verdict.precise && !procedure_.source().traits().recorded) {
+      const AdvisorInputs in =
+          advisor_inputs_from(procedure_.session().data(), procedure_.source().channels().mag);
+      const auto done = completion_of(plan(), in.prediction);
+      results_complete_ = done && !done->added.empty();
+    }
     message_.clear();
     analyse_static_steps();
   }
@@ -387,6 +401,7 @@ class Wizard {
     switch (screen_) {
       case Screen::kStart:
         if (key == Terminal::kEnter) next_step();
+        if (key == 'c' && can_complete_before()) complete_plan();
         if (key == 't') typing_active_ = true;
         if (key == 'q') quit_ = true;
         break;
@@ -449,6 +464,10 @@ class Wizard {
           }
         }
         if (key == 'r') redo_suspect(0);
+        if (key == 'c' && can_complete_after() && complete_plan()) {
+          results_complete_ = false;
+          next_step();
+        }
         if (key >= '1' && key <= '9') redo_suspect(static_cast<size_t>(key - '1'));
         if (key == 'b') {
           index_ = plan().steps.size() - 1;
@@ -458,6 +477,35 @@ class Wizard {
         if (key == 'q') quit_ = true;
         break;
     }
+  }
+
+  // Whether the plan advisor has steps to add: before capturing, when the plan cannot reach a
+  // tolerance; after a fit, when a group is beyond its tolerance. Never on a replay (it has
+  // no samples for steps it was not recorded with).
+  bool can_complete_before() const {
+    return !procedure_.source().traits().recorded && advice_.completes;
+  }
+  bool can_complete_after() const { return results_complete_; }
+
+  // Adds the advisor's steps to this session's plan (stored: a resume keeps them), and says so.
+  bool complete_plan() {
+    auto extension = procedure_.complete_plan();
+    if (!extension) {
+      message_ = "could not complete the plan: " + extension.error().message;
+      return false;
+    }
+    advice_ = plan_advice(procedure_);
+    advice_.completes = false;  // asked once
+    if (extension->step_ids.empty()) {
+      message_ = "the plan reaches every tolerance it can: nothing added";
+      advice_.lines.insert(advice_.lines.begin(), message_);
+      return false;
+    }
+    std::string ids;
+    for (const std::string& id : extension->step_ids) ids += (ids.empty() ? "" : ", ") + id;
+    message_ = "added to this session's plan: " + ids + " (" + extension->why + ")";
+    advice_.lines.insert(advice_.lines.begin(), message_);
+    return true;
   }
 
   void redo_suspect(size_t n) {
@@ -517,8 +565,9 @@ class Wizard {
   std::optional<FitReport> report_;
   std::optional<Error> fit_error_;  // why the results have no fit, when they have none
   std::vector<std::string> report_lines_, exported_, noise_lines_;
-  std::vector<std::string> advice_;  // the plan advisor's, at the start
-  bool confirm_export_ = false;      // 'e' on a fit that is not trustworthy asks first
+  StartAdvice advice_;             // the plan advisor's, at the start
+  bool results_complete_ = false;  // the fit is beyond a tolerance the advisor's steps reach
+  bool confirm_export_ = false;    // 'e' on a fit that is not trustworthy asks first
   std::vector<StaticStepNoise> static_noise_;
   std::optional<Error> static_noise_error_;
 };

@@ -162,7 +162,10 @@ Lines render_start(const StartView& v, int width) {
                     : "No magnetometer: the plan's rpm is the reference (type a tachometer "
                       "reading with t).");
   out.push_back("");
-  out.push_back("Enter: begin    t: type a tachometer rpm    ?: help    q: quit");
+  out.push_back(
+      v.can_complete
+          ? "Enter: begin    c: complete the plan    t: tachometer rpm    ?: help    q: quit"
+          : "Enter: begin    t: type a tachometer rpm    ?: help    q: quit");
   return out;
 }
 
@@ -306,6 +309,9 @@ Lines render_results(const ResultsView& v, int width) {
   for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");
+  if (v.can_complete)
+    out.push_back(
+        "c: complete the plan with the steps the fit calls for, capture them now and fit again");
   out.push_back(
       v.noise_lines.empty()
           ? "e: export JSON and C header    r: redo a suspect step    b: back    q: quit"

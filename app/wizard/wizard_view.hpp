@@ -31,6 +31,7 @@ struct StartView {
   std::string typing;                  // the reading being typed, when the operator types one
   // The plan advisor's warnings: what the plan cannot reach, and the step that would.
   std::vector<std::string> advice = {};
+  bool can_complete = false;  // `c` adds the advisor's steps to this session's plan
 };
 
 struct StepView {
@@ -56,6 +57,7 @@ struct ResultsView {
   std::vector<std::string> noise_lines;
   std::vector<std::string> exported;  // files written by the export key
   std::string message;
+  bool can_complete = false;  // `c` adds the steps the fit calls for and captures them now
 };
 
 struct HelpView {};

@@ -36,6 +36,14 @@ StepRecord* SessionData::find(const std::string& id) {
   return nullptr;
 }
 
+Plan SessionData::original_plan() const {
+  Plan original = plan;
+  for (const PlanExtension& e : plan_extensions)
+    for (const std::string& id : e.step_ids)
+      std::erase_if(original.steps, [&](const Step& s) { return s.id == id; });
+  return original;
+}
+
 namespace {
 
 json vec(const Eigen::Vector3d& v) {
@@ -323,6 +331,9 @@ Status SessionStore::save() {
   j["operator_rpm"] = data_.operator_rpm ? json(*data_.operator_rpm) : json(nullptr);
   j["steps"] = json::array();
   for (const auto& s : data_.steps) j["steps"].push_back(to_json_step(s));
+  j["plan_extensions"] = json::array();
+  for (const PlanExtension& e : data_.plan_extensions)
+    j["plan_extensions"].push_back({{"at", e.at}, {"steps", e.step_ids}, {"why", e.why}});
   j["fit"] = data_.fit ? fit_to_json(*data_.fit, data_) : json(nullptr);
   return write_file_atomic(path_of("session.json"), json_text(j));
 }
@@ -379,6 +390,15 @@ Result<SessionStore> SessionStore::open(const std::string& dir) {
     if (j.contains("operator_rpm") && !j["operator_rpm"].is_null())
       d.operator_rpm = j["operator_rpm"].get<double>();
     for (const auto& s : j.at("steps")) d.steps.push_back(step_from(s));
+    for (const auto& e : j.value("plan_extensions", json::array())) {
+      PlanExtension x{e.at("at").get<std::string>(), e.at("steps").get<std::vector<std::string>>(),
+                      e.at("why").get<std::string>()};
+      for (const std::string& id : x.step_ids)
+        if (!d.plan.find_step(id))
+          return bad_input(path + ": plan_extensions names step '" + id +
+                           "', which is not in the session's plan");
+      d.plan_extensions.push_back(std::move(x));
+    }
     read_stored_fit(j.value("fit", json()), version, d);
     d.version = kSessionVersion;  // written back in this version's format
     if (d.steps.size() != d.plan.steps.size())

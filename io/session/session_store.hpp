@@ -44,6 +44,14 @@ struct StepRecord {
   std::optional<StepChecks> checks;
 };
 
+// Steps the plan advisor added to a session's plan at the bench (run --complete, the wizard's
+// `c`): when, which, and why; the plan the session was made with is the plan without them.
+struct PlanExtension {
+  std::string at;
+  std::vector<std::string> step_ids;
+  std::string why;
+};
+
 struct SessionData {
   int version = kSessionVersion;
   std::string gyrocal_version;
@@ -53,10 +61,13 @@ struct SessionData {
   nlohmann::json device = nlohmann::json::object();  // rate_hz, channels, full_scale_dps
   std::optional<double> operator_rpm;                // --rpm given when the session was made
   std::vector<StepRecord> steps;                     // one per plan step, in plan order
+  std::vector<PlanExtension> plan_extensions;        // steps added at the bench, in order
   std::optional<FitReport> fit;                      // none until fitted
   std::string fit_problem;  // why a stored fit was not read (older, damaged), when it was not
 
   StepRecord* find(const std::string& id);
+  // The plan as the session was made, without the steps added since.
+  Plan original_plan() const;
 };
 
 class SessionStore {

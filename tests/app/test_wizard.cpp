@@ -297,6 +297,57 @@ TEST(Wizard, TheSeedPlanIsNotTrustworthyAndExportAsksFirst) {
   EXPECT_TRUE(json["verdict"]["precision"]["gain"]["ok"].get<bool>());
 }
 
+// The seed's plan at the bench: the start screen offers the advisor's completion, `c` adds
+// it to the session's plan (stored: a resumed wizard has it), and the fit reaches every
+// tolerance.
+TEST(Wizard, TheStartScreenCompletesThePlanAndAResumeKeepsIt) {
+  testing::TempDir dir;
+  WizardOptions options = on_sim(dir);
+  options.procedure.plan = "seed";
+  ScriptedTerminal first({'c', Terminal::kEnter, Terminal::kEnter, Terminal::kEnter, 'q'});
+  ASSERT_TRUE(run_wizard(options, first).ok());
+  EXPECT_TRUE(first.showed("c: complete the plan")) << testing::join_lines(first.screens.front());
+  EXPECT_TRUE(first.showed("added to this session's plan: static (add a static step (20 s"));
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  ASSERT_EQ(session["plan_extensions"].size(), 1u);
+  EXPECT_EQ(session["plan_extensions"][0]["steps"], nlohmann::json::array({"static"}));
+  EXPECT_EQ(session["steps"].size(), 10u);
+
+  std::deque<int> keys = {Terminal::kEnter};
+  for (int i = 0; i < 8; ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('q');
+  ScriptedTerminal resumed(keys);
+  const auto code = run_wizard(options, resumed);  // --plan seed again: the plan it was made with
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_EQ(*code, 0);
+  EXPECT_TRUE(resumed.showed("plan      seed (10 steps)"));
+  EXPECT_TRUE(resumed.showed("resumed: 2 of 10 steps done"));
+  EXPECT_TRUE(resumed.showed("verdict: trustworthy"));
+  EXPECT_TRUE(resumed.showed("biases ok"));
+}
+
+// After a fit beyond a tolerance the results offer the steps that would reach it: `c` adds
+// them, captures them now and fits again.
+TEST(Wizard, TheResultsCaptureTheStepThatReachesTheToleranceAndFitAgain) {
+  testing::TempDir dir;
+  WizardOptions options = on_sim(dir);
+  options.procedure.plan = "seed";
+  std::deque<int> keys = {Terminal::kEnter};
+  for (size_t i = 0; i < seed_plan().steps.size(); ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('c');
+  keys.push_back(Terminal::kEnter);  // the added static step
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  const auto code = run_wizard(options, terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_TRUE(terminal.showed("verdict: NOT trustworthy"));
+  EXPECT_TRUE(terminal.showed("c: complete the plan with the steps the fit calls for"));
+  EXPECT_TRUE(terminal.showed("step 10/10  static"));
+  EXPECT_TRUE(contains(terminal.screens.back(), "verdict: trustworthy"))
+      << testing::join_lines(terminal.screens.back());
+  EXPECT_EQ(*code, 0);
+}
+
 // On a replay the wizard reads a step's log when that step is captured: its first screen comes
 // at once, and a broken log is said at its own step, not before the wizard has opened.
 TEST(Wizard, AReplayIsReadStepByStepNotAtOpen) {

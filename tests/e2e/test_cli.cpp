@@ -737,6 +737,40 @@ TEST(Cli, TheStoredFitReadsBackAsWrittenAndAnOlderOneIsFittedAgain) {
   }
 }
 
+// run --complete: the seed's plan gets the advisor's step before capturing, the session
+// records what was added and why, the fit reaches every tolerance, and a resume keeps it.
+TEST(Cli, RunCompleteAddsTheAdvisorsStepsAndTheSessionKeepsThem) {
+  TempDir dir;
+  const auto r = gyrocal("run --plan seed --complete --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("--complete: the session's plan now has steps static: add a static step"),
+            std::string::npos)
+      << r.err;
+  const json fit = json::parse(r.out);
+  EXPECT_EQ(fit["verdict"]["status"], "trustworthy");
+  EXPECT_EQ(fit["steps"].size(), 10u);
+  const json session = json::parse(testing::read_text(dir / "s/session.json"));
+  ASSERT_EQ(session["plan_extensions"].size(), 1u);
+  EXPECT_EQ(session["plan_extensions"][0]["steps"][0], "static");
+  EXPECT_NE(session["plan_extensions"][0]["why"].get<std::string>().find("every parameter within"),
+            std::string::npos);
+  const auto again = gyrocal("run --plan seed --session " + dir / "s");
+  EXPECT_EQ(again.exit_code, 0) << again.err;
+  const auto other = gyrocal("run --plan default --session " + dir / "s");
+  EXPECT_EQ(other.exit_code, 2) << "the session was made with the seed's plan";
+  // capture --complete extends a session one step at a time, for a fixture.
+  EXPECT_EQ(gyrocal("capture --plan seed --session " + dir / "c" + " --step x-z-0").exit_code, 0);
+  const auto added = gyrocal("capture --session " + dir / "c" + " --complete --json");
+  ASSERT_EQ(added.exit_code, 0) << added.err;
+  EXPECT_EQ(json::parse(added.out)["added_steps"], json::array({"static"}));
+  EXPECT_EQ(gyrocal("capture --session " + dir / "c" + " --step static").exit_code, 0);
+  // A replay has no samples for a step it was not recorded with.
+  const auto replay = gyrocal("run --source replay:" + dir / "s/steps" + " --plan seed --complete" +
+                              " --session " + dir / "r");
+  EXPECT_EQ(replay.exit_code, 2);
+  EXPECT_NE(replay.err.find("cannot be completed on a replay"), std::string::npos) << replay.err;
+}
+
 TEST(Cli, UsageErrorsAndVersion) {
   EXPECT_EQ(gyrocal("run --bogus").exit_code, 2);
   EXPECT_EQ(gyrocal("").exit_code, 2);

@@ -157,6 +157,46 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
   again.keys("q");
 }
 
+// The seed's plan on a real terminal: the start screen offers the advisor's step, `c` adds
+// it, the operator quits after two steps, the resumed session has it, and the fit after it
+// reaches every tolerance.
+TEST(WizardTmux, TheStartScreenOfferCompletesThePlanAndAResumeKeepsIt) {
+  testing::TempDir dir;
+  const std::string session = dir / "s";
+  const std::string wizard =
+      std::string(GYROCAL_BINARY) + " wizard --source sim,realtime=1,speed=40 ";
+  {
+    Tmux tmux(wizard + "--plan seed --session " + session + "; echo $? > " + dir / "first_exit" +
+              "; sleep 60");
+    ASSERT_FALSE(tmux.wait_for("c: complete the plan", 10).empty()) << tmux.screen();
+    tmux.keys("c");
+    ASSERT_FALSE(tmux.wait_for("added to this session's plan: static").empty()) << tmux.screen();
+    tmux.keys("Enter");
+    for (int step = 1; step <= 2; ++step) {
+      ASSERT_FALSE(tmux.wait_for(fmt::format("step {}/10", step)).empty()) << tmux.screen();
+      ASSERT_FALSE(tmux.wait_for("Enter: start").empty()) << tmux.screen();
+      tmux.keys("Enter");
+    }
+    ASSERT_FALSE(tmux.wait_for("step 3/10").empty()) << tmux.screen();
+    tmux.keys("q");
+    ASSERT_TRUE(wait_for_file(dir / "first_exit")) << tmux.screen();
+  }
+  Tmux again(wizard + "--session " + session + "; echo $? > " + dir / "exit_code" + "; sleep 60");
+  ASSERT_FALSE(again.wait_for("resumed: 2 of 10 steps done", 10).empty()) << again.screen();
+  EXPECT_NE(again.screen().find("seed (10 steps)"), std::string::npos) << again.screen();
+  again.keys("Enter");
+  for (int step = 3; step <= 10; ++step) {
+    ASSERT_FALSE(again.wait_for(fmt::format("step {}/10", step)).empty()) << again.screen();
+    ASSERT_FALSE(again.wait_for("Enter: start").empty()) << again.screen();
+    again.keys("Enter");
+  }
+  ASSERT_FALSE(again.wait_for("verdict: trustworthy").empty()) << again.screen();
+  EXPECT_NE(again.screen().find("biases ok"), std::string::npos) << again.screen();
+  again.keys("q");
+  ASSERT_TRUE(wait_for_file(dir / "exit_code"));
+  EXPECT_EQ(testing::read_text(dir / "exit_code"), "0\n");
+}
+
 TEST(WizardTmux, ResizingMidStepRedrawsAtTheNewSize) {
   testing::TempDir dir;
   Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,speed=4 --fast --session " +
