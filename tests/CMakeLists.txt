@@ -27,6 +27,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_session_store
   io/test_sim_source
   io/test_source_spec
+  app/test_default_plan
   app/test_step_capture
   app/test_wizard
 )
@@ -37,7 +38,9 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
-target_compile_definitions(test_plan_advisor PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
+foreach(name test_plan_advisor test_default_plan)
+  target_compile_definitions(${name} PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
+endforeach()
 
 # End-to-end tests (tests/e2e): the real binary and, for the header, the real C and C++
 # compilers.

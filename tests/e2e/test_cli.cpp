@@ -771,6 +771,21 @@ TEST(Cli, RunCompleteAddsTheAdvisorsStepsAndTheSessionKeepsThem) {
   EXPECT_NE(replay.err.find("cannot be completed on a replay"), std::string::npos) << replay.err;
 }
 
+// The advisor reads what the fit measured: a crooked fixture's estimated placement error, from
+// the session's typed stored fit, not the plan's prior.
+TEST(Cli, PlanCheckOfASessionPredictsWithTheFitsPlacementError) {
+  TempDir dir;
+  const auto r = gyrocal("run --source sim,placement_deg=0.4 --session " + dir / "s" + " --json");
+  ASSERT_NE(r.out.find("placement_std_deg"), std::string::npos) << r.err;
+  const double estimated = json::parse(r.out)["residual"]["placement_std_deg"].get<double>();
+  EXPECT_GT(estimated, 0.25);
+  const auto check = gyrocal("plan check --session " + dir / "s" + " --json");
+  ASSERT_EQ(check.exit_code, 0) << check.err;
+  EXPECT_DOUBLE_EQ(json::parse(check.out)["placement_deg"].get<double>(), estimated);
+  const auto text = gyrocal("plan check --session " + dir / "s");
+  EXPECT_NE(text.out.find("(estimated by the session's fit)"), std::string::npos) << text.out;
+}
+
 TEST(Cli, UsageErrorsAndVersion) {
   EXPECT_EQ(gyrocal("run --bogus").exit_code, 2);
   EXPECT_EQ(gyrocal("").exit_code, 2);
