@@ -429,6 +429,24 @@ Result<PlanExtension> Procedure::complete_plan() {
   return extension;
 }
 
+Status Procedure::replace_plan(const Plan& plan) {
+  if (steps_done() > 0 || !redo_.empty())
+    return bad_input("the session has captured steps: its plan stays (start a new --session)");
+  Status valid = validate_plan(plan);
+  if (!valid) return valid;
+  Status checked = source_->preflight(plan);
+  if (!checked) return checked;
+  SessionData& data = session_.data();
+  data.plan = plan;
+  data.steps.clear();
+  for (const Step& s : plan.steps) data.steps.emplace_back(s.id);
+  data.plan_extensions.clear();
+  data.fit.reset();
+  data.updated_at = utc_now_iso8601();
+  measured_.clear();
+  return session_.save();
+}
+
 Result<FitReport> Procedure::fit(FitMethod method, FitLoss loss) {
   return fit_session(session_, method, loss);
 }

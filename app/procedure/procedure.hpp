@@ -78,6 +78,9 @@ class Procedure {
   // next. No extension (an empty step list) when the plan already reaches every tolerance it
   // can. A recorded source has no samples for steps it was not recorded with: refused.
   Result<PlanExtension> complete_plan();
+  // Another plan for a session that has nothing captured yet (the wizard's start screen offers
+  // the built-in ones); refused once a step is done, whose capture would not match.
+  Status replace_plan(const Plan& plan);
   // What resuming found and did that the operator should know: a step whose raw file (a hard
   // link to a replayed log) has changed since it was captured is pending again.
   const std::vector<std::string>& notes() const { return notes_; }

@@ -111,7 +111,8 @@ class Wizard {
                        .operator_rpm = procedure_.operator_rpm(),
                        .typing = typing_,
                        .advice = advice_.lines,
-                       .can_complete = can_complete_before()};
+                       .can_complete = can_complete_before(),
+                       .other_plan = other_plan()};
     } else if (screen_ == Screen::kResults) {
       view = ResultsView{.report = report_ ? &*report_ : nullptr,
                          .report_lines = report_lines_,
@@ -402,6 +403,7 @@ class Wizard {
       case Screen::kStart:
         if (key == Terminal::kEnter) next_step();
         if (key == 'c' && can_complete_before()) complete_plan();
+        if (key == 'p' && !other_plan().empty()) switch_plan();
         if (key == 't') typing_active_ = true;
         if (key == 'q') quit_ = true;
         break;
@@ -486,6 +488,28 @@ class Wizard {
     return !procedure_.source().traits().recorded && advice_.completes;
   }
   bool can_complete_after() const { return results_complete_; }
+
+  // The built-in plan a session with nothing captured may switch to: the seed's nine steps for
+  // the default plan and back (docs/plan.md); none for a plan file or once a step is done.
+  std::string other_plan() const {
+    if (procedure_.steps_done() > 0 || !procedure_.session().data().plan_extensions.empty())
+      return {};
+    if (plan().name == "default") return "seed";
+    if (plan().name == "seed") return "default";
+    return {};
+  }
+
+  void switch_plan() {
+    const std::string name = other_plan();
+    Status replaced = procedure_.replace_plan(*builtin_plan(name));
+    if (!replaced) {
+      message_ = "could not switch the plan: " + replaced.error().message;
+      return;
+    }
+    advice_ = plan_advice(procedure_);
+    message_ = "plan '" + name + "' for this session";
+    advice_.lines.insert(advice_.lines.begin(), message_);
+  }
 
   // Adds the advisor's steps to this session's plan (stored: a resume keeps them), and says so.
   bool complete_plan() {

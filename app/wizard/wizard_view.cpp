@@ -144,7 +144,10 @@ Lines render_start(const StartView& v, int width) {
                 : !seen.empty()
                     ? fmt::format("          {}; {}", seen, channels)
                     : fmt::format("          rate measured once capturing; {}", channels));
-  out.push_back(fmt::format("plan      {} ({} steps)", v.plan_name, v.steps));
+  out.push_back(fmt::format("plan      {} ({} steps){}", v.plan_name, v.steps,
+                            v.other_plan.empty()
+                                ? std::string()
+                                : fmt::format("    p: the {} plan instead", v.other_plan)));
   out.push_back(v.resumed ? fmt::format("session   {} (resumed: {} of {} steps done)",
                                         v.session_dir, v.done, v.steps)
                           : fmt::format("session   {} (new)", v.session_dir));

@@ -32,6 +32,8 @@ struct StartView {
   // The plan advisor's warnings: what the plan cannot reach, and the step that would.
   std::vector<std::string> advice = {};
   bool can_complete = false;  // `c` adds the advisor's steps to this session's plan
+  // `p` switches a session with nothing captured to this built-in plan ("seed", "default").
+  std::string other_plan;
 };
 
 struct StepView {

@@ -297,6 +297,25 @@ TEST(Wizard, TheSeedPlanIsNotTrustworthyAndExportAsksFirst) {
   EXPECT_TRUE(json["verdict"]["precision"]["gain"]["ok"].get<bool>());
 }
 
+// The seed's plan stays at hand on the start screen: `p` switches a new session between the
+// default plan and the seed's nine steps, before anything is captured.
+TEST(Wizard, TheStartScreenSwitchesBetweenTheDefaultAndTheSeedPlan) {
+  testing::TempDir dir;
+  std::deque<int> keys = {'p', 'p', 'p', Terminal::kEnter};
+  for (size_t i = 0; i < seed_plan().steps.size(); ++i) keys.push_back(Terminal::kEnter);
+  keys.push_back('q');
+  ScriptedTerminal terminal(keys);
+  const auto code = run_wizard(on_sim(dir), terminal);
+  ASSERT_TRUE(code.ok()) << code.error().message;
+  EXPECT_TRUE(terminal.showed("plan      default (10 steps)    p: the seed plan instead"));
+  EXPECT_TRUE(terminal.showed("plan      seed (9 steps)    p: the default plan instead"));
+  EXPECT_TRUE(terminal.showed("plan 'seed' for this session"));
+  EXPECT_EQ(*code, kExitUntrustworthy);  // the seed's biases
+  const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
+  EXPECT_EQ(session["plan"]["name"], "seed");
+  EXPECT_EQ(session["steps"].size(), 9u);
+}
+
 // The seed's plan at the bench: the start screen offers the advisor's completion, `c` adds
 // it to the session's plan (stored: a resumed wizard has it), and the fit reaches every
 // tolerance.
