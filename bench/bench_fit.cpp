@@ -13,7 +13,7 @@ std::vector<FitObservation> nine_steps() {
   const CalibrationParams truth{{0.990, 0.967, 0.987},
                                 {0.0061, -0.0125, 0.0033, 0.0052, -0.0078, 0.0021},
                                 {0.0227, -0.0218, 0.0543}};
-  const Plan plan = default_plan();
+  const Plan plan = seed_plan();
   std::vector<FitObservation> obs;
   double wiggle = 0.01;
   for (const Step& step : plan.steps) {

@@ -3,7 +3,7 @@
 checks, the session written and fsynced, the fit) against bench/pandas_fit.py (pandas reads the
 same CSV files, numpy averages them and solves the linear fit: no checks, no session) on the
 same files, side by side in one run, and prints the ratio, the samples per second and the peak
-memory of each. The data: nine gyro-only steps of the default plan simulated by gyrocal, 3.6 M
+memory of each. The data: nine gyro-only steps of the seed's plan simulated by gyrocal, 3.6 M
 samples at each sample rate, and at 1 kHz a quarter as long again, to show that memory does
 not grow with the capture's length.
 Usage: bench/run_vs_pandas.py [GYROCAL_BINARY] [REPEATS] (defaults: build/gyrocal, 3)
@@ -34,7 +34,9 @@ def run_measured(command):
         os.execv(command[0], command)
     _, status, usage = os.wait4(pid, 0)
     wall = time.perf_counter() - start
-    if os.waitstatus_to_exitcode(status) != 0:
+    # 3: the fit is not trustworthy (gyro-only steps on the nominal rpm: the gains beyond their
+    # tolerance), but made and printed: what is timed here.
+    if os.waitstatus_to_exitcode(status) not in (0, 3):
         sys.exit(f"{' '.join(command)} failed with {os.waitstatus_to_exitcode(status)}")
     with open(command_output) as f:
         out = f.read()
@@ -42,8 +44,9 @@ def run_measured(command):
 
 
 def plan_file(directory, seconds):
-    """The default plan with every step lasting `seconds`."""
-    text = subprocess.run([gyrocal, "plan", "show"], check=True, capture_output=True, text=True).stdout
+    """The seed's nine steps (plan seed) with every step lasting `seconds`."""
+    text = subprocess.run([gyrocal, "plan", "show", "--plan", "seed"], check=True, capture_output=True,
+                          text=True).stdout
     path = os.path.join(directory, f"plan-{seconds:g}s.toml")
     with open(path, "w") as f:
         f.write(text.replace("duration_s = 20\n", f"duration_s = {seconds:g}\n"))
@@ -53,9 +56,11 @@ def plan_file(directory, seconds):
 def record(directory, rate_hz, seconds):
     plan = plan_file(directory, seconds)
     session = os.path.join(directory, f"recorded-{rate_hz:g}-{seconds:g}")
-    subprocess.run([gyrocal, "run", "--plan", plan, "--session", session, "--source",
-                    f"sim,rate_hz={rate_hz:g},accel=0,mag=0,temp=0,seed=3"],
-                   check=True, capture_output=True)
+    made = subprocess.run([gyrocal, "run", "--plan", plan, "--session", session, "--source",
+                           f"sim,rate_hz={rate_hz:g},accel=0,mag=0,temp=0,seed=3"],
+                          capture_output=True)
+    if made.returncode not in (0, 3):  # 3: recorded and fitted, the gains beyond tolerance
+        sys.exit(f"recording the steps failed: {made.stderr.decode(errors='replace')}")
     return plan, os.path.join(session, "steps")
 
 
