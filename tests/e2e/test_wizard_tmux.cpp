@@ -17,8 +17,10 @@ namespace {
 
 class Tmux {
  public:
+  // A server of its own each: one shutting down (kill-server returns before it has gone)
+  // must not take the next one's session with it.
   explicit Tmux(const std::string& command)
-      : socket_("gyrocal-test-" + std::to_string(::getpid())) {
+      : socket_("gyrocal-test-" + std::to_string(::getpid()) + "-" + std::to_string(next_++)) {
     testing::run_command("tmux -L " + socket_ + " new-session -d -x 120 -y 60 '" + command + "'");
   }
   ~Tmux() { testing::run_command("tmux -L " + socket_ + " kill-server"); }
@@ -48,6 +50,7 @@ class Tmux {
   }
 
  private:
+  static inline int next_ = 0;
   std::string socket_;
 };
 
