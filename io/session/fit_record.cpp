@@ -313,6 +313,10 @@ FitReport report_from(const Node& n) {
   r.params = CalibrationParams::from_vector(params_from(n));
   r.sensitivity = sensitivity_matrix(r.params);
   r.correction = correction_matrix(r.params);
+  // What gyrocal writes always inverts: gains that are not zero, angles a long way from 1 rad.
+  if (!r.sensitivity.allFinite() || !r.correction.allFinite() ||
+      !(r.params.gain.cwiseAbs().minCoeff() > 0))
+    throw FieldError(n.path + ": the gains and angles do not make an invertible model");
   r.std = params_from(n["std"]);
   r.ci95 = params_from(n["ci95"]);
   r.interval_dof = params_from(n["ci95_dof"]);

@@ -725,6 +725,14 @@ TEST(Cli, TheStoredFitReadsBackAsWrittenAndAnOlderOneIsFittedAgain) {
   ASSERT_EQ(refit.exit_code, 0) << refit.err;
   EXPECT_EQ(theta_of(json::parse(refit.out)), theta_of(json::parse(run.out)));
   EXPECT_EQ(json::parse(testing::read_text(dir / "s/session.json"))["version"], 2);
+  json singular = doc;
+  singular["fit"]["gain"][1] = 0.0;
+  testing::write_text(dir / "s/session.json", singular.dump());
+  const auto not_invertible = gyrocal("export --session " + dir / "s");
+  EXPECT_EQ(not_invertible.exit_code, 2);
+  EXPECT_NE(not_invertible.err.find("fit: the gains and angles do not make an invertible model"),
+            std::string::npos)
+      << not_invertible.err;
   for (const char* key : {"gain", "verdict", "steps"}) {
     json damaged = doc;
     damaged["fit"].erase(key);

@@ -8,6 +8,7 @@
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "io/formats/csv_reader.hpp"
+#include "io/formats/json_text.hpp"
 #include "io/formats/plain_row.hpp"
 #include "io/formats/plan_file.hpp"
 #include "io/session/fit_record.hpp"
@@ -118,7 +119,7 @@ int session_json(const uint8_t* data, size_t size) {
     const nlohmann::json written = fit_to_json(*fit, session->data());
     auto again = fit_from_json(written);
     FUZZ_CHECK(again.ok());
-    FUZZ_CHECK(fit_to_json(*again, session->data()) == written);
+    FUZZ_CHECK(json_text(fit_to_json(*again, session->data())) == json_text(written));
   }
   for (const char* format : {"json", "header"}) (void)export_text(*session, format);
   return 0;
