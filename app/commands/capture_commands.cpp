@@ -10,6 +10,7 @@
 #include "app/exit/exit_code.hpp"
 #include "app/exit/interrupt.hpp"
 #include "app/procedure/text_report.hpp"
+#include "core/base/text.hpp"
 #include "io/formats/csv_writer.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
@@ -149,12 +150,11 @@ int command_capture(const CaptureArgs& args) {
   if (args.complete) {
     auto extension = procedure.complete_plan();
     if (!extension) return fail(extension.error(), args.json);
-    std::string ids;
-    for (const std::string& id : extension->step_ids) ids += " " + id;
-    std::cerr << (ids.empty() ? "gyrocal: note: --complete: nothing to add: the plan reaches "
-                                "every tolerance it can\n"
-                              : "gyrocal: note: --complete: added to the session's plan:" + ids +
-                                    ": " + extension->why + "\n");
+    std::cerr << (extension->step_ids.empty()
+                      ? "gyrocal: note: --complete: nothing to add: the plan reaches every "
+                        "tolerance it can\n"
+                      : "gyrocal: note: --complete: added to the session's plan: " +
+                            joined(extension->step_ids, " ") + ": " + extension->why + "\n");
     if (args.step.empty()) {
       if (args.json)
         std::cout << json_text(nlohmann::json{{"added_steps", extension->step_ids},

@@ -32,10 +32,6 @@ Result<int> placements_of(const std::string& list) {
 }
 
 // The largest std of a group of parameters (gains, angles, biases).
-double worst(const ParamVector& std, int first, int count) {
-  return std.segment(first, count).maxCoeff();
-}
-
 }  // namespace
 
 int command_plan_check(const PlanCheckArgs& args) {
@@ -79,8 +75,7 @@ int command_plan_suggest(const PlanSuggestArgs& args) {
           : "NOT every parameter within its tolerance (plan check names them)",
       in->prediction.noise_density_dps_per_sqrt_hz, in->prediction.placement_deg);
   for (const ParamBlock g : kParamBlocks) {
-    const int first = block_first(g), count = block_size(g);
-    const double mine = worst(a, first, count), seed = worst(b, first, count);
+    const double mine = a[worst_in_block(a, g)], seed = b[worst_in_block(b, g)];
     const double tolerance = base->fit.tolerance(g);
     std::cerr << fmt::format("  {:<7} worst std {:.2g} vs {:.2g} ({} tolerance {:.2g}): {}\n",
                              plural_name(g), mine, seed, mine <= tolerance ? "within" : "BEYOND",

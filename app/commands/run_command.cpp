@@ -14,6 +14,7 @@
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/text_report.hpp"
 #include "app/wizard/wizard_view.hpp"
+#include "core/base/text.hpp"
 #include "core/noise/noise_terms.hpp"
 #include "io/sources/source.hpp"
 
@@ -80,20 +81,19 @@ void print_progress(const StepProgress& p) {
             << std::flush;
 }
 
-// The plan completed by the advisor, said on standard error: what was added and why.
-Status complete_plan(Procedure& procedure) {
+// The plan completed by the advisor, said on standard error: what was added and why. Whether
+// steps were added.
+Result<bool> complete_plan(Procedure& procedure) {
   auto extension = procedure.complete_plan();
   if (!extension) return extension.error();
   if (extension->step_ids.empty()) {
     std::cerr << "gyrocal: note: --complete: plan '" << procedure.plan().name
               << "' reaches every tolerance it can; nothing added\n";
-    return ok_status();
+    return false;
   }
-  std::string ids;
-  for (const std::string& id : extension->step_ids) ids += (ids.empty() ? "" : ", ") + id;
-  std::cerr << "gyrocal: note: --complete: the session's plan now has steps " << ids << ": "
-            << extension->why << "\n";
-  return ok_status();
+  std::cerr << "gyrocal: note: --complete: the session's plan now has steps "
+            << joined(extension->step_ids) << ": " << extension->why << "\n";
+  return true;
 }
 
 // One run over an opened procedure: what it says before capturing, the captures, the fit.
@@ -154,8 +154,12 @@ class Run {
     return failed;
   }
 
-  int fit(const std::vector<std::string>& failed_steps) const {
-    auto report = procedure_.fit(args_.fit.fit_method(), args_.fit.fit_loss());
+  Result<FitReport> fit() const {
+    return procedure_.fit(args_.fit.fit_method(), args_.fit.fit_loss());
+  }
+
+  // The fit printed (or why there is none) and the exit code it means.
+  int finish(const Result<FitReport>& report, const std::vector<std::string>& failed_steps) const {
     if (!report) {
       const int code = failed(report.error(), exit_code_for(report.error()));
       if (!failed_steps.empty()) {
@@ -206,28 +210,26 @@ int command_run(const RunArgs& args) {
     if (!s) return run.failed(s.error(), exit_code_for(s.error()));
   }
   if (args.complete) {
-    Status completed = complete_plan(procedure);
+    auto completed = complete_plan(procedure);
     if (!completed) return run.failed(completed.error(), exit_code_for(completed.error()));
   }
   run.announce();
   auto failed_steps = run.capture_all();
   if (!failed_steps) return run.failed(failed_steps.error(), exit_code_for(failed_steps.error()));
-  if (args.complete) {
+  auto report = run.fit();
+  if (args.complete && report && !report->verdict.precise) {
     // Once more with what the steps measured: a fit still beyond a tolerance gets the steps the
-    // measured noise and placement call for, captured now.
-    const auto first = procedure.fit(args.fit.fit_method(), args.fit.fit_loss());
-    if (first && !first->verdict.precise) {
-      const size_t before = procedure.plan().steps.size();
-      Status completed = complete_plan(procedure);
-      if (!completed) return run.failed(completed.error(), exit_code_for(completed.error()));
-      if (procedure.plan().steps.size() > before) {
-        auto more = run.capture_all();
-        if (!more) return run.failed(more.error(), exit_code_for(more.error()));
-        failed_steps->insert(failed_steps->end(), more->begin(), more->end());
-      }
+    // measured noise and placement call for, captured now and fitted again.
+    auto completed = complete_plan(procedure);
+    if (!completed) return run.failed(completed.error(), exit_code_for(completed.error()));
+    if (*completed) {
+      auto more = run.capture_all();
+      if (!more) return run.failed(more.error(), exit_code_for(more.error()));
+      failed_steps->insert(failed_steps->end(), more->begin(), more->end());
+      report = run.fit();
     }
   }
-  return run.fit(*failed_steps);
+  return run.finish(report, *failed_steps);
 }
 
 void add_run_command(CLI::App& app, int& exit_code) {

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <memory>
 
+#include "core/base/text.hpp"
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 #include "io/formats/plan_file.hpp"
@@ -15,10 +17,6 @@ namespace {
 constexpr double kAssumedDensity = 0.03;  // an ITG-3200-class MEMS gyro, °/s/√Hz
 
 // "0.0051", "±0.20 °/s", in the parameter's unit.
-std::string figure(int k, double v) {
-  return param_figure(k, v);
-}
-
 std::string describe_step(const Step& s) {
   if (s.role == StepRole::kStatic)
     return fmt::format("a static step ({:g} s, the platter stopped)", s.duration_s);
@@ -125,18 +123,18 @@ std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const Pla
   s += "predicted standard errors (the fit's tolerance):\n";
   for (int k = 0; k < kParamCount; ++k) {
     const bool weak = p.std[k] > parameter_tolerance(plan, k);
-    s += fmt::format("  {:<9} {:<22} ({}){}\n", parameter_name(k), figure(k, p.std[k]),
-                     figure(k, parameter_tolerance(plan, k)), weak ? "  weak" : "");
+    s += fmt::format("  {:<9} {:<22} ({}){}\n", parameter_name(k), param_figure(k, p.std[k]),
+                     param_figure(k, parameter_tolerance(plan, k)), weak ? "  weak" : "");
   }
   s += fmt::format("condition number {:.3g} (1: the parameters are determined independently)\n",
                    p.condition_number);
   for (size_t i = 0; i < p.weak.size(); ++i) {
     const int k = p.weak[i];
-    s += fmt::format("{}: ±{} > {}", parameter_name(k), figure(k, p.std[k]),
-                     figure(k, parameter_tolerance(plan, k)));
+    s += fmt::format("{}: ±{} > {}", parameter_name(k), param_figure(k, p.std[k]),
+                     param_figure(k, parameter_tolerance(plan, k)));
     if (p.fixes[i])
       s += fmt::format("; adding {} brings it to ±{}", describe_step(p.fixes[i]->step),
-                       figure(k, p.fixes[i]->std_after));
+                       param_figure(k, p.fixes[i]->std_after));
     else if (!p.limits[i].empty())
       s += "; limited by " + p.limits[i];
     s += "\n";
@@ -184,27 +182,12 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
 
 namespace {
 
-// The index of a group's largest std.
-int worst_of(const ParamVector& std, ParamBlock g) {
-  int worst = block_first(g);
-  for (int k = block_first(g); k < block_first(g) + block_size(g); ++k)
-    if (std[k] > std[worst]) worst = k;
-  return worst;
-}
-
-// The parameters' groups, for one line each: gains, angles, biases.
-struct Group {
-  const char* name;
-  int first, count;
-};
-constexpr Group kGroups[] = {{"gains", 0, 3}, {"angles", 3, 6}, {"biases", 9, 3}};
-
 // "gain kx, gain ky" of the weak ones among a group's.
-std::string names_of(const std::vector<int>& weak, const Group& g) {
-  std::string out;
+std::string names_of(const std::vector<int>& weak, ParamBlock g) {
+  std::vector<std::string> names;
   for (int k : weak)
-    if (k >= g.first && k < g.first + g.count) out += (out.empty() ? "" : ", ") + parameter_name(k);
-  return out;
+    if (param_block(k) == g) names.push_back(parameter_name(k));
+  return joined(names);
 }
 
 }  // namespace
@@ -216,27 +199,29 @@ PredictedAdvice predicted_advice(const Plan& plan, const AdvisorInputs& in) {
   advice.summary = fmt::format(
       "plan '{}' predicts gains ±{}, angles ±{}, biases ±{} (noise {:.3g} °/s/√Hz, {}; placement "
       "{:.3g}°)",
-      plan.name, figure(0, p->std.segment<3>(0).maxCoeff()),
-      figure(3, p->std.segment<6>(3).maxCoeff()), figure(9, p->std.segment<3>(9).maxCoeff()),
+      plan.name, param_figure(0, p->std[worst_in_block(p->std, ParamBlock::kGain)]),
+      param_figure(3, p->std[worst_in_block(p->std, ParamBlock::kAlpha)]),
+      param_figure(9, p->std[worst_in_block(p->std, ParamBlock::kBias)]),
       in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin, in.prediction.placement_deg);
 
   std::vector<std::string>& out = advice.warnings;
-  for (const Group& g : kGroups) {
+  for (const ParamBlock g : kParamBlocks) {
     // The group's worst weak parameter speaks for it.
     int worst = -1;
     size_t at = 0;
     for (size_t i = 0; i < p->weak.size(); ++i) {
       const int k = p->weak[i];
-      if (k >= g.first && k < g.first + g.count && (worst < 0 || p->std[k] > p->std[worst])) {
+      if (param_block(k) == g && (worst < 0 || p->std[k] > p->std[worst])) {
         worst = k;
         at = i;
       }
     }
     if (worst < 0) continue;
-    std::string line = fmt::format("plan '{}' predicts {} to ±{} > {} (noise {:.3g} °/s/√Hz, {})",
-                                   plan.name, names_of(p->weak, g), figure(worst, p->std[worst]),
-                                   figure(worst, parameter_tolerance(plan, worst)),
-                                   in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin);
+    std::string line =
+        fmt::format("plan '{}' predicts {} to ±{} > {} (noise {:.3g} °/s/√Hz, {})", plan.name,
+                    names_of(p->weak, g), param_figure(worst, p->std[worst]),
+                    param_figure(worst, parameter_tolerance(plan, worst)),
+                    in.prediction.noise_density_dps_per_sqrt_hz, in.noise_origin);
     if (!p->fixes[at] && !p->limits[at].empty()) line += "; limited by " + p->limits[at];
     out.push_back(line);
   }
@@ -266,9 +251,9 @@ std::string completion_text(const PlanCompletion& c) {
   if (c.added.empty()) return {};
   std::string s = added_steps_text(c) + ": predicted ";
   for (const ParamBlock g : kParamBlocks) {
-    const int worst = worst_of(c.prediction.std, g);
+    const int worst = worst_in_block(c.prediction.std, g);
     s += fmt::format("{}{} ±{}", g == ParamBlock::kGain ? "" : ", ", plural_name(g),
-                     figure(worst, c.prediction.std[worst]));
+                     param_figure(worst, c.prediction.std[worst]));
   }
   if (c.prediction.weak.empty()) return s + ", every parameter within its tolerance";
   std::string beyond;
@@ -282,16 +267,24 @@ std::string completion_text(const PlanCompletion& c) {
 }
 
 PrecisionFix precision_fix_for(const SessionData& session) {
-  // The noise measured in the session, read once for whichever groups ask.
+  // The noise measured in the session, read once; the completion once per fit (its placement
+  // error), for whichever groups ask.
   const AdvisorInputs in = advisor_inputs_from(session);
-  return [plan = session.plan, measured = in.prediction](int k, const FitReport& report) {
+  struct Completed {
+    double placement_deg;
+    Result<PlanCompletion> completion;
+  };
+  auto cache = std::make_shared<std::optional<Completed>>();
+  return [plan = session.plan, measured = in.prediction, cache](int k, const FitReport& report) {
     PredictionInputs prediction = measured;
     prediction.placement_deg = report.placement.std_deg;  // what this fit estimates
-    auto done = completion_of(plan, prediction);
+    if (!*cache || (*cache)->placement_deg != prediction.placement_deg)
+      cache->emplace(Completed{prediction.placement_deg, completion_of(plan, prediction)});
+    const Result<PlanCompletion>& done = (*cache)->completion;
     if (!done || done->added.empty() || !(done->prediction.std[k] < 0.9 * report.std[k]))
       return "limited by " + what_limits(plan, prediction, k, report.std[k]);
     std::string text = fmt::format("{} (predicted ±{})", added_steps_text(*done),
-                                   figure(k, done->prediction.std[k]));
+                                   param_figure(k, done->prediction.std[k]));
     if (done->prediction.std[k] > parameter_tolerance(plan, k))
       text +=
           ", still beyond: limited by " + what_limits(plan, prediction, k, done->prediction.std[k]);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "app/procedure/plan_advice.hpp"
+#include "core/base/text.hpp"
 #include "core/base/units.hpp"
 #include "core/checks/capture_stats.hpp"
 #include "core/checks/step_monitor.hpp"
@@ -462,16 +463,11 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   std::vector<std::string> failed;
   for (const StepRecord& r : session.data().steps)
     if (r.status == StepStatus::kFailed) failed.push_back(r.id);
-  const auto failed_list = [&] {
-    std::string list;
-    for (const std::string& id : failed) list += (list.empty() ? "" : ", ") + id;
-    return list;
-  };
   if (captured.empty() && !failed.empty())
     return Error{ErrorCode::kChecksFailed,
                  fmt::format("every captured step of session {} failed its live checks ({}): "
                              "nothing is left to fit; redo them (run --redo STEP)",
-                             session.dir(), failed_list())};
+                             session.dir(), joined(failed))};
   if (captured.empty())
     return bad_input("session " + session.dir() + " has no captured steps to fit");
   FitOptions options = fit_options_for(plan, captured);
@@ -483,7 +479,7 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   if (!report && !failed.empty() && report.error().code == ErrorCode::kUnidentified)
     return Error{ErrorCode::kChecksFailed,
                  fmt::format("without the steps that failed their live checks ({}): {}",
-                             failed_list(), report.error().message)};
+                             joined(failed), report.error().message)};
   if (!report) return report.error();
   SessionData& data = session.data();
   data.fit = *report;

@@ -14,6 +14,7 @@
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/text_report.hpp"
 #include "app/wizard/wizard_view.hpp"
+#include "core/base/text.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/sources/source_spec.hpp"
 
@@ -525,9 +526,8 @@ class Wizard {
       advice_.lines.insert(advice_.lines.begin(), message_);
       return false;
     }
-    std::string ids;
-    for (const std::string& id : extension->step_ids) ids += (ids.empty() ? "" : ", ") + id;
-    message_ = "added to this session's plan: " + ids + " (" + extension->why + ")";
+    message_ = "added to this session's plan: " + joined(extension->step_ids) + " (" +
+               extension->why + ")";
     advice_.lines.insert(advice_.lines.begin(), message_);
     return true;
   }

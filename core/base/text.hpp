@@ -5,6 +5,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 namespace gyrocal {
 
@@ -29,6 +30,13 @@ strf(const char* format, ...) {
     out.resize(static_cast<size_t>(n));
   }
   va_end(args);
+  return out;
+}
+
+// "a, b, c": the parts with `separator` between them.
+inline std::string joined(const std::vector<std::string>& parts, const char* separator = ", ") {
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : separator) + p;
   return out;
 }
 

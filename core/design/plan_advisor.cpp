@@ -40,8 +40,16 @@ ParamCovariance step_information(const Plan& plan, const Step& step, const Predi
   return j.transpose() * cov.ldlt().solve(j);
 }
 
-// The covariance from the summed information, with the shared rpm scale error on the gains
-// when the references are nominal; nothing when the information is singular.
+// The shared rpm scale error on the gains when the references are nominal (one turntable for
+// every step): what no added step lowers.
+void add_shared_rpm_error(const Plan& plan, const PredictionInputs& in, ParamCovariance& cov) {
+  if (in.magnetometer_rate_rel_std) return;
+  const double s = plan.turntable.rpm_std_pct / 100;
+  cov.block<3, 3>(0, 0).array() += s * s;
+}
+
+// The covariance from the summed information, with the shared rpm scale error; nothing when
+// the information is singular.
 std::optional<ParamCovariance> covariance_of(const Plan& plan, const ParamCovariance& information,
                                              const PredictionInputs& in) {
   Eigen::LDLT<ParamCovariance> ldlt(information);
@@ -49,10 +57,7 @@ std::optional<ParamCovariance> covariance_of(const Plan& plan, const ParamCovari
       !(ldlt.vectorD().minCoeff() > 1e-12 * ldlt.vectorD().maxCoeff()))
     return std::nullopt;
   ParamCovariance cov = ldlt.solve(ParamCovariance::Identity());
-  if (!in.magnetometer_rate_rel_std) {
-    const double s = plan.turntable.rpm_std_pct / 100;
-    cov.block<3, 3>(0, 0).array() += s * s;
-  }
+  add_shared_rpm_error(plan, in, cov);
   return cov;
 }
 
@@ -98,10 +103,7 @@ ParamCovariance judged_covariance(const Plan& plan, const ParamCovariance& infor
                                   const PredictionInputs& in, double ridge) {
   ParamCovariance cov =
       (information + ridge * ParamCovariance::Identity()).ldlt().solve(ParamCovariance::Identity());
-  if (!in.magnetometer_rate_rel_std) {
-    const double s = plan.turntable.rpm_std_pct / 100;
-    cov.block<3, 3>(0, 0).array() += s * s;
-  }
+  add_shared_rpm_error(plan, in, cov);
   return cov;
 }
 

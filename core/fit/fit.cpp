@@ -323,11 +323,9 @@ GroupPrecision group_precision(ParamBlock block, const FitReport& report,
   GroupPrecision p;
   p.group = block;
   p.tolerance = options.tolerances.tolerance(block);
-  p.worst = block_first(block);
-  for (int k = block_first(block); k < block_first(block) + block_size(block); ++k) {
-    if (std[k] > std[p.worst]) p.worst = k;
+  p.worst = worst_in_block(std, block);
+  for (int k = block_first(block); k < block_first(block) + block_size(block); ++k)
     if (!(std[k] <= p.tolerance)) p.beyond.push_back(k);
-  }
   p.worst_std = std[p.worst];
   p.ok = p.beyond.empty();
   p.accepted_weak = !p.ok && options.tolerances.accepts_weak(block);

@@ -59,6 +59,13 @@ constexpr int block_first(ParamBlock b) {
 constexpr int block_size(ParamBlock b) {
   return b == ParamBlock::kAlpha ? 6 : 3;
 }
+// The index into θ of the largest entry of `v` in block `b` (the first, among equals).
+inline int worst_in_block(const ParamVector& v, ParamBlock b) {
+  int worst = block_first(b);
+  for (int k = block_first(b) + 1; k < block_first(b) + block_size(b); ++k)
+    if (v[k] > v[worst]) worst = k;
+  return worst;
+}
 // "gain", "alpha", "bias": a group's name in the plan (fit.accept_weak) and in JSON.
 const char* to_string(ParamBlock block);
 std::optional<ParamBlock> parse_param_block(std::string_view name);

@@ -197,10 +197,14 @@ struct Node {
     if (!j.is_string()) throw FieldError(path + " must be a string");
     return j.get<std::string>();
   }
+  // The length of a list; `what` names its entries in the error when it is not one.
+  size_t list_size(const char* what) const {
+    if (!j.is_array()) throw FieldError(path + " must be a list" + what);
+    return j.size();
+  }
   std::vector<std::string> texts() const {
-    if (!j.is_array()) throw FieldError(path + " must be a list of strings");
     std::vector<std::string> out;
-    for (size_t i = 0; i < j.size(); ++i) out.push_back(at(i).text());
+    for (size_t i = 0, n = list_size(" of strings"); i < n; ++i) out.push_back(at(i).text());
     return out;
   }
   std::optional<double> optional_number() const {
@@ -250,8 +254,8 @@ GroupPrecision precision_from(const Node& n, ParamBlock group) {
   p.ok = n["ok"].flag();
   p.accepted_weak = n["accepted_weak"].flag();
   const Node beyond = n["beyond"];
-  beyond.texts();  // a list of strings
-  for (size_t i = 0; i < beyond.j.size(); ++i) p.beyond.push_back(parameter_named(beyond.at(i)));
+  for (size_t i = 0, count = beyond.list_size(" of strings"); i < count; ++i)
+    p.beyond.push_back(parameter_named(beyond.at(i)));
   p.fix = n["fix"].text();
   return p;
 }
@@ -287,8 +291,7 @@ void residual_from(const Node& n, FitReport& r) {
 // The fitted and validated steps' residuals (a step without `residual_dps` was not fitted).
 std::vector<StepResidual> step_residuals_from(const Node& steps) {
   std::vector<StepResidual> out;
-  if (!steps.j.is_array()) throw FieldError(steps.path + " must be a list");
-  for (size_t i = 0; i < steps.j.size(); ++i) {
+  for (size_t i = 0, count = steps.list_size(""); i < count; ++i) {
     const Node s = steps.at(i);
     if (!s.j.is_object() || !s.j.contains("residual_dps")) continue;
     StepResidual r;
