@@ -68,6 +68,8 @@ add_library(gyrocal_core STATIC
   core/dsp/decimator.cpp
   core/dsp/real_fft.cpp
   core/dsp/spectrum.cpp
+  core/fit/bias_drift.cpp
+  core/fit/dense_reml.cpp
   core/fit/error_model.cpp
   core/fit/fit.cpp
   core/fit/fit_nlopt.cpp

@@ -24,6 +24,19 @@ const char* to_string(CapturePhase phase) {
   return "?";
 }
 
+namespace {
+
+// Where the session's clock stands at a step's first sample: its own time stamp when the
+// source's stamps are on one clock for every step (a simulator's bench time, a recording's),
+// the host's UTC seconds for a live device, whose stamps may restart with it.
+std::optional<double> session_clock_at(const Source& source, const Sample& first) {
+  if (source.shared_clock()) return first.t_s;
+  if (!source.traits().live) return std::nullopt;
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
 struct StepCapture::State {
   State(const Plan& p, size_t i, Source& s, std::optional<double> rpm)
       : plan(&p),
@@ -38,6 +51,7 @@ struct StepCapture::State {
   }
 
   void use(const Sample& c) {
+    if (stats.count() == 0) first_used_t = c.t_s;
     stats.add(c);
     if (magnetometer) magnetometer->add(c.t_s, c.mag);
   }
@@ -67,6 +81,8 @@ struct StepCapture::State {
   std::vector<Sample> counted, buffer;
   int64_t samples = 0;
   double t0 = 0, elapsed_s = 0;
+  double first_used_t = 0;            // the first averaged sample's time stamp
+  std::optional<double> clock_at_t0;  // the first sample on the session's clock
   // When the source last delivered (a live one that stays silent has stalled).
   std::chrono::steady_clock::time_point last_sample_wall = std::chrono::steady_clock::now();
   std::optional<Result<StepRecord>> record;
@@ -121,7 +137,10 @@ Result<bool> StepCapture::poll(size_t max_samples, std::chrono::milliseconds tim
   s.last_sample_wall = now;
   for (size_t i = 0; i < got->samples; ++i) {
     const Sample& sample = s.buffer[i];
-    if (s.samples == 0) s.t0 = sample.t_s;
+    if (s.samples == 0) {
+      s.t0 = sample.t_s;
+      s.clock_at_t0 = session_clock_at(*s.source, sample);
+    }
     if (live && sample.t_s - s.t0 >= s.step->duration_s) {
       finish();
       return true;
@@ -194,6 +213,7 @@ void StepCapture::finish() {
     for (const SpectralLine& line : record.checks->lines) line_hz.push_back(line.hz);
     record.capture.sem_dps = s.stats.sem_without_lines(line_hz);
   }
+  if (s.clock_at_t0) record.capture.clock_start_s = *s.clock_at_t0 + (s.first_used_t - s.t0);
   record.status =
       record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
   s.record = std::move(record);

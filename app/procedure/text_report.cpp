@@ -72,6 +72,22 @@ std::string parameters_text(const FitReport& report) {
   return s;
 }
 
+}  // namespace
+
+std::string bias_drift_text(const BiasDriftEstimate& d) {
+  if (d.estimated)
+    return fmt::format(
+        "bias random walk {:.2g} +/- {:.2g} dps/sqrt(s) (estimated; the bias is the bias at the "
+        "first step's start)",
+        d.rw_dps_per_sqrt_s, d.rw_std_dps_per_sqrt_s.value_or(0));
+  if (d.modelled)
+    return fmt::format("bias random walk {:.2g} dps/sqrt(s) (given, not estimated: {})",
+                       d.rw_dps_per_sqrt_s, d.note);
+  return "bias held constant across the steps (" + d.note + ")";
+}
+
+namespace {
+
 // χ², the placement error, leave-one-out and validation: how well the model fits.
 std::string goodness_text(const FitReport& report) {
   std::string s = fmt::format("\nresidual rms {:.4f} dps, sigma {:.4f} dps, chi2 {:.2f} on {} dof",
@@ -87,6 +103,7 @@ std::string goodness_text(const FitReport& report) {
            : fmt::format(
                  "placement error {:.3f} deg per direction (the plan's, not estimated: {})\n",
                  pl.std_deg, pl.note);
+  s += bias_drift_text(report.bias_drift) + "\n";
   s += report.loo_rms_dps ? fmt::format("leave-one-out rms {:.4f} dps\n", *report.loo_rms_dps)
                           : "leave-one-out: n/a (no step can be left out)\n";
   s += report.validation_rms_dps

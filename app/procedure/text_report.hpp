@@ -14,6 +14,8 @@ std::string verdict_line(const Verdict& verdict);
 // Its precision, a group each: "precision: gains ok (±0.0013 ≤ 0.002), angles ok (…), biases
 // BEYOND tolerance (±0.26 > 0.02 °/s)".
 std::string precision_line(const Verdict& verdict);
+// The bias's wander as the fit modelled it, one line without a newline.
+std::string bias_drift_text(const BiasDriftEstimate& drift);
 std::string format_step_line(const StepRecord& record, const Step& step);
 
 }  // namespace gyrocal

@@ -5,6 +5,7 @@
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/procedure.hpp"
+#include "app/procedure/text_report.hpp"
 #include "app/report/report_plots.hpp"
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
@@ -210,10 +211,11 @@ std::string parameters_section(const ReportContext& c) {
   h += fmt::format(
       "<p>RMS residual {:.4g} °/s; χ² {:.4g} on {} degrees of freedom, p-value {}; placement error "
       "{:.3g}° "
-      "({}); leave-one-out RMS {}; validation RMS {}.</p>\n",
+      "({}); {}; leave-one-out RMS {}; validation RMS {}.</p>\n",
       fit.rms_dps, fit.chi2, fit.dof, fit.p_value ? fmt::format("{:.3g}", *fit.p_value) : "none",
       fit.placement.std_deg, fit.placement.estimated ? "estimated" : "the plan's prior",
-      optional_dps(fit.loo_rms_dps), optional_dps(fit.validation_rms_dps));
+      escape(bias_drift_text(fit.bias_drift)), optional_dps(fit.loo_rms_dps),
+      optional_dps(fit.validation_rms_dps));
   return h;
 }
 

@@ -1,5 +1,6 @@
 #include "core/base/distributions.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -136,6 +137,26 @@ double student_t_quantile(double p, double dof) {
     (student_t_cdf(mid, dof) < p ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
+}
+
+double p_value_from_draws(const std::vector<double>& draws, double observed) {
+  const auto n = static_cast<double>(draws.size());
+  const auto exceed = static_cast<double>(
+      std::count_if(draws.begin(), draws.end(), [&](double c) { return c >= observed; }));
+  constexpr double kDenseTail = 20;
+  if (exceed >= kDenseTail) return (exceed + 1) / (n + 1);
+  double mean = 0;
+  for (double c : draws) mean += c / n;
+  double m2 = 0, m3 = 0;
+  for (double c : draws) {
+    m2 += (c - mean) * (c - mean) / n;
+    m3 += (c - mean) * (c - mean) * (c - mean) / n;
+  }
+  if (!(n > 2 && m2 > 0)) return (exceed + 1) / (n + 1);
+  const double skew = m3 / std::pow(m2, 1.5);
+  if (!(skew > 0.05)) return 0.5 * std::erfc((observed - mean) / std::sqrt(2 * m2));
+  const double nu = 8 / (skew * skew), c = std::sqrt(m2 / (2 * nu)), shift = mean - c * nu;
+  return chi_square_p_value(std::max(0.0, (observed - shift) / c), nu);
 }
 
 }  // namespace gyrocal

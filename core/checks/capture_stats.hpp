@@ -41,6 +41,12 @@ struct CaptureSummary {
   // Set when the mean was taken over a whole number of periods of a spectral line: the time
   // it then spans (the first sample to the window's end).
   std::optional<double> trimmed_to_s;
+  // The first averaged sample on a clock the session's steps share (s): set by the capture
+  // when it knows one (core/fit/bias_drift.hpp needs how far apart the steps are).
+  std::optional<double> clock_start_s;
+
+  // How long the mean spans.
+  double averaged_s() const { return trimmed_to_s.value_or(duration_s); }
 };
 
 // Running mean and variance by sums shifted by the first value (the "shifted data" algorithm):

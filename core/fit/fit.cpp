@@ -2,12 +2,15 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
 #include "core/base/distributions.hpp"
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "core/fit/bias_drift.hpp"
+#include "core/fit/dense_reml.hpp"
 #include "core/fit/error_model.hpp"
 #include "core/fit/fit_nlopt.hpp"
 #include "core/fit/identifiability.hpp"
@@ -31,6 +34,7 @@ bool FitOptions::is_valid(std::string* error) const {
     return fail("the Huber loss needs the nlopt method");
   if (!(huber_delta > 0)) return fail("huber_delta must be > 0");
   if (!(placement_std_deg >= 0)) return fail("placement_std_deg must be >= 0");
+  if (!(bias_rw_dps_per_sqrt_s >= 0)) return fail("bias_rw_dps_per_sqrt_s must be >= 0");
   if (!(shared_rate_rel_std >= 0)) return fail("shared_rate_rel_std must be >= 0");
   if (!(sem_floor_dps > 0)) return fail("sem_floor_dps must be > 0");
   if (!(suspect_sigma > 0)) return fail("suspect_sigma must be > 0");
@@ -156,6 +160,10 @@ double prior_lambda(const FitOptions& options) {
   return rad * rad;
 }
 
+double given_mu(const FitOptions& options) {
+  return options.bias_rw_dps_per_sqrt_s * options.bias_rw_dps_per_sqrt_s;
+}
+
 // Why σ_p cannot be estimated from these steps, or nothing when it can.
 std::optional<std::string> why_placement_not_estimated(
     const std::vector<const FitObservation*>& obs, const FitOptions& options) {
@@ -170,43 +178,208 @@ std::optional<std::string> why_placement_not_estimated(
   return std::nullopt;
 }
 
+// How the fit models the bias's wander (core/fit/bias_drift.hpp): whether at all, and t₀, the
+// earliest start among every observation, fitted or held out: the fit's bias is the bias then.
+struct DriftModel {
+  bool modelled = false;
+  double t0_s = 0;
+  std::string note;  // why it is not modelled, when it is not
+};
+
+DriftModel drift_model(const std::vector<FitObservation>& observations, const FitOptions& options) {
+  DriftModel d;
+  if (!options.estimate_bias_drift && options.bias_rw_dps_per_sqrt_s == 0) {
+    d.note = "the fit was told to hold the bias constant";
+    return d;
+  }
+  const bool timed = std::all_of(observations.begin(), observations.end(),
+                                 [](const FitObservation& o) { return o.start_s.has_value(); });
+  if (!timed) {
+    d.note =
+        "the steps have no capture times (a recording without them), so the bias is held "
+        "constant";
+    return d;
+  }
+  // Steps follow each other on one clock; spans that overlap mean clocks that restart (one
+  // recording per step, each from 0), which say nothing of how far apart the steps were.
+  std::vector<std::pair<double, double>> spans;
+  for (const FitObservation& o : observations)
+    spans.emplace_back(*o.start_s, *o.start_s + o.duration_s);
+  std::sort(spans.begin(), spans.end());
+  for (size_t i = 1; i < spans.size(); ++i)
+    if (spans[i].first < spans[i - 1].second - 1e-6 * (spans[i - 1].second - spans[i - 1].first)) {
+      d.note =
+          "the steps' time stamps overlap (each step's clock starts again), so the bias is "
+          "held constant";
+      return d;
+    }
+  d.modelled = true;
+  d.t0_s = spans.front().first;
+  return d;
+}
+
+// D for these steps (n × n), from t₀.
+Eigen::MatrixXd drift_shape(const std::vector<const FitObservation*>& obs,
+                            const DriftModel& drift) {
+  std::vector<StepSpan> spans;
+  spans.reserve(obs.size());
+  for (const auto* o : obs) spans.push_back({o->start_s.value_or(drift.t0_s), o->duration_s});
+  return bias_drift_shape(spans, drift.t0_s);
+}
+
+// Which variance components these steps can estimate: σ_p² (λ) and K² (μ), and why not.
+struct Estimated {
+  bool lambda = false, mu = false;
+  std::optional<std::string> placement_note, drift_note;
+};
+
+Estimated what_is_estimated(const std::vector<const FitObservation*>& obs,
+                            const FitOptions& options, const DriftModel& drift) {
+  Estimated e;
+  e.placement_note = why_placement_not_estimated(obs, options);
+  e.lambda = !e.placement_note;
+  if (!drift.modelled) {
+    e.drift_note = drift.note;
+  } else if (!options.estimate_bias_drift) {
+    e.drift_note = "the plan's figure (fit.bias_rw_dps_per_sqrt_s)";
+  } else {
+    const int dof = 3 * static_cast<int>(obs.size()) - width(options) - (e.lambda ? 1 : 0) - 1;
+    if (dof < options.min_placement_dof)
+      e.drift_note = strf("%d degrees of freedom would remain to estimate it from (it needs %d)",
+                          std::max(dof, 0), options.min_placement_dof);
+  }
+  e.mu = drift.modelled && !e.drift_note;
+  return e;
+}
+
+// The variance components a solution used: λ = σ_p² and μ = K², which of them were
+// estimated, and their covariance (the inverse information of the estimated ones).
+struct Components {
+  double lambda = 0, mu = 0;
+  bool lambda_estimated = false, mu_estimated = false;
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+
+  Eigen::Vector2d theta() const { return {lambda, mu}; }
+  bool estimated(int k) const { return k == 0 ? lambda_estimated : mu_estimated; }
+  int count_estimated() const { return (lambda_estimated ? 1 : 0) + (mu_estimated ? 1 : 0); }
+};
+
+Components starting_components(const Estimated& e, const FitOptions& options) {
+  Components c;
+  c.lambda = prior_lambda(options);
+  c.mu = given_mu(options);
+  c.lambda_estimated = e.lambda;
+  c.mu_estimated = e.mu;
+  return c;
+}
+
+// The steps stacked, 3n rows: regressors, readings, and the three parts of their covariance,
+// A + λ·B block by block and μ·(D ⊗ I₃) across steps (empty when the drift is not modelled).
+struct Stacked {
+  Eigen::MatrixXd x, a, b, c;
+  Eigen::VectorXd y;
+
+  Eigen::MatrixXd covariance(const Components& k) const {
+    Eigen::MatrixXd v = a + k.lambda * b;
+    if (c.size() > 0) v += k.mu * c;
+    return v;
+  }
+  DenseModel model() const { return {x, y, a, {b, c}}; }
+};
+
+Stacked stacked_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d& m,
+                   const FitOptions& options, double lambda_now, const DriftModel& drift) {
+  const auto rows = static_cast<Eigen::Index>(3 * obs.size());
+  const Eigen::Index p = width(options);
+  Stacked s{Eigen::MatrixXd::Zero(rows, p), Eigen::MatrixXd::Zero(rows, rows),
+            Eigen::MatrixXd::Zero(rows, rows), Eigen::MatrixXd(), Eigen::VectorXd(rows)};
+  for (size_t i = 0; i < obs.size(); ++i) {
+    const VarianceBlock b = block_of(*obs[i], m, options, lambda_now);
+    const auto at = static_cast<Eigen::Index>(3 * i);
+    s.x.middleRows(at, 3) = block_regressor(b);
+    s.y.segment<3>(at) = b.y;
+    s.a.block<3, 3>(at, at) = b.a;
+    s.b.block<3, 3>(at, at) = b.b;
+  }
+  if (drift.modelled) s.c = per_axis(drift_shape(obs, drift));
+  return s;
+}
+
+// β by generalised least squares at M, with the components estimated where `start` says and
+// held at its figures elsewhere: block by block when the drift is not modelled (fast enough
+// for the p-value's bootstrap at any plan size), dense across steps when it is.
+struct Gls {
+  bool ok = false;
+  Components k;
+  Eigen::VectorXd beta;
+  Eigen::MatrixXd beta_cov;
+};
+
+Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d& m,
+           const FitOptions& options, const DriftModel& drift, const Components& start) {
+  Gls g;
+  g.k = start;
+  if (!drift.modelled) {
+    const auto blocks = blocks_at(obs, m, options, start.lambda);
+    const VarianceFit vc = start.lambda_estimated ? fit_variance_component(blocks, start.lambda)
+                                                  : solve_gls_at(blocks, start.lambda);
+    g.ok = vc.ok;
+    g.k.lambda = vc.lambda;
+    g.k.mu = 0;
+    g.k.cov = Eigen::Matrix2d::Zero();
+    g.k.cov(0, 0) = vc.lambda_std * vc.lambda_std;
+    g.beta = vc.beta;
+    g.beta_cov = vc.beta_cov;
+    return g;
+  }
+  const DenseModel model = stacked_at(obs, m, options, start.lambda, drift).model();
+  const DenseFit f =
+      start.count_estimated() > 0
+          ? fit_dense_reml(model, start.theta(), {start.lambda_estimated, start.mu_estimated})
+          : solve_dense_at(model, start.theta());
+  g.ok = f.ok;
+  if (!f.ok) return g;
+  g.k.lambda = f.theta[0];
+  g.k.mu = f.theta[1];
+  g.k.cov = f.theta_cov;
+  g.beta = f.beta;
+  g.beta_cov = f.beta_cov;
+  return g;
+}
+
 struct LinearSolution {
   Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   Eigen::Vector3d b1 = Eigen::Vector3d::Zero();  // bias per °C, when modelled
-  VarianceFit vc;
+  Gls gls;
 };
 
-// Generalised least squares with σ_p estimated (or given), Σ evaluated at each solution's M
-// until M stops moving: Σ depends on M only through its small rate terms, so three or four
-// passes reach round-off.
+// Generalised least squares with σ_p (and K) estimated or given, Σ evaluated at each
+// solution's M until M stops moving: Σ depends on M only through its small rate terms, so
+// three or four passes reach round-off.
 LinearSolution linear_fit(const std::vector<const FitObservation*>& obs, const FitOptions& options,
-                          bool estimate, double lambda_start) {
+                          const DriftModel& drift, Components start) {
   LinearSolution s;
-  double lambda = lambda_start;
   for (int pass = 0; pass < 8; ++pass) {
-    const double lambda_used = lambda;
-    const auto blocks = blocks_at(obs, s.m, options, lambda);
-    s.vc = estimate ? fit_variance_component(blocks, lambda) : solve_gls_at(blocks, lambda);
-    if (!s.vc.ok) return s;
-    lambda = s.vc.lambda;
+    const Components used = start;
+    s.gls = gls_at(obs, s.m, options, drift, start);
+    if (!s.gls.ok) return s;
+    start.lambda = s.gls.k.lambda;
+    start.mu = s.gls.k.mu;
     const int q = width(options) / 3;
     Eigen::Matrix3d m;
     for (int r = 0; r < 3; ++r) {
-      m.row(r) = s.vc.beta.segment<3>(q * r).transpose();
-      s.b[r] = s.vc.beta[q * r + 3];
-      if (options.temperature_reference_c) s.b1[r] = s.vc.beta[q * r + 4];
+      m.row(r) = s.gls.beta.segment<3>(q * r).transpose();
+      s.b[r] = s.gls.beta[q * r + 3];
+      if (options.temperature_reference_c) s.b1[r] = s.gls.beta[q * r + 4];
     }
     const double moved = (m - s.m).cwiseAbs().maxCoeff();
-    const double lambda_moved = std::abs(lambda - lambda_used);
     s.m = m;
-    if (moved < 1e-14 && lambda_moved <= 1e-9 * lambda) break;
+    if (moved < 1e-14 && std::abs(start.lambda - used.lambda) <= 1e-9 * start.lambda &&
+        std::abs(start.mu - used.mu) <= 1e-9 * start.mu)
+      break;
   }
   return s;
-}
-
-Eigen::Matrix3d whitener_of(const Eigen::Matrix3d& cov) {
-  return cov.llt().matrixL().solve(Eigen::Matrix3d::Identity());
 }
 
 // ∂(prediction)/∂(θ[, b1]) for one step: prediction_jacobian plus the temperature columns.
@@ -240,8 +413,41 @@ bool identifiable_with_dof(const std::vector<const FitObservation*>& obs,
   return hi - lo > 1e-6;
 }
 
-// Prediction for a left-out step from a fit of the others (σ_p re-estimated from them), and
-// its standard errors: the step's own noise plus the prediction's.
+// What other steps' errors say of one more step's, through the bias's wander they share: its
+// covariance with them, C (3 × 3n), and C·V⁻¹, which turns their residuals into the part of
+// its own that they predict. Both zero when the drift is not modelled.
+struct SharedDrift {
+  Eigen::MatrixXd c, gain;
+};
+
+SharedDrift shared_drift(const FitObservation& one,
+                         const std::vector<const FitObservation*>& others, const DriftModel& drift,
+                         double mu, const Eigen::LLT<Eigen::MatrixXd>& v) {
+  const auto cols = static_cast<Eigen::Index>(3 * others.size());
+  SharedDrift s{Eigen::MatrixXd::Zero(3, cols), Eigen::MatrixXd::Zero(3, cols)};
+  if (!drift.modelled || mu == 0) return s;
+  std::vector<const FitObservation*> all = others;
+  all.push_back(&one);
+  const Eigen::MatrixXd d = drift_shape(all, drift);
+  const auto last = static_cast<Eigen::Index>(others.size());
+  for (Eigen::Index j = 0; j < last; ++j)
+    s.c.middleCols<3>(3 * j) = mu * d(last, j) * Eigen::Matrix3d::Identity();
+  s.gain = v.solve(s.c.transpose()).transpose();
+  return s;
+}
+
+// One step's own covariance at λ and μ: its block, and the drift's variance at its span.
+Eigen::Matrix3d own_covariance(const FitObservation& o, const Eigen::Matrix3d& m,
+                               const FitOptions& options, const DriftModel& drift,
+                               const Components& k) {
+  Eigen::Matrix3d v = covariance_of(block_of(o, m, options, k.lambda), k.lambda);
+  if (drift.modelled) v += k.mu * drift_shape({&o}, drift)(0, 0) * Eigen::Matrix3d::Identity();
+  return v;
+}
+
+// Prediction for a left-out step from a fit of the others (σ_p and K re-estimated from them),
+// and its standard errors: the step's own noise plus the prediction's. With the drift, the
+// others' residuals near it in time also say where its bias has wandered.
 struct Prediction {
   Eigen::Vector3d residual;
   Eigen::Vector3d z;
@@ -250,16 +456,26 @@ struct Prediction {
 Prediction predict_left_out(const FitObservation& left_out,
                             const std::vector<const FitObservation*>& others,
                             const Eigen::Matrix3d& m_full, const FitOptions& options,
-                            double lambda_start) {
-  const auto blocks = blocks_at(others, m_full, options, lambda_start);
-  const VarianceFit vc = why_placement_not_estimated(others, options)
-                             ? solve_gls_at(blocks, prior_lambda(options))
-                             : fit_variance_component(blocks, lambda_start);
-  const VarianceBlock b = block_of(left_out, m_full, options, vc.lambda);
-  Prediction p;
+                            const DriftModel& drift, const Components& start) {
+  Components from = starting_components(what_is_estimated(others, options, drift), options);
+  if (from.lambda_estimated) from.lambda = start.lambda;
+  if (from.mu_estimated) from.mu = start.mu;
+  const Gls g = gls_at(others, m_full, options, drift, from);
+  const VarianceBlock b = block_of(left_out, m_full, options, g.k.lambda);
   const Eigen::MatrixXd x = block_regressor(b);
-  p.residual = b.y - x * vc.beta;
-  const Eigen::Matrix3d cov = covariance_of(b, vc.lambda) + x * vc.beta_cov * x.transpose();
+  Prediction p;
+  p.residual = b.y - x * g.beta;
+  Eigen::Matrix3d cov = own_covariance(left_out, m_full, options, drift, g.k);
+  Eigen::MatrixXd x_net = x;
+  if (drift.modelled && g.k.mu > 0) {
+    const Stacked rest = stacked_at(others, m_full, options, g.k.lambda, drift);
+    const Eigen::LLT<Eigen::MatrixXd> v(rest.covariance(g.k));
+    const SharedDrift s = shared_drift(left_out, others, drift, g.k.mu, v);
+    p.residual -= s.gain * (rest.y - rest.x * g.beta);
+    cov -= s.gain * s.c.transpose();
+    x_net -= s.gain * rest.x;
+  }
+  cov += x_net * g.beta_cov * x_net.transpose();
   p.z = p.residual.cwiseQuotient(cov.diagonal().cwiseSqrt());
   return p;
 }
@@ -283,7 +499,7 @@ struct Suspect {
 // fit's own leave-one-out, computed once), or nothing where it cannot be left out.
 std::vector<Suspect> find_suspects(std::vector<const FitObservation*> obs,
                                    const Eigen::Matrix3d& m_full, const FitOptions& options,
-                                   double lambda_start,
+                                   const DriftModel& drift, const Components& start,
                                    const std::vector<std::optional<double>>& first_round) {
   std::vector<Suspect> suspects;
   for (bool first = true; obs.size() > 1; first = false) {
@@ -294,7 +510,7 @@ std::vector<Suspect> find_suspects(std::vector<const FitObservation*> obs,
       if (first) {
         z = first_round[i];
       } else if (const auto rest = without(obs, i); identifiable_with_dof(rest, options)) {
-        z = predict_left_out(*obs[i], rest, m_full, options, lambda_start).z.cwiseAbs().maxCoeff();
+        z = predict_left_out(*obs[i], rest, m_full, options, drift, start).z.cwiseAbs().maxCoeff();
       }
       if (!z) continue;
       if (*z > worst) {
@@ -446,6 +662,8 @@ Result<FitInputs> fit_inputs(const std::vector<FitObservation>& observations,
     if (!o.mean_dps.allFinite() || !o.sem_dps.allFinite() || !std::isfinite(o.rate_about_up_dps))
       return bad_input("step '" + o.step_id +
                        "' has a non-finite mean, standard error or reference rate");
+    if ((o.start_s && !std::isfinite(*o.start_s)) || !std::isfinite(o.duration_s))
+      return bad_input("step '" + o.step_id + "' has a non-finite start time or duration");
     (o.role == StepRole::kValidate ? in.validated : in.fitted).push_back(&o);
   }
   if (options.temperature_reference_c)
@@ -463,24 +681,38 @@ Result<FitInputs> fit_inputs(const std::vector<FitObservation>& observations,
   return in;
 }
 
+// A variance's standard deviation ± its standard error mapped through the square root: the
+// delta method away from 0, finite at 0.
+double root_std(double variance, double variance_std) {
+  return 0.5 *
+         (std::sqrt(variance + variance_std) - std::sqrt(std::max(0.0, variance - variance_std)));
+}
+
 // σ_p as the report gives it: estimated with its standard error, or the prior and why.
-PlacementEstimate placement_of(const VarianceFit& vc,
-                               const std::optional<std::string>& not_estimated,
-                               const FitOptions& options) {
+PlacementEstimate placement_of(const Components& k, const Estimated& e, const FitOptions& options) {
   PlacementEstimate p;
-  const double lambda = vc.lambda;
   p.prior_deg = options.placement_std_deg;
-  p.estimated = !not_estimated;
-  p.std_deg = std::sqrt(lambda) / kRadPerDeg;
-  if (not_estimated) {
-    p.note = *not_estimated;
+  p.estimated = k.lambda_estimated;
+  p.std_deg = std::sqrt(k.lambda) / kRadPerDeg;
+  if (!p.estimated) {
+    p.note = e.placement_note.value_or("");
   } else {
-    // λ ± its standard error mapped to σ_p: the delta method away from 0, finite at 0.
-    const double sd = vc.lambda_std;
-    p.std_std_deg =
-        0.5 * (std::sqrt(lambda + sd) - std::sqrt(std::max(0.0, lambda - sd))) / kRadPerDeg;
+    p.std_std_deg = root_std(k.lambda, std::sqrt(std::max(0.0, k.cov(0, 0)))) / kRadPerDeg;
   }
   return p;
+}
+
+// K as the report gives it.
+BiasDriftEstimate bias_drift_of(const Components& k, const Estimated& e, const DriftModel& drift) {
+  BiasDriftEstimate b;
+  b.modelled = drift.modelled;
+  b.estimated = k.mu_estimated;
+  b.rw_dps_per_sqrt_s = std::sqrt(k.mu);
+  if (b.estimated)
+    b.rw_std_dps_per_sqrt_s = root_std(k.mu, std::sqrt(std::max(0.0, k.cov(1, 1))));
+  else
+    b.note = e.drift_note.value_or("");
+  return b;
 }
 
 // The model's prediction for an observation, with the temperature term when there is one.
@@ -492,19 +724,28 @@ struct Predictor {
   }
 };
 
-// The NLopt refinement of the closed form's θ, with Σ fixed at the closed form's M and λ.
+// L⁻¹ for V = L·Lᵀ: what turns the stacked residuals into independent, unit ones.
+Eigen::MatrixXd whitener_of(const Eigen::MatrixXd& v) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(v);
+  return llt.matrixL().solve(Eigen::MatrixXd::Identity(v.rows(), v.cols()));
+}
+
+// The NLopt refinement of the closed form's θ, with Σ fixed at the closed form's M, λ and μ.
 Status refine_nlopt(const std::vector<const FitObservation*>& fitted, const LinearSolution& linear,
-                    const FitOptions& options, CalibrationParams& params, FitReport& report) {
-  const double lambda = linear.vc.lambda;
-  const auto blocks = blocks_at(fitted, linear.m, options, lambda);
-  std::vector<detail::WhitenedObservation> wobs;
-  for (size_t i = 0; i < fitted.size(); ++i)
-    wobs.push_back({fitted[i]->true_rate_dps(),
-                    fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options),
-                    whitener_of(covariance_of(blocks[i], lambda))});
+                    const FitOptions& options, const DriftModel& drift, CalibrationParams& params,
+                    FitReport& report) {
+  const Stacked st = stacked_at(fitted, linear.m, options, linear.gls.k.lambda, drift);
+  detail::WhitenedSteps steps;
+  steps.mean_dps.resize(st.y.size());
+  for (size_t i = 0; i < fitted.size(); ++i) {
+    steps.true_rate_dps.push_back(fitted[i]->true_rate_dps());
+    steps.mean_dps.segment<3>(static_cast<Eigen::Index>(3 * i)) =
+        fitted[i]->mean_dps - linear.b1 * temperature_offset(*fitted[i], options);
+  }
+  steps.whitener = whitener_of(st.covariance(linear.gls.k));
   const ParamVector start =
       options.nlopt_seed_identity ? CalibrationParams::identity().to_vector() : params.to_vector();
-  const detail::NloptOutcome refined = detail::refine_with_nlopt(wobs, start, options);
+  const detail::NloptOutcome refined = detail::refine_with_nlopt(steps, start, options);
   params = CalibrationParams::from_vector(refined.theta);
   report.termination = refined.termination;
   report.evaluations = refined.evaluations;
@@ -515,76 +756,113 @@ Status refine_nlopt(const std::vector<const FitObservation*>& fitted, const Line
 }
 
 // The fitted steps' residuals at the final θ, whitened by one Σ at the final M, and the
-// matrices the covariance needs: H = Σ JᵀWBWJ and G = Σ JᵀWBWBWJ, how the solution moves with
-// σ_p² (parameter_covariance). Each step's residual goes into the report, with χ².
+// matrices the covariance needs: H_k = JᵀV⁻¹S_kV⁻¹J and G_kl = JᵀV⁻¹S_kV⁻¹S_lV⁻¹J, how the
+// solution moves with λ and μ (parameter_covariance). Each step's residual goes into the
+// report, with its share of χ² (with the drift, its innovation: what the steps before it did
+// not predict).
 struct WhitenedSystem {
-  Eigen::MatrixXd j;  // W·J, stacked
-  Eigen::VectorXd r;  // W·(y − prediction), stacked
-  Eigen::MatrixXd h, g;
+  Eigen::MatrixXd j;      // L⁻¹·J
+  Eigen::VectorXd r;      // L⁻¹·(y − prediction)
+  Eigen::MatrixXd j_raw;  // J, stacked
+  Eigen::VectorXd e_raw;  // y − prediction, stacked
+  std::array<Eigen::MatrixXd, 2> h;
+  std::array<std::array<Eigen::MatrixXd, 2>, 2> g;
   std::vector<Eigen::Vector3d> residuals;
+  Stacked stacked;
 };
 
 WhitenedSystem whitened_system(const std::vector<const FitObservation*>& fitted,
-                               const std::vector<VarianceBlock>& blocks, double lambda,
+                               const DriftModel& drift, const Components& k,
                                const Predictor& predict, const FitOptions& options,
                                FitReport& report) {
   const CalibrationParams& params = report.params;
   const int n_params = width(options);
   const auto rows = static_cast<Eigen::Index>(3 * fitted.size());
-  WhitenedSystem s{Eigen::MatrixXd(rows, n_params),
-                   Eigen::VectorXd(rows),
-                   Eigen::MatrixXd::Zero(n_params, n_params),
-                   Eigen::MatrixXd::Zero(n_params, n_params),
-                   {}};
+  WhitenedSystem s;
+  s.stacked = stacked_at(fitted, report.sensitivity, options, k.lambda, drift);
+  s.j_raw.resize(rows, n_params);
+  s.e_raw.resize(rows);
+  const Eigen::MatrixXd v = s.stacked.covariance(k);
+  for (size_t i = 0; i < fitted.size(); ++i) {
+    const auto at = static_cast<Eigen::Index>(3 * i);
+    s.j_raw.middleRows(at, 3) = full_jacobian(params, *fitted[i], options);
+    s.e_raw.segment<3>(at) = fitted[i]->mean_dps - predict(params, *fitted[i]);
+  }
+  const Eigen::LLT<Eigen::MatrixXd> llt(v);
+  s.j = llt.matrixL().solve(s.j_raw);
+  s.r = llt.matrixL().solve(s.e_raw);
+  const Eigen::MatrixXd vi_j = llt.solve(s.j_raw);
+  const std::array<const Eigen::MatrixXd*, 2> shapes = {&s.stacked.b, &s.stacked.c};
+  for (int a = 0; a < 2; ++a) {
+    s.h[a] = Eigen::MatrixXd::Zero(n_params, n_params);
+    for (int b = 0; b < 2; ++b) s.g[a][b] = Eigen::MatrixXd::Zero(n_params, n_params);
+  }
+  std::array<Eigen::MatrixXd, 2> s_vi_j;  // S_k·V⁻¹·J
+  for (int a = 0; a < 2; ++a) {
+    if (!k.estimated(a)) continue;
+    s_vi_j[a] = *shapes[a] * vi_j;
+    s.h[a] = vi_j.transpose() * s_vi_j[a];
+  }
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      if (k.estimated(a) && k.estimated(b))
+        s.g[a][b] = s_vi_j[a].transpose() * llt.solve(s_vi_j[b]);
   for (size_t i = 0; i < fitted.size(); ++i) {
     const FitObservation& o = *fitted[i];
+    const auto at = static_cast<Eigen::Index>(3 * i);
     StepResidual sr;
     sr.step_id = o.step_id;
     sr.role = o.role;
-    sr.residual_dps = o.mean_dps - predict(params, o);
-    const Eigen::Matrix3d cov = covariance_of(blocks[i], lambda);
-    sr.sigma_dps = cov.diagonal().cwiseSqrt();
-    const Eigen::Matrix3d w = whitener_of(cov);
-    const Eigen::Vector3d z = w * sr.residual_dps;
-    sr.chi2 = z.squaredNorm();
+    sr.residual_dps = s.e_raw.segment<3>(at);
+    sr.sigma_dps = v.block<3, 3>(at, at).diagonal().cwiseSqrt();
+    sr.chi2 = s.r.segment<3>(at).squaredNorm();
     report.chi2 += sr.chi2;
-    const Eigen::MatrixXd j = full_jacobian(params, o, options);
-    const auto at = static_cast<Eigen::Index>(3 * i);
-    s.j.middleRows<3>(at) = w * j;
-    const Eigen::Matrix3d w_full = w.transpose() * w;  // Σ_i⁻¹
-    const Eigen::Matrix3d wbw = w_full * blocks[i].b * w_full;
-    s.h += j.transpose() * wbw * j;
-    s.g += j.transpose() * (wbw * blocks[i].b * w_full) * j;
-    s.r.segment<3>(at) = z;
     s.residuals.push_back(sr.residual_dps);
     report.steps.push_back(sr);
   }
   return s;
 }
 
-// Degrees of freedom, RMS, p-value (χ², or the variance component's when σ_p was estimated)
-// and the residuals' σ.
-void add_goodness_of_fit(const WhitenedSystem& system, const std::vector<VarianceBlock>& blocks,
-                         double lambda, const FitOptions& options, FitReport& report) {
-  report.dof =
-      static_cast<int>(system.r.size()) - width(options) - (report.placement.estimated ? 1 : 0);
+// Degrees of freedom, RMS, p-value (χ², or the variance components' bootstrap when one was
+// estimated) and the residuals' σ.
+void add_goodness_of_fit(const WhitenedSystem& system, const DriftModel& drift, const Components& k,
+                         const FitOptions& options, FitReport& report) {
+  report.dof = static_cast<int>(system.r.size()) - width(options) - k.count_estimated();
   report.rms_dps = rms(system.residuals);
   if (report.dof <= 0) return;
-  if (report.placement.estimated) {
-    report.p_value = variance_component_p_value(blocks, lambda, report.chi2, options.p_value_draws);
-  } else {
+  if (k.count_estimated() == 0) {
     report.p_value = chi_square_p_value(report.chi2, report.dof);
+  } else if (drift.modelled) {
+    report.p_value =
+        dense_reml_p_value(system.stacked.model(), k.theta(), {k.lambda_estimated, k.mu_estimated},
+                           report.chi2, options.p_value_draws);
+  } else {
+    const Stacked& st = system.stacked;
+    std::vector<VarianceBlock> blocks;
+    for (Eigen::Index i = 0; i < st.y.size() / 3; ++i) {
+      VarianceBlock b;
+      b.z = st.x.block(3 * i, 0, 1, width(options) / 3).transpose();
+      b.y = st.y.segment<3>(3 * i);
+      b.a = st.a.block<3, 3>(3 * i, 3 * i);
+      b.b = st.b.block<3, 3>(3 * i, 3 * i);
+      blocks.push_back(b);
+    }
+    report.p_value =
+        variance_component_p_value(blocks, k.lambda, report.chi2, options.p_value_draws);
   }
   double sum2 = 0;
   for (const auto& r : system.residuals) sum2 += r.squaredNorm();
   report.sigma_dps = std::sqrt(sum2 / report.dof);
 }
 
-// The covariance of θ[, b1]: F⁻¹ for L2, the sandwich for Huber, plus the correction for σ_p²
-// being estimated. `dvar_dlambda` gets how each variance moves with λ (for the intervals).
+// How each parameter's variance moves with the estimated components: ∂F⁻¹/∂θ_k = F⁻¹H_kF⁻¹.
+using VarianceSlopes = std::array<Eigen::VectorXd, 2>;
+
+// The covariance of θ[, b1]: F⁻¹ for L2, the sandwich for Huber, plus the correction for λ
+// and μ being estimated. `slopes` gets how each variance moves with them (for the intervals).
 Eigen::MatrixXd parameter_covariance(const WhitenedSystem& system, const Eigen::MatrixXd& f_inv,
-                                     double var_lambda, bool placement_estimated,
-                                     const FitOptions& options, Eigen::VectorXd& dvar_dlambda) {
+                                     const Components& k, const FitOptions& options,
+                                     VarianceSlopes& slopes) {
   const Eigen::Index rows = system.r.size();
   const int n_params = width(options);
   Eigen::MatrixXd covariance = f_inv;
@@ -603,33 +881,40 @@ Eigen::MatrixXd parameter_covariance(const WhitenedSystem& system, const Eigen::
     const double small_sample = static_cast<double>(rows) / std::max<double>(1, rows - n_params);
     covariance = small_sample * h_inv * (jp.transpose() * jp) * h_inv;
   }
-  // How each variance moves with λ, for the intervals' degrees of freedom: ∂F⁻¹/∂λ = F⁻¹HF⁻¹.
-  dvar_dlambda = Eigen::VectorXd::Zero(n_params);
-  if (placement_estimated) {
-    // σ_p² is estimated, not known: the solution moves with it by ∂θ/∂λ = −F⁻¹JᵀWBPy, which
-    // adds var(λ)·F⁻¹(G − H·F⁻¹·H)F⁻¹ to the covariance (Kackar and Harville's correction; F⁻¹
-    // the L2 covariance). Without it the intervals of a crooked fixture are too narrow.
-    covariance += var_lambda * f_inv * (system.g - system.h * f_inv * system.h) * f_inv;
-    dvar_dlambda = (f_inv * system.h * f_inv).diagonal();
+  // The components are estimated, not known: the solution moves with them by
+  // ∂θ/∂θ_k = −F⁻¹JᵀV⁻¹S_kPy, which adds Σ_kl cov(θ_k, θ_l)·F⁻¹(G_kl − H_k·F⁻¹·H_l)F⁻¹ to
+  // the covariance (Kackar and Harville's correction; F⁻¹ the L2 covariance). Without it the
+  // intervals of a crooked fixture, or a wandering bias, are too narrow.
+  for (int a = 0; a < 2; ++a) {
+    slopes[a] = Eigen::VectorXd::Zero(n_params);
+    if (!k.estimated(a)) continue;
+    slopes[a] = (f_inv * system.h[a] * f_inv).diagonal();
+    for (int b = 0; b < 2; ++b)
+      if (k.estimated(b))
+        covariance +=
+            k.cov(a, b) * f_inv * (system.g[a][b] - system.h[a] * f_inv * system.h[b]) * f_inv;
   }
   return covariance;
 }
 
 // The 95 % intervals: Student's t on each variance's own degrees of freedom (Satterthwaite,
-// ν = 2·var² / var(var), var(var) from λ's); the normal quantile when the variance was known.
-// ν is the plug-in variance's, F⁻¹: the Kackar–Harville term is not a function of λ that
-// its own spread propagates through, and counting it would claim dof that λ does not have.
-void add_intervals(const Eigen::MatrixXd& f_inv, const Eigen::VectorXd& dvar_dlambda,
-                   double var_lambda, FitReport& report) {
-  for (int k = 0; k < kParamCount; ++k) {
-    const double var = f_inv(k, k);
-    const double var_of_var = dvar_dlambda[k] * dvar_dlambda[k] * var_lambda;
-    report.interval_dof[k] =
+// ν = 2·var² / var(var), var(var) from the components' covariance); the normal quantile when
+// the variance was known. ν is the plug-in variance's, F⁻¹: the Kackar–Harville term is not a
+// function of the components that their own spread propagates through, and counting it would
+// claim dof that they do not have.
+void add_intervals(const Eigen::MatrixXd& f_inv, const VarianceSlopes& slopes, const Components& k,
+                   FitReport& report) {
+  for (int i = 0; i < kParamCount; ++i) {
+    const double var = f_inv(i, i);
+    double var_of_var = 0;
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) var_of_var += slopes[a][i] * k.cov(a, b) * slopes[b][i];
+    report.interval_dof[i] =
         var_of_var > 0 ? std::min(kKnownDof, 2 * var * var / var_of_var) : kKnownDof;
-    report.ci95[k] =
-        (report.interval_dof[k] >= kKnownDof ? kNormal975
-                                             : student_t_quantile(0.975, report.interval_dof[k])) *
-        report.std[k];
+    report.ci95[i] =
+        (report.interval_dof[i] >= kKnownDof ? kNormal975
+                                             : student_t_quantile(0.975, report.interval_dof[i])) *
+        report.std[i];
   }
 }
 
@@ -642,14 +927,15 @@ struct FitSuspects {
 // Leave-one-out predictions of every fitted step that the others can still determine, the
 // suspects they point at, and the steps that carry most of a failing χ² even when their
 // neighbours mask them.
-FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted, double lambda,
+FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted,
+                              const DriftModel& drift, const Components& k,
                               const FitOptions& options, FitReport& report) {
   std::vector<Eigen::Vector3d> loo;
   std::vector<std::optional<double>> loo_max_z(fitted.size());
   for (size_t i = 0; i < fitted.size(); ++i) {
     const auto rest = without(fitted, i);
     if (!identifiable_with_dof(rest, options)) continue;
-    const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options, lambda);
+    const Prediction p = predict_left_out(*fitted[i], rest, report.sensitivity, options, drift, k);
     report.steps[i].loo_residual_dps = p.residual;
     report.steps[i].loo_z = p.z;
     loo_max_z[i] = p.z.cwiseAbs().maxCoeff();
@@ -657,7 +943,7 @@ FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted, 
   }
   if (!loo.empty()) report.loo_rms_dps = rms(loo);
   FitSuspects suspects;
-  suspects.loo = find_suspects(fitted, report.sensitivity, options, lambda, loo_max_z);
+  suspects.loo = find_suspects(fitted, report.sensitivity, options, drift, k, loo_max_z);
   for (const Suspect& s : suspects.loo) report.suspect_steps.push_back(s.step_id);
   if (report.p_value && *report.p_value < options.p_value_min) {
     for (const StepResidual& sr : report.steps)
@@ -672,20 +958,27 @@ FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted, 
 }
 
 // Held-out validation: the honest error of the calibration on data it never saw, judged
-// against the step's own noise plus the calibration's uncertainty at its rate.
-void add_validation(const std::vector<const FitObservation*>& validated, double lambda,
+// against the step's own noise plus the calibration's uncertainty at its rate (and, with the
+// drift, what the fitted steps' residuals say of its bias).
+void add_validation(const std::vector<const FitObservation*>& fitted,
+                    const std::vector<const FitObservation*>& validated,
+                    const WhitenedSystem& system, const DriftModel& drift, const Components& k,
                     const Predictor& predict, const Eigen::MatrixXd& covariance,
                     const FitOptions& options, FitReport& report) {
   std::vector<Eigen::Vector3d> validation;
+  const Eigen::LLT<Eigen::MatrixXd> v_fitted(system.stacked.covariance(k));
   for (const auto* o : validated) {
     StepResidual sr;
     sr.step_id = o->step_id;
     sr.role = o->role;
     sr.residual_dps = o->mean_dps - predict(report.params, *o);
-    const Eigen::MatrixXd j = full_jacobian(report.params, *o, options);
-    const Eigen::Matrix3d cov =
-        covariance_of(block_of(*o, report.sensitivity, options, lambda), lambda) +
-        j * covariance * j.transpose();
+    Eigen::MatrixXd j = full_jacobian(report.params, *o, options);
+    Eigen::Matrix3d cov = own_covariance(*o, report.sensitivity, options, drift, k);
+    const SharedDrift s = shared_drift(*o, fitted, drift, k.mu, v_fitted);
+    sr.residual_dps -= s.gain * system.e_raw;
+    cov -= s.gain * s.c.transpose();
+    j -= s.gain * system.j_raw;
+    cov += j * covariance * j.transpose();
     sr.sigma_dps = cov.diagonal().cwiseSqrt();
     sr.chi2 = (whitener_of(cov) * sr.residual_dps).squaredNorm();
     sr.validation_z = sr.residual_dps.cwiseQuotient(sr.sigma_dps);
@@ -705,20 +998,23 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   if (!inputs) return inputs.error();
   const std::vector<const FitObservation*>& fitted = inputs->fitted;
 
-  // The closed form, with σ_p estimated or given; NLopt refines θ from it when asked.
+  // The closed form, with σ_p and K estimated or given; NLopt refines θ from it when asked.
   FitReport report;
   report.method = options.method;
   report.loss = options.loss;
-  const std::optional<std::string> not_estimated = why_placement_not_estimated(fitted, options);
-  const LinearSolution linear = linear_fit(fitted, options, !not_estimated, prior_lambda(options));
-  if (!linear.vc.ok)
+  const DriftModel drift = drift_model(observations, options);
+  const Estimated estimated = what_is_estimated(fitted, options, drift);
+  const LinearSolution linear =
+      linear_fit(fitted, options, drift, starting_components(estimated, options));
+  if (!linear.gls.ok)
     return bad_input("the steps' covariances are singular: a step has no capture noise");
-  const double lambda = linear.vc.lambda;
-  report.placement = placement_of(linear.vc, not_estimated, options);
+  const Components& k = linear.gls.k;
+  report.placement = placement_of(k, estimated, options);
+  report.bias_drift = bias_drift_of(k, estimated, drift);
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
   report.message = "closed-form generalised least squares";
   if (options.method == FitMethod::kNlopt) {
-    Status refined = refine_nlopt(fitted, linear, options, params, report);
+    Status refined = refine_nlopt(fitted, linear, options, drift, params, report);
     if (!refined) return refined.error();
   }
   report.params = params;
@@ -727,15 +1023,12 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
 
   // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
   const Predictor predict{linear.b1, options};
-  const std::vector<VarianceBlock> blocks = blocks_at(fitted, report.sensitivity, options, lambda);
-  const WhitenedSystem system = whitened_system(fitted, blocks, lambda, predict, options, report);
-  add_goodness_of_fit(system, blocks, lambda, options, report);
+  const WhitenedSystem system = whitened_system(fitted, drift, k, predict, options, report);
+  add_goodness_of_fit(system, drift, k, options, report);
 
   const Eigen::MatrixXd f_inv = inverse_normal_matrix(system.j);  // the L2 covariance
-  const double var_lambda = linear.vc.lambda_std * linear.vc.lambda_std;
-  Eigen::VectorXd dvar_dlambda;
-  const Eigen::MatrixXd covariance = parameter_covariance(
-      system, f_inv, var_lambda, report.placement.estimated, options, dvar_dlambda);
+  VarianceSlopes slopes;
+  const Eigen::MatrixXd covariance = parameter_covariance(system, f_inv, k, options, slopes);
   report.covariance = covariance.topLeftCorner<kParamCount, kParamCount>();
   if (options.temperature_reference_c) {
     report.temperature =
@@ -745,10 +1038,10 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
   report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
   report.std = report.covariance.diagonal().cwiseSqrt();
-  add_intervals(f_inv, dvar_dlambda, var_lambda, report);
+  add_intervals(f_inv, slopes, k, report);
 
-  const FitSuspects suspects = add_leave_one_out(fitted, lambda, options, report);
-  add_validation(inputs->validated, lambda, predict, covariance, options, report);
+  const FitSuspects suspects = add_leave_one_out(fitted, drift, k, options, report);
+  add_validation(fitted, inputs->validated, system, drift, k, predict, covariance, options, report);
   for (const std::string& id : options.failed_steps) report.suspect_steps.push_back(id);
   report.verdict = decide_verdict(report, suspects.loo, suspects.chi2, fitted.size(), options);
   return report;

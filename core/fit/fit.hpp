@@ -54,6 +54,10 @@ struct FitObservation {
   Eigen::Vector3d mean_dps = Eigen::Vector3d::Zero();
   Eigen::Vector3d sem_dps = Eigen::Vector3d::Zero();
   std::optional<double> temp_c;  // the capture's mean temperature, when measured
+  // When the capture started on a clock the session's steps share (s), and how long its mean
+  // spans: the bias's wander between steps is modelled when every step has one.
+  std::optional<double> start_s;
+  double duration_s = 0;
 
   Eigen::Vector3d true_rate_dps() const { return rate_about_up_dps * up; }
 };
@@ -73,6 +77,11 @@ struct FitOptions {
   double placement_std_deg = Turntable{}.placement_std_deg;
   bool estimate_placement = true;  // estimate σ_p from the residuals (REML)
   int min_placement_dof = 3;       // degrees of freedom needed to estimate σ_p
+  // The bias's wander between steps, a random walk of K °/s/√s (core/fit/bias_drift.hpp):
+  // estimated with σ_p when the steps have start times and enough degrees of freedom,
+  // otherwise `bias_rw_dps_per_sqrt_s` (0: the bias held constant).
+  bool estimate_bias_drift = true;
+  double bias_rw_dps_per_sqrt_s = 0;
   int p_value_draws = 400;         // bootstrap draws for the p-value when σ_p is estimated
   double shared_rate_rel_std = 0;  // σ_s
   double sem_floor_dps = 1e-6;     // keeps Σ invertible for perfectly quiet (simulated) data
@@ -130,6 +139,15 @@ struct PlacementEstimate {
   std::string note;  // why the prior was used, when it was
 };
 
+// K, the bias's random walk the fit used: estimated, given, or not modelled and why.
+struct BiasDriftEstimate {
+  bool modelled = false;  // the steps' times entered the covariance
+  bool estimated = false;
+  double rw_dps_per_sqrt_s = 0;
+  std::optional<double> rw_std_dps_per_sqrt_s;  // its standard error, when estimated
+  std::string note;                             // why it was not estimated, when it was not
+};
+
 enum class VerdictStatus { kTrustworthy, kNotTrustworthy, kNotChecked };
 const char* to_string(VerdictStatus status);
 
@@ -172,11 +190,12 @@ struct FitReport {
   ParamVector ci95 = ParamVector::Zero();
   ParamVector interval_dof = ParamVector::Constant(1e6);
   PlacementEstimate placement;
+  BiasDriftEstimate bias_drift;
   std::vector<StepResidual> steps;
   double rms_dps = 0;    // RMS of the fitted steps' residuals, all axes
   double sigma_dps = 0;  // sqrt(Σ r² / dof)
   double chi2 = 0;
-  int dof = 0;  // 3 per fitted step − parameters − 1 when σ_p was estimated
+  int dof = 0;  // 3 per fitted step − parameters − 1 per variance estimated (σ_p, K)
   std::optional<double> p_value;
   std::optional<double> loo_rms_dps;
   std::optional<double> validation_rms_dps;

@@ -6,28 +6,44 @@
 
 namespace gyrocal::detail {
 
-double robust_objective(const std::vector<WhitenedObservation>& obs, const ParamVector& theta,
-                        FitLoss loss, double delta, ParamVector* gradient) {
-  const CalibrationParams p = CalibrationParams::from_vector(theta);
+namespace {
+
+// The stacked residuals y − K·T⁻¹·w − b and their Jacobian −∂/∂θ, unwhitened.
+void residuals(const WhitenedSteps& steps, const CalibrationParams& p, Eigen::VectorXd& e,
+               Eigen::MatrixXd* jacobian) {
   const Eigen::Matrix3d m = sensitivity_matrix(p);
-  double total = 0;
-  if (gradient) gradient->setZero();
-  for (const WhitenedObservation& o : obs) {
-    const Eigen::Vector3d z = o.whitener * (o.mean_dps - m * o.true_rate_dps - p.bias_dps);
-    Eigen::Vector3d dloss_dz;  // ∂(2ρ)/∂z
-    for (int i = 0; i < 3; ++i) {
-      const double a = std::abs(z[i]);
-      if (loss == FitLoss::kL2 || a <= delta) {
-        total += z[i] * z[i];
-        dloss_dz[i] = 2 * z[i];
-      } else {
-        total += 2 * delta * (a - 0.5 * delta);
-        dloss_dz[i] = 2 * delta * (z[i] > 0 ? 1 : -1);
-      }
-    }
-    if (gradient)
-      *gradient -= (o.whitener * prediction_jacobian(p, o.true_rate_dps)).transpose() * dloss_dz;
+  const auto n = static_cast<Eigen::Index>(steps.true_rate_dps.size());
+  e.resize(3 * n);
+  if (jacobian) jacobian->resize(3 * n, kParamCount);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d& w = steps.true_rate_dps[static_cast<size_t>(i)];
+    e.segment<3>(3 * i) = steps.mean_dps.segment<3>(3 * i) - m * w - p.bias_dps;
+    if (jacobian) jacobian->middleRows<3>(3 * i) = prediction_jacobian(p, w);
   }
+}
+
+}  // namespace
+
+double robust_objective(const WhitenedSteps& steps, const ParamVector& theta, FitLoss loss,
+                        double delta, ParamVector* gradient) {
+  const CalibrationParams p = CalibrationParams::from_vector(theta);
+  Eigen::VectorXd e;
+  Eigen::MatrixXd j;
+  residuals(steps, p, e, gradient ? &j : nullptr);
+  const Eigen::VectorXd z = steps.whitener * e;
+  Eigen::VectorXd dloss_dz(z.size());  // ∂(2ρ)/∂z
+  double total = 0;
+  for (Eigen::Index i = 0; i < z.size(); ++i) {
+    const double a = std::abs(z[i]);
+    if (loss == FitLoss::kL2 || a <= delta) {
+      total += z[i] * z[i];
+      dloss_dz[i] = 2 * z[i];
+    } else {
+      total += 2 * delta * (a - 0.5 * delta);
+      dloss_dz[i] = 2 * delta * (z[i] > 0 ? 1 : -1);
+    }
+  }
+  if (gradient) *gradient = -(steps.whitener * j).transpose() * dloss_dz;
   return total;
 }
 
@@ -36,7 +52,7 @@ namespace {
 // at the start: in x the χ² is close to |x|², so a gain (felt through 200 °/s) and a bias
 // (felt through 1) are equally easy to move, and L-BFGS converges in a handful of steps.
 struct Context {
-  const std::vector<WhitenedObservation>* obs;
+  const WhitenedSteps* steps;
   FitLoss loss;
   double delta;
   ParamVector start;
@@ -53,27 +69,23 @@ double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
   ++ctx->evaluations;
   ParamVector g;
   const double f =
-      robust_objective(*ctx->obs, ctx->theta(x), ctx->loss, ctx->delta, grad ? &g : nullptr);
+      robust_objective(*ctx->steps, ctx->theta(x), ctx->loss, ctx->delta, grad ? &g : nullptr);
   if (grad) Eigen::Map<ParamVector>(grad, n) = ctx->l_inv_t.transpose() * g;
   return f;
 }
 
-Eigen::Matrix<double, kParamCount, kParamCount> information(
-    const std::vector<WhitenedObservation>& obs, const ParamVector& theta) {
-  const CalibrationParams p = CalibrationParams::from_vector(theta);
-  Eigen::Matrix<double, kParamCount, kParamCount> info =
-      Eigen::Matrix<double, kParamCount, kParamCount>::Zero();
-  for (const auto& o : obs) {
-    const Eigen::Matrix<double, 3, kParamCount> jw =
-        o.whitener * prediction_jacobian(p, o.true_rate_dps);
-    info += jw.transpose() * jw;
-  }
-  return info;
+Eigen::Matrix<double, kParamCount, kParamCount> information(const WhitenedSteps& steps,
+                                                            const ParamVector& theta) {
+  Eigen::VectorXd e;
+  Eigen::MatrixXd j;
+  residuals(steps, CalibrationParams::from_vector(theta), e, &j);
+  const Eigen::MatrixXd jw = steps.whitener * j;
+  return jw.transpose() * jw;
 }
 }  // namespace
 
-NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
-                               const ParamVector& start, const FitOptions& options) {
+NloptOutcome refine_with_nlopt(const WhitenedSteps& steps, const ParamVector& start,
+                               const FitOptions& options) {
   NloptOutcome out;
   out.theta = start;
   // Far from the optimum the information matrix at the start is only an approximation of the
@@ -81,9 +93,9 @@ NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
   // moves θ by less than the tolerance.
   constexpr int kMaxRestarts = 8;
   for (int round = 0; round < kMaxRestarts; ++round) {
-    Context ctx{&obs, options.loss, options.huber_delta, out.theta, {}};
+    Context ctx{&steps, options.loss, options.huber_delta, out.theta, {}};
     const Eigen::LLT<Eigen::Matrix<double, kParamCount, kParamCount>> llt(
-        information(obs, out.theta));
+        information(steps, out.theta));
     if (llt.info() != Eigen::Success) {
       out.termination = FitTermination::kFailure;
       out.message = "NLopt not started: the information matrix is singular";

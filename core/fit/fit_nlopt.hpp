@@ -9,10 +9,12 @@
 
 namespace gyrocal::detail {
 
-struct WhitenedObservation {
-  Eigen::Vector3d true_rate_dps;
-  Eigen::Vector3d mean_dps;
-  Eigen::Matrix3d whitener;  // L⁻¹
+// The fitted steps stacked: their true rates, their readings (3n) and L⁻¹ for their 3n × 3n
+// covariance (block-diagonal unless the bias's wander correlates the steps).
+struct WhitenedSteps {
+  std::vector<Eigen::Vector3d> true_rate_dps;
+  Eigen::VectorXd mean_dps;
+  Eigen::MatrixXd whitener;
 };
 
 struct NloptOutcome {
@@ -23,10 +25,10 @@ struct NloptOutcome {
 };
 
 // Objective (2·Σρ, equal to χ² for the L2 loss) and its gradient; exposed for tests.
-double robust_objective(const std::vector<WhitenedObservation>& obs, const ParamVector& theta,
-                        FitLoss loss, double huber_delta, ParamVector* gradient);
+double robust_objective(const WhitenedSteps& steps, const ParamVector& theta, FitLoss loss,
+                        double huber_delta, ParamVector* gradient);
 
-NloptOutcome refine_with_nlopt(const std::vector<WhitenedObservation>& obs,
-                               const ParamVector& start, const FitOptions& options);
+NloptOutcome refine_with_nlopt(const WhitenedSteps& steps, const ParamVector& start,
+                               const FitOptions& options);
 
 }  // namespace gyrocal::detail

@@ -44,6 +44,8 @@ FitObservation make_observation(const Step& step, const CaptureSummary& capture,
   o.mean_dps = capture.mean_dps;
   o.sem_dps = capture.sem_dps;
   o.temp_c = capture.temp_mean_c;
+  o.start_s = capture.clock_start_s;
+  o.duration_s = capture.averaged_s();
   return o;
 }
 
@@ -63,6 +65,8 @@ FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& st
   o.p_value_max = plan.fit.p_value_max;
   o.accept_unchecked = plan.fit.accept_unchecked;
   o.suspect_sigma = plan.fit.suspect_sigma;
+  o.bias_rw_dps_per_sqrt_s = plan.fit.bias_rw_dps_per_sqrt_s;
+  o.estimate_bias_drift = plan.fit.estimate_bias_rw;
   o.tolerances = static_cast<const ParamTolerances&>(plan.fit);
   for (const auto& s : steps)
     if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&

@@ -222,27 +222,7 @@ double variance_component_p_value(const std::vector<VarianceBlock>& blocks, doub
     const Evaluation e = maximise(blocks, ys, lambda, nullptr).second;
     if (e.ok) chi2.push_back(e.chi2);
   }
-  const auto n = static_cast<double>(chi2.size());
-  const auto exceed = static_cast<double>(
-      std::count_if(chi2.begin(), chi2.end(), [&](double c) { return c >= chi2_observed; }));
-  // Where the draws are dense the empirical tail is the answer.
-  constexpr double kDenseTail = 20;
-  if (exceed >= kDenseTail) return (exceed + 1) / (n + 1);
-  // Beyond them, a shifted, scaled χ² matched to the draws' mean, variance and skewness
-  // (Pearson's three-moment approximation): with σ_p estimated, χ² has a floor that a
-  // two-moment fit would smear into a left tail it does not have.
-  double mean = 0;
-  for (double c : chi2) mean += c / n;
-  double m2 = 0, m3 = 0;
-  for (double c : chi2) {
-    m2 += (c - mean) * (c - mean) / n;
-    m3 += (c - mean) * (c - mean) * (c - mean) / n;
-  }
-  const double skew = m3 / std::pow(m2, 1.5);
-  if (!(n > 2 && m2 > 0)) return (exceed + 1) / (n + 1);
-  if (!(skew > 0.05)) return 0.5 * std::erfc((chi2_observed - mean) / std::sqrt(2 * m2));
-  const double nu = 8 / (skew * skew), c = std::sqrt(m2 / (2 * nu)), shift = mean - c * nu;
-  return chi_square_p_value(std::max(0.0, (chi2_observed - shift) / c), nu);
+  return p_value_from_draws(chi2, chi2_observed);
 }
 
 }  // namespace gyrocal

@@ -121,6 +121,8 @@ Status validate_plan(const Plan& plan) {
   if (!(plan.fit.p_value_max > plan.fit.p_value_min && plan.fit.p_value_max <= 1))
     return fail("fit p_value_max must be above p_value_min and at most 1");
   if (!(plan.fit.suspect_sigma > 0)) return fail("fit suspect_sigma must be > 0");
+  if (!(plan.fit.bias_rw_dps_per_sqrt_s >= 0 && plan.fit.bias_rw_dps_per_sqrt_s < 1))
+    return fail("fit bias_rw_dps_per_sqrt_s must be >= 0 and < 1 deg/s/sqrt(s)");
   for (const ParamBlock b : kParamBlocks)
     if (!(plan.fit.tolerance(b) > 0))
       return fail(strf("fit: the %s' tolerance must be > 0", plural_name(b)));

@@ -76,6 +76,12 @@ struct FitThresholds : ParamTolerances {
   // Static steps' means enter the fit as zero-rate bias measurements (and, when their
   // temperatures differ, in the bias's temperature model); false leaves them out of both.
   bool use_static = true;
+  // The gyro's bias wanders between steps as a random walk of K °/s/√s (the rate random walk of
+  // its Allan deviation, docs/model.md): this K, or estimated from the steps' residuals with
+  // the placement error when `estimate_bias_rw` (a plan whose still steps are spread over the
+  // session determines it; the seed's turning steps do not). 0 holds the bias constant.
+  double bias_rw_dps_per_sqrt_s = 2e-4;
+  bool estimate_bias_rw = false;
 };
 
 // Thresholds of the live checks (docs/checks.md). A figure beyond `warn` warns, beyond `fail`

@@ -106,17 +106,24 @@ json fit_to_json(const FitReport& report, const SessionData& session) {
     cov.push_back(row);
   }
   j["covariance"] = cov;
-  j["residual"] = {{"rms_dps", report.rms_dps},
-                   {"sigma_dps", report.sigma_dps},
-                   {"chi2", report.chi2},
-                   {"dof", report.dof},
-                   {"p_value", optional_number(report.p_value)},
-                   {"covariance_scale", 1.0},
-                   {"placement_std_deg", report.placement.std_deg},
-                   {"placement_std_deg_std", optional_number(report.placement.std_std_deg)},
-                   {"placement_estimated", report.placement.estimated},
-                   {"placement_prior_deg", report.placement.prior_deg},
-                   {"placement_note", report.placement.note}};
+  j["residual"] = {
+      {"rms_dps", report.rms_dps},
+      {"sigma_dps", report.sigma_dps},
+      {"chi2", report.chi2},
+      {"dof", report.dof},
+      {"p_value", optional_number(report.p_value)},
+      {"covariance_scale", 1.0},
+      {"placement_std_deg", report.placement.std_deg},
+      {"placement_std_deg_std", optional_number(report.placement.std_std_deg)},
+      {"placement_estimated", report.placement.estimated},
+      {"placement_prior_deg", report.placement.prior_deg},
+      {"placement_note", report.placement.note},
+      {"bias_drift",
+       {{"modelled", report.bias_drift.modelled},
+        {"estimated", report.bias_drift.estimated},
+        {"rw_dps_per_sqrt_s", report.bias_drift.rw_dps_per_sqrt_s},
+        {"rw_std_dps_per_sqrt_s", optional_number(report.bias_drift.rw_std_dps_per_sqrt_s)},
+        {"note", report.bias_drift.note}}}};
   j["loo_rms_dps"] = optional_number(report.loo_rms_dps);
   j["validation_rms_dps"] = optional_number(report.validation_rms_dps);
   j["suspect_steps"] = report.suspect_steps;
@@ -180,6 +187,7 @@ struct Node {
     return {j[i], strf("%s[%zu]", path.c_str(), i)};
   }
   bool is_null() const { return j.is_null(); }
+  bool has(const char* key) const { return j.is_object() && j.contains(key); }
   double number() const {
     if (!j.is_number()) throw FieldError(path + " must be a number");
     return j.get<double>();
@@ -286,6 +294,17 @@ void residual_from(const Node& n, FitReport& r) {
   r.placement.estimated = n["placement_estimated"].flag();
   r.placement.prior_deg = n["placement_prior_deg"].number();
   r.placement.note = n["placement_note"].text();
+  // Fits stored before the bias's wander was modelled have no such block: they held it constant.
+  if (n.has("bias_drift")) {
+    const Node d = n["bias_drift"];
+    r.bias_drift.modelled = d["modelled"].flag();
+    r.bias_drift.estimated = d["estimated"].flag();
+    r.bias_drift.rw_dps_per_sqrt_s = d["rw_dps_per_sqrt_s"].number();
+    r.bias_drift.rw_std_dps_per_sqrt_s = d["rw_std_dps_per_sqrt_s"].optional_number();
+    r.bias_drift.note = d["note"].text();
+  } else {
+    r.bias_drift.note = "fitted with the bias held constant";
+  }
 }
 
 // The fitted and validated steps' residuals (a step without `residual_dps` was not fitted).

@@ -68,6 +68,8 @@ CaptureSummary capture_from(const json& j) {
     c.temp_mean_c = j["temp_mean_c"].get<double>();
   if (j.contains("trimmed_to_s") && !j["trimmed_to_s"].is_null())
     c.trimmed_to_s = j["trimmed_to_s"].get<double>();
+  if (j.contains("clock_start_s") && !j["clock_start_s"].is_null())
+    c.clock_start_s = j["clock_start_s"].get<double>();
   if (j.contains("accel_mean_g") && !j["accel_mean_g"].is_null())
     c.accel_mean_g = vec_from(j["accel_mean_g"]);
   return c;
@@ -261,7 +263,8 @@ json to_json(const CaptureSummary& c) {
             {"saturated", json::array({c.saturated[0], c.saturated[1], c.saturated[2]})},
             {"temp_mean_c", c.temp_mean_c ? json(*c.temp_mean_c) : json(nullptr)},
             {"accel_mean_g", c.accel_mean_g ? vec(*c.accel_mean_g) : json(nullptr)},
-            {"trimmed_to_s", c.trimmed_to_s ? json(*c.trimmed_to_s) : json(nullptr)}};
+            {"trimmed_to_s", c.trimmed_to_s ? json(*c.trimmed_to_s) : json(nullptr)},
+            {"clock_start_s", c.clock_start_s ? json(*c.clock_start_s) : json(nullptr)}};
   return j;
 }
 

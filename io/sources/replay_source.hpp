@@ -20,6 +20,7 @@ class ReplaySource final : public Source {
   Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) override;
   Channels channels() const override { return reader_ ? reader_->channels() : Channels{}; }
   double nominal_rate_hz() const override { return rate_hz_; }
+  bool shared_clock() const override { return true; }
   double full_scale_dps() const override { return full_scale_dps_; }
   SourceTraits traits() const override { return {.recorded = true}; }
   std::optional<RecordedFile> recorded_file() const override;

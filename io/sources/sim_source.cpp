@@ -36,8 +36,8 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   uint64_t mix = config_.seed * 0x100000001b3ULL + index;
   rng_ = Random(Random::splitmix64(mix));
 
-  step_start_s_ = start_s + config_.setup_s;
-  total_ = std::llround(step.duration_s * config_.rate_hz);
+  step_start_s_ = start_s;
+  total_ = samples_in(step);
   emitted_ = 0;
 
   Step placed = step;
@@ -61,11 +61,41 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   ripple_phase_ = 2 * std::numbers::pi * rng_.uniform();
   cos_ripple_phase0_ = std::cos(ripple_phase_);
   phase0_deg_ = 360 * rng_.uniform();
-  // The bias has wandered since the bench started: a draw for the time elapsed.
-  bias_walk_ = Eigen::Vector3d(rng_.normal(), rng_.normal(), rng_.normal()) *
-               config_.bias_rw_dps_per_sqrt_s * std::sqrt(step_start_s_);
+  // The bias's random walk, one path across the whole bench: where it is at this step's start
+  // and end, and a Brownian bridge between them as the samples go (read).
+  const BiasWalkEnds ends = bias_walk_ends(plan, index);
+  bias_walk_ = ends.start;
+  bias_walk_end_ = ends.end;
   wall_start_ = std::chrono::steady_clock::now();
   return ok_status();
+}
+
+// The walk's value at the start and the end of step `index`, from one generator of its own
+// stepped through the steps before it: every step, however often captured or in whatever
+// order, sees the same path, and W = 0 when the first step starts.
+SimSource::BiasWalkEnds SimSource::bias_walk_ends(const Plan& plan, size_t index) const {
+  uint64_t mix = config_.seed ^ 0xb1a5'0a1cULL;
+  Random walk_rng(Random::splitmix64(mix));
+  const double k = config_.bias_rw_dps_per_sqrt_s;
+  // Walks `w` on for `duration_s`.
+  auto walk = [&](Eigen::Vector3d& w, double duration_s) {
+    const double scale = k * std::sqrt(std::max(0.0, duration_s));
+    for (int i = 0; i < 3; ++i) w[i] += scale * walk_rng.normal();
+  };
+  BiasWalkEnds ends;
+  for (size_t j = 0; j <= index && j < plan.steps.size(); ++j) {
+    if (j > 0) {
+      ends.start = ends.end;
+      walk(ends.start, config_.setup_s);
+    }
+    ends.end = ends.start;
+    walk(ends.end, static_cast<double>(samples_in(plan.steps[j])) / config_.rate_hz);
+  }
+  return ends;
+}
+
+int64_t SimSource::samples_in(const Step& step) const {
+  return std::llround(step.duration_s * config_.rate_hz);
 }
 
 // The relative slow-down at t (or, with `integral`, its integral from 0 to t, in s): the
@@ -101,6 +131,19 @@ SimSource::Platter SimSource::platter_at(double t) const {
   return {rate_sign_ * rate, phase0_deg_ + rate_sign_ * angle};
 }
 
+// One sample on along the bridge from the walk's value at t to its value at the step's end T:
+// the mean moves toward the end by dt/(T − t), the spread is K²·dt·(T − t − dt)/(T − t).
+void SimSource::advance_bias_walk(double t, double dt) {
+  const double left = static_cast<double>(total_) / config_.rate_hz - t;
+  if (left <= dt) {
+    bias_walk_ = bias_walk_end_;
+    return;
+  }
+  const double spread = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt * (left - dt) / left);
+  for (int i = 0; i < 3; ++i)
+    bias_walk_[i] += (bias_walk_end_[i] - bias_walk_[i]) * dt / left + spread * rng_.normal();
+}
+
 double SimSource::measure_axis(double x) const {
   if (config_.lsb_dps > 0) x = std::round(x / config_.lsb_dps) * config_.lsb_dps;
   if (config_.truncate_to_int) x = std::trunc(x);
@@ -110,7 +153,6 @@ double SimSource::measure_axis(double x) const {
 Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
   const double dt = 1.0 / config_.rate_hz;
   const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
-  const double walk = config_.bias_rw_dps_per_sqrt_s * std::sqrt(dt);
   const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
   // In real time, hand out a tenth of a second at a time, as a device would, and never more
   // than the timeout's worth (the wait for them is the read's).
@@ -123,12 +165,12 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
   for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
     const double t = static_cast<double>(emitted_) * dt;
     Sample& s = out[n];
-    s.t_s = t;
+    s.t_s = step_start_s_ + t;  // bench time: one clock for every step
     const double temp_c =
         config_.temp_start_c + config_.temp_rate_c_per_h * (step_start_s_ + t) / 3600.0;
-    for (int i = 0; i < 3; ++i) bias_walk_[i] += walk * rng_.normal();
     const Eigen::Vector3d bias = config_.truth.bias_dps + bias_walk_ +
                                  config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
+    advance_bias_walk(t, dt);
     const Platter platter = platter_at(t);
     const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());

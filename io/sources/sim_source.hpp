@@ -37,8 +37,15 @@ class SimSource final : public Source {
   };
   Platter platter_at(double t_s) const;
   const Eigen::Vector3d& true_up() const { return up_true_; }
+  bool shared_clock() const override { return true; }
 
  private:
+  struct BiasWalkEnds {
+    Eigen::Vector3d start = Eigen::Vector3d::Zero(), end = Eigen::Vector3d::Zero();
+  };
+  BiasWalkEnds bias_walk_ends(const Plan& plan, size_t index) const;
+  int64_t samples_in(const Step& step) const;
+  void advance_bias_walk(double t_s, double dt_s);
   double disturbance(double t_s, bool integral) const;
   double measure_axis(double x) const;
 
@@ -48,14 +55,15 @@ class SimSource final : public Source {
   Eigen::Matrix3d sensitivity_;
   // Per step.
   int64_t total_ = 0, emitted_ = 0;
-  double step_start_s_ = 0;  // bench time at the step's first sample
+  double step_start_s_ = 0;  // bench time at the step's first sample (0: the first step's)
   double rate_sign_ = 0;     // −1 cw, +1 ccw, 0 static
   double omega_dps_ = 0;     // true mean platter speed
   double ripple_phase_ = 0, cos_ripple_phase0_ = 1;
   double phase0_deg_ = 0;
   Eigen::Vector3d up_true_ = Eigen::Vector3d::UnitZ();
   Eigen::Matrix3d world_to_sensor0_ = Eigen::Matrix3d::Identity();  // R0ᵀ
-  Eigen::Vector3d bias_walk_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bias_walk_ = Eigen::Vector3d::Zero();             // W at the next sample
+  Eigen::Vector3d bias_walk_end_ = Eigen::Vector3d::Zero();         // W at the step's end
   std::chrono::steady_clock::time_point wall_start_;
 };
 

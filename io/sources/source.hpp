@@ -70,6 +70,10 @@ class Source {
   virtual double full_scale_dps() const { return 2000; }
   // What kind of thing the source is, as the procedure needs to know (SourceTraits).
   virtual SourceTraits traits() const = 0;
+  // Whether the samples' time stamps are on a clock every step of the bench shares, so that
+  // the fit can tell how far apart in time the steps are: a simulator's are its bench time, a
+  // recording's its file's own. A live device's steps are timed by the host's clock instead.
+  virtual bool shared_clock() const { return false; }
   // The current step's RecordedFile, once its samples have all been read.
   virtual std::optional<RecordedFile> recorded_file() const { return std::nullopt; }
   // What the source noticed in the current step's data that the operator should know, once

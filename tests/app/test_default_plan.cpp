@@ -3,9 +3,13 @@
 // name do not, and say that the biases are why.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "app/procedure/procedure.hpp"
+#include "io/sources/sim_config.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -18,13 +22,15 @@ constexpr int kRuns = 100;
 #endif
 
 // One whole procedure on the simulator's default bench: every step captured, then the fit.
-Result<FitReport> run_on_sim(const testing::TempDir& dir, const std::string& plan, int seed) {
+Result<FitReport> run_on_sim(const testing::TempDir& dir, const std::string& plan, int seed,
+                             const std::string& bench = "") {
   std::string name = "s";  // appended, not concatenated: GCC 12's -Wrestrict misfires
   name += std::to_string(seed);
+  name += bench.empty() ? "" : "b";
   ProcedureOptions options;
   options.session_dir = dir / name;
   options.plan = plan;
-  options.source = "sim,seed=" + std::to_string(seed);
+  options.source = "sim,seed=" + std::to_string(seed) + bench;
   auto procedure = Procedure::open(options);
   if (!procedure) return procedure.error();
   for (const size_t i : procedure->steps_to_capture()) {
@@ -47,9 +53,8 @@ TEST(DefaultPlan, IsTrustworthyWithEveryParameterWithinToleranceOverSeeds) {
     trustworthy += fit->verdict.status == VerdictStatus::kTrustworthy;
   }
   // Consistency condemns some correct fits: p_value_min's 0.1 %, and leave-one-out residuals
-  // beyond suspect_sigma in 2-6 % of runs, more than a normal z would give (the bias's wander
-  // between steps and the angles' intervals, not yet in the model; the seed's plan shows the
-  // same). Precision never fails here.
+  // beyond suspect_sigma in a few % of runs, more than a normal z would give (the angles'
+  // intervals are a little narrow; the seed's plan shows the same). Precision never fails.
   EXPECT_GE(trustworthy, kRuns - std::max(1, 8 * kRuns / 100)) << trustworthy << " of " << kRuns;
 }
 
@@ -72,6 +77,56 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
         << reasons;
     EXPECT_NE(reasons.find("fit.accept_weak = [\"bias\"]"), std::string::npos) << reasons;
   }
+}
+
+// The Kolmogorov–Smirnov distance of p-values from the uniform distribution.
+double ks_distance(std::vector<double> p) {
+  std::sort(p.begin(), p.end());
+  const auto n = static_cast<double>(p.size());
+  double d = 0;
+  for (size_t i = 0; i < p.size(); ++i)
+    d = std::max({d, (static_cast<double>(i) + 1) / n - p[i], p[i] - static_cast<double>(i) / n});
+  return d;
+}
+
+// The simulator's gyro wanders as a random walk across the whole bench (2e-4 °/s/√s, the
+// plan's figure): with it in the model, the 95 % intervals cover the truth 95 % of the time
+// per group, and the p-values are uniform, with a precise fixture as with the default one.
+// Without it the biases covered 87 % and, at placement 0, 22 % of p-values fell below 0.1.
+TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
+#if GYROCAL_SANITIZED
+  GTEST_SKIP() << "a Monte Carlo of 400 runs: release builds only";
+#endif
+  constexpr int kCoverageRuns = 200;
+  testing::TempDir dir;
+  const ParamVector truth = SimConfig{}.truth.to_vector();
+  std::array<int, 3> covered{}, counted{};
+  std::vector<double> p_default, p_precise;
+  for (int seed = 5001; seed < 5001 + kCoverageRuns; ++seed) {
+    auto fit = run_on_sim(dir, "default", seed);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    ASSERT_TRUE(fit->bias_drift.modelled);
+    for (int k = 0; k < kParamCount; ++k) {
+      const auto g = static_cast<size_t>(param_block(k));
+      ++counted[g];
+      covered[g] += std::abs(fit->params.to_vector()[k] - truth[k]) <= fit->ci95[k];
+    }
+    if (fit->p_value) p_default.push_back(*fit->p_value);
+    auto precise = run_on_sim(dir, "default", seed, ",placement_deg=0");
+    ASSERT_TRUE(precise.ok()) << precise.error().message;
+    if (precise->p_value) p_precise.push_back(*precise->p_value);
+  }
+  for (size_t g = 0; g < 3; ++g) {
+    const double coverage = static_cast<double>(covered[g]) / counted[g];
+    const ParamBlock block = kParamBlocks[g];
+    // The angles cover 93-94 % even without the walk: their intervals are the open question.
+    const double low = block == ParamBlock::kAlpha ? 0.92 : 0.93;
+    EXPECT_GE(coverage, low) << plural_name(block);
+    EXPECT_LE(coverage, 0.97) << plural_name(block);
+  }
+  // The 1 % critical distance of Kolmogorov–Smirnov: 1.63/√n.
+  EXPECT_LT(ks_distance(p_precise), 1.63 / std::sqrt(static_cast<double>(p_precise.size())));
+  EXPECT_LT(ks_distance(p_default), 1.63 / std::sqrt(static_cast<double>(p_default.size())));
 }
 
 }  // namespace

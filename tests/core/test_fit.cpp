@@ -92,9 +92,17 @@ TEST(Fit, ClosedFormAndNloptAgree) {
 
 TEST(Fit, AnalyticGradientMatchesFiniteDifferences) {
   Bench bench;
-  std::vector<detail::WhitenedObservation> obs;
-  for (const auto& o : observe(seed_plan(), bench))
-    obs.push_back({o.true_rate_dps(), o.mean_dps, Eigen::Matrix3d::Identity() / 0.3});
+  detail::WhitenedSteps obs;
+  const auto observed = observe(seed_plan(), bench);
+  obs.mean_dps.resize(static_cast<Eigen::Index>(3 * observed.size()));
+  for (size_t i = 0; i < observed.size(); ++i) {
+    obs.true_rate_dps.push_back(observed[i].true_rate_dps());
+    obs.mean_dps.segment<3>(static_cast<Eigen::Index>(3 * i)) = observed[i].mean_dps;
+  }
+  // Correlated across steps, as the bias's wander makes them: a lower-triangular whitener.
+  const auto rows = obs.mean_dps.size();
+  obs.whitener = Eigen::MatrixXd::Identity(rows, rows) / 0.3;
+  for (Eigen::Index r = 1; r < rows; ++r) obs.whitener(r, r - 1) = -0.05;
   const ParamVector theta = kTruth.to_vector() + ParamVector::Constant(0.01);
   for (FitLoss loss : {FitLoss::kL2, FitLoss::kHuber}) {
     ParamVector g;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "core/fit/bias_drift.hpp"
+#include "core/fit/dense_reml.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/variance_component.hpp"
 #include "core/model/plan.hpp"
@@ -206,6 +208,81 @@ TEST(VarianceComponent, RemlRecoversAKnownVarianceWithoutBias) {
   const double mean = sum / runs, sd = std::sqrt(sum2 / runs - mean * mean);
   EXPECT_NEAR(mean, lambda, 3 * sd / std::sqrt(runs) + 0.05);
   EXPECT_NEAR(sum_std / runs / sd, 1.0, 0.2);
+}
+
+// The dense REML, with the drift's component held at 0, is the block-by-block one: the same λ,
+// β and covariance, and the p-value within its bootstrap's sampling error.
+TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  std::vector<VarianceBlock> blocks;
+  for (int i = 0; i < 10; ++i) {
+    VarianceBlock b;
+    b.z = Eigen::Vector4d(normal(rng), normal(rng), normal(rng), 1);
+    b.b = Eigen::Vector3d(1, 0.5, 0).asDiagonal();
+    for (int k = 0; k < 3; ++k) b.y[k] = b.z[k] + normal(rng) * std::sqrt(1 + 3 * b.b(k, k));
+    blocks.push_back(b);
+  }
+  DenseModel m;
+  const auto rows = static_cast<Eigen::Index>(3 * blocks.size());
+  m.x = Eigen::MatrixXd::Zero(rows, 12);
+  m.y.resize(rows);
+  m.a = Eigen::MatrixXd::Zero(rows, rows);
+  Eigen::MatrixXd b_shape = Eigen::MatrixXd::Zero(rows, rows);
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const auto at = static_cast<Eigen::Index>(3 * i);
+    m.x.middleRows(at, 3) = block_regressor(blocks[i]);
+    m.y.segment<3>(at) = blocks[i].y;
+    m.a.block<3, 3>(at, at) = blocks[i].a;
+    b_shape.block<3, 3>(at, at) = blocks[i].b;
+  }
+  m.shapes = {b_shape, Eigen::MatrixXd::Identity(rows, rows)};
+  const VarianceFit block = fit_variance_component(blocks, 1.0);
+  const DenseFit dense = fit_dense_reml(m, Eigen::Vector2d(1.0, 0.0), {true, false});
+  ASSERT_TRUE(block.ok && dense.ok);
+  EXPECT_NEAR(dense.theta[0], block.lambda, 1e-6 * block.lambda);
+  EXPECT_EQ(dense.theta[1], 0.0);
+  EXPECT_NEAR(std::sqrt(dense.theta_cov(0, 0)), block.lambda_std, 1e-5 * block.lambda_std);
+  EXPECT_LT((dense.beta - block.beta).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((dense.beta_cov - block.beta_cov).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_NEAR(dense.chi2, block.chi2, 1e-8 * block.chi2);
+  // Statistically the same draws (the block code's order within a block is the compiler's):
+  // three standard errors of two independent 1000-draw tails apart at most.
+  const double p_dense = dense_reml_p_value(m, dense.theta, {true, false}, dense.chi2, 1000);
+  const double p_block = variance_component_p_value(blocks, block.lambda, block.chi2, 1000);
+  EXPECT_NEAR(p_dense, p_block, 3 * std::sqrt(2 * p_block * (1 - p_block) / 1000) + 1e-3);
+}
+
+// D is the covariance of a random walk's averages over the steps' spans, per unit K²: checked
+// against a walk simulated finely over three steps with setups between them.
+TEST(BiasDrift, ShapeIsTheCovarianceOfTheWalksAverages) {
+  const std::vector<StepSpan> spans = {{10, 20}, {40, 20}, {100, 5}};
+  const Eigen::MatrixXd d = bias_drift_shape(spans, 10);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  constexpr double dt = 0.05;
+  constexpr int kRuns = 20000;
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  for (int run = 0; run < kRuns; ++run) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double w = 0;
+    for (int n = 0; n * dt < 105 - 10; ++n) {
+      // The walk at the middle of each interval: half an interval from t₀ to the first.
+      const double t = 10 + (n + 0.5) * dt;
+      w += std::sqrt(dt) * normal(rng) * (n == 0 ? std::sqrt(0.5) : 1.0);
+      for (size_t i = 0; i < spans.size(); ++i)
+        if (t >= spans[i].start_s && t < spans[i].start_s + spans[i].duration_s)
+          mean[static_cast<Eigen::Index>(i)] += w * dt / spans[i].duration_s;
+    }
+    sum += mean * mean.transpose();
+  }
+  const Eigen::Matrix3d mc = sum / kRuns;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(mc(i, j), d(i, j), 0.03 * d(i, i) + 0.05) << i << "," << j;
+  EXPECT_NEAR(d(0, 0), 20.0 / 3, 1e-12);  // a third of the span from t₀
+  EXPECT_NEAR(d(1, 0), 10.0, 1e-12);      // the earlier step's midpoint
+  EXPECT_NEAR(d(2, 2), 90 + 5.0 / 3, 1e-12);
 }
 
 }  // namespace

@@ -330,8 +330,8 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
 }
 
 // A logger whose clock ticks more coarsely than it samples: every step's t rounded down to
-// 0.07 s (three or four rows a stamp at 50 Hz). The replay fits as the exact stamps do, and
-// says how it read them.
+// 0.07 s from its first stamp (three or four rows a stamp at 50 Hz). The replay fits as the
+// exact stamps do, and says how it read them.
 TEST(Cli, ReplayOfCoarselyStampedLogsFitsAsTheExactStampsDo) {
   TempDir dir;
   const auto sim = gyrocal("run --source sim,seed=2 --session " + dir / "a" + " --json");
@@ -341,9 +341,12 @@ TEST(Cli, ReplayOfCoarselyStampedLogsFitsAsTheExactStampsDo) {
     std::string line, out;
     std::getline(in, line);
     out = line + "\n";
+    std::optional<double> t0;
     while (std::getline(in, line)) {
       const size_t comma = line.find(',');
-      const double t = std::floor(std::stod(line.substr(0, comma)) / 0.07 + 1e-9) * 0.07;
+      const double t_exact = std::stod(line.substr(0, comma));
+      if (!t0) t0 = t_exact;
+      const double t = *t0 + std::floor((t_exact - *t0) / 0.07 + 1e-9) * 0.07;
       out += std::to_string(t) + line.substr(comma) + "\n";
     }
     testing::write_text(dir / ("coarse/" + entry.path().filename().string()), out);
@@ -565,9 +568,18 @@ TEST(Cli, AResumedReplayReadsOnlyTheStepsItCaptures) {
   EXPECT_EQ(after["steps"][0]["capture"], before["steps"][0]["capture"]);  // x-z-0, read again
 }
 
+// Without time stamps the steps' times are unknown, so the bias's wander cannot be modelled: the
+// replay says so, and fits as the session does with the bias held constant.
 TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
   TempDir dir;
-  ASSERT_EQ(gyrocal("run --source sim,mag=0,accel=0,temp=0 --session " + dir / "a").exit_code,
+  std::string plan = gyrocal("plan show").out;
+  const std::string rw = "bias_rw_dps_per_sqrt_s = 0.0002";
+  ASSERT_NE(plan.find(rw), std::string::npos) << plan;
+  plan.replace(plan.find(rw), rw.size(), "bias_rw_dps_per_sqrt_s = 0");
+  testing::write_text(dir / "constant.toml", plan);
+  ASSERT_EQ(gyrocal("run --plan " + dir / "constant.toml" +
+                    " --source sim,mag=0,accel=0,temp=0 --session " + dir / "a")
+                .exit_code,
             kExitUntrustworthy);  // the gains beyond tolerance on the nominal rpm
   std::filesystem::create_directories(dir / "notime");
   for (const auto& e : std::filesystem::directory_iterator(dir / "a/steps")) {
@@ -579,8 +591,15 @@ TEST(Cli, ReplayWithADeclaredRateNeedsNoTimeColumn) {
   }
   EXPECT_EQ(gyrocal("run --source replay:" + dir / "notime" + " --session " + dir / "b").exit_code,
             2);
-  const auto r = gyrocal("run --source replay:" + dir / "notime" + ",rate_hz=50 --session " +
-                         dir / "c" + " --json");
+  const auto held = gyrocal("run --source replay:" + dir / "notime" + ",rate_hz=50 --session " +
+                            dir / "held" + " --json");
+  ASSERT_EQ(held.exit_code, kExitUntrustworthy) << held.err;
+  const json drift = json::parse(held.out)["residual"]["bias_drift"];
+  EXPECT_FALSE(drift["modelled"].get<bool>());
+  EXPECT_NE(drift["note"].get<std::string>().find("overlap"), std::string::npos) << drift;
+  const auto r =
+      gyrocal("run --plan " + dir / "constant.toml" + " --source replay:" + dir / "notime" +
+              ",rate_hz=50 --session " + dir / "c" + " --json");
   ASSERT_EQ(r.exit_code, kExitUntrustworthy) << r.err;  // the gains, on the nominal rpm
   const auto a = gyrocal("fit --session " + dir / "a" + " --json");
   EXPECT_LT((theta_of(json::parse(a.out)) - theta_of(json::parse(r.out))).cwiseAbs().maxCoeff(),

@@ -49,7 +49,9 @@ TEST(SimSource, FollowsThePlanStep) {
   const Eigen::Vector3d expected = apply_model(sim.config().truth, omega * up_axis(step));
   EXPECT_LT((samples[500].gyro_dps - expected).norm(), 1e-9);
   EXPECT_LT((samples[10].accel_g - up_axis(step)).norm(), 1e-12);
-  EXPECT_EQ(samples[999].t_s, 999 / 50.0);
+  // Bench time: the first step's 20 s and a setup's 60 s before this one.
+  EXPECT_DOUBLE_EQ(samples[0].t_s, 80.0);
+  EXPECT_NEAR(samples[999].t_s - samples[0].t_s, 999 / 50.0, 1e-9);
 }
 
 TEST(SimSource, IsDeterministicPerStepWhateverCameBefore) {
@@ -73,7 +75,8 @@ TEST(SimSource, MagnetometerShowsThePlatterRate) {
   ASSERT_TRUE(r);
   double mean_rate = 0;
   for (const auto& s : samples)
-    mean_rate += sim.platter_at(s.t_s).rate_dps / static_cast<double>(samples.size());
+    mean_rate +=
+        sim.platter_at(s.t_s - samples.front().t_s).rate_dps / static_cast<double>(samples.size());
   EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
   EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
 }

@@ -1,0 +1,199 @@
+#include "core/fit/dense_reml.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/base/distributions.hpp"
+#include "core/fit/variance_component.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+struct Evaluation {
+  bool ok = false;
+  double log_lik = 0, chi2 = 0;
+  Eigen::VectorXd beta, score;
+  Eigen::MatrixXd information;
+};
+
+Evaluation evaluate(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::VectorXd& theta,
+                    bool derivatives) {
+  Evaluation e;
+  const Eigen::LLT<Eigen::MatrixXd> v_llt(covariance_at(m, theta));
+  if (v_llt.info() != Eigen::Success) return e;
+  const Eigen::MatrixXd vi_x = v_llt.solve(m.x);
+  const Eigen::MatrixXd f = m.x.transpose() * vi_x;
+  const Eigen::LLT<Eigen::MatrixXd> f_llt(f);
+  if (f_llt.info() != Eigen::Success) return e;
+  const Eigen::VectorXd vi_y = v_llt.solve(y);
+  e.beta = f_llt.solve(m.x.transpose() * vi_y);
+  const Eigen::VectorXd py = vi_y - vi_x * e.beta;  // P·y
+  e.chi2 = y.dot(py);
+  const double log_det_v = 2 * v_llt.matrixLLT().diagonal().array().log().sum();
+  const double log_det_f = 2 * f_llt.matrixLLT().diagonal().array().log().sum();
+  e.log_lik = -0.5 * (log_det_v + log_det_f + e.chi2);
+  e.ok = true;
+  if (!derivatives) return e;
+  const auto k = static_cast<Eigen::Index>(m.shapes.size());
+  const Eigen::Index n = y.size();
+  const Eigen::MatrixXd p =
+      v_llt.solve(Eigen::MatrixXd::Identity(n, n)) - vi_x * f_llt.solve(vi_x.transpose());
+  std::vector<Eigen::MatrixXd> ps;
+  for (const auto& s : m.shapes) ps.push_back(p * s);
+  e.score.resize(k);
+  e.information.resize(k, k);
+  for (Eigen::Index a = 0; a < k; ++a) {
+    const auto ia = static_cast<size_t>(a);
+    e.score[a] = 0.5 * (py.dot(m.shapes[ia] * py) - ps[ia].trace());
+    for (Eigen::Index b = a; b < k; ++b)
+      e.information(a, b) = e.information(b, a) =
+          0.5 * ps[ia].cwiseProduct(ps[static_cast<size_t>(b)].transpose()).sum();
+  }
+  return e;
+}
+
+// Where a component starts to be felt: the smallest ratio of the known variance to its shape
+// along the diagonal. A move a millionth of that changes nothing that is reported.
+double scale_of(const DenseModel& m, const Eigen::MatrixXd& shape) {
+  double scale = 1e300;
+  for (Eigen::Index i = 0; i < shape.rows(); ++i)
+    if (shape(i, i) > 0) scale = std::min(scale, m.a(i, i) / shape(i, i));
+  return scale < 1e300 ? scale : 1.0;
+}
+
+struct Maximum {
+  Eigen::VectorXd theta;
+  Evaluation at;
+  int iterations = 0;
+};
+
+Maximum maximise(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::VectorXd& start,
+                 const std::vector<bool>& estimate) {
+  const auto k = static_cast<Eigen::Index>(m.shapes.size());
+  Eigen::VectorXd tolerance(k);
+  for (Eigen::Index c = 0; c < k; ++c)
+    tolerance[c] = 1e-6 * scale_of(m, m.shapes[static_cast<size_t>(c)]);
+  Maximum out{start.cwiseMax(0.0), {}, 0};
+  out.at = evaluate(m, y, out.theta, true);
+  for (; out.iterations < 100 && out.at.ok; ++out.iterations) {
+    // The components that move: estimated, and not held at 0 by a score that pushes below.
+    std::vector<Eigen::Index> free;
+    for (Eigen::Index c = 0; c < k; ++c)
+      if (estimate[static_cast<size_t>(c)] && !(out.theta[c] == 0 && out.at.score[c] <= 0))
+        free.push_back(c);
+    if (free.empty()) break;
+    const auto nf = static_cast<Eigen::Index>(free.size());
+    Eigen::MatrixXd info(nf, nf);
+    Eigen::VectorXd score(nf);
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      score[a] = out.at.score[free[static_cast<size_t>(a)]];
+      for (Eigen::Index b = 0; b < nf; ++b)
+        info(a, b) = out.at.information(free[static_cast<size_t>(a)], free[static_cast<size_t>(b)]);
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(info);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all()) break;
+    const Eigen::VectorXd step = ldlt.solve(score);
+    Eigen::VectorXd next = out.theta;
+    for (Eigen::Index a = 0; a < nf; ++a) next[free[static_cast<size_t>(a)]] += step[a];
+    next = next.cwiseMax(0.0);
+    if (next == out.theta) break;
+    Evaluation en = evaluate(m, y, next, true);
+    for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < out.at.log_lik); ++halve) {
+      next = 0.5 * (out.theta + next);
+      en = evaluate(m, y, next, true);
+    }
+    if (!en.ok || en.log_lik < out.at.log_lik) break;
+    const Eigen::VectorXd moved = (next - out.theta).cwiseAbs();
+    out.theta = next;
+    out.at = std::move(en);
+    if ((moved.array() <= tolerance.array() + 1e-6 * out.theta.array()).all()) break;
+  }
+  return out;
+}
+
+DenseFit finish(const DenseModel& m, const Eigen::VectorXd& theta, const Evaluation& e) {
+  DenseFit fit;
+  if (!e.ok) return fit;
+  fit.ok = true;
+  fit.theta = theta;
+  fit.beta = e.beta;
+  fit.chi2 = e.chi2;
+  const Eigen::LLT<Eigen::MatrixXd> v_llt(covariance_at(m, theta));
+  fit.beta_cov = inverse_normal_matrix(v_llt.matrixL().solve(m.x));
+  fit.theta_cov = Eigen::MatrixXd::Zero(theta.size(), theta.size());
+  return fit;
+}
+
+bool usable(const DenseModel& m) {
+  const Eigen::Index n = m.y.size();
+  if (n == 0 || m.x.rows() != n || m.a.rows() != n || m.a.cols() != n) return false;
+  return std::all_of(m.shapes.begin(), m.shapes.end(),
+                     [n](const Eigen::MatrixXd& s) { return s.rows() == n && s.cols() == n; });
+}
+
+}  // namespace
+
+Eigen::MatrixXd covariance_at(const DenseModel& model, const Eigen::VectorXd& theta) {
+  Eigen::MatrixXd v = model.a;
+  for (size_t k = 0; k < model.shapes.size(); ++k)
+    v += theta[static_cast<Eigen::Index>(k)] * model.shapes[k];
+  return v;
+}
+
+DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta) {
+  if (!usable(model)) return {};
+  return finish(model, theta, evaluate(model, model.y, theta, false));
+}
+
+DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
+                        const std::vector<bool>& estimate) {
+  if (!usable(model) || estimate.size() != model.shapes.size()) return {};
+  const Maximum max = maximise(model, model.y, start, estimate);
+  DenseFit fit = finish(model, max.theta, max.at);
+  if (!fit.ok) return fit;
+  fit.iterations = max.iterations;
+  // The standard errors from the inverse information of the components that are estimated.
+  std::vector<Eigen::Index> est;
+  for (size_t c = 0; c < estimate.size(); ++c)
+    if (estimate[c]) est.push_back(static_cast<Eigen::Index>(c));
+  const auto ne = static_cast<Eigen::Index>(est.size());
+  Eigen::MatrixXd info(ne, ne);
+  for (Eigen::Index a = 0; a < ne; ++a)
+    for (Eigen::Index b = 0; b < ne; ++b)
+      info(a, b) = max.at.information(est[static_cast<size_t>(a)], est[static_cast<size_t>(b)]);
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(info);
+  if (ne > 0 && lu.isInvertible()) {
+    const Eigen::MatrixXd cov = lu.inverse();
+    for (Eigen::Index a = 0; a < ne; ++a)
+      for (Eigen::Index b = 0; b < ne; ++b)
+        fit.theta_cov(est[static_cast<size_t>(a)], est[static_cast<size_t>(b)]) = cov(a, b);
+  }
+  return fit;
+}
+
+double dense_reml_p_value(const DenseModel& model, const Eigen::VectorXd& theta,
+                          const std::vector<bool>& estimate, double chi2_observed, int draws,
+                          uint64_t seed) {
+  if (!usable(model)) return 1;
+  // χ² and θ̂ do not depend on X·β, so the draws are of the noise alone.
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance_at(model, theta));
+  if (llt.info() != Eigen::Success) return 1;
+  const Eigen::MatrixXd l = llt.matrixL();
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  Eigen::VectorXd u(model.y.size());
+  std::vector<double> chi2;
+  chi2.reserve(static_cast<size_t>(draws));
+  for (int d = 0; d < draws; ++d) {
+    for (Eigen::Index i = 0; i < u.size(); ++i) u[i] = normal(rng);
+    const Maximum max = maximise(model, l * u, theta, estimate);
+    if (max.at.ok) chi2.push_back(max.at.chi2);
+  }
+  return p_value_from_draws(chi2, chi2_observed);
+}
+
+}  // namespace gyrocal

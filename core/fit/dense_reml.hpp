@@ -1,0 +1,57 @@
+// Generalised least squares with several variance components, estimated by REML, for a
+// covariance that is not block-diagonal:
+//
+//   y = X·β + e,   cov(e) = V(θ) = A + Σ_k θ_k·S_k,   θ_k ≥ 0,
+//
+// with every matrix dense (3n × 3n for n steps). The calibration fit needs it when the gyro's
+// bias wanders between steps: a random walk correlates every step with every other
+// (core/fit/bias_drift.hpp), so the block-by-block algebra of core/fit/variance_component.hpp
+// no longer applies. The algorithm is the same: Fisher scoring on the restricted likelihood
+//
+//   ℓ_R(θ) = −½ (log|V| + log|XᵀV⁻¹X| + yᵀPy),   P = V⁻¹ − V⁻¹X(XᵀV⁻¹X)⁻¹XᵀV⁻¹,
+//
+// with score ½(yᵀPS_kPy − tr PS_k) and information ½ tr(PS_kPS_l), each component held at its
+// bound 0 while its score pushes it below, and step halving. A component not estimated stays
+// where it was given. At n ≤ 30 steps an evaluation is a few 90 × 90 products, cheap enough
+// for the p-value's bootstrap.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace gyrocal {
+
+struct DenseModel {
+  Eigen::MatrixXd x;                    // 3n × p regressors
+  Eigen::VectorXd y;                    // 3n observations
+  Eigen::MatrixXd a;                    // the known part of V
+  std::vector<Eigen::MatrixXd> shapes;  // S_k, one per component
+};
+
+struct DenseFit {
+  bool ok = false;            // false: V or XᵀV⁻¹X singular
+  Eigen::VectorXd theta;      // the components used
+  Eigen::MatrixXd theta_cov;  // their inverse information (the estimated ones; 0 elsewhere)
+  Eigen::VectorXd beta;       // GLS at θ
+  Eigen::MatrixXd beta_cov;   // (XᵀV⁻¹X)⁻¹
+  double chi2 = 0;            // yᵀPy
+  int iterations = 0;
+};
+
+Eigen::MatrixXd covariance_at(const DenseModel& model, const Eigen::VectorXd& theta);
+
+// β at θ given.
+DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta);
+
+// θ by REML from `start`, moving only the components with `estimate[k]`.
+DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
+                        const std::vector<bool>& estimate);
+
+// P(χ² ≥ chi2) by `draws` parametric-bootstrap draws from V(θ), the components in `estimate`
+// re-estimated each time, with a fixed seed: as variance_component_p_value.
+double dense_reml_p_value(const DenseModel& model, const Eigen::VectorXd& theta,
+                          const std::vector<bool>& estimate, double chi2, int draws,
+                          uint64_t seed = 0x5eed);
+
+}  // namespace gyrocal
