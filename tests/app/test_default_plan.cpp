@@ -10,6 +10,7 @@
 
 #include "app/procedure/procedure.hpp"
 #include "io/sources/sim_config.hpp"
+#include "tests/support/monte_carlo.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -79,16 +80,6 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
   }
 }
 
-// The Kolmogorov–Smirnov distance of p-values from the uniform distribution.
-double ks_distance(std::vector<double> p) {
-  std::sort(p.begin(), p.end());
-  const auto n = static_cast<double>(p.size());
-  double d = 0;
-  for (size_t i = 0; i < p.size(); ++i)
-    d = std::max({d, (static_cast<double>(i) + 1) / n - p[i], p[i] - static_cast<double>(i) / n});
-  return d;
-}
-
 // The simulator's gyro wanders as a random walk across the whole bench (2e-4 °/s/√s, the
 // plan's figure): with it in the model, the 95 % intervals cover the truth 95 % of the time
 // per group, and the p-values are uniform, with a precise fixture as with the default one.
@@ -124,9 +115,8 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
     EXPECT_GE(coverage, low) << plural_name(block);
     EXPECT_LE(coverage, 0.97) << plural_name(block);
   }
-  // The 1 % critical distance of Kolmogorov–Smirnov: 1.63/√n.
-  EXPECT_LT(ks_distance(p_precise), 1.63 / std::sqrt(static_cast<double>(p_precise.size())));
-  EXPECT_LT(ks_distance(p_default), 1.63 / std::sqrt(static_cast<double>(p_default.size())));
+  EXPECT_LT(testing::ks_uniform_distance(p_precise), testing::ks_critical_1pct(p_precise.size()));
+  EXPECT_LT(testing::ks_uniform_distance(p_default), testing::ks_critical_1pct(p_default.size()));
 }
 
 }  // namespace

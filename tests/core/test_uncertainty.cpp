@@ -16,6 +16,7 @@
 #include "core/fit/variance_component.hpp"
 #include "core/model/plan.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/monte_carlo.hpp"
 
 namespace gyrocal {
 namespace {
@@ -24,19 +25,8 @@ using testing::Bench;
 using testing::kTruth;
 using testing::observe;
 
-// Kolmogorov–Smirnov distance of a sample from the uniform distribution on [0, 1].
-double ks_uniform_distance(std::vector<double> p) {
-  std::sort(p.begin(), p.end());
-  const auto n = static_cast<double>(p.size());
-  double d = 0;
-  for (size_t i = 0; i < p.size(); ++i)
-    d = std::max({d, (static_cast<double>(i) + 1) / n - p[i], p[i] - static_cast<double>(i) / n});
-  return d;
-}
-// The KS test's critical distance at the 1 % level, for n large (Smirnov's asymptotic form).
-double ks_critical_1pct(size_t n) {
-  return 1.628 / std::sqrt(static_cast<double>(n));
-}
+using testing::ks_critical_1pct;
+using testing::ks_uniform_distance;
 
 struct GroupStats {
   int covered = 0, count = 0;
