@@ -134,28 +134,49 @@ class Wizard {
       v.auto_start = auto_start_;
       view = v;
     }
-    Drawing screen = render_screen(view, terminal_.width(), terminal_.utf8());
-    // Taller than the terminal: the key line stays at the bottom, the rest scrolls.
-    const int visible = std::max(1, terminal_.height() - 1);
+    terminal_.draw(scrolled(render_screen(view, terminal_.width(), terminal_.utf8())));
+  }
+
+  // A screen taller than the terminal: its status area and key line (the fixed rows) stay at
+  // the bottom, the rest scrolls above them, with a hint where there is room for one.
+  Drawing scrolled(Drawing screen) {
     const std::vector<std::string>& lines = screen.lines;
-    if (static_cast<int>(lines.size()) > visible + 1) {
-      const int most = static_cast<int>(lines.size()) - 1 - visible;
-      scroll_ = std::clamp(scroll_, 0, most);
-      Drawing window;
-      window.lines.assign(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
-      window.lines.push_back(
-          fit_line(lines.back() + "    ↑↓ PgUp PgDn: scroll", terminal_.width(), terminal_.utf8()));
-      for (ToneMark m : screen.marks) {
-        if (m.row < static_cast<size_t>(scroll_) || m.row >= static_cast<size_t>(scroll_ + visible))
-          continue;
-        m.row -= static_cast<size_t>(scroll_);
-        window.marks.push_back(m);
-      }
-      screen = std::move(window);
-    } else {
+    const auto fixed = static_cast<int>(std::min(screen.fixed_rows, lines.size()));
+    const int visible = std::max(1, terminal_.height() - fixed);
+    const int body = static_cast<int>(lines.size()) - fixed;
+    if (body <= visible) {
       scroll_ = 0;
+      return screen;
     }
-    terminal_.draw(screen);
+    scroll_ = std::clamp(scroll_, 0, body - visible);
+    Drawing window;
+    window.fixed_rows = screen.fixed_rows;
+    window.lines.assign(lines.begin() + scroll_, lines.begin() + scroll_ + visible);
+    window.lines.insert(window.lines.end(), lines.end() - fixed, lines.end());
+    // The longest hint that fits on a fixed row, the key line first.
+    const bool utf8 = terminal_.utf8();
+    const std::vector<std::string> hints = {utf8 ? "    ↑↓ PgUp PgDn: more" : "    PgUp PgDn: more",
+                                            utf8 ? "  ↓ more" : "  PgDn: more"};
+    bool hinted = false;
+    for (const std::string& hint : hints)
+      for (auto row = window.lines.rbegin(); !hinted && row != window.lines.rbegin() + fixed; ++row)
+        if (display_columns(*row) + display_columns(hint) <=
+            static_cast<size_t>(terminal_.width())) {
+          *row += hint;
+          hinted = true;
+        }
+    for (ToneMark m : screen.marks) {
+      const auto row = static_cast<int>(m.row);
+      if (row >= body) {
+        m.row = static_cast<size_t>(visible + row - body);
+      } else if (row >= scroll_ && row < scroll_ + visible) {
+        m.row = static_cast<size_t>(row - scroll_);
+      } else {
+        continue;
+      }
+      window.marks.push_back(m);
+    }
+    return window;
   }
 
   // The next step to capture after the skipped ones, or the results when none is left.

@@ -15,11 +15,8 @@ namespace gyrocal {
 
 namespace {
 
-// Columns of a UTF-8 line (every code point one column: the screens use no wide characters).
 size_t columns(const std::string& s) {
-  size_t n = 0;
-  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
-  return n;
+  return display_columns(s);
 }
 
 std::string fit_width(const std::string& s, int width) {
@@ -94,11 +91,14 @@ const char* status_mark(CheckStatus s) {
   return "?   ";
 }
 
-// A screen's lines as the render functions build them, with the tones of their statuses.
+// A screen's lines as the render functions build them, with the tones of their statuses and
+// how many of the last lines stay when the rest scrolls.
 struct Lines : std::vector<std::string> {
   std::vector<ToneMark> marks;
-  void mark(size_t column, size_t length, Tone tone) {
-    marks.push_back({size() - 1, column, length, tone});
+  size_t fixed_rows = 1;
+  void mark(size_t column, size_t length, Tone tone) { mark_row(size() - 1, column, length, tone); }
+  void mark_row(size_t row, size_t column, size_t length, Tone tone) {
+    marks.push_back({row, column, length, tone});
   }
 };
 
@@ -121,12 +121,16 @@ Tone tone_of(const Verdict& v) {
   return v.status == VerdictStatus::kNotChecked && v.accepted ? Tone::kWarn : Tone::kFail;
 }
 
-void add_check(Lines& out, const char* name, const CheckResult& r) {
-  out.push_back(fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason));
+// A check's status and its reason, the reason wrapped under itself at the terminal's width.
+void add_check(Lines& out, const char* name, const CheckResult& r, int width) {
   constexpr size_t kStatusColumn = 15;  // after "  " and the name's 12 columns and a space
+  constexpr int kReasonColumn = 21;     // after the status's 4 columns and two spaces
+  const size_t row = out.size();
+  add_wrapped(out, fmt::format("  {:<12} {}  {}", name, status_mark(r.status), r.reason), width,
+              kReasonColumn);
   if (const auto tone = tone_of(r.status))
-    out.mark(kStatusColumn, std::string_view(status_mark(r.status)).find_last_not_of(' ') + 1,
-             *tone);
+    out.mark_row(row, kStatusColumn,
+                 std::string_view(status_mark(r.status)).find_last_not_of(' ') + 1, *tone);
 }
 
 Lines render_start(const StartView& v, int width) {
@@ -189,7 +193,7 @@ void add_placement(Lines& out, const StepView& v, int width) {
 }
 
 // While capturing: the mean rate, the reference and every check.
-void add_live_checks(Lines& out, const StepView& v) {
+void add_live_checks(Lines& out, const StepView& v, int width) {
   const StepProgress& p = v.progress;
   if (p.capture) {
     const Eigen::Vector3d& m = p.capture->mean_dps;
@@ -201,44 +205,68 @@ void add_live_checks(Lines& out, const StepView& v) {
     out.push_back(fmt::format("reference {:.3f} rpm ({})", p.reference->rpm(),
                               to_string(p.reference->source)));
   if (!p.checks) return;
-  add_check(out, "rpm", p.checks->rpm);
-  out.push_back(fmt::format("               (steadiness: warn beyond {:g} %, fail beyond {:g} %)",
-                            v.plan->checks.rpm_warn_pct, v.plan->checks.rpm_fail_pct));
-  add_check(out, "pose", p.checks->pose);
-  add_check(out, "oscillation", p.checks->oscillation);
-  add_check(out, "resolution", p.checks->resolution);
+  add_check(out, "rpm", p.checks->rpm, width);
+  add_wrapped(out,
+              fmt::format("{:21}(steadiness: warn beyond {:g} %, fail beyond {:g} %)", "",
+                          v.plan->checks.rpm_warn_pct, v.plan->checks.rpm_fail_pct),
+              width, 21);
+  add_check(out, "pose", p.checks->pose, width);
+  add_check(out, "oscillation", p.checks->oscillation, width);
+  add_check(out, "resolution", p.checks->resolution, width);
 }
 
-// The spectrum up to 5 Hz per axis, and the lines the oscillation check found.
-void add_spectrum(Lines& out, const StepProgress& p) {
+// The spectrum up to 5 Hz per axis, as wide as the terminal allows (more columns, finer in
+// frequency), and the lines the oscillation check found.
+void add_spectrum(Lines& out, const StepProgress& p, int width) {
   if (p.spectrum_hz.size() <= 1) return;
   const double max_hz = std::min(5.0, p.spectrum_hz.back());
+  const int columns = std::clamp(width - 6, 20, 120);
   out.push_back(fmt::format("spectrum  0 … {:.1f} Hz", max_hz));
   for (int a = 0; a < 3; ++a)
     out.push_back(
         fmt::format("  {}  {}", kAxisNames[a],
-                    spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_hz, max_hz, 50)));
+                    spectrum_row(p.spectrum_dps_per_sqrt_hz[a], p.spectrum_hz, max_hz, columns)));
   if (p.checks)
     for (const SpectralLine& line : p.checks->lines)
-      out.push_back(fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
-                                line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
-                                kind_name(line)));
+      add_wrapped(out,
+                  fmt::format("     {:.2f} Hz ({:.1f} rpm) {:.2f} °/s on {} — {}", line.hz,
+                              line.hz * kRpmPerHz, line.amplitude_dps, kAxisNames[line.axis],
+                              kind_name(line)),
+                  width, 7);
 }
 
-// What the capture waits for, or its progress bar.
-void add_progress(Lines& out, const StepProgress& p) {
-  if (!p.waiting.empty()) {
-    out.push_back(p.waiting);
-  } else if (p.phase == CapturePhase::kAveraging) {
-    const double fraction = p.duration_s > 0 ? std::clamp(p.elapsed_s / p.duration_s, 0.0, 1.0) : 0;
-    out.push_back(fmt::format("averaging [{}] {:5.1f} / {:.1f} s, {:.1f} s left",
-                              progress_bar(fraction, 30), p.elapsed_s, p.duration_s,
-                              std::max(0.0, p.duration_s - p.elapsed_s)));
-  }
+// The status area's line: which step, its phase, and for an average the bar and the time left,
+// fitted to the width so that it never wraps and never scrolls away.
+std::string status_line(const StepView& v, int width) {
+  const Step& step = v.plan->steps.at(v.index);
+  const StepProgress& p = v.progress;
+  const std::string where =
+      fmt::format("step {}/{} {}", v.index + 1, v.plan->steps.size(), step.id);
+  if (!v.capturing) return where + " · place the cube";
+  if (!v.problems.empty()) return where + " · ended: a check failed";
+  if (p.phase != CapturePhase::kAveraging) return where + " · " + to_string(p.phase);
+  const double fraction = p.duration_s > 0 ? std::clamp(p.elapsed_s / p.duration_s, 0.0, 1.0) : 0;
+  const std::string head = where + " · averaging [";
+  const std::string tail = fmt::format("] {:.1f}/{:.1f} s · {:.1f} s left", p.elapsed_s,
+                                       p.duration_s, std::max(0.0, p.duration_s - p.elapsed_s));
+  const int room = width - static_cast<int>(columns(head) + columns(tail));
+  if (room >= 5) return head + progress_bar(fraction, std::min(room, 40)) + tail;
+  // No room for a bar: the figures alone, then the time left alone.
+  const std::string figures = where + tail.substr(1);
+  if (columns(figures) <= static_cast<size_t>(width)) return figures;
+  return fmt::format("{}/{} · {:.1f} s left", v.index + 1, v.plan->steps.size(),
+                     std::max(0.0, p.duration_s - p.elapsed_s));
 }
 
 Lines render_step(const StepView& v, int width) {
   Lines out;
+  // The status area, the last lines: what the step is doing and the keys.
+  auto finish = [&](std::vector<std::string> keys) {
+    out.push_back(status_line(v, width));
+    for (std::string& k : keys) out.push_back(std::move(k));
+    out.fixed_rows = 1 + keys.size();
+    return out;
+  };
   const Step& step = v.plan->steps.at(v.index);
   out.push_back(fmt::format("step {}/{}  {}  ({})", v.index + 1, v.plan->steps.size(), step.id,
                             to_string(step.role)));
@@ -254,26 +282,22 @@ Lines render_step(const StepView& v, int width) {
     if (v.placement)
       add_placement(out, v, width);
     else
-      out.push_back("Place the cube as shown, start the turntable, then press Enter.");
+      add_wrapped(out, "Place the cube as shown, start the turntable, then press Enter.", width);
     out.push_back("");
-    out.push_back(kPlaceKeys);
-    return out;
+    return finish({kPlaceKeys});
   }
-  add_live_checks(out, v);
-  add_spectrum(out, v.progress);
-  out.push_back("");
-  add_progress(out, v.progress);
+  add_live_checks(out, v, width);
+  add_spectrum(out, v.progress, width);
+  if (!v.progress.waiting.empty()) add_wrapped(out, v.progress.waiting, width, 2);
   if (!v.problems.empty()) {
     out.push_back("The step failed its checks:");
     for (const std::string& problem : v.problems) add_wrapped(out, "  " + problem, width, 4);
     out.push_back("");
-    out.push_back(v.confirm_keep ? "Keep it anyway, with the warning recorded? y: keep    n: no"
-                                 : "r: redo the step    k: keep it anyway    q: quit");
-    return out;
+    return finish({v.confirm_keep ? "Keep it anyway, with the warning recorded? y: keep    n: no"
+                                  : "r: redo the step    k: keep it anyway    q: quit"});
   }
   out.push_back("");
-  out.push_back("a: abort the step    q: quit (the step in progress is discarded)");
-  return out;
+  return finish({"a: abort the step    q: quit (the step in progress is discarded)"});
 }
 
 Lines render_results(const ResultsView& v, int width) {
@@ -312,6 +336,8 @@ Lines render_results(const ResultsView& v, int width) {
   for (const std::string& line : v.noise_lines) out.push_back(line);
   for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");
+  // The keys stay at the bottom however far the report scrolls.
+  out.fixed_rows = v.can_complete ? 2 : 1;
   if (v.can_complete)
     out.push_back(
         "c: complete the plan with the steps the fit calls for, capture them now and fit again");
@@ -470,6 +496,12 @@ std::string to_ascii(const std::string& line) {
   return out;
 }
 
+size_t display_columns(const std::string& line) {
+  size_t n = 0;
+  for (unsigned char c : line) n += (c & 0xC0) != 0x80;
+  return n;
+}
+
 std::string fit_line(const std::string& line, int width, bool utf8) {
   return fit_width(utf8 ? line : to_ascii(line), width);
 }
@@ -484,9 +516,25 @@ Drawing render_screen(const WizardView& view, int width, bool utf8) {
         return render_help();
       },
       view);
+  // A line wider than the terminal wraps at its spaces, under its own indent (a table's row
+  // under its first column); the marks and the status area move with their rows.
   Drawing screen;
-  for (const std::string& line : lines) screen.lines.push_back(fit_line(line, width, utf8));
-  screen.marks = std::move(lines.marks);
+  std::vector<size_t> row_of(lines.size() + 1);
+  const size_t fixed_from = lines.size() - std::min(lines.fixed_rows, lines.size());
+  for (size_t i = 0; i < lines.size(); ++i) {
+    row_of[i] = screen.lines.size();
+    const std::string line = utf8 ? lines[i] : to_ascii(lines[i]);
+    const size_t indent = std::min(line.find_first_not_of(' '), static_cast<size_t>(width / 2));
+    std::vector<std::string> rows;
+    add_wrapped(rows, line, width, static_cast<int>(std::min<size_t>(indent + 2, width / 2)));
+    for (std::string& r : rows) screen.lines.push_back(fit_width(r, width));
+  }
+  row_of[lines.size()] = screen.lines.size();
+  screen.fixed_rows = screen.lines.size() - row_of[fixed_from];
+  for (ToneMark m : lines.marks) {
+    m.row = row_of.at(m.row);
+    screen.marks.push_back(m);
+  }
   return screen;
 }
 

@@ -94,16 +94,21 @@ struct ToneMark {
 struct Drawing {
   std::vector<std::string> lines;
   std::vector<ToneMark> marks;
+  // The last lines that stay on screen when the rest scrolls: the status area (where a step
+  // stands and how long it has to go) and the key line.
+  size_t fixed_rows = 1;
 };
 
-// A screen: its lines, at most `width` columns each (the terminal's), the key line last, and
-// the tones of its statuses; `utf8` false: in ASCII (°, arrows, block characters and the like
-// spelled out).
+// A screen: its lines, at most `width` columns each (the terminal's: a longer line is wrapped
+// at spaces, never cut inside a word), the key line last, and the tones of its statuses;
+// `utf8` false: in ASCII (°, arrows, block characters and the like spelled out).
 Drawing render_screen(const WizardView& view, int width, bool utf8 = true);
 // Its lines alone.
 std::vector<std::string> render(const WizardView& view, int width, bool utf8 = true);
 // The ASCII spelling of a UTF-8 line (LANG=C terminals).
 std::string to_ascii(const std::string& line);
+// The columns a line takes (every code point one: the screens use no wide characters).
+size_t display_columns(const std::string& line);
 // One line as render() leaves it: in ASCII unless `utf8`, cut to `width` columns.
 std::string fit_line(const std::string& line, int width, bool utf8);
 

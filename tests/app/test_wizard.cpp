@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "app/exit/exit_code.hpp"
@@ -63,13 +64,54 @@ TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
   capturing.progress.elapsed_s = 5;
   capturing.progress.duration_s = 20;
   const auto averaging = render(capturing, 100);
-  EXPECT_TRUE(contains(averaging, "5.0 / 20.0 s, 15.0 s left"));
-  EXPECT_TRUE(contains(averaging, "[########......................]"));
-  for (const auto& line : render(capturing, 40)) {
-    size_t columns = 0;
-    for (unsigned char c : line) columns += (c & 0xC0) != 0x80;
-    EXPECT_LE(columns, 40u) << line;
+  // The status line, above the key line: where the step stands, its bar and the time left.
+  ASSERT_GE(averaging.size(), 2u);
+  EXPECT_EQ(averaging[averaging.size() - 2],
+            "step 3/10 x-z-45 · averaging [##########..............................] 5.0/20.0 s · "
+            "15.0 s left");
+  for (int width : {80, 40}) {
+    const Drawing narrow = render_screen(capturing, width);
+    ASSERT_GE(narrow.lines.size(), narrow.fixed_rows);
+    const std::string& status = narrow.lines[narrow.lines.size() - narrow.fixed_rows];
+    EXPECT_NE(status.find("15.0 s left"), std::string::npos) << width << ": " << status;
+    for (const auto& line : narrow.lines)
+      EXPECT_LE(display_columns(line), static_cast<size_t>(width));
   }
+}
+
+// At 80 columns a check's long reason wraps at its spaces, under the reason's column: every
+// word of it is on the screen whole.
+TEST(WizardView, CheckReasonsWrapAtWordsAt80Columns) {
+  const Plan plan = default_plan();
+  StepView v;
+  v.plan = &plan;
+  v.capturing = true;
+  v.progress.phase = CapturePhase::kAveraging;
+  v.progress.duration_s = 20;
+  v.progress.capture = CaptureSummary{};
+  v.progress.reference = ReferenceRate{};
+  StepChecks checks;
+  checks.rpm = {CheckStatus::kPass, 0.07, 0.5,
+                "steady within 0.07%, drift -0.02%, 33.435 rpm, settled after 0.0 s of the "
+                "platter's recovery"};
+  checks.resolution = {CheckStatus::kWarn, 0.0696, 0.0696,
+                       "readings on a lattice of 0.0696 deg/s below the warning threshold (no LSB "
+                       "declared in the plan: checks.lsb_dps)"};
+  v.progress.checks = checks;
+  const Drawing screen = render_screen(v, 80);
+  std::string text;
+  for (const auto& line : screen.lines) {
+    EXPECT_LE(display_columns(line), 80u) << line;
+    text += line + " ";
+  }
+  std::istringstream words(checks.rpm.reason + " " + checks.resolution.reason);
+  for (std::string word; words >> word;)
+    EXPECT_NE(text.find(" " + word + " "), std::string::npos) << "cut: " << word;
+  bool marked = false;
+  for (const ToneMark& m : screen.marks)
+    marked |= m.tone == Tone::kWarn && screen.lines.at(m.row).substr(m.column, 4) == "WARN";
+  EXPECT_TRUE(marked) << "the WARN mark stays on its row";
+  EXPECT_EQ(screen.fixed_rows, 2u);
 }
 
 TEST(WizardView, AFailedStepSaysWhatWasSeenAndAsksBeforeKeepingIt) {

@@ -4,10 +4,16 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "core/model/plan.hpp"
 #include "tests/support/test_support.hpp"
@@ -19,9 +25,10 @@ class Tmux {
  public:
   // A server of its own each: one shutting down (kill-server returns before it has gone)
   // must not take the next one's session with it.
-  explicit Tmux(const std::string& command)
+  explicit Tmux(const std::string& command, int columns = 120, int rows = 60)
       : socket_("gyrocal-test-" + std::to_string(::getpid()) + "-" + std::to_string(next_++)) {
-    testing::run_command("tmux -L " + socket_ + " new-session -d -x 120 -y 60 '" + command + "'");
+    testing::run_command(
+        fmt::format("tmux -L {} new-session -d -x {} -y {} '{}'", socket_, columns, rows, command));
   }
   ~Tmux() { testing::run_command("tmux -L " + socket_ + " kill-server"); }
   std::string screen() const {
@@ -200,32 +207,98 @@ TEST(WizardTmux, TheStartScreenOfferCompletesThePlanAndAResumeKeepsIt) {
   EXPECT_EQ(testing::read_text(dir / "exit_code"), "0\n");
 }
 
-TEST(WizardTmux, ResizingMidStepRedrawsAtTheNewSize) {
-  testing::TempDir dir;
-  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,speed=4 --fast --session " +
-            dir / "s" + "; sleep 60");
-  ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
-  tmux.keys("Enter");
-  ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
-  tmux.keys("Enter");
-  ASSERT_FALSE(tmux.wait_for("averaging [").empty());
-  tmux.resize(80, 24);
-  std::this_thread::sleep_for(std::chrono::milliseconds(600));
-  const std::string small = tmux.wait_for("averaging [");
-  ASSERT_FALSE(small.empty()) << tmux.screen();
-  size_t rows = 0;
-  for (size_t start = 0; start < small.size();) {
-    const size_t end = std::min(small.find('\n', start), small.size());
-    size_t columns = 0;
-    for (size_t i = start; i < end; ++i)
-      columns += (static_cast<unsigned char>(small[i]) & 0xC0) != 0x80;
-    EXPECT_LE(columns, 80u);
-    ++rows;
-    start = end + 1;
+// The screen's lines.
+std::vector<std::string> rows_of(const std::string& screen) {
+  std::vector<std::string> rows;
+  std::istringstream in(screen);
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  while (!rows.empty() && rows.back().find_first_not_of(' ') == std::string::npos) rows.pop_back();
+  return rows;
+}
+
+// The words of a screen: runs of letters, three or more.
+std::set<std::string> words_of(const std::string& screen) {
+  std::set<std::string> words;
+  std::string word;
+  for (char c : screen + " ") {
+    if (std::isalpha(static_cast<unsigned char>(c))) {
+      word += c;
+      continue;
+    }
+    if (word.size() >= 3) words.insert(word);
+    word.clear();
   }
-  EXPECT_LE(rows, 24u);
-  EXPECT_NE(small.find("a: abort the step"), std::string::npos) << small;  // the key line kept
+  return words;
+}
+
+// Every screen of the first step captured at one size (and, with `resize_to`, resized to that
+// size once averaging): the status line with the time left and the key line on every one,
+// every line within the width, and the words of all of them.
+struct StepScreens {
+  std::vector<std::string> screens;  // the step screens seen at the final size
+  std::set<std::string> words;
+};
+
+StepScreens watch_first_step(const testing::TempDir& dir, const std::string& name, int columns,
+                             int rows, std::optional<std::pair<int, int>> resize_to = {}) {
+  Tmux tmux(std::string(GYROCAL_BINARY) + " wizard --source sim,realtime=1,speed=4 --session " +
+                dir / name + "; sleep 60",
+            columns, rows);
+  StepScreens seen;
+  if (tmux.wait_for("Enter: begin", 10).empty()) return seen;
+  tmux.keys("Enter");
+  if (tmux.wait_for("Enter: start").empty()) return seen;
+  tmux.keys("Enter");
+  if (tmux.wait_for("averaging [").empty()) return seen;
+  if (resize_to) {
+    tmux.resize(resize_to->first, resize_to->second);
+    std::tie(columns, rows) = *resize_to;
+  }
+  // Until the next step's placement shows, every screen: those at the final size are judged.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < end) {
+    const std::string screen = tmux.screen();
+    if (screen.find("step 2/10") != std::string::npos) break;
+    const auto lines = rows_of(screen);
+    // Drawn at this size: the whole status line is on one row (a frame from before a resize,
+    // clipped by tmux, has lost its end).
+    const bool drawn = std::any_of(lines.begin(), lines.end(), [](const std::string& l) {
+      return l.find("averaging [") != std::string::npos && l.find(" s left") != std::string::npos;
+    });
+    if (drawn && lines.size() <= static_cast<size_t>(rows)) {
+      seen.screens.push_back(screen);
+      const auto w = words_of(screen);
+      seen.words.insert(w.begin(), w.end());
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   tmux.keys("q");
+  return seen;
+}
+
+// At 80×24, 100×40 and 200×50, and resized from 100×40 to 80×24 mid-step: the status line and
+// the time left are on every capture of the step screen, and no word is cut (every word seen
+// at a narrow size is one the 200-column screens show whole).
+TEST(WizardTmux, TheStepScreenFitsEveryTerminalAndAResizeMidStep) {
+  testing::TempDir dir;
+  const StepScreens wide = watch_first_step(dir, "wide", 200, 50);
+  ASSERT_FALSE(wide.screens.empty());
+  for (const auto& [name, size, resize] :
+       {std::tuple{"small", std::pair{80, 24}, std::optional<std::pair<int, int>>{}},
+        std::tuple{"medium", std::pair{100, 40}, std::optional<std::pair<int, int>>{}},
+        std::tuple{"resized", std::pair{100, 40},
+                   std::optional<std::pair<int, int>>{std::pair{80, 24}}}}) {
+    const StepScreens seen = watch_first_step(dir, name, size.first, size.second, resize);
+    ASSERT_FALSE(seen.screens.empty()) << name;
+    for (const std::string& screen : seen.screens) {
+      EXPECT_NE(screen.find(" s left"), std::string::npos) << name << ":\n" << screen;
+      EXPECT_NE(screen.find("a: abort the step"), std::string::npos) << name << ":\n" << screen;
+    }
+    // The scroll hint appears only where the screen is taller than the terminal.
+    for (const std::string& word : seen.words)
+      EXPECT_TRUE(wide.words.count(word) || word == "PgUp" || word == "PgDn" || word == "more")
+          << name << ": '" << word << "' cut or unknown";
+  }
 }
 
 TEST(WizardTmux, CtrlCRestoresTheTerminal) {
