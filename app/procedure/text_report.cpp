@@ -81,7 +81,7 @@ std::string bias_drift_text(const BiasDriftEstimate& d) {
         "first step's start)",
         d.rw_dps_per_sqrt_s, d.rw_std_dps_per_sqrt_s.value_or(0));
   if (d.modelled)
-    return fmt::format("bias random walk {:.2g} dps/sqrt(s) (given, not estimated: {})",
+    return fmt::format("bias random walk {:.2g} dps/sqrt(s) between the steps (not estimated: {})",
                        d.rw_dps_per_sqrt_s, d.note);
   return "bias held constant across the steps (" + d.note + ")";
 }

@@ -241,7 +241,7 @@ Estimated what_is_estimated(const std::vector<const FitObservation*>& obs,
   if (!drift.modelled) {
     e.drift_note = drift.note;
   } else if (!options.estimate_bias_drift) {
-    e.drift_note = "the plan's figure (fit.bias_rw_dps_per_sqrt_s)";
+    e.drift_note = "the plan's figure, fit.bias_rw_dps_per_sqrt_s";
   } else {
     const int dof = 3 * static_cast<int>(obs.size()) - width(options) - (e.lambda ? 1 : 0) - 1;
     if (dof < options.min_placement_dof)
