@@ -3,7 +3,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <optional>
+#include <vector>
 
+#include "core/base/text.hpp"
 #include "core/base/units.hpp"
 
 namespace gyrocal {
@@ -73,6 +76,36 @@ std::string parameters_text(const FitReport& report) {
 }
 
 }  // namespace
+
+std::string channels_text(const Channels& channels) {
+  std::string s = "gyro";
+  if (channels.accel) s += ", accelerometer";
+  if (channels.mag) s += ", magnetometer";
+  if (channels.temp) s += ", temperature";
+  return s;
+}
+
+std::string device_text(const nlohmann::json& device) {
+  if (!device.is_object() || device.empty()) return "not recorded";
+  auto number = [&](const char* key) -> std::optional<double> {
+    const auto it = device.find(key);
+    return it != device.end() && it->is_number() ? std::optional(it->get<double>()) : std::nullopt;
+  };
+  std::vector<std::string> parts;
+  if (const auto rate = number("rate_hz"); rate && *rate > 0)
+    parts.push_back(fmt::format("{:.6g} Hz declared", *rate));
+  if (const auto it = device.find("channels"); it != device.end() && it->is_object()) {
+    auto flag = [&](const char* key) {
+      const auto f = it->find(key);
+      return f != it->end() && f->is_boolean() && f->get<bool>();
+    };
+    parts.push_back(
+        channels_text({.accel = flag("accel"), .mag = flag("mag"), .temp = flag("temp")}));
+  }
+  if (const auto fs = number("full_scale_dps"); fs && *fs > 0)
+    parts.push_back(fmt::format("full scale ±{:g} °/s", *fs));
+  return parts.empty() ? "not recorded" : joined(parts, "; ");
+}
 
 std::string bias_drift_text(const BiasDriftEstimate& d) {
   if (d.estimated)

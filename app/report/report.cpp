@@ -146,9 +146,10 @@ std::string head_section(const ReportContext& c) {
       "<tr><th class=\"text\">captured</th><td class=\"text\">{} to {}</td></tr>\n"
       "<tr><th class=\"text\">report made</th><td class=\"text\">{} by gyrocal "
       "{}</td></tr>\n</table>\n",
-      escape(c.store.dir()), escape(d.source_spec), escape(d.device.dump()), escape(d.plan.name),
-      d.plan.steps.size(), d.plan.turntable.rpm, to_string(d.plan.turntable.direction),
-      escape(d.created_at), escape(d.updated_at), utc_now_iso8601(), GYROCAL_VERSION);
+      escape(c.store.dir()), escape(d.source_spec), escape(device_text(d.device)),
+      escape(d.plan.name), d.plan.steps.size(), d.plan.turntable.rpm,
+      to_string(d.plan.turntable.direction), escape(d.created_at), escape(d.updated_at),
+      utc_now_iso8601(), GYROCAL_VERSION);
   return h;
 }
 

@@ -137,10 +137,7 @@ Lines render_start(const StartView& v, int width) {
   Lines out;
   out.push_back("gyrocal wizard — gyroscope calibration on a turntable");
   out.push_back("");
-  std::string channels = "gyro";
-  if (v.channels.accel) channels += ", accelerometer";
-  if (v.channels.mag) channels += ", magnetometer";
-  if (v.channels.temp) channels += ", temperature";
+  const std::string channels = channels_text(v.channels);
   out.push_back(fmt::format("source    {}", v.source_spec));
   const std::string seen = v.rate_seen_hz > 0 ? fmt::format("{:.4g} Hz seen", v.rate_seen_hz) : "";
   out.push_back(v.rate_hz > 0 ? fmt::format("          {:.6g} Hz declared{}; {}", v.rate_hz,

@@ -60,6 +60,11 @@ TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
   const std::string html = testing::read_text(dir / "report.html");
   EXPECT_EQ(html.find("Problems making this report"), std::string::npos);
   EXPECT_EQ(html.find("<img"), std::string::npos) << "images are inline: one self-contained file";
+  // The device in words, as the wizard's start screen says it, not its JSON.
+  EXPECT_NE(html.find("50 Hz declared; gyro, accelerometer, magnetometer, temperature; full "
+                      "scale ±2000 °/s"),
+            std::string::npos);
+  EXPECT_EQ(html.find("full_scale_dps"), std::string::npos);
   // Two fit plots, a spectrum and a trace per step, the static step's Allan deviation, and the
   // bias against temperature.
   const auto svgs = svgs_of(html);
