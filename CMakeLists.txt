@@ -96,6 +96,7 @@ add_library(gyrocal_io STATIC
   io/export/noise_export.cpp
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
+  io/formats/column_map.cpp
   io/formats/csv_reader.cpp
   io/formats/csv_writer.cpp
   io/formats/plain_row.cpp

@@ -10,6 +10,7 @@
 #include "app/report/report_plots.hpp"
 #include "io/export/noise_export.hpp"
 #include "io/files/atomic_file.hpp"
+#include "io/formats/column_map.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/report/gnuplot.hpp"
 
@@ -24,11 +25,17 @@ struct NoiseArgs {
   bool json = false;
   std::string kalibr;
   std::string plot;  // an SVG of the Allan deviation
+  std::string columns, separator;  // a log's own column names and units (docs/csv.md)
   bool no_terms = false;
 };
 
 int command_noise(const NoiseArgs& args) {
-  auto analysed = analyse_noise_file(args.file, args.rate_hz, args.taus, !args.no_terms);
+  auto map = parse_column_map(args.columns, args.separator);
+  if (!map) return fail(map.error(), args.json);
+  CsvReadOptions read;
+  read.rate_hz = args.rate_hz;
+  read.columns = *map;
+  auto analysed = analyse_noise_file(args.file, read, args.taus, !args.no_terms);
   if (!analysed) return fail(analysed.error(), args.json);
   const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
@@ -59,6 +66,11 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   cmd->add_option("file", noise->file, "CSV with gx,gy,gz (and t, unless --rate is given)")
       ->required();
   cmd->add_option("--rate", noise->rate_hz, "sample rate, Hz (default: from the t column)");
+  cmd->add_option("--columns", noise->columns,
+                  "the log's own columns and units: t=timestamp:ns,gx=scaledGyroX:rad/s,... "
+                  "(docs/csv.md)");
+  cmd->add_option("--separator", noise->separator,
+                  "what separates the columns: comma, semicolon, tab, space or pipe");
   cmd->add_option("--taus", noise->taus,
                   "octave, decade, all, or a list of taus in seconds: 0.1,1,10")
       ->capture_default_str();

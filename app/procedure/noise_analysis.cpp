@@ -9,6 +9,7 @@
 
 #include "core/noise/noise_terms.hpp"
 #include "io/formats/rate_log.hpp"
+#include "io/sources/replay_source.hpp"
 
 namespace gyrocal {
 
@@ -38,9 +39,9 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
   return m;
 }
 
-Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
+Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
                                        const std::string& taus, bool fit_terms) {
-  auto log = load_rate_log(file, rate_hz);
+  auto log = load_rate_log(file, read);
   if (!log) return log.error();
   return analyse_rate_log(*log, file, taus, fit_terms);
 }
@@ -85,7 +86,7 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
         r.capture.duration_s < 60)
       continue;
     const std::string path = session.path_of(r.raw_file);
-    auto log = load_rate_log(path, std::nullopt);
+    auto log = load_rate_log(path, ReplaySource::read_options_for(d.source_spec));
     if (!log) return log.error();
     // Noise figures of other samples than the step's would mislead (a hard-linked log changed).
     if (r.raw_xxh3 && log->xxh3 != *r.raw_xxh3)

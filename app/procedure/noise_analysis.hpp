@@ -19,7 +19,7 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 
 // Reads the record, computes every axis's Allan curve and, with `fit_terms`, its noise terms
 // (the axes in parallel).
-Result<NoiseReport> analyse_noise_file(const std::string& file, std::optional<double> rate_hz,
+Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
                                        const std::string& taus, bool fit_terms = true);
 // The same for a record already read from `file`.
 Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,

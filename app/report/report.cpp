@@ -12,6 +12,7 @@
 #include "io/formats/csv_reader.hpp"
 #include "io/report/gnuplot.hpp"
 #include "io/session/fit_record.hpp"
+#include "io/sources/replay_source.hpp"
 
 namespace gyrocal {
 
@@ -81,9 +82,10 @@ struct StepSignal {
   std::vector<double> t;
   std::array<std::vector<double>, 3> rate;
 };
-Result<StepSignal> read_step_signal(const std::string& path, const StepRecord& record) {
+Result<StepSignal> read_step_signal(const std::string& path, const StepRecord& record,
+                                    const CsvReadOptions& options) {
   const CaptureSummary& capture = record.capture;
-  auto reader = CsvSampleReader::open(path);
+  auto reader = CsvSampleReader::open(path, options);
   if (!reader) return reader.error();
   StepSignal out;
   if (capture.rate_hz > 0) out.spectrum.emplace(capture.rate_hz, capture.duration_s);
@@ -313,7 +315,8 @@ std::string signals_section(const ReportContext& c) {
   std::string h = "<h2>Each step's signal</h2>\n";
   for (const StepRecord& r : c.d.steps) {
     if (r.status == StepStatus::kPending || r.raw_file.empty()) continue;
-    auto signal = read_step_signal(c.store.path_of(r.raw_file), r);
+    auto signal = read_step_signal(c.store.path_of(r.raw_file), r,
+                                   ReplaySource::read_options_for(c.store.data().source_spec));
     if (!signal) {
       c.problems.push_back(signal.error().message);
       h += "<p class=\"fail\">" + escape(signal.error().message) + "</p>\n";

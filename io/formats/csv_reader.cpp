@@ -17,8 +17,7 @@
 namespace gyrocal {
 
 namespace {
-constexpr const char* kColumnNames[] = {"t",  "gx", "gy", "gz", "ax",  "ay",
-                                        "az", "mx", "my", "mz", "temp"};
+constexpr const auto& kColumnNames = kCsvColumnNames;
 constexpr size_t kBufferSize = 1 << 20;
 
 std::string trim(std::string s) {
@@ -75,6 +74,11 @@ bool CsvSampleReader::next_line(const char*& begin, const char*& end) {
       begin_ = static_cast<size_t>(end - data) + (nl ? 1 : 0);
       if (end > begin && end[-1] == '\r') --end;
       ++line_;
+      // Another separator: read as commas, and a decimal comma as a point.
+      if (const char sep = options_.columns.separator; sep != ',') {
+        char* p = buffer_.data() + (begin - data);
+        for (char* q = p; q != p + (end - begin); ++q) *q = *q == ',' ? '.' : *q == sep ? ',' : *q;
+      }
       return true;
     }
     if (eof_) return false;
@@ -110,14 +114,14 @@ Status CsvSampleReader::parse_header() {
   std::string line(b, e);
   // A byte-order mark, as spreadsheet programs write it, is not part of the first name.
   if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);
-  if (line.find(',') == std::string::npos) {
-    for (const auto& [separator, name] : {std::pair{';', "semicolons"}, std::pair{'\t', "tabs"}})
+  if (line.find(',') == std::string::npos && options_.columns.separator == ',') {
+    for (const auto& [separator, name] :
+         {std::pair{';', "semicolon"}, std::pair{'\t', "tab"}, std::pair{'|', "pipe"}})
       if (line.find(separator) != std::string::npos)
-        return at_line(std::string("the columns are separated by ") + name +
-                       "; gyrocal reads comma-separated files with '.' as the decimal point "
-                       "(docs/csv.md): convert it, e.g. with tr '" +
-                       (separator == ';' ? ";" : "\\t") +
-                       "' ',' (after changing any decimal commas to points)");
+        return at_line(std::string("the columns are separated by a ") + name +
+                       ", not a comma: give separator=" + name +
+                       " (replay:DIR,separator=..., or --separator for noise; a decimal comma is "
+                       "then read as a point; docs/csv.md)");
   }
   size_t start = 0;
   for (;;) {
@@ -130,16 +134,32 @@ Status CsvSampleReader::parse_header() {
   field_column_.assign(field_count_, -1);
   plain_row_ = plain_row_parser();
   bool present[kColumnCount] = {};
+  std::string names;
+  for (const auto& h : header_) names += (names.empty() ? "" : ",") + h;
+  const ColumnMap& map = options_.columns;
+  scale_.fill(1);
+  for (int c = 0; c < kColumnCount; ++c) {
+    const auto& mapped = map.columns[static_cast<size_t>(c)];
+    if (!mapped) continue;
+    const auto it = std::find(header_.begin(), header_.end(), mapped->name);
+    if (it == header_.end())
+      return at_line("the column map names '" + mapped->name + "' for " + kColumnNames[c] +
+                     ", but the header has no such column (the header names: " + names + ")");
+    field_column_[static_cast<size_t>(it - header_.begin())] = c;
+    present[c] = true;
+    scale_[static_cast<size_t>(c)] = mapped->scale;
+    scaled_ |= mapped->scale != 1;
+  }
   for (size_t f = 0; f < field_count_; ++f) {
+    if (field_column_[f] >= 0) continue;
     for (int c = 0; c < kColumnCount; ++c) {
-      if (!same_name(header_[f], kColumnNames[c])) continue;
+      if (map.columns[static_cast<size_t>(c)] || !same_name(header_[f], kColumnNames[c])) continue;
       if (present[c]) return at_line("column '" + header_[f] + "' appears twice");
       present[c] = true;
       field_column_[f] = c;
     }
   }
-  std::string names;
-  for (const auto& h : header_) names += (names.empty() ? "" : ",") + h;
+  if (!map.empty()) notes_.push_back(path_ + ": columns read as " + map.description());
   has_t_ = present[kT];
   if (!has_t_ && !options_.rate_hz)
     return at_line("missing column 't' (time in s; the header names: " + names +
@@ -163,16 +183,32 @@ Status CsvSampleReader::parse_header() {
   return ok_status();
 }
 
-Status CsvSampleReader::parse_fields(const char* b, const char* e, double* values) const {
+Status CsvSampleReader::parse_fields(const char* b, const char* e, double* values,
+                                     bool& all_empty) const {
   // One pass over the characters: each wanted field is parsed where it stands, unwanted ones
-  // are skipped; the error path re-reads the field to quote it.
+  // are skipped; the error path re-reads the field to quote it. An empty wanted field is
+  // remembered: a row whose every wanted field but the time is empty is another packet's
+  // (which has a time stamp too), skipped.
   const char* p = b;
+  size_t wanted = 0, empty = 0;
+  const char* first_empty = "";
+  size_t first_field = 0;
+  all_empty = false;
   for (size_t field = 0;; ++field) {
     if (field >= field_count_)
       return at_line("more fields than the header's " + std::to_string(field_count_) + " columns");
     while (p != e && (*p == ' ' || *p == '\t')) ++p;
     const int column = field_column_[field];
-    if (column >= 0) {
+    if (column >= 0 && (p == e || *p == ',')) {
+      if (column == kT)
+        return at_line("column 't' (field " + std::to_string(field + 1) + ") is empty");
+      ++wanted;
+      if (empty++ == 0) {
+        first_empty = kColumnNames[column];
+        first_field = field + 1;
+      }
+    } else if (column >= 0) {
+      wanted += column != kT;
       double x = 0;
       const char* after = parse_double_prefix(p, e, x);
       if (after) {
@@ -193,21 +229,39 @@ Status CsvSampleReader::parse_fields(const char* b, const char* e, double* value
       while (p != e && *p != ',') ++p;
     }
     if (p == e) {
-      if (field + 1 < field_count_)
+      if (field + 1 < field_count_ && empty == 0)
         return at_line(std::to_string(field + 1) + " fields, but the header has " +
                        std::to_string(field_count_) + " columns");
-      return ok_status();
+      // A row cut short counts its missing wanted fields as empty.
+      for (size_t f = field + 1; f < field_count_; ++f)
+        if (field_column_[f] >= 0 && field_column_[f] != kT) ++wanted, ++empty;
+      if (empty == 0) return ok_status();
+      if (empty == wanted) {
+        all_empty = true;
+        return ok_status();
+      }
+      return at_line(std::string("column '") + first_empty + "' (field " +
+                     std::to_string(first_field) +
+                     ") is empty while the row's other columns are not: every row needs all of "
+                     "the columns read, or none (another packet's row)");
     }
     ++p;  // the comma
   }
 }
 
-Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s) {
+Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s, bool& skipped) {
   double v[kColumnCount] = {};
+  skipped = false;
   if (!plain_row_(b, e, {field_count_, field_column_.data()}, v)) {
-    Status parsed = parse_fields(b, e, v);
+    Status parsed = parse_fields(b, e, v, skipped);
     if (!parsed) return parsed;
+    if (skipped) {
+      ++skipped_rows_;
+      return ok_status();
+    }
   }
+  if (scaled_)
+    for (int c = 0; c < kColumnCount; ++c) v[c] *= scale_[static_cast<size_t>(c)];
   s.t_s = has_t_ ? v[kT] : static_cast<double>(rows_) / *options_.rate_hz;
   s.gyro_dps = {v[kGx], v[kGy], v[kGz]};
   s.accel_g = {v[kAx], v[kAy], v[kAz]};
@@ -256,12 +310,18 @@ Status CsvSampleReader::read_rows(size_t wanted) {
       retimer_.finish(ready_);
       rows_done_ = true;
       if (retimer_.repeated() > 0) notes_.push_back(repeated_stamp_note());
+      if (skipped_rows_ > 0)
+        notes_.push_back(path_ + ": " + std::to_string(skipped_rows_) +
+                         " rows with every column read empty skipped (another packet's rows, "
+                         "interleaved)");
       break;
     }
     if (b == e || *b == '#') continue;
     Sample s;
     const double stamp_before = raw_last_t_;
-    Status parsed = parse_row(b, e, s);
+    bool skipped = false;
+    Status parsed = parse_row(b, e, s, skipped);
+    if (parsed && skipped) continue;
     if (!parsed && line_unterminated_) {
       notes_.push_back(parsed.error().message +
                        ": the file's last line, without a newline: left out (a log cut off "

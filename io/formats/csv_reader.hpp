@@ -9,6 +9,7 @@
 // says so. Exact stamps pass unchanged.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <span>
 #include <string>
@@ -20,6 +21,7 @@
 #include "core/dsp/spectrum.hpp"
 #include "core/timing/stamp_retimer.hpp"
 #include "io/files/content_hash.hpp"
+#include "io/formats/column_map.hpp"
 #include "io/formats/plain_row.hpp"
 
 namespace gyrocal {
@@ -27,6 +29,8 @@ namespace gyrocal {
 struct CsvReadOptions {
   // When set, a file may lack the t column: sample i is at i / rate_hz.
   std::optional<double> rate_hz;
+  // A log's own column names, units and separator (io/formats/column_map.hpp).
+  ColumnMap columns = {};
 };
 
 class CsvSampleReader {
@@ -59,8 +63,9 @@ class CsvSampleReader {
   CsvSampleReader() = default;
   bool next_line(const char*& begin, const char*& end);
   Status parse_header();
-  Status parse_row(const char* begin, const char* end, Sample& s);
-  Status parse_fields(const char* begin, const char* end, double* values) const;
+  // `skipped`: every column read was empty (another packet's row, interleaved).
+  Status parse_row(const char* begin, const char* end, Sample& s, bool& skipped);
+  Status parse_fields(const char* begin, const char* end, double* values, bool& all_empty) const;
   Status check_time_units();
   // Parses rows through the retimer into ready_ until it holds `wanted` samples or the file
   // ends.
@@ -92,7 +97,9 @@ class CsvSampleReader {
   uint64_t bytes_read_ = 0;
   ContentHash hash_;
   int64_t modified_ns_ = 0;
-  int64_t line_ = 0, rows_ = 0;
+  int64_t line_ = 0, rows_ = 0, skipped_rows_ = 0;
+  std::array<double, kCsvColumnNames.size()> scale_{};  // into gyrocal's units (the map's)
+  bool scaled_ = false;
   std::vector<int> field_column_;  // for each field of a row: which Column, or −1
   std::vector<std::string> header_;
   size_t field_count_ = 0;

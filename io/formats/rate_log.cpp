@@ -21,9 +21,10 @@ void ask_for_huge_pages(void* data, size_t bytes) {
 }
 }  // namespace
 
-Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rate_hz) {
+Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options) {
+  const std::optional<double> rate_hz = options.rate_hz;
   if (rate_hz && !(*rate_hz > 0)) return bad_input("--rate must be > 0");
-  auto reader = CsvSampleReader::open(path, {rate_hz});
+  auto reader = CsvSampleReader::open(path, options);
   if (!reader) return reader.error();
   RateLog log;
   std::error_code ec;

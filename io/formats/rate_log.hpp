@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/base/result.hpp"
+#include "io/formats/csv_reader.hpp"
 
 namespace gyrocal {
 
@@ -23,6 +24,6 @@ struct RateLog {
   uint64_t xxh3 = 0;               // the file's content hash (content_hash.hpp)
 };
 
-Result<RateLog> load_rate_log(const std::string& path, std::optional<double> rate_hz);
+Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options);
 
 }  // namespace gyrocal

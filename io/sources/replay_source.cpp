@@ -15,7 +15,12 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
   auto source = std::unique_ptr<ReplaySource>(new ReplaySource());
   source->spec_ = spec.to_string();
   source->dir_ = spec.address;
+  std::string columns, separator;
   for (const auto& [key, value] : spec.options) {
+    if (key == "columns" || key == "separator") {
+      (key == "columns" ? columns : separator) = value;
+      continue;
+    }
     auto x = spec_number(spec, key, value);
     if (!x) return x.error();
     if (key == "rate_hz")
@@ -24,8 +29,11 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
       source->full_scale_dps_ = *x;
     else
       return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key +
-                       "' (known: rate_hz, full_scale_dps)");
+                       "' (known: rate_hz, full_scale_dps, columns, separator)");
   }
+  auto map = parse_column_map(columns, separator);
+  if (!map) return bad_input("source '" + spec.to_string() + "': " + map.error().message);
+  source->columns_ = *map;
   return std::unique_ptr<Source>(std::move(source));
 }
 
@@ -48,10 +56,26 @@ std::string csv_files_in(const std::string& dir) {
 }
 }  // namespace
 
+CsvReadOptions ReplaySource::read_options_for(const std::string& source_spec) {
+  auto spec = parse_source_spec(source_spec);
+  if (!spec || spec->kind != "replay") return {};
+  CsvReadOptions o;
+  if (const auto it = spec->options.find("rate_hz"); it != spec->options.end()) {
+    if (auto x = spec_number(*spec, it->first, it->second); x && *x > 0) o.rate_hz = *x;
+  }
+  auto value = [&](const char* key) {
+    const auto it = spec->options.find(key);
+    return it == spec->options.end() ? std::string() : it->second;
+  };
+  if (auto map = parse_column_map(value("columns"), value("separator"))) o.columns = *map;
+  return o;
+}
+
 // With a declared rate, files may leave out the t column.
 CsvReadOptions ReplaySource::read_options() const {
   CsvReadOptions o;
   if (rate_hz_ > 0) o.rate_hz = rate_hz_;
+  o.columns = columns_;
   return o;
 }
 

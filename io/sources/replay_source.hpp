@@ -13,6 +13,10 @@ namespace gyrocal {
 class ReplaySource final : public Source {
  public:
   static Result<std::unique_ptr<Source>> open(const SourceSpec& spec);
+  // How a session's kept step files are read again (the report, the noise of a still step):
+  // with the replay's rate, column map and separator when the session was made from one
+  // (`source_spec`), gyrocal's own CSV otherwise.
+  static CsvReadOptions read_options_for(const std::string& source_spec);
 
   std::string spec() const override { return spec_; }
   Status preflight(const Plan& plan) override;
@@ -34,6 +38,7 @@ class ReplaySource final : public Source {
 
   std::string spec_, dir_;
   double rate_hz_ = 0, full_scale_dps_ = 2000;
+  ColumnMap columns_;  // a log's own names, units and separator
   std::optional<CsvSampleReader> reader_;
   bool read_through_ = false;  // the step's file read to its end
 };

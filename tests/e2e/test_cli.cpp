@@ -1,4 +1,5 @@
 // End to end: the real binary, on the simulated bench and on replayed files.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <signal.h>
@@ -8,6 +9,7 @@
 #include <algorithm>
 
 #include <chrono>
+#include <numbers>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -327,6 +329,56 @@ TEST(Cli, ReplayOfASessionReproducesItsFit) {
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
   EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-3);
+}
+
+// A log as a flight computer writes a MicroStrain IMU's: nanoseconds since the epoch, rad/s,
+// its own column names, and a second packet's rows interleaved with the IMU's fields empty. A
+// column map in the replay spec reads it as it comes, and the fit is the session's it was
+// written from; the run's notes say how the columns were read.
+TEST(Cli, AColumnMapReplaysALogAsItComes) {
+  TempDir dir;
+  const auto sim = gyrocal("run --source sim,seed=4 --session " + dir / "a" + " --json");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  constexpr double kDegPerRad = 180 / std::numbers::pi;
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "a/steps")) {
+    std::istringstream in(testing::read_text(entry.path().string()));
+    std::string line;
+    std::getline(in, line);
+    ASSERT_EQ(line, "t,gx,gy,gz,ax,ay,az,mx,my,mz,temp");
+    std::string out =
+        "timestamp,scaledAccelX,scaledAccelY,scaledAccelZ,scaledGyroX,scaledGyroY,scaledGyroZ,"
+        "magX,magY,magZ,temperature,estRoll\n";
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+      ASSERT_EQ(v.size(), 11u);
+      const long long ns = 1'700'000'000'000'000'000LL + std::llround(v[0] * 1e9);
+      out += fmt::format("{},{},{},{},{:.17g},{:.17g},{:.17g},{},{},{},{},\n", ns, v[4], v[5], v[6],
+                         v[1] / kDegPerRad, v[2] / kDegPerRad, v[3] / kDegPerRad, v[7], v[8], v[9],
+                         v[10]);
+      out += fmt::format("{},,,,,,,,,,,0.5\n", ns + 10'000'000);  // the other packet
+    }
+    testing::write_text(dir / ("ms/" + entry.path().filename().string()), out);
+  }
+  const std::string map =
+      "t=timestamp:ns;gx=scaledGyroX:rad/s;gy=scaledGyroY:rad/s;gz=scaledGyroZ:rad/s;"
+      "ax=scaledAccelX:g;ay=scaledAccelY:g;az=scaledAccelZ:g;mx=magX;my=magY;mz=magZ;"
+      "temp=temperature";
+  const auto replay = gyrocal("run --source 'replay:" + dir / "ms" + ",columns=" + map +
+                              "' --session " + dir / "b" + " --json");
+  ASSERT_EQ(replay.exit_code, 0) << replay.err;
+  EXPECT_NE(replay.err.find("columns read as t ← timestamp (ns), gx ← scaledGyroX (rad/s)"),
+            std::string::npos)
+      << replay.err;
+  EXPECT_NE(replay.err.find("rows with every column read empty skipped"), std::string::npos);
+  const json a = json::parse(sim.out), b = json::parse(replay.out);
+  const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.01);
+  EXPECT_TRUE(b["residual"]["bias_drift"]["modelled"].get<bool>());
+  // The map is the session's: a report or a refit reads the kept files with it.
+  EXPECT_EQ(gyrocal("report --session " + dir / "b" + " -o " + dir / "b.html").exit_code, 0);
+  EXPECT_NE(testing::read_text(dir / "b.html").find("columns=t=timestamp:ns"), std::string::npos);
 }
 
 // A logger whose clock ticks more coarsely than it samples: every step's t rounded down to

@@ -1,9 +1,13 @@
 // `gyrocal noise` end to end: a simulated still record written as CSV, analysed by the binary.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "core/base/random.hpp"
@@ -121,6 +125,42 @@ TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
   const auto text = gyrocal("noise " + dir / "still.csv" + " --rate 50 --taus decade");
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("noise density"), std::string::npos);
+}
+
+// The same record as a logger in another locale writes it: semicolons, decimal commas,
+// milliseconds and mdps under its own names. The column map reads the same Allan deviation.
+TEST(NoiseCli, AColumnMapReadsTheSameRecordInAnotherShape) {
+  testing::TempDir dir;
+  write_still_record(dir / "still.csv", true);
+  std::ifstream in(dir / "still.csv");
+  std::ofstream out(dir / "eu.csv");
+  std::string line;
+  std::getline(in, line);
+  out << "zeit_ms;drehrate_x;drehrate_y;drehrate_z\n";
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, ',');) v.push_back(std::stod(f));
+    std::string row = fmt::format("{:.6f};{:.9g};{:.9g};{:.9g}\n", v[0] * 1000, v[1] * 1000,
+                                  v[2] * 1000, v[3] * 1000);
+    std::replace(row.begin(), row.end(), '.', ',');
+    out << row;
+  }
+  out.close();
+  const auto a = gyrocal("noise " + dir / "still.csv" + " --no-terms --json");
+  const auto b = gyrocal("noise " + dir / "eu.csv" +
+                         " --columns t=zeit_ms:ms,gx=drehrate_x:mdps,gy=drehrate_y:mdps,"
+                         "gz=drehrate_z:mdps --separator semicolon --no-terms --json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const json ja = json::parse(a.out), jb = json::parse(b.out);
+  const auto& x = ja["axes"]["x"]["adev_dps"];
+  const auto& y = jb["axes"]["x"]["adev_dps"];
+  ASSERT_GT(x.size(), 10u);
+  ASSERT_EQ(x.size(), y.size());
+  for (size_t i = 0; i < x.size(); ++i)
+    EXPECT_NEAR(y[i].get<double>(), x[i].get<double>(), 1e-6 * x[i].get<double>());
+  EXPECT_EQ(gyrocal("noise " + dir / "eu.csv" + " --columns gx=drehrate_x:rpm").exit_code, 2);
 }
 
 // --no-terms: the same Allan curve, no terms (and so no Kalibr file, which is made of them).

@@ -88,7 +88,7 @@ int noise_log(const uint8_t* data, size_t size) {
       scratch_file("still.csv", parts.second.empty() ? parts.first : parts.second);
   const std::string taus =
       parts.second.empty() ? "octave" : std::string(parts.first.substr(0, 200));
-  auto report = analyse_noise_file(path, std::nullopt, taus, false);
+  auto report = analyse_noise_file(path, {}, taus, false);
   if (report)
     for (const auto& axis : report->axes)
       for (const auto& point : axis.curve)

@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <vector>
 
+#include "io/formats/column_map.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/csv_writer.hpp"
 #include "io/formats/number_parse.hpp"
@@ -333,10 +335,12 @@ INSTANTIATE_TEST_SUITE_P(
     BadInput, CsvErrors,
     ::testing::Values(
         BadCase{"", "empty"},  //
-        BadCase{"t;gx;gy;gz\n0;1;2;3\n", ":1: the columns are separated by semicolons"},
+        BadCase{
+            "t;gx;gy;gz\n0;1;2;3\n",
+            ":1: the columns are separated by a semicolon, not a comma: give separator=semicolon"},
         BadCase{"t,gx,gy,gz\n0,1,2,3\n20,1,2,3\n40,1,2,3\n",
                 ": the t column puts 3 samples in 40 s (0.05 Hz): t must be in seconds"},
-        BadCase{"t\tgx\tgy\tgz\n0\t1\t2\t3\n", ":1: the columns are separated by tabs"},
+        BadCase{"t\tgx\tgy\tgz\n0\t1\t2\t3\n", ":1: the columns are separated by a tab"},
         BadCase{"t,gx,gy\n0,1,2\n", ":1: missing column 'gz'"},  //
         BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,abc,3\n", ":3: column 'gy' (field 3): 'abc' is not"},
         BadCase{"t,gx,gy,gz\n0,1,2,3\n0.1,1,nan,3\n", ":3: column 'gy' (field 3): 'nan'"},
@@ -352,6 +356,87 @@ INSTANTIATE_TEST_SUITE_P(
                 "faster than any IMU samples; t must be in seconds: if it is in microseconds, "
                 "divide it by 1e6, in nanoseconds by 1e9"},
         BadCase{"t,gx,gy,gz\n5,1,2,3\n5,1,2,3\n5,1,2,3\n", "column 't' does not advance"}));
+
+// A MicroStrain IMU logged by a flight computer: nanoseconds since the epoch, rad/s and g, and
+// two packet types interleaved as rows, each with the other's fields empty.
+TEST(Csv, AColumnMapReadsALogAsItComes) {
+  TempDir dir;
+  write_text(dir / "ms.csv",
+             "timestamp,scaledAccelX,scaledAccelY,scaledAccelZ,scaledGyroX,scaledGyroY,"
+             "scaledGyroZ,estRoll\n"
+             "1700000000000000000,0.01,-0.02,1.0,0.1,-0.2,3.490658503988659,\n"
+             "1700000000000500000,,,,,,,0.5\n"
+             "1700000000001000000,0.02,-0.01,0.99,0.2,0,-3.490658503988659,\n"
+             "1700000000001500000,,,,,,,0.6\n"
+             "1700000000002000000,0.0,0.0,1.01,0,0.1,0,\n");
+  auto map = parse_column_map(
+      "t=timestamp:ns,gx=scaledGyroX:rad/s,gy=scaledGyroY:rad/s,gz=scaledGyroZ:rad/s,"
+      "ax=scaledAccelX:g,ay=scaledAccelY:g,az=scaledAccelZ:g");
+  ASSERT_TRUE(map.ok()) << map.error().message;
+  EXPECT_EQ(parse_column_map(map->to_string())->to_string(), map->to_string());
+  CsvReadOptions options;
+  options.columns = *map;
+  auto r = CsvSampleReader::open(dir / "ms.csv", options);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_TRUE(r->channels().accel);
+  std::vector<Sample> s(8);
+  ASSERT_EQ(*r->read(s), 3u);
+  EXPECT_NEAR(s[0].gyro_dps.z(), 200.0, 1e-9);
+  EXPECT_NEAR(s[1].gyro_dps.x(), 0.2 * 180 / std::numbers::pi, 1e-12);
+  EXPECT_NEAR(s[2].t_s - s[0].t_s, 0.002, 1e-6);
+  EXPECT_EQ(s[1].accel_g, Eigen::Vector3d(0.02, -0.01, 0.99));
+  EXPECT_EQ(*r->read(s), 0u);
+  std::string notes;
+  for (const auto& n : r->notes()) notes += n + "\n";
+  EXPECT_NE(notes.find("2 rows with every column read empty skipped"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("gx ← scaledGyroX (rad/s)"), std::string::npos) << notes;
+}
+
+TEST(Csv, ASemicolonLogWithDecimalCommasAndRawCounts) {
+  TempDir dir;
+  write_text(dir / "eu.csv", "zeit_ms;x;y;z\n0;100;-200;0,5\n20;101;-199;1,5\n40;99;-201;0\n");
+  EXPECT_NE(CsvSampleReader::open(dir / "eu.csv").error().message.find("separator=semicolon"),
+            std::string::npos);
+  auto map = parse_column_map("t=zeit_ms:ms;gx=x:0.061;gy=y:0.061;gz=z:mdps", "semicolon");
+  ASSERT_TRUE(map.ok()) << map.error().message;
+  CsvReadOptions options;
+  options.columns = *map;
+  auto r = CsvSampleReader::open(dir / "eu.csv", options);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  std::vector<Sample> s(4);
+  ASSERT_EQ(*r->read(s), 3u);
+  EXPECT_NEAR(s[1].t_s, 0.02, 1e-15);
+  EXPECT_NEAR(s[0].gyro_dps.x(), 6.1, 1e-12);
+  EXPECT_NEAR(s[1].gyro_dps.z(), 1.5e-3, 1e-15);
+}
+
+TEST(Csv, AColumnMapsMistakesAreNamedWithTheFix) {
+  EXPECT_NE(parse_column_map("gx=scaledGyroX:rpm").error().message.find("dps, deg/s, mdps, rad/s"),
+            std::string::npos);
+  EXPECT_NE(parse_column_map("gq=a").error().message.find("not one of gyrocal's columns"),
+            std::string::npos);
+  EXPECT_NE(parse_column_map("gx=a;gx=b").error().message.find("mapped twice"), std::string::npos);
+  EXPECT_NE(parse_column_map("gx").error().message.find("COLUMN=NAME[:UNIT]"), std::string::npos);
+  EXPECT_NE(parse_column_map("", "colon").error().message.find("comma, semicolon"),
+            std::string::npos);
+  TempDir dir;
+  write_text(dir / "a.csv", "time,wx,wy,wz\n0,1,2,3\n1,,2,3\n");
+  CsvReadOptions options;
+  options.columns = *parse_column_map("t=time;gx=wx;gy=wy;gz=wz");
+  auto missing = parse_column_map("t=time;gx=omega_x;gy=wy;gz=wz");
+  CsvReadOptions wrong;
+  wrong.columns = *missing;
+  EXPECT_NE(CsvSampleReader::open(dir / "a.csv", wrong).error().message.find("no such column"),
+            std::string::npos);
+  auto r = CsvSampleReader::open(dir / "a.csv", options);
+  ASSERT_TRUE(r.ok());
+  std::vector<Sample> s(4);
+  const auto read = r->read(s);
+  ASSERT_FALSE(read.ok());
+  EXPECT_NE(read.error().message.find("a.csv:3: column 'gx' (field 2) is empty while the row's"),
+            std::string::npos)
+      << read.error().message;
+}
 
 }  // namespace
 }  // namespace gyrocal
