@@ -261,7 +261,12 @@ Status CsvSampleReader::parse_row(const char* b, const char* e, Sample& s, bool&
     }
   }
   if (scaled_)
-    for (int c = 0; c < kColumnCount; ++c) v[c] *= scale_[static_cast<size_t>(c)];
+    for (int c = 0; c < kColumnCount; ++c) {
+      v[c] *= scale_[static_cast<size_t>(c)];
+      if (!std::isfinite(v[c]))
+        return at_line("column '" + std::string(kColumnNames[c]) +
+                       "': the value times the column map's scale is beyond any number");
+    }
   s.t_s = has_t_ ? v[kT] : static_cast<double>(rows_) / *options_.rate_hz;
   s.gyro_dps = {v[kGx], v[kGy], v[kGz]};
   s.accel_g = {v[kAx], v[kAy], v[kAz]};

@@ -7,6 +7,7 @@
 #include "app/procedure/export.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
+#include "io/formats/column_map.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plain_row.hpp"
@@ -35,6 +36,40 @@ int csv_file(const uint8_t* data, size_t size) {
       FUZZ_CHECK(std::isfinite(buffer[i].t_s) && std::isfinite(buffer[i].gyro_dps.sum()));
       FUZZ_CHECK(buffer[i].t_s >= last_t);
       last_t = buffer[i].t_s;
+    }
+  }
+  return 0;
+}
+
+// A log read through a column map: the first line is the map, the second the separator, the
+// rest the file. Whatever the map's units and scales, what is handed out is finite and in time
+// order, and the map reads back as written.
+int column_map(const uint8_t* data, size_t size) {
+  const std::string text(text_of(data, size));
+  const size_t first = text.find('\n');
+  if (first == std::string::npos) return 0;
+  const size_t second = text.find('\n', first + 1);
+  if (second == std::string::npos) return 0;
+  auto map = parse_column_map(text.substr(0, first), text.substr(first + 1, second - first - 1));
+  if (!map) return 0;
+  auto again = parse_column_map(map->to_string());
+  FUZZ_CHECK(again && again->to_string() == map->to_string());
+  CsvReadOptions options;
+  options.columns = *map;
+  const std::string path = scratch_file("log.csv", text.substr(second + 1));
+  auto reader = CsvSampleReader::open(path, options);
+  if (!reader) return 0;
+  std::vector<Sample> buffer(16);
+  double last_t = -HUGE_VAL;
+  for (;;) {
+    auto n = reader->read(buffer);
+    if (!n || *n == 0) break;
+    for (size_t i = 0; i < *n; ++i) {
+      const Sample& s = buffer[i];
+      FUZZ_CHECK(std::isfinite(s.t_s) && s.gyro_dps.allFinite() && s.accel_g.allFinite() &&
+                 s.mag.allFinite() && std::isfinite(s.temp_c));
+      FUZZ_CHECK(s.t_s >= last_t);
+      last_t = s.t_s;
     }
   }
   return 0;

@@ -27,6 +27,7 @@ using Target = int (*)(const uint8_t* data, size_t size);
 
 int csv_file(const uint8_t* data, size_t size);
 int csv_row(const uint8_t* data, size_t size);
+int column_map(const uint8_t* data, size_t size);
 int noise_log(const uint8_t* data, size_t size);
 int plan_toml(const uint8_t* data, size_t size);
 int session_json(const uint8_t* data, size_t size);
@@ -42,11 +43,17 @@ struct NamedTarget {
   Target run;
 };
 inline constexpr NamedTarget kTargets[] = {
-    {"csv_file", csv_file},         {"csv_row", csv_row},
-    {"noise_log", noise_log},       {"plan_toml", plan_toml},
-    {"session_json", session_json}, {"source_spec", source_spec},
-    {"serial_line", serial_line},   {"hid_descriptor", hid_descriptor},
-    {"hid_reports", hid_reports},   {"vendor_layout", vendor_layout},
+    {"csv_file", csv_file},
+    {"csv_row", csv_row},
+    {"column_map", column_map},
+    {"noise_log", noise_log},
+    {"plan_toml", plan_toml},
+    {"session_json", session_json},
+    {"source_spec", source_spec},
+    {"serial_line", serial_line},
+    {"hid_descriptor", hid_descriptor},
+    {"hid_reports", hid_reports},
+    {"vendor_layout", vendor_layout},
     {"hex_text", hex_text},
 };
 
