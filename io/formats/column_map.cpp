@@ -65,37 +65,37 @@ bool ColumnMap::empty() const {
   return true;
 }
 
-std::string ColumnMap::to_string() const {
+namespace {
+
+// The mapped columns one after another: COLUMN, `arrow`, NAME and the unit between `open` and
+// `close`, entries joined by `between`.
+std::string listed(const ColumnMap& map, const char* between, const char* arrow, const char* open,
+                   const char* close) {
   std::string s;
-  for (size_t i = 0; i < columns.size(); ++i) {
-    if (!columns[i]) continue;
-    if (!s.empty()) s += ';';
+  for (size_t i = 0; i < map.columns.size(); ++i) {
+    const auto& c = map.columns[i];
+    if (!c) continue;
+    if (!s.empty()) s += between;
     s += kCsvColumnNames[i];
-    s += '=';
-    s += columns[i]->name;
-    if (!columns[i]->unit.empty()) {
-      s += ':';
-      s += columns[i]->unit;
+    s += arrow;
+    s += c->name;
+    if (!c->unit.empty()) {
+      s += open;
+      s += c->unit;
+      s += close;
     }
   }
   return s;
 }
 
+}  // namespace
+
+std::string ColumnMap::to_string() const {
+  return listed(*this, ";", "=", ":", "");
+}
+
 std::string ColumnMap::description() const {
-  std::string s;
-  for (size_t i = 0; i < columns.size(); ++i) {
-    if (!columns[i]) continue;
-    if (!s.empty()) s += ", ";
-    s += kCsvColumnNames[i];
-    s += " ← ";
-    s += columns[i]->name;
-    if (!columns[i]->unit.empty()) {
-      s += " (";
-      s += columns[i]->unit;
-      s += ')';
-    }
-  }
-  return s;
+  return listed(*this, ", ", " ← ", " (", ")");
 }
 
 Result<ColumnMap> parse_column_map(const std::string& text, const std::string& separator) {
