@@ -1,5 +1,6 @@
 #include "io/formats/column_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -129,6 +130,19 @@ Result<ColumnMap> parse_column_map(const std::string& text, const std::string& s
                        "mz, temp)");
     if (name.empty())
       return bad_input("column map entry '" + entry + "': no column name after '='");
+    // What the map itself is written with cannot be in a name or a unit: it would not read
+    // back as the same map.
+    auto plain = [](const std::string& t) {
+      return std::none_of(t.begin(), t.end(), [](char c) {
+        return c == '=' || c == ';' || c == ',' || c == ':' || static_cast<unsigned char>(c) < 0x20;
+      });
+    };
+    if (!plain(name) || !plain(unit))
+      return bad_input("column map entry '" + entry +
+                       "': a name or unit holds one of = ; , : or a control character; write "
+                       "COLUMN=NAME[:UNIT] with the header's name as it is");
+    if (entry.back() == ':')
+      return bad_input("column map entry '" + entry + "': no unit after ':'");
     if (map.columns[index]) return bad_input("column map: '" + column + "' is mapped twice");
     MappedColumn mapped{name, unit, 1};
     if (!unit.empty()) {
