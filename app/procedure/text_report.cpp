@@ -148,8 +148,7 @@ std::string goodness_text(const FitReport& report) {
 // Each step's residual, with its prediction z when left out or held out.
 std::string residuals_text(const FitReport& report) {
   std::string s =
-      "\nstep        role       residual [x y z] dps            prediction z (left out or held "
-      "out)\n";
+      "\nstep        role       residual [x y z] dps            z (left out / held out)\n";
   for (const StepResidual& r : report.steps) {
     s += fmt::format("{:<11} {:<9} [{:+8.4f} {:+8.4f} {:+8.4f}]", r.step_id, to_string(r.role),
                      r.residual_dps[0], r.residual_dps[1], r.residual_dps[2]);
