@@ -825,7 +825,8 @@ WhitenedSystem whitened_system(const std::vector<const FitObservation*>& fitted,
 
 // Degrees of freedom, RMS, p-value (χ², or the variance components' bootstrap when one was
 // estimated) and the residuals' σ.
-void add_goodness_of_fit(const WhitenedSystem& system, const DriftModel& drift, const Components& k,
+void add_goodness_of_fit(const std::vector<const FitObservation*>& fitted,
+                         const WhitenedSystem& system, const DriftModel& drift, const Components& k,
                          const FitOptions& options, FitReport& report) {
   report.dof = static_cast<int>(system.r.size()) - width(options) - k.count_estimated();
   report.rms_dps = rms(system.residuals);
@@ -837,18 +838,9 @@ void add_goodness_of_fit(const WhitenedSystem& system, const DriftModel& drift, 
         dense_reml_p_value(system.stacked.model(), k.theta(), {k.lambda_estimated, k.mu_estimated},
                            report.chi2, options.p_value_draws);
   } else {
-    const Stacked& st = system.stacked;
-    std::vector<VarianceBlock> blocks;
-    for (Eigen::Index i = 0; i < st.y.size() / 3; ++i) {
-      VarianceBlock b;
-      b.z = st.x.block(3 * i, 0, 1, width(options) / 3).transpose();
-      b.y = st.y.segment<3>(3 * i);
-      b.a = st.a.block<3, 3>(3 * i, 3 * i);
-      b.b = st.b.block<3, 3>(3 * i, 3 * i);
-      blocks.push_back(b);
-    }
     report.p_value =
-        variance_component_p_value(blocks, k.lambda, report.chi2, options.p_value_draws);
+        variance_component_p_value(blocks_at(fitted, report.sensitivity, options, k.lambda),
+                                   k.lambda, report.chi2, options.p_value_draws);
   }
   double sum2 = 0;
   for (const auto& r : system.residuals) sum2 += r.squaredNorm();
@@ -1024,7 +1016,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
   const Predictor predict{linear.b1, options};
   const WhitenedSystem system = whitened_system(fitted, drift, k, predict, options, report);
-  add_goodness_of_fit(system, drift, k, options, report);
+  add_goodness_of_fit(fitted, system, drift, k, options, report);
 
   const Eigen::MatrixXd f_inv = inverse_normal_matrix(system.j);  // the L2 covariance
   VarianceSlopes slopes;
