@@ -24,7 +24,7 @@ struct NoiseArgs {
   std::string taus = "octave";
   bool json = false;
   std::string kalibr;
-  std::string plot;  // an SVG of the Allan deviation
+  std::string plot;                // an SVG of the Allan deviation
   std::string columns, separator;  // a log's own column names and units (docs/csv.md)
   bool no_terms = false;
 };

@@ -9,11 +9,11 @@
 #include <algorithm>
 
 #include <chrono>
-#include <numbers>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
