@@ -108,7 +108,9 @@ Result<StepCapture> StepCapture::begin(const Plan& plan, size_t index, Source& s
 }
 
 double StepCapture::stall_after_s() const {
-  // Two seconds, or twenty sample periods of a slow logger, whichever is longer.
+  // The source's own figure; else two seconds, or twenty sample periods of a slow logger,
+  // whichever is longer.
+  if (const double given = state_->source->traits().stall_s; given > 0) return given;
   const double rate_hz = state_->source->nominal_rate_hz();
   return std::max(2.0, rate_hz > 0 ? 20 / rate_hz : 0.0);
 }

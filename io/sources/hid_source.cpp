@@ -18,10 +18,10 @@ Result<std::unique_ptr<Source>> HidSource::open(const SourceSpec& spec) {
         "source 'hid' needs a device: hid:VID:PID[:SERIAL] (hid:16c0:0486) or "
         "hid:PATH (hid:/dev/hidraw3); `gyrocal devices` lists them");
   for (const auto& [key, value] : spec.options)
-    if (key != "layout" && key != "descriptor" && key != "interval_ms")
+    if (key != "layout" && key != "descriptor" && key != "interval_ms" && key != "stall_s")
       return bad_input(
           fmt::format("source '{}': unknown hid option '{}' (known: layout, "
-                      "descriptor, interval_ms)",
+                      "descriptor, interval_ms, stall_s)",
                       spec.to_string(), key));
   auto device = hid::open_device(spec.address);
   if (!device) return device.error();
@@ -39,6 +39,13 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
     if (!x) return x.error();
     if (*x <= 0) return bad_input(where + ": interval_ms must be positive");
     interval_ms = *x;
+  }
+  double stall_s = 0;
+  if (const auto it = spec.options.find("stall_s"); it != spec.options.end()) {
+    auto x = spec_number(spec, "stall_s", it->second);
+    if (!x) return x.error();
+    if (*x <= 0) return bad_input(where + ": stall_s must be positive (seconds of silence)");
+    stall_s = *x;
   }
   hid::Layout layout;
   std::optional<hid::ReportDescriptor> descriptor;
@@ -61,6 +68,7 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
   auto source =
       std::unique_ptr<HidSource>(new HidSource(spec.to_string(), std::move(device), layout));
   if (layout.full_scale_dps() > 0) source->full_scale_dps_ = layout.full_scale_dps();
+  source->stall_s_ = stall_s;
   if (descriptor) {
     Status on = source->switch_on(*descriptor, interval_ms);
     if (!on) return on.error();

@@ -33,7 +33,7 @@ class HidSource final : public Source {
   Channels channels() const override { return channels_; }
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
-  SourceTraits traits() const override { return {.live = true}; }
+  SourceTraits traits() const override { return {.live = true, .stall_s = stall_s_}; }
   std::vector<std::string> step_notes() const override;
 
   const hid::Layout& layout() const { return decoder_.layout(); }
@@ -52,6 +52,7 @@ class HidSource final : public Source {
   std::vector<Sample> early_;  // from the warm-up, handed out first
   std::vector<uint8_t> buffer_ = std::vector<uint8_t>(4096);
   double rate_hz_ = 0, full_scale_dps_ = 2000;
+  double stall_s_ = 0;  // SourceTraits::stall_s
   std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
   int64_t bad_reports_ = 0;
   std::string first_bad_;

@@ -29,7 +29,7 @@ class SerialSource final : public Source {
   Channels channels() const override { return parser_.channels(); }
   double nominal_rate_hz() const override { return rate_hz_; }
   double full_scale_dps() const override { return full_scale_dps_; }
-  SourceTraits traits() const override { return {.live = true}; }
+  SourceTraits traits() const override { return {.live = true, .stall_s = stall_s_}; }
   std::vector<std::string> step_notes() const override;
 
  private:
@@ -48,6 +48,7 @@ class SerialSource final : public Source {
   std::vector<Sample> chunk_;            // the lines of one read, before their timestamps
   double period_s_ = 0, last_t_s_ = -1;  // the host clock's line spacing
   double rate_hz_ = 0, full_scale_dps_ = 2000;
+  double stall_s_ = 0;  // SourceTraits::stall_s
   std::chrono::steady_clock::time_point opened_ = std::chrono::steady_clock::now();
   int64_t unreadable_ = 0;
   std::string first_unreadable_;

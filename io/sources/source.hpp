@@ -26,6 +26,9 @@ struct SourceTraits {
   // and can be repeated, so the procedure reads all the steps before it writes anything, and
   // bad input in any of them stops a run before it touches a session.
   bool recorded = false;
+  // How long a live device may stay silent before the capture calls it stalled; 0 for the
+  // default (StepCapture::stall_after_s). A logger that sends in bursts sets it (stall_s=).
+  double stall_s = 0;
 };
 
 // What one read delivered: `samples` at the front of the buffer, and whether the step's data

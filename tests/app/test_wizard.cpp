@@ -545,7 +545,7 @@ TEST(Wizard, OnALiveDeviceEachStepStartsWhenTheCubeIsPlaced) {
   testing::TempDir dir;
   testing::PtyDevice device;
   testing::play_live_bench(device, dir / "plan.toml");
-  WizardOptions options = on_sim(dir, "serial:" + device.path() + ",format=csv");
+  WizardOptions options = on_sim(dir, "serial:" + device.path() + ",format=csv,stall_s=20");
   options.procedure.plan = dir / "plan.toml";
   options.auto_start = true;
   WaitingTerminal terminal({Terminal::kEnter}, "results", std::chrono::seconds(90));

@@ -114,7 +114,7 @@ TEST(DeviceCli, RunOnASerialDeviceStartsEachStepWhenTheCubeIsPlaced) {
   testing::PtyDevice device;
   testing::play_live_bench(device, dir / "plan.toml");
   const auto r =
-      gyrocal(fmt::format("run --source serial:{},format=csv --plan {} --session {} --auto --json",
+      gyrocal(fmt::format("run --source serial:{},format=csv,stall_s=20 --plan {} --session {} --auto --json",
                           device.path(), dir / "plan.toml", dir / "s"));
   device.stop();
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -184,6 +184,23 @@ TEST(SerialSource, ASilentDeviceStallsTheCapture) {
       << record.error().message;
 }
 
+// A logger that sends in bursts says how long its silences may be (stall_s).
+TEST(SerialSource, StallSSetsHowLongASilenceMayLast) {
+  FakeFirmware firmware;
+  firmware.play(mongoose_line, std::chrono::milliseconds(5), 40);  // then silence
+  auto source = open_source("serial:" + firmware.path() + ",format=mongoose,stall_s=0.5");
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  EXPECT_EQ((*source)->traits().stall_s, 0.5);
+  auto record = testing::capture_step_to_end(**source, default_plan());
+  ASSERT_FALSE(record.ok());
+  EXPECT_NE(record.error().message.find("delivered nothing for 0.5 s"), std::string::npos)
+      << record.error().message;
+  auto zero = open_source("serial:" + firmware.path() + ",format=mongoose,stall_s=0");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.error().message.find("stall_s must be positive"), std::string::npos)
+      << zero.error().message;
+}
+
 TEST(SerialSource, WrongBaudOrFormatAndMissingPortsSayWhatToCheck) {
   FakeFirmware firmware;
   firmware.play([](int) { return std::string("\x13\x88\xfe garbage at the wrong baud\n"); },

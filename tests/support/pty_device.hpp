@@ -122,7 +122,9 @@ class PtyDevice {
 
 // The live bench of the run and wizard tests: `device` plays the simulator's default plan with
 // 30 s of device time per placement at 15× real time, and the plan written to `plan_path`
-// captures 10 s of each: the margin lets a step start late and still see one placement.
+// captures 10 s of each: the margin lets a step start late and still see one placement. The
+// firmware is a thread of the test, so a loaded machine can pause it for longer than a real
+// device's silence: the tests give the source stall_s=20.
 inline void play_live_bench(PtyDevice& device, const std::string& plan_path) {
   Plan device_plan = default_plan();
   for (Step& s : device_plan.steps) s.duration_s = 30;
