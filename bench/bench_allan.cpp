@@ -1,6 +1,6 @@
 // The overlapping Allan deviation of 1 h at 1 kHz on three axes (10.8 M values), octave taus,
 // data in memory: the target is under 0.3 s on one core. And the noise terms of one such axis,
-// whose bootstrap draws 32 records of 2^19 samples twice.
+// whose bootstrap draws 32 records of 2^16 samples twice.
 #include <benchmark/benchmark.h>
 
 #include "core/base/random.hpp"

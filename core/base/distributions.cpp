@@ -115,15 +115,38 @@ double trigamma(double x) {
          f / x * (1.0 / 6 - f * (1.0 / 30 - f * (1.0 / 42 - f * (1.0 / 30))));
 }
 
+namespace {
+// The standard normal quantile to 4.5e-4 (Abramowitz & Stegun 26.2.23): a starting point only.
+double rough_normal_quantile(double p) {
+  const double q = p < 0.5 ? p : 1 - p;
+  const double t = std::sqrt(-2 * std::log(q));
+  const double z = t - (2.515517 + t * (0.802853 + t * 0.010328)) /
+                           (1 + t * (1.432788 + t * (0.189269 + t * 0.001308)));
+  return p < 0.5 ? -z : z;
+}
+}  // namespace
+
+// Newton's method on the CDF from the Wilson–Hilferty approximation, kept inside a bracket
+// that every evaluation narrows (a step that leaves it bisects instead): a handful of
+// evaluations where bisection alone takes fifty, which matters at the millions of degrees of
+// freedom of a long record's Allan points, where each evaluation sums thousands of terms.
 double chi_square_quantile(double p, double dof) {
   if (!(p > 0 && p < 1) || !(dof > 0)) return std::numeric_limits<double>::quiet_NaN();
-  double lo = 0, hi = dof + 1;
-  while (1 - chi_square_p_value(hi, dof) < p && hi < 1e300) hi *= 2;
-  for (int i = 0; i < 200 && hi - lo > 1e-14 * hi; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (1 - chi_square_p_value(mid, dof) < p ? lo : hi) = mid;
+  const double a = 0.5 * dof, log_norm = std::lgamma(a) + a * std::log(2.0);
+  const double v = 2 / (9 * dof);
+  double x = dof * std::pow(std::max(0.0, 1 - v + rough_normal_quantile(p) * std::sqrt(v)), 3);
+  double lo = 0, hi = std::numeric_limits<double>::infinity();
+  if (!(x > 0)) x = dof * 1e-3;
+  for (int i = 0; i < 400; ++i) {
+    const double cdf = 1 - regularized_gamma_q(a, 0.5 * x);
+    (cdf < p ? lo : hi) = x;
+    const double density = std::exp((a - 1) * std::log(x) - 0.5 * x - log_norm);
+    double next = density > 0 ? x - (cdf - p) / density : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = std::isfinite(hi) ? 0.5 * (lo + hi) : 2 * x;
+    if (std::abs(next - x) <= 1e-14 * x) return next;
+    x = next;
   }
-  return 0.5 * (lo + hi);
+  return x;
 }
 
 double student_t_quantile(double p, double dof) {

@@ -58,7 +58,7 @@ struct NoiseTerms {
   std::vector<Slope> slopes;
   bool quantization_shown = false;  // the shortest taus fall as τ^−1
   int bootstrap_draws = 0;
-  int64_t bootstrap_decimation = 1;  // records longer than kMaxBootstrapSamples are averaged
+  int64_t bootstrap_decimation = 1;  // records longer than max_bootstrap_samples are averaged
   // The bootstrap's objective over its nominal χ² dof (≥ 1): how much the correlation of
   // overlapping points widens every Δ-objective rule; the upper limits use it.
   double dispersion = 1;
@@ -69,8 +69,9 @@ struct NoiseFitOptions {
   int bootstrap_draws = 32;
   uint64_t seed = 1;
   // Bootstrap records longer than this are simulated at a lower rate (a power of two
-  // fewer samples, the shortest taus left out); N's spread is then scaled back by √d.
-  int64_t max_bootstrap_samples = int64_t{1} << 19;
+  // fewer samples, the shortest taus left out); N's spread is then scaled back by √d. The
+  // Monte Carlo of the errors' calibration holds down to 2^14 (test_noise_terms).
+  int64_t max_bootstrap_samples = int64_t{1} << 16;
   // false: the Allan curve alone (its intervals from its own slopes), no terms fitted.
   bool fit_terms = true;
 };

@@ -27,6 +27,19 @@ TEST(ChiSquare, QuantileInvertsTheTable) {
   EXPECT_TRUE(std::isnan(chi_square_quantile(1, 3)));
 }
 
+TEST(ChiSquare, QuantileAtTheDofOfALongRecord) {
+  // An Allan point of an hour at 1 kHz has millions of degrees of freedom: the quantile is
+  // Wilson–Hilferty's there, and the CDF at it is p.
+  for (const double dof : {3.7, 250.0, 4.2e4, 3.6e6}) {
+    for (const double p : {0.158655, 0.841345, 0.999}) {
+      const double x = chi_square_quantile(p, dof);
+      EXPECT_NEAR(1 - chi_square_p_value(x, dof), p, 1e-9) << dof << " " << p;
+    }
+  }
+  const double z = 0.999999;  // the 84.13 % point is about one sigma up
+  EXPECT_NEAR(chi_square_quantile(0.841345, 3.6e6), 3.6e6 + z * std::sqrt(2 * 3.6e6), 2.0);
+}
+
 TEST(Polygamma, KnownValues) {
   // ψ(1) = −γ, ψ(1/2) = −γ − 2 ln 2, ψ'(1) = π²/6, ψ'(1/2) = π²/2.
   const double euler = 0.5772156649015329, pi2 = 9.869604401089358;

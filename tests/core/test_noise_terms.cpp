@@ -74,19 +74,19 @@ TEST(NoiseTerms, ATwoHourLogTakesTheLongRecordsBootstrap) {
   EXPECT_NEAR(t[NoiseTerm::kRateRandomWalk].value, 2e-4, 4 * t[NoiseTerm::kRateRandomWalk].std);
 }
 
-TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
-  // 60 records of white noise and a rate random walk (55 min at 20 Hz each): the reported
-  // standard errors must match the spread of the estimates about the truth.
+// `runs` records of white noise and a rate random walk, `samples` at 20 Hz each, fitted with
+// `options`: the reported standard errors must match the spread of the estimates about the truth.
+void expect_calibrated_errors(int64_t samples, NoiseFitOptions options, int runs) {
   const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 5e-4};
   double z2_white = 0, z2_walk = 0;
   int walks = 0, covered_white = 0, covered_walk = 0;
-  const int runs = 60;
+  int64_t decimation = 0;
   for (int r = 0; r < runs; ++r) {
-    NoiseFitOptions options;
     options.seed = 100 + static_cast<uint64_t>(r);
-    const AxisNoise axis = analyse(truth, 1 << 16, 20, 500 + static_cast<uint64_t>(r), options);
+    const AxisNoise axis = analyse(truth, samples, 20, 500 + static_cast<uint64_t>(r), options);
     ASSERT_TRUE(axis.terms.has_value());
     const NoiseTerms& t = *axis.terms;
+    decimation = t.bootstrap_decimation;
     const TermEstimate& n = t[NoiseTerm::kWhite];
     ASSERT_TRUE(n.fitted);
     const double zn = (n.value - truth.white) / n.std;
@@ -102,6 +102,7 @@ TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
       EXPECT_GT(k.upper, 0);
     }
   }
+  SCOPED_TRACE(::testing::Message() << samples << " samples, bootstrap decimation " << decimation);
   EXPECT_GT(std::sqrt(z2_white / runs), 0.8);
   EXPECT_LT(std::sqrt(z2_white / runs), 1.2);
   EXPECT_GE(covered_white, 0.88 * runs);
@@ -109,6 +110,19 @@ TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
   EXPECT_GT(std::sqrt(z2_walk / walks), 0.8);
   EXPECT_LT(std::sqrt(z2_walk / walks), 1.2);
   EXPECT_GE(covered_walk, 0.88 * walks);
+}
+
+TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
+  // 55 min at 20 Hz: the bootstrap draws whole records.
+  expect_calibrated_errors(1 << 16, NoiseFitOptions{}, 60);
+}
+
+TEST(NoiseTerms, TheLongRecordsBootstrapErrorsAreCalibratedToo) {
+  // 3.6 h at 20 Hz, longer than a bootstrap record: the long-tau terms from records at a
+  // lower rate, N from shorter full-rate ones scaled to the whole length.
+  NoiseFitOptions options;
+  options.max_bootstrap_samples = int64_t{1} << 14;
+  expect_calibrated_errors(1 << 18, options, 60);
 }
 
 TEST(NoiseTerms, UnsupportedTermsAreUpperLimits) {
