@@ -119,7 +119,13 @@ std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const Pla
                    in.noise_origin);
   s += fmt::format("placement  {:.3g}° per direction ({})\n", in.prediction.placement_deg,
                    in.placement_origin);
-  s += fmt::format("reference  {}\n\n", in.reference_origin);
+  s += fmt::format("reference  {}\n", in.reference_origin);
+  if (plan.fit.bias_rw_dps_per_sqrt_s > 0)
+    s += fmt::format(
+        "bias walk  {:.3g} °/s/√s (the plan's fit.bias_rw_dps_per_sqrt_s), the steps in order, "
+        "{:.0f} s apart to place the cube\n",
+        plan.fit.bias_rw_dps_per_sqrt_s, in.prediction.setup_s);
+  s += "\n";
   s += "predicted standard errors (the fit's tolerance):\n";
   for (int k = 0; k < kParamCount; ++k) {
     const bool weak = p.std[k] > parameter_tolerance(plan, k);

@@ -8,6 +8,7 @@
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "core/fit/bias_drift.hpp"
 #include "core/fit/error_model.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/identifiability.hpp"
@@ -22,9 +23,15 @@ bool fitted(const Plan& plan, const Step& step) {
          (step.role == StepRole::kStatic && plan.fit.use_static);
 }
 
-// The information one step adds, Jᵀ Σ⁻¹ J at the nominal sensor (M = I), Σ the fit's error
-// model (core/fit/error_model.hpp) at the assumed noise, reference error and placement.
-ParamCovariance step_information(const Plan& plan, const Step& step, const PredictionInputs& in) {
+// One step's part of the fit at the nominal sensor (M = I): its Jacobian J and its mean's
+// covariance Σ, the fit's error model (core/fit/error_model.hpp) at the assumed noise,
+// reference error and placement.
+struct StepTerms {
+  Eigen::Matrix<double, 3, kParamCount> jacobian;
+  Eigen::Matrix3d cov;
+};
+
+StepTerms step_terms(const Plan& plan, const Step& step, const PredictionInputs& in) {
   const Eigen::Vector3d u = up_axis(step);
   const double r = step.role == StepRole::kStatic ? 0.0 : nominal_rate_about_up_dps(plan, step);
   const double lambda = std::pow(in.placement_deg * kRadPerDeg, 2);
@@ -32,12 +39,16 @@ ParamCovariance step_information(const Plan& plan, const Step& step, const Predi
   const double own = in.magnetometer_rate_rel_std ? *in.magnetometer_rate_rel_std * r : 0.0;
   // A floor far below any noise keeps Σ invertible for a noiseless prediction.
   constexpr double kSemFloorDps = 1e-12;
-  const Eigen::Matrix3d cov =
-      step_error_covariance({u, r, own, Eigen::Vector3d::Constant(sem)},
-                            Eigen::Matrix3d::Identity(), kSemFloorDps, lambda)
-          .at(lambda);
-  const auto j = prediction_jacobian(CalibrationParams{}, r * u);
-  return j.transpose() * cov.ldlt().solve(j);
+  return {prediction_jacobian(CalibrationParams{}, r * u),
+          step_error_covariance({u, r, own, Eigen::Vector3d::Constant(sem)},
+                                Eigen::Matrix3d::Identity(), kSemFloorDps, lambda)
+              .at(lambda)};
+}
+
+// The information one step adds, Jᵀ Σ⁻¹ J, when the steps' errors are independent.
+ParamCovariance step_information(const Plan& plan, const Step& step, const PredictionInputs& in) {
+  const StepTerms t = step_terms(plan, step, in);
+  return t.jacobian.transpose() * t.cov.ldlt().solve(t.jacobian);
 }
 
 // The shared rpm scale error on the gains when the references are nominal (one turntable for
@@ -74,6 +85,36 @@ ParamCovariance information_of(const Plan& plan, const PredictionInputs& in) {
   for (const Step& s : plan.steps)
     if (fitted(plan, s)) f += step_information(plan, s, in);
   return f;
+}
+
+// The information of the plan as the fit will have it. With the bias's random walk the steps
+// share K²·D (core/fit/bias_drift.hpp), so that the information no longer adds step by step:
+// the stacked system Jᵀ (Σ + K²·D⊗I₃)⁻¹ J, the steps taken in the plan's order, each after
+// the one before and the time to place the cube. (The greedy design adds steps' information
+// as if independent: a ranking of candidates, which the walk hardly changes.)
+ParamCovariance plan_information(const Plan& plan, const PredictionInputs& in) {
+  const double k = plan.fit.bias_rw_dps_per_sqrt_s;
+  if (!(k > 0)) return information_of(plan, in);
+  std::vector<StepSpan> spans;
+  std::vector<StepTerms> terms;
+  double clock_s = 0;
+  for (const Step& s : plan.steps) {
+    if (fitted(plan, s)) {
+      spans.push_back({clock_s, s.duration_s});
+      terms.push_back(step_terms(plan, s, in));
+    }
+    clock_s += s.duration_s + in.setup_s;
+  }
+  const auto n = static_cast<Eigen::Index>(terms.size());
+  Eigen::MatrixXd sigma = k * k * per_axis(bias_drift_shape(spans, 0));
+  Eigen::MatrixXd j(3 * n, kParamCount);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const StepTerms& t = terms[static_cast<size_t>(i)];
+    sigma.block<3, 3>(3 * i, 3 * i) += t.cov;
+    j.middleRows<3>(3 * i) = t.jacobian;
+  }
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sigma);
+  return j.transpose() * ldlt.solve(j);
 }
 
 // How far a design is from the plan's tolerances: first the parameters' excess over them,
@@ -243,7 +284,7 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
   const Identifiability id = check_identifiability(rates);
   if (!id.complete)
     return Error{ErrorCode::kUnidentified, "plan '" + plan.name + "': " + id.explanation};
-  const auto cov = covariance_of(plan, information_of(plan, in), in);
+  const auto cov = covariance_of(plan, plan_information(plan, in), in);
   if (!cov)
     return Error{ErrorCode::kUnidentified, "plan '" + plan.name + "': the design is singular"};
   p.std = cov->diagonal().cwiseSqrt();
@@ -265,8 +306,10 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
   return p;
 }
 
-Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& in, int placements,
-                                     double step_s, double setup_s, int max_added) {
+Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& inputs,
+                                     int placements, double step_s, double setup_s, int max_added) {
+  PredictionInputs in = inputs;
+  in.setup_s = setup_s;
   auto before = predict_plan(plan, in);
   if (!before) return before.error();
   if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
@@ -288,9 +331,12 @@ Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& i
   return out;
 }
 
-Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in, double budget_s,
-                                    int placements, double step_s, double setup_s) {
+Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& inputs,
+                                    double budget_s, int placements, double step_s,
+                                    double setup_s) {
   if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
+  PredictionInputs in = inputs;
+  in.setup_s = setup_s;
   const double steps = std::floor(budget_s / (step_s + setup_s));
   if (!(steps <= kMaxSuggestedSteps))
     return bad_input(

@@ -27,6 +27,10 @@ struct PredictionInputs {
   // A magnetometer measures each step's rate, with this relative error; none: the plan's rpm
   // with its shared uncertainty (turntable.rpm_std_pct).
   std::optional<double> magnetometer_rate_rel_std;
+  // The time to place the cube between steps: with the plan's bias random walk
+  // (fit.bias_rw_dps_per_sqrt_s) it sets how far apart in time the steps are, and so how much
+  // of the walk lies between them.
+  double setup_s = 60;
 };
 
 // A parameter's tolerance from the plan: fit.max_gain_std, max_alpha_std_rad, max_bias_std_dps.

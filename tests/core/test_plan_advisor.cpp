@@ -41,30 +41,43 @@ Plan flipped_and_static_plan() {
   return plan;
 }
 
+// With the bias's random walk (the plan's default K) and without it: the steps taken in the
+// plan's order, each after the time to place the cube.
 TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
   const PredictionInputs in = inputs(0.03, 0.2);
-  for (const Plan& plan : {seed_plan(), flipped_and_static_plan()}) {
-    std::vector<FitObservation> obs;
-    for (const Step& s : plan.steps) {
-      FitObservation o;
-      o.step_id = s.id;
-      o.role = s.role;
-      o.up = up_axis(s);
-      o.rate_about_up_dps = s.role == StepRole::kStatic ? 0 : nominal_rate_about_up_dps(plan, s);
-      o.mean_dps = o.true_rate_dps();
-      o.sem_dps = Eigen::Vector3d::Constant(0.03 / std::sqrt(s.duration_s));
-      obs.push_back(o);
+  for (const double walk : {0.0, 2e-4, 2e-3}) {
+    for (Plan plan : {seed_plan(), flipped_and_static_plan()}) {
+      plan.fit.bias_rw_dps_per_sqrt_s = walk;
+      std::vector<FitObservation> obs;
+      double clock_s = 0;
+      for (const Step& s : plan.steps) {
+        FitObservation o;
+        o.step_id = s.id;
+        o.role = s.role;
+        o.up = up_axis(s);
+        o.rate_about_up_dps = s.role == StepRole::kStatic ? 0 : nominal_rate_about_up_dps(plan, s);
+        o.mean_dps = o.true_rate_dps();
+        o.sem_dps = Eigen::Vector3d::Constant(0.03 / std::sqrt(s.duration_s));
+        o.start_s = clock_s;
+        o.duration_s = s.duration_s;
+        clock_s += s.duration_s + in.setup_s;
+        obs.push_back(o);
+      }
+      FitOptions options;
+      options.estimate_placement = false;
+      options.placement_std_deg = 0.2;
+      options.shared_rate_rel_std = plan.turntable.rpm_std_pct / 100;
+      options.estimate_bias_drift = false;
+      options.bias_rw_dps_per_sqrt_s = walk;
+      auto fit = fit_calibration(obs, options);
+      ASSERT_TRUE(fit.ok()) << fit.error().message;
+      EXPECT_EQ(fit->bias_drift.modelled, walk > 0);
+      auto p = predict_plan(plan, in);
+      ASSERT_TRUE(p.ok()) << p.error().message;
+      for (int k = 0; k < kParamCount; ++k)
+        EXPECT_NEAR(p->std[k] / fit->std[k], 1.0, 1e-6)
+            << plan.name << ", walk " << walk << ": " << kParamNames[k];
     }
-    FitOptions options;
-    options.estimate_placement = false;
-    options.placement_std_deg = 0.2;
-    options.shared_rate_rel_std = plan.turntable.rpm_std_pct / 100;
-    auto fit = fit_calibration(obs, options);
-    ASSERT_TRUE(fit.ok()) << fit.error().message;
-    auto p = predict_plan(plan, in);
-    ASSERT_TRUE(p.ok()) << p.error().message;
-    for (int k = 0; k < kParamCount; ++k)
-      EXPECT_NEAR(p->std[k] / fit->std[k], 1.0, 1e-6) << plan.name << " " << kParamNames[k];
   }
 }
 
@@ -160,16 +173,19 @@ TEST(PlanAdvisor, TheCompletionStopsAtWhatNoStepChanges) {
   EXPECT_GT(done->prediction.std[0], 0.002) << "the gains stay limited by the rpm";
 }
 
-// The simulated bench with only what the fit models: white noise, the placement error, and
-// the turntable's speed error (drawn per run, as the plan's rpm_std_pct says).
-SimConfig modelled_bench(double noise, double placement_deg, uint64_t seed, double rpm_error_pct) {
+// The simulated bench with only what the fit models: white noise, the placement error, the
+// turntable's speed error (drawn per run, as the plan's rpm_std_pct says), and the bias's
+// random walk at the plan's K.
+SimConfig modelled_bench(double noise, double placement_deg, uint64_t seed, double rpm_error_pct,
+                         double bias_rw_dps_per_sqrt_s) {
   SimConfig c;
   c.seed = seed;
   c.rate_hz = 10;
   c.noise_dps_per_sqrt_hz = noise;
   c.placement_deg = placement_deg;
   c.lsb_dps = 0;
-  c.bias_rw_dps_per_sqrt_s = 0;
+  c.bias_rw_dps_per_sqrt_s = bias_rw_dps_per_sqrt_s;
+  c.setup_s = PredictionInputs{}.setup_s;
   c.bias_tc_dps_per_c = Eigen::Vector3d::Zero();
   c.ripple_dps = 0;
   c.rpm_drift_pct_per_min = 0;
@@ -189,7 +205,8 @@ void expect_spread_as_predicted(const Plan& plan, double noise, double placement
   std::vector<Sample> buffer(4096);
   for (int run = 0; run < runs; ++run) {
     SimSource sim(modelled_bench(noise, placement_deg, 1000 + static_cast<uint64_t>(run),
-                                 plan.turntable.rpm_std_pct * draws.normal()),
+                                 plan.turntable.rpm_std_pct * draws.normal(),
+                                 plan.fit.bias_rw_dps_per_sqrt_s),
                   "sim");
     std::vector<CaptureSummary> summaries;
     std::vector<CapturedStep> captured;
@@ -197,13 +214,16 @@ void expect_spread_as_predicted(const Plan& plan, double noise, double placement
     for (const Step& step : plan.steps) {
       ASSERT_TRUE(sim.begin_step(plan, step).ok());
       CaptureStats stats({sim.nominal_rate_hz(), sim.full_scale_dps(), false}, sim.channels());
+      std::optional<double> first_t_s;  // the simulator's samples are stamped in bench time
       for (;;) {
         auto r = sim.read(buffer, std::chrono::milliseconds(100));
         ASSERT_TRUE(r.ok());
         if (r->step_ended) break;
+        if (r->samples > 0 && !first_t_s) first_t_s = buffer[0].t_s;
         for (size_t i = 0; i < r->samples; ++i) stats.add(buffer[i]);
       }
       summaries.push_back(stats.summary());
+      summaries.back().clock_start_s = first_t_s;
     }
     for (size_t i = 0; i < plan.steps.size(); ++i)
       captured.push_back({&plan.steps[i], summaries[i],
