@@ -431,6 +431,25 @@ AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
   return out;
 }
 
+std::optional<double> common_rate_random_walk(std::span<const AxisNoise> axes,
+                                              std::string* why_not) {
+  static constexpr const char* kAxis[] = {"x", "y", "z"};
+  double sum_sq = 0;
+  for (size_t a = 0; a < axes.size(); ++a) {
+    const std::optional<NoiseTerms>& t = axes[a].terms;
+    if (!t || !(*t)[NoiseTerm::kRateRandomWalk].fitted) {
+      if (why_not)
+        *why_not = strf("the %s axis's record does not determine its rate random walk",
+                        a < 3 ? kAxis[a] : "?");
+      return std::nullopt;
+    }
+    const double k = (*t)[NoiseTerm::kRateRandomWalk].value;
+    sum_sq += k * k;
+  }
+  if (axes.empty()) return std::nullopt;
+  return std::sqrt(sum_sq / static_cast<double>(axes.size()));
+}
+
 std::string short_record_warning(double duration_s) {
   if (duration_s >= kNoiseFitRecordS) return "";
   return strf(

@@ -98,6 +98,12 @@ struct AxisNoise {
   std::string terms_note;           // why, then
 };
 
+// The one rate random walk the calibration's fit models for all three axes (the plan's
+// fit.bias_rw_dps_per_sqrt_s, °/s/√s): the RMS of the axes' fitted K. None when an axis has no
+// fitted K (its record does not determine it), and `why_not` names the axis.
+std::optional<double> common_rate_random_walk(std::span<const AxisNoise> axes,
+                                              std::string* why_not = nullptr);
+
 // The Allan curve of one axis from its running sums, the noise terms, and the curve's
 // intervals recomputed from the fitted model's slope at each τ (the noise type each point's
 // edf depends on, read from the model rather than from two noisy neighbours).

@@ -61,6 +61,9 @@ json noise_to_json(const NoiseReport& r) {
   j["duration_s"] = r.duration_s;
   j["gaps"] = r.gaps;
   j["warnings"] = r.warnings;
+  // The calibration plan's bias walk (fit.bias_rw_dps_per_sqrt_s) from this record.
+  const auto walk = common_rate_random_walk(r.axes);
+  j["plan_bias_rw_dps_per_sqrt_s"] = walk ? json(*walk) : json(nullptr);
   j["axes"] = json::object();
   j["terms"] = json::object();
   j["slopes"] = json::object();
@@ -134,6 +137,15 @@ std::string noise_to_text(const NoiseReport& r) {
     s += fmt::format("  {}: {}\n     fitted: {}; {}\n", kAxisNames[a], terms_line(t, true), fitted,
                      t.message);
   }
+  std::string why_not;
+  if (const auto walk = common_rate_random_walk(r.axes, &why_not))
+    s += fmt::format(
+        "\nfor the calibration plan: [fit] bias_rw_dps_per_sqrt_s = {:.2g} (the axes' rate "
+        "random walk, RMS)\n",
+        *walk);
+  else if (r.axes[0].terms)
+    s += "\nfor the calibration plan: " + why_not +
+         "; keep the plan's fit.bias_rw_dps_per_sqrt_s, or record longer\n";
   return s;
 }
 

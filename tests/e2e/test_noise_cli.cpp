@@ -105,6 +105,8 @@ TEST(NoiseCli, JsonContractAndRecoveredTerms) {
     EXPECT_TRUE(t["noise_density_dps_per_sqrt_hz_upper"].is_null());
     EXPECT_GT(t["rate_random_walk_deg_per_h_per_sqrt_h_std"].get<double>(), 0);
   }
+  // Every axis walks at 1e-4 °/s/√s: the calibration plan's bias walk.
+  EXPECT_NEAR(j["plan_bias_rw_dps_per_sqrt_s"].get<double>(), 1e-4, 0.25e-4);
   EXPECT_FALSE(j["warnings"].empty());  // two hours: shorter than the 3 h a noise model wants
   const std::string yaml = testing::read_text(dir / "imu.yaml");
   EXPECT_NE(yaml.find("gyroscope_noise_density: 1.7"), std::string::npos)
@@ -177,6 +179,11 @@ TEST(NoiseCli, TheAllanDeviationAloneIsTheSameCurveWithoutTerms) {
     EXPECT_TRUE(c["terms"][axis].is_null()) << axis;
     EXPECT_FALSE(w["terms"][axis].is_null()) << axis;
   }
+  EXPECT_TRUE(c["plan_bias_rw_dps_per_sqrt_s"].is_null());
+  const auto text = gyrocal("noise " + dir / "still.csv");
+  EXPECT_NE(text.out.find("for the calibration plan: [fit] bias_rw_dps_per_sqrt_s = "),
+            std::string::npos)
+      << text.out;
   const auto refused =
       gyrocal("noise " + dir / "still.csv" + " --no-terms --kalibr " + dir / "k.yaml");
   EXPECT_EQ(refused.exit_code, 2);
