@@ -54,8 +54,8 @@ TEST(DefaultPlan, IsTrustworthyWithEveryParameterWithinToleranceOverSeeds) {
     trustworthy += fit->verdict.status == VerdictStatus::kTrustworthy;
   }
   // Consistency condemns some correct fits: p_value_min's 0.1 %, and leave-one-out residuals
-  // beyond suspect_sigma in a few % of runs, more than a normal z would give (the angles'
-  // intervals are a little narrow; the seed's plan shows the same). Precision never fails.
+  // beyond suspect_sigma in a few % of runs, more than a normal z would give (the seed's plan
+  // shows the same). Precision never fails.
   EXPECT_GE(trustworthy, kRuns - std::max(1, 8 * kRuns / 100)) << trustworthy << " of " << kRuns;
 }
 
@@ -110,9 +110,9 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
   for (size_t g = 0; g < 3; ++g) {
     const double coverage = static_cast<double>(covered[g]) / counted[g];
     const ParamBlock block = kParamBlocks[g];
-    // The angles cover 93-94 % even without the walk: their intervals are the open question.
-    const double low = block == ParamBlock::kAlpha ? 0.92 : 0.93;
-    EXPECT_GE(coverage, low) << plural_name(block);
+    // 200 runs: a group's coverage has a sampling error of 1–1.5 % (its parameters move
+    // together); over 1000 runs (docs/model.md) every group covers 95 ± 1 %.
+    EXPECT_GE(coverage, 0.93) << plural_name(block);
     EXPECT_LE(coverage, 0.97) << plural_name(block);
   }
   EXPECT_LT(testing::ks_uniform_distance(p_precise), testing::ks_critical_1pct(p_precise.size()));
