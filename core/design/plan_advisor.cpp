@@ -39,7 +39,8 @@ StepTerms step_terms(const Plan& plan, const Step& step, const PredictionInputs&
   const double own = in.magnetometer_rate_rel_std ? *in.magnetometer_rate_rel_std * r : 0.0;
   // A floor far below any noise keeps Σ invertible for a noiseless prediction.
   constexpr double kSemFloorDps = 1e-12;
-  return {prediction_jacobian(CalibrationParams{}, r * u),
+  // The rate along u as the fit has it: shortened by the tilt, to r·(1 − σ_p²) on average.
+  return {prediction_jacobian(CalibrationParams{}, r * (1 - lambda) * u),
           step_error_covariance({u, r, own, Eigen::Vector3d::Constant(sem)},
                                 Eigen::Matrix3d::Identity(), kSemFloorDps, lambda)
               .at(lambda)};

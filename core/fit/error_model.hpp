@@ -10,7 +10,8 @@
 //   placement  r²·M·(I − u·uᵀ)·Mᵀ: the shape that λ = σ_p² (rad², the placement error per
 //              direction) multiplies, the rate tipped across u.
 // The second-order term enters the known part at the current estimate of λ; its mean (−r·σ_p²,
-// common to every step) goes into the gains, by σ_p², 3 % of their std at 0.3°.
+// common to every rotating step) the fit takes out of the steps' true rates
+// (FitObservation::tilt_scale), or it would go into the gains.
 #pragma once
 
 #include <Eigen/Core>

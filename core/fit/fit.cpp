@@ -1001,6 +1001,17 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   if (!linear.gls.ok)
     return bad_input("the steps' covariances are singular: a step has no capture noise");
   const Components& k = linear.gls.k;
+  // The tilt shortens every rotating step's rate along u by σ_p² on average (error_model.hpp):
+  // left in, the shortening would go into the gains (0.28 of their std at a 0.3° fixture, with a
+  // magnetometer). Once this solution gives σ_p², the steps are fitted again with their true
+  // rates scaled by E[cos θ] = 1 − σ_p².
+  const bool scaled = std::any_of(observations.begin(), observations.end(),
+                                  [](const FitObservation& o) { return o.tilt_scale != 1; });
+  if (!scaled && k.lambda > 0 && k.lambda < 0.5) {
+    std::vector<FitObservation> tilted = observations;
+    for (FitObservation& o : tilted) o.tilt_scale = 1 - k.lambda;
+    return fit_calibration(tilted, options);
+  }
   report.placement = placement_of(k, estimated, options);
   report.bias_drift = bias_drift_of(k, estimated, drift);
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
@@ -1027,6 +1038,9 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
         TemperatureBias{*options.temperature_reference_c, linear.b1,
                         covariance.bottomRightCorner<3, 3>().diagonal().cwiseSqrt()};
   }
+  // The gains scale with the rates, so the shared rpm error is theirs too. (σ̂_p²'s error in
+  // the rates' 1 − σ̂_p² is not added: σ̂_p² follows the tilts this session's steps had, and so
+  // the shortening their readings really have, more closely than its standard error says.)
   const double s2 = options.shared_rate_rel_std * options.shared_rate_rel_std;
   report.covariance.block<3, 3>(0, 0) += s2 * params.gain * params.gain.transpose();
   report.std = report.covariance.diagonal().cwiseSqrt();

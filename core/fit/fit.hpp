@@ -59,7 +59,11 @@ struct FitObservation {
   std::optional<double> start_s;
   double duration_s = 0;
 
-  Eigen::Vector3d true_rate_dps() const { return rate_about_up_dps * up; }
+  // E[cos θ] of the cube's tilt θ off u: the rate the sensor sees along u is r·cos θ, on
+  // average r·(1 − σ_p²). The fit sets it once it knows σ_p² (1 until then).
+  double tilt_scale = 1;
+
+  Eigen::Vector3d true_rate_dps() const { return rate_about_up_dps * tilt_scale * up; }
 };
 
 enum class FitMethod { kLinear, kNlopt };

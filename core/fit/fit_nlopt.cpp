@@ -119,6 +119,29 @@ NloptOutcome refine_with_nlopt(const WhitenedSteps& steps, const ParamVector& st
       // At the optimum of a well-posed problem round-off is the only limit left: x is usable.
       out.termination = FitTermination::kConverged;
       out.message = "NLopt converged to round-off";
+    } catch (const std::runtime_error& e) {
+      // L-BFGS's generic failure: its line search found no decrease, which near the optimum of
+      // the Huber loss (whose curvature jumps where a residual crosses δ) it can do. x is the
+      // best point it found: converged when the gradient there, in the preconditioned x (where
+      // the curvature is about I, so the gradient is about the distance to the optimum, in
+      // standard errors of θ), is below a ten-thousandth of one; otherwise the next round
+      // restarts from it.
+      constexpr double kAtOptimum = 1e-4;
+      ParamVector g;
+      robust_objective(steps, ctx.theta(x.data()), options.loss, options.huber_delta, &g);
+      const double distance = (ctx.l_inv_t.transpose() * g).cwiseAbs().maxCoeff();
+      if (!(distance < kAtOptimum) && round + 1 == kMaxRestarts) {
+        out.termination = FitTermination::kFailure;
+        out.message = std::string("NLopt failed: ") + e.what();
+        return out;
+      }
+      out.termination = FitTermination::kConverged;
+      out.message = "NLopt converged (its line search stopped at the optimum)";
+      if (!(distance < kAtOptimum)) {
+        out.theta = ctx.theta(x.data());
+        out.evaluations += ctx.evaluations;
+        continue;
+      }
     } catch (const std::exception& e) {
       out.termination = FitTermination::kFailure;
       out.message = std::string("NLopt failed: ") + e.what();

@@ -56,7 +56,9 @@ TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
         o.role = s.role;
         o.up = up_axis(s);
         o.rate_about_up_dps = s.role == StepRole::kStatic ? 0 : nominal_rate_about_up_dps(plan, s);
-        o.mean_dps = o.true_rate_dps();
+        // What a cube tilted by σ_p = 0.2° reads on average: the rate along u shortened to
+        // r·(1 − σ_p²).
+        o.mean_dps = (1 - std::pow(0.2 * kRadPerDeg, 2)) * o.true_rate_dps();
         o.sem_dps = Eigen::Vector3d::Constant(0.03 / std::sqrt(s.duration_s));
         o.start_s = clock_s;
         o.duration_s = s.duration_s;
