@@ -101,6 +101,15 @@ Result<size_t> SerialSource::pump(std::span<Sample> out, size_t filled,
   const double t_host =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - opened_).count();
   pending_.append(buffer, *got);
+  if (mid_line_) {
+    const size_t end = pending_.find_first_of("\r\n");
+    if (end == std::string::npos) {
+      pending_.clear();
+      return filled;
+    }
+    pending_.erase(0, end + 1);
+    mid_line_ = false;
+  }
   size_t start = 0;
   for (;;) {
     const size_t end = pending_.find_first_of("\r\n", start);
@@ -158,6 +167,7 @@ Status SerialSource::begin_step(const Plan&, const Step&) {
   // What arrived while the cube was being placed is not this step's.
   if (port_) port_->flush_input();
   pending_.clear();
+  mid_line_ = true;
   early_.clear();
   unreadable_ = 0;
   first_unreadable_.clear();

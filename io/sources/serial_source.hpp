@@ -43,7 +43,11 @@ class SerialSource final : public Source {
   std::string spec_, path_;
   std::unique_ptr<SerialPort> port_;
   LineParser parser_;
-  std::string pending_;                  // bytes after the last end of line
+  std::string pending_;  // bytes after the last end of line
+  // The port was opened or flushed, so the stream starts wherever the device was in its line:
+  // the bytes up to the first end of line are the rest of a line, dropped unread. (Cut inside
+  // its first field, "502.4400,…" would read as a whole sample at t = 4400.)
+  bool mid_line_ = true;
   std::vector<Sample> early_;            // parsed but not yet handed out (warm-up, a full buffer)
   std::vector<Sample> chunk_;            // the lines of one read, before their timestamps
   double period_s_ = 0, last_t_s_ = -1;  // the host clock's line spacing

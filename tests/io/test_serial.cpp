@@ -159,6 +159,31 @@ TEST(SerialSource, AStepIsCapturedForThePlansDurationWithTheDevicesTime) {
   EXPECT_EQ(record->source_notes[0], "timestamps: the device's t");
 }
 
+// Flushed at a step's start, the port is read from wherever the device was in its line: the
+// rest of that line is dropped, even when it parses (cut inside its first field, "502.4400,…"
+// reads as a sample at t = 4400, and the step would never reach its duration).
+TEST(SerialSource, TheLineAStepsStartCutsIntoIsDropped) {
+  FakeFirmware firmware;
+  ASSERT_TRUE(firmware.write_all("0.5,-200.25,1\n501.00,0.5,-200.25,1\n501.02,0.5,-200.25,1\n"));
+  auto source = open_source("serial:" + firmware.path() + ",format=csv");
+  ASSERT_TRUE(source.ok()) << source.error().message;
+  std::vector<Sample> buffer(64);
+  auto warm = (*source)->read(buffer, std::chrono::milliseconds(500));
+  ASSERT_TRUE(warm.ok()) << warm.error().message;
+  ASSERT_GE(warm->samples, 1u);
+  EXPECT_EQ(buffer[0].t_s, 501.0) << "the first line after opening is the rest of one";
+  ASSERT_TRUE((*source)->begin_step(default_plan(), default_plan().steps[0]).ok());
+  ASSERT_TRUE(firmware.write_all("4400,0.5,-200.25,1\n502.46,0.5,-200.25,1\n"));
+  std::vector<double> t;
+  for (int reads = 0; reads < 20 && t.empty(); ++reads) {
+    auto r = (*source)->read(buffer, std::chrono::milliseconds(100));
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    for (size_t i = 0; i < r->samples; ++i) t.push_back(buffer[i].t_s);
+  }
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0], 502.46);
+}
+
 TEST(SerialSource, AnUnpluggedDeviceIsAnErrorThatSaysSo) {
   FakeFirmware firmware;
   firmware.play(mongoose_line, std::chrono::milliseconds(5), 100000);
