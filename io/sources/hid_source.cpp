@@ -40,13 +40,8 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
     if (*x <= 0) return bad_input(where + ": interval_ms must be positive");
     interval_ms = *x;
   }
-  double stall_s = 0;
-  if (const auto it = spec.options.find("stall_s"); it != spec.options.end()) {
-    auto x = spec_number(spec, "stall_s", it->second);
-    if (!x) return x.error();
-    if (*x <= 0) return bad_input(where + ": stall_s must be positive (seconds of silence)");
-    stall_s = *x;
-  }
+  auto stall_s = spec_stall_s(spec);
+  if (!stall_s) return stall_s.error();
   hid::Layout layout;
   std::optional<hid::ReportDescriptor> descriptor;
   if (const auto it = spec.options.find("layout"); it != spec.options.end()) {
@@ -68,7 +63,7 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
   auto source =
       std::unique_ptr<HidSource>(new HidSource(spec.to_string(), std::move(device), layout));
   if (layout.full_scale_dps() > 0) source->full_scale_dps_ = layout.full_scale_dps();
-  source->stall_s_ = stall_s;
+  source->stall_s_ = *stall_s;
   if (descriptor) {
     Status on = source->switch_on(*descriptor, interval_ms);
     if (!on) return on.error();

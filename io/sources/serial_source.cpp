@@ -38,10 +38,10 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
                        "' after '@' is not a baud rate (115200, 57600, ...)");
     path = path.substr(0, at);
   }
-  double rate_hz = 0, full_scale = 2000, stall_s = 0;
+  double rate_hz = 0, full_scale = 2000;
   for (const auto& [key, value] : spec.options) {
-    if (key == "format" || is_line_format_option(key)) continue;
-    if (key != "rate_hz" && key != "full_scale_dps" && key != "stall_s")
+    if (key == "format" || key == "stall_s" || is_line_format_option(key)) continue;
+    if (key != "rate_hz" && key != "full_scale_dps")
       return bad_input(
           fmt::format("{}: unknown serial option '{}' (known: format, prefix, separator, "
                       "fields, gyro_scale, accel_scale, time_scale, rate_hz, "
@@ -49,10 +49,10 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
                       where, key));
     auto x = spec_number(spec, key, value);
     if (!x) return x.error();
-    if (key == "stall_s" && *x <= 0)
-      return bad_input(where + ": stall_s must be positive (seconds of silence)");
-    (key == "rate_hz" ? rate_hz : key == "stall_s" ? stall_s : full_scale) = *x;
+    (key == "rate_hz" ? rate_hz : full_scale) = *x;
   }
+  auto stall_s = spec_stall_s(spec);
+  if (!stall_s) return stall_s.error();
   const auto format_name = spec.options.count("format") ? spec.options.at("format") : "csv";
   auto format = line_format(format_name, spec.options, where);
   if (!format) return format.error();
@@ -60,7 +60,7 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
   auto source = std::unique_ptr<SerialSource>(new SerialSource(spec.to_string(), path, *format));
   source->rate_hz_ = rate_hz;
   source->full_scale_dps_ = full_scale;
-  source->stall_s_ = stall_s;
+  source->stall_s_ = *stall_s;
   auto port = open_serial_port(path, baud, where);
   if (!port) return port.error();
   source->port_ = std::move(*port);

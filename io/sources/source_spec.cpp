@@ -51,4 +51,15 @@ Result<double> spec_number(const SourceSpec& spec, const std::string& key,
   return x;
 }
 
+Result<double> spec_stall_s(const SourceSpec& spec) {
+  const auto it = spec.options.find("stall_s");
+  if (it == spec.options.end()) return 0.0;
+  auto x = spec_number(spec, "stall_s", it->second);
+  if (!x) return x.error();
+  if (*x <= 0)
+    return bad_input("source '" + spec.to_string() +
+                     "': stall_s must be positive (seconds of silence)");
+  return *x;
+}
+
 }  // namespace gyrocal

@@ -26,4 +26,8 @@ Result<SourceSpec> parse_source_spec(const std::string& text);
 Result<double> spec_number(const SourceSpec& spec, const std::string& key,
                            const std::string& value);
 
+// A live source's stall_s option (SourceTraits::stall_s): its seconds, 0 when not given; not
+// positive is an error.
+Result<double> spec_stall_s(const SourceSpec& spec);
+
 }  // namespace gyrocal

@@ -113,9 +113,9 @@ TEST(DeviceCli, RunOnASerialDeviceStartsEachStepWhenTheCubeIsPlaced) {
   TempDir dir;
   testing::PtyDevice device;
   testing::play_live_bench(device, dir / "plan.toml");
-  const auto r =
-      gyrocal(fmt::format("run --source serial:{},format=csv,stall_s=20 --plan {} --session {} --auto --json",
-                          device.path(), dir / "plan.toml", dir / "s"));
+  const auto r = gyrocal(fmt::format(
+      "run --source serial:{},format=csv,stall_s=20 --plan {} --session {} --auto --json",
+      device.path(), dir / "plan.toml", dir / "s"));
   device.stop();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("the step starts when the pose and the rate are right"), std::string::npos);
