@@ -8,7 +8,7 @@
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
-#include "core/fit/bias_drift.hpp"
+#include "core/design/sequential_information.hpp"
 #include "core/fit/error_model.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/identifiability.hpp"
@@ -26,11 +26,6 @@ bool fitted(const Plan& plan, const Step& step) {
 // One step's part of the fit at the nominal sensor (M = I): its Jacobian J and its mean's
 // covariance Σ, the fit's error model (core/fit/error_model.hpp) at the assumed noise,
 // reference error and placement.
-struct StepTerms {
-  Eigen::Matrix<double, 3, kParamCount> jacobian;
-  Eigen::Matrix3d cov;
-};
-
 StepTerms step_terms(const Plan& plan, const Step& step, const PredictionInputs& in) {
   const Eigen::Vector3d u = up_axis(step);
   const double r = step.role == StepRole::kStatic ? 0.0 : nominal_rate_about_up_dps(plan, step);
@@ -81,42 +76,27 @@ double condition_of(const ParamCovariance& cov) {
   return lo > 0 ? std::sqrt(hi / lo) : std::numeric_limits<double>::infinity();
 }
 
-ParamCovariance information_of(const Plan& plan, const PredictionInputs& in) {
-  ParamCovariance f = ParamCovariance::Zero();
-  for (const Step& s : plan.steps)
-    if (fitted(plan, s)) f += step_information(plan, s, in);
-  return f;
-}
+// A plan's steps as the fit will have them, taken in the plan's order, each after the one
+// before and the time to place the cube: with the bias's random walk they share K²·D
+// (core/fit/bias_drift.hpp), so that their information does not add step by step.
+struct PlanDesign {
+  SequentialInformation information;
+  double next_start_s = 0;  // when a step appended to the plan would start
 
-// The information of the plan as the fit will have it. With the bias's random walk the steps
-// share K²·D (core/fit/bias_drift.hpp), so that the information no longer adds step by step:
-// the stacked system Jᵀ (Σ + K²·D⊗I₃)⁻¹ J, the steps taken in the plan's order, each after
-// the one before and the time to place the cube. (The greedy design adds steps' information
-// as if independent: a ranking of candidates, which the walk hardly changes.)
-ParamCovariance plan_information(const Plan& plan, const PredictionInputs& in) {
-  const double k = plan.fit.bias_rw_dps_per_sqrt_s;
-  if (!(k > 0)) return information_of(plan, in);
-  std::vector<StepSpan> spans;
-  std::vector<StepTerms> terms;
-  double clock_s = 0;
-  for (const Step& s : plan.steps) {
-    if (fitted(plan, s)) {
-      spans.push_back({clock_s, s.duration_s});
-      terms.push_back(step_terms(plan, s, in));
-    }
-    clock_s += s.duration_s + in.setup_s;
+  PlanDesign(const Plan& plan, const PredictionInputs& in)
+      : information(plan.fit.bias_rw_dps_per_sqrt_s) {
+    for (const Step& s : plan.steps) add(plan, s, in);
   }
-  const auto n = static_cast<Eigen::Index>(terms.size());
-  Eigen::MatrixXd sigma = k * k * per_axis(bias_drift_shape(spans, 0));
-  Eigen::MatrixXd j(3 * n, kParamCount);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const StepTerms& t = terms[static_cast<size_t>(i)];
-    sigma.block<3, 3>(3 * i, 3 * i) += t.cov;
-    j.middleRows<3>(3 * i) = t.jacobian;
+  StepSpan next(const Step& s) const { return {next_start_s, s.duration_s}; }
+  ParamCovariance with(const Plan& plan, const Step& s, const PredictionInputs& in) const {
+    return fitted(plan, s) ? information.with(step_terms(plan, s, in), next(s))
+                           : information.information();
   }
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(sigma);
-  return j.transpose() * ldlt.solve(j);
-}
+  void add(const Plan& plan, const Step& s, const PredictionInputs& in) {
+    if (fitted(plan, s)) information.append(step_terms(plan, s, in), next(s));
+    next_start_s += s.duration_s + in.setup_s;
+  }
+};
 
 // How far a design is from the plan's tolerances: first the parameters' excess over them,
 // Σ max(0, std/tol − 1)², zero once every parameter is within; then Σ (std/tol)², which orders
@@ -149,31 +129,33 @@ ParamCovariance judged_covariance(const Plan& plan, const ParamCovariance& infor
   return cov;
 }
 
-// Greedy design: from `information`, the candidate that most lowers the shortfall is added, one
-// at a time, until every parameter is within its tolerance, no candidate lowers the excess by a
-// hundredth (what is left is limited by something no step changes), or `max_added` steps.
-// Returns the chosen candidates' indexes, in order.
-std::vector<size_t> add_steps_greedily(const Plan& plan, ParamCovariance information,
-                                       const std::vector<ParamCovariance>& adds,
+// Greedy design: to `plan`, the candidate that most lowers the shortfall is appended, one at a
+// time, until every parameter is within its tolerance, no candidate lowers the excess by a
+// hundredth (what is left is limited by something no step changes), or `max_added` steps. Each
+// candidate is judged as the fit will have it, after the steps before it and sharing their
+// bias walk. Returns the chosen candidates' indexes, in order.
+std::vector<size_t> add_steps_greedily(const Plan& plan, const std::vector<Step>& candidates,
                                        const PredictionInputs& in, int max_added) {
   double scale = 0;
-  for (const ParamCovariance& a : adds) scale = std::max(scale, a.trace());
+  for (const Step& c : candidates) scale = std::max(scale, step_information(plan, c, in).trace());
   const double ridge = 1e-9 * scale;
+  PlanDesign design(plan, in);
   std::vector<size_t> chosen;
-  Shortfall now = shortfall_of(plan, judged_covariance(plan, information, in, ridge));
+  Shortfall now =
+      shortfall_of(plan, judged_covariance(plan, design.information.information(), in, ridge));
   while (static_cast<int>(chosen.size()) < max_added && now.excess > 0) {
     Shortfall best_value{std::numeric_limits<double>::infinity(), 0};
     size_t best = 0;
-    for (size_t c = 0; c < adds.size(); ++c) {
-      const Shortfall value =
-          shortfall_of(plan, judged_covariance(plan, information + adds[c], in, ridge));
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      const Shortfall value = shortfall_of(
+          plan, judged_covariance(plan, design.with(plan, candidates[c], in), in, ridge));
       if (value < best_value) {
         best_value = value;
         best = c;
       }
     }
     if (!(best_value.excess < 0.99 * now.excess)) break;
-    information += adds[best];
+    design.add(plan, candidates[best], in);
     chosen.push_back(best);
     now = best_value;
   }
@@ -237,10 +219,10 @@ std::vector<std::pair<Step, ParamVector>> with_each_candidate(const Plan& plan,
                                                               const PredictionInputs& in) {
   double longest = 0;
   for (const Step& s : plan.steps) longest = std::max(longest, s.duration_s);
-  const ParamCovariance base = information_of(plan, in);
+  const PlanDesign design(plan, in);
   std::vector<std::pair<Step, ParamVector>> out;
   for (const Step& c : candidate_steps(usable(plan, kAllPlacements), longest))
-    if (const auto with = covariance_of(plan, base + step_information(plan, c, in), in))
+    if (const auto with = covariance_of(plan, design.with(plan, c, in), in))
       out.emplace_back(c, with->diagonal().cwiseSqrt());
   return out;
 }
@@ -285,7 +267,7 @@ Result<PlanPrediction> predict_plan(const Plan& plan, const PredictionInputs& in
   const Identifiability id = check_identifiability(rates);
   if (!id.complete)
     return Error{ErrorCode::kUnidentified, "plan '" + plan.name + "': " + id.explanation};
-  const auto cov = covariance_of(plan, plan_information(plan, in), in);
+  const auto cov = covariance_of(plan, PlanDesign(plan, in).information.information(), in);
   if (!cov)
     return Error{ErrorCode::kUnidentified, "plan '" + plan.name + "': the design is singular"};
   p.std = cov->diagonal().cwiseSqrt();
@@ -316,12 +298,9 @@ Result<PlanCompletion> complete_plan(const Plan& plan, const PredictionInputs& i
   if (!(step_s > 0) || !(setup_s >= 0)) return bad_input("step and setup times must be positive");
   std::vector<Step> candidates = candidate_steps(usable(plan, placements), step_s);
   if (candidates.empty()) return bad_input("no placements to choose from");
-  std::vector<ParamCovariance> adds;
-  for (const Step& c : candidates) adds.push_back(step_information(plan, c, in));
   PlanCompletion out;
   out.plan = plan;
-  append_steps(candidates, add_steps_greedily(plan, information_of(plan, in), adds, in, max_added),
-               out.plan);
+  append_steps(candidates, add_steps_greedily(plan, candidates, in, max_added), out.plan);
   out.added.assign(out.plan.steps.begin() + static_cast<std::ptrdiff_t>(plan.steps.size()),
                    out.plan.steps.end());
   for (const Step& s : out.added) out.added_s += s.duration_s + setup_s;
@@ -350,9 +329,7 @@ Result<PlanSuggestion> suggest_plan(const Plan& base, const PredictionInputs& in
   Plan plan = base;
   plan.name = strf("suggested (%.0f min)", budget_s / 60);
   plan.steps.clear();
-  std::vector<ParamCovariance> adds;
-  for (const Step& c : candidates) adds.push_back(step_information(plan, c, in));
-  append_steps(candidates, add_steps_greedily(plan, ParamCovariance::Zero(), adds, in, n), plan);
+  append_steps(candidates, add_steps_greedily(plan, candidates, in, n), plan);
   auto prediction = predict_plan(plan, in);
   if (!prediction)
     return Error{prediction.error().code,

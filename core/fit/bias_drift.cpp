@@ -4,23 +4,47 @@
 
 namespace gyrocal {
 
+namespace {
+
+// A span's start and length from t₀, neither negative.
+StepSpan from_t0(const StepSpan& s, double t0) {
+  return {std::max(0.0, s.start_s - t0), std::max(0.0, s.duration_s)};
+}
+
+double own_shape(const StepSpan& a) {
+  return a.start_s + a.duration_s / 3;
+}
+
+// Steps follow each other: the earlier one's midpoint. Were they to overlap (two steps read
+// from one recording), the smaller midpoint is the nearest covariance that stays positive
+// semi-definite.
+double shared_shape(const StepSpan& a, const StepSpan& b) {
+  return std::min(a.start_s + a.duration_s / 2, b.start_s + b.duration_s / 2);
+}
+
+}  // namespace
+
 Eigen::MatrixXd bias_drift_shape(const std::vector<StepSpan>& spans, double t0) {
   const auto n = static_cast<Eigen::Index>(spans.size());
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(n, n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const StepSpan& a = spans[static_cast<size_t>(i)];
-    const double start_a = std::max(0.0, a.start_s - t0), length_a = std::max(0.0, a.duration_s);
-    d(i, i) = start_a + length_a / 3;
-    for (Eigen::Index j = 0; j < i; ++j) {
-      const StepSpan& b = spans[static_cast<size_t>(j)];
-      const double start_b = std::max(0.0, b.start_s - t0), length_b = std::max(0.0, b.duration_s);
-      // Steps follow each other: the earlier one's midpoint. Were they to overlap (two steps
-      // read from one recording), the smaller midpoint is the nearest covariance that stays
-      // positive semi-definite.
-      d(i, j) = d(j, i) = std::min(start_a + length_a / 2, start_b + length_b / 2);
-    }
+    const StepSpan a = from_t0(spans[static_cast<size_t>(i)], t0);
+    d(i, i) = own_shape(a);
+    for (Eigen::Index j = 0; j < i; ++j)
+      d(i, j) = d(j, i) = shared_shape(a, from_t0(spans[static_cast<size_t>(j)], t0));
   }
   return d;
+}
+
+Eigen::VectorXd bias_drift_row(const std::vector<StepSpan>& before, const StepSpan& next,
+                               double t0) {
+  const auto n = static_cast<Eigen::Index>(before.size());
+  const StepSpan a = from_t0(next, t0);
+  Eigen::VectorXd row(n + 1);
+  for (Eigen::Index j = 0; j < n; ++j)
+    row[j] = shared_shape(a, from_t0(before[static_cast<size_t>(j)], t0));
+  row[n] = own_shape(a);
+  return row;
 }
 
 Eigen::MatrixXd per_axis(const Eigen::MatrixXd& d) {

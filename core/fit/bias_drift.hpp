@@ -25,6 +25,11 @@ struct StepSpan {
 // D, n × n, for the steps' spans, times counted from t₀ (`t0_s`, at or before every start).
 Eigen::MatrixXd bias_drift_shape(const std::vector<StepSpan>& spans, double t0_s);
 
+// The row of D for a step `next` taken after the steps `before`: D_{next,i} for each of them,
+// then D_{next,next} last (n + 1 entries). bias_drift_shape's last row, without the rest.
+Eigen::VectorXd bias_drift_row(const std::vector<StepSpan>& before, const StepSpan& next,
+                               double t0_s);
+
 // D ⊗ I₃: the shape μ multiplies in the steps' stacked 3n × 3n covariance.
 Eigen::MatrixXd per_axis(const Eigen::MatrixXd& d);
 

@@ -7,6 +7,8 @@
 #include "core/base/random.hpp"
 #include "core/checks/capture_stats.hpp"
 #include "core/design/plan_advisor.hpp"
+#include "core/design/sequential_information.hpp"
+#include "core/fit/bias_drift.hpp"
 #include "core/fit/fit.hpp"
 #include "core/fit/observations.hpp"
 #include "core/model/geometry.hpp"
@@ -80,6 +82,39 @@ TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
         EXPECT_NEAR(p->std[k] / fit->std[k], 1.0, 1e-6)
             << plan.name << ", walk " << walk << ": " << kParamNames[k];
     }
+  }
+}
+
+// Built a step at a time, the information is the stacked system's Jᵀ (Σ + K²·D⊗I₃)⁻¹ J, and a
+// candidate judged without appending it is what appending it gives.
+TEST(SequentialInformation, IsTheStackedSystemsInformationAStepAtATime) {
+  Random rng(17);
+  for (const double k : {0.0, 2e-3}) {
+    SequentialInformation design(k);
+    std::vector<StepTerms> terms;
+    std::vector<StepSpan> spans;
+    for (int i = 0; i < 7; ++i) {
+      StepTerms t;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < kParamCount; ++c) t.jacobian(r, c) = rng.normal();
+      const Eigen::Matrix3d a = Eigen::Matrix3d::Random();
+      t.cov = 1e-4 * (a * a.transpose() + Eigen::Matrix3d::Identity());
+      const StepSpan span{100.0 + 90.0 * i, 30};
+      const ParamCovariance judged = design.with(t, span);
+      design.append(t, span);
+      EXPECT_LT((judged - design.information()).norm(), 1e-9 * design.information().norm());
+      terms.push_back(t);
+      spans.push_back(span);
+    }
+    const auto n = static_cast<Eigen::Index>(terms.size());
+    Eigen::MatrixXd sigma = k * k * per_axis(bias_drift_shape(spans, spans.front().start_s));
+    Eigen::MatrixXd j(3 * n, kParamCount);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      sigma.block<3, 3>(3 * i, 3 * i) += terms[static_cast<size_t>(i)].cov;
+      j.middleRows<3>(3 * i) = terms[static_cast<size_t>(i)].jacobian;
+    }
+    const Eigen::MatrixXd stacked = j.transpose() * sigma.ldlt().solve(j);
+    EXPECT_LT((stacked - design.information()).norm(), 1e-9 * stacked.norm()) << "K " << k;
   }
 }
 

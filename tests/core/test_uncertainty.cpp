@@ -273,6 +273,9 @@ TEST(BiasDrift, ShapeIsTheCovarianceOfTheWalksAverages) {
   EXPECT_NEAR(d(0, 0), 20.0 / 3, 1e-12);  // a third of the span from t₀
   EXPECT_NEAR(d(1, 0), 10.0, 1e-12);      // the earlier step's midpoint
   EXPECT_NEAR(d(2, 2), 90 + 5.0 / 3, 1e-12);
+  // The row of a step taken after the others is the shape's last row.
+  const Eigen::VectorXd row = bias_drift_row({spans[0], spans[1]}, spans[2], 10);
+  EXPECT_LT((row - d.row(2).transpose()).norm(), 1e-12);
 }
 
 }  // namespace
