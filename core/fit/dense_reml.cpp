@@ -4,9 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <random>
 
-#include "core/base/distributions.hpp"
 #include "core/fit/variance_component.hpp"
 
 namespace gyrocal {
@@ -173,27 +171,6 @@ DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
         fit.theta_cov(est[static_cast<size_t>(a)], est[static_cast<size_t>(b)]) = cov(a, b);
   }
   return fit;
-}
-
-double dense_reml_p_value(const DenseModel& model, const Eigen::VectorXd& theta,
-                          const std::vector<bool>& estimate, double chi2_observed, int draws,
-                          uint64_t seed) {
-  if (!usable(model)) return 1;
-  // χ² and θ̂ do not depend on X·β, so the draws are of the noise alone.
-  const Eigen::LLT<Eigen::MatrixXd> llt(covariance_at(model, theta));
-  if (llt.info() != Eigen::Success) return 1;
-  const Eigen::MatrixXd l = llt.matrixL();
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  Eigen::VectorXd u(model.y.size());
-  std::vector<double> chi2;
-  chi2.reserve(static_cast<size_t>(draws));
-  for (int d = 0; d < draws; ++d) {
-    for (Eigen::Index i = 0; i < u.size(); ++i) u[i] = normal(rng);
-    const Maximum max = maximise(model, l * u, theta, estimate);
-    if (max.at.ok) chi2.push_back(max.at.chi2);
-  }
-  return p_value_from_draws(chi2, chi2_observed);
 }
 
 }  // namespace gyrocal

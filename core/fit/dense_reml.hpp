@@ -13,11 +13,10 @@
 // with score ½(yᵀPS_kPy − tr PS_k) and information ½ tr(PS_kPS_l), each component held at its
 // bound 0 while its score pushes it below, and step halving. A component not estimated stays
 // where it was given. At n ≤ 30 steps an evaluation is a few 90 × 90 products, cheap enough
-// for the p-value's bootstrap.
+// for the p-value's bootstrap (core/fit/fit.cpp).
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <vector>
 
 namespace gyrocal {
@@ -47,11 +46,5 @@ DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta);
 // θ by REML from `start`, moving only the components with `estimate[k]`.
 DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
                         const std::vector<bool>& estimate);
-
-// P(χ² ≥ chi2) by `draws` parametric-bootstrap draws from V(θ), the components in `estimate`
-// re-estimated each time, with a fixed seed: as variance_component_p_value.
-double dense_reml_p_value(const DenseModel& model, const Eigen::VectorXd& theta,
-                          const std::vector<bool>& estimate, double chi2, int draws,
-                          uint64_t seed = 0x5eed);
 
 }  // namespace gyrocal

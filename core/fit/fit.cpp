@@ -3,7 +3,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <optional>
+#include <random>
 #include <sstream>
 
 #include "core/base/distributions.hpp"
@@ -14,6 +17,7 @@
 #include "core/fit/error_model.hpp"
 #include "core/fit/fit_nlopt.hpp"
 #include "core/fit/identifiability.hpp"
+#include "core/fit/tilt_draw.hpp"
 #include "core/fit/variance_component.hpp"
 
 namespace gyrocal {
@@ -274,10 +278,12 @@ Components starting_components(const Estimated& e, const FitOptions& options) {
 }
 
 // The steps stacked, 3n rows: regressors, readings, and the three parts of their covariance,
-// A + λ·B block by block and μ·(D ⊗ I₃) across steps (empty when the drift is not modelled).
+// A + λ·B block by block and μ·(D ⊗ I₃) across steps (empty when the drift is not modelled);
+// and each rotating step's placement as the rotation it is (core/fit/tilt_draw.hpp).
 struct Stacked {
   Eigen::MatrixXd x, a, b, c;
   Eigen::VectorXd y;
+  std::vector<std::optional<TiltShape>> tilts;
 
   Eigen::MatrixXd covariance(const Components& k) const {
     Eigen::MatrixXd v = a + k.lambda * b;
@@ -291,8 +297,12 @@ Stacked stacked_at(const std::vector<const FitObservation*>& obs, const Eigen::M
                    const FitOptions& options, double lambda_now, const DriftModel& drift) {
   const auto rows = static_cast<Eigen::Index>(3 * obs.size());
   const Eigen::Index p = width(options);
-  Stacked s{Eigen::MatrixXd::Zero(rows, p), Eigen::MatrixXd::Zero(rows, rows),
-            Eigen::MatrixXd::Zero(rows, rows), Eigen::MatrixXd(), Eigen::VectorXd(rows)};
+  Stacked s{Eigen::MatrixXd::Zero(rows, p),
+            Eigen::MatrixXd::Zero(rows, rows),
+            Eigen::MatrixXd::Zero(rows, rows),
+            Eigen::MatrixXd(),
+            Eigen::VectorXd(rows),
+            {}};
   for (size_t i = 0; i < obs.size(); ++i) {
     const VarianceBlock b = block_of(*obs[i], m, options, lambda_now);
     const auto at = static_cast<Eigen::Index>(3 * i);
@@ -300,6 +310,9 @@ Stacked stacked_at(const std::vector<const FitObservation*>& obs, const Eigen::M
     s.y.segment<3>(at) = b.y;
     s.a.block<3, 3>(at, at) = b.a;
     s.b.block<3, 3>(at, at) = b.b;
+    s.tilts.push_back(obs[i]->rate_about_up_dps != 0
+                          ? std::optional(tilt_shape(obs[i]->up, obs[i]->rate_about_up_dps, m))
+                          : std::nullopt);
   }
   if (drift.modelled) s.c = per_axis(drift_shape(obs, drift));
   return s;
@@ -313,6 +326,7 @@ struct Gls {
   Components k;
   Eigen::VectorXd beta;
   Eigen::MatrixXd beta_cov;
+  double chi2 = 0;
 };
 
 Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d& m,
@@ -330,6 +344,7 @@ Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d&
     g.k.cov(0, 0) = vc.lambda_std * vc.lambda_std;
     g.beta = vc.beta;
     g.beta_cov = vc.beta_cov;
+    g.chi2 = vc.chi2;
     return g;
   }
   const DenseModel model = stacked_at(obs, m, options, start.lambda, drift).model();
@@ -344,6 +359,7 @@ Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d&
   g.k.cov = f.theta_cov;
   g.beta = f.beta;
   g.beta_cov = f.beta_cov;
+  g.chi2 = f.chi2;
   return g;
 }
 
@@ -823,25 +839,93 @@ WhitenedSystem whitened_system(const std::vector<const FitObservation*>& fitted,
   return s;
 }
 
-// Degrees of freedom, RMS, p-value (χ², or the variance components' bootstrap when one was
-// estimated) and the residuals' σ.
+// Draws of the steps' stacked errors from the fitted model: each rotating step's placement as
+// the rotation it is, the rest (capture noise, reference error, the bias walk) Gaussian.
+class ErrorDraws {
+ public:
+  ErrorDraws(const Stacked& st, const Components& k) : tilts_(st.tilts), lambda_(k.lambda) {
+    Eigen::MatrixXd rest = st.covariance(k);
+    for (size_t i = 0; i < tilts_.size(); ++i)
+      if (tilts_[i]) {
+        const auto at = static_cast<Eigen::Index>(3 * i);
+        rest.block<3, 3>(at, at) -=
+            lambda_ * st.b.block<3, 3>(at, at) + tilt_shortening_covariance(*tilts_[i], lambda_);
+      }
+    Eigen::LLT<Eigen::MatrixXd> llt(rest);
+    if (llt.info() != Eigen::Success) {  // round-off: the placement drawn Gaussian too
+      tilts_.assign(tilts_.size(), std::nullopt);
+      llt.compute(st.covariance(k));
+    }
+    ok_ = llt.info() == Eigen::Success;
+    if (ok_) l_ = llt.matrixL();
+  }
+  bool ok() const { return ok_; }
+  Eigen::VectorXd draw(std::mt19937_64& rng) const {
+    std::normal_distribution<double> normal;
+    Eigen::VectorXd z(l_.rows());
+    for (Eigen::Index i = 0; i < z.size(); ++i) z[i] = normal(rng);
+    Eigen::VectorXd e = l_ * z;
+    for (size_t i = 0; i < tilts_.size(); ++i)
+      if (tilts_[i])
+        e.segment<3>(static_cast<Eigen::Index>(3 * i)) +=
+            tilt_error(*tilts_[i], lambda_, {normal(rng), normal(rng)});
+    return e;
+  }
+
+ private:
+  std::vector<std::optional<TiltShape>> tilts_;
+  double lambda_ = 0;
+  bool ok_ = false;
+  Eigen::MatrixXd l_;
+};
+
+// P(χ² ≥ observed) with σ_p (or K) estimated, by a parametric bootstrap: χ² depends on the
+// components' estimates, so it is no longer χ² on its dof. Each draw reads the fitted model
+// plus errors drawn from it (ErrorDraws: a tilt as the rotation it is) and is fitted as the
+// steps were, the components re-estimated at the fit's M (Σ at each draw's own M gave the same
+// p-values to the digit). The draws' χ² are their distribution, with a skewed χ² fitted to them
+// for the far tail (p_value_from_draws).
+double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const DriftModel& drift,
+                         const Components& k, const Predictor& predict, const FitOptions& options,
+                         const FitReport& report) {
+  const ErrorDraws errors(stacked_at(fitted, report.sensitivity, options, k.lambda, drift), k);
+  if (!errors.ok()) return 1;
+  std::vector<FitObservation> drawn;
+  std::vector<Eigen::Vector3d> predicted;
+  for (const FitObservation* o : fitted) {
+    drawn.push_back(*o);
+    predicted.push_back(predict(report.params, *o));
+  }
+  std::vector<const FitObservation*> drawn_ptrs;
+  for (const FitObservation& o : drawn) drawn_ptrs.push_back(&o);
+  // Seeded by the observed χ²: the same steps give the same p-value, and the draws' own error
+  // (a few percent of p at 400 draws) is independent from one session to the next. One seed
+  // for every fit made it one shared error: a Monte Carlo of many fits saw it as p-values
+  // leaning one way.
+  std::mt19937_64 rng(std::bit_cast<uint64_t>(report.chi2) ^ 0x5eed);
+  std::vector<double> chi2;
+  chi2.reserve(static_cast<size_t>(options.p_value_draws));
+  for (int d = 0; d < options.p_value_draws; ++d) {
+    const Eigen::VectorXd e = errors.draw(rng);
+    for (size_t i = 0; i < drawn.size(); ++i)
+      drawn[i].mean_dps = predicted[i] + e.segment<3>(static_cast<Eigen::Index>(3 * i));
+    const Gls g = gls_at(drawn_ptrs, report.sensitivity, options, drift, k);
+    if (g.ok) chi2.push_back(g.chi2);
+  }
+  return p_value_from_draws(chi2, report.chi2);
+}
+
+// Degrees of freedom, RMS, p-value (χ², or the closed form's bootstrap when a variance
+// component was estimated) and the residuals' σ.
 void add_goodness_of_fit(const std::vector<const FitObservation*>& fitted,
                          const WhitenedSystem& system, const DriftModel& drift, const Components& k,
-                         const FitOptions& options, FitReport& report) {
+                         const Predictor& predict, const FitOptions& options, FitReport& report) {
   report.dof = static_cast<int>(system.r.size()) - width(options) - k.count_estimated();
   report.rms_dps = rms(system.residuals);
   if (report.dof <= 0) return;
-  if (k.count_estimated() == 0) {
-    report.p_value = chi_square_p_value(report.chi2, report.dof);
-  } else if (drift.modelled) {
-    report.p_value =
-        dense_reml_p_value(system.stacked.model(), k.theta(), {k.lambda_estimated, k.mu_estimated},
-                           report.chi2, options.p_value_draws);
-  } else {
-    report.p_value =
-        variance_component_p_value(blocks_at(fitted, report.sensitivity, options, k.lambda),
-                                   k.lambda, report.chi2, options.p_value_draws);
-  }
+  report.p_value = k.count_estimated() == 0
+                       ? chi_square_p_value(report.chi2, report.dof)
+                       : bootstrap_p_value(fitted, drift, k, predict, options, report);
   double sum2 = 0;
   for (const auto& r : system.residuals) sum2 += r.squaredNorm();
   report.sigma_dps = std::sqrt(sum2 / report.dof);
@@ -1027,7 +1111,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
   const Predictor predict{linear.b1, options};
   const WhitenedSystem system = whitened_system(fitted, drift, k, predict, options, report);
-  add_goodness_of_fit(fitted, system, drift, k, options, report);
+  add_goodness_of_fit(fitted, system, drift, k, predict, options, report);
 
   const Eigen::MatrixXd f_inv = inverse_normal_matrix(system.j);  // the L2 covariance
   VarianceSlopes slopes;

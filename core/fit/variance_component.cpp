@@ -5,9 +5,6 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
-#include <random>
-
-#include "core/base/distributions.hpp"
 
 namespace gyrocal {
 
@@ -204,25 +201,6 @@ VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, dou
   fit.iterations = iterations;
   fit.lambda_std = e.information > 0 ? std::sqrt(1 / e.information) : 0;
   return fit;
-}
-
-double variance_component_p_value(const std::vector<VarianceBlock>& blocks, double lambda,
-                                  double chi2_observed, int draws, uint64_t seed) {
-  // χ² and λ̂ do not depend on X·β, so the draws are of the noise alone.
-  std::vector<Eigen::Matrix3d> l;
-  for (const auto& b : blocks) l.push_back((b.a + lambda * b.b).llt().matrixL());
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
-  std::vector<Eigen::Vector3d> ys(blocks.size());
-  std::vector<double> chi2;
-  chi2.reserve(static_cast<size_t>(draws));
-  for (int d = 0; d < draws; ++d) {
-    for (size_t i = 0; i < blocks.size(); ++i)
-      ys[i] = l[i] * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
-    const Evaluation e = maximise(blocks, ys, lambda, nullptr).second;
-    if (e.ok) chi2.push_back(e.chi2);
-  }
-  return p_value_from_draws(chi2, chi2_observed);
 }
 
 }  // namespace gyrocal

@@ -19,13 +19,11 @@
 // that β takes and puts λ low by about p/n. The information gives λ's standard error.
 //
 // yᵀPy is the fit's χ². With λ estimated it is no longer χ² on n−p degrees of freedom (REML
-// adjusts λ to the scatter it sees), so its p-value comes from a parametric bootstrap: χ²
-// recomputed, λ re-estimated each time, on draws from the fitted V, and a χ² scaled to the
-// draws' mean and variance (Satterthwaite) gives the tail smoothly beyond the draws.
+// adjusts λ to the scatter it sees), so the fit's p-value comes from a parametric bootstrap
+// (core/fit/fit.cpp): χ² recomputed, λ re-estimated each time, on draws from the fitted model.
 #pragma once
 
 #include <Eigen/Core>
-#include <cstdint>
 #include <vector>
 
 namespace gyrocal {
@@ -63,10 +61,5 @@ VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda
 
 // λ and β by REML, starting from `lambda_start` (≥ 0).
 VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start);
-
-// P(χ² ≥ chi2) for a fit whose λ (`lambda`) was estimated, by `draws` parametric-bootstrap
-// draws from V(lambda) with a fixed seed (the same data give the same p-value).
-double variance_component_p_value(const std::vector<VarianceBlock>& blocks, double lambda,
-                                  double chi2, int draws, uint64_t seed = 0x5eed);
 
 }  // namespace gyrocal

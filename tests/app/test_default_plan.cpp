@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@ Result<FitReport> run_on_sim(const testing::TempDir& dir, const std::string& pla
                              const std::string& bench = "") {
   std::string name = "s";  // appended, not concatenated: GCC 12's -Wrestrict misfires
   name += std::to_string(seed);
-  name += bench.empty() ? "" : "b";
+  if (!bench.empty()) name += "-" + std::to_string(std::hash<std::string>{}(bench));
   ProcedureOptions options;
   options.session_dir = dir / name;
   options.plan = plan;
@@ -82,17 +83,19 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
 
 // The simulator's gyro wanders as a random walk across the whole bench (2e-4 °/s/√s, the
 // plan's figure): with it in the model, the 95 % intervals cover the truth 95 % of the time
-// per group, and the p-values are uniform, with a precise fixture as with the default one.
-// Without it the biases covered 87 % and, at placement 0, 22 % of p-values fell below 0.1.
+// per group, and the p-values are uniform, with a precise fixture, the default one and a
+// crooked one (0.3°). Without the walk the biases covered 87 % and, at placement 0, 22 % of
+// p-values fell below 0.1; with Gaussian tilts in the p-value's bootstrap, the crooked
+// fixture's p-values leaned high (core/fit/tilt_draw.hpp).
 TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
 #if GYROCAL_SANITIZED
-  GTEST_SKIP() << "a Monte Carlo of 400 runs: release builds only";
+  GTEST_SKIP() << "a Monte Carlo of 600 runs: release builds only";
 #endif
   constexpr int kCoverageRuns = 200;
   testing::TempDir dir;
   const ParamVector truth = SimConfig{}.truth.to_vector();
-  std::array<int, 3> covered{}, counted{};
-  std::vector<double> p_default, p_precise;
+  std::array<int, 3> covered{}, counted{}, covered_crooked{};
+  std::vector<double> p_default, p_precise, p_crooked;
   for (int seed = 5001; seed < 5001 + kCoverageRuns; ++seed) {
     auto fit = run_on_sim(dir, "default", seed);
     ASSERT_TRUE(fit.ok()) << fit.error().message;
@@ -106,6 +109,12 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
     auto precise = run_on_sim(dir, "default", seed, ",placement_deg=0");
     ASSERT_TRUE(precise.ok()) << precise.error().message;
     if (precise->p_value) p_precise.push_back(*precise->p_value);
+    auto crooked = run_on_sim(dir, "default", seed, ",placement_deg=0.3");
+    ASSERT_TRUE(crooked.ok()) << crooked.error().message;
+    for (int k = 0; k < kParamCount; ++k)
+      covered_crooked[static_cast<size_t>(param_block(k))] +=
+          std::abs(crooked->params.to_vector()[k] - truth[k]) <= crooked->ci95[k];
+    if (crooked->p_value) p_crooked.push_back(*crooked->p_value);
   }
   for (size_t g = 0; g < 3; ++g) {
     const double coverage = static_cast<double>(covered[g]) / counted[g];
@@ -114,9 +123,15 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
     // together); over 1000 runs (docs/model.md) every group covers 95 ± 1 %.
     EXPECT_GE(coverage, 0.93) << plural_name(block);
     EXPECT_LE(coverage, 0.97) << plural_name(block);
+    // At 0.3°, 400 runs (docs/model.md) cover 95.0 ± 0.1 %; these 200 are within their
+    // sampling error of that.
+    const double crooked = static_cast<double>(covered_crooked[g]) / counted[g];
+    EXPECT_GE(crooked, 0.92) << plural_name(block) << " at 0.3°";
+    EXPECT_LE(crooked, 0.98) << plural_name(block) << " at 0.3°";
   }
   EXPECT_LT(testing::ks_uniform_distance(p_precise), testing::ks_critical_1pct(p_precise.size()));
   EXPECT_LT(testing::ks_uniform_distance(p_default), testing::ks_critical_1pct(p_default.size()));
+  EXPECT_LT(testing::ks_uniform_distance(p_crooked), testing::ks_critical_1pct(p_crooked.size()));
 }
 
 }  // namespace

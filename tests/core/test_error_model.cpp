@@ -11,6 +11,7 @@
 #include "core/base/random.hpp"
 #include "core/base/units.hpp"
 #include "core/fit/error_model.hpp"
+#include "core/fit/tilt_draw.hpp"
 
 namespace gyrocal {
 namespace {
@@ -67,6 +68,43 @@ TEST(StepErrorModel, AStaticStepIsItsCaptureNoiseAndTheFloor) {
                             Eigen::Matrix3d::Identity(), 0.005, 1e-4);
   EXPECT_TRUE(c.placement.isZero());
   EXPECT_TRUE(c.known.isApprox(Eigen::Vector3d(1e-4, 2.5e-5, 4e-4).asDiagonal().toDenseMatrix()));
+}
+
+}  // namespace
+}  // namespace gyrocal
+
+namespace gyrocal {
+namespace {
+
+// The p-value's tilt draws are the error model's placement and shortening: centred (the mean
+// shortening is what the fit takes out), with covariance λ·placement + λ²·along·alongᵀ, the
+// step's Σ less its capture noise and reference error.
+TEST(TiltDraw, HasTheErrorModelsPlacementCovariance) {
+  const Eigen::Vector3d up = Eigen::Vector3d(1, 0, 1).normalized();
+  const double r = 200, lambda = std::pow(0.3 * kRadPerDeg, 2);
+  Eigen::Matrix3d m;
+  m << 0.99, 0.006, -0.012, 0.003, 0.967, 0.005, -0.008, 0.002, 0.987;
+  const TiltShape tilt = tilt_shape(up, r, m);
+  const StepErrorCovariance model = step_error_covariance({up, r, 0.0, {}}, m, 0.0, lambda);
+  const Eigen::Matrix3d expected = model.at(lambda);
+  EXPECT_LT((tilt.across * tilt.across.transpose() - model.placement).norm(),
+            1e-9 * model.placement.norm());
+  Random rng(3);
+  constexpr int kDraws = 200000;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < kDraws; ++i) {
+    const Eigen::Vector3d e = tilt_error(tilt, lambda, {rng.normal(), rng.normal()});
+    mean += e / kDraws;
+    second += e * e.transpose() / kDraws;
+  }
+  const Eigen::Matrix3d cov = second - mean * mean.transpose();
+  // Whitened by the model: the identity within the sampling error of 2·10⁵ draws.
+  const Eigen::Matrix3d l_inv =
+      Eigen::LLT<Eigen::Matrix3d>(expected).matrixL().solve(Eigen::Matrix3d::Identity());
+  EXPECT_LT((l_inv * cov * l_inv.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+            0.02);
+  EXPECT_LT((l_inv * mean).norm(), 0.01);
 }
 
 }  // namespace

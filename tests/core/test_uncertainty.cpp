@@ -236,11 +236,6 @@ TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
   EXPECT_LT((dense.beta - block.beta).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_LT((dense.beta_cov - block.beta_cov).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_NEAR(dense.chi2, block.chi2, 1e-8 * block.chi2);
-  // Statistically the same draws (the block code's order within a block is the compiler's):
-  // three standard errors of two independent 1000-draw tails apart at most.
-  const double p_dense = dense_reml_p_value(m, dense.theta, {true, false}, dense.chi2, 1000);
-  const double p_block = variance_component_p_value(blocks, block.lambda, block.chi2, 1000);
-  EXPECT_NEAR(p_dense, p_block, 3 * std::sqrt(2 * p_block * (1 - p_block) / 1000) + 1e-3);
 }
 
 // D is the covariance of a random walk's averages over the steps' spans, per unit K²: checked
