@@ -880,24 +880,21 @@ class ErrorDraws {
 };
 
 // P(χ² ≥ observed) with σ_p (or K) estimated, by a parametric bootstrap: χ² depends on the
-// components' estimates, so it is no longer χ² on its dof. Each draw reads the fitted model
-// plus errors drawn from it (ErrorDraws: a tilt as the rotation it is) and is fitted as the
-// steps were, the components re-estimated at the fit's M (Σ at each draw's own M gave the same
-// p-values to the digit). The draws' χ² are their distribution, with a skewed χ² fitted to them
-// for the far tail (p_value_from_draws).
+// components' estimates, so it is no longer χ² on its dof. Each draw is of the steps' errors
+// from the fitted model (ErrorDraws: a tilt as the rotation it is), fitted as the steps were,
+// the components re-estimated at the fit's M (Σ at each draw's own M gave the same p-values to
+// the digit). χ² and the components do not depend on X·β, so the draws are of the errors alone.
+// The draws' χ² are its distribution, with a skewed χ² fitted to them for the far tail
+// (p_value_from_draws).
 double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const DriftModel& drift,
-                         const Components& k, const Predictor& predict, const FitOptions& options,
-                         const FitReport& report) {
-  const ErrorDraws errors(stacked_at(fitted, report.sensitivity, options, k.lambda, drift), k);
+                         const Components& k, const FitOptions& options, const FitReport& report) {
+  const Stacked stacked = stacked_at(fitted, report.sensitivity, options, k.lambda, drift);
+  const ErrorDraws errors(stacked, k);
   if (!errors.ok()) return 1;
-  std::vector<FitObservation> drawn;
-  std::vector<Eigen::Vector3d> predicted;
-  for (const FitObservation* o : fitted) {
-    drawn.push_back(*o);
-    predicted.push_back(predict(report.params, *o));
-  }
-  std::vector<const FitObservation*> drawn_ptrs;
-  for (const FitObservation& o : drawn) drawn_ptrs.push_back(&o);
+  DenseModel model = stacked.model();  // with the drift
+  std::vector<VarianceBlock> blocks =  // without it, block by block
+      drift.modelled ? std::vector<VarianceBlock>{}
+                     : blocks_at(fitted, report.sensitivity, options, k.lambda);
   // Seeded by the observed χ²: the same steps give the same p-value, and the draws' own error
   // (a few percent of p at 400 draws) is independent from one session to the next. One seed
   // for every fit made it one shared error: a Monte Carlo of many fits saw it as p-values
@@ -907,10 +904,16 @@ double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const
   chi2.reserve(static_cast<size_t>(options.p_value_draws));
   for (int d = 0; d < options.p_value_draws; ++d) {
     const Eigen::VectorXd e = errors.draw(rng);
-    for (size_t i = 0; i < drawn.size(); ++i)
-      drawn[i].mean_dps = predicted[i] + e.segment<3>(static_cast<Eigen::Index>(3 * i));
-    const Gls g = gls_at(drawn_ptrs, report.sensitivity, options, drift, k);
-    if (g.ok) chi2.push_back(g.chi2);
+    if (drift.modelled) {
+      model.y = e;
+      const DenseFit f = fit_dense_reml(model, k.theta(), {k.lambda_estimated, k.mu_estimated});
+      if (f.ok) chi2.push_back(f.chi2);
+    } else {
+      for (size_t i = 0; i < blocks.size(); ++i)
+        blocks[i].y = e.segment<3>(static_cast<Eigen::Index>(3 * i));
+      const VarianceFit f = fit_variance_component(blocks, k.lambda);
+      if (f.ok) chi2.push_back(f.chi2);
+    }
   }
   return p_value_from_draws(chi2, report.chi2);
 }
@@ -919,13 +922,12 @@ double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const
 // component was estimated) and the residuals' σ.
 void add_goodness_of_fit(const std::vector<const FitObservation*>& fitted,
                          const WhitenedSystem& system, const DriftModel& drift, const Components& k,
-                         const Predictor& predict, const FitOptions& options, FitReport& report) {
+                         const FitOptions& options, FitReport& report) {
   report.dof = static_cast<int>(system.r.size()) - width(options) - k.count_estimated();
   report.rms_dps = rms(system.residuals);
   if (report.dof <= 0) return;
-  report.p_value = k.count_estimated() == 0
-                       ? chi_square_p_value(report.chi2, report.dof)
-                       : bootstrap_p_value(fitted, drift, k, predict, options, report);
+  report.p_value = k.count_estimated() == 0 ? chi_square_p_value(report.chi2, report.dof)
+                                            : bootstrap_p_value(fitted, drift, k, options, report);
   double sum2 = 0;
   for (const auto& r : system.residuals) sum2 += r.squaredNorm();
   report.sigma_dps = std::sqrt(sum2 / report.dof);
@@ -1111,7 +1113,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   // One Σ, at the final M, for the residuals' σ and χ², the covariance and leave-one-out.
   const Predictor predict{linear.b1, options};
   const WhitenedSystem system = whitened_system(fitted, drift, k, predict, options, report);
-  add_goodness_of_fit(fitted, system, drift, k, predict, options, report);
+  add_goodness_of_fit(fitted, system, drift, k, options, report);
 
   const Eigen::MatrixXd f_inv = inverse_normal_matrix(system.j);  // the L2 covariance
   VarianceSlopes slopes;
