@@ -326,7 +326,6 @@ struct Gls {
   Components k;
   Eigen::VectorXd beta;
   Eigen::MatrixXd beta_cov;
-  double chi2 = 0;
 };
 
 Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d& m,
@@ -344,7 +343,6 @@ Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d&
     g.k.cov(0, 0) = vc.lambda_std * vc.lambda_std;
     g.beta = vc.beta;
     g.beta_cov = vc.beta_cov;
-    g.chi2 = vc.chi2;
     return g;
   }
   const DenseModel model = stacked_at(obs, m, options, start.lambda, drift).model();
@@ -359,7 +357,6 @@ Gls gls_at(const std::vector<const FitObservation*>& obs, const Eigen::Matrix3d&
   g.k.cov = f.theta_cov;
   g.beta = f.beta;
   g.beta_cov = f.beta_cov;
-  g.chi2 = f.chi2;
   return g;
 }
 
@@ -886,9 +883,10 @@ class ErrorDraws {
 // the digit). χ² and the components do not depend on X·β, so the draws are of the errors alone.
 // The draws' χ² are its distribution, with a skewed χ² fitted to them for the far tail
 // (p_value_from_draws).
-double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const DriftModel& drift,
-                         const Components& k, const FitOptions& options, const FitReport& report) {
-  const Stacked stacked = stacked_at(fitted, report.sensitivity, options, k.lambda, drift);
+// `stacked` is the steps' system at the fit's M and λ (the whitened system's).
+double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const Stacked& stacked,
+                         const DriftModel& drift, const Components& k, const FitOptions& options,
+                         const FitReport& report) {
   const ErrorDraws errors(stacked, k);
   if (!errors.ok()) return 1;
   DenseModel model = stacked.model();  // with the drift
@@ -926,8 +924,9 @@ void add_goodness_of_fit(const std::vector<const FitObservation*>& fitted,
   report.dof = static_cast<int>(system.r.size()) - width(options) - k.count_estimated();
   report.rms_dps = rms(system.residuals);
   if (report.dof <= 0) return;
-  report.p_value = k.count_estimated() == 0 ? chi_square_p_value(report.chi2, report.dof)
-                                            : bootstrap_p_value(fitted, drift, k, options, report);
+  report.p_value = k.count_estimated() == 0
+                       ? chi_square_p_value(report.chi2, report.dof)
+                       : bootstrap_p_value(fitted, system.stacked, drift, k, options, report);
   double sum2 = 0;
   for (const auto& r : system.residuals) sum2 += r.squaredNorm();
   report.sigma_dps = std::sqrt(sum2 / report.dof);
