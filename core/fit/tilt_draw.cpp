@@ -1,14 +1,13 @@
 #include "core/fit/tilt_draw.hpp"
 
-#include <Eigen/Geometry>
 #include <cmath>
+
+#include "core/model/geometry.hpp"
 
 namespace gyrocal {
 
 TiltShape tilt_shape(const Eigen::Vector3d& up, double rate_dps, const Eigen::Matrix3d& m) {
-  const Eigen::Vector3d any =
-      std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = up.cross(any).normalized(), e2 = up.cross(e1);
+  const auto [e1, e2] = across_axes(up);
   TiltShape t;
   t.across.col(0) = rate_dps * m * e1;
   t.across.col(1) = rate_dps * m * e2;

@@ -1,5 +1,6 @@
 #include "core/model/geometry.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "core/base/units.hpp"
@@ -19,6 +20,13 @@ double nominal_rate_about_up_dps(const Plan& plan, const Step& step) {
   if (step.role == StepRole::kStatic) return 0.0;
   const double rpm = step.rpm.value_or(plan.turntable.rpm);
   return direction_sign(plan.turntable.direction) * rpm * kDpsPerRpm;
+}
+
+std::pair<Eigen::Vector3d, Eigen::Vector3d> across_axes(const Eigen::Vector3d& u) {
+  const Eigen::Vector3d any =
+      std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d e1 = u.cross(any).normalized();
+  return {e1, u.cross(e1)};
 }
 
 Eigen::Vector3d true_rate_dps(const Step& step, double rate_about_up_dps) {

@@ -15,9 +15,8 @@ namespace {
 // u tilted by the small angles (a1, a2) about two axes perpendicular to it and to each other:
 // with a1, a2 independent N(0, σ²) the tilt is σ per direction across u, as the fit models it.
 Eigen::Vector3d perturb(const Eigen::Vector3d& u, double a1_rad, double a2_rad) {
-  Eigen::Vector3d any = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-  const Eigen::Vector3d e1 = u.cross(any).normalized();
-  const Eigen::Vector3d rotation = a1_rad * e1 + a2_rad * u.cross(e1);
+  const auto [e1, e2] = across_axes(u);
+  const Eigen::Vector3d rotation = a1_rad * e1 + a2_rad * e2;
   const double angle = rotation.norm();
   return angle > 0 ? Eigen::AngleAxisd(angle, rotation / angle) * u : u;
 }

@@ -41,9 +41,7 @@ inline std::vector<FitObservation> observe(const Plan& plan, const Bench& bench,
     o.rate_std_dps = step.role == StepRole::kStatic ? 0 : bench.rate_std_dps;
     const double true_rate = o.rate_about_up_dps + o.rate_std_dps * normal(rng);
     // Tilted by σ_p per direction across u: a rotation vector of two independent normals.
-    const Eigen::Vector3d any =
-        std::abs(o.up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
-    const Eigen::Vector3d e1 = o.up.cross(any).normalized(), e2 = o.up.cross(e1);
+    const auto [e1, e2] = across_axes(o.up);
     const double sigma_rad = bench.placement_deg * std::numbers::pi / 180;
     const Eigen::Vector3d rotation = sigma_rad * (normal(rng) * e1 + normal(rng) * e2);
     const Eigen::Vector3d u_true =
