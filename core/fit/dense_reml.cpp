@@ -70,18 +70,20 @@ struct Maximum {
 };
 
 Maximum maximise(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::VectorXd& start,
-                 const std::vector<bool>& estimate) {
+                 const std::vector<bool>& estimate, Bound bound) {
+  const bool at_zero = bound == Bound::kZero;
   const auto k = static_cast<Eigen::Index>(m.shapes.size());
   Eigen::VectorXd tolerance(k);
   for (Eigen::Index c = 0; c < k; ++c)
     tolerance[c] = 1e-6 * scale_of(m, m.shapes[static_cast<size_t>(c)]);
-  Maximum out{start.cwiseMax(0.0), {}, 0};
+  Maximum out{at_zero ? start.cwiseMax(0.0) : start, {}, 0};
   out.at = evaluate(m, y, out.theta, true);
   for (; out.iterations < 100 && out.at.ok; ++out.iterations) {
     // The components that move: estimated, and not held at 0 by a score that pushes below.
     std::vector<Eigen::Index> free;
     for (Eigen::Index c = 0; c < k; ++c)
-      if (estimate[static_cast<size_t>(c)] && !(out.theta[c] == 0 && out.at.score[c] <= 0))
+      if (estimate[static_cast<size_t>(c)] &&
+          !(at_zero && out.theta[c] == 0 && out.at.score[c] <= 0))
         free.push_back(c);
     if (free.empty()) break;
     const auto nf = static_cast<Eigen::Index>(free.size());
@@ -97,7 +99,7 @@ Maximum maximise(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::Vec
     const Eigen::VectorXd step = ldlt.solve(score);
     Eigen::VectorXd next = out.theta;
     for (Eigen::Index a = 0; a < nf; ++a) next[free[static_cast<size_t>(a)]] += step[a];
-    next = next.cwiseMax(0.0);
+    if (at_zero) next = next.cwiseMax(0.0);
     if (next == out.theta) break;
     Evaluation en = evaluate(m, y, next, true);
     for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < out.at.log_lik); ++halve) {
@@ -108,7 +110,7 @@ Maximum maximise(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::Vec
     const Eigen::VectorXd moved = (next - out.theta).cwiseAbs();
     out.theta = next;
     out.at = std::move(en);
-    if ((moved.array() <= tolerance.array() + 1e-6 * out.theta.array()).all()) break;
+    if ((moved.array() <= tolerance.array() + 1e-6 * out.theta.array().abs()).all()) break;
   }
   return out;
 }
@@ -148,9 +150,9 @@ DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta) {
 }
 
 DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
-                        const std::vector<bool>& estimate) {
+                        const std::vector<bool>& estimate, Bound bound) {
   if (!usable(model) || estimate.size() != model.shapes.size()) return {};
-  const Maximum max = maximise(model, model.y, start, estimate);
+  const Maximum max = maximise(model, model.y, start, estimate, bound);
   DenseFit fit = finish(model, max.theta, max.at);
   if (!fit.ok) return fit;
   fit.iterations = max.iterations;

@@ -11,13 +11,15 @@
 //   ℓ_R(θ) = −½ (log|V| + log|XᵀV⁻¹X| + yᵀPy),   P = V⁻¹ − V⁻¹X(XᵀV⁻¹X)⁻¹XᵀV⁻¹,
 //
 // with score ½(yᵀPS_kPy − tr PS_k) and information ½ tr(PS_kPS_l), each component held at its
-// bound 0 while its score pushes it below, and step halving. A component not estimated stays
-// where it was given. At n ≤ 30 steps an evaluation is a few 90 × 90 products, cheap enough
-// for the p-value's bootstrap (core/fit/fit.cpp).
+// bound 0 while its score pushes it below (or free below 0, Bound), and step halving. A component
+// not estimated stays where it was given. At n ≤ 30 steps an evaluation is a few 90 × 90 products,
+// cheap enough for the p-value's bootstrap (core/fit/fit.cpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
+
+#include "core/fit/variance_component.hpp"
 
 namespace gyrocal {
 
@@ -43,8 +45,9 @@ Eigen::MatrixXd covariance_at(const DenseModel& model, const Eigen::VectorXd& th
 // β at θ given.
 DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta);
 
-// θ by REML from `start`, moving only the components with `estimate[k]`.
+// θ by REML from `start`, moving only the components with `estimate[k]`, within `bound`
+// (core/fit/variance_component.hpp).
 DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
-                        const std::vector<bool>& estimate);
+                        const std::vector<bool>& estimate, Bound bound = Bound::kZero);
 
 }  // namespace gyrocal

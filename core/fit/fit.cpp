@@ -881,18 +881,37 @@ class ErrorDraws {
 // from the fitted model (ErrorDraws: a tilt as the rotation it is), fitted as the steps were,
 // the components re-estimated at the fit's M (Σ at each draw's own M gave the same p-values to
 // the digit). χ² and the components do not depend on X·β, so the draws are of the errors alone.
-// The draws' χ² are its distribution, with a skewed χ² fitted to them for the far tail
-// (p_value_from_draws).
+// The statistic, observed and drawn, is χ² at the components re-estimated without their bound
+// 0 (Bound::kPositiveDefinite): at a precise fixture σ_p² sits at 0 in half the fits, and the
+// bounded χ² then leans the p-values high there and low just above (KS 0.119 over 400 whole
+// runs at placement 0, 0.048 unbounded; docs/model.md). The draws' χ² are its distribution,
+// with a skewed χ² fitted to them for the far tail (p_value_from_draws).
 // `stacked` is the steps' system at the fit's M and λ (the whitened system's).
 double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const Stacked& stacked,
                          const DriftModel& drift, const Components& k, const FitOptions& options,
                          const FitReport& report) {
   const ErrorDraws errors(stacked, k);
   if (!errors.ok()) return 1;
-  DenseModel model = stacked.model();  // with the drift
-  std::vector<VarianceBlock> blocks =  // without it, block by block
+  // With the drift the components are fitted dense; without it block by block, which is
+  // faster and the same.
+  DenseModel model = stacked.model();
+  std::vector<VarianceBlock> blocks =
       drift.modelled ? std::vector<VarianceBlock>{}
                      : blocks_at(fitted, report.sensitivity, options, k.lambda);
+  const auto unbounded_chi2 = [&](const Eigen::VectorXd& y) -> std::optional<double> {
+    if (drift.modelled) {
+      model.y = y;
+      const DenseFit f = fit_dense_reml(model, k.theta(), {k.lambda_estimated, k.mu_estimated},
+                                        Bound::kPositiveDefinite);
+      return f.ok ? std::optional(f.chi2) : std::nullopt;
+    }
+    for (size_t i = 0; i < blocks.size(); ++i)
+      blocks[i].y = y.segment<3>(static_cast<Eigen::Index>(3 * i));
+    const VarianceFit f = fit_variance_component(blocks, k.lambda, Bound::kPositiveDefinite);
+    return f.ok ? std::optional(f.chi2) : std::nullopt;
+  };
+  const std::optional<double> observed = unbounded_chi2(stacked.y);
+  if (!observed) return 1;
   // Seeded by the observed χ²: the same steps give the same p-value, and the draws' own error
   // (a few percent of p at 400 draws) is independent from one session to the next. One seed
   // for every fit made it one shared error: a Monte Carlo of many fits saw it as p-values
@@ -900,20 +919,9 @@ double bootstrap_p_value(const std::vector<const FitObservation*>& fitted, const
   std::mt19937_64 rng(std::bit_cast<uint64_t>(report.chi2) ^ 0x5eed);
   std::vector<double> chi2;
   chi2.reserve(static_cast<size_t>(options.p_value_draws));
-  for (int d = 0; d < options.p_value_draws; ++d) {
-    const Eigen::VectorXd e = errors.draw(rng);
-    if (drift.modelled) {
-      model.y = e;
-      const DenseFit f = fit_dense_reml(model, k.theta(), {k.lambda_estimated, k.mu_estimated});
-      if (f.ok) chi2.push_back(f.chi2);
-    } else {
-      for (size_t i = 0; i < blocks.size(); ++i)
-        blocks[i].y = e.segment<3>(static_cast<Eigen::Index>(3 * i));
-      const VarianceFit f = fit_variance_component(blocks, k.lambda);
-      if (f.ok) chi2.push_back(f.chi2);
-    }
-  }
-  return p_value_from_draws(chi2, report.chi2);
+  for (int d = 0; d < options.p_value_draws; ++d)
+    if (const auto c = unbounded_chi2(errors.draw(rng))) chi2.push_back(*c);
+  return p_value_from_draws(chi2, *observed);
 }
 
 // Degrees of freedom, RMS, p-value (χ², or the closed form's bootstrap when a variance

@@ -110,15 +110,16 @@ double lambda_scale(const std::vector<VarianceBlock>& blocks) {
 // Fisher scoring on λ ≥ 0 with step halving; returns λ and the evaluation there.
 std::pair<double, Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
                                        const std::vector<Eigen::Vector3d>& ys, double start,
-                                       int* iterations) {
+                                       Bound bound, int* iterations) {
+  const double floor = bound == Bound::kZero ? 0.0 : -HUGE_VAL;  // V's definiteness: evaluate
   // λ to a millionth of itself or of where it starts to be felt: χ² and the errors change by
   // less than that.
   const double tolerance = 1e-6 * lambda_scale(blocks);
-  double lambda = std::max(0.0, start);
+  double lambda = std::max(floor, start);
   Evaluation e = evaluate(blocks, ys, lambda, true);
   int it = 0;
   for (; it < 100 && e.ok && e.information > 0; ++it) {
-    double next = std::max(0.0, lambda + e.score / e.information);
+    double next = std::max(floor, lambda + e.score / e.information);
     if (next == lambda) break;
     Evaluation en = evaluate(blocks, ys, next, true);
     for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < e.log_lik); ++halve) {
@@ -129,7 +130,7 @@ std::pair<double, Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
     if (!en.ok || en.log_lik < e.log_lik) break;
     lambda = next;
     e = std::move(en);
-    if (moved <= tolerance + 1e-6 * lambda) break;
+    if (moved <= tolerance + 1e-6 * std::abs(lambda)) break;
   }
   if (iterations) *iterations = it;
   return {lambda, std::move(e)};
@@ -192,10 +193,11 @@ VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda
   return finish(blocks, lambda, evaluate(blocks, observed(blocks), lambda, false));
 }
 
-VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start) {
+VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start,
+                                   Bound bound) {
   if (!usable(blocks)) return {};
   int iterations = 0;
-  const auto [lambda, e] = maximise(blocks, observed(blocks), lambda_start, &iterations);
+  const auto [lambda, e] = maximise(blocks, observed(blocks), lambda_start, bound, &iterations);
   VarianceFit fit = finish(blocks, lambda, e);
   fit.estimated = true;
   fit.iterations = iterations;

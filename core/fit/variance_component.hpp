@@ -20,7 +20,8 @@
 //
 // yᵀPy is the fit's χ². With λ estimated it is no longer χ² on n−p degrees of freedom (REML
 // adjusts λ to the scatter it sees), so the fit's p-value comes from a parametric bootstrap
-// (core/fit/fit.cpp): χ² recomputed, λ re-estimated each time, on draws from the fitted model.
+// (core/fit/fit.cpp): χ² recomputed at λ re-estimated without its bound (Bound below), on the
+// observed steps and on each draw from the fitted model.
 #pragma once
 
 #include <Eigen/Core>
@@ -59,7 +60,16 @@ Eigen::MatrixXd block_regressor(const VarianceBlock& block);
 // β by generalised least squares with λ given.
 VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda);
 
-// λ and β by REML, starting from `lambda_start` (≥ 0).
-VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start);
+// Where an estimated component may go. kZero: to its bound 0, as a variance must.
+// kPositiveDefinite: below 0 as far as V stays positive definite, the unrestricted estimate. The
+// p-value's statistic is χ² at the unrestricted estimate: at the bound, the restricted χ² has a
+// different distribution when the true component is 0 (half the draws held at 0, their excess not
+// absorbed) than when it is just above, and a bootstrap at the one cannot stand for the other;
+// the unrestricted χ² has nearly the same distribution at both.
+enum class Bound { kZero, kPositiveDefinite };
+
+// λ and β by REML, starting from `lambda_start` (≥ 0 with Bound::kZero).
+VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start,
+                                   Bound bound = Bound::kZero);
 
 }  // namespace gyrocal

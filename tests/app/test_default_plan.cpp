@@ -86,7 +86,8 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
 // per group, and the p-values are uniform, with a precise fixture, the default one and a
 // crooked one (0.3°). Without the walk the biases covered 87 % and, at placement 0, 22 % of
 // p-values fell below 0.1; with Gaussian tilts in the p-value's bootstrap, the crooked
-// fixture's p-values leaned high (core/fit/tilt_draw.hpp).
+// fixture's p-values leaned high (core/fit/tilt_draw.hpp); with χ² at σ_p² bounded at 0, the
+// precise fixture's leaned high (core/fit/variance_component.hpp, Bound).
 TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
 #if GYROCAL_SANITIZED
   GTEST_SKIP() << "a Monte Carlo of 600 runs: release builds only";
@@ -94,7 +95,7 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
   constexpr int kCoverageRuns = 200;
   testing::TempDir dir;
   const ParamVector truth = SimConfig{}.truth.to_vector();
-  std::array<int, 3> covered{}, counted{}, covered_crooked{};
+  std::array<int, 3> covered{}, counted{}, covered_precise{}, covered_crooked{};
   std::vector<double> p_default, p_precise, p_crooked;
   for (int seed = 5001; seed < 5001 + kCoverageRuns; ++seed) {
     auto fit = run_on_sim(dir, "default", seed);
@@ -108,6 +109,9 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
     if (fit->p_value) p_default.push_back(*fit->p_value);
     auto precise = run_on_sim(dir, "default", seed, ",placement_deg=0");
     ASSERT_TRUE(precise.ok()) << precise.error().message;
+    for (int k = 0; k < kParamCount; ++k)
+      covered_precise[static_cast<size_t>(param_block(k))] +=
+          std::abs(precise->params.to_vector()[k] - truth[k]) <= precise->ci95[k];
     if (precise->p_value) p_precise.push_back(*precise->p_value);
     auto crooked = run_on_sim(dir, "default", seed, ",placement_deg=0.3");
     ASSERT_TRUE(crooked.ok()) << crooked.error().message;
@@ -125,6 +129,11 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
     EXPECT_LE(coverage, 0.97) << plural_name(block);
     // At 0.3°, 400 runs (docs/model.md) cover 95.0 ± 0.1 %; these 200 are within their
     // sampling error of that.
+    // At placement 0, 800 runs (docs/model.md) cover 96.2 / 96.0 / 94.9 %; 200 runs move
+    // by ±2 % about that (these: 92.2 % for the biases, the next 200 seeds 94.5 %).
+    const double precise = static_cast<double>(covered_precise[g]) / counted[g];
+    EXPECT_GE(precise, 0.92) << plural_name(block) << " at placement 0";
+    EXPECT_LE(precise, 0.98) << plural_name(block) << " at placement 0";
     const double crooked = static_cast<double>(covered_crooked[g]) / counted[g];
     EXPECT_GE(crooked, 0.92) << plural_name(block) << " at 0.3°";
     EXPECT_LE(crooked, 0.98) << plural_name(block) << " at 0.3°";

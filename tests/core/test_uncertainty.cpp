@@ -238,6 +238,66 @@ TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
   EXPECT_NEAR(dense.chi2, block.chi2, 1e-8 * block.chi2);
 }
 
+// Without its bound (Bound::kPositiveDefinite) REML goes below 0 where the scatter is smaller
+// than the known part explains: at a true λ of 0 the bounded estimate is 0 in about half the
+// fits, the unbounded one is about as often below as above and centred on 0; where the bounded
+// one is above 0 the two are the same; and the dense algebra gives the block one's answer.
+TEST(VarianceComponent, UnboundedRemlIsCentredOnAZeroComponentAndDenseAgrees) {
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> normal;
+  constexpr int kRuns = 400;
+  int at_bound = 0, below = 0;
+  double sum = 0, sum2 = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    std::vector<VarianceBlock> blocks;
+    for (int i = 0; i < 10; ++i) {
+      VarianceBlock b;
+      b.z = Eigen::Vector4d(normal(rng), normal(rng), normal(rng), 1);
+      b.b = Eigen::Vector3d(0.5, 0.5, 0).asDiagonal();
+      for (int k = 0; k < 3; ++k) b.y[k] = b.z[k] + normal(rng);
+      blocks.push_back(b);
+    }
+    const VarianceFit bounded = fit_variance_component(blocks, 0.1);
+    const VarianceFit free = fit_variance_component(blocks, 0.1, Bound::kPositiveDefinite);
+    ASSERT_TRUE(bounded.ok && free.ok);
+    at_bound += bounded.lambda == 0;
+    below += free.lambda < 0;
+    sum += free.lambda;
+    sum2 += free.lambda * free.lambda;
+    if (bounded.lambda > 0) {
+      EXPECT_NEAR(free.lambda, bounded.lambda, 1e-5);
+      EXPECT_NEAR(free.chi2, bounded.chi2, 1e-8 * bounded.chi2);
+    } else {
+      EXPECT_LT(free.lambda, 0);
+      EXPECT_GT(free.chi2, bounded.chi2) << "χ² grows as V shrinks";
+    }
+    if (run % 40 != 0) continue;
+    DenseModel m;
+    const auto rows = static_cast<Eigen::Index>(3 * blocks.size());
+    m.x = Eigen::MatrixXd::Zero(rows, 12);
+    m.y.resize(rows);
+    m.a = Eigen::MatrixXd::Zero(rows, rows);
+    Eigen::MatrixXd b_shape = Eigen::MatrixXd::Zero(rows, rows);
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      const auto at = static_cast<Eigen::Index>(3 * i);
+      m.x.middleRows(at, 3) = block_regressor(blocks[i]);
+      m.y.segment<3>(at) = blocks[i].y;
+      m.a.block<3, 3>(at, at) = blocks[i].a;
+      b_shape.block<3, 3>(at, at) = blocks[i].b;
+    }
+    m.shapes = {b_shape};
+    const DenseFit dense =
+        fit_dense_reml(m, Eigen::VectorXd::Constant(1, 0.1), {true}, Bound::kPositiveDefinite);
+    ASSERT_TRUE(dense.ok);
+    EXPECT_NEAR(dense.theta[0], free.lambda, 1e-5);
+    EXPECT_NEAR(dense.chi2, free.chi2, 1e-6 * free.chi2);
+  }
+  const double mean = sum / kRuns, sd = std::sqrt(sum2 / kRuns - mean * mean);
+  EXPECT_NEAR(mean, 0.0, 3 * sd / std::sqrt(kRuns));
+  EXPECT_NEAR(below / double(kRuns), 0.5, 0.1);
+  EXPECT_NEAR(at_bound / double(kRuns), 0.5, 0.1);
+}
+
 // D is the covariance of a random walk's averages over the steps' spans, per unit K²: checked
 // against a walk simulated finely over three steps with setups between them.
 TEST(BiasDrift, ShapeIsTheCovarianceOfTheWalksAverages) {
