@@ -83,6 +83,7 @@ add_library(gyrocal_core STATIC
   core/model/model.cpp
   core/model/plan.cpp
   core/noise/allan.cpp
+  core/noise/allan_covariance.cpp
   core/noise/noise_simulation.cpp
   core/noise/noise_terms.cpp
   core/timing/sample_timing.cpp

@@ -77,9 +77,7 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json", noise->json, "print JSON (docs/noise.md)");
   auto* kalibr = cmd->add_option("--kalibr", noise->kalibr, "also write a Kalibr imu.yaml here");
   cmd->add_option("--plot", noise->plot, "also draw the Allan deviation into this SVG file");
-  cmd->add_flag("--no-terms", noise->no_terms,
-                "the Allan deviation alone: no noise terms fitted (their bootstrap takes most of "
-                "the time)")
+  cmd->add_flag("--no-terms", noise->no_terms, "the Allan deviation alone: no noise terms fitted")
       ->excludes(kalibr);
   cmd->callback([noise, &exit_code] { exit_code = command_noise(*noise); });
 }

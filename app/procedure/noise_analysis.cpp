@@ -64,12 +64,11 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
   if (log.gaps > 0)
     report.warnings.push_back(fmt::format(
         "{} samples are missing: the Allan deviation assumes an even record", log.gaps));
-  // The axes are independent and each bootstrap takes a while: one thread per axis.
+  // The axes are independent, each a pass over the record: one thread per axis.
   std::array<std::future<AxisNoise>, 3> axes;
   for (int a = 0; a < 3; ++a)
     axes[a] = std::async(std::launch::async, [&, a] {
       NoiseFitOptions options;
-      options.seed = static_cast<uint64_t>(a) + 1;
       options.fit_terms = fit_terms;
       return analyse_axis_noise(log.sums[a], log.rate_hz, *sizes, options);
     });

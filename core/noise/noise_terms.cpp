@@ -9,6 +9,7 @@
 
 #include "core/base/distributions.hpp"
 #include "core/base/text.hpp"
+#include "core/noise/allan_covariance.hpp"
 
 namespace gyrocal {
 
@@ -31,6 +32,7 @@ bool has(Mask mask, int k) {
 struct Observation {
   double tau_s, log_avar, weight;
   std::array<double, kTerms> tau_power;  // τ^p_k
+  int64_t m;
 };
 
 std::vector<Observation> observations(const std::vector<AllanPoint>& curve) {
@@ -38,8 +40,11 @@ std::vector<Observation> observations(const std::vector<AllanPoint>& curve) {
   for (const AllanPoint& p : curve) {
     if (!(p.adev > 0) || !std::isfinite(p.adev) || !(p.edf > 0)) continue;
     const double half = 0.5 * p.edf;
-    Observation o{
-        p.tau_s, 2 * std::log(p.adev) - (digamma(half) - std::log(half)), 1 / trigamma(half), {}};
+    Observation o{p.tau_s,
+                  2 * std::log(p.adev) - (digamma(half) - std::log(half)),
+                  1 / trigamma(half),
+                  {},
+                  p.m};
     for (int k = 0; k < kTerms; ++k) o.tau_power[k] = std::pow(p.tau_s, kPowers[k]);
     out.push_back(o);
   }
@@ -199,49 +204,63 @@ double model_slope(const std::array<double, kTerms>& c, double tau) {
   return den > 0 ? num / den : -1;
 }
 
-struct BootstrapSpread {
+// The fitted terms' standard errors and the objective's dispersion, from the covariance of the
+// curve's points under the fitted model (core/noise/allan_covariance.hpp), propagated through
+// the fit linearised at its solution: θ = ln c, J = ∂ ln σ²_model/∂θ, W the fit's weights,
+// C the points' covariance in ln σ̂², Cov θ = (JᵀWJ)⁻¹ JᵀWCWJ (JᵀWJ)⁻¹ (the sandwich: W is
+// the SP 1065 edf's diagonal, C carries the overlap between points). ln σ̂²'s variance is
+// ψ'(ν/2) for the edf ν = 2σ⁴/Var σ̂² the covariance gives, the correlations are σ̂²'s.
+struct AnalyticSpread {
   std::array<double, kTerms> std{};
-  int draws = 0;
-  // The objective's mean over the draws against its nominal χ² dof: above 1 by the
-  // correlation of overlapping points, which every Δ-objective rule must allow for.
+  // E(objective)/dof = tr(PᵀWPC)/dof, P = I − J(JᵀWJ)⁻¹JᵀW: how much the correlation of
+  // overlapping points widens every Δ-objective rule (≥ 1).
   double dispersion = 1;
 };
 
-// Records drawn from `truth` with `samples` samples at `rate_hz`, their curves at the cluster
-// sizes `sizes`, fitted with `mask`: the spread of each amplitude.
-BootstrapSpread bootstrap(const std::array<double, kTerms>& truth_c, Mask mask, int64_t samples,
-                          double rate_hz, const std::vector<int64_t>& sizes, int draws,
-                          uint64_t seed) {
-  BootstrapSpread out;
-  const NoiseAmplitudes truth = to_amplitudes(truth_c);
-  std::array<double, kTerms> sum{}, sum2{};
-  double objective_sum = 0;
-  int points_count = 0;
-  for (int d = 0; d < draws; ++d) {
-    const std::vector<double> sums = simulate_still_record_sums(
-        truth, samples, rate_hz, seed * 1000003u + static_cast<uint64_t>(d));
-    std::vector<AllanPoint> curve = overlapping_allan_deviation_of_sums(sums, rate_hz, sizes);
-    std::vector<double> slopes;
-    for (const AllanPoint& p : curve) slopes.push_back(model_slope(truth_c, p.tau_s));
-    assign_edf(curve, static_cast<int64_t>(sums.size()), slopes);
-    const std::vector<Observation> points = observations(curve);
-    const SubsetFit fit = fit_subset(points, term_scales(points), mask);
-    if (fit.objective == std::numeric_limits<double>::infinity()) continue;
-    objective_sum += fit.objective;
-    points_count = static_cast<int>(points.size());
-    for (int k = 0; k < kTerms; ++k) {
-      const double a = amplitude(fit.c[k], k);
-      sum[k] += a;
-      sum2[k] += a * a;
-    }
-    ++out.draws;
+AnalyticSpread analytic_spread(const std::vector<Observation>& points, const Selection& sel,
+                               int64_t samples, double rate_hz) {
+  AnalyticSpread out;
+  const auto rows = static_cast<Eigen::Index>(points.size());
+  std::vector<int64_t> sizes;
+  for (const Observation& o : points) sizes.push_back(o.m);
+  const AllanCovariance avar =
+      allan_variance_covariance(to_amplitudes(sel.fit.c), rate_hz, samples, sizes);
+  Eigen::VectorXd log_sd(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const double var = avar.covariance(i, i), mean = avar.avar[i];
+    if (!(var > 0) || !(mean > 0)) return out;
+    log_sd[i] = std::sqrt(trigamma(mean * mean / var));  // ψ'(ν/2), ν = 2σ⁴/Var
   }
-  if (out.draws < 2) return out;
-  const auto n = static_cast<double>(out.draws);
-  const int dof = points_count - std::popcount(mask);
-  if (dof > 0) out.dispersion = std::clamp(objective_sum / n / dof, 1.0, 10.0);
+  const Eigen::VectorXd sd = avar.covariance.diagonal().cwiseSqrt();
+  const Eigen::MatrixXd c =
+      log_sd.asDiagonal() *
+      (sd.cwiseInverse().asDiagonal() * avar.covariance * sd.cwiseInverse().asDiagonal()) *
+      log_sd.asDiagonal();
+  std::array<int, kTerms> index{};
+  int count = 0;
   for (int k = 0; k < kTerms; ++k)
-    out.std[k] = std::sqrt(std::max(0.0, (sum2[k] - sum[k] * sum[k] / n) / (n - 1)));
+    if (has(sel.mask, k)) index[count++] = k;
+  Eigen::MatrixXd j(rows, count);
+  Eigen::VectorXd w(rows);
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    const Observation& o = points[static_cast<size_t>(i)];
+    double model = 0;
+    for (int k = 0; k < kTerms; ++k) model += sel.fit.c[k] * o.tau_power[k];
+    for (int t = 0; t < count; ++t) j(i, t) = sel.fit.c[index[t]] * o.tau_power[index[t]] / model;
+    w[i] = o.weight;
+  }
+  const Eigen::MatrixXd wj = w.asDiagonal() * j;
+  const Eigen::MatrixXd a_inv =
+      (j.transpose() * wj).ldlt().solve(Eigen::MatrixXd::Identity(count, count));
+  const Eigen::MatrixXd cov_theta = a_inv * (wj.transpose() * c * wj) * a_inv;
+  for (int t = 0; t < count; ++t) {
+    const int k = index[t];
+    out.std[k] = 0.5 * amplitude(sel.fit.c[k], k) * std::sqrt(std::max(0.0, cov_theta(t, t)));
+  }
+  const Eigen::MatrixXd p = Eigen::MatrixXd::Identity(rows, rows) - j * a_inv * wj.transpose();
+  const double expected = (p.transpose() * w.asDiagonal() * p * c).trace();
+  const auto dof = static_cast<double>(rows - count);
+  if (dof > 0) out.dispersion = std::clamp(expected / dof, 1.0, 10.0);
   return out;
 }
 
@@ -314,51 +333,6 @@ double model_avar(const NoiseTerms& terms, double tau_s) {
 
 namespace {
 
-// The terms' standard errors by parametric bootstrap of the record behind the curve: the whole
-// record when it is short enough; else the long-tau terms from the whole duration at a lower
-// rate (d samples averaged) and the short-tau terms (Q, N) from the full rate over a shorter
-// record, their spread scaled to the whole record's length (their variance goes as 1/N).
-void add_bootstrap_spread(const std::vector<AllanPoint>& curve, const Selection& sel,
-                          const NoiseFitOptions& options, NoiseTerms& out) {
-  if (options.bootstrap_draws < 2) return;
-  // The record behind the curve: n = N + 1 − 2m sums' terms for N samples.
-  const AllanPoint& first = curve.front();
-  const int64_t samples = first.n + 2 * first.m - 1;
-  const double rate_hz = static_cast<double>(first.m) / first.tau_s;
-  std::vector<int64_t> sizes;
-  for (const AllanPoint& p : curve) sizes.push_back(p.m);
-  if (samples <= options.max_bootstrap_samples) {
-    const BootstrapSpread spread = bootstrap(sel.fit.c, sel.mask, samples, rate_hz, sizes,
-                                             options.bootstrap_draws, options.seed);
-    for (int k = 0; k < kTerms; ++k) out.terms[k].std = spread.std[k];
-    out.bootstrap_draws = spread.draws;
-    out.dispersion = spread.dispersion;
-    return;
-  }
-  int64_t d = 1;
-  while (samples / d > options.max_bootstrap_samples) d *= 2;
-  std::vector<int64_t> coarse;
-  for (int64_t m : sizes)
-    if (m % d == 0) coarse.push_back(m / d);
-  const BootstrapSpread slow =
-      bootstrap(sel.fit.c, sel.mask, samples / d, rate_hz / static_cast<double>(d), coarse,
-                options.bootstrap_draws, options.seed);
-  const int64_t short_samples = options.max_bootstrap_samples;
-  std::vector<int64_t> fine;
-  for (int64_t m : sizes)
-    if (2 * m < short_samples) fine.push_back(m);
-  const BootstrapSpread fast = bootstrap(sel.fit.c, sel.mask, short_samples, rate_hz, fine,
-                                         options.bootstrap_draws, options.seed + 1);
-  const double shrink =
-      std::sqrt(static_cast<double>(short_samples) / static_cast<double>(samples));
-  for (int k = 0; k < kTerms; ++k)
-    out.terms[k].std =
-        k <= static_cast<int>(NoiseTerm::kWhite) ? fast.std[k] * shrink : slow.std[k];
-  out.bootstrap_draws = std::min(slow.draws, fast.draws);
-  out.dispersion = slow.dispersion;
-  out.bootstrap_decimation = d;
-}
-
 // The curve's own slopes between neighbouring points, named by the term whose slope is nearest.
 std::vector<NoiseTerms::Slope> curve_slopes(const std::vector<AllanPoint>& curve) {
   std::vector<const AllanPoint*> points;
@@ -378,8 +352,7 @@ std::vector<NoiseTerms::Slope> curve_slopes(const std::vector<AllanPoint>& curve
 
 }  // namespace
 
-Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
-                                   const NoiseFitOptions& options) {
+Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve) {
   auto core = select_and_fit(curve);
   if (!core) return core.error();
   const Selection& sel = core->selection;
@@ -390,7 +363,12 @@ Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
     t.fitted = has(sel.mask, k);
     if (t.fitted) t.value = amplitude(sel.fit.c[k], k);
   }
-  add_bootstrap_spread(curve, sel, options, out);
+  // The record behind the curve: n = N + 1 − 2m sums' terms for N samples.
+  const AllanPoint& first = curve.front();
+  const AnalyticSpread spread = analytic_spread(core->points, sel, first.n + 2 * first.m - 1,
+                                                static_cast<double>(first.m) / first.tau_s);
+  for (int k = 0; k < kTerms; ++k) out.terms[k].std = spread.std[k];
+  out.dispersion = spread.dispersion;
   // A term not fitted gets its upper limit instead.
   const std::array<double, kTerms> scale = term_scales(core->points);
   for (int k = 0; k < kTerms; ++k) {
@@ -423,7 +401,7 @@ AxisNoise analyse_axis_noise(std::span<const double> sums, double rate_hz,
       slopes.push_back(model_slope(first->selection.fit.c, p.tau_s));
     assign_confidence_intervals(out.curve, static_cast<int64_t>(sums.size()), slopes);
   }
-  auto terms = fit_noise_terms(out.curve, options);
+  auto terms = fit_noise_terms(out.curve);
   if (terms)
     out.terms = *terms;
   else

@@ -10,12 +10,12 @@
 // - The fit: in ln σ², each point compared through the χ² distribution of its estimate (the
 //   bias E ln(χ²_ν/ν) = ψ(ν/2) − ln(ν/2) removed, weighted by 1/ψ'(ν/2)), coefficients kept
 //   positive (the project's own bounded Levenberg–Marquardt on their logarithms).
-// - Uncertainties: a parametric bootstrap. Records of the same length are drawn from the
-//   fitted model (core/noise/noise_simulation.hpp), their curves computed and fitted the same way;
-//   the spread of the terms is their standard error. That carries the correlation of
-//   overlapping points, which an inverse Hessian ignores.
+// - Uncertainties: the covariance of the curve's points under the fitted model, computed
+//   (core/noise/allan_covariance.hpp: the overlap between points, which an inverse Hessian
+//   ignores, in closed form), propagated through the fit linearised at its solution.
 // - A term the data do not support is an upper limit at 95 %: where the profile objective
-//   (the other terms refitted) rises 2.71 times the bootstrap's dispersion above its minimum.
+//   (the other terms refitted) rises 2.71 times the objective's dispersion (its expected value
+//   over its dof under the same covariance) above its minimum.
 #pragma once
 
 #include <array>
@@ -27,7 +27,7 @@
 
 #include "core/base/result.hpp"
 #include "core/noise/allan.hpp"
-#include "core/noise/noise_simulation.hpp"
+#include "core/noise/noise_simulation.hpp"  // NoiseAmplitudes
 
 namespace gyrocal {
 
@@ -39,7 +39,7 @@ const char* to_string(NoiseTerm term);
 struct TermEstimate {
   bool fitted = false;  // chosen by the criterion
   double value = 0;     // the amplitude, when fitted (rate unit as in NoiseAmplitudes)
-  double std = 0;       // its bootstrap standard error, when fitted
+  double std = 0;       // its standard error, when fitted
   double upper = 0;     // when not fitted: the 95 % upper limit
 };
 
@@ -57,21 +57,13 @@ struct NoiseTerms {
   };
   std::vector<Slope> slopes;
   bool quantization_shown = false;  // the shortest taus fall as τ^−1
-  int bootstrap_draws = 0;
-  int64_t bootstrap_decimation = 1;  // records longer than max_bootstrap_samples are averaged
-  // The bootstrap's objective over its nominal χ² dof (≥ 1): how much the correlation of
+  // The objective's expected value over its nominal χ² dof (≥ 1): how much the correlation of
   // overlapping points widens every Δ-objective rule; the upper limits use it.
   double dispersion = 1;
   std::string message;
 };
 
 struct NoiseFitOptions {
-  int bootstrap_draws = 32;
-  uint64_t seed = 1;
-  // Bootstrap records longer than this are simulated at a lower rate (a power of two
-  // fewer samples, the shortest taus left out); N's spread is then scaled back by √d. The
-  // Monte Carlo of the errors' calibration holds down to 2^14 (test_noise_terms).
-  int64_t max_bootstrap_samples = int64_t{1} << 16;
   // false: the Allan curve alone (its intervals from its own slopes), no terms fitted.
   bool fit_terms = true;
 };
@@ -83,8 +75,7 @@ double model_avar(const NoiseTerms& terms, double tau_s);
 
 // `curve`: from overlapping_allan_deviation(_of_sums), with its n and m (the record's length
 // and rate follow from them).
-Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve,
-                                   const NoiseFitOptions& options = {});
+Result<NoiseTerms> fit_noise_terms(const std::vector<AllanPoint>& curve);
 
 // Bias instability and rate random walk show only at long taus: a still record shorter than
 // this is warned about when its noise terms are to be read (docs/noise.md).

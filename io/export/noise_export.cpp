@@ -88,8 +88,7 @@ json noise_to_json(const NoiseReport& r) {
     const NoiseTerms& t = *axis.terms;
     json terms = {{"fitted", json::array()},
                   {"quantization_shown", t.quantization_shown},
-                  {"bootstrap_draws", t.bootstrap_draws},
-                  {"bootstrap_decimation", t.bootstrap_decimation},
+                  {"dispersion", t.dispersion},
                   {"selection", t.message}};
     for (NoiseTerm term : t.fitted()) terms["fitted"].push_back(to_string(term));
     for (const TermFigure& f : term_figures()) {
@@ -123,7 +122,7 @@ std::string noise_to_text(const NoiseReport& r) {
     }
     s += "\n";
   }
-  s += "\nnoise terms (IEEE 952): value +- bootstrap standard error, or < the 95 % upper limit\n";
+  s += "\nnoise terms (IEEE 952): value +- standard error, or < the 95 % upper limit\n";
   for (int a = 0; a < 3; ++a) {
     const AxisNoise& axis = r.axes[a];
     if (!axis.terms) {

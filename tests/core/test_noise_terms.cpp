@@ -1,11 +1,13 @@
 // The noise-term fit against records of known noise: which terms it picks, and whether the
-// bootstrap standard errors and upper limits mean what they say (Monte Carlo).
+// standard errors and upper limits mean what they say (Monte Carlo), and the covariance of the
+// curve's points they come from against simulated records.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "core/noise/allan_covariance.hpp"
 #include "core/noise/noise_simulation.hpp"
 #include "core/noise/noise_terms.hpp"
 
@@ -43,6 +45,52 @@ TEST(NoiseSimulation, EachTermHasItsAllanVariance) {
   }
 }
 
+// The covariance of the curve's points, computed, against 1500 simulated records of every term
+// at once (and of the walk alone, whose points are the most correlated): each point's standard
+// deviation within 6 % (the estimate's own sampling error is 2–4 %), its correlation with the
+// next and the one after within 0.06, its mean the model's.
+TEST(AllanCovariance, IsTheSpreadAndCorrelationOfSimulatedCurves) {
+  constexpr int kRuns = 1500;
+  constexpr int64_t kSamples = 4096;
+  constexpr double kRate = 100;
+  const std::vector<int64_t> m = cluster_sizes(kSamples, TauSpacing::kOctave);
+  const auto k = static_cast<Eigen::Index>(m.size());
+  const std::pair<const char*, NoiseAmplitudes> cases[] = {
+      {"every term",
+       {.quantization = 3e-4,
+        .white = 0.005,
+        .bias_instability = 0.001,
+        .rate_random_walk = 5e-4,
+        .rate_ramp = 1e-4}},
+      {"walk alone", {.rate_random_walk = 1e-3}}};
+  for (const auto& [name, truth] : cases) {
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(k);
+    Eigen::MatrixXd second = Eigen::MatrixXd::Zero(k, k);
+    for (int r = 0; r < kRuns; ++r) {
+      const auto sums = simulate_still_record_sums(truth, kSamples, kRate, 3000 + r);
+      const auto curve = overlapping_allan_deviation_of_sums(sums, kRate, m);
+      Eigen::VectorXd v(k);
+      for (Eigen::Index i = 0; i < k; ++i)
+        v[i] = curve[static_cast<size_t>(i)].adev * curve[static_cast<size_t>(i)].adev;
+      mean += v;
+      second += v * v.transpose();
+    }
+    mean /= kRuns;
+    const Eigen::MatrixXd cov = (second / kRuns - mean * mean.transpose()) * kRuns / (kRuns - 1);
+    const AllanCovariance model = allan_variance_covariance(truth, kRate, kSamples, m);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      SCOPED_TRACE(::testing::Message() << name << ", m " << m[static_cast<size_t>(i)]);
+      const double sd = std::sqrt(model.covariance(i, i));
+      EXPECT_NEAR(mean[i] / model.avar[i], 1.0, 0.02 + 4 * sd / model.avar[i] / std::sqrt(kRuns));
+      EXPECT_NEAR(std::sqrt(cov(i, i)) / sd, 1.0, 0.06);
+      for (Eigen::Index j = i + 1; j < std::min(k, i + 3); ++j)
+        EXPECT_NEAR(cov(i, j) / std::sqrt(cov(i, i) * cov(j, j)),
+                    model.covariance(i, j) / (sd * std::sqrt(model.covariance(j, j))), 0.06)
+            << "with m " << m[static_cast<size_t>(j)];
+    }
+  }
+}
+
 TEST(NoiseTerms, WhiteNoiseIsNotTradedForQuantization) {
   // The case: white noise and a rate random walk; no quantisation in the record, so
   // none may be fitted, and the noise density comes out right.
@@ -59,14 +107,11 @@ TEST(NoiseTerms, WhiteNoiseIsNotTradedForQuantization) {
   }
 }
 
-TEST(NoiseTerms, ATwoHourLogTakesTheLongRecordsBootstrap) {
-  // 2 h at 100 Hz is longer than a bootstrap record: the long-tau terms are drawn at a lower
-  // rate, N from shorter full-rate records scaled to the whole length.
+TEST(NoiseTerms, ATwoHourLogHasItsTermsAndTheirErrors) {
   const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 2e-4};
   const AxisNoise axis = analyse(truth, 720000, 100, 77);
   ASSERT_TRUE(axis.terms.has_value());
   const NoiseTerms& t = *axis.terms;
-  EXPECT_GT(t.bootstrap_decimation, 1);
   EXPECT_FALSE(t[NoiseTerm::kQuantization].fitted);
   EXPECT_NEAR(t[NoiseTerm::kWhite].value, 0.005, 4 * t[NoiseTerm::kWhite].std);
   EXPECT_LT(t[NoiseTerm::kWhite].std, 0.005 * 0.01);
@@ -76,17 +121,14 @@ TEST(NoiseTerms, ATwoHourLogTakesTheLongRecordsBootstrap) {
 
 // `runs` records of white noise and a rate random walk, `samples` at 20 Hz each, fitted with
 // `options`: the reported standard errors must match the spread of the estimates about the truth.
-void expect_calibrated_errors(int64_t samples, NoiseFitOptions options, int runs) {
+void expect_calibrated_errors(int64_t samples, int runs) {
   const NoiseAmplitudes truth{.white = 0.005, .rate_random_walk = 5e-4};
   double z2_white = 0, z2_walk = 0;
   int walks = 0, covered_white = 0, covered_walk = 0;
-  int64_t decimation = 0;
   for (int r = 0; r < runs; ++r) {
-    options.seed = 100 + static_cast<uint64_t>(r);
-    const AxisNoise axis = analyse(truth, samples, 20, 500 + static_cast<uint64_t>(r), options);
+    const AxisNoise axis = analyse(truth, samples, 20, 500 + static_cast<uint64_t>(r));
     ASSERT_TRUE(axis.terms.has_value());
     const NoiseTerms& t = *axis.terms;
-    decimation = t.bootstrap_decimation;
     const TermEstimate& n = t[NoiseTerm::kWhite];
     ASSERT_TRUE(n.fitted);
     const double zn = (n.value - truth.white) / n.std;
@@ -102,7 +144,7 @@ void expect_calibrated_errors(int64_t samples, NoiseFitOptions options, int runs
       EXPECT_GT(k.upper, 0);
     }
   }
-  SCOPED_TRACE(::testing::Message() << samples << " samples, bootstrap decimation " << decimation);
+  SCOPED_TRACE(::testing::Message() << samples << " samples");
   EXPECT_GT(std::sqrt(z2_white / runs), 0.8);
   EXPECT_LT(std::sqrt(z2_white / runs), 1.2);
   EXPECT_GE(covered_white, 0.88 * runs);
@@ -112,17 +154,14 @@ void expect_calibrated_errors(int64_t samples, NoiseFitOptions options, int runs
   EXPECT_GE(covered_walk, 0.88 * walks);
 }
 
-TEST(NoiseTerms, BootstrapErrorsAreCalibrated) {
-  // 55 min at 20 Hz: the bootstrap draws whole records.
-  expect_calibrated_errors(1 << 16, NoiseFitOptions{}, 60);
+TEST(NoiseTerms, ErrorsAreCalibrated) {
+  // 55 min at 20 Hz.
+  expect_calibrated_errors(1 << 16, 60);
 }
 
-TEST(NoiseTerms, TheLongRecordsBootstrapErrorsAreCalibratedToo) {
-  // 3.6 h at 20 Hz, longer than a bootstrap record: the long-tau terms from records at a
-  // lower rate, N from shorter full-rate ones scaled to the whole length.
-  NoiseFitOptions options;
-  options.max_bootstrap_samples = int64_t{1} << 14;
-  expect_calibrated_errors(1 << 18, options, 60);
+TEST(NoiseTerms, ErrorsAreCalibratedOnALongRecordToo) {
+  // 3.6 h at 20 Hz.
+  expect_calibrated_errors(1 << 18, 60);
 }
 
 TEST(NoiseTerms, UnsupportedTermsAreUpperLimits) {
@@ -146,9 +185,7 @@ TEST(NoiseTerms, UpperLimitsHoldAWeakTermWithoutBeingFarAboveIt) {
   int not_fitted = 0, held = 0;
   std::vector<double> ratios;
   for (int r = 0; r < 40; ++r) {
-    NoiseFitOptions options;
-    options.bootstrap_draws = 8;  // for the dispersion only
-    const AxisNoise axis = analyse(truth, 1 << 16, 100, 900 + static_cast<uint64_t>(r), options);
+    const AxisNoise axis = analyse(truth, 1 << 16, 100, 900 + static_cast<uint64_t>(r));
     ASSERT_TRUE(axis.terms.has_value());
     const TermEstimate& k = (*axis.terms)[NoiseTerm::kRateRandomWalk];
     if (k.fitted) continue;
@@ -180,10 +217,7 @@ TEST(NoiseTerms, IntervalsCoverTheModelAtEveryTau) {
   std::vector<int> covered;
   std::vector<double> taus;
   for (int r = 0; r < runs; ++r) {
-    NoiseFitOptions options;
-    options.bootstrap_draws = 0;  // the intervals only
-    const AxisNoise axis =
-        analyse({.white = 1.0}, 1000, 1, 7000 + static_cast<uint64_t>(r), options);
+    const AxisNoise axis = analyse({.white = 1.0}, 1000, 1, 7000 + static_cast<uint64_t>(r));
     if (covered.empty()) {
       covered.assign(axis.curve.size(), 0);
       for (const AllanPoint& p : axis.curve) taus.push_back(p.tau_s);
