@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Times `gyrocal noise --no-terms` (CSV parsing included) against a plain numpy implementation of
 the same overlapping Allan deviation (cumulative-sum form) on data already in memory, in one run,
-and prints the ratio; then the whole `gyrocal noise`, whose noise-term fit and bootstrap numpy's
-script has no counterpart for. Usage: bench/noise_vs_numpy.py [GYROCAL_BINARY] [SECONDS] [RATE_HZ]
+and prints the ratio; then the whole `gyrocal noise`, whose noise-term fit and its errors numpy's
+script has no counterpart for. Each figure is the fastest of three runs. Usage: bench/noise_vs_numpy.py [GYROCAL_BINARY] [SECONDS] [RATE_HZ]
 (defaults: build/gyrocal, 3600 s, 1000 Hz: 10.8 M values)."""
 import os
 import subprocess
@@ -73,15 +73,20 @@ def main():
                    comments="", fmt="%.6f")
         del y
         # The same work as numpy's: the Allan deviation alone. Then the whole analysis, with the
-        # noise terms and their bootstrap intervals, which numpy's script does not do.
-        curve_s, curve_mb, out = run_gyrocal(path, ["--no-terms"])
-        whole_s, whole_mb, _ = run_gyrocal(path, [])
-
-    y = record()
-    start = time.perf_counter()
-    for axis in range(3):
-        ours_numpy = oadev_numpy(y[:, axis], rate_hz, ms)
-    numpy_s = time.perf_counter() - start
+        # noise terms and their standard errors, which numpy's script does not do. Each the
+        # fastest of three runs, the two tools' runs interleaved.
+        curve, whole, numpy_times = [], [], []
+        y = record()
+        for _ in range(3):
+            curve.append(run_gyrocal(path, ["--no-terms"]))
+            whole.append(run_gyrocal(path, []))
+            start = time.perf_counter()
+            for axis in range(3):
+                ours_numpy = oadev_numpy(y[:, axis], rate_hz, ms)
+            numpy_times.append(time.perf_counter() - start)
+        curve_s, curve_mb, out = min(curve)
+        whole_s, whole_mb, _ = min(whole)
+        numpy_s = min(numpy_times)
 
     import json
     theirs = np.array(json.loads(out)["axes"]["z"]["adev_dps"])
@@ -90,7 +95,8 @@ def main():
     print(f"numpy overlapping ADEV, data in memory:            {numpy_s:.3f} s")
     print(f"gyrocal noise --no-terms, CSV parsing included:    {curve_s:.3f} s (peak memory {curve_mb:.0f} MB)")
     print(f"ratio numpy / gyrocal: {numpy_s / curve_s:.2f}  (results agree to {agree:.1e} relative)")
-    print(f"gyrocal noise with the noise terms' fit and bootstrap: {whole_s:.3f} s (peak memory {whole_mb:.0f} MB)")
+    print(f"gyrocal noise with the noise terms and their errors: {whole_s:.3f} s (peak memory {whole_mb:.0f} MB)")
+    print(f"ratio numpy's ADEV alone / gyrocal's whole analysis: {numpy_s / whole_s:.2f}")
 
 
 if __name__ == "__main__":

@@ -115,19 +115,24 @@ int csv_row(const uint8_t* data, size_t size) {
   return 0;
 }
 
-// A still record for `gyrocal noise`: read, and its Allan deviation (the noise terms' bootstrap
-// is the numerics', not a parser's, and too slow to fuzz). The first line may name the taus.
+// A still record for `gyrocal noise`: read, its Allan deviation and the noise terms with their
+// errors, which any curve must leave finite. The first line may name the taus.
 int noise_log(const uint8_t* data, size_t size) {
   const Parts parts = split_parts(text_of(data, size));
   const std::string path =
       scratch_file("still.csv", parts.second.empty() ? parts.first : parts.second);
   const std::string taus =
       parts.second.empty() ? "octave" : std::string(parts.first.substr(0, 200));
-  auto report = analyse_noise_file(path, {}, taus, false);
+  auto report = analyse_noise_file(path, {}, taus, true);
   if (report)
-    for (const auto& axis : report->axes)
+    for (const auto& axis : report->axes) {
       for (const auto& point : axis.curve)
         FUZZ_CHECK(point.adev >= 0 && point.ci_low <= point.ci_high);
+      if (axis.terms)
+        for (const TermEstimate& t : axis.terms->terms)
+          FUZZ_CHECK(std::isfinite(t.value) && std::isfinite(t.std) && std::isfinite(t.upper) &&
+                     t.std >= 0);
+    }
   return 0;
 }
 
