@@ -69,6 +69,7 @@ add_library(gyrocal_core STATIC
   core/dsp/decimator.cpp
   core/dsp/real_fft.cpp
   core/dsp/spectrum.cpp
+  core/fit/accel_fit.cpp
   core/fit/bias_drift.cpp
   core/fit/dense_reml.cpp
   core/fit/error_model.cpp

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 # Unit tests, laid out as the sources are: tests/core, tests/io, tests/app.
 set(GYROCAL_UNIT_TESTS
+  core/test_accel_fit
   core/test_allan
   core/test_axis_geometry
   core/test_capture_stats
