@@ -1,0 +1,130 @@
+// The magnetometer's hard and soft iron from the circles the rotating steps trace, against
+// generated readings of a known truth: the truth within the reported errors (Monte Carlo
+// coverage per group), χ²'s p-values uniform, a step with another field named, bad input refused.
+#include "core/fit/mag_fit.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+
+#include <numbers>
+#include <random>
+
+#include "core/model/axis.hpp"
+#include "core/model/geometry.hpp"
+#include "core/model/plan.hpp"
+#include "tests/support/monte_carlo.hpp"
+
+namespace gyrocal {
+namespace {
+
+MagCalibration truth() {
+  MagCalibration c;
+  Eigen::Matrix3d s;
+  s << 1.04, 0.02, -0.015, 0.02, 0.97, 0.01, -0.015, 0.01, 0.995;
+  c.soft_iron = s / std::cbrt(s.determinant());
+  c.hard_iron = Eigen::Vector3d(12.5, -7.2, 30.1);
+  c.field_norm = 48;  // µT
+  return c;
+}
+
+// Each step of the seed's plan turns the field about its up axis: a circle of `points`
+// readings at inclination 60°, the step's field `field_scale` times the Earth's.
+std::vector<MagCircle> observe(const MagCalibration& c, std::mt19937_64& rng, double noise,
+                               int points = 120, int odd_step = -1, double odd_scale = 1) {
+  std::normal_distribution<double> normal;
+  std::vector<MagCircle> circles;
+  const Plan plan = seed_plan();
+  const double inclination = std::numbers::pi / 3;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const Eigen::Vector3d up = up_axis(plan.steps[i]);
+    const auto [e1, e2] = across_axes(up);
+    const double b = c.field_norm * (static_cast<int>(i) == odd_step ? odd_scale : 1);
+    MagCircle circle;
+    circle.id = plan.steps[i].id;
+    circle.noise = Eigen::Vector3d::Constant(noise);
+    for (int k = 0; k < points; ++k) {
+      const double phi = 2 * std::numbers::pi * k / points;
+      const Eigen::Vector3d field =
+          b * (-std::sin(inclination) * up +
+               std::cos(inclination) * (std::cos(phi) * e1 + std::sin(phi) * e2));
+      circle.readings.push_back(mag_reading(c, field) +
+                                noise * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
+    }
+    circles.push_back(circle);
+  }
+  return circles;
+}
+
+TEST(MagFit, ReadingAndCalibrationAreInverse) {
+  const MagCalibration c = truth();
+  const Eigen::Vector3d field(20, -30, 31);
+  EXPECT_LT((mag_calibrated(c, mag_reading(c, field)) - field).norm(), 1e-12);
+  EXPECT_NEAR(c.soft_iron.determinant(), 1.0, 1e-12);
+}
+
+// 400 fits of the seed's nine circles at 0.3 µT: the 95 % intervals of the hard iron, the
+// field and the soft iron hold the truth 95 ± 2 % of the time, and the p-values are uniform.
+TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
+  std::mt19937_64 rng(31);
+  const MagCalibration t = truth();
+  constexpr int kRuns = 400;
+  std::array<int, 3> covered{}, counted{};
+  std::vector<double> p_values;
+  auto count = [&](size_t group, double value, double truth_value, double std) {
+    ++counted[group];
+    covered[group] += std::abs(value - truth_value) <= 1.96 * std;
+  };
+  for (int r = 0; r < kRuns; ++r) {
+    auto fit = fit_magnetometer(observe(t, rng, 0.3));
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    ASSERT_TRUE(fit->p_value);
+    p_values.push_back(*fit->p_value);
+    for (int k = 0; k < 3; ++k)
+      count(0, fit->calibration.hard_iron[k], t.hard_iron[k], fit->hard_iron_std[k]);
+    count(1, fit->calibration.field_norm, t.field_norm, fit->field_norm_std);
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b)
+        count(2, fit->calibration.soft_iron(a, b), t.soft_iron(a, b), fit->soft_iron_std(a, b));
+    for (const MagCircleResidual& c : fit->circles) EXPECT_FALSE(c.off_ellipsoid) << c.id;
+  }
+  const char* groups[] = {"hard iron", "field", "soft iron"};
+  for (size_t g = 0; g < 3; ++g)
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.02) << groups[g];
+  EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
+}
+
+// The turntable's motor is a magnet: where the cube sits closer to it the field is stronger,
+// and that step's circle lies off the ellipsoid of the others.
+TEST(MagFit, AStepInAnotherFieldIsNamed) {
+  std::mt19937_64 rng(4);
+  auto fit = fit_magnetometer(observe(truth(), rng, 0.3, 120, 4, 1.03));
+  ASSERT_TRUE(fit.ok());
+  EXPECT_LT(*fit->p_value, 1e-6);
+  int named = 0;
+  for (const MagCircleResidual& c : fit->circles) named += c.off_ellipsoid;
+  EXPECT_TRUE(fit->circles[4].off_ellipsoid);
+  EXPECT_LE(named, 3);
+}
+
+TEST(MagFit, RefusesTooFewReadingsBadFiguresAndOnePlane) {
+  std::mt19937_64 rng(2);
+  auto circles = observe(truth(), rng, 0.3);
+  EXPECT_FALSE(fit_magnetometer({circles[0]}).ok());
+  auto bad = circles;
+  bad[1].noise.y() = 0;
+  auto zero = fit_magnetometer(bad);
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.error().message.find(circles[1].id), std::string::npos);
+  bad = circles;
+  bad[2].readings[5].x() = std::nan("");
+  EXPECT_FALSE(fit_magnetometer(bad).ok());
+  std::vector<MagCircle> flat = {circles[0], circles[0]};
+  flat[1].id = "again";
+  auto plane = fit_magnetometer(flat);
+  ASSERT_FALSE(plane.ok());
+  EXPECT_EQ(plane.error().code, ErrorCode::kUnidentified);
+}
+
+}  // namespace
+}  // namespace gyrocal
