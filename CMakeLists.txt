@@ -77,6 +77,7 @@ add_library(gyrocal_core STATIC
   core/fit/fit_nlopt.cpp
   core/fit/tilt_draw.cpp
   core/fit/identifiability.cpp
+  core/fit/levenberg.cpp
   core/fit/mag_fit.cpp
   core/fit/observations.cpp
   core/fit/variance_component.cpp

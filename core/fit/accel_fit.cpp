@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/distributions.hpp"
+#include "core/fit/levenberg.hpp"
 
 namespace gyrocal {
 
@@ -99,38 +100,18 @@ Result<AccelFit> fit_accelerometer(const std::vector<AccelPose>& poses, double g
       return bad_input("static pose '" + p.id +
                        "': the accelerometer's mean or standard error is not a positive finite "
                        "figure");
-  AccelVector theta = AccelParams{}.to_vector();
-  Evaluation at = evaluate(poses, theta, gravity_g);
-  double damping = 1e-3;
-  int iterations = 0;
-  for (; iterations < 100; ++iterations) {
-    const Eigen::MatrixXd j = jacobian(poses, theta, gravity_g, at.sigma);
-    const Eigen::MatrixXd normal = j.transpose() * j;
-    const Eigen::VectorXd gradient = j.transpose() * at.whitened;
-    bool improved = false;
-    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
-      Eigen::MatrixXd damped = normal;
-      damped.diagonal() += damping * normal.diagonal();
-      const AccelVector trial = theta - damped.ldlt().solve(gradient);
-      if (!trial.allFinite() || !(trial.head<3>().array() > 0).all()) {
-        damping *= 10;
-        continue;
-      }
-      Evaluation next = evaluate(poses, trial, gravity_g);
-      if (next.chi2 <= at.chi2) {
-        const double change = at.chi2 - next.chi2;
-        const double moved = (trial - theta).cwiseAbs().maxCoeff();
-        theta = trial;
-        at = std::move(next);
-        damping = std::max(damping / 10, 1e-12);
-        improved = true;
-        if (change <= 1e-12 * (1 + at.chi2) && moved < 1e-12) iterations = 100;
-      } else {
-        damping *= 10;
-      }
-    }
-    if (!improved) break;
-  }
+  const LevenbergFit solved = levenberg_marquardt(
+      AccelParams{}.to_vector(),
+      [&](const Eigen::VectorXd& t) -> std::optional<Eigen::VectorXd> {
+        if (!(t.head<3>().array() > 0).all()) return std::nullopt;
+        return evaluate(poses, t, gravity_g).whitened;
+      },
+      [&](const Eigen::VectorXd& t) {
+        return jacobian(poses, t, gravity_g, evaluate(poses, t, gravity_g).sigma);
+      });
+  const AccelVector theta = solved.theta;
+  const int iterations = solved.iterations;
+  const Evaluation at = evaluate(poses, theta, gravity_g);
   const Eigen::MatrixXd j = jacobian(poses, theta, gravity_g, at.sigma);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
   const Eigen::VectorXd s = svd.singularValues();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/base/distributions.hpp"
+#include "core/fit/levenberg.hpp"
 
 namespace gyrocal {
 
@@ -157,33 +158,18 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
                            "need circles in several planes (steps with different axes up)"};
   const std::optional<Theta> start = algebraic_start(readings);
   if (!start) return undetermined;
-  Theta theta = *start;
-  Evaluation at = evaluate(readings, theta);
-  if (!at.ok) return undetermined;
-  double damping = 1e-3;
-  for (int iteration = 0; iteration < 100; ++iteration) {
-    const Eigen::MatrixXd j = jacobian(readings, theta, at.sigma);
-    const Eigen::MatrixXd normal = j.transpose() * j;
-    const Eigen::VectorXd gradient = j.transpose() * at.whitened;
-    bool improved = false;
-    for (int attempt = 0; attempt < 30 && !improved; ++attempt) {
-      Eigen::MatrixXd damped = normal;
-      damped.diagonal() += damping * normal.diagonal();
-      const Theta trial = theta - damped.ldlt().solve(gradient);
-      Evaluation next = trial.allFinite() ? evaluate(readings, trial) : Evaluation{};
-      if (next.ok && next.chi2 <= at.chi2) {
-        const double change = at.chi2 - next.chi2;
-        theta = trial;
-        at = std::move(next);
-        damping = std::max(damping / 10, 1e-12);
-        improved = true;
-        if (change <= 1e-12 * (1 + at.chi2)) iteration = 100;
-      } else {
-        damping *= 10;
-      }
-    }
-    if (!improved) break;
-  }
+  if (!evaluate(readings, *start).ok) return undetermined;
+  const Theta theta = levenberg_marquardt(
+                          *start,
+                          [&](const Eigen::VectorXd& t) -> std::optional<Eigen::VectorXd> {
+                            Evaluation e = evaluate(readings, t);
+                            return e.ok ? std::optional(std::move(e.whitened)) : std::nullopt;
+                          },
+                          [&](const Eigen::VectorXd& t) {
+                            return jacobian(readings, t, evaluate(readings, t).sigma);
+                          })
+                          .theta;
+  const Evaluation at = evaluate(readings, theta);
   const Eigen::MatrixXd j = jacobian(readings, theta, at.sigma);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
   const Eigen::VectorXd s = svd.singularValues();

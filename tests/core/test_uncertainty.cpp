@@ -200,6 +200,25 @@ TEST(VarianceComponent, RemlRecoversAKnownVarianceWithoutBias) {
   EXPECT_NEAR(sum_std / runs / sd, 1.0, 0.2);
 }
 
+// The blocks stacked as one dense model, their λ-shape its one component.
+DenseModel dense_model_of(const std::vector<VarianceBlock>& blocks) {
+  DenseModel m;
+  const auto rows = static_cast<Eigen::Index>(3 * blocks.size());
+  m.x = Eigen::MatrixXd::Zero(rows, 3 * blocks.front().z.size());
+  m.y.resize(rows);
+  m.a = Eigen::MatrixXd::Zero(rows, rows);
+  Eigen::MatrixXd b_shape = Eigen::MatrixXd::Zero(rows, rows);
+  for (size_t i = 0; i < blocks.size(); ++i) {
+    const auto at = static_cast<Eigen::Index>(3 * i);
+    m.x.middleRows(at, 3) = block_regressor(blocks[i]);
+    m.y.segment<3>(at) = blocks[i].y;
+    m.a.block<3, 3>(at, at) = blocks[i].a;
+    b_shape.block<3, 3>(at, at) = blocks[i].b;
+  }
+  m.shapes = {b_shape};
+  return m;
+}
+
 // The dense REML, with the drift's component held at 0, is the block-by-block one: the same λ,
 // β and covariance, and the p-value within its bootstrap's sampling error.
 TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
@@ -213,20 +232,8 @@ TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
     for (int k = 0; k < 3; ++k) b.y[k] = b.z[k] + normal(rng) * std::sqrt(1 + 3 * b.b(k, k));
     blocks.push_back(b);
   }
-  DenseModel m;
-  const auto rows = static_cast<Eigen::Index>(3 * blocks.size());
-  m.x = Eigen::MatrixXd::Zero(rows, 12);
-  m.y.resize(rows);
-  m.a = Eigen::MatrixXd::Zero(rows, rows);
-  Eigen::MatrixXd b_shape = Eigen::MatrixXd::Zero(rows, rows);
-  for (size_t i = 0; i < blocks.size(); ++i) {
-    const auto at = static_cast<Eigen::Index>(3 * i);
-    m.x.middleRows(at, 3) = block_regressor(blocks[i]);
-    m.y.segment<3>(at) = blocks[i].y;
-    m.a.block<3, 3>(at, at) = blocks[i].a;
-    b_shape.block<3, 3>(at, at) = blocks[i].b;
-  }
-  m.shapes = {b_shape, Eigen::MatrixXd::Identity(rows, rows)};
+  DenseModel m = dense_model_of(blocks);
+  m.shapes.push_back(Eigen::MatrixXd::Identity(m.y.size(), m.y.size()));
   const VarianceFit block = fit_variance_component(blocks, 1.0);
   const DenseFit dense = fit_dense_reml(m, Eigen::Vector2d(1.0, 0.0), {true, false});
   ASSERT_TRUE(block.ok && dense.ok);
@@ -272,20 +279,7 @@ TEST(VarianceComponent, UnboundedRemlIsCentredOnAZeroComponentAndDenseAgrees) {
       EXPECT_GT(free.chi2, bounded.chi2) << "χ² grows as V shrinks";
     }
     if (run % 40 != 0) continue;
-    DenseModel m;
-    const auto rows = static_cast<Eigen::Index>(3 * blocks.size());
-    m.x = Eigen::MatrixXd::Zero(rows, 12);
-    m.y.resize(rows);
-    m.a = Eigen::MatrixXd::Zero(rows, rows);
-    Eigen::MatrixXd b_shape = Eigen::MatrixXd::Zero(rows, rows);
-    for (size_t i = 0; i < blocks.size(); ++i) {
-      const auto at = static_cast<Eigen::Index>(3 * i);
-      m.x.middleRows(at, 3) = block_regressor(blocks[i]);
-      m.y.segment<3>(at) = blocks[i].y;
-      m.a.block<3, 3>(at, at) = blocks[i].a;
-      b_shape.block<3, 3>(at, at) = blocks[i].b;
-    }
-    m.shapes = {b_shape};
+    const DenseModel m = dense_model_of(blocks);
     const DenseFit dense =
         fit_dense_reml(m, Eigen::VectorXd::Constant(1, 0.1), {true}, Bound::kPositiveDefinite);
     ASSERT_TRUE(dense.ok);
