@@ -87,7 +87,6 @@ add_library(gyrocal_core STATIC
   core/model/plan.cpp
   core/noise/allan.cpp
   core/noise/allan_covariance.cpp
-  core/noise/noise_simulation.cpp
   core/noise/noise_terms.cpp
   core/timing/sample_timing.cpp
   core/timing/stamp_retimer.cpp

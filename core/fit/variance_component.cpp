@@ -107,11 +107,13 @@ double lambda_scale(const std::vector<VarianceBlock>& blocks) {
   return scale < 1e300 ? scale : 1.0;
 }
 
-// Fisher scoring on λ ≥ 0 with step halving; returns λ and the evaluation there.
+// Fisher scoring with step halving, λ ≥ 0 or (Bound::kPositiveDefinite) as low as V stays
+// positive definite: a step beyond that fails its evaluation and is halved. Returns λ and the
+// evaluation there.
 std::pair<double, Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
                                        const std::vector<Eigen::Vector3d>& ys, double start,
                                        Bound bound, int* iterations) {
-  const double floor = bound == Bound::kZero ? 0.0 : -HUGE_VAL;  // V's definiteness: evaluate
+  const double floor = bound == Bound::kZero ? 0.0 : -HUGE_VAL;
   // λ to a millionth of itself or of where it starts to be felt: χ² and the errors change by
   // less than that.
   const double tolerance = 1e-6 * lambda_scale(blocks);

@@ -41,16 +41,11 @@ double overlapping_allan_edf(double n, double m, double mu) {
   return std::clamp(edf, 1.0, n - 2 * m);
 }
 
-void assign_edf(std::vector<AllanPoint>& curve, int64_t n_phase,
-                std::span<const double> avar_slopes) {
+void assign_confidence_intervals(std::vector<AllanPoint>& curve, int64_t n_phase,
+                                 std::span<const double> avar_slopes) {
   for (size_t i = 0; i < curve.size(); ++i)
     curve[i].edf = overlapping_allan_edf(static_cast<double>(n_phase),
                                          static_cast<double>(curve[i].m), avar_slopes[i]);
-}
-
-void assign_confidence_intervals(std::vector<AllanPoint>& curve, int64_t n_phase,
-                                 std::span<const double> avar_slopes) {
-  assign_edf(curve, n_phase, avar_slopes);
   for (AllanPoint& p : curve) {
     p.ci_low = p.adev * std::sqrt(p.edf / chi_square_quantile(0.841345, p.edf));
     p.ci_high = p.adev * std::sqrt(p.edf / chi_square_quantile(0.158655, p.edf));

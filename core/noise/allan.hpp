@@ -52,9 +52,6 @@ std::vector<AllanPoint> overlapping_allan_deviation_of_sums(
 // flicker FM (< 0.5), random-walk FM.
 double overlapping_allan_edf(double n_phase, double m, double avar_slope);
 
-// The edf of every point, from the AVAR slope at each (one per point).
-void assign_edf(std::vector<AllanPoint>& curve, int64_t n_phase,
-                std::span<const double> avar_slopes);
 // The edf and 68.3 % interval of every point, from the AVAR slope at each (one per point).
 void assign_confidence_intervals(std::vector<AllanPoint>& curve, int64_t n_phase,
                                  std::span<const double> avar_slopes);

@@ -31,7 +31,7 @@
 #include <cstdint>
 #include <span>
 
-#include "core/noise/noise_simulation.hpp"
+#include "core/noise/noise_amplitudes.hpp"
 
 namespace gyrocal {
 

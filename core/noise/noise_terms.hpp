@@ -27,7 +27,7 @@
 
 #include "core/base/result.hpp"
 #include "core/noise/allan.hpp"
-#include "core/noise/noise_simulation.hpp"  // NoiseAmplitudes
+#include "core/noise/noise_amplitudes.hpp"
 
 namespace gyrocal {
 

@@ -8,15 +8,15 @@
 #include <vector>
 
 #include "core/noise/allan_covariance.hpp"
-#include "core/noise/noise_simulation.hpp"
 #include "core/noise/noise_terms.hpp"
+#include "tests/support/still_record.hpp"
 
 namespace gyrocal {
 namespace {
 
 AxisNoise analyse(const NoiseAmplitudes& truth, int64_t n, double rate_hz, uint64_t seed,
                   const NoiseFitOptions& options = {}) {
-  const std::vector<double> sums = simulate_still_record_sums(truth, n, rate_hz, seed);
+  const std::vector<double> sums = testing::simulate_still_record_sums(truth, n, rate_hz, seed);
   return analyse_axis_noise(sums, rate_hz, cluster_sizes(n, TauSpacing::kOctave), options);
 }
 
@@ -30,7 +30,7 @@ TEST(NoiseSimulation, EachTermHasItsAllanVariance) {
       {"rate random walk", {.rate_random_walk = 3e-4}},
       {"rate ramp", {.rate_ramp = 1e-6}}};
   for (const auto& [name, truth] : terms) {
-    const auto sums = simulate_still_record_sums(truth, 1 << 18, rate, 9);
+    const auto sums = testing::simulate_still_record_sums(truth, 1 << 18, rate, 9);
     const auto curve = overlapping_allan_deviation_of_sums(
         sums, rate, cluster_sizes(1 << 18, TauSpacing::kOctave));
     for (const AllanPoint& p : curve) {
@@ -38,7 +38,7 @@ TEST(NoiseSimulation, EachTermHasItsAllanVariance) {
       if (truth.bias_instability > 0 && p.m < 8) continue;  // the flicker band starts at τ0
       // Within four of the estimate's relative standard errors, 1/√(2 edf) for white FM's edf.
       const double edf = overlapping_allan_edf((1 << 18) + 1, static_cast<double>(p.m), -1);
-      const double model = std::sqrt(model_allan_variance(truth, p.tau_s));
+      const double model = std::sqrt(testing::model_allan_variance(truth, p.tau_s));
       EXPECT_NEAR(p.adev / model, 1.0, 0.03 + 4 / std::sqrt(2 * edf))
           << name << ", tau " << p.tau_s;
     }
@@ -67,7 +67,7 @@ TEST(AllanCovariance, IsTheSpreadAndCorrelationOfSimulatedCurves) {
     Eigen::VectorXd mean = Eigen::VectorXd::Zero(k);
     Eigen::MatrixXd second = Eigen::MatrixXd::Zero(k, k);
     for (int r = 0; r < kRuns; ++r) {
-      const auto sums = simulate_still_record_sums(truth, kSamples, kRate, 3000 + r);
+      const auto sums = testing::simulate_still_record_sums(truth, kSamples, kRate, 3000 + r);
       const auto curve = overlapping_allan_deviation_of_sums(sums, kRate, m);
       Eigen::VectorXd v(k);
       for (Eigen::Index i = 0; i < k; ++i)

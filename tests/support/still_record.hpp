@@ -1,21 +1,33 @@
-#include "core/noise/noise_simulation.hpp"
+// Records of a gyro lying still with the IEEE Std 952 noise terms, for the Monte Carlo tests of
+// the Allan deviation, its covariance and the noise fit: the running sums S_k = Σ_{i<k} y_i
+// that overlapping_allan_deviation_of_sums reads.
+#pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 #include "core/base/random.hpp"
+#include "core/noise/noise_amplitudes.hpp"
 
-namespace gyrocal {
+namespace gyrocal::testing {
 
-double model_allan_variance(const NoiseAmplitudes& a, double tau) {
+// The model's Allan variance at τ.
+inline double model_allan_variance(const NoiseAmplitudes& a, double tau) {
   const double q = a.quantization, n = a.white, b = a.bias_instability, k = a.rate_random_walk,
                r = a.rate_ramp;
   return 3 * q * q / (tau * tau) + n * n / tau + 2 * std::numbers::ln2 / std::numbers::pi * b * b +
          k * k * tau / 3 + r * r * tau * tau / 2;
 }
 
-std::vector<double> simulate_still_record_sums(const NoiseAmplitudes& a, int64_t n, double rate_hz,
-                                               uint64_t seed) {
+// n rate samples at rate_hz as n + 1 running sums, from `seed`. Flicker noise is a sum of
+// Ornstein–Uhlenbeck processes with time constants two per decade from τ0 to ten times the
+// record: its PSD follows 1/f within ±0.3 dB over that band (h₋₁ = B²/π, each process of
+// variance h₋₁·ln √10), and its Allan deviation the model's from τ = 8τ0 on (below, the band
+// is cut short: a few percent low at τ0).
+inline std::vector<double> simulate_still_record_sums(const NoiseAmplitudes& a, int64_t n,
+                                                      double rate_hz, uint64_t seed) {
   Random rng(seed);
   auto normal = [&rng] { return rng.normal(); };
   const double tau0 = 1 / rate_hz;
@@ -68,4 +80,4 @@ std::vector<double> simulate_still_record_sums(const NoiseAmplitudes& a, int64_t
   return sums;
 }
 
-}  // namespace gyrocal
+}  // namespace gyrocal::testing
