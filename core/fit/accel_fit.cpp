@@ -71,20 +71,15 @@ Evaluation evaluate(const std::vector<AccelPose>& poses, const AccelVector& thet
   return e;
 }
 
-// ∂(r_i/σ_i)/∂θ with σ held: central differences, each step a millionth of the entry's scale.
+// ∂(r_i/σ_i)/∂θ with σ held, each step a millionth of the entry's scale.
 Eigen::MatrixXd jacobian(const std::vector<AccelPose>& poses, const AccelVector& theta,
                          double gravity_g, const Eigen::VectorXd& sigma) {
-  Eigen::MatrixXd j(static_cast<Eigen::Index>(poses.size()), kAccelParamCount);
-  for (int k = 0; k < kAccelParamCount; ++k) {
-    const double h = 1e-6 * (k < 3 ? std::abs(theta[k]) : 1.0);
-    AccelVector up = theta, down = theta;
-    up[k] += h;
-    down[k] -= h;
-    j.col(k) = (evaluate(poses, up, gravity_g).residual - evaluate(poses, down, gravity_g).residual)
-                   .cwiseQuotient(sigma) /
-               (2 * h);
-  }
-  return j;
+  AccelVector step = AccelVector::Constant(1e-6);
+  step.head<3>() = 1e-6 * theta.head<3>().cwiseAbs();
+  return sigma.cwiseInverse().asDiagonal() *
+         central_differences(
+             [&](const Eigen::VectorXd& t) { return evaluate(poses, t, gravity_g).residual; },
+             theta, step);
 }
 
 }  // namespace

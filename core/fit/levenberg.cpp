@@ -45,4 +45,18 @@ LevenbergFit levenberg_marquardt(Eigen::VectorXd theta, const Residuals& residua
   return out;
 }
 
+Eigen::MatrixXd central_differences(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                    const Eigen::VectorXd& theta, const Eigen::VectorXd& step) {
+  Eigen::MatrixXd j;
+  for (Eigen::Index k = 0; k < theta.size(); ++k) {
+    Eigen::VectorXd up = theta, down = theta;
+    up[k] += step[k];
+    down[k] -= step[k];
+    const Eigen::VectorXd column = (f(up) - f(down)) / (2 * step[k]);
+    if (k == 0) j.resize(column.size(), theta.size());
+    j.col(k) = column;
+  }
+  return j;
+}
+
 }  // namespace gyrocal

@@ -25,4 +25,9 @@ using ResidualJacobian = std::function<Eigen::MatrixXd(const Eigen::VectorXd&)>;
 LevenbergFit levenberg_marquardt(Eigen::VectorXd theta, const Residuals& residuals,
                                  const ResidualJacobian& jacobian, int max_iterations = 100);
 
+// ∂f/∂θ at `theta` by central differences, θ_k moved by ±step[k]: the Jacobians of these fits,
+// and of what they report as a function of θ.
+Eigen::MatrixXd central_differences(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+                                    const Eigen::VectorXd& theta, const Eigen::VectorXd& step);
+
 }  // namespace gyrocal

@@ -82,18 +82,20 @@ Evaluation evaluate(const std::vector<Reading>& readings, const Theta& t) {
   return out;
 }
 
+// Each step a millionth of the entry, or of Q's first diagonal factor for its other entries.
+Theta steps_at(const Theta& t) {
+  Theta step;
+  for (int k = 0; k < kParams; ++k)
+    step[k] = 1e-6 * std::max(std::abs(t[k]), k < 6 ? std::abs(t[0]) : 1.0);
+  return step;
+}
+
+// ∂(d_i/σ_i)/∂θ with σ held.
 Eigen::MatrixXd jacobian(const std::vector<Reading>& readings, const Theta& t,
                          const Eigen::VectorXd& sigma) {
-  Eigen::MatrixXd j(static_cast<Eigen::Index>(readings.size()), kParams);
-  for (int k = 0; k < kParams; ++k) {
-    const double h = 1e-6 * std::max(std::abs(t[k]), k < 6 ? std::abs(t[0]) : 1.0);
-    Theta up = t, down = t;
-    up[k] += h;
-    down[k] -= h;
-    j.col(k) =
-        (evaluate(readings, up).d - evaluate(readings, down).d).cwiseQuotient(sigma) / (2 * h);
-  }
-  return j;
+  return sigma.cwiseInverse().asDiagonal() *
+         central_differences([&](const Eigen::VectorXd& x) { return evaluate(readings, x).d; }, t,
+                             steps_at(t));
 }
 
 // The algebraic fit of a general quadric to the readings (centred and scaled for its
@@ -176,15 +178,10 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
   if (!(s[kParams - 1] > 1e-10 * s[0])) return undetermined;
   const Eigen::MatrixXd cov_theta =
       svd.matrixV() * s.cwiseInverse().cwiseAbs2().asDiagonal() * svd.matrixV().transpose();
-  Eigen::Matrix<double, 10, kParams> g;
-  for (int k = 0; k < kParams; ++k) {
-    const double h = 1e-6 * std::max(std::abs(theta[k]), k < 6 ? std::abs(theta[0]) : 1.0);
-    Theta up = theta, down = theta;
-    up[k] += h;
-    down[k] -= h;
-    g.col(k) = (reported(up) - reported(down)) / (2 * h);
-  }
-  const Eigen::Matrix<double, 10, 1> sd = (g * cov_theta * g.transpose()).diagonal().cwiseSqrt();
+  const Eigen::MatrixXd g =
+      central_differences([](const Eigen::VectorXd& x) -> Eigen::VectorXd { return reported(x); },
+                          theta, steps_at(theta));
+  const Eigen::VectorXd sd = (g * cov_theta * g.transpose()).diagonal().cwiseSqrt();
   MagFit fit;
   fit.calibration = calibration_of(ellipsoid_of(theta));
   fit.hard_iron_std = sd.head<3>();
