@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -68,6 +69,9 @@ const std::vector<PlanKey<Turntable>>& turntable_keys() {
       {"rpm_std_pct", &Turntable::rpm_std_pct, "uncertainty of a nominal or operator rpm, percent"},
       {"placement_std_deg", &Turntable::placement_std_deg,
        "prior of the placement error per direction, one sigma (estimated by the fit)"},
+      {"static_window_s", &Turntable::static_window_s,
+       "platter stopped at each placement, cube still: the accelerometer's data"},
+      {"gravity_mps2", &Turntable::gravity_mps2, "local gravity, m/s^2 (the accelerometer's)"},
   };
   return keys;
 }
@@ -92,6 +96,8 @@ const std::vector<PlanKey<FitThresholds>>& fit_keys() {
        "the standard errors to reach: beyond, not trustworthy (precision)", true},
       {"max_alpha_std_rad", &F::max_alpha_std_rad, "radians", true},
       {"max_bias_std_dps", &F::max_bias_std_dps, "deg/s", true},
+      {"max_accel_bias_std_g", &F::max_accel_bias_std_g,
+       "g: the accelerometer's biases (its gains and angles: the two above)", true},
       {"accept_weak", &F::accept_weak,
        "groups trustworthy beyond tolerance, marked weak: \"gain\", \"alpha\", \"bias\""},
   };
@@ -215,6 +221,15 @@ Status read_section(const toml::node& node, const char* name,
   return ok_status();
 }
 
+// A string as a TOML basic string: quoted, with its quotes, backslashes and control characters
+// escaped, so that any name the reader accepted is written back as the same name.
+std::string quoted(std::string_view text) {
+  std::ostringstream os;
+  os << toml::toml_formatter{toml::value<std::string>(std::string(text)),
+                             toml::format_flags::allow_unicode_strings};
+  return os.str();
+}
+
 // "key = value", then its comment in a column of its own.
 std::string commented(const std::string& assignment, std::string_view comment) {
   return fmt::format("{:<28} # {}\n", assignment, comment);
@@ -224,22 +239,22 @@ template <class Section>
 std::string write_section(const std::vector<PlanKey<Section>>& keys, const Section& section) {
   std::string s;
   for (const auto& k : keys) {
-    const std::string value = std::visit(
-        Overloaded{
-            [&](double Section::*f) { return fmt::format("{}", section.*f); },
-            [&](bool Section::*f) { return fmt::format("{}", section.*f); },
-            [&](Direction Section::*f) { return fmt::format("\"{}\"", to_string(section.*f)); },
-            [&](std::optional<double> Section::*f) {
-              return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
-            },
-            [&](std::vector<ParamBlock> Section::*f) {
-              std::string list;
-              for (const ParamBlock b : section.*f)
-                list += fmt::format("{}\"{}\"", list.empty() ? "" : ", ", to_string(b));
-              return "[" + list + "]";
-            },
-        },
-        k.field);
+    const std::string value =
+        std::visit(Overloaded{
+                       [&](double Section::*f) { return fmt::format("{}", section.*f); },
+                       [&](bool Section::*f) { return fmt::format("{}", section.*f); },
+                       [&](Direction Section::*f) { return quoted(to_string(section.*f)); },
+                       [&](std::optional<double> Section::*f) {
+                         return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
+                       },
+                       [&](std::vector<ParamBlock> Section::*f) {
+                         std::string list;
+                         for (const ParamBlock b : section.*f)
+                           list += (list.empty() ? "" : ", ") + quoted(to_string(b));
+                         return "[" + list + "]";
+                       },
+                   },
+                   k.field);
     if (value.empty()) {  // an optional figure not declared: shown commented out
       s += commented(fmt::format("# {} = 0.0696", k.name),
                      "not declared: the lattice is judged by the noise");
@@ -351,7 +366,7 @@ std::string plan_to_toml(const Plan& plan) {
   std::string s;
   s += "# gyrocal plan: the turntable, the steps to capture and the thresholds that judge them.\n";
   s += "# Format: docs/plan.md. Edit and pass with: gyrocal run --plan FILE\n";
-  s += fmt::format("name = \"{}\"\n\n", plan.name);
+  s += fmt::format("name = {}\n\n", quoted(plan.name));
   s += "[turntable]\n";
   s += write_section(turntable_keys(), plan.turntable);
   s += "\n[fit]\n";
@@ -361,7 +376,7 @@ std::string plan_to_toml(const Plan& plan) {
   s += write_section(check_keys(), plan.checks);
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
-    s += fmt::format("id = \"{}\"\n", step.id);
+    s += fmt::format("id = {}\n", quoted(step.id));
     s += commented(fmt::format("principal = \"{}\"", step.principal.name()), "axis up");
     s += commented(fmt::format("secondary = \"{}\"", step.secondary.name()),
                    "axis the wedge tilts toward");

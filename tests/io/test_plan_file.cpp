@@ -11,11 +11,25 @@ TEST(PlanFile, DefaultPlanRoundTripsThroughToml) {
   auto parsed = parse_plan(text, "plan.toml");
   ASSERT_TRUE(parsed.ok()) << parsed.error().message;
   EXPECT_EQ(plan_to_toml(*parsed), text);
-  ASSERT_EQ(parsed->steps.size(), 10u);
+  ASSERT_EQ(parsed->steps.size(), 13u);
   EXPECT_EQ(parsed->steps[8].id, "z-y-45");
   EXPECT_EQ(parsed->steps[9].role, StepRole::kStatic);
+  EXPECT_EQ(parsed->steps[12].id, "flip-z");
+  EXPECT_EQ(parsed->steps[12].principal, *parse_axis("-z"));
   EXPECT_NEAR(parsed->turntable.rpm, 100.0 / 3, 1e-12);
   EXPECT_EQ(load_plan("seed")->steps.size(), 9u);
+}
+
+// A name with quotes, backslashes, a newline or a control character is written escaped, so
+// the file parses back to the same name (a fuzzer found the unescaped one).
+TEST(PlanFile, ANameOfAnyCharactersRoundTrips) {
+  Plan plan = seed_plan();
+  plan.name = "bench \"B\" \\ 2\nüber\x01";
+  const std::string text = plan_to_toml(plan);
+  auto parsed = parse_plan(text, "plan.toml");
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message << "\n" << text;
+  EXPECT_EQ(parsed->name, plan.name);
+  EXPECT_EQ(plan_to_toml(*parsed), text);
 }
 
 // fit.accept_weak: a list of group names, written back as read; anything else is refused by name.
