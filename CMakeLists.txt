@@ -63,7 +63,6 @@ add_library(gyrocal_core STATIC
   core/checks/reference_rate.cpp
   core/checks/resolution_check.cpp
   core/checks/rpm_check.cpp
-  core/checks/static_window.cpp
   core/checks/step_monitor.cpp
   core/design/plan_advisor.cpp
   core/design/sequential_information.cpp
@@ -80,7 +79,6 @@ add_library(gyrocal_core STATIC
   core/fit/identifiability.cpp
   core/fit/levenberg.cpp
   core/fit/mag_fit.cpp
-  core/fit/sensor_fits.cpp
   core/fit/observations.cpp
   core/fit/variance_component.cpp
   core/model/axis.cpp
@@ -119,8 +117,6 @@ add_library(gyrocal_io STATIC
   io/serial/serial_port.cpp
   io/session/fit_record.cpp
   io/session/session_store.cpp
-  io/session/sensor_inputs.cpp
-  io/session/sensor_record.cpp
   io/sources/hid_source.cpp
   io/sources/replay_source.cpp
   io/sources/serial_source.cpp

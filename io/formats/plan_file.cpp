@@ -69,9 +69,6 @@ const std::vector<PlanKey<Turntable>>& turntable_keys() {
       {"rpm_std_pct", &Turntable::rpm_std_pct, "uncertainty of a nominal or operator rpm, percent"},
       {"placement_std_deg", &Turntable::placement_std_deg,
        "prior of the placement error per direction, one sigma (estimated by the fit)"},
-      {"static_window_s", &Turntable::static_window_s,
-       "platter stopped at each placement, cube still: the accelerometer's data"},
-      {"gravity_mps2", &Turntable::gravity_mps2, "local gravity, m/s^2 (the accelerometer's)"},
   };
   return keys;
 }
@@ -96,8 +93,6 @@ const std::vector<PlanKey<FitThresholds>>& fit_keys() {
        "the standard errors to reach: beyond, not trustworthy (precision)", true},
       {"max_alpha_std_rad", &F::max_alpha_std_rad, "radians", true},
       {"max_bias_std_dps", &F::max_bias_std_dps, "deg/s", true},
-      {"max_accel_bias_std_g", &F::max_accel_bias_std_g,
-       "g: the accelerometer's biases (its gains and angles: the two above)", true},
       {"accept_weak", &F::accept_weak,
        "groups trustworthy beyond tolerance, marked weak: \"gain\", \"alpha\", \"bias\""},
   };
@@ -239,22 +234,22 @@ template <class Section>
 std::string write_section(const std::vector<PlanKey<Section>>& keys, const Section& section) {
   std::string s;
   for (const auto& k : keys) {
-    const std::string value =
-        std::visit(Overloaded{
-                       [&](double Section::*f) { return fmt::format("{}", section.*f); },
-                       [&](bool Section::*f) { return fmt::format("{}", section.*f); },
-                       [&](Direction Section::*f) { return quoted(to_string(section.*f)); },
-                       [&](std::optional<double> Section::*f) {
-                         return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
-                       },
-                       [&](std::vector<ParamBlock> Section::*f) {
-                         std::string list;
-                         for (const ParamBlock b : section.*f)
-                           list += (list.empty() ? "" : ", ") + quoted(to_string(b));
-                         return "[" + list + "]";
-                       },
-                   },
-                   k.field);
+    const std::string value = std::visit(
+        Overloaded{
+            [&](double Section::*f) { return fmt::format("{}", section.*f); },
+            [&](bool Section::*f) { return fmt::format("{}", section.*f); },
+            [&](Direction Section::*f) { return quoted(to_string(section.*f)); },
+            [&](std::optional<double> Section::*f) {
+              return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
+            },
+            [&](std::vector<ParamBlock> Section::*f) {
+              std::string list;
+              for (const ParamBlock b : section.*f)
+                list += (list.empty() ? "" : ", ") + quoted(to_string(b));
+              return "[" + list + "]";
+            },
+        },
+        k.field);
     if (value.empty()) {  // an optional figure not declared: shown commented out
       s += commented(fmt::format("# {} = 0.0696", k.name),
                      "not declared: the lattice is judged by the noise");

@@ -50,20 +50,9 @@ std::vector<std::string> plan_ids(const Plan& plan) {
   return ids;
 }
 
-// The seed's nine, a still step for the gyro's biases, and the cube turned over on each face
-// for the accelerometer's.
-TEST(Plan, DefaultIsTheSeedsNineAStaticStepAndTheFlippedCube) {
+TEST(Plan, DefaultIsTheSeedsNineAndAStaticStep) {
   Plan plan = default_plan();
-  ASSERT_EQ(plan.steps.size(), 13u);
-  for (const char* axis : {"-z", "-y", "-x"}) {
-    const Step& flip = plan.steps.back();
-    EXPECT_EQ(flip.id, std::string("flip") + axis);
-    EXPECT_EQ(flip.role, StepRole::kStatic);
-    EXPECT_EQ(flip.principal, *parse_axis(axis));
-    EXPECT_EQ(flip.tilt_deg, 0);
-    EXPECT_EQ(flip.duration_s, 10);
-    plan.steps.pop_back();
-  }
+  ASSERT_EQ(plan.steps.size(), 10u);
   EXPECT_EQ(plan.steps.back().role, StepRole::kStatic);
   EXPECT_EQ(plan.steps.back().duration_s, 20);
   plan.steps.pop_back();
