@@ -234,22 +234,22 @@ template <class Section>
 std::string write_section(const std::vector<PlanKey<Section>>& keys, const Section& section) {
   std::string s;
   for (const auto& k : keys) {
-    const std::string value = std::visit(
-        Overloaded{
-            [&](double Section::*f) { return fmt::format("{}", section.*f); },
-            [&](bool Section::*f) { return fmt::format("{}", section.*f); },
-            [&](Direction Section::*f) { return quoted(to_string(section.*f)); },
-            [&](std::optional<double> Section::*f) {
-              return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
-            },
-            [&](std::vector<ParamBlock> Section::*f) {
-              std::string list;
-              for (const ParamBlock b : section.*f)
-                list += (list.empty() ? "" : ", ") + quoted(to_string(b));
-              return "[" + list + "]";
-            },
-        },
-        k.field);
+    const std::string value =
+        std::visit(Overloaded{
+                       [&](double Section::*f) { return fmt::format("{}", section.*f); },
+                       [&](bool Section::*f) { return fmt::format("{}", section.*f); },
+                       [&](Direction Section::*f) { return quoted(to_string(section.*f)); },
+                       [&](std::optional<double> Section::*f) {
+                         return section.*f ? fmt::format("{}", *(section.*f)) : std::string();
+                       },
+                       [&](std::vector<ParamBlock> Section::*f) {
+                         std::string list;
+                         for (const ParamBlock b : section.*f)
+                           list += (list.empty() ? "" : ", ") + quoted(to_string(b));
+                         return "[" + list + "]";
+                       },
+                   },
+                   k.field);
     if (value.empty()) {  // an optional figure not declared: shown commented out
       s += commented(fmt::format("# {} = 0.0696", k.name),
                      "not declared: the lattice is judged by the noise");
@@ -372,13 +372,11 @@ std::string plan_to_toml(const Plan& plan) {
   for (const Step& step : plan.steps) {
     s += "\n[[step]]\n";
     s += fmt::format("id = {}\n", quoted(step.id));
-    s += commented(fmt::format("principal = \"{}\"", step.principal.name()), "axis up");
-    s += commented(fmt::format("secondary = \"{}\"", step.secondary.name()),
-                   "axis the wedge tilts toward");
+    s += commented("principal = " + quoted(step.principal.name()), "axis up");
+    s += commented("secondary = " + quoted(step.secondary.name()), "axis the wedge tilts toward");
     s += fmt::format("tilt_deg = {}\n", step.tilt_deg);
     s += fmt::format("duration_s = {}\n", step.duration_s);
-    s += commented(fmt::format("role = \"{}\"", to_string(step.role)),
-                   "calibrate, validate or static");
+    s += commented("role = " + quoted(to_string(step.role)), "calibrate, validate or static");
     if (step.rpm) s += fmt::format("rpm = {}\n", *step.rpm);
   }
   return s;
