@@ -57,12 +57,13 @@ add_library(gyrocal_core STATIC
   core/base/check.cpp
   core/base/distributions.cpp
   core/checks/capture_stats.cpp
-  core/checks/line_free_sem.cpp
+  core/checks/line_free_mean.cpp
   core/checks/placement_watch.cpp
   core/checks/pose_check.cpp
   core/checks/reference_rate.cpp
   core/checks/resolution_check.cpp
   core/checks/rpm_check.cpp
+  core/checks/static_window.cpp
   core/checks/step_monitor.cpp
   core/design/plan_advisor.cpp
   core/design/sequential_information.cpp
@@ -79,6 +80,7 @@ add_library(gyrocal_core STATIC
   core/fit/identifiability.cpp
   core/fit/levenberg.cpp
   core/fit/mag_fit.cpp
+  core/fit/sensor_fits.cpp
   core/fit/observations.cpp
   core/fit/variance_component.cpp
   core/model/axis.cpp
@@ -117,6 +119,8 @@ add_library(gyrocal_io STATIC
   io/serial/serial_port.cpp
   io/session/fit_record.cpp
   io/session/session_store.cpp
+  io/session/sensor_inputs.cpp
+  io/session/sensor_record.cpp
   io/sources/hid_source.cpp
   io/sources/replay_source.cpp
   io/sources/serial_source.cpp

@@ -17,6 +17,8 @@ set(GYROCAL_UNIT_TESTS
   core/test_placement_watch
   core/test_plan_advisor
   core/test_reference_rate
+  core/test_sensor_fits
+  core/test_static_window
   core/test_sample_timing
   core/test_spectrum
   core/test_stamp_retimer
@@ -54,7 +56,7 @@ target_compile_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 
 foreach(name test_cli test_c_header test_device_cli test_faults test_noise_cli test_report
-             test_wizard_tmux)
+             test_sensor_cli test_wizard_tmux)
   add_executable(${name} e2e/${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE

@@ -119,12 +119,18 @@ class Run {
     const PredictedAdvice advice = predicted_advice(procedure_.plan(), advisor);
     if (tty_) std::cerr << advice.summary << "\n";
     for (const std::string& line : advice.warnings) std::cerr << "gyrocal: note: " << line << "\n";
+    // The longest static step is the noise analysis's record: a note on it alone (the short
+    // still poses for the accelerometer are not meant as one).
+    const Step* longest = nullptr;
     for (const size_t index : procedure_.steps_to_capture()) {
       const Step& step = procedure_.plan().steps[index];
-      if (const std::string short_record = short_record_warning(step.duration_s);
-          step.role == StepRole::kStatic && !short_record.empty())
-        std::cerr << "gyrocal: note: static step " << step.id << " " << short_record << "\n";
+      if (step.role == StepRole::kStatic && (!longest || step.duration_s > longest->duration_s))
+        longest = &step;
     }
+    if (longest)
+      if (const std::string short_record = short_record_warning(longest->duration_s);
+          !short_record.empty())
+        std::cerr << "gyrocal: note: static step " << longest->id << " " << short_record << "\n";
   }
 
   // Every step still to capture; the ids of those that failed their checks.

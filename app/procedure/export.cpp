@@ -4,6 +4,7 @@
 #include "io/export/c_header.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/session/fit_record.hpp"
+#include "io/session/sensor_inputs.hpp"
 
 namespace gyrocal {
 
@@ -13,10 +14,17 @@ Result<std::string> export_text(const SessionStore& session, const std::string& 
   if (!fit) return fit.error();
   if (format == "json") return json_text(fit_to_json(*fit, session.data()));
   const SessionData& d = session.data();
-  HeaderInfo info{
-      utc_now_iso8601(), GYROCAL_VERSION,
-      d.source_spec,     d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
-      session.dir(),     {}};
+  HeaderInfo info{utc_now_iso8601(),
+                  GYROCAL_VERSION,
+                  d.source_spec,
+                  d.plan.name + " (" + std::to_string(d.plan.steps.size()) + " steps)",
+                  session.dir(),
+                  {},
+                  {},
+                  {}};
+  const SensorInputs sensors = sensor_inputs(d);
+  info.accel = calibrate_accelerometer(sensors, d.plan);
+  info.mag = calibrate_magnetometer(sensors, d.plan);
   for (const StaticStepNoise& step : noise)
     for (const auto& line : noise_summary_lines(step.report)) info.noise.push_back(line);
   return render_c_header(*fit, info);

@@ -46,14 +46,27 @@ struct StepCapture::State {
         operator_rpm(rpm),
         channels(s.channels()),
         stats({s.nominal_rate_hz(), s.full_scale_dps(), p.checks.trim_to_line}, channels),
-        monitor(p, *step, s.nominal_rate_hz()) {
+        monitor(p, *step, s.nominal_rate_hz()),
+        still(step->role != StepRole::kStatic, nominal_rate_about_up_dps(p, *step),
+              p.checks.stopped_rate_fraction) {
     if (channels.mag && step->role != StepRole::kStatic) magnetometer.emplace(up_axis(*step));
   }
 
   void use(const Sample& c) {
     if (stats.count() == 0) first_used_t = c.t_s;
     stats.add(c);
-    if (magnetometer) magnetometer->add(c.t_s, c.mag);
+    if (magnetometer) {
+      magnetometer->add(c.t_s, c.mag);
+      mag_trace.add(c.mag);
+    }
+  }
+  // A live step's end: its duration of turning after the platter started (the static window
+  // before it), or, when it is not seen to start, the static window and the time allowed to
+  // settle past the duration (the rpm check then says the platter did not turn).
+  double live_end_s() const {
+    if (step->role == StepRole::kStatic || !channels.accel) return t0 + step->duration_s;
+    if (turning_t) return *turning_t + step->duration_s;
+    return t0 + plan->turntable.static_window_s + plan->checks.settle_max_s + step->duration_s;
   }
   void use_released() {
     for (const Sample& c : counted) use(c);
@@ -77,11 +90,14 @@ struct StepCapture::State {
   CaptureStats stats;
   std::optional<MagnetometerRateEstimator> magnetometer;
   StepMonitor monitor;
+  StaticWindowCollector still;  // the accelerometer's static window (with an accelerometer)
+  MagTrace mag_trace;           // the counted magnetometer readings, for the iron fit
   std::unique_ptr<SampleCsvWriter> writer;
   std::vector<Sample> counted, buffer;
   int64_t samples = 0;
   double t0 = 0, elapsed_s = 0;
   double first_used_t = 0;            // the first averaged sample's time stamp
+  std::optional<double> turning_t;    // when the static window ended: the platter turned
   std::optional<double> clock_at_t0;  // the first sample on the session's clock
   // When the source last delivered (a live one that stays silent has stalled).
   std::chrono::steady_clock::time_point last_sample_wall = std::chrono::steady_clock::now();
@@ -143,10 +159,13 @@ Result<bool> StepCapture::poll(size_t max_samples, std::chrono::milliseconds tim
       s.t0 = sample.t_s;
       s.clock_at_t0 = session_clock_at(*s.source, sample);
     }
-    if (live && sample.t_s - s.t0 >= s.step->duration_s) {
+    if (!s.turning_t && s.step->role != StepRole::kStatic && !s.still.open())
+      s.turning_t = sample.t_s;
+    if (live && sample.t_s >= s.live_end_s()) {
       finish();
       return true;
     }
+    if (s.channels.accel) s.still.add(sample);
     if (s.monitor.add(sample, s.counted))
       s.use(sample);
     else
@@ -175,6 +194,16 @@ StepProgress StepCapture::progress(bool with_checks) const {
             : p.counted > 0 || s.monitor.settled() ? CapturePhase::kAveraging
                                                    : CapturePhase::kSettling;
   if (p.phase == CapturePhase::kSettling) p.waiting = s.monitor.waiting_reason();
+  if (s.channels.accel && s.still.open() && s.step->role != StepRole::kStatic) {
+    // The static window first: the cube still, the platter stopped, then started.
+    p.still_s = s.still.seconds();
+    const double wanted_s = s.plan->turntable.static_window_s;
+    if (*p.still_s < wanted_s)
+      p.waiting = fmt::format(
+          "keep the platter stopped: {:.0f} s more (the accelerometer's static "
+          "window)",
+          std::ceil(wanted_s - *p.still_s));
+  }
   if (p.counted > 0) {
     p.capture = s.stats.summary();
     if (with_checks) {
@@ -203,6 +232,8 @@ void StepCapture::finish() {
     return;
   }
   record.magnetometer = s.magnetometer_rate(&record.magnetometer_note);
+  if (s.channels.accel) record.static_window = s.still.window();
+  if (record.magnetometer) record.mag_readings = s.mag_trace.readings();
   record.reference = s.reference(record.magnetometer);
   record.source_notes = s.source->step_notes();
   record.checks = s.monitor.checks(record.capture, record.reference);
@@ -213,7 +244,14 @@ void StepCapture::finish() {
   if (!record.checks->lines.empty()) {
     std::vector<double> line_hz;
     for (const SpectralLine& line : record.checks->lines) line_hz.push_back(line.hz);
-    record.capture.sem_dps = s.stats.sem_without_lines(line_hz);
+    const LineFreeMean line_free = s.stats.without_lines(line_hz);
+    record.capture.sem_dps = line_free.sem_dps;
+    // The lines out of the mean too, as the magnetometer's rate has them out (a window
+    // trimmed to whole periods has already left them).
+    if (!record.capture.trimmed_to_s) {
+      record.capture.mean_dps -= line_free.leak_dps;
+      record.capture.line_leak_dps = line_free.leak_dps;
+    }
   }
   if (s.clock_at_t0) record.capture.clock_start_s = *s.clock_at_t0 + (s.first_used_t - s.t0);
   record.status =

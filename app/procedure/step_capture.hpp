@@ -14,7 +14,9 @@
 #include <vector>
 
 #include "core/checks/capture_stats.hpp"
+#include "core/checks/mag_trace.hpp"
 #include "core/checks/reference_rate.hpp"
+#include "core/checks/static_window.hpp"
 #include "core/checks/step_monitor.hpp"
 #include "core/fit/observations.hpp"
 #include "io/formats/csv_writer.hpp"
@@ -41,6 +43,9 @@ struct StepProgress {
   // Why nothing is counted yet ("waiting for the platter to settle: 0.8 % > 0.5 %"); empty
   // while averaging.
   std::string waiting;
+  // A rotating step's static window so far, while the platter has not turned (with an
+  // accelerometer): the seconds of it.
+  std::optional<double> still_s;
   std::optional<CaptureSummary> capture;  // the statistics so far, once anything counts
   // The live checks on what has been captured so far, judged against the same reference rate
   // as the final record (the magnetometer's as soon as it gives one), and that reference.

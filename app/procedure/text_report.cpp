@@ -8,6 +8,7 @@
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "io/session/sensor_inputs.hpp"
 
 namespace gyrocal {
 
@@ -183,6 +184,40 @@ std::string judgement_text(const FitReport& report, const SessionData& session) 
 
 }  // namespace
 
+std::vector<std::string> sensor_lines(const SessionData& session) {
+  const SensorInputs in = sensor_inputs(session);
+  std::vector<std::string> out;
+  auto verdict = [&](const char* sensor, const SensorVerdict& v, const std::string& figures) {
+    out.push_back(fmt::format("{}: {} · {}", sensor,
+                              v.trustworthy ? "trustworthy" : "NOT trustworthy", figures));
+    for (const std::string& r : v.reasons) out.push_back("  - " + r);
+  };
+  const AccelResult a = calibrate_accelerometer(in, session.plan);
+  if (!a.fit) {
+    out.push_back("accelerometer: not calibrated: " + a.not_fitted);
+  } else {
+    const AccelVector& sd = a.fit->std;
+    verdict(
+        "accelerometer", a.verdict,
+        fmt::format(
+            "gains ±{:.2g}, angles ±{:.2g} rad, biases ±{:.2g} g · p-value {} ({} poses)",
+            sd.segment<3>(0).maxCoeff(), sd.segment<3>(3).maxCoeff(), sd.segment<3>(6).maxCoeff(),
+            a.fit->p_value ? fmt::format("{:.2g}", *a.fit->p_value) : "n/a", a.fit->poses.size()));
+  }
+  const MagResult m = calibrate_magnetometer(in, session.plan);
+  if (!m.fit) {
+    out.push_back("magnetometer: not calibrated: " + m.not_fitted);
+  } else {
+    const MagFit& f = *m.fit;
+    verdict("magnetometer", m.verdict,
+            fmt::format("hard iron ±{:.2g}, soft iron ±{:.2g}, field {:.4g} ±{:.2g} · noise {:.2g} "
+                        "({} circles)",
+                        f.hard_iron_std.maxCoeff(), f.soft_iron_std.maxCoeff(),
+                        f.calibration.field_norm, f.field_norm_std, m.noise, f.circles.size()));
+  }
+  return out;
+}
+
 std::string format_fit_report(const FitReport& report, const SessionData& session) {
   std::string s =
       fmt::format("gyrocal fit: plan '{}', source {}, {} method, {} loss\n\n", session.plan.name,
@@ -191,6 +226,8 @@ std::string format_fit_report(const FitReport& report, const SessionData& sessio
   s += goodness_text(report);
   s += residuals_text(report);
   s += judgement_text(report, session);
+  s += "\n";
+  for (const std::string& line : sensor_lines(session)) s += line + "\n";
   return s;
 }
 

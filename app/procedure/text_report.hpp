@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "core/base/sample.hpp"
 #include "core/fit/fit.hpp"
@@ -12,6 +13,10 @@ namespace gyrocal {
 std::string format_fit_report(const FitReport& report, const SessionData& session);
 // The verdict's line in that report: "verdict: trustworthy", "verdict: NOT trustworthy", ...
 std::string verdict_line(const Verdict& verdict);
+// The accelerometer's and the magnetometer's calibrations from the session's steps, a line
+// each ("accelerometer: trustworthy · gains ±…"), their reasons below when not trustworthy,
+// or why there is none.
+std::vector<std::string> sensor_lines(const SessionData& session);
 // Its precision, a group each: "precision: gains ok (±0.0013 ≤ 0.002), angles ok (…), biases
 // BEYOND tolerance (±0.26 > 0.02 °/s)".
 std::string precision_line(const Verdict& verdict);

@@ -119,6 +119,7 @@ class Wizard {
                          .report_lines = report_lines_,
                          .noise_lines = noise_lines_,
                          .exported = exported_,
+                         .sensor_lines = sensor_lines_,
                          .message = message_,
                          .can_complete = can_complete_after()};
     } else {
@@ -204,6 +205,7 @@ class Wizard {
     }
     report_ = std::move(*report);
     report_lines_ = split_lines(format_fit_report(*report_, procedure_.session().data()));
+    sensor_lines_ = sensor_lines(procedure_.session().data());
     results_complete_ = false;
     if (!report_->verdict.precise && !procedure_.source().traits().recorded) {
       const AdvisorInputs in =
@@ -608,7 +610,8 @@ class Wizard {
   bool typing_active_ = false;
   std::set<size_t> skipped_;
   std::optional<FitReport> report_;
-  std::optional<Error> fit_error_;  // why the results have no fit, when they have none
+  std::optional<Error> fit_error_;         // why the results have no fit, when they have none
+  std::vector<std::string> sensor_lines_;  // the accelerometer's and magnetometer's verdicts
   std::vector<std::string> report_lines_, exported_, noise_lines_;
   StartAdvice advice_;             // the plan advisor's, at the start
   bool results_complete_ = false;  // the fit is beyond a tolerance the advisor's steps reach

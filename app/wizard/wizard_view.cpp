@@ -302,6 +302,8 @@ Lines render_results(const ResultsView& v, int width) {
   out.push_back("results");
   out.push_back("");
   if (!v.message.empty()) add_wrapped(out, v.message, width, 2);
+  // What the export wrote, where the operator looks after pressing its key.
+  for (const std::string& file : v.exported) add_wrapped(out, "wrote " + file, width, 2);
   // What the operator decides on first: the verdict and each group's precision, said once
   // (the text report below keeps its reasons).
   std::string verdict, precision;
@@ -311,6 +313,7 @@ Lines render_results(const ResultsView& v, int width) {
     out.push_back(verdict);
     out.mark(0, verdict.size(), tone_of(v.report->verdict));
     add_wrapped(out, precision, width, 2);
+    for (const std::string& line : v.sensor_lines) add_wrapped(out, line, width, 2);
     if (!v.report->suspect_steps.empty()) {
       std::string suspects = "suspect steps, a key each to redo it:";
       for (size_t i = 0; i < v.report->suspect_steps.size() && i < 9; ++i)
@@ -319,7 +322,10 @@ Lines render_results(const ResultsView& v, int width) {
     }
   }
   for (const std::string& line : v.report_lines)
-    if (!v.report || (line != verdict && line != precision)) out.push_back(line);
+    if (!v.report ||
+        (line != verdict && line != precision &&
+         std::find(v.sensor_lines.begin(), v.sensor_lines.end(), line) == v.sensor_lines.end()))
+      out.push_back(line);
   if (v.report) {
     out.push_back("residual per step (|r| in its own standard errors, # = 0.5):");
     for (const StepResidual& s : v.report->steps) {
@@ -331,7 +337,6 @@ Lines render_results(const ResultsView& v, int width) {
     }
   }
   for (const std::string& line : v.noise_lines) out.push_back(line);
-  for (const std::string& file : v.exported) out.push_back("wrote " + file);
   out.push_back("");
   // The keys stay at the bottom however far the report scrolls.
   out.fixed_rows = v.can_complete ? 2 : 1;

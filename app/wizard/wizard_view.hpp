@@ -58,6 +58,8 @@ struct ResultsView {
   // A static step's Allan deviation (octave taus, per axis) and noise terms, when there is one.
   std::vector<std::string> noise_lines;
   std::vector<std::string> exported;  // files written by the export key
+  // The accelerometer's and the magnetometer's verdicts (text_report.hpp's sensor_lines).
+  std::vector<std::string> sensor_lines;
   std::string message;
   bool can_complete = false;  // `c` adds the steps the fit calls for and captures them now
 };

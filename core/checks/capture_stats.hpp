@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "core/base/sample.hpp"
-#include "core/checks/line_free_sem.hpp"
+#include "core/checks/line_free_mean.hpp"
 #include "core/timing/sample_timing.hpp"
 
 namespace gyrocal {
@@ -38,6 +38,9 @@ struct CaptureSummary {
   std::array<int64_t, 3> saturated{0, 0, 0};
   std::optional<double> temp_mean_c;
   std::optional<Eigen::Vector3d> accel_mean_g;
+  // The spectral lines' mean over the window, taken out of mean_dps (core/checks/
+  // line_free_mean.hpp): set when the capture had lines.
+  std::optional<Eigen::Vector3d> line_leak_dps;
   // Set when the mean was taken over a whole number of periods of a spectral line: the time
   // it then spans (the first sample to the window's end).
   std::optional<double> trimmed_to_s;
@@ -125,10 +128,11 @@ class CaptureStats {
   static constexpr double kTailS = 10;
   std::optional<CaptureSummary> summary_over_whole_periods(double period_s) const;
 
-  // Per axis, the SEM of the gyro means with sinusoids at `line_hz` removed first
-  // (core/checks/line_free_sem.hpp): what summary() reports when the capture has no lines.
-  Eigen::Vector3d sem_without_lines(std::span<const double> line_hz) const {
-    return line_free_sem(series_, line_hz);
+  // Per axis, the leak of sinusoids at `line_hz` into the gyro means and the SEM with them
+  // removed (core/checks/line_free_mean.hpp): what summary() reports when the capture has no
+  // lines.
+  LineFreeMean without_lines(std::span<const double> line_hz) const {
+    return line_free_mean(series_, line_hz);
   }
 
  private:

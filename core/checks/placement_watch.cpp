@@ -48,13 +48,24 @@ PlacementView PlacementWatch::view() const {
     v.waiting = "waiting for one more second of samples";
     return v;
   }
-  const bool rotating = step_->role != StepRole::kStatic;
+  // A rotating step with a static window starts with the platter stopped (the accelerometer's
+  // seconds), and the operator starts it once the step has begun.
+  const bool starts_stopped =
+      step_->role != StepRole::kStatic && has_accel_ && plan_->turntable.static_window_s > 0;
+  const bool rotating = step_->role != StepRole::kStatic && !starts_stopped;
   if (rotating && v.rate_dps < kTurningDps) {
     v.waiting = strf("waiting for the platter to turn (%.1f °/s seen)", v.rate_dps);
     return v;
   }
   if (!rotating && v.rate_dps > kStillDps) {
-    v.waiting = strf("waiting for the platter to stop (%.1f °/s seen): a static step", v.rate_dps);
+    v.waiting = starts_stopped ? strf(
+                                     "waiting for the platter to stop (%.1f °/s seen): the step "
+                                     "starts with it stopped, for the accelerometer",
+                                     v.rate_dps)
+                               : strf(
+                                     "waiting for the platter to stop (%.1f °/s seen): a static "
+                                     "step",
+                                     v.rate_dps);
     return v;
   }
   if (has_accel_) {

@@ -54,44 +54,72 @@ namespace {
 
 using Point = MagnetometerRateEstimator::Point;
 
+// The readings' trace in the platter's plane: an ellipse, for the soft iron (a symmetric S,
+// core/fit/mag_fit.hpp) makes the field's circle one: m = M·(cos ψ, sin ψ) + centre, ψ the
+// platter's angle. Its whitening W = (M·Mᵀ)^(−1/2) maps it back to a circle, and there the
+// angle is ±ψ plus a constant (W·M is orthogonal): linear in time at the platter's rate,
+// whatever the soft iron, where the angle about a circle fitted to the ellipse would wobble
+// twice a turn and make the rate's error look larger than it is.
 struct Circle {
-  double cx = 0, cy = 0, radius = 0;
-  double noise = 0;  // the points' RMS distance from it
+  double cx = 0, cy = 0, radius = 0;  // radius: the ellipse's geometric mean semi-axis
+  Eigen::Matrix2d whiten = Eigen::Matrix2d::Identity();  // W·radius: onto the circle of `radius`
+  double noise = 0;                                      // the points' RMS distance from it
 };
 
-// Kåsa circle fit: x² + y² + D·x + E·y + F = 0, linear in (D, E, F). Nothing when the points
-// do not lie on a circle.
+// The conic a·u² + b·uv + c·v² + d·u + e·v = 1 by linear least squares, in coordinates centred
+// on the points' mean and scaled by their spread (well conditioned whatever the unit). Nothing
+// when the points do not lie on an ellipse.
 std::optional<Circle> fit_circle(const std::vector<Point>& points) {
   const auto n = static_cast<Eigen::Index>(points.size());
-  Eigen::MatrixXd a(n, 3);
-  Eigen::VectorXd rhs(n);
+  double mx = 0, my = 0;
+  for (const Point& p : points) mx += p.x, my += p.y;
+  mx /= static_cast<double>(n), my /= static_cast<double>(n);
+  double spread2 = 0;
+  for (const Point& p : points) spread2 += (p.x - mx) * (p.x - mx) + (p.y - my) * (p.y - my);
+  const double scale = std::sqrt(spread2 / static_cast<double>(n));
+  if (!(scale > 0)) return std::nullopt;
+  Eigen::MatrixXd a(n, 5);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const Point& p = points[i];
-    a.row(i) << p.x, p.y, 1.0;
-    rhs[i] = -(p.x * p.x + p.y * p.y);
+    const double u = (points[i].x - mx) / scale, v = (points[i].y - my) / scale;
+    a.row(i) << u * u, u * v, v * v, u, v;
   }
-  const Eigen::Vector3d def = a.colPivHouseholderQr().solve(rhs);
+  const Eigen::VectorXd conic = a.colPivHouseholderQr().solve(Eigen::VectorXd::Ones(n));
+  Eigen::Matrix2d q;
+  q << conic[0], conic[1] / 2, conic[1] / 2, conic[2];
+  const Eigen::Vector2d linear(conic[3], conic[4]);
+  if (!(q.determinant() > 0 && q.trace() > 0)) return std::nullopt;
+  const Eigen::Vector2d centre = -0.5 * q.inverse() * linear;
+  const double k = 1 + centre.dot(q * centre);
+  if (!(k > 0)) return std::nullopt;
+  // (w − centre)ᵀ·(q/k)·(w − centre) = 1: the whitening is (q/k)^(1/2), in scaled units.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(q / k);
+  const Eigen::Vector2d semi = eig.eigenvalues().cwiseInverse().cwiseSqrt();  // semi-axes
   Circle c;
-  c.cx = -0.5 * def[0];
-  c.cy = -0.5 * def[1];
-  const double r2 = c.cx * c.cx + c.cy * c.cy - def[2];
-  if (!(r2 > 0)) return std::nullopt;
-  c.radius = std::sqrt(r2);
+  c.cx = mx + scale * centre.x();
+  c.cy = my + scale * centre.y();
+  c.radius = scale * std::sqrt(semi.x() * semi.y());
+  // Onto the circle of the geometric mean radius, in the data's own unit.
+  c.whiten = eig.eigenvectors() *
+             (semi.cwiseInverse() * std::sqrt(semi.x() * semi.y())).asDiagonal() *
+             eig.eigenvectors().transpose();
+  if (!c.whiten.allFinite() || !(c.radius > 0)) return std::nullopt;
   double scatter2 = 0;
   for (const Point& p : points) {
-    const double d = std::hypot(p.x - c.cx, p.y - c.cy) - c.radius;
+    const Eigen::Vector2d w = c.whiten * Eigen::Vector2d(p.x - c.cx, p.y - c.cy);
+    const double d = w.norm() - c.radius;
     scatter2 += d * d;
   }
   c.noise = std::sqrt(scatter2 / static_cast<double>(n));
   return c;
 }
 
-// The angle of each point about the circle's centre, unwrapped.
+// The angle of each point about the centre on the whitened circle, unwrapped.
 std::vector<double> unwrapped_angles(const std::vector<Point>& points, const Circle& c) {
   std::vector<double> phi(points.size());
   double previous = 0, offset = 0;
   for (size_t i = 0; i < points.size(); ++i) {
-    const double raw = std::atan2(points[i].y - c.cy, points[i].x - c.cx);
+    const Eigen::Vector2d w = c.whiten * Eigen::Vector2d(points[i].x - c.cx, points[i].y - c.cy);
+    const double raw = std::atan2(w.y(), w.x());
     if (i > 0) {
       const double step = raw + offset - previous;
       if (step > std::numbers::pi) offset -= 2 * std::numbers::pi;

@@ -4,9 +4,11 @@
 // the sensor frame the field's component perpendicular to u turns about u at the platter's
 // rate. In a right-handed basis (e1, e2, u) a body turning at rate r about u sees a fixed
 // vector turn at −r, so r = −dφ/dt where φ is the field's angle in that plane. The estimator
-// keeps a bounded, evenly decimated record of the projected field, fits the circle it draws
-// (hard-iron offsets move its centre), unwraps the angle and fits φ(t) = φ0 + φ̇·t. The slope's
-// standard error is inflated for correlated residuals (lag-1 autocorrelation).
+// keeps a bounded, evenly decimated record of the projected field, fits the ellipse it draws
+// (hard iron moves its centre, soft iron makes the circle an ellipse), maps the ellipse back
+// onto a circle (there the angle is linear in time, whatever the soft iron), unwraps the angle
+// and fits φ(t) = φ0 + φ̇·t. The slope's standard error is inflated for correlated residuals
+// (lag-1 autocorrelation).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,8 +31,8 @@ struct ReferenceRate {
 struct MagnetometerRate {
   double rate_about_up_dps = 0;
   double std_dps = 0;
-  double circle_radius = 0;  // field component perpendicular to u, in the data's unit
-  double noise = 0;          // scatter of the samples about the circle, same unit
+  double circle_radius = 0;  // field component perpendicular to u (the ellipse's mean semi-axis)
+  double noise = 0;          // scatter of the samples about the ellipse, same unit
   double turns = 0;
 };
 

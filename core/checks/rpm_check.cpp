@@ -9,8 +9,10 @@
 
 namespace gyrocal {
 
-Settler::Settler(const CheckThresholds& thresholds, bool rotating)
-    : thresholds_(thresholds), settled_(!rotating) {}
+Settler::Settler(const CheckThresholds& thresholds, bool rotating, double expected_rate_dps)
+    : thresholds_(thresholds),
+      settled_(!rotating),
+      stopped_dps_(thresholds.stopped_rate_fraction * std::abs(expected_rate_dps)) {}
 
 void Settler::add(const Sample& s, std::vector<Sample>& counted) {
   if (settled_) {
@@ -26,9 +28,11 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
     const double mean = (window_sum_ / static_cast<double>(window_n_)).norm();
     if (has_previous_ && std::abs(mean) > 0)
       last_change_pct_ = 100 * std::abs(mean - previous_mean_) / std::abs(mean);
+    // A stopped platter (its static window, the operator yet to start it) has not settled,
+    // however steady its rate.
     if (has_previous_ &&
         std::abs(mean - previous_mean_) <= thresholds_.settle_pct / 100 * std::abs(mean) &&
-        std::abs(mean) > 0) {
+        std::abs(mean) > 0 && !(mean < stopped_dps_)) {
       // Settled from the start of the previous window: release it and the current one.
       settled_ = true;
       settled_at_s_ = held_[previous_start_].t_s - t0_;
@@ -51,7 +55,8 @@ void Settler::add(const Sample& s, std::vector<Sample>& counted) {
   held_.push_back(s);
   window_sum_ += s.gyro_dps;
   ++window_n_;
-  if (s.t_s - t0_ > thresholds_.settle_max_s && !settled_) {
+  if (!spin_start_s_ && !(s.gyro_dps.norm() < stopped_dps_)) spin_start_s_ = s.t_s;
+  if (spin_start_s_ && s.t_s - *spin_start_s_ > thresholds_.settle_max_s && !settled_) {
     // Give up waiting: count from here; the rpm check warns that it never settled.
     discarded_s_ = s.t_s - t0_;
     for (const Sample& h : held_) counted.push_back(h);

@@ -35,12 +35,17 @@ namespace gyrocal {
 
 class Settler {
  public:
-  Settler(const CheckThresholds& thresholds, bool rotating);
+  // `expected_rate_dps`: the step's rate; below CheckThresholds::stopped_rate_fraction of it
+  // the platter is stopped, and the time allowed to settle (settle_max_s) runs from the first
+  // sample above it: a step may begin with the platter stopped (its static window).
+  Settler(const CheckThresholds& thresholds, bool rotating, double expected_rate_dps);
   // Appends to `counted` the samples that now count (possibly none, possibly several).
   void add(const Sample& s, std::vector<Sample>& counted);
   // At the end of the capture: if the rate never settled, everything held back is released.
   void finish(std::vector<Sample>& counted);
   bool settled() const { return settled_; }
+  // Whether the platter has been seen turning (above the stopped rate) since the first sample.
+  bool turning() const { return spin_start_s_.has_value(); }
   // The change between the last two one-second windows' rates, percent: what settling waits
   // on. Empty before two windows are complete.
   std::optional<double> last_change_pct() const { return last_change_pct_; }
@@ -52,6 +57,8 @@ class Settler {
   bool settled_ = false;
   double settled_at_s_ = 0, discarded_s_ = 0;
   double t0_ = 0;
+  double stopped_dps_ = 0;
+  std::optional<double> spin_start_s_;  // the first sample above stopped_dps_
   bool started_ = false;
   double window_s_ = 1.0;
   std::deque<Sample> held_;    // the current and the previous window

@@ -25,7 +25,7 @@ StepMonitor::StepMonitor(const Plan& plan, const Step& step, double rate_hz)
     : plan_(&plan),
       step_(&step),
       rate_hz_(rate_hz),
-      settler_(plan.checks, step.role != StepRole::kStatic),
+      settler_(plan.checks, step.role != StepRole::kStatic, nominal_rate_about_up_dps(plan, step)),
       rpm_(plan.checks, step.role != StepRole::kStatic, nominal_rate_about_up_dps(plan, step)) {
   if (rate_hz_ > 0 && rate_hz_ <= WelchSpectrum::kMaxRateHz)
     spectrum_ = std::make_unique<WelchSpectrum>(rate_hz_, step.duration_s);
@@ -71,6 +71,7 @@ void StepMonitor::finish(std::vector<Sample>& counted) {
 std::string StepMonitor::waiting_reason() const {
   if (settler_.settled()) return {};
   const double limit = plan_->checks.settle_pct;
+  if (!settler_.turning()) return "the platter is stopped: start it";
   if (const auto change = settler_.last_change_pct())
     return strf("waiting for the platter to settle: %.2f %% > %.2f %% between seconds", *change,
                 limit);

@@ -205,7 +205,7 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
       r.mean_residual = d.mean();
       r.mean_residual_std = std::sqrt(sigma.squaredNorm()) / static_cast<double>(n);
       r.rms_residual = std::sqrt(d.squaredNorm() / static_cast<double>(n));
-      r.off_ellipsoid = std::abs(r.mean_residual) > 4 * r.mean_residual_std;
+      r.off_ellipsoid = std::abs(r.mean_residual) > kMagOffEllipsoidSigma * r.mean_residual_std;
     }
     at_reading += n;
     fit.circles.push_back(r);

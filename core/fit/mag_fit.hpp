@@ -26,6 +26,10 @@
 
 namespace gyrocal {
 
+// A circle whose mean residual is beyond this many of its standard errors sits off the
+// ellipsoid: another field at that step.
+inline constexpr double kMagOffEllipsoidSigma = 4;
+
 // One step's readings, and their noise per axis (its standard deviation).
 struct MagCircle {
   std::string id;

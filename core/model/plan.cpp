@@ -89,6 +89,18 @@ Plan default_plan() {
   still.id = "static";
   still.role = StepRole::kStatic;
   plan.steps.push_back(still);
+  // The accelerometer's poses: the nine and the still step all have x, y or z up, one
+  // hemisphere, where its gains and biases are confounded (docs/model.md); the cube turned
+  // over on each face for 10 s separates them.
+  for (const char* axis : {"-x", "-y", "-z"}) {
+    Step flipped;
+    flipped.id = std::string("flip") + axis;
+    flipped.principal = *parse_axis(axis);
+    flipped.secondary = *parse_axis(axis[1] == 'z' ? "x" : "z");
+    flipped.role = StepRole::kStatic;
+    flipped.duration_s = 10;
+    plan.steps.push_back(flipped);
+  }
   return plan;
 }
 
@@ -116,6 +128,14 @@ Status validate_plan(const Plan& plan) {
   if (!(plan.turntable.rpm_std_pct >= 0)) return fail("turntable rpm_std_pct must be >= 0");
   if (!(plan.turntable.placement_std_deg >= 0))
     return fail("turntable placement_std_deg must be >= 0");
+  if (!(plan.turntable.static_window_s >= 0 && plan.turntable.static_window_s <= 600))
+    return fail("turntable static_window_s must be between 0 and 600 s");
+  // Gravity on the Earth's surface is 9.76 to 9.84 m/s²; a figure in g or in ft/s² is a slip.
+  if (!(plan.turntable.gravity_mps2 >= 9.7 && plan.turntable.gravity_mps2 <= 9.9))
+    return fail(
+        strf("turntable gravity_mps2 must be the local gravity in m/s², between 9.7 and "
+             "9.9 (got %g)",
+             plan.turntable.gravity_mps2));
   if (!(plan.fit.p_value_min >= 0 && plan.fit.p_value_min < 1))
     return fail("fit p_value_min must be in [0, 1)");
   if (!(plan.fit.p_value_max > plan.fit.p_value_min && plan.fit.p_value_max <= 1))
@@ -126,6 +146,7 @@ Status validate_plan(const Plan& plan) {
   for (const ParamBlock b : kParamBlocks)
     if (!(plan.fit.tolerance(b) > 0))
       return fail(strf("fit: the %s' tolerance must be > 0", plural_name(b)));
+  if (!(plan.fit.max_accel_bias_std_g > 0)) return fail("fit max_accel_bias_std_g must be > 0");
   if (plan.steps.empty()) return fail("the plan has no steps");
   std::set<std::string> ids;
   for (const Step& s : plan.steps) {

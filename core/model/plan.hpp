@@ -48,6 +48,13 @@ struct Turntable {
   // The fit estimates it from the residuals (REML); this is the prior it uses when too few
   // degrees of freedom remain to estimate it, and the fixture's expected figure for planning.
   double placement_std_deg = 0.1;
+  // The seconds the platter stays stopped at each placement before it is started, the cube
+  // still on it: the accelerometer's static window (the platter turning, every vector fixed to
+  // it, the centripetal acceleration too, is constant in the sensor frame). 0: none.
+  double static_window_s = 3;
+  // The local gravity at the bench: the accelerometer's calibrated force at rest has this
+  // magnitude (its unit, g, is 9.80665 m/s²).
+  double gravity_mps2 = 9.80665;
 };
 
 // The standard errors a calibration must reach to be trustworthy (the verdict's precision):
@@ -57,6 +64,8 @@ struct ParamTolerances {
   double max_gain_std = 0.002;       // relative
   double max_alpha_std_rad = 0.002;  // 0.11°
   double max_bias_std_dps = 0.02;
+  // The accelerometer's biases (its gains and angles share the gyro's tolerances above).
+  double max_accel_bias_std_g = 0.002;
   // Groups the plan accepts beyond their tolerance: the fit stays trustworthy and its exports
   // mark the group weak (firmware may keep its own estimate of it).
   std::vector<ParamBlock> accept_weak;

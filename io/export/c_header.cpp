@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/LU>
+
 #include "core/model/model.hpp"
 
 namespace gyrocal {
@@ -141,6 +143,86 @@ std::string header_temperature(const TemperatureBias& t) {
   return s;
 }
 
+std::string float_matrix(const char* name, const Eigen::Matrix3d& m) {
+  std::string s = fmt::format("static const float {}[3][3] = {{\n", name);
+  for (int r = 0; r < 3; ++r)
+    s += fmt::format("    {{{:#.9g}f, {:#.9g}f, {:#.9g}f}}{}\n", m(r, 0), m(r, 1), m(r, 2),
+                     r < 2 ? "," : "");
+  return s + "};\n";
+}
+
+std::string float_vector(const char* name, const Eigen::Vector3d& v) {
+  return fmt::format("static const float {}[3] = {{{:#.9g}f, {:#.9g}f, {:#.9g}f}};\n", name, v[0],
+                     v[1], v[2]);
+}
+
+// out = M·(raw − offset), `out` may alias `raw`.
+std::string apply_function(const char* name, const char* matrix, const char* offset) {
+  std::string s = fmt::format("static inline void {}(const float raw[3], float out[3]) {{\n", name);
+  for (int i = 0; i < 3; ++i)
+    s += fmt::format("  const float d{0} = raw[{0}] - {1}[{0}];\n", i, offset);
+  for (int r = 0; r < 3; ++r)
+    s += fmt::format("  out[{0}] = {1}[{0}][0] * d0 + {1}[{0}][1] * d1 + {1}[{0}][2] * d2;\n", r,
+                     matrix);
+  return s + "}\n";
+}
+
+std::string sensor_verdict_lines(const SensorVerdict& v) {
+  std::string s =
+      fmt::format(" * Verdict: {}\n", v.trustworthy ? "trustworthy" : "not trustworthy");
+  for (const std::string& r : v.reasons) s += " *   - " + sanitize_for_comment(r) + "\n";
+  return s;
+}
+
+// The accelerometer's correction, f = C_a·(raw − b_a) in g, or why there is none.
+std::string header_accelerometer(const AccelResult& a) {
+  if (!a.fit)
+    return "\n/* No accelerometer calibration: " + sanitize_for_comment(a.not_fitted) + ". */\n";
+  const AccelFit& f = *a.fit;
+  std::string s = "\n/*\n * Accelerometer: raw = K_a * inv(T_a) * f + b_a (g); applied as\n";
+  s += " *   f = C_a * (raw - b_a),  C_a = T_a * inv(K_a), upper triangular (its own frame).\n";
+  s += fmt::format(" * Residual: chi2 {} (dof {}), p-value {}\n", optional_figure(f.chi2, ""),
+                   f.dof, optional_figure(f.p_value, ""));
+  s += sensor_verdict_lines(a.verdict);
+  const AccelVector theta = f.params.to_vector();
+  for (int i = 0; i < kAccelParamCount; ++i)
+    s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}\n", kAccelParamNames[static_cast<size_t>(i)],
+                     theta[i], f.std[i]);
+  s += " */\n";
+  s += fmt::format("#define GYROCAL_ACCEL_TRUSTWORTHY {}\n", a.verdict.trustworthy ? 1 : 0);
+  s += float_matrix("gyrocal_accel_correction", f.params.correction());
+  s += float_vector("gyrocal_accel_bias_g", f.params.bias_g);
+  s += "/* Calibrated specific force (g) from a raw reading (g). `out` may alias `raw`. */\n";
+  return s +
+         apply_function("gyrocal_accel_apply", "gyrocal_accel_correction", "gyrocal_accel_bias_g");
+}
+
+// The magnetometer's hard and soft iron, m = inv(S)·(raw − h), or why there is none.
+std::string header_magnetometer(const MagResult& m) {
+  if (!m.fit)
+    return "\n/* No magnetometer calibration: " + sanitize_for_comment(m.not_fitted) + ". */\n";
+  const MagFit& f = *m.fit;
+  const Eigen::Vector3d& h = f.calibration.hard_iron;
+  std::string s = "\n/*\n * Magnetometer: raw = S * m + h (its own unit); applied as\n";
+  s += " *   m = inv(S) * (raw - h), of magnitude field_norm on the calibrated sphere.\n";
+  s += fmt::format(" * Field norm {:.6g} +- {:.2g}; residual RMS {:.3g}; noise {:.3g}{}\n",
+                   f.calibration.field_norm, f.field_norm_std, f.rms_residual, m.noise,
+                   m.noise_estimated ? " (estimated from the residuals)" : "");
+  s += fmt::format(" * Hard iron {:.6g}, {:.6g}, {:.6g} +- {:.2g}, {:.2g}, {:.2g}\n", h[0], h[1],
+                   h[2], f.hard_iron_std[0], f.hard_iron_std[1], f.hard_iron_std[2]);
+  s += sensor_verdict_lines(m.verdict);
+  s += " */\n";
+  s += fmt::format("#define GYROCAL_MAG_TRUSTWORTHY {}\n", m.verdict.trustworthy ? 1 : 0);
+  s += fmt::format("static const float gyrocal_mag_field_norm = {:#.9g}f;\n",
+                   f.calibration.field_norm);
+  s += float_matrix("gyrocal_mag_soft_iron_inverse", f.calibration.soft_iron.inverse());
+  s += float_vector("gyrocal_mag_hard_iron", h);
+  s += "/* Calibrated field (the magnetometer's unit) from a raw reading. `out` may alias `raw`. "
+       "*/\n";
+  return s + apply_function("gyrocal_mag_apply", "gyrocal_mag_soft_iron_inverse",
+                            "gyrocal_mag_hard_iron");
+}
+
 }  // namespace
 
 // Whether firmware may trust the calibration, as a whole and per group: 0 marks what the plan
@@ -166,6 +248,8 @@ std::string render_c_header(const FitReport& fit, const HeaderInfo& info) {
   s += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
   s += header_correction(fit);
   if (fit.temperature) s += header_temperature(*fit.temperature);
+  if (info.accel) s += header_accelerometer(*info.accel);
+  if (info.mag) s += header_magnetometer(*info.mag);
   s += "\n#ifdef __cplusplus\n}\n#endif\n\n#endif /* GYROCAL_CALIBRATION_H */\n";
   return s;
 }

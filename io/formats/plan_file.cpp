@@ -69,6 +69,9 @@ const std::vector<PlanKey<Turntable>>& turntable_keys() {
       {"rpm_std_pct", &Turntable::rpm_std_pct, "uncertainty of a nominal or operator rpm, percent"},
       {"placement_std_deg", &Turntable::placement_std_deg,
        "prior of the placement error per direction, one sigma (estimated by the fit)"},
+      {"static_window_s", &Turntable::static_window_s,
+       "platter stopped at each placement, cube still: the accelerometer's data"},
+      {"gravity_mps2", &Turntable::gravity_mps2, "local gravity, m/s^2 (the accelerometer's)"},
   };
   return keys;
 }
@@ -93,6 +96,8 @@ const std::vector<PlanKey<FitThresholds>>& fit_keys() {
        "the standard errors to reach: beyond, not trustworthy (precision)", true},
       {"max_alpha_std_rad", &F::max_alpha_std_rad, "radians", true},
       {"max_bias_std_dps", &F::max_bias_std_dps, "deg/s", true},
+      {"max_accel_bias_std_g", &F::max_accel_bias_std_g,
+       "g: the accelerometer's biases (its gains and angles: the two above)", true},
       {"accept_weak", &F::accept_weak,
        "groups trustworthy beyond tolerance, marked weak: \"gain\", \"alpha\", \"bias\""},
   };

@@ -5,6 +5,8 @@
 
 #include "core/base/text.hpp"
 #include "io/formats/json_text.hpp"
+#include "io/session/sensor_inputs.hpp"
+#include "io/session/sensor_record.hpp"
 
 namespace gyrocal {
 
@@ -133,6 +135,10 @@ json fit_to_json(const FitReport& report, const SessionData& session) {
                  {"bias_slope_dps_per_c", vec(report.temperature->slope_dps_per_c)},
                  {"bias_slope_std_dps_per_c", vec(report.temperature->slope_std_dps_per_c)}}
           : json(nullptr);
+  // The accelerometer and the magnetometer from the same session's steps, beside the gyro.
+  const SensorInputs sensors = sensor_inputs(session);
+  add_sensor_fits(j, calibrate_accelerometer(sensors, session.plan),
+                  calibrate_magnetometer(sensors, session.plan));
   j["trustworthy"] = report.verdict.status == VerdictStatus::kTrustworthy;
   j["verdict"] = verdict_json(report.verdict);
   j["method"] = to_string(report.method);

@@ -72,6 +72,8 @@ CaptureSummary capture_from(const json& j) {
     c.clock_start_s = j["clock_start_s"].get<double>();
   if (j.contains("accel_mean_g") && !j["accel_mean_g"].is_null())
     c.accel_mean_g = vec_from(j["accel_mean_g"]);
+  if (j.contains("line_leak_dps") && !j["line_leak_dps"].is_null())
+    c.line_leak_dps = vec_from(j["line_leak_dps"]);
   return c;
 }
 
@@ -143,6 +145,17 @@ json to_json_step(const StepRecord& s) {
   j["raw_kept"] = s.raw_kept ? to_string(*s.raw_kept) : "written";
   j["captured_at"] = s.captured_at;
   if (s.checks) j["checks"] = to_json(*s.checks);
+  if (const auto& w = s.static_window)
+    j["static_window"] = {{"n", w->n},
+                          {"duration_s", w->duration_s},
+                          {"accel_mean_g", vec(w->accel_mean_g)},
+                          {"accel_sem_g", vec(w->accel_sem_g)},
+                          {"gyro_mean_dps", vec(w->gyro_mean_dps)}};
+  if (!s.mag_readings.empty()) {
+    json readings = json::array();
+    for (const Eigen::Vector3d& m : s.mag_readings) readings.push_back(vec(m));
+    j["mag_readings"] = std::move(readings);
+  }
   return j;
 }
 
@@ -227,6 +240,18 @@ StepRecord step_from(const json& j) {
                                           {to_string(KeptAs::kCopy), KeptAs::kCopy}});
   s.captured_at = j.value("captured_at", "");
   if (j.contains("checks")) s.checks = checks_from(j["checks"]);
+  if (j.contains("static_window")) {
+    const json& w = j["static_window"];
+    StaticWindow window;
+    window.n = w.at("n").get<int64_t>();
+    window.duration_s = w.at("duration_s").get<double>();
+    window.accel_mean_g = vec_from(w.at("accel_mean_g"));
+    window.accel_sem_g = vec_from(w.at("accel_sem_g"));
+    window.gyro_mean_dps = vec_from(w.at("gyro_mean_dps"));
+    s.static_window = window;
+  }
+  if (j.contains("mag_readings"))
+    for (const json& m : j.at("mag_readings")) s.mag_readings.push_back(vec_from(m));
   return s;
 }
 
@@ -264,6 +289,7 @@ json to_json(const CaptureSummary& c) {
             {"temp_mean_c", c.temp_mean_c ? json(*c.temp_mean_c) : json(nullptr)},
             {"accel_mean_g", c.accel_mean_g ? vec(*c.accel_mean_g) : json(nullptr)},
             {"trimmed_to_s", c.trimmed_to_s ? json(*c.trimmed_to_s) : json(nullptr)},
+            {"line_leak_dps", c.line_leak_dps ? vec(*c.line_leak_dps) : json(nullptr)},
             {"clock_start_s", c.clock_start_s ? json(*c.clock_start_s) : json(nullptr)}};
   return j;
 }

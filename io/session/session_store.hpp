@@ -13,6 +13,7 @@
 #include "core/base/result.hpp"
 #include "core/checks/capture_stats.hpp"
 #include "core/checks/reference_rate.hpp"
+#include "core/checks/static_window.hpp"
 #include "core/checks/step_monitor.hpp"
 #include "core/fit/fit.hpp"
 #include "core/model/plan.hpp"
@@ -42,6 +43,11 @@ struct StepRecord {
   std::optional<KeptAs> raw_kept;         // how a recorded file was kept; none: written
   std::string captured_at;
   std::optional<StepChecks> checks;
+  // The accelerometer's mean with the cube still and the platter stopped (none without an
+  // accelerometer, or a window too short), and the magnetometer's readings for the iron fit
+  // (a rotating step's, every so many, core/checks/mag_trace.hpp).
+  std::optional<StaticWindow> static_window;
+  std::vector<Eigen::Vector3d> mag_readings;
 };
 
 // Steps the plan advisor added to a session's plan at the bench (run --complete, the wizard's

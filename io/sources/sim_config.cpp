@@ -24,6 +24,18 @@ std::vector<Key> keys() {
   auto bias = [](int i) { return [i](SimConfig& c, double v) { c.truth.bias_dps[i] = v; }; };
   auto tc = [](int i) { return [i](SimConfig& c, double v) { c.bias_tc_dps_per_c[i] = v; }; };
   auto offset = [](int i) { return [i](SimConfig& c, double v) { c.mag_offset_ut[i] = v; }; };
+  auto soft = [](int i, int j) {
+    return [i, j](SimConfig& c, double v) { c.mag_soft_iron(i, j) = c.mag_soft_iron(j, i) = v; };
+  };
+  auto accel_gain = [](int i) {
+    return [i](SimConfig& c, double v) { c.accel_truth.gain[i] = v; };
+  };
+  auto accel_bias = [](int i) {
+    return [i](SimConfig& c, double v) { c.accel_truth.bias_g[i] = v; };
+  };
+  auto accel_alpha = [](double AccelParams::*f) {
+    return [f](SimConfig& c, double v) { c.accel_truth.*f = v; };
+  };
   auto alpha = [](double Alpha::*f) {
     return [f](SimConfig& c, double v) { c.truth.alpha_rad.*f = v; };
   };
@@ -70,6 +82,23 @@ std::vector<Key> keys() {
       {"mag_offset_x", offset(0)},
       {"mag_offset_y", offset(1)},
       {"mag_offset_z", offset(2)},
+      {"mag_soft_xx", soft(0, 0)},
+      {"mag_soft_yy", soft(1, 1)},
+      {"mag_soft_zz", soft(2, 2)},
+      {"mag_soft_xy", soft(0, 1)},
+      {"mag_soft_xz", soft(0, 2)},
+      {"mag_soft_yz", soft(1, 2)},
+      {"accel_kx", accel_gain(0)},
+      {"accel_ky", accel_gain(1)},
+      {"accel_kz", accel_gain(2)},
+      {"accel_alpha_yz", accel_alpha(&AccelParams::alpha_yz_rad)},
+      {"accel_alpha_zy", accel_alpha(&AccelParams::alpha_zy_rad)},
+      {"accel_alpha_zx", accel_alpha(&AccelParams::alpha_zx_rad)},
+      {"accel_bx", accel_bias(0)},
+      {"accel_by", accel_bias(1)},
+      {"accel_bz", accel_bias(2)},
+      {"start_delay_s", field(&SimConfig::start_delay_s)},
+      {"spin_up_s", field(&SimConfig::spin_up_s)},
       {"full_scale_dps", field(&SimConfig::full_scale_dps)},
       {"setup_s", field(&SimConfig::setup_s)},
       {"realtime", flag(&SimConfig::realtime)},
@@ -125,6 +154,10 @@ Status SimConfig::set(const std::string& key, const std::string& value) {
         return bad_input("sim option rate_hz must be from 1 to 100000 (Hz)");
       if (!(speed >= 0.01 && speed <= 1e6))
         return bad_input("sim option speed must be from 0.01 to 1e6 (times real time)");
+      if (!(start_delay_s >= 0 && start_delay_s <= 600 && spin_up_s > 0 && spin_up_s <= 60))
+        return bad_input(
+            "sim options start_delay_s must be from 0 to 600 and spin_up_s above 0, at most 60 "
+            "(s)");
       return ok_status();
     }
   }

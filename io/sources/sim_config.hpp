@@ -8,6 +8,7 @@
 #include <string>
 
 #include "core/base/result.hpp"
+#include "core/fit/accel_fit.hpp"
 #include "core/model/model.hpp"
 #include "io/sources/source_spec.hpp"
 
@@ -36,9 +37,26 @@ struct SimConfig {
   double placement_deg = 0.1;  // random tilt of each placement, one σ per direction across u
   bool accel = true, mag = true, temp = true;
   double accel_noise_g = 0.003;
+  // The accelerometer's truth, the gyro's model shape in g (core/fit/accel_fit.hpp).
+  AccelParams accel_truth = [] {
+    AccelParams a;
+    a.gain = {1.004, 0.997, 1.006};
+    a.alpha_yz_rad = 0.002, a.alpha_zy_rad = -0.0015, a.alpha_zx_rad = 0.003;
+    a.bias_g = {0.008, -0.006, 0.012};
+    return a;
+  }();
   double mag_horizontal_ut = 22, mag_vertical_ut = -40;  // Earth's field, vertical down
   double mag_noise_ut = 0.4;
   Eigen::Vector3d mag_offset_ut{6, -3, 9};  // hard iron
+  // Soft iron: symmetric (core/fit/mag_fit.hpp; its determinant need not be 1 here, the fit
+  // finds S/det^(1/3) and B·det^(1/3)).
+  Eigen::Matrix3d mag_soft_iron = (Eigen::Matrix3d() << 1.04, 0.02, -0.01,  //
+                                   0.02, 0.97, 0.015,                       //
+                                   -0.01, 0.015, 1.0)
+                                      .finished();
+  // At each rotating step with a static window, the operator starts the platter this long after
+  // the window, and it spins up linearly over spin_up_s.
+  double start_delay_s = 0.5, spin_up_s = 1.0;
   double full_scale_dps = 2000;
   double setup_s = 60;  // time between steps (bias walk, temperature go on)
   bool realtime = false;

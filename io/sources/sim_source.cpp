@@ -31,12 +31,16 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   size_t index = 0;
   double start_s = 0;
   for (; index < plan.steps.size() && plan.steps[index].id != step.id; ++index)
-    start_s += plan.steps[index].duration_s + config_.setup_s;
+    start_s += static_cast<double>(samples_in(plan, plan.steps[index])) / config_.rate_hz +
+               config_.setup_s;
   uint64_t mix = config_.seed * 0x100000001b3ULL + index;
   rng_ = Random(Random::splitmix64(mix));
 
   step_start_s_ = start_s;
-  total_ = samples_in(step);
+  total_ = samples_in(plan, step);
+  // The operator keeps the platter stopped for the static window, then starts it.
+  stopped_s_ = lead_s(plan, step) > 0 ? plan.turntable.static_window_s + config_.start_delay_s : 0;
+  spin_up_s_ = lead_s(plan, step) > 0 ? config_.spin_up_s : 0;
   emitted_ = 0;
 
   Step placed = step;
@@ -88,13 +92,20 @@ SimSource::BiasWalkEnds SimSource::bias_walk_ends(const Plan& plan, size_t index
       walk(ends.start, config_.setup_s);
     }
     ends.end = ends.start;
-    walk(ends.end, static_cast<double>(samples_in(plan.steps[j])) / config_.rate_hz);
+    walk(ends.end, static_cast<double>(samples_in(plan, plan.steps[j])) / config_.rate_hz);
   }
   return ends;
 }
 
-int64_t SimSource::samples_in(const Step& step) const {
-  return std::llround(step.duration_s * config_.rate_hz);
+// A rotating step begins with the platter stopped (the plan's static window and the operator's
+// delay) and its spin-up; its duration is the turning part after them.
+double SimSource::lead_s(const Plan& plan, const Step& step) const {
+  if (step.role == StepRole::kStatic || !(plan.turntable.static_window_s > 0)) return 0;
+  return plan.turntable.static_window_s + config_.start_delay_s + config_.spin_up_s;
+}
+
+int64_t SimSource::samples_in(const Plan& plan, const Step& step) const {
+  return std::llround((lead_s(plan, step) + step.duration_s) * config_.rate_hz);
 }
 
 // The relative slow-down at t (or, with `integral`, its integral from 0 to t, in s): the
@@ -118,7 +129,14 @@ double SimSource::disturbance(double t, bool integral) const {
 // The rate is the nominal one with a slow drift, the disturbances and the ripple's sinusoid;
 // the angle is its integral.
 SimSource::Platter SimSource::platter_at(double t) const {
-  if (rate_sign_ == 0) return {0, phase0_deg_};
+  if (rate_sign_ == 0 || t < stopped_s_) return {0, phase0_deg_};
+  t -= stopped_s_;
+  if (t < spin_up_s_) {  // a linear spin-up to the mean speed
+    const double u = t / spin_up_s_;
+    return {rate_sign_ * omega_dps_ * u, phase0_deg_ + rate_sign_ * omega_dps_ * t * u / 2};
+  }
+  const double spun_deg = rate_sign_ * omega_dps_ * spin_up_s_ / 2;
+  t -= spin_up_s_;
   const double w = 2 * std::numbers::pi * config_.ripple_rpm / kRpmPerHz;
   const double k = config_.rpm_drift_pct_per_min / 100 / 60.0;
   const double phase = w * t + ripple_phase_;
@@ -127,7 +145,7 @@ SimSource::Platter SimSource::platter_at(double t) const {
       omega_dps_ * (1 + k * t - disturbance(t, false)) + config_.ripple_dps * sin_phase;
   const double ripple_angle = w > 0 ? config_.ripple_dps / w * (cos_ripple_phase0_ - cos_phase) : 0;
   const double angle = omega_dps_ * (t + 0.5 * k * t * t - disturbance(t, true)) + ripple_angle;
-  return {rate_sign_ * rate, phase0_deg_ + rate_sign_ * angle};
+  return {rate_sign_ * rate, phase0_deg_ + spun_deg + rate_sign_ * angle};
 }
 
 // One sample on along the bridge from the walk's value at t to its value at the step's end T:
@@ -173,16 +191,18 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
     const Platter platter = platter_at(t);
     const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
-    if (config_.accel)
-      for (int i = 0; i < 3; ++i)
-        s.accel_g[i] = up_true_[i] + config_.accel_noise_g * rng_.normal();
+    if (config_.accel) {
+      // At rest, gravity alone: the reaction to it, up, in g.
+      s.accel_g = accel_reading(config_.accel_truth, up_true_);
+      for (int i = 0; i < 3; ++i) s.accel_g[i] += config_.accel_noise_g * rng_.normal();
+    }
     if (config_.mag) {
       // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
       const double psi = platter.angle_deg * kRadPerDeg;
       const double c = std::cos(psi), sn = std::sin(psi);
       const Eigen::Vector3d rotated(c * field_world.x() + sn * field_world.y(),
                                     -sn * field_world.x() + c * field_world.y(), field_world.z());
-      s.mag = world_to_sensor0_ * rotated + config_.mag_offset_ut;
+      s.mag = config_.mag_soft_iron * (world_to_sensor0_ * rotated) + config_.mag_offset_ut;
       for (int i = 0; i < 3; ++i) s.mag[i] += config_.mag_noise_ut * rng_.normal();
     }
     if (config_.temp) s.temp_c = temp_c;

@@ -44,7 +44,8 @@ class SimSource final : public Source {
     Eigen::Vector3d start = Eigen::Vector3d::Zero(), end = Eigen::Vector3d::Zero();
   };
   BiasWalkEnds bias_walk_ends(const Plan& plan, size_t index) const;
-  int64_t samples_in(const Step& step) const;
+  double lead_s(const Plan& plan, const Step& step) const;
+  int64_t samples_in(const Plan& plan, const Step& step) const;
   void advance_bias_walk(double t_s, double dt_s);
   double disturbance(double t_s, bool integral) const;
   double measure_axis(double x) const;
@@ -60,6 +61,7 @@ class SimSource final : public Source {
   double omega_dps_ = 0;     // true mean platter speed
   double ripple_phase_ = 0, cos_ripple_phase0_ = 1;
   double phase0_deg_ = 0;
+  double stopped_s_ = 0, spin_up_s_ = 0;  // the platter stopped, then spinning up, at the start
   Eigen::Vector3d up_true_ = Eigen::Vector3d::UnitZ();
   Eigen::Matrix3d world_to_sensor0_ = Eigen::Matrix3d::Identity();  // R0ᵀ
   Eigen::Vector3d bias_walk_ = Eigen::Vector3d::Zero();             // W at the next sample

@@ -87,7 +87,10 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
 // crooked one (0.3°). Without the walk the biases covered 87 % and, at placement 0, 22 % of
 // p-values fell below 0.1; with Gaussian tilts in the p-value's bootstrap, the crooked
 // fixture's p-values leaned high (core/fit/tilt_draw.hpp); with χ² at σ_p² bounded at 0, the
-// precise fixture's leaned high (core/fit/variance_component.hpp, Bound).
+// precise fixture's leaned high (core/fit/variance_component.hpp, Bound); with the speed
+// ripple's leak left in the plain means over windows of no whole number of its periods (the
+// static window before each rotating step makes them 0.5 s short of one), the p-values leaned
+// low (core/checks/line_free_mean.hpp).
 TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
 #if GYROCAL_SANITIZED
   GTEST_SKIP() << "a Monte Carlo of 600 runs: release builds only";

@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "app/procedure/procedure.hpp"
+#include "core/model/geometry.hpp"
+#include "io/sources/sim_config.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -22,6 +24,8 @@ bool has_part_files(const std::string& session_dir) {
   return false;
 }
 
+// The step begins with the platter stopped for the accelerometer's static window, then the
+// operator starts it, then it settles: each phase says what it waits for, in that order.
 TEST(StepCapture, ReportsSettlingWithItsReasonThenAveragingThenDone) {
   testing::TempDir dir;
   // The platter slowed 5 % by the placement and recovering over 4 s: nothing counts at first.
@@ -30,6 +34,11 @@ TEST(StepCapture, ReportsSettlingWithItsReasonThenAveragingThenDone) {
   auto capture = procedure->begin_capture(0);
   ASSERT_TRUE(capture.ok()) << capture.error().message;
   bool saw_settling = false, saw_averaging = false;
+  // The reasons while settling, in the order they came, each once.
+  std::vector<std::string> reasons;
+  const std::vector<std::string> expected = {"keep the platter stopped",
+                                             "the platter is stopped: start it",
+                                             "waiting for the platter to settle"};
   for (int polls = 0; polls < 10000; ++polls) {
     auto ended = capture->poll(25);  // half a second at 50 Hz
     ASSERT_TRUE(ended.ok());
@@ -39,8 +48,11 @@ TEST(StepCapture, ReportsSettlingWithItsReasonThenAveragingThenDone) {
     if (p.phase == CapturePhase::kSettling) {
       saw_settling = true;
       EXPECT_FALSE(saw_averaging) << "settling after averaging began";
-      EXPECT_NE(p.waiting.find("waiting for the platter to settle"), std::string::npos)
-          << p.waiting;
+      std::string kind;
+      for (const std::string& e : expected)
+        if (p.waiting.rfind(e, 0) == 0) kind = e;
+      ASSERT_FALSE(kind.empty()) << p.waiting;
+      if (reasons.empty() || reasons.back() != kind) reasons.push_back(kind);
     } else {
       ASSERT_EQ(p.phase, CapturePhase::kAveraging);
       saw_averaging = true;
@@ -50,11 +62,29 @@ TEST(StepCapture, ReportsSettlingWithItsReasonThenAveragingThenDone) {
   }
   EXPECT_TRUE(saw_settling);
   EXPECT_TRUE(saw_averaging);
+  EXPECT_EQ(reasons, expected);
   EXPECT_TRUE(capture->finished());
   EXPECT_EQ(capture->progress(false).phase, CapturePhase::kDone);
   auto record = capture->result();
   ASSERT_TRUE(record.ok()) << record.error().message;
   EXPECT_GT(record->checks->settled_after_s, 1.0);
+  // The static window: the stopped seconds less the margin before the platter turned, gravity
+  // read through the simulator's accelerometer.
+  const SimConfig sim;
+  ASSERT_TRUE(record->static_window);
+  const StaticWindow& w = *record->static_window;
+  // The spin-up's first 5 % of the rate takes 0.05 s of its 1 s.
+  EXPECT_NEAR(w.duration_s,
+              procedure->plan().turntable.static_window_s + sim.start_delay_s +
+                  StaticWindowCollector::kTurningFraction * sim.spin_up_s -
+                  StaticWindowCollector::kSpinUpMarginS,
+              0.05);
+  const Eigen::Vector3d gravity =
+      accel_reading(sim.accel_truth, up_axis(procedure->plan().steps[0]));
+  // Within the placement's tilt (0.1°, 1.7 mg, per direction) at 3.5 σ.
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(w.accel_mean_g[a], gravity[a], 0.006);
+  // Only the counted samples go to the magnetometer's readings for its fit.
+  EXPECT_GE(record->mag_readings.size(), MagTrace::kCapacity / 2);
   capture->abort();
 }
 

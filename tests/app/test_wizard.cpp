@@ -49,7 +49,7 @@ TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
   waiting.plan = &plan;
   waiting.index = 2;
   const auto idle = render(waiting, 100);
-  EXPECT_TRUE(contains(idle, "step 3/10  x-z-45"));
+  EXPECT_TRUE(contains(idle, "step 3/13  x-z-45"));
   EXPECT_TRUE(contains(idle, "X up, on the 45° wedge tilted toward +Z"));
   EXPECT_TRUE(contains(idle, "Enter: start"));
 
@@ -67,7 +67,7 @@ TEST(WizardView, AStepWaitingForThePlacementAndOneBeingCaptured) {
   // The status line, above the key line: where the step stands, its bar and the time left.
   ASSERT_GE(averaging.size(), 2u);
   EXPECT_EQ(averaging[averaging.size() - 2],
-            "step 3/10 x-z-45 · averaging [##########..............................] 5.0/20.0 s · "
+            "step 3/13 x-z-45 · averaging [##########..............................] 5.0/20.0 s · "
             "15.0 s left");
   for (int width : {80, 40}) {
     const Drawing narrow = render_screen(capturing, width);
@@ -349,7 +349,7 @@ TEST(Wizard, TheStartScreenSwitchesBetweenTheDefaultAndTheSeedPlan) {
   ScriptedTerminal terminal(keys);
   const auto code = run_wizard(on_sim(dir), terminal);
   ASSERT_TRUE(code.ok()) << code.error().message;
-  EXPECT_TRUE(terminal.showed("plan      default (10 steps)    p: the seed plan instead"));
+  EXPECT_TRUE(terminal.showed("plan      default (13 steps)    p: the seed plan instead"));
   EXPECT_TRUE(terminal.showed("plan      seed (9 steps)    p: the default plan instead"));
   EXPECT_TRUE(terminal.showed("plan 'seed' for this session"));
   EXPECT_EQ(*code, kExitUntrustworthy);  // the seed's biases
@@ -443,6 +443,8 @@ TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   std::deque<int> keys = {Terminal::kEnter};
   for (size_t i = 0; i < plan.steps.size(); ++i) keys.push_back(Terminal::kEnter);
   keys.push_back('e');
+  // The results run past one screen (the three sensors' verdicts first): the operator pages.
+  keys.push_back(Terminal::kPageDown);
   keys.push_back('q');
   ScriptedTerminal terminal(keys);
   WizardOptions options = on_sim(dir);
@@ -475,7 +477,7 @@ TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {
   EXPECT_EQ(*code, 3);  // not trustworthy
   EXPECT_TRUE(terminal.showed("1: x-z-45")) << testing::join_lines(terminal.screens.back());
   ASSERT_FALSE(terminal.screens.empty());
-  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/10  x-z-45")) << terminal.screens.back()[0];
+  EXPECT_TRUE(contains(terminal.screens.back(), "step 3/13  x-z-45")) << terminal.screens.back()[0];
   EXPECT_TRUE(contains(terminal.screens.back(), "redo the suspect step x-z-45"));
   // The kept step's warning is in the session.
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
@@ -495,8 +497,8 @@ TEST(Wizard, QuittingSavesTheSessionAndResumingStartsAtTheFirstStepNotDone) {
   options.procedure.source.reset();
   ScriptedTerminal second({Terminal::kEnter, 'q'});
   ASSERT_TRUE(run_wizard(options, second).ok());
-  EXPECT_TRUE(second.showed("resumed: 2 of 10 steps done"));
-  EXPECT_TRUE(second.showed("step 3/10  x-z-45"));
+  EXPECT_TRUE(second.showed("resumed: 2 of 13 steps done"));
+  EXPECT_TRUE(second.showed("step 3/13  x-z-45"));
 }
 
 // A terminal whose operator presses `keys`, then waits (no key, as the time passes) until a

@@ -50,9 +50,20 @@ std::vector<std::string> plan_ids(const Plan& plan) {
   return ids;
 }
 
-TEST(Plan, DefaultIsTheSeedsNineAndAStaticStep) {
+// The seed's nine, a still step for the gyro's biases, and the cube turned over on each face
+// for the accelerometer's.
+TEST(Plan, DefaultIsTheSeedsNineAStaticStepAndTheFlippedCube) {
   Plan plan = default_plan();
-  ASSERT_EQ(plan.steps.size(), 10u);
+  ASSERT_EQ(plan.steps.size(), 13u);
+  for (const char* axis : {"-z", "-y", "-x"}) {
+    const Step& flip = plan.steps.back();
+    EXPECT_EQ(flip.id, std::string("flip") + axis);
+    EXPECT_EQ(flip.role, StepRole::kStatic);
+    EXPECT_EQ(flip.principal, *parse_axis(axis));
+    EXPECT_EQ(flip.tilt_deg, 0);
+    EXPECT_EQ(flip.duration_s, 10);
+    plan.steps.pop_back();
+  }
   EXPECT_EQ(plan.steps.back().role, StepRole::kStatic);
   EXPECT_EQ(plan.steps.back().duration_s, 20);
   plan.steps.pop_back();

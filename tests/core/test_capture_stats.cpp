@@ -143,31 +143,34 @@ TEST(CaptureStats, SpeedRippleDoesNotShrinkTheStandardError) {
   EXPECT_GT(min_sem, std::sqrt(scatter2 / runs));
 }
 
-TEST(CaptureStats, ALineRemovedLeavesTheNoiseOwnStandardError) {
-  // The ripple of the test above on 0.2 °/s of white noise. Blocking alone cannot see past the
-  // sinusoid; with the line regressed out, mean − (the ripple's own mean over the window) is
-  // covered by the line-free SEM as white noise would be.
+TEST(CaptureStats, ALineRemovedLeavesTheConstantRateWithTheNoiseOwnStandardError) {
+  // The ripple of the test above on 0.2 °/s of white noise, over 19.5 s: not a whole number
+  // of its periods, so a plain mean keeps up to A/(ωT) = 0.0044 °/s of it. With the line
+  // regressed out at the spectrum's estimate of its frequency (0.2 % off, refined on the
+  // series), the mean less the leak is the constant rate, covered by the line-free SEM as
+  // white noise would be. Blocking alone cannot see past the sinusoid.
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> phase(0, 2 * std::numbers::pi);
   std::normal_distribution<double> noise(0, 0.2);
-  const int runs = 400, n = 1000;
+  const int runs = 400, n = 975;
   const double hz = 0.75, w = 2 * std::numbers::pi * hz;
   int covered = 0;
-  double z2 = 0, sem_sum = 0;
-  const double line_hz[] = {hz};
+  double z2 = 0, plain_z2 = 0, sem_sum = 0;
+  const double line_hz[] = {0.7516};
   for (int r = 0; r < runs; ++r) {
     CaptureStats stats({50});
     const double p = phase(rng);
-    double ripple_mean = 0;
-    for (int i = 0; i < n; ++i) {
-      const double ripple = 0.4 * std::sin(w * i / 50.0 + p);
-      ripple_mean += ripple / n;
-      stats.add(at(i / 50.0, ripple + noise(rng)));
-    }
-    const double sem = stats.sem_without_lines(line_hz).x();
-    const double z = (stats.summary().mean_dps.x() - ripple_mean) / sem;
+    for (int i = 0; i < n; ++i)
+      stats.add(at(i / 50.0, 0.4 * std::sin(w * i / 50.0 + p) + noise(rng)));
+    const LineFreeMean line_free = stats.without_lines(line_hz);
+    ASSERT_EQ(line_free.line_hz.size(), 1u);
+    EXPECT_NEAR(line_free.line_hz[0], hz, 0.002);
+    const double sem = line_free.sem_dps.x();
+    const double plain = stats.summary().mean_dps.x();
+    const double z = (plain - line_free.leak_dps.x()) / sem;
     covered += std::abs(z) < 1.96;
     z2 += z * z;
+    plain_z2 += plain * plain / (sem * sem);
     sem_sum += sem;
     if (r == 0) {
       EXPECT_GT(stats.summary().sem_dps.x(), 2 * sem);  // blocking alone: its upper bound
@@ -176,6 +179,19 @@ TEST(CaptureStats, ALineRemovedLeavesTheNoiseOwnStandardError) {
   EXPECT_NEAR(sem_sum / runs, 0.2 / std::sqrt(n), 0.05 * 0.2 / std::sqrt(n));
   EXPECT_NEAR(static_cast<double>(covered) / runs, 0.95, 0.03);
   EXPECT_NEAR(std::sqrt(z2 / runs), 1.0, 0.1);
+  // The plain mean, against the same SEM, is off by more than its noise: the leak matters.
+  EXPECT_GT(std::sqrt(plain_z2 / runs), 1.15);
+}
+
+TEST(CaptureStats, ALineWhosePeriodTheBlocksDivideLeavesTheMeanAlone) {
+  // 100 000 samples decimate to blocks of 16 at 100 Hz: a 6.25 Hz line is then constant
+  // across blocks. Its column centres to nothing and is dropped; the constant is not.
+  CaptureStats stats({100});
+  for (int i = 0; i < 100000; ++i) stats.add(at(i / 100.0, 1.5 + ((i % 16) < 8 ? 0.3 : -0.3)));
+  const double line_hz[] = {6.25};
+  const LineFreeMean line_free = stats.without_lines(line_hz);
+  EXPECT_TRUE(line_free.leak_dps.allFinite());
+  EXPECT_NEAR(stats.summary().mean_dps.x() - line_free.leak_dps.x(), 1.5, 1e-6);
 }
 
 TEST(CaptureStats, LongCapturesAreDecimatedInBoundedMemory) {

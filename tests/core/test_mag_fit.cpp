@@ -13,51 +13,17 @@
 #include "core/model/axis.hpp"
 #include "core/model/geometry.hpp"
 #include "core/model/plan.hpp"
+#include "tests/support/mag_circles.hpp"
 #include "tests/support/monte_carlo.hpp"
 
 namespace gyrocal {
 namespace {
 
-MagCalibration truth() {
-  MagCalibration c;
-  Eigen::Matrix3d s;
-  s << 1.04, 0.02, -0.015, 0.02, 0.97, 0.01, -0.015, 0.01, 0.995;
-  c.soft_iron = s / std::cbrt(s.determinant());
-  c.hard_iron = Eigen::Vector3d(12.5, -7.2, 30.1);
-  c.field_norm = 48;  // µT
-  return c;
-}
-
-// Each step of the seed's plan turns the field about its up axis: a circle of `points`
-// readings at inclination 60°, the step's field `field_scale` times the Earth's.
-std::vector<MagCircle> observe(const MagCalibration& c, std::mt19937_64& rng, double noise,
-                               int points = 120, int odd_step = -1, double odd_scale = 1) {
-  std::normal_distribution<double> normal;
-  std::vector<MagCircle> circles;
-  const Plan plan = seed_plan();
-  const double inclination = std::numbers::pi / 3;
-  for (size_t i = 0; i < plan.steps.size(); ++i) {
-    const Eigen::Vector3d up = up_axis(plan.steps[i]);
-    const auto [e1, e2] = across_axes(up);
-    const double b = c.field_norm * (static_cast<int>(i) == odd_step ? odd_scale : 1);
-    MagCircle circle;
-    circle.id = plan.steps[i].id;
-    circle.noise = Eigen::Vector3d::Constant(noise);
-    for (int k = 0; k < points; ++k) {
-      const double phi = 2 * std::numbers::pi * k / points;
-      const Eigen::Vector3d field =
-          b * (-std::sin(inclination) * up +
-               std::cos(inclination) * (std::cos(phi) * e1 + std::sin(phi) * e2));
-      circle.readings.push_back(mag_reading(c, field) +
-                                noise * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)));
-    }
-    circles.push_back(circle);
-  }
-  return circles;
-}
+using testing::mag_truth;
+using testing::observe_circles;
 
 TEST(MagFit, ReadingAndCalibrationAreInverse) {
-  const MagCalibration c = truth();
+  const MagCalibration c = mag_truth();
   const Eigen::Vector3d field(20, -30, 31);
   EXPECT_LT((mag_calibrated(c, mag_reading(c, field)) - field).norm(), 1e-12);
   EXPECT_NEAR(c.soft_iron.determinant(), 1.0, 1e-12);
@@ -67,7 +33,7 @@ TEST(MagFit, ReadingAndCalibrationAreInverse) {
 // field and the soft iron hold the truth 95 ± 2 % of the time, and the p-values are uniform.
 TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
   std::mt19937_64 rng(31);
-  const MagCalibration t = truth();
+  const MagCalibration t = mag_truth();
   constexpr int kRuns = 400;
   std::array<int, 3> covered{}, counted{};
   std::vector<double> p_values;
@@ -76,7 +42,7 @@ TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
     covered[group] += std::abs(value - truth_value) <= 1.96 * std;
   };
   for (int r = 0; r < kRuns; ++r) {
-    auto fit = fit_magnetometer(observe(t, rng, 0.3));
+    auto fit = fit_magnetometer(observe_circles(t, rng, 0.3));
     ASSERT_TRUE(fit.ok()) << fit.error().message;
     ASSERT_TRUE(fit->p_value);
     p_values.push_back(*fit->p_value);
@@ -98,7 +64,7 @@ TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
 // and that step's circle lies off the ellipsoid of the others.
 TEST(MagFit, AStepInAnotherFieldIsNamed) {
   std::mt19937_64 rng(4);
-  auto fit = fit_magnetometer(observe(truth(), rng, 0.3, 120, 4, 1.03));
+  auto fit = fit_magnetometer(observe_circles(mag_truth(), rng, 0.3, 120, 4, 1.03));
   ASSERT_TRUE(fit.ok());
   EXPECT_LT(*fit->p_value, 1e-6);
   int named = 0;
@@ -109,7 +75,7 @@ TEST(MagFit, AStepInAnotherFieldIsNamed) {
 
 TEST(MagFit, RefusesTooFewReadingsBadFiguresAndOnePlane) {
   std::mt19937_64 rng(2);
-  auto circles = observe(truth(), rng, 0.3);
+  auto circles = observe_circles(mag_truth(), rng, 0.3);
   EXPECT_FALSE(fit_magnetometer({circles[0]}).ok());
   auto bad = circles;
   bad[1].noise.y() = 0;

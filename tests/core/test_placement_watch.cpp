@@ -21,8 +21,9 @@ void feed(PlacementWatch& w, double& t, const Eigen::Vector3d& up, double dps, d
 }
 
 TEST(PlacementWatch, ReadyWhenPlacedAndSettledAndSaysWhyNotOtherwise) {
-  const Plan plan = default_plan();
-  const Step& step = plan.steps[3];  // y up
+  Plan plan = default_plan();
+  plan.turntable.static_window_s = 0;  // the step starts turning
+  const Step& step = plan.steps[3];    // y up
   const Eigen::Vector3d up = up_axis(step);
   PlacementWatch w(plan, step, /*has_accel=*/true);
   EXPECT_EQ(w.view().waiting, "waiting for the device's first second of samples");
@@ -44,6 +45,29 @@ TEST(PlacementWatch, ReadyWhenPlacedAndSettledAndSaysWhyNotOtherwise) {
   // A stopped platter is not a calibration step's.
   feed(w, t, up, 0);
   EXPECT_NE(w.view().waiting.find("waiting for the platter to turn"), std::string::npos);
+}
+
+// With a static window the step starts with the platter stopped, the cube still on it: the
+// watch waits for that, the pose judged by gravity.
+TEST(PlacementWatch, WithAStaticWindowTheStepStartsStopped) {
+  const Plan plan = default_plan();
+  ASSERT_GT(plan.turntable.static_window_s, 0);
+  const Step& step = plan.steps[3];  // y up
+  const Eigen::Vector3d up = up_axis(step);
+  PlacementWatch w(plan, step, /*has_accel=*/true);
+  double t = 0;
+  feed(w, t, up, 200);
+  EXPECT_NE(w.view().waiting.find("waiting for the platter to stop"), std::string::npos)
+      << w.view().waiting;
+  feed(w, t, up_axis(plan.steps[0]), 0);
+  EXPECT_NE(w.view().waiting.find("waiting for the pose: x up"), std::string::npos)
+      << w.view().waiting;
+  feed(w, t, up, 0);
+  EXPECT_TRUE(w.view().ready) << w.view().waiting;
+  // Without an accelerometer there is no static window to wait for.
+  PlacementWatch gyro_only(plan, step, /*has_accel=*/false);
+  feed(gyro_only, t, up, 0);
+  EXPECT_NE(gyro_only.view().waiting.find("waiting for the platter to turn"), std::string::npos);
 }
 
 TEST(PlacementWatch, WithoutAnAccelerometerTheRatesDirectionJudgesThePose) {

@@ -154,15 +154,19 @@ PredictionInputs default_bench() {
   return in;
 }
 
-// The default plan comes from the advisor's own criterion: the seed's nine completed, with the
-// fixture's placements and 20 s steps, until every parameter is within the default tolerances.
+// The default plan's gyro steps come from the advisor's own criterion: the seed's nine
+// completed, with the fixture's placements and 20 s steps, until every parameter is within the
+// default tolerances; the flipped cube's still steps after them are the accelerometer's.
 TEST(PlanAdvisor, TheDefaultPlanIsTheSeedCompletedOnTheDefaultBench) {
   auto done = complete_plan(seed_plan(), default_bench(), kAllPlacements, 20, kDefaultSetupS);
   ASSERT_TRUE(done.ok()) << done.error().message;
   EXPECT_TRUE(done->prediction.weak.empty());
   EXPECT_FALSE(done->before.weak.empty()) << "the seed's nine reach every tolerance already";
-  const Plan plan = default_plan();
-  ASSERT_EQ(plan.steps.size(), done->plan.steps.size());
+  Plan plan = default_plan();
+  ASSERT_EQ(plan.steps.size(), done->plan.steps.size() + 3);
+  for (size_t i = done->plan.steps.size(); i < plan.steps.size(); ++i)
+    EXPECT_EQ(plan.steps[i].id.rfind("flip", 0), 0u) << plan.steps[i].id;
+  plan.steps.resize(done->plan.steps.size());
   for (size_t i = 0; i < plan.steps.size(); ++i) {
     const Step &a = plan.steps[i], &b = done->plan.steps[i];
     EXPECT_EQ(a.id, b.id);
@@ -248,8 +252,12 @@ void expect_spread_as_predicted(const Plan& plan, double noise, double placement
     std::vector<CaptureSummary> summaries;
     std::vector<CapturedStep> captured;
     summaries.reserve(plan.steps.size());
-    for (const Step& step : plan.steps) {
-      ASSERT_TRUE(sim.begin_step(plan, step).ok());
+    // The samples go to the statistics directly, without the capture's settling: the platter
+    // turns from each step's first sample, no static window before it.
+    Plan bench_plan = plan;
+    bench_plan.turntable.static_window_s = 0;
+    for (const Step& step : bench_plan.steps) {
+      ASSERT_TRUE(sim.begin_step(bench_plan, step).ok());
       CaptureStats stats({sim.nominal_rate_hz(), sim.full_scale_dps(), false}, sim.channels());
       std::optional<double> first_t_s;  // the simulator's samples are stamped in bench time
       for (;;) {

@@ -69,8 +69,9 @@ TEST(CHeader, CompilesAsC99AndAppliesTheCorrection) {
   testing::TempDir dir;
   testing::write_text(
       dir / "calibration.h",
-      render_c_header(sample_fit(),
-                      {"2026-12-12T00:00:00Z", "0.1.0", "sim", "default (9 steps)", "s", {}}));
+      render_c_header(
+          sample_fit(),
+          {"2026-12-12T00:00:00Z", "0.1.0", "sim", "default (9 steps)", "s", {}, {}, {}}));
   testing::write_text(dir / "apply.c", program());
   expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
                                  " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
@@ -81,7 +82,7 @@ TEST(CHeader, CompilesAsC99AndAppliesTheCorrection) {
 TEST(CHeader, CompilesAsCxx) {
   testing::TempDir dir;
   testing::write_text(dir / "calibration.h",
-                      render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s", {}}));
+                      render_c_header(sample_fit(), {"now", "0.1.0", "sim", "p", "s", {}, {}, {}}));
   testing::write_text(dir / "apply.cpp", program());
   expect_applies_calibration(std::string(GYROCAL_CXX_COMPILER) +
                                  " -std=c++11 -Wall -Wextra -Werror -pedantic -I" + dir.path() +
@@ -92,8 +93,9 @@ TEST(CHeader, CompilesAsCxx) {
 TEST(CHeader, HostileStringsCannotEscapeTheComment) {
   testing::TempDir dir;
   const std::string evil = "dev */ #error pwned /* \n#define x \x01\\";
-  testing::write_text(dir / "calibration.h",
-                      render_c_header(sample_fit(), {evil, evil, evil, evil, evil, {evil}}));
+  testing::write_text(
+      dir / "calibration.h",
+      render_c_header(sample_fit(), {evil, evil, evil, evil, evil, {evil}, {}, {}}));
   testing::write_text(dir / "apply.c", program());
   expect_applies_calibration(std::string(GYROCAL_C_COMPILER) +
                                  " -std=c99 -Wall -Wextra -Werror -pedantic -I" + dir.path() + " " +
@@ -106,7 +108,8 @@ TEST(CHeader, HostileStringsCannotEscapeTheComment) {
 
 TEST(CHeader, StatesUnitsAndUncertainty) {
   const std::string h = render_c_header(
-      sample_fit(), {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s", {}});
+      sample_fit(),
+      {"2026-12-12T00:00:00Z", "0.1.0", "sim,seed=1", "default (9 steps)", "s", {}, {}, {}});
   EXPECT_NE(h.find("deg/s"), std::string::npos);
   EXPECT_NE(h.find("sim,seed=1"), std::string::npos);
   EXPECT_NE(h.find("2026-12-12T00:00:00Z"), std::string::npos);
@@ -129,7 +132,7 @@ TEST(CHeader, MarksAFitThatIsNotTrustworthy) {
   fit.verdict.status = VerdictStatus::kNotTrustworthy;
   fit.verdict.accepted = false;
   fit.verdict.reasons = {"biases beyond their tolerance: bias bx ±0.26 °/s > 0.02 °/s"};
-  const std::string h = render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}});
+  const std::string h = render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}, {}, {}});
   EXPECT_NE(h.find("#define GYROCAL_TRUSTWORTHY 0"), std::string::npos);
   EXPECT_NE(h.find("#define GYROCAL_BIAS_WITHIN_TOLERANCE 0"), std::string::npos);
   EXPECT_NE(h.find("#define GYROCAL_GAIN_WITHIN_TOLERANCE 1"), std::string::npos);
@@ -152,7 +155,7 @@ TEST(CHeader, TemperatureModelCompilesAndApplies) {
   FitReport fit = sample_fit();
   fit.temperature = TemperatureBias{25.0, {0.01, -0.02, 0.005}, {0.001, 0.001, 0.001}};
   testing::write_text(dir / "calibration.h",
-                      render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}}));
+                      render_c_header(fit, {"now", "0.1.0", "sim", "p", "s", {}, {}, {}}));
   testing::write_text(dir / "apply.c",
                       "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n"
                       "  const float raw[3] = {-198.6f, 0.62f, 1.6f};\n  float out[3];\n"

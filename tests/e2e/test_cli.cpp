@@ -412,9 +412,10 @@ TEST(Cli, ReplayOfCoarselyStampedLogsFitsAsTheExactStampsDo) {
       << replay.err;
   const json a = json::parse(sim.out), b = json::parse(replay.out);
   const ParamVector d = (theta_of(a) - theta_of(b)).cwiseQuotient(theta_of(a, "std"));
-  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.05);
-  EXPECT_NEAR(b["residual"]["p_value"].get<double>(), a["residual"]["p_value"].get<double>(),
-              0.005);
+  // Within a tenth of a standard error: the retimed stamps put the magnetometer's rate a few
+  // parts in a million from the exact stamps' (0.07 s ticks over a 24.5 s step).
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_NEAR(b["residual"]["p_value"].get<double>(), a["residual"]["p_value"].get<double>(), 0.05);
 }
 
 // A replay keeps each log as a hard link (the same file, nothing written twice) with the hash
@@ -482,7 +483,8 @@ TEST(Cli, ReplayOfALogCutOffMidLineLeavesTheLastLineOutWithANote) {
   const auto replay =
       gyrocal("run --source replay:" + dir / "a/steps" + " --session " + dir / "b" + " --json");
   ASSERT_EQ(replay.exit_code, 0) << replay.err;
-  EXPECT_NE(replay.err.find("gyrocal: step y-x-30: note: " + path + ":1001: "), std::string::npos)
+  // The header, the static window's 3.5 s, the spin-up's 1 s and 20 s of turning at 50 Hz.
+  EXPECT_NE(replay.err.find("gyrocal: step y-x-30: note: " + path + ":1226: "), std::string::npos)
       << replay.err;
   EXPECT_NE(replay.err.find("left out (a log cut off mid-line)"), std::string::npos) << replay.err;
   const json original = json::parse(testing::read_text(dir / "a/session.json"));
@@ -553,7 +555,7 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
          }
          return out;
        },
-       "y-x-30.csv: the t column puts 1000 samples in 19980 s (0.05 Hz): t must be in seconds"},
+       "y-x-30.csv: the t column puts 1225 samples in 24480 s (0.05 Hz): t must be in seconds"},
   };
   for (const auto& c : cases) {
     const std::string replay = dir / (std::string("replay-") + c.name);
@@ -572,7 +574,9 @@ TEST(Cli, BadReplayInputIsRefusedWithFileLineAndColumnAndNothingIsWritten) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("z-y-45.csv: not found"), std::string::npos) << r.err;
   // The message lists what the directory holds instead.
-  EXPECT_NE(r.err.find("(the directory has static.csv, x-z-0.csv, x-z-30.csv, "), std::string::npos)
+  EXPECT_NE(
+      r.err.find("(the directory has flip-x.csv, flip-y.csv, flip-z.csv, static.csv, x-z-0.csv, "),
+      std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "s-missing"));
 }

@@ -147,11 +147,11 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
     ASSERT_FALSE(tmux.wait_for("Enter: begin", 10).empty());
     tmux.keys("Enter");
     for (int step = 1; step <= 2; ++step) {
-      ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/10").empty());
+      ASSERT_FALSE(tmux.wait_for("step " + std::to_string(step) + "/13").empty());
       ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
       tmux.keys("Enter");
     }
-    ASSERT_FALSE(tmux.wait_for("step 3/10").empty());
+    ASSERT_FALSE(tmux.wait_for("step 3/13").empty());
     ASSERT_FALSE(tmux.wait_for("Enter: start").empty());
     tmux.keys("Enter");
     ASSERT_FALSE(tmux.wait_for("averaging [").empty()) << tmux.screen();
@@ -159,9 +159,9 @@ TEST(WizardTmux, KilledMidStepItResumesAtTheInterruptedStep) {
                          session + "'");
   }
   Tmux again(std::string(GYROCAL_BINARY) + " wizard --session " + session + "; sleep 60");
-  ASSERT_FALSE(again.wait_for("resumed: 2 of 10 steps done", 10).empty()) << again.screen();
+  ASSERT_FALSE(again.wait_for("resumed: 2 of 13 steps done", 10).empty()) << again.screen();
   again.keys("Enter");
-  ASSERT_FALSE(again.wait_for("step 3/10  x-z-45").empty()) << again.screen();
+  ASSERT_FALSE(again.wait_for("step 3/13  x-z-45").empty()) << again.screen();
   for (const auto& e : std::filesystem::directory_iterator(session + "/steps"))
     EXPECT_NE(e.path().extension(), ".part") << e.path();
   again.keys("q");
@@ -258,7 +258,7 @@ StepScreens watch_first_step(const testing::TempDir& dir, const std::string& nam
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (std::chrono::steady_clock::now() < end) {
     const std::string screen = tmux.screen();
-    if (screen.find("step 2/10") != std::string::npos) break;
+    if (screen.find("step 2/13") != std::string::npos) break;
     const auto lines = rows_of(screen);
     // Drawn at this size: the whole status line is on one row (a frame from before a resize,
     // clipped by tmux, has lost its end).

@@ -11,9 +11,11 @@ TEST(PlanFile, DefaultPlanRoundTripsThroughToml) {
   auto parsed = parse_plan(text, "plan.toml");
   ASSERT_TRUE(parsed.ok()) << parsed.error().message;
   EXPECT_EQ(plan_to_toml(*parsed), text);
-  ASSERT_EQ(parsed->steps.size(), 10u);
+  ASSERT_EQ(parsed->steps.size(), 13u);
   EXPECT_EQ(parsed->steps[8].id, "z-y-45");
   EXPECT_EQ(parsed->steps[9].role, StepRole::kStatic);
+  EXPECT_EQ(parsed->steps[12].id, "flip-z");
+  EXPECT_EQ(parsed->steps[12].principal, *parse_axis("-z"));
   EXPECT_NEAR(parsed->turntable.rpm, 100.0 / 3, 1e-12);
   EXPECT_EQ(load_plan("seed")->steps.size(), 9u);
 }

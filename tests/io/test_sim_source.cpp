@@ -39,19 +39,35 @@ SimConfig quiet() {
   return c;
 }
 
+// A rotating step: the platter stopped for the plan's static window and the operator's delay,
+// spun up, then the step's 20 s of turning; the accelerometer reads gravity through its truth.
 TEST(SimSource, FollowsThePlanStep) {
   const Plan plan = default_plan();
-  SimSource sim(quiet(), "sim");
+  const SimConfig config = quiet();
+  SimSource sim(config, "sim");
   const Step& step = *plan.find_step("x-z-30");
   const auto samples = capture(sim, plan, step);
-  ASSERT_EQ(samples.size(), 1000u);  // 20 s at 50 Hz
+  const double stopped_s = plan.turntable.static_window_s + config.start_delay_s;
+  const double lead_s = stopped_s + config.spin_up_s;
+  ASSERT_EQ(samples.size(), static_cast<size_t>(std::lround((lead_s + 20) * 50)));
+  const auto stopped = static_cast<size_t>(stopped_s * 50);
+  const auto turning = static_cast<size_t>(lead_s * 50);
+  EXPECT_LT((samples[stopped - 1].gyro_dps - config.truth.bias_dps).norm(), 1e-9);
+  EXPECT_GT(samples[turning].gyro_dps.norm(), 150);
   const double omega = -plan.turntable.rpm * 6 * 1.003;
-  const Eigen::Vector3d expected = apply_model(sim.config().truth, omega * up_axis(step));
-  EXPECT_LT((samples[500].gyro_dps - expected).norm(), 1e-9);
-  EXPECT_LT((samples[10].accel_g - up_axis(step)).norm(), 1e-12);
-  // Bench time: the first step's 20 s and a setup's 60 s before this one.
-  EXPECT_DOUBLE_EQ(samples[0].t_s, 80.0);
-  EXPECT_NEAR(samples[999].t_s - samples[0].t_s, 999 / 50.0, 1e-9);
+  const Eigen::Vector3d expected = apply_model(config.truth, omega * up_axis(step));
+  EXPECT_LT((samples[turning + 500].gyro_dps - expected).norm(), 1e-6);
+  EXPECT_LT((samples[10].accel_g - accel_reading(config.accel_truth, up_axis(step))).norm(), 1e-12);
+  // Bench time: the first step (its lead and 20 s) and a setup's 60 s before this one.
+  EXPECT_DOUBLE_EQ(samples[0].t_s, lead_s + 20 + 60);
+  EXPECT_NEAR(samples.back().t_s - samples[0].t_s, static_cast<double>(samples.size() - 1) / 50,
+              1e-9);
+  // Without a static window in the plan the platter turns from the first sample.
+  Plan turning_at_once = plan;
+  turning_at_once.turntable.static_window_s = 0;
+  const auto at_once = capture(sim, turning_at_once, *turning_at_once.find_step("x-z-30"));
+  ASSERT_EQ(at_once.size(), 1000u);
+  EXPECT_LT((at_once[500].gyro_dps - expected).norm(), 1e-6);
 }
 
 TEST(SimSource, IsDeterministicPerStepWhateverCameBefore) {
@@ -68,15 +84,21 @@ TEST(SimSource, MagnetometerShowsThePlatterRate) {
   const Plan plan = default_plan();
   SimSource sim(SimConfig{}, "sim");
   const Step& step = plan.steps[7];
-  const auto samples = capture(sim, plan, step);
+  auto samples = capture(sim, plan, step);
+  // The turning part, after the static window and the spin-up.
+  const SimConfig c;
+  samples.erase(samples.begin(), samples.begin() + std::lround((plan.turntable.static_window_s +
+                                                                c.start_delay_s + c.spin_up_s) *
+                                                               c.rate_hz));
   MagnetometerRateEstimator e(up_axis(step));
   for (const auto& s : samples) e.add(s.t_s, s.mag);
   const auto r = e.estimate();
   ASSERT_TRUE(r);
   double mean_rate = 0;
+  const double sim_start =
+      samples.front().t_s - (plan.turntable.static_window_s + c.start_delay_s + c.spin_up_s);
   for (const auto& s : samples)
-    mean_rate +=
-        sim.platter_at(s.t_s - samples.front().t_s).rate_dps / static_cast<double>(samples.size());
+    mean_rate += sim.platter_at(s.t_s - sim_start).rate_dps / static_cast<double>(samples.size());
   EXPECT_NEAR(r->rate_about_up_dps, mean_rate, 4 * r->std_dps + 0.01);
   EXPECT_LT(mean_rate, -200.0);  // cw, and 0.3 % fast
 }

@@ -1,0 +1,108 @@
+#include "core/fit/sensor_fits.hpp"
+
+#include <cmath>
+
+#include "core/base/text.hpp"
+
+namespace gyrocal {
+
+namespace {
+
+constexpr double kStandardGravityMps2 = 9.80665;
+
+// The χ² test shared by both sensors: a p-value below the plan's threshold condemns the fit,
+// and a fit with no degree of freedom left is not checked (trusted only if the plan says so).
+void judge_consistency(const std::optional<double>& p_value, int dof, const Plan& plan,
+                       SensorVerdict& v) {
+  if (dof <= 0 || !p_value) {
+    if (!plan.fit.accept_unchecked)
+      v.reasons.push_back(
+          "not checked: no degree of freedom is left to test the model (add steps, or "
+          "[fit] accept_unchecked)");
+    return;
+  }
+  if (*p_value < plan.fit.p_value_min)
+    v.reasons.push_back(strf("the model does not fit: chi-square p-value %.2g below %.2g", *p_value,
+                             plan.fit.p_value_min));
+}
+
+// A parameter group's worst standard error against its tolerance.
+void judge_precision(const char* group, double worst_std, double tolerance, const char* unit,
+                     SensorVerdict& v) {
+  if (!(worst_std <= tolerance))
+    v.reasons.push_back(strf("%s not known well enough: a standard error of %.3g %s, beyond %.3g",
+                             group, worst_std, unit, tolerance));
+}
+
+}  // namespace
+
+AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
+  AccelResult r;
+  if (!in.has_accel) {
+    r.not_fitted = "the source has no accelerometer";
+    return r;
+  }
+  auto fit = fit_accelerometer(in.poses, plan.turntable.gravity_mps2 / kStandardGravityMps2);
+  if (!fit) {
+    r.not_fitted = fit.error().message;
+    return r;
+  }
+  r.fit = *fit;
+  SensorVerdict& v = r.verdict;
+  judge_consistency(fit->p_value, fit->dof, plan, v);
+  const AccelVector& s = fit->std;
+  judge_precision("its gains", s.segment<3>(0).maxCoeff(), plan.fit.max_gain_std, "", v);
+  judge_precision("its angles", s.segment<3>(3).maxCoeff(), plan.fit.max_alpha_std_rad, "rad", v);
+  judge_precision("its biases", s.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g, "g", v);
+  v.trustworthy = v.reasons.empty();
+  return r;
+}
+
+MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan) {
+  MagResult r;
+  if (!in.has_mag) {
+    r.not_fitted = "the source has no magnetometer";
+    return r;
+  }
+  auto fit = fit_magnetometer(in.circles);
+  if (!fit) {
+    r.not_fitted = fit.error().message;
+    return r;
+  }
+  r.fit = *fit;
+  MagFit& f = *r.fit;
+  r.noise = in.circles.front().noise.maxCoeff();
+  if (!in.mag_noise_known && f.dof > 0) {
+    // σ̂² = χ²/dof at unit noise: the covariance scales with it, and so does every standard
+    // error; the circles' offsets are judged against the scaled errors.
+    const double scale = std::sqrt(f.chi2 / f.dof);
+    r.noise *= scale;
+    r.noise_estimated = true;
+    f.hard_iron_std *= scale;
+    f.soft_iron_std *= scale;
+    f.field_norm_std *= scale;
+    for (MagCircleResidual& c : f.circles) {
+      c.mean_residual_std *= scale;
+      c.off_ellipsoid = std::abs(c.mean_residual) > kMagOffEllipsoidSigma * c.mean_residual_std;
+    }
+    f.chi2 = f.dof;
+    f.p_value.reset();
+  }
+  SensorVerdict& v = r.verdict;
+  if (!r.noise_estimated) judge_consistency(fit->p_value, fit->dof, plan, v);
+  std::string off;
+  for (const MagCircleResidual& c : fit->circles)
+    if (c.off_ellipsoid) off += (off.empty() ? "" : ", ") + c.id;
+  if (!off.empty())
+    v.reasons.push_back("another field at step(s) " + off +
+                        ": their readings sit off the ellipsoid (the turntable motor's magnet, "
+                        "iron nearby); move the bench or the cube away from it and redo them");
+  const double field = f.calibration.field_norm;
+  judge_precision("its hard iron", f.hard_iron_std.maxCoeff() / field, kMagHardIronStdFraction,
+                  "of the field", v);
+  judge_precision("its soft iron", f.soft_iron_std.maxCoeff(), kMagSoftIronStd, "", v);
+  v.trustworthy = v.reasons.empty();
+  return r;
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,131 @@
+// The accelerometer's and the magnetometer's calibrations as a session judges them: the
+// magnetometer's noise estimated from its residuals with intervals that still cover the truth
+// 95 ± 2 % of the time, a step in another field naming itself in the verdict, the seed's
+// one-hemisphere poses condemned for their biases' precision and the default plan's flipped
+// cube trusted, and a session without the channel saying so.
+#include "core/fit/sensor_fits.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/model/geometry.hpp"
+#include "tests/support/mag_circles.hpp"
+
+namespace gyrocal {
+namespace {
+
+SensorInputs with_circles(std::vector<MagCircle> circles) {
+  SensorInputs in;
+  in.has_mag = true;
+  in.mag_noise_known = false;
+  for (MagCircle& c : circles) c.noise = Eigen::Vector3d::Ones();  // not known: a placeholder
+  in.circles = std::move(circles);
+  return in;
+}
+
+TEST(SensorFits, TheMagnetometersEstimatedNoiseKeepsItsIntervalsHonest) {
+  std::mt19937_64 rng(77);
+  const MagCalibration t = testing::mag_truth();
+  const Plan plan = default_plan();
+  constexpr int kRuns = 400;
+  constexpr double kNoise = 0.3;
+  std::array<int, 3> covered{}, counted{};
+  double noise_ratio_sum = 0;
+  int dof = 0;
+  auto count = [&](size_t group, double value, double truth_value, double std) {
+    ++counted[group];
+    covered[group] += std::abs(value - truth_value) <= 1.96 * std;
+  };
+  for (int r = 0; r < kRuns; ++r) {
+    const MagResult m =
+        calibrate_magnetometer(with_circles(testing::observe_circles(t, rng, kNoise)), plan);
+    ASSERT_TRUE(m.fit) << m.not_fitted;
+    ASSERT_TRUE(m.noise_estimated);
+    EXPECT_FALSE(m.fit->p_value);
+    const MagFit& f = *m.fit;
+    noise_ratio_sum += m.noise / kNoise;
+    dof = f.dof;
+    for (int k = 0; k < 3; ++k)
+      count(0, f.calibration.hard_iron[k], t.hard_iron[k], f.hard_iron_std[k]);
+    count(1, f.calibration.field_norm, t.field_norm, f.field_norm_std);
+    for (int a = 0; a < 3; ++a)
+      for (int b = a; b < 3; ++b)
+        count(2, f.calibration.soft_iron(a, b), t.soft_iron(a, b), f.soft_iron_std(a, b));
+    EXPECT_TRUE(m.verdict.trustworthy) << (m.verdict.reasons.empty() ? "" : m.verdict.reasons[0]);
+  }
+  const char* groups[] = {"hard iron", "field", "soft iron"};
+  for (size_t g = 0; g < 3; ++g)
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.02) << groups[g];
+  // σ̂ on dof residuals has a relative standard error of 1/√(2·dof): its mean over the runs is
+  // the noise within four of that over √runs.
+  EXPECT_NEAR(noise_ratio_sum / kRuns, 1.0, 4 / std::sqrt(2.0 * dof * kRuns));
+}
+
+TEST(SensorFits, AStepInTheMotorsFieldIsNamedInTheMagnetometersVerdict) {
+  std::mt19937_64 rng(5);
+  const MagResult m = calibrate_magnetometer(
+      with_circles(testing::observe_circles(testing::mag_truth(), rng, 0.3, 120, 4, 1.03)),
+      default_plan());
+  ASSERT_TRUE(m.fit);
+  EXPECT_FALSE(m.verdict.trustworthy);
+  ASSERT_FALSE(m.verdict.reasons.empty());
+  const std::string id = seed_plan().steps[4].id;
+  bool named = false;
+  for (const std::string& r : m.verdict.reasons) named |= r.find(id) != std::string::npos;
+  EXPECT_TRUE(named) << m.verdict.reasons[0];
+}
+
+// The poses of a plan's steps: gravity along each up axis through a truth, `sem_g` per axis.
+SensorInputs poses_of(const Plan& plan, double sem_g, std::mt19937_64& rng) {
+  AccelParams truth;
+  truth.gain = {1.004, 0.997, 1.006};
+  truth.alpha_yz_rad = 0.002, truth.alpha_zy_rad = -0.0015, truth.alpha_zx_rad = 0.003;
+  truth.bias_g = {0.008, -0.006, 0.012};
+  std::normal_distribution<double> normal;
+  SensorInputs in;
+  in.has_accel = true;
+  for (const Step& s : plan.steps)
+    in.poses.push_back({s.id,
+                        accel_reading(truth, up_axis(s)) +
+                            sem_g * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
+                        Eigen::Vector3d::Constant(sem_g)});
+  return in;
+}
+
+TEST(SensorFits, TheSeedsHemisphereCannotDetermineTheAccelerometersBiasesTheDefaultPlanCan) {
+  std::mt19937_64 rng(9);
+  constexpr double kSemG = 2e-4;  // 3 mg of noise over a 3 s window at 50 Hz
+  Plan seed = seed_plan();
+  seed.steps.push_back(default_plan().steps.at(9));  // the still step, x up
+  const AccelResult weak = calibrate_accelerometer(poses_of(seed, kSemG, rng), seed);
+  ASSERT_TRUE(weak.fit) << weak.not_fitted;
+  EXPECT_FALSE(weak.verdict.trustworthy);
+  bool biases = false;
+  for (const std::string& r : weak.verdict.reasons) biases |= r.find("biases") != std::string::npos;
+  EXPECT_TRUE(biases);
+
+  const Plan plan = default_plan();
+  const AccelResult good = calibrate_accelerometer(poses_of(plan, kSemG, rng), plan);
+  ASSERT_TRUE(good.fit) << good.not_fitted;
+  EXPECT_TRUE(good.verdict.trustworthy)
+      << (good.verdict.reasons.empty() ? "" : good.verdict.reasons[0]);
+  EXPECT_LT(good.fit->std.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g);
+}
+
+TEST(SensorFits, ASessionWithoutTheChannelSaysSo) {
+  const Plan plan = default_plan();
+  const SensorInputs none;
+  EXPECT_NE(calibrate_accelerometer(none, plan).not_fitted.find("no accelerometer"),
+            std::string::npos);
+  EXPECT_NE(calibrate_magnetometer(none, plan).not_fitted.find("no magnetometer"),
+            std::string::npos);
+  SensorInputs few;
+  few.has_accel = true;
+  const AccelResult r = calibrate_accelerometer(few, plan);
+  EXPECT_FALSE(r.fit);
+  EXPECT_NE(r.not_fitted.find("nine"), std::string::npos) << r.not_fitted;
+}
+
+}  // namespace
+}  // namespace gyrocal

@@ -1,0 +1,148 @@
+// The accelerometer and the magnetometer calibrated from the gyro's own session, end to end:
+// `run --json` recovers the simulator's truths within the reported errors, the exported
+// header's gyrocal_accel_apply and gyrocal_mag_apply, compiled as C99 and as C++17, give the
+// JSON's corrections, and a session without the channels says why it has neither.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <sstream>
+
+#include "io/sources/sim_config.hpp"
+#include "tests/support/cli_support.hpp"
+
+namespace gyrocal {
+namespace {
+
+using nlohmann::json;
+
+Eigen::Vector3d vec(const json& j) {
+  return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};
+}
+
+Eigen::Matrix3d mat(const json& j) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = j.at(r).at(c).get<double>();
+  return m;
+}
+
+json run_json(const testing::TempDir& dir, const std::string& source) {
+  const auto run =
+      testing::gyrocal("run --source " + source + " --session " + dir / "s" + " --json");
+  EXPECT_EQ(run.exit_code, 0) << run.err;
+  return json::parse(run.out);
+}
+
+TEST(SensorCli, RunRecoversTheSimulatorsAccelerometerAndMagnetometer) {
+  testing::TempDir dir;
+  const json doc = run_json(dir, "sim,seed=21");
+  const SimConfig truth;
+  const json& a = doc.at("accelerometer");
+  ASSERT_FALSE(a.is_null()) << doc.at("accelerometer_note");
+  EXPECT_TRUE(a.at("verdict").at("trustworthy").get<bool>()) << a.at("verdict").dump();
+  const Eigen::Vector3d gain = vec(a.at("gain")), gain_std = vec(a.at("std").at("gain"));
+  const Eigen::Vector3d bias = vec(a.at("bias_g")), bias_std = vec(a.at("std").at("bias_g"));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(gain[i] - truth.accel_truth.gain[i]), 4 * gain_std[i]) << i;
+    EXPECT_LT(std::abs(bias[i] - truth.accel_truth.bias_g[i]), 4 * bias_std[i]) << i;
+  }
+  const json& m = doc.at("magnetometer");
+  ASSERT_FALSE(m.is_null()) << doc.at("magnetometer_note");
+  EXPECT_TRUE(m.at("verdict").at("trustworthy").get<bool>()) << m.at("verdict").dump();
+  EXPECT_NEAR(m.at("noise").get<double>(), truth.mag_noise_ut, 0.05 * truth.mag_noise_ut);
+  const Eigen::Vector3d h = vec(m.at("hard_iron")), h_std = vec(m.at("std").at("hard_iron"));
+  for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(h[i] - truth.mag_offset_ut[i]), 4 * h_std[i]) << i;
+  // The fit's S has determinant 1; the simulator's scale goes into the field's magnitude.
+  const double scale = std::cbrt(truth.mag_soft_iron.determinant());
+  const Eigen::Matrix3d s = mat(m.at("soft_iron")), s_std = mat(m.at("std").at("soft_iron"));
+  for (int r = 0; r < 3; ++r)
+    for (int c = r; c < 3; ++c)
+      EXPECT_LT(std::abs(s(r, c) - truth.mag_soft_iron(r, c) / scale), 4 * s_std(r, c)) << r << c;
+  const double field = std::hypot(truth.mag_horizontal_ut, truth.mag_vertical_ut) * scale;
+  EXPECT_LT(std::abs(m.at("field_norm").get<double>() - field),
+            4 * m.at("std").at("field_norm").get<double>());
+}
+
+const std::vector<Eigen::Vector3d> kAccelReadings = {{0.01, -0.005, 1.02}, {-0.98, 0.2, 0.1}};
+const std::vector<Eigen::Vector3d> kMagReadings = {{30.5, -12.25, 40}, {-20, 8, -33.5}};
+
+std::string apply_program() {
+  std::ostringstream s;
+  s << std::showpoint << "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n";
+  s << "  static const float accel[][3] = {";
+  for (const auto& r : kAccelReadings) s << "{" << r[0] << "f, " << r[1] << "f, " << r[2] << "f},";
+  s << "};\n  static const float mag[][3] = {";
+  for (const auto& r : kMagReadings) s << "{" << r[0] << "f, " << r[1] << "f, " << r[2] << "f},";
+  s << "};\n  unsigned i;\n  float out[3];\n"
+       "  for (i = 0; i < 2; ++i) {\n    gyrocal_accel_apply(accel[i], out);\n"
+       "    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n"
+       "  for (i = 0; i < 2; ++i) {\n    gyrocal_mag_apply(mag[i], out);\n"
+       "    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n  return 0;\n}\n";
+  return s.str();
+}
+
+TEST(SensorCli, TheHeadersApplyFunctionsGiveTheJsonsCorrections) {
+  testing::TempDir dir;
+  const json doc = run_json(dir, "sim,seed=22");
+  const auto header = testing::gyrocal("export --session " + dir / "s" + " --format header");
+  ASSERT_EQ(header.exit_code, 0) << header.err;
+  testing::write_text(dir / "calibration.h", header.out);
+  const json& a = doc.at("accelerometer");
+  const json& m = doc.at("magnetometer");
+  ASSERT_FALSE(a.is_null());
+  ASSERT_FALSE(m.is_null());
+  std::vector<Eigen::Vector3d> want;
+  for (const auto& r : kAccelReadings)
+    want.push_back(mat(a.at("correction_matrix")) * (r - vec(a.at("bias_g"))));
+  for (const auto& r : kMagReadings)
+    want.push_back(mat(m.at("soft_iron")).inverse() * (r - vec(m.at("hard_iron"))));
+  for (const auto& [file, compiler] :
+       {std::pair{"apply.c", std::string(GYROCAL_C_COMPILER) + " -std=c99"},
+        std::pair{"apply.cpp", std::string(GYROCAL_CXX_COMPILER) + " -std=c++17"}}) {
+    testing::write_text(dir / file, apply_program());
+    const auto build = testing::run_command(compiler + " -Wall -Wextra -Werror -pedantic -I" +
+                                            dir.path() + " " + dir / file + " -o " + dir / "apply");
+    ASSERT_EQ(build.exit_code, 0) << build.err;
+    const auto run = testing::run_command(dir / "apply");
+    ASSERT_EQ(run.exit_code, 0);
+    std::istringstream lines(run.out);
+    for (const Eigen::Vector3d& w : want) {
+      Eigen::Vector3d got;
+      lines >> got[0] >> got[1] >> got[2];
+      EXPECT_LE((got - w).cwiseAbs().maxCoeff(), 2e-6 * std::max(1.0, w.cwiseAbs().maxCoeff()))
+          << file << ": " << got.transpose() << " vs " << w.transpose();
+    }
+  }
+}
+
+TEST(SensorCli, ASessionWithoutTheChannelsSaysWhyAndKeepsTheGyro) {
+  testing::TempDir dir;
+  const json doc = run_json(dir, "sim,accel=0");
+  EXPECT_TRUE(doc.at("trustworthy").get<bool>());
+  EXPECT_TRUE(doc.at("accelerometer").is_null());
+  EXPECT_NE(doc.at("accelerometer_note").get<std::string>().find("no accelerometer"),
+            std::string::npos);
+  EXPECT_FALSE(doc.at("magnetometer").is_null());
+  const auto header = testing::gyrocal("export --session " + dir / "s" + " --format header");
+  ASSERT_EQ(header.exit_code, 0) << header.err;
+  EXPECT_NE(header.out.find("No accelerometer calibration: the source has no accelerometer"),
+            std::string::npos);
+  EXPECT_EQ(header.out.find("gyrocal_accel_apply"), std::string::npos);
+  EXPECT_NE(header.out.find("gyrocal_mag_apply"), std::string::npos);
+
+  // Without a magnetometer the gyro's gains rest on the nominal rpm (not trustworthy on the
+  // default bench, exit 3); the document still says why there is no magnetometer's fit.
+  testing::TempDir other;
+  const auto run = testing::gyrocal("run --source sim,mag=0 --session " + other / "s" + " --json");
+  const json no_mag = json::parse(run.out);
+  EXPECT_TRUE(no_mag.at("magnetometer").is_null());
+  EXPECT_NE(no_mag.at("magnetometer_note").get<std::string>().find("no magnetometer"),
+            std::string::npos);
+  EXPECT_FALSE(no_mag.at("accelerometer").is_null());
+}
+
+}  // namespace
+}  // namespace gyrocal
