@@ -65,6 +65,7 @@ add_library(gyrocal_core STATIC
   core/checks/rpm_check.cpp
   core/checks/static_window.cpp
   core/checks/step_monitor.cpp
+  core/design/accel_advisor.cpp
   core/design/plan_advisor.cpp
   core/design/sequential_information.cpp
   core/dsp/decimator.cpp

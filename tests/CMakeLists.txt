@@ -16,6 +16,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_noise_terms
   core/test_placement_watch
   core/test_plan_advisor
+  core/test_accel_advisor
   core/test_reference_rate
   core/test_sensor_fits
   core/test_static_window

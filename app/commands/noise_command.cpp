@@ -27,6 +27,7 @@ struct NoiseArgs {
   std::string plot;                // an SVG of the Allan deviation
   std::string columns, separator;  // a log's own column names and units (docs/csv.md)
   bool no_terms = false;
+  std::string sensor = "gyro";  // whose columns: gyro or accel
 };
 
 int command_noise(const NoiseArgs& args) {
@@ -35,16 +36,30 @@ int command_noise(const NoiseArgs& args) {
   CsvReadOptions read;
   read.rate_hz = args.rate_hz;
   read.columns = *map;
-  auto analysed = analyse_noise_file(args.file, read, args.taus, !args.no_terms);
+  const NoiseSensor sensor = args.sensor == "accel" ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+  auto analysed = analyse_noise_file(args.file, read, args.taus, !args.no_terms, sensor);
   if (!analysed) return fail(analysed.error(), args.json);
   const NoiseReport& report = *analysed;
   if (!args.kalibr.empty()) {
-    Status written = write_file_atomic(args.kalibr, kalibr_imu_yaml(report));
+    // Kalibr wants both sensors: the other one's from the same record, where it has them.
+    std::optional<NoiseReport> gyro, accel;
+    (sensor == NoiseSensor::kGyro ? gyro : accel) = report;
+    auto has_accel = log_has_accel(args.file, read);
+    if (!has_accel) return fail(has_accel.error(), args.json);
+    if (!gyro || (!accel && *has_accel)) {
+      const NoiseSensor other = gyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+      auto more = analyse_noise_file(args.file, read, args.taus, true, other);
+      if (!more) return fail(more.error(), args.json);
+      (other == NoiseSensor::kGyro ? gyro : accel) = std::move(*more);
+    }
+    Status written =
+        write_file_atomic(args.kalibr, kalibr_imu_yaml(*gyro, accel ? &*accel : nullptr));
     if (!written) return fail(written.error(), args.json);
   }
   if (!args.plot.empty()) {
-    auto svg = gnuplot_svg(allan_script(
-        args.file + ": overlapping Allan deviation, 68 % band, fitted terms", report.axes));
+    auto svg = gnuplot_svg(
+        allan_script(args.file + ": overlapping Allan deviation, 68 % band, fitted terms",
+                     report.axes, sensor == NoiseSensor::kAccel ? "g" : "°/s"));
     if (!svg) return fail(svg.error(), args.json);
     Status written =
         write_file_atomic(args.plot, "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n" + *svg);
@@ -66,6 +81,10 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   cmd->add_option("file", noise->file, "CSV with gx,gy,gz (and t, unless --rate is given)")
       ->required();
   cmd->add_option("--rate", noise->rate_hz, "sample rate, Hz (default: from the t column)");
+  cmd->add_option("--sensor", noise->sensor,
+                  "whose columns: gyro (gx, gy, gz, deg/s) or accel (ax, ay, az, g)")
+      ->check(CLI::IsMember({"gyro", "accel"}))
+      ->capture_default_str();
   cmd->add_option("--columns", noise->columns,
                   "the log's own columns and units: t=timestamp:ns,gx=scaledGyroX:rad/s,... "
                   "(docs/csv.md)");

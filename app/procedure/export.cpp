@@ -25,8 +25,11 @@ Result<std::string> export_text(const SessionStore& session, const std::string& 
   const SensorInputs sensors = sensor_inputs(d);
   info.accel = calibrate_accelerometer(sensors, d.plan);
   info.mag = calibrate_magnetometer(sensors, d.plan);
-  for (const StaticStepNoise& step : noise)
+  for (const StaticStepNoise& step : noise) {
     for (const auto& line : noise_summary_lines(step.report)) info.noise.push_back(line);
+    if (step.accel)
+      for (const auto& line : noise_summary_lines(*step.accel)) info.noise.push_back(line);
+  }
   return render_c_header(*fit, info);
 }
 

@@ -40,19 +40,21 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 }
 
 Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
-                                       const std::string& taus, bool fit_terms) {
-  auto log = load_rate_log(file, read);
+                                       const std::string& taus, bool fit_terms,
+                                       NoiseSensor sensor) {
+  auto log = load_rate_log(file, read, sensor);
   if (!log) return log.error();
-  return analyse_rate_log(*log, file, taus, fit_terms);
+  return analyse_rate_log(*log, file, taus, fit_terms, sensor);
 }
 
 Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
-                                     const std::string& taus, bool fit_terms) {
+                                     const std::string& taus, bool fit_terms, NoiseSensor sensor) {
   const int64_t n = log.n;
   auto sizes = parse_taus(taus, n, log.rate_hz);
   if (!sizes) return sizes.error();
   NoiseReport report;
   report.file = file;
+  report.sensor = sensor;
   report.rate_hz = log.rate_hz;
   report.n = n;
   report.duration_s = log.duration_s;
@@ -85,7 +87,8 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
         r.capture.duration_s < 60)
       continue;
     const std::string path = session.path_of(r.raw_file);
-    auto log = load_rate_log(path, ReplaySource::read_options_for(d.source_spec));
+    const CsvReadOptions read = ReplaySource::read_options_for(d.source_spec);
+    auto log = load_rate_log(path, read);
     if (!log) return log.error();
     // Noise figures of other samples than the step's would mislead (a hard-linked log changed).
     if (r.raw_xxh3 && log->xxh3 != *r.raw_xxh3)
@@ -93,7 +96,15 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
                        ")");
     auto noise = analyse_rate_log(*log, path, "octave");
     if (!noise) return noise.error();
-    out.push_back({r.id, std::move(*noise)});
+    StaticStepNoise step{r.id, std::move(*noise), std::nullopt};
+    auto has_accel = log_has_accel(path, read);
+    if (!has_accel) return has_accel.error();
+    if (*has_accel) {
+      auto accel = analyse_noise_file(path, read, "octave", true, NoiseSensor::kAccel);
+      if (!accel) return accel.error();
+      step.accel = std::move(*accel);
+    }
+    out.push_back(std::move(step));
   }
   return out;
 }

@@ -19,16 +19,20 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 
 // Reads the record, computes every axis's Allan curve and, with `fit_terms`, its noise terms
 // (the axes in parallel).
+// `sensor`: the gyro's columns or the accelerometer's.
 Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
-                                       const std::string& taus, bool fit_terms = true);
+                                       const std::string& taus, bool fit_terms = true,
+                                       NoiseSensor sensor = NoiseSensor::kGyro);
 // The same for a record already read from `file`.
 Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
-                                     const std::string& taus, bool fit_terms = true);
+                                     const std::string& taus, bool fit_terms = true,
+                                     NoiseSensor sensor = NoiseSensor::kGyro);
 
 // A session's static step captured long enough (a minute or more) to tell its noise.
 struct StaticStepNoise {
   std::string step_id;
   NoiseReport report;
+  std::optional<NoiseReport> accel;  // the accelerometer's, when the log has its columns
 };
 // Every such step of the session, analysed at octave taus: the header export's noise figures
 // and the wizard's results.

@@ -65,6 +65,20 @@ AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetome
     in.reference_origin = fmt::format("the plan's rpm, ±{:g} % shared by every step",
                                       session.plan.turntable.rpm_std_pct);
   }
+  // The accelerometer's density from its static windows: each SEM × √(seconds still).
+  double accel_sum = 0;
+  int windows = 0;
+  for (const StepRecord& r : session.steps) {
+    if (r.status != StepStatus::kDone || !r.static_window || !(r.static_window->duration_s > 0))
+      continue;
+    accel_sum += r.static_window->accel_sem_g.squaredNorm() / 3 * r.static_window->duration_s;
+    ++windows;
+  }
+  if (windows > 0) {
+    in.accel_density_g_per_sqrt_hz = std::sqrt(accel_sum / windows);
+    in.accel_noise_origin =
+        fmt::format("measured: the session's {} static windows' standard errors", windows);
+  }
   in.prediction.placement_deg = session.plan.turntable.placement_std_deg;
   in.placement_origin = "the plan's placement_std_deg";
   if (session.fit && session.fit->placement.estimated) {
@@ -148,7 +162,84 @@ std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const Pla
   if (!p.weak.empty())
     if (auto done = completion_of(plan, in.prediction); done && !done->added.empty())
       s += "to complete the plan: " + completion_text(*done) + "\n";
+  s += "\n";
+  for (const std::string& line : accel_prediction_lines(plan, in)) s += line + "\n";
   return s;
+}
+
+namespace {
+
+struct AccelGroups {
+  double gain = 0, alpha = 0, bias = 0;  // the worst std of each group
+};
+AccelGroups accel_groups(const AccelVector& std) {
+  return {std.head<3>().maxCoeff(), std.segment<3>(3).maxCoeff(), std.tail<3>().maxCoeff()};
+}
+bool accel_within(const Plan& plan, const AccelGroups& g) {
+  return g.gain <= plan.fit.max_gain_std && g.alpha <= plan.fit.max_alpha_std_rad &&
+         g.bias <= plan.fit.max_accel_bias_std_g;
+}
+std::string accel_figures(const Plan& plan, const AccelGroups& g) {
+  auto mark = [](double v, double tol) { return v > tol ? " (beyond)" : ""; };
+  return fmt::format("gains ±{:.2g}{}, angles ±{:.2g} rad{}, biases ±{:.2g} g{}", g.gain,
+                     mark(g.gain, plan.fit.max_gain_std), g.alpha,
+                     mark(g.alpha, plan.fit.max_alpha_std_rad), g.bias,
+                     mark(g.bias, plan.fit.max_accel_bias_std_g));
+}
+
+}  // namespace
+
+std::vector<std::string> accel_prediction_lines(const Plan& plan, const AdvisorInputs& in) {
+  std::vector<std::string> out;
+  auto p = predict_accelerometer(plan, in.accel_density_g_per_sqrt_hz);
+  const Plan flipped = with_flipped_poses(plan);
+  auto f = flipped.steps.size() > plan.steps.size()
+               ? predict_accelerometer(flipped, in.accel_density_g_per_sqrt_hz)
+               : Result<AccelPrediction>(bad_input("no flip to add"));
+  if (!p) {
+    out.push_back("accelerometer: " + p.error().message);
+    if (f)
+      out.push_back("  flipping the cube (flip-x, flip-y, flip-z: 10 s still each) gives " +
+                    accel_figures(plan, accel_groups(f->std)));
+    return out;
+  }
+  const AccelGroups g = accel_groups(p->std);
+  out.push_back(fmt::format("accelerometer ({} still poses, noise {:.2g} g/√Hz, {}): {}", p->poses,
+                            in.accel_density_g_per_sqrt_hz, in.accel_noise_origin,
+                            accel_figures(plan, g)));
+  if (!accel_within(plan, g) && f)
+    out.push_back(
+        "  its poses all have an axis up: a gain and a bias move them alike. Flipping the cube "
+        "(flip-x, flip-y, flip-z: 10 s still each) gives " +
+        accel_figures(plan, accel_groups(f->std)));
+  return out;
+}
+
+nlohmann::json accel_prediction_json(const Plan& plan, const AdvisorInputs& in) {
+  auto std_json = [](const AccelVector& s) {
+    return nlohmann::json{{"gain", {s[0], s[1], s[2]}},
+                          {"alpha_rad", {{"yz", s[3]}, {"zy", s[4]}, {"zx", s[5]}}},
+                          {"bias_g", {s[6], s[7], s[8]}}};
+  };
+  nlohmann::json j = {{"noise_density_g_per_sqrt_hz", in.accel_density_g_per_sqrt_hz},
+                      {"noise_origin", in.accel_noise_origin}};
+  auto p = predict_accelerometer(plan, in.accel_density_g_per_sqrt_hz);
+  if (p) {
+    j["poses"] = p->poses;
+    j["predicted_std"] = std_json(p->std);
+    j["within_tolerance"] = accel_within(plan, accel_groups(p->std));
+  } else {
+    j["poses"] = nullptr;
+    j["predicted_std"] = nullptr;
+    j["within_tolerance"] = false;
+    j["note"] = p.error().message;
+  }
+  const Plan flipped = with_flipped_poses(plan);
+  auto f = flipped.steps.size() > plan.steps.size()
+               ? predict_accelerometer(flipped, in.accel_density_g_per_sqrt_hz)
+               : Result<AccelPrediction>(bad_input("no flip to add"));
+  j["with_flipped_cube"] = f ? std_json(f->std) : nlohmann::json(nullptr);
+  return j;
 }
 
 nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p) {
@@ -183,7 +274,8 @@ nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const 
             {"bias_dps", {p.std[9], p.std[10], p.std[11]}}}},
           {"condition_number", p.condition_number},
           {"weak", weak},
-          {"fixes", fixes}};
+          {"fixes", fixes},
+          {"accelerometer", accel_prediction_json(plan, in)}};
 }
 
 namespace {

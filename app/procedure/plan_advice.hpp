@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/design/accel_advisor.hpp"
 #include "core/design/plan_advisor.hpp"
 #include "core/fit/fit.hpp"
 #include "io/session/session_store.hpp"
@@ -19,6 +20,9 @@ namespace gyrocal {
 struct AdvisorInputs {
   PredictionInputs prediction;
   std::string noise_origin, placement_origin, reference_origin;
+  // The accelerometer's white noise (g/√Hz): its static windows' in a session, else assumed.
+  double accel_density_g_per_sqrt_hz = kAssumedAccelDensityGPerSqrtHz;
+  std::string accel_noise_origin = "assumed: an MPU-class part";
 };
 
 // The noise is one of: a per-sample std at a rate (σ/√rate is the density), a datasheet
@@ -36,6 +40,11 @@ Result<AdvisorInputs> advisor_inputs(const Plan& plan, const NoiseChoice& choice
 AdvisorInputs advisor_inputs_from(const SessionData& session, bool has_magnetometer = false);
 
 std::string prediction_text(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
+// The accelerometer's prediction in words: its poses and noise, the worst standard error of each
+// group against its tolerance, and, when one is beyond it, what three flipped static poses
+// would bring; or why the plan cannot calibrate it.
+std::vector<std::string> accel_prediction_lines(const Plan& plan, const AdvisorInputs& in);
+nlohmann::json accel_prediction_json(const Plan& plan, const AdvisorInputs& in);
 nlohmann::json prediction_json(const Plan& plan, const AdvisorInputs& in, const PlanPrediction& p);
 
 // The plan completed by the advisor (complete_plan: every placement, steps as long as the

@@ -68,6 +68,14 @@ struct StepCapture::State {
     if (turning_t) return *turning_t + step->duration_s;
     return t0 + plan->turntable.static_window_s + plan->checks.settle_max_s + step->duration_s;
   }
+  // A rotating step's gravity, from its static window (none without one): turning, the
+  // accelerometer also feels the pull toward the axis.
+  std::optional<Eigen::Vector3d> still_accel_g() const {
+    if (step->role == StepRole::kStatic || !channels.accel) return std::nullopt;
+    const std::optional<StaticWindow> window = still.window();
+    if (!window) return std::nullopt;
+    return window->accel_mean_g;
+  }
   void use_released() {
     for (const Sample& c : counted) use(c);
     counted.clear();
@@ -208,7 +216,7 @@ StepProgress StepCapture::progress(bool with_checks) const {
     p.capture = s.stats.summary();
     if (with_checks) {
       p.reference = s.reference(s.magnetometer_rate());
-      p.checks = s.monitor.checks(*p.capture, *p.reference);
+      p.checks = s.monitor.checks(*p.capture, *p.reference, s.still_accel_g());
       if (const WelchSpectrum* w = s.monitor.spectrum(); w && w->segments() > 0) {
         p.spectrum_hz = w->frequencies_hz();
         for (int a = 0; a < 3; ++a) p.spectrum_dps_per_sqrt_hz[a] = w->asd(a);
@@ -236,7 +244,7 @@ void StepCapture::finish() {
   if (record.magnetometer) record.mag_readings = s.mag_trace.readings();
   record.reference = s.reference(record.magnetometer);
   record.source_notes = s.source->step_notes();
-  record.checks = s.monitor.checks(record.capture, record.reference);
+  record.checks = s.monitor.checks(record.capture, record.reference, s.still_accel_g());
   if (s.plan->checks.trim_to_line && !record.checks->lines.empty()) {
     const auto trimmed = s.stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
     if (trimmed) record.capture = *trimmed;

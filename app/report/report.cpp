@@ -12,6 +12,7 @@
 #include "io/formats/csv_reader.hpp"
 #include "io/report/gnuplot.hpp"
 #include "io/session/fit_record.hpp"
+#include "io/session/sensor_inputs.hpp"
 #include "io/sources/replay_source.hpp"
 
 namespace gyrocal {
@@ -335,6 +336,46 @@ std::string signals_section(const ReportContext& c) {
   return h;
 }
 
+// The accelerometer and the magnetometer, calibrated from the same steps: their verdicts, and
+// each pose's gravity and each circle's field before and after.
+std::string sensors_section(const ReportContext& c) {
+  const SensorInputs in = sensor_inputs(c.d);
+  if (!in.has_accel && !in.has_mag) return "";
+  std::string h = "<h2>Accelerometer and magnetometer</h2>\n<ul>\n";
+  for (const std::string& line : sensor_lines(c.d)) h += "<li>" + escape(line) + "</li>\n";
+  h += "</ul>\n";
+  const AccelResult accel = calibrate_accelerometer(in, c.d.plan);
+  if (accel.fit) {
+    std::vector<GravityPoint> poses;
+    for (const AccelPose& p : in.poses) {
+      // |a|'s standard error: each axis's along the pose's direction.
+      const Eigen::Vector3d along = p.mean_g.normalized();
+      const double sigma = along.cwiseProduct(p.sem_g).norm();
+      poses.push_back(
+          {p.id, p.mean_g.norm(), accel_calibrated(accel.fit->params, p.mean_g).norm(), sigma});
+    }
+    h += figure(gravity_script(poses, c.d.plan.turntable.gravity_mps2 / 9.80665),
+                "accelerometer: each pose's static window, raw and calibrated, against gravity",
+                c.problems);
+  }
+  const MagResult mag = calibrate_magnetometer(in, c.d.plan);
+  if (mag.fit) {
+    std::vector<FieldTrace> traces;
+    for (const MagCircle& circle : in.circles) {
+      FieldTrace t{circle.id, {}, {}};
+      for (const Eigen::Vector3d& m : circle.readings) {
+        t.raw.push_back(m.norm());
+        t.calibrated.push_back(mag_calibrated(mag.fit->calibration, m).norm());
+      }
+      traces.push_back(std::move(t));
+    }
+    h += figure(field_script(traces, mag.fit->calibration.field_norm),
+                "magnetometer: the field's magnitude at every kept reading, raw and calibrated",
+                c.problems);
+  }
+  return h;
+}
+
 // The noise of the static steps.
 std::string noise_section(const ReportContext& c) {
   auto noise = analyse_static_steps(c.store);
@@ -351,6 +392,15 @@ std::string noise_section(const ReportContext& c) {
         "step " + n.step_id + ": Allan deviation", c.problems);
     h += "<ul>\n";
     for (const std::string& line : noise_summary_lines(n.report))
+      h += "<li>" + escape(line) + "</li>\n";
+    h += "</ul>\n";
+    if (!n.accel) continue;
+    h += figure(allan_script("step " + n.step_id +
+                                 ": the accelerometer's overlapping Allan deviation, 68 % band",
+                             n.accel->axes, "g"),
+                "step " + n.step_id + ": the accelerometer's Allan deviation", c.problems);
+    h += "<ul>\n";
+    for (const std::string& line : noise_summary_lines(*n.accel))
       h += "<li>" + escape(line) + "</li>\n";
     h += "</ul>\n";
   }
@@ -404,6 +454,7 @@ Result<ReportDocument> report_html(const SessionStore& store) {
   h += uncertainty_section(c);
   h += steps_section(c);
   h += fit_section(c);
+  h += sensors_section(c);
   h += signals_section(c);
   h += noise_section(c);
   h += temperature_section(c);

@@ -122,8 +122,9 @@ std::string trace_script(const std::string& step_id, const std::vector<double>& 
   return s + "\n";
 }
 
-std::string allan_script(const std::string& title, const std::array<AxisNoise, 3>& axes) {
-  std::string s = preamble(900, 460, title, "τ (s)", "Allan deviation (°/s)");
+std::string allan_script(const std::string& title, const std::array<AxisNoise, 3>& axes,
+                         const std::string& unit) {
+  std::string s = preamble(900, 460, title, "τ (s)", "Allan deviation (" + unit + ")");
   s += "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n";
   std::string plots;
   for (int a = 0; a < 3; ++a) {
@@ -188,6 +189,45 @@ std::string temperature_script(const std::vector<TemperaturePoint>& points,
                            plots.empty() ? "" : ", ", 2 + a, kAxisColours[a], kAxisLabels[a]);
   }
   return s + "plot " + plots + "\n";
+}
+
+std::string gravity_script(const std::vector<GravityPoint>& poses, double gravity_g) {
+  std::vector<std::vector<double>> rows;
+  std::string tics = "set xtics rotate by -40 (";
+  for (size_t i = 0; i < poses.size(); ++i) {
+    rows.push_back({double(i + 1), poses[i].raw_g, poses[i].calibrated_g, poses[i].sigma_g});
+    tics += fmt::format("{}{} {}", i ? ", " : "", gnuplot_quoted(poses[i].id), i + 1);
+  }
+  std::string s = preamble(900, 380, "accelerometer: |a| per pose, ±1σ", "pose", "g");
+  s += tics + ")\n" + fmt::format("set xrange [0.5:{}]\n", poses.size() + 0.5) +
+       datablock("d", rows);
+  s += fmt::format(
+      "plot {:.9g} with lines dt 2 lc rgb '#888888' title 'gravity', "
+      "$d using ($1-0.08):2:4 with yerrorbars pt 6 ps 0.8 lc rgb '#888888' title 'raw', "
+      "$d using ($1+0.08):3:4 with yerrorbars pt 7 ps 0.8 lc rgb '{}' title 'calibrated'\n",
+      gravity_g, kAxisColours[2]);
+  return s;
+}
+
+std::string field_script(const std::vector<FieldTrace>& steps, double field_norm) {
+  std::vector<std::vector<double>> rows;
+  std::string tics = "set xtics rotate by -40 (";
+  size_t k = 0;
+  for (size_t i = 0; i < steps.size(); ++i) {
+    tics += fmt::format("{}{} {}", i ? ", " : "", gnuplot_quoted(steps[i].id), k);
+    for (size_t j = 0; j < steps[i].raw.size() && j < steps[i].calibrated.size(); ++j, ++k)
+      rows.push_back({double(k), steps[i].raw[j], steps[i].calibrated[j]});
+  }
+  std::string s =
+      preamble(900, 380, "magnetometer: the field's magnitude over each step's readings",
+               "reading (step by step)", "|m| (the magnetometer's unit)");
+  s += tics + ")\n" + datablock("d", rows);
+  s += fmt::format(
+      "plot $d using 1:2 with points pt 7 ps 0.25 lc rgb '#999999' title 'raw', "
+      "$d using 1:3 with points pt 7 ps 0.25 lc rgb '{}' title 'calibrated', "
+      "{:.9g} with lines dt 2 lc rgb '#333333' title 'fitted field'\n",
+      kAxisColours[2], field_norm);
+  return s;
 }
 
 }  // namespace gyrocal

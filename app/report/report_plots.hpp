@@ -34,7 +34,24 @@ std::string trace_script(const std::string& step_id, const std::vector<double>& 
                          const std::array<std::vector<double>, 3>& rate_dps,
                          const Eigen::Vector3d& mean_dps);
 // The Allan deviation per axis with its 68 % band, the fitted model and its terms.
-std::string allan_script(const std::string& title, const std::array<AxisNoise, 3>& axes);
+// `unit`: the curve's, for the y axis ("°/s", or "g" for an accelerometer's).
+std::string allan_script(const std::string& title, const std::array<AxisNoise, 3>& axes,
+                         const std::string& unit = "°/s");
+// The accelerometer's poses: the magnitude of each static window's mean, raw and calibrated,
+// with ±1σ, against the local gravity (g).
+struct GravityPoint {
+  std::string id;
+  double raw_g = 0, calibrated_g = 0, sigma_g = 0;
+};
+std::string gravity_script(const std::vector<GravityPoint>& poses, double gravity_g);
+// The magnetometer's kept readings, step after step: the field's magnitude before calibration
+// (the hard and soft iron make it wander over a turn) and after (flat at the field, within the
+// noise), the fitted field beside them.
+struct FieldTrace {
+  std::string id;
+  std::vector<double> raw, calibrated;
+};
+std::string field_script(const std::vector<FieldTrace>& steps, double field_norm);
 // Bias against temperature: the static steps' means, and the fitted b0 + b1·(T − T0).
 struct TemperaturePoint {
   double temp_c = 0;

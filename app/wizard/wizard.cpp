@@ -245,6 +245,9 @@ class Wizard {
                                          axes[1].curve[k].adev, axes[2].curve[k].adev));
     for (const std::string& line : noise_summary_lines(first.report))
       noise_lines_.push_back("  " + line);
+    if (first.accel)
+      for (const std::string& line : noise_summary_lines(*first.accel))
+        noise_lines_.push_back("  " + line);
   }
 
   // Between steps a live device streams: read it into the watch for the step to place (the
@@ -379,7 +382,9 @@ class Wizard {
     }
     if (!static_noise_.empty()) {
       const std::string path = procedure_.session().dir() + "/imu.yaml";
-      Status written = write_file_atomic(path, kalibr_imu_yaml(static_noise_.front().report));
+      const StaticStepNoise& still = static_noise_.front();
+      Status written = write_file_atomic(
+          path, kalibr_imu_yaml(still.report, still.accel ? &*still.accel : nullptr));
       if (!written) {
         message_ = "export failed: " + written.error().message;
         return;

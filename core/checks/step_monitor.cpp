@@ -81,8 +81,8 @@ std::string StepMonitor::waiting_reason() const {
       limit);
 }
 
-StepChecks StepMonitor::checks(const CaptureSummary& capture,
-                               const ReferenceRate& reference) const {
+StepChecks StepMonitor::checks(const CaptureSummary& capture, const ReferenceRate& reference,
+                               const std::optional<Eigen::Vector3d>& still_accel_g) const {
   StepChecks c;
   const double nominal_rpm = step_->rpm.value_or(plan_->turntable.rpm);
   c.rpm = rpm_.result(settler_, reference, step_->role == StepRole::kStatic ? 0 : nominal_rpm);
@@ -92,7 +92,8 @@ StepChecks StepMonitor::checks(const CaptureSummary& capture,
   c.oscillation = oscillation_check(c.lines, plan_->checks, spectrum_ ? spectrum_->segments() : 0);
   c.step_dps = resolution_.step_dps();
   c.resolution = resolution_.result(plan_->checks, capture.std_dps, capture.sem_dps);
-  c.pose = pose_check(*plan_, *step_, capture.accel_mean_g, capture.mean_dps);
+  c.pose = pose_check(*plan_, *step_, still_accel_g ? still_accel_g : capture.accel_mean_g,
+                      capture.mean_dps);
   return c;
 }
 

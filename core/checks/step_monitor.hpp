@@ -39,7 +39,11 @@ class StepMonitor {
   bool add(const Sample& s, std::vector<Sample>& released);
   // At the end of the capture, releases whatever is still held back.
   void finish(std::vector<Sample>& counted);
-  StepChecks checks(const CaptureSummary& capture, const ReferenceRate& reference) const;
+  // `still_accel_g`: the accelerometer's mean over the step's static window, when it has one:
+  // the pose check's gravity then, for on a turning platter the accelerometer also feels the
+  // pull toward the axis (0.06 g at 5 cm: 3.5° of apparent tilt).
+  StepChecks checks(const CaptureSummary& capture, const ReferenceRate& reference,
+                    const std::optional<Eigen::Vector3d>& still_accel_g = std::nullopt) const;
   // Whether samples count now (the platter has settled, or settling was given up on).
   bool settled() const { return settler_.settled(); }
   // While not settled, what it waits for, in the operator's words.

@@ -92,16 +92,22 @@ Plan default_plan() {
   // The accelerometer's poses: the nine and the still step all have x, y or z up, one
   // hemisphere, where its gains and biases are confounded (docs/model.md); the cube turned
   // over on each face for 10 s separates them.
+  for (const Step& flipped : flipped_static_steps(10)) plan.steps.push_back(flipped);
+  return plan;
+}
+
+std::vector<Step> flipped_static_steps(double duration_s) {
+  std::vector<Step> steps;
   for (const char* axis : {"-x", "-y", "-z"}) {
     Step flipped;
     flipped.id = std::string("flip") + axis;
     flipped.principal = *parse_axis(axis);
     flipped.secondary = *parse_axis(axis[1] == 'z' ? "x" : "z");
     flipped.role = StepRole::kStatic;
-    flipped.duration_s = 10;
-    plan.steps.push_back(flipped);
+    flipped.duration_s = duration_s;
+    steps.push_back(flipped);
   }
-  return plan;
+  return steps;
 }
 
 std::optional<Plan> builtin_plan(std::string_view name) {

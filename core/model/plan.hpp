@@ -142,6 +142,9 @@ Plan seed_plan();
 // Plan "default": the seed's nine and a static step of 20 s, the platter stopped, which brings
 // every parameter within the default tolerances on the default bench (docs/plan.md).
 Plan default_plan();
+// The cube turned over on each face, the platter stopped: flip-x, flip-y, flip-z (x, y, z
+// down), the accelerometer's poses that the seed's one hemisphere lacks.
+std::vector<Step> flipped_static_steps(double duration_s);
 // A built-in plan by name ("default", "seed"), or none.
 std::optional<Plan> builtin_plan(std::string_view name);
 inline constexpr const char* kBuiltinPlanNames = "default or seed";

@@ -6,11 +6,13 @@
 #include <string>
 
 #include "core/noise/noise_terms.hpp"
+#include "io/formats/rate_log.hpp"
 
 namespace gyrocal {
 
 struct NoiseReport {
   std::string file;
+  NoiseSensor sensor = NoiseSensor::kGyro;  // the gyro's °/s or the accelerometer's g
   double rate_hz = 0;
   int64_t n = 0;
   double duration_s = 0;
@@ -19,7 +21,8 @@ struct NoiseReport {
   std::vector<std::string> warnings;
 };
 
-// One reported figure of a term: its JSON key, its label in text, unit and scale from °/s.
+// One reported figure of a term: its JSON key, its label in text, unit and scale from the
+// sensor's own unit (°/s, or g).
 struct TermFigure {
   NoiseTerm term;
   const char* key;
@@ -27,12 +30,14 @@ struct TermFigure {
   const char* unit;
   double scale;
 };
-const std::vector<TermFigure>& term_figures();
+const std::vector<TermFigure>& term_figures(NoiseSensor sensor = NoiseSensor::kGyro);
 
 nlohmann::json noise_to_json(const NoiseReport& report);
 std::string noise_to_text(const NoiseReport& report);
-// Kalibr's continuous-time gyroscope noise (rad/s/√Hz, rad/s²/√Hz), the worst axis.
-std::string kalibr_imu_yaml(const NoiseReport& report);
+// Kalibr's continuous-time noise, the worst axis: the gyroscope's (rad/s/√Hz, rad/s²/√Hz) and,
+// from the same still record's accelerometer columns, the accelerometer's (m/s²/√Hz,
+// m/s³/√Hz); without those, a comment saying that they are missing.
+std::string kalibr_imu_yaml(const NoiseReport& gyro, const NoiseReport* accel = nullptr);
 // One line per axis for a comment: noise density, ARW, bias instability, rate random walk.
 std::vector<std::string> noise_summary_lines(const NoiseReport& report);
 

@@ -21,11 +21,29 @@ void ask_for_huge_pages(void* data, size_t bytes) {
 }
 }  // namespace
 
-Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options) {
+const char* to_string(NoiseSensor sensor) {
+  return sensor == NoiseSensor::kAccel ? "accel" : "gyro";
+}
+
+Result<bool> log_has_accel(const std::string& path, const CsvReadOptions& options) {
+  auto reader = CsvSampleReader::open(path, options);
+  if (!reader) return reader.error();
+  return reader->channels().accel;
+}
+
+Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
+                              NoiseSensor sensor) {
   const std::optional<double> rate_hz = options.rate_hz;
   if (rate_hz && !(*rate_hz > 0)) return bad_input("--rate must be > 0");
   auto reader = CsvSampleReader::open(path, options);
   if (!reader) return reader.error();
+  const bool accel = sensor == NoiseSensor::kAccel;
+  if (accel && !reader->channels().accel)
+    return bad_input(path +
+                     ": no accelerometer columns (ax, ay, az, in g): the accelerometer's noise "
+                     "needs them (map a log's own with --columns, docs/csv.md)");
+  // Which columns, chosen once: the loop below is the record's one pass.
+  Eigen::Vector3d Sample::*const column = accel ? &Sample::accel_g : &Sample::gyro_dps;
   RateLog log;
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path, ec);
@@ -47,13 +65,13 @@ Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& opt
         ask_for_huge_pages(axis.data(), axis.capacity() * sizeof(double));
       }
       for (int a = 0; a < 3; ++a) {
-        offset[a] = buffer[0].gyro_dps[a];
+        offset[a] = (buffer[0].*column)[a];
         log.sums[a].push_back(0.0);
       }
     }
     for (size_t i = 0; i < *n; ++i) {
       for (int a = 0; a < 3; ++a)
-        log.sums[a].push_back(log.sums[a].back() + (buffer[i].gyro_dps[a] - offset[a]));
+        log.sums[a].push_back(log.sums[a].back() + ((buffer[i].*column)[a] - offset[a]));
       timing.add(buffer[i].t_s);
     }
   }

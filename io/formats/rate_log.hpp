@@ -1,5 +1,6 @@
 // A whole rate log, for the noise analysis, kept as what the Allan deviation needs: per axis
-// the running sums S_k = Σ_{i<k} (y_i − y_0) (°/s · samples, k = 0..n; see core/noise/allan.hpp),
+// the running sums S_k = Σ_{i<k} (y_i − y_0) (°/s · samples, or g · samples for the
+// accelerometer's columns; k = 0..n; see core/noise/allan.hpp),
 // its sample rate (given, or measured from t) and its missing samples. One array per axis, filled
 // as the CSV (docs/csv.md) is read.
 #pragma once
@@ -14,6 +15,11 @@
 
 namespace gyrocal {
 
+// Whose columns a noise analysis reads: the gyro's (gx, gy, gz, °/s) or the accelerometer's
+// (ax, ay, az, g).
+enum class NoiseSensor { kGyro, kAccel };
+const char* to_string(NoiseSensor sensor);
+
 struct RateLog {
   std::array<std::vector<double>, 3> sums;
   int64_t n = 0;  // rate samples
@@ -24,6 +30,9 @@ struct RateLog {
   uint64_t xxh3 = 0;               // the file's content hash (content_hash.hpp)
 };
 
-Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options);
+Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
+                              NoiseSensor sensor = NoiseSensor::kGyro);
+// Whether the file's header names the accelerometer's columns (mapped ones included).
+Result<bool> log_has_accel(const std::string& path, const CsvReadOptions& options);
 
 }  // namespace gyrocal

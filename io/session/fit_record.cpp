@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/base/text.hpp"
+#include "io/formats/json_eigen.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/session/sensor_inputs.hpp"
 #include "io/session/sensor_record.hpp"
@@ -13,14 +14,8 @@ namespace gyrocal {
 using nlohmann::json;
 
 namespace {
-json vec(const Eigen::Vector3d& v) {
-  return json::array({v[0], v[1], v[2]});
-}
-json mat(const Eigen::Matrix3d& m) {
-  json rows = json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
-  return rows;
-}
+const auto& vec = json_vec3;
+const auto& mat = json_mat3;
 json alpha_json(const ParamVector& theta) {
   json a = json::object();
   for (int i = 0; i < 6; ++i) a[std::string(kAlphaNames[i])] = theta[3 + i];

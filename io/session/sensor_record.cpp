@@ -2,21 +2,16 @@
 
 #include <cmath>
 
+#include "io/formats/json_eigen.hpp"
+
 namespace gyrocal {
 
 namespace {
 
 using json = nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) {
-  return json::array({v[0], v[1], v[2]});
-}
-
-json mat(const Eigen::Matrix3d& m) {
-  json rows = json::array();
-  for (int r = 0; r < 3; ++r) rows.push_back(json::array({m(r, 0), m(r, 1), m(r, 2)}));
-  return rows;
-}
+const auto& vec = json_vec3;
+const auto& mat = json_mat3;
 
 json number_or_null(const std::optional<double>& x) {
   return x ? json(*x) : json(nullptr);

@@ -11,6 +11,7 @@
 #include "core/base/units.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/files/content_hash.hpp"
+#include "io/formats/json_eigen.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
 
@@ -46,9 +47,7 @@ Plan SessionData::original_plan() const {
 
 namespace {
 
-json vec(const Eigen::Vector3d& v) {
-  return json::array({v[0], v[1], v[2]});
-}
+const auto& vec = json_vec3;
 
 Eigen::Vector3d vec_from(const json& j) {
   return {j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()};

@@ -76,6 +76,7 @@ std::vector<Key> keys() {
       {"mag", flag(&SimConfig::mag)},
       {"temp", flag(&SimConfig::temp)},
       {"accel_noise_g", field(&SimConfig::accel_noise_g)},
+      {"radius_m", field(&SimConfig::radius_m)},
       {"mag_horizontal_ut", field(&SimConfig::mag_horizontal_ut)},
       {"mag_vertical_ut", field(&SimConfig::mag_vertical_ut)},
       {"mag_noise_ut", field(&SimConfig::mag_noise_ut)},
@@ -158,6 +159,8 @@ Status SimConfig::set(const std::string& key, const std::string& value) {
         return bad_input(
             "sim options start_delay_s must be from 0 to 600 and spin_up_s above 0, at most 60 "
             "(s)");
+      if (!(radius_m >= 0 && radius_m <= 1))
+        return bad_input("sim option radius_m must be from 0 to 1 (m from the platter's axis)");
       return ok_status();
     }
   }

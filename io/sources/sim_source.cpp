@@ -57,6 +57,13 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
       Eigen::AngleAxisd(2 * std::numbers::pi * rng_.uniform(), Eigen::Vector3d::UnitZ())
           .toRotationMatrix();
   world_to_sensor0_ = (yaw * to_up).transpose();
+  // Where on the platter the cube sits, from a generator of its own: the other draws, and so
+  // every seed's bench, stay as they were without it.
+  uint64_t where = config_.seed ^ (0xce27'41f0ULL + index);
+  Random where_rng(Random::splitmix64(where));
+  const double azimuth = 2 * std::numbers::pi * where_rng.uniform();
+  const auto [e1, e2] = across_axes(up_true_);
+  outward_ = std::cos(azimuth) * e1 + std::sin(azimuth) * e2;
 
   rate_sign_ = step.role == StepRole::kStatic ? 0.0 : direction_sign(plan.turntable.direction);
   omega_dps_ =
@@ -192,8 +199,15 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
     const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
     if (config_.accel) {
-      // At rest, gravity alone: the reaction to it, up, in g.
-      s.accel_g = accel_reading(config_.accel_truth, up_true_);
+      // The reaction to gravity, up, and turning, the pull toward the axis (ω²·r) and, while
+      // the rate changes, along the motion (α·r), in g.
+      const double omega = platter.rate_dps * kRadPerDeg;
+      const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
+      constexpr double kOneGMps2 = 9.80665;  // the accelerometer's unit
+      const double r_g = config_.radius_m / kOneGMps2;
+      const Eigen::Vector3d along = up_true_.cross(outward_);
+      s.accel_g = accel_reading(config_.accel_truth,
+                                up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along);
       for (int i = 0; i < 3; ++i) s.accel_g[i] += config_.accel_noise_g * rng_.normal();
     }
     if (config_.mag) {

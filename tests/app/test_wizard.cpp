@@ -453,8 +453,10 @@ TEST(Wizard, AStaticStepGetsItsAllanCurveAndAnImuYaml) {
   EXPECT_TRUE(terminal.showed("static step still: overlapping Allan deviation"))
       << testing::join_lines(terminal.screens.back());
   EXPECT_TRUE(terminal.showed("imu.yaml"));
-  EXPECT_NE(testing::read_text(dir / "s/imu.yaml").find("gyroscope_noise_density"),
-            std::string::npos);
+  const std::string yaml = testing::read_text(dir / "s/imu.yaml");
+  EXPECT_NE(yaml.find("gyroscope_noise_density"), std::string::npos);
+  // The simulator's accelerometer, 0.003 g a sample at 50 Hz: 4.2e-4 g/√Hz, 4.2e-3 m/s²/√Hz.
+  EXPECT_NE(yaml.find("accelerometer_noise_density: 4."), std::string::npos) << yaml;
 }
 
 TEST(Wizard, ASuspectStepIsRedoneWithItsNumberKey) {

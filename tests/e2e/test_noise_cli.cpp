@@ -115,6 +115,59 @@ TEST(NoiseCli, JsonContractAndRecoveredTerms) {
   EXPECT_NE(yaml.find("gyroscope_random_walk:"), std::string::npos);
 }
 
+// Twenty minutes still with an accelerometer: its white noise 2e-4 g/√Hz (0.2 mg/√Hz, an
+// MPU-class part) is recovered in its own units, and Kalibr's file gets both sensors' figures
+// whichever sensor the report is of. A log without the accelerometer's columns is refused
+// for --sensor accel, and its imu.yaml says what Kalibr still needs.
+TEST(NoiseCli, TheAccelerometerColumnsGiveItsNoiseAndKalibrBothSensors) {
+  testing::TempDir dir;
+  {
+    std::ofstream out(dir / "still.csv");
+    out << "t,gx,gy,gz,ax,ay,az\n";
+    Random rng(11);
+    const double fs = 50;
+    for (int i = 0; i < 20 * 60 * 50; ++i) {
+      out << i / fs;
+      for (int a = 0; a < 3; ++a) out << ',' << 0.01 * std::sqrt(fs) * rng.normal();
+      for (int a = 0; a < 3; ++a)
+        out << ',' << (a == 2 ? 1.0 : 0.0) + 2e-4 * std::sqrt(fs) * rng.normal();
+      out << '\n';
+    }
+  }
+  const auto r =
+      gyrocal("noise " + dir / "still.csv" + " --sensor accel --json --kalibr " + dir / "imu.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["sensor"], "accel");
+  EXPECT_TRUE(j["plan_bias_rw_dps_per_sqrt_s"].is_null());
+  for (const char* axis : {"x", "y", "z"}) {
+    ASSERT_EQ(j["axes"][axis]["tau_s"].size(), j["axes"][axis]["adev_g"].size());
+    const json& t = j["terms"][axis];
+    const double n_ug = t["noise_density_ug_per_sqrt_hz"].get<double>();
+    EXPECT_NEAR(n_ug, 200, 4 * t["noise_density_ug_per_sqrt_hz_std"].get<double>() + 2) << axis;
+    // VRW: 2e-4 g/√Hz · 9.80665 m/s²/g · 60 √s/√h.
+    EXPECT_NEAR(t["vrw_m_per_s_per_sqrt_h"].get<double>(), 2e-4 * 9.80665 * 60, 0.05 * 0.118);
+  }
+  const std::string yaml = testing::read_text(dir / "imu.yaml");
+  EXPECT_NE(yaml.find("gyroscope_noise_density: 1.7"), std::string::npos) << yaml;
+  // 2e-4 g/√Hz in m/s²/√Hz.
+  EXPECT_NE(yaml.find("accelerometer_noise_density: 1.9"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("accelerometer_random_walk: "), std::string::npos) << yaml;
+  const auto text = gyrocal("noise " + dir / "still.csv" + " --sensor accel");
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("accelerometer's overlapping Allan deviation, g"), std::string::npos);
+  EXPECT_NE(text.out.find("ug/sqrt(Hz)"), std::string::npos) << text.out;
+
+  write_still_record(dir / "gyro.csv", true);
+  const auto refused = gyrocal("noise " + dir / "gyro.csv" + " --sensor accel");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("no accelerometer columns (ax, ay, az"), std::string::npos)
+      << refused.err;
+  ASSERT_EQ(gyrocal("noise " + dir / "gyro.csv" + " --kalibr " + dir / "gyro.yaml").exit_code, 0);
+  EXPECT_NE(testing::read_text(dir / "gyro.yaml").find("the record has no accelerometer columns"),
+            std::string::npos);
+}
+
 TEST(NoiseCli, RateInsteadOfTimeAndTauLists) {
   testing::TempDir dir;
   write_still_record(dir / "still.csv", false);

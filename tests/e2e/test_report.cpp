@@ -65,10 +65,17 @@ TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
                       "scale ±2000 °/s"),
             std::string::npos);
   EXPECT_EQ(html.find("full_scale_dps"), std::string::npos);
-  // Two fit plots, a spectrum and a trace per step, the static step's Allan deviation, and the
-  // bias against temperature.
+  // Two fit plots, the accelerometer's gravity per pose and the magnetometer's field, a
+  // spectrum and a trace per step, the static step's Allan deviation and its accelerometer's,
+  // and the bias against temperature.
   const auto svgs = svgs_of(html);
-  EXPECT_EQ(svgs.size(), 2u + 2u * 10u + 1u + 1u);
+  EXPECT_EQ(svgs.size(), 2u + 2u + 2u * 10u + 2u + 1u);
+  EXPECT_NE(html.find("<h2>Accelerometer and magnetometer</h2>"), std::string::npos);
+  EXPECT_NE(html.find("accelerometer: each pose's static window, raw and calibrated"),
+            std::string::npos);
+  EXPECT_NE(html.find("magnetometer: the field's magnitude at every kept reading"),
+            std::string::npos);
+  EXPECT_NE(html.find("the accelerometer's Allan deviation"), std::string::npos);
   for (const std::string& svg : svgs) {
     EXPECT_EQ(attribute(svg, "width"), "900") << svg.substr(0, 200);
     EXPECT_GE(std::stoi("0" + attribute(svg, "height")), 300) << svg.substr(0, 200);

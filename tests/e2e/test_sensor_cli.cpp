@@ -66,6 +66,33 @@ TEST(SensorCli, RunRecoversTheSimulatorsAccelerometerAndMagnetometer) {
             4 * m.at("std").at("field_norm").get<double>());
 }
 
+// The cube 5 cm from the platter's axis: turning, the accelerometer feels 0.06 g toward it
+// (3.6° of apparent tilt). The static windows, before the platter starts, are gravity alone:
+// every pose check passes on them and the accelerometer's truth is recovered as on the axis.
+TEST(SensorCli, OffTheAxisTheStaticWindowsKeepThePullOutOfPoseAndFit) {
+  testing::TempDir dir;
+  const json doc = run_json(dir, "sim,seed=22,radius_m=0.05");
+  for (const json& step : doc.at("steps")) {
+    EXPECT_EQ(step.at("checks").at("pose").at("status"), "pass")
+        << step.at("id") << ": " << step.at("checks").at("pose").at("reason");
+  }
+  const SimConfig truth;
+  const json& a = doc.at("accelerometer");
+  ASSERT_FALSE(a.is_null()) << doc.at("accelerometer_note");
+  const Eigen::Vector3d gain = vec(a.at("gain")), gain_std = vec(a.at("std").at("gain"));
+  const Eigen::Vector3d bias = vec(a.at("bias_g")), bias_std = vec(a.at("std").at("bias_g"));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(gain[i] - truth.accel_truth.gain[i]), 4 * gain_std[i]) << i;
+    EXPECT_LT(std::abs(bias[i] - truth.accel_truth.bias_g[i]), 4 * bias_std[i]) << i;
+  }
+  // The rotating steps' own accelerometer means carry the pull: 0.06 g across up.
+  const json session = json::parse(testing::read_text(dir / "s/session.json"));
+  const json& first = session.at("steps").at(0);
+  const Eigen::Vector3d turning = vec(first.at("capture").at("accel_mean_g"));
+  const Eigen::Vector3d still = vec(first.at("static_window").at("accel_mean_g"));
+  EXPECT_NEAR((turning - still).norm(), 0.062, 0.004);
+}
+
 const std::vector<Eigen::Vector3d> kAccelReadings = {{0.01, -0.005, 1.02}, {-0.98, 0.2, 0.1}};
 const std::vector<Eigen::Vector3d> kMagReadings = {{30.5, -12.25, 40}, {-20, 8, -33.5}};
 

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "core/base/random.hpp"
@@ -40,10 +42,12 @@ SimConfig quiet() {
 }
 
 // A rotating step: the platter stopped for the plan's static window and the operator's delay,
-// spun up, then the step's 20 s of turning; the accelerometer reads gravity through its truth.
+// spun up, then the step's 20 s of turning; the accelerometer reads gravity through its truth,
+// and turning, the pull toward the axis too.
 TEST(SimSource, FollowsThePlanStep) {
   const Plan plan = default_plan();
-  const SimConfig config = quiet();
+  SimConfig config = quiet();
+  config.radius_m = 0.05;  // the cube 5 cm off the axis
   SimSource sim(config, "sim");
   const Step& step = *plan.find_step("x-z-30");
   const auto samples = capture(sim, plan, step);
@@ -58,6 +62,14 @@ TEST(SimSource, FollowsThePlanStep) {
   const Eigen::Vector3d expected = apply_model(config.truth, omega * up_axis(step));
   EXPECT_LT((samples[turning + 500].gyro_dps - expected).norm(), 1e-6);
   EXPECT_LT((samples[10].accel_g - accel_reading(config.accel_truth, up_axis(step))).norm(), 1e-12);
+  // Turning, the pull toward the axis: ω²·r across up (0.062 g at 200.6 °/s and 5 cm).
+  const Eigen::Vector3d force =
+      accel_calibrated(config.accel_truth, samples[turning + 500].accel_g);
+  const Eigen::Vector3d up = up_axis(step);
+  const double pull_g = std::pow(omega * std::numbers::pi / 180, 2) * config.radius_m / 9.80665;
+  EXPECT_NEAR(force.dot(up), 1, 1e-9);
+  EXPECT_NEAR((force - force.dot(up) * up).norm(), pull_g, 1e-5);
+  EXPECT_NEAR(pull_g, 0.0627, 5e-4);
   // Bench time: the first step (its lead and 20 s) and a setup's 60 s before this one.
   EXPECT_DOUBLE_EQ(samples[0].t_s, lead_s + 20 + 60);
   EXPECT_NEAR(samples.back().t_s - samples[0].t_s, static_cast<double>(samples.size() - 1) / 50,
