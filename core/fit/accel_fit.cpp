@@ -129,7 +129,28 @@ Result<AccelFit> fit_accelerometer(const std::vector<AccelPose>& poses, double g
   fit.iterations = iterations;
   for (size_t i = 0; i < poses.size(); ++i)
     fit.poses.push_back({poses[i].id, at.residual[static_cast<Eigen::Index>(i)],
-                         at.sigma[static_cast<Eigen::Index>(i)]});
+                         at.sigma[static_cast<Eigen::Index>(i)], std::nullopt});
+  return fit;
+}
+
+Result<AccelFit> fit_accelerometer_with_loo(const std::vector<AccelPose>& poses, double gravity_g) {
+  auto fit = fit_accelerometer(poses, gravity_g);
+  if (!fit) return fit;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    std::vector<AccelPose> others = poses;
+    others.erase(others.begin() + static_cast<std::ptrdiff_t>(i));
+    auto without = fit_accelerometer(others, gravity_g);
+    if (!without) continue;
+    // The pose's residual under the others' parameters, and its variance: its own mean's and
+    // the others' fit's covariance through ∂|f|/∂θ.
+    const std::vector<AccelPose> one = {poses[i]};
+    const AccelVector theta = without->params.to_vector();
+    const Evaluation at = evaluate(one, theta, gravity_g);
+    const Eigen::RowVectorXd grad =
+        jacobian(one, theta, gravity_g, Eigen::VectorXd::Ones(1)).row(0);
+    const double var = at.sigma[0] * at.sigma[0] + grad * without->covariance * grad.transpose();
+    if (var > 0) fit->poses[i].loo_z = at.residual[0] / std::sqrt(var);
+  }
   return fit;
 }
 

@@ -62,6 +62,9 @@ struct AccelPoseResidual {
   std::string id;
   double residual_g = 0;  // |f| − g
   double sigma_g = 0;     // its standard deviation
+  // Left out: its residual under the fit of the other poses, in its standard errors (its own
+  // and that fit's, propagated). None when the others cannot be fitted without it.
+  std::optional<double> loo_z;
 };
 
 struct AccelFit {
@@ -79,5 +82,10 @@ struct AccelFit {
 // nine poses, a non-finite or non-positive figure, or poses that leave a parameter
 // undetermined (all along one line, say).
 Result<AccelFit> fit_accelerometer(const std::vector<AccelPose>& poses, double gravity_g = 1.0);
+
+// fit_accelerometer, and each pose's leave-one-out z (AccelPoseResidual::loo_z): a pose whose
+// gravity the others' fit does not predict (the cube moved, or not still, in its window).
+Result<AccelFit> fit_accelerometer_with_loo(const std::vector<AccelPose>& poses,
+                                            double gravity_g = 1.0);
 
 }  // namespace gyrocal

@@ -42,7 +42,8 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
     r.not_fitted = "the source has no accelerometer";
     return r;
   }
-  auto fit = fit_accelerometer(in.poses, plan.turntable.gravity_mps2 / kStandardGravityMps2);
+  auto fit =
+      fit_accelerometer_with_loo(in.poses, plan.turntable.gravity_mps2 / kStandardGravityMps2);
   if (!fit) {
     r.not_fitted = fit.error().message;
     return r;
@@ -51,6 +52,15 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
   SensorVerdict& v = r.verdict;
   judge_consistency(fit->p_value, fit->dof, plan, v);
   const AccelVector& s = fit->std;
+  // A pose the others do not predict, as the gyro's suspect steps (plan.fit.suspect_sigma).
+  for (const AccelPoseResidual& pose : fit->poses)
+    if (pose.loo_z && std::abs(*pose.loo_z) > plan.fit.suspect_sigma)
+      v.reasons.push_back(strf(
+          "pose %s looks wrong: left out, its gravity misses the other poses' fit by %.1f "
+          "standard errors (beyond %g): was the cube still and the platter stopped in its static "
+          "window? "
+          "Redo that step",
+          pose.id.c_str(), *pose.loo_z, plan.fit.suspect_sigma));
   judge_precision("its gains", s.segment<3>(0).maxCoeff(), plan.fit.max_gain_std, "", v);
   judge_precision("its angles", s.segment<3>(3).maxCoeff(), plan.fit.max_alpha_std_rad, "rad", v);
   judge_precision("its biases", s.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g, "g", v);

@@ -36,7 +36,10 @@ json accelerometer_json(const AccelResult& result) {
   json poses = json::array();
   double sum2 = 0;
   for (const AccelPoseResidual& p : f.poses) {
-    poses.push_back({{"id", p.id}, {"residual_g", p.residual_g}, {"sigma_g", p.sigma_g}});
+    poses.push_back({{"id", p.id},
+                     {"residual_g", p.residual_g},
+                     {"sigma_g", p.sigma_g},
+                     {"loo_z", number_or_null(p.loo_z)}});
     sum2 += p.residual_g * p.residual_g;
   }
   const double rms = f.poses.empty() ? 0 : std::sqrt(sum2 / static_cast<double>(f.poses.size()));

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "tests/support/fit_bench.hpp"
@@ -109,6 +112,45 @@ TEST(AccelFit, TheSeedsOneHemisphereConfoundsGainsAndBiasesAndTheFlippedCubeSepa
         std::sqrt(seed->covariance(k, k) * seed->covariance(partner, partner));
     EXPECT_GT(std::abs(correlation), 0.9) << kAccelParamNames[k];
   }
+}
+
+// Left out, each pose's residual under the others' fit is a z: over 200 sets of the default
+// plan's thirteen poses its RMS is 1 (no pose's error understated, none overstated). A window
+// that caught a pull across gravity (a hand on the cube; a platter already turning, 0.06 g at
+// 5 cm) changes |f|: 0.1 g makes it 1.005 and the pose stands out beyond the plan's
+// suspect_sigma, 0.02 g (|f| = 1.0002) stays within the noise. A cube merely placed crooked
+// does not stand out: gravity's magnitude holds whatever its direction.
+TEST(AccelFit, LeaveOneOutZsAreStandardAndAPulledPoseStandsOut) {
+  std::mt19937_64 rng(41);
+  const std::vector<Eigen::Vector3d> ups = ups_of(default_plan());
+  constexpr double kSemG = 2e-4;
+  constexpr int kRuns = 200;
+  double z2 = 0;
+  int zs = 0;
+  for (int run = 0; run < kRuns; ++run) {
+    auto fit = fit_accelerometer_with_loo(observe_poses(ups, kSemG, rng));
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    for (const AccelPoseResidual& p : fit->poses) {
+      ASSERT_TRUE(p.loo_z) << p.id;
+      z2 += *p.loo_z * *p.loo_z;
+      ++zs;
+    }
+  }
+  // 2600 z's, correlated within a run: the RMS to within ±6 %.
+  EXPECT_NEAR(std::sqrt(z2 / zs), 1.0, 0.06);
+
+  std::vector<AccelPose> poses = observe_poses(ups, kSemG, rng);
+  const Eigen::Vector3d up = ups[4].normalized();
+  const Eigen::Vector3d across = up.unitOrthogonal();
+  poses[4].mean_g = accel_reading(kAccelTruth, up + 0.02 * across);  // |f| = 1.0002
+  auto fit = fit_accelerometer_with_loo(poses);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_LT(std::abs(*fit->poses[4].loo_z), default_plan().fit.suspect_sigma)
+      << "0.2 mg: within the noise";
+  poses[4].mean_g = accel_reading(kAccelTruth, up + 0.1 * across);  // |f| = 1.005
+  fit = fit_accelerometer_with_loo(poses);
+  ASSERT_TRUE(fit.ok());
+  EXPECT_GT(std::abs(*fit->poses[4].loo_z), default_plan().fit.suspect_sigma);
 }
 
 TEST(AccelFit, TheLocalGravityIsTheMagnitude) {
