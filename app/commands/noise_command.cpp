@@ -44,9 +44,7 @@ int command_noise(const NoiseArgs& args) {
     // Kalibr wants both sensors: the other one's from the same record, where it has them.
     std::optional<NoiseReport> gyro, accel;
     (sensor == NoiseSensor::kGyro ? gyro : accel) = report;
-    auto has_accel = log_has_accel(args.file, read);
-    if (!has_accel) return fail(has_accel.error(), args.json);
-    if (!gyro || (!accel && *has_accel)) {
+    if (!gyro || (!accel && report.has_accel)) {
       const NoiseSensor other = gyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
       auto more = analyse_noise_file(args.file, read, args.taus, true, other);
       if (!more) return fail(more.error(), args.json);

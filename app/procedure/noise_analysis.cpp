@@ -55,6 +55,7 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
   NoiseReport report;
   report.file = file;
   report.sensor = sensor;
+  report.has_accel = log.has_accel;
   report.rate_hz = log.rate_hz;
   report.n = n;
   report.duration_s = log.duration_s;
@@ -88,19 +89,22 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
       continue;
     const std::string path = session.path_of(r.raw_file);
     const CsvReadOptions read = ReplaySource::read_options_for(d.source_spec);
-    auto log = load_rate_log(path, read);
-    if (!log) return log.error();
-    // Noise figures of other samples than the step's would mislead (a hard-linked log changed).
-    if (r.raw_xxh3 && log->xxh3 != *r.raw_xxh3)
-      return bad_input(raw_file_changed(r, log->xxh3) + "; capture it again (run --redo " + r.id +
-                       ")");
-    auto noise = analyse_rate_log(*log, path, "octave");
+    // One sensor's analysis of the step's raw file, read as it was captured.
+    auto analyse = [&](NoiseSensor sensor) -> Result<NoiseReport> {
+      auto log = load_rate_log(path, read, sensor);
+      if (!log) return log.error();
+      // Noise figures of other samples than the step's would mislead (a hard-linked log
+      // changed).
+      if (r.raw_xxh3 && log->xxh3 != *r.raw_xxh3)
+        return bad_input(raw_file_changed(r, log->xxh3) + "; capture it again (run --redo " + r.id +
+                         ")");
+      return analyse_rate_log(*log, path, "octave", true, sensor);
+    };
+    auto noise = analyse(NoiseSensor::kGyro);
     if (!noise) return noise.error();
     StaticStepNoise step{r.id, std::move(*noise), std::nullopt};
-    auto has_accel = log_has_accel(path, read);
-    if (!has_accel) return has_accel.error();
-    if (*has_accel) {
-      auto accel = analyse_noise_file(path, read, "octave", true, NoiseSensor::kAccel);
+    if (step.report.has_accel) {
+      auto accel = analyse(NoiseSensor::kAccel);
       if (!accel) return accel.error();
       step.accel = std::move(*accel);
     }

@@ -187,15 +187,27 @@ std::string accel_figures(const Plan& plan, const AccelGroups& g) {
                      mark(g.bias, plan.fit.max_accel_bias_std_g));
 }
 
+// The plan's accelerometer prediction, and the same plan's with the cube flipped (none when
+// it has the flips already, or they do not make it calibratable).
+struct AccelOutlook {
+  Result<AccelPrediction> plan;
+  std::optional<AccelPrediction> flipped;
+};
+AccelOutlook accel_outlook(const Plan& plan, const AdvisorInputs& in) {
+  AccelOutlook o{predict_accelerometer(plan, in.accel_density_g_per_sqrt_hz), std::nullopt};
+  const Plan flipped = with_flipped_poses(plan);
+  if (flipped.steps.size() > plan.steps.size())
+    if (auto f = predict_accelerometer(flipped, in.accel_density_g_per_sqrt_hz)) o.flipped = *f;
+  return o;
+}
+
 }  // namespace
 
 std::vector<std::string> accel_prediction_lines(const Plan& plan, const AdvisorInputs& in) {
   std::vector<std::string> out;
-  auto p = predict_accelerometer(plan, in.accel_density_g_per_sqrt_hz);
-  const Plan flipped = with_flipped_poses(plan);
-  auto f = flipped.steps.size() > plan.steps.size()
-               ? predict_accelerometer(flipped, in.accel_density_g_per_sqrt_hz)
-               : Result<AccelPrediction>(bad_input("no flip to add"));
+  const AccelOutlook o = accel_outlook(plan, in);
+  const Result<AccelPrediction>& p = o.plan;
+  const std::optional<AccelPrediction>& f = o.flipped;
   if (!p) {
     out.push_back("accelerometer: " + p.error().message);
     if (f)
@@ -223,7 +235,8 @@ nlohmann::json accel_prediction_json(const Plan& plan, const AdvisorInputs& in) 
   };
   nlohmann::json j = {{"noise_density_g_per_sqrt_hz", in.accel_density_g_per_sqrt_hz},
                       {"noise_origin", in.accel_noise_origin}};
-  auto p = predict_accelerometer(plan, in.accel_density_g_per_sqrt_hz);
+  const AccelOutlook o = accel_outlook(plan, in);
+  const Result<AccelPrediction>& p = o.plan;
   if (p) {
     j["poses"] = p->poses;
     j["predicted_std"] = std_json(p->std);
@@ -234,11 +247,7 @@ nlohmann::json accel_prediction_json(const Plan& plan, const AdvisorInputs& in) 
     j["within_tolerance"] = false;
     j["note"] = p.error().message;
   }
-  const Plan flipped = with_flipped_poses(plan);
-  auto f = flipped.steps.size() > plan.steps.size()
-               ? predict_accelerometer(flipped, in.accel_density_g_per_sqrt_hz)
-               : Result<AccelPrediction>(bad_input("no flip to add"));
-  j["with_flipped_cube"] = f ? std_json(f->std) : nlohmann::json(nullptr);
+  j["with_flipped_cube"] = o.flipped ? std_json(o.flipped->std) : nlohmann::json(nullptr);
   return j;
 }
 

@@ -354,7 +354,7 @@ std::string sensors_section(const ReportContext& c) {
       poses.push_back(
           {p.id, p.mean_g.norm(), accel_calibrated(accel.fit->params, p.mean_g).norm(), sigma});
     }
-    h += figure(gravity_script(poses, c.d.plan.turntable.gravity_mps2 / 9.80665),
+    h += figure(gravity_script(poses, c.d.plan.turntable.gravity_g()),
                 "accelerometer: each pose's static window, raw and calibrated, against gravity",
                 c.problems);
   }

@@ -10,6 +10,9 @@ namespace gyrocal {
 inline constexpr double kRadPerDeg = std::numbers::pi / 180;
 inline constexpr double kDegPerRad = 180 / std::numbers::pi;
 
+// One g, the accelerometer's unit: standard gravity, m/s².
+inline constexpr double kMps2PerG = 9.80665;
+
 // A platter at 1 rpm turns 6 °/s: 360° per revolution, 60 s per minute.
 inline constexpr double kDpsPerRpm = 6.0;
 // A frequency of 1 Hz is 60 revolutions (or cycles) per minute.

@@ -18,11 +18,11 @@ Result<AccelPrediction> predict_accelerometer(const Plan& plan, double density_g
     if (!(still_s > 0)) continue;
     AccelPose pose;
     pose.id = step.id;
-    pose.mean_g = up_axis(step) * (plan.turntable.gravity_mps2 / 9.80665);
+    pose.mean_g = up_axis(step) * plan.turntable.gravity_g();
     pose.sem_g = Eigen::Vector3d::Constant(density_g_per_sqrt_hz / std::sqrt(still_s));
     poses.push_back(pose);
   }
-  auto fit = fit_accelerometer(poses, plan.turntable.gravity_mps2 / 9.80665);
+  auto fit = fit_accelerometer(poses, plan.turntable.gravity_g());
   if (!fit)
     return bad_input("plan '" + plan.name +
                      "' cannot calibrate the accelerometer: " + fit.error().message);

@@ -8,8 +8,6 @@ namespace gyrocal {
 
 namespace {
 
-constexpr double kStandardGravityMps2 = 9.80665;
-
 // The χ² test shared by both sensors: a p-value below the plan's threshold condemns the fit,
 // and a fit with no degree of freedom left is not checked (trusted only if the plan says so).
 void judge_consistency(const std::optional<double>& p_value, int dof, const Plan& plan,
@@ -42,8 +40,7 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
     r.not_fitted = "the source has no accelerometer";
     return r;
   }
-  auto fit =
-      fit_accelerometer_with_loo(in.poses, plan.turntable.gravity_mps2 / kStandardGravityMps2);
+  auto fit = fit_accelerometer_with_loo(in.poses, plan.turntable.gravity_g());
   if (!fit) {
     r.not_fitted = fit.error().message;
     return r;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/base/result.hpp"
+#include "core/base/units.hpp"
 #include "core/model/axis.hpp"
 #include "core/model/model.hpp"
 
@@ -54,7 +55,9 @@ struct Turntable {
   double static_window_s = 3;
   // The local gravity at the bench: the accelerometer's calibrated force at rest has this
   // magnitude (its unit, g, is 9.80665 m/s²).
-  double gravity_mps2 = 9.80665;
+  double gravity_mps2 = kMps2PerG;
+  // The same in the accelerometer's unit, g.
+  double gravity_g() const { return gravity_mps2 / kMps2PerG; }
 };
 
 // The standard errors a calibration must reach to be trustworthy (the verdict's precision):

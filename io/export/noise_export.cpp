@@ -16,10 +16,10 @@ const std::vector<TermFigure>& term_figures(NoiseSensor sensor) {
   // walk (m/s/√h), bias instability in µg, random walk in µg/√s, quantization as velocity.
   static const std::vector<TermFigure> accel = {
       {NoiseTerm::kWhite, "noise_density_ug_per_sqrt_hz", "noise density", "ug/sqrt(Hz)", 1e6},
-      {NoiseTerm::kWhite, "vrw_m_per_s_per_sqrt_h", "VRW", "m/s/sqrt(h)", 9.80665 * 60},
+      {NoiseTerm::kWhite, "vrw_m_per_s_per_sqrt_h", "VRW", "m/s/sqrt(h)", kMps2PerG * 60},
       {NoiseTerm::kBiasInstability, "bias_instability_ug", "bias instability", "ug", 1e6},
       {NoiseTerm::kRateRandomWalk, "random_walk_ug_per_sqrt_s", "random walk", "ug/sqrt(s)", 1e6},
-      {NoiseTerm::kQuantization, "quantization_m_per_s", "quantization", "m/s", 9.80665},
+      {NoiseTerm::kQuantization, "quantization_m_per_s", "quantization", "m/s", kMps2PerG},
       {NoiseTerm::kRateRamp, "ramp_ug_per_s", "ramp", "ug/s", 1e6},
   };
   if (sensor == NoiseSensor::kAccel) return accel;
@@ -233,7 +233,6 @@ std::string kalibr_imu_yaml(const NoiseReport& r, const NoiseReport* accel) {
   s += fmt::format("gyroscope_random_walk: {:.6e}{}\n", gyro.walk * kRadPerDeg,
                    gyro.walk_is_limit ? kWalkLimitNote : "");
   if (accel) {
-    constexpr double kMps2PerG = 9.80665;  // g, the accelerometer's unit
     const KalibrNoise a = kalibr_noise(*accel);
     s += fmt::format("accelerometer_noise_density: {:.6e}\n", a.density * kMps2PerG);
     s += fmt::format("accelerometer_random_walk: {:.6e}{}\n", a.walk * kMps2PerG,

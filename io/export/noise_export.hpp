@@ -13,6 +13,7 @@ namespace gyrocal {
 struct NoiseReport {
   std::string file;
   NoiseSensor sensor = NoiseSensor::kGyro;  // the gyro's °/s or the accelerometer's g
+  bool has_accel = false;                   // the record has the accelerometer's columns
   double rate_hz = 0;
   int64_t n = 0;
   double duration_s = 0;

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/base/units.hpp"
 #include "io/formats/number_parse.hpp"
 
 namespace gyrocal {
@@ -22,7 +23,7 @@ const std::vector<Unit>& units_for(size_t column) {
   static const std::vector<Unit> time = {{"s", 1}, {"ms", 1e-3}, {"us", 1e-6}, {"ns", 1e-9}};
   static const std::vector<Unit> gyro = {
       {"dps", 1}, {"deg/s", 1}, {"mdps", 1e-3}, {"rad/s", 180 / std::numbers::pi}};
-  static const std::vector<Unit> accel = {{"g", 1}, {"mg", 1e-3}, {"m/s2", 1 / 9.80665}};
+  static const std::vector<Unit> accel = {{"g", 1}, {"mg", 1e-3}, {"m/s2", 1 / kMps2PerG}};
   static const std::vector<Unit> temp = {{"C", 1}, {"degC", 1}};
   static const std::vector<Unit> any = {};
   if (column == 0) return time;

@@ -25,12 +25,6 @@ const char* to_string(NoiseSensor sensor) {
   return sensor == NoiseSensor::kAccel ? "accel" : "gyro";
 }
 
-Result<bool> log_has_accel(const std::string& path, const CsvReadOptions& options) {
-  auto reader = CsvSampleReader::open(path, options);
-  if (!reader) return reader.error();
-  return reader->channels().accel;
-}
-
 Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
                               NoiseSensor sensor) {
   const std::optional<double> rate_hz = options.rate_hz;
@@ -84,6 +78,7 @@ Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& opt
   log.gaps = timing.gaps();
   log.notes = reader->notes();
   log.xxh3 = reader->content_hash();
+  log.has_accel = reader->channels().accel;
   return log;
 }
 

@@ -28,11 +28,10 @@ struct RateLog {
   int64_t gaps = 0;
   std::vector<std::string> notes;  // what the reader let pass (CsvSampleReader::notes)
   uint64_t xxh3 = 0;               // the file's content hash (content_hash.hpp)
+  bool has_accel = false;          // the file has the accelerometer's columns too
 };
 
 Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
                               NoiseSensor sensor = NoiseSensor::kGyro);
-// Whether the file's header names the accelerometer's columns (mapped ones included).
-Result<bool> log_has_accel(const std::string& path, const CsvReadOptions& options);
 
 }  // namespace gyrocal

@@ -203,8 +203,7 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
       // the rate changes, along the motion (α·r), in g.
       const double omega = platter.rate_dps * kRadPerDeg;
       const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
-      constexpr double kOneGMps2 = 9.80665;  // the accelerometer's unit
-      const double r_g = config_.radius_m / kOneGMps2;
+      const double r_g = config_.radius_m / kMps2PerG;
       const Eigen::Vector3d along = up_true_.cross(outward_);
       s.accel_g = accel_reading(config_.accel_truth,
                                 up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along);
