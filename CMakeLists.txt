@@ -95,6 +95,9 @@ add_library(gyrocal_core STATIC
   core/timing/stamp_retimer.cpp
 )
 target_include_directories(gyrocal_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The Allan sums are the same bits with and without vector units: no multiply-add fused where a
+# CPU has it (core/noise/allan.cpp).
+set_source_files_properties(core/noise/allan.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THREADS_LIBRARY}
                       PkgConfig::FFTW3 Threads::Threads)
 
@@ -105,6 +108,7 @@ add_library(gyrocal_io STATIC
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
   io/formats/column_map.cpp
+  io/formats/csv_parts.cpp
   io/formats/csv_reader.cpp
   io/formats/csv_writer.cpp
   io/formats/plain_row.cpp

@@ -28,6 +28,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_hid
   io/test_hid_source
   io/test_plan_file
+  io/test_rate_log
   io/test_serial
   io/test_session_store
   io/test_sim_source

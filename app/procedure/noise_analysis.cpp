@@ -42,7 +42,7 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
                                        const std::string& taus, bool fit_terms,
                                        NoiseSensor sensor) {
-  auto log = load_rate_log(file, read, sensor);
+  auto log = load_rate_log(file, read, {.sensor = sensor, .hash = false, .parts = std::nullopt});
   if (!log) return log.error();
   return analyse_rate_log(*log, file, taus, fit_terms, sensor);
 }
@@ -91,7 +91,7 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
     const CsvReadOptions read = ReplaySource::read_options_for(d.source_spec);
     // One sensor's analysis of the step's raw file, read as it was captured.
     auto analyse = [&](NoiseSensor sensor) -> Result<NoiseReport> {
-      auto log = load_rate_log(path, read, sensor);
+      auto log = load_rate_log(path, read, {.sensor = sensor, .hash = true, .parts = std::nullopt});
       if (!log) return log.error();
       // Noise figures of other samples than the step's would mislead (a hard-linked log
       // changed).

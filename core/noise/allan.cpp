@@ -6,7 +6,102 @@
 
 #include "core/base/distributions.hpp"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace gyrocal {
+
+namespace {
+// Σ_{k=from}^{to−1} (x_{k+2m} − 2x_{k+m} + x_k)² in sixteen chains (k − from mod 16) that need
+// not wait on each other, the rest after them, combined in one fixed order: every version gives
+// the very same sum, bit for bit, on every CPU. No fused multiply-add, for the same reason.
+constexpr int kChains = 16;
+
+double combine(const double (&chain)[kChains], double rest) {
+  double half[8];
+  for (int j = 0; j < 8; ++j) half[j] = chain[j] + chain[j + 8];
+  return ((half[0] + half[4]) + (half[1] + half[5])) + ((half[2] + half[6]) + (half[3] + half[7])) +
+         rest;
+}
+
+double rest_of(const double* a, const double* b, const double* c, int64_t k, int64_t to) {
+  double rest = 0;
+  for (; k < to; ++k) {
+    const double d = c[k] - 2 * b[k] + a[k];
+    rest += d * d;
+  }
+  return rest;
+}
+
+double second_difference_squares_portable(const double* x, int64_t m, int64_t from, int64_t to) {
+  const double *a = x, *b = x + m, *c = x + 2 * m;
+  double chain[kChains] = {};
+  int64_t k = from;
+  for (; k + kChains <= to; k += kChains)
+    for (int j = 0; j < kChains; ++j) {
+      const double d = c[k + j] - 2 * b[k + j] + a[k + j];
+      chain[j] += d * d;
+    }
+  return combine(chain, rest_of(a, b, c, k, to));
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// The loops written out: a lambda would not inherit the target.
+// Chains 4j to 4j + 3 in register j.
+__attribute__((target("avx2"))) double second_difference_squares_avx2(const double* x, int64_t m,
+                                                                      int64_t from, int64_t to) {
+  const double *a = x, *b = x + m, *c = x + 2 * m;
+  __m256d r[4] = {_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd(),
+                  _mm256_setzero_pd()};
+  const __m256d two = _mm256_set1_pd(2.0);
+  int64_t k = from;
+  for (; k + kChains <= to; k += kChains)
+    for (int j = 0; j < 4; ++j) {
+      const int64_t i = k + 4 * j;
+      const __m256d d = _mm256_add_pd(
+          _mm256_sub_pd(_mm256_loadu_pd(c + i), _mm256_mul_pd(two, _mm256_loadu_pd(b + i))),
+          _mm256_loadu_pd(a + i));
+      r[j] = _mm256_add_pd(r[j], _mm256_mul_pd(d, d));
+    }
+  double chain[kChains];
+  for (int j = 0; j < 4; ++j) _mm256_storeu_pd(chain + 4 * j, r[j]);
+  return combine(chain, rest_of(a, b, c, k, to));
+}
+
+// Chains 8j to 8j + 7 in register j.
+__attribute__((target("avx512f"))) double second_difference_squares_avx512(const double* x,
+                                                                           int64_t m, int64_t from,
+                                                                           int64_t to) {
+  const double *a = x, *b = x + m, *c = x + 2 * m;
+  __m512d r[2] = {_mm512_setzero_pd(), _mm512_setzero_pd()};
+  const __m512d two = _mm512_set1_pd(2.0);
+  int64_t k = from;
+  for (; k + kChains <= to; k += kChains)
+    for (int j = 0; j < 2; ++j) {
+      const int64_t i = k + 8 * j;
+      const __m512d d = _mm512_add_pd(
+          _mm512_sub_pd(_mm512_loadu_pd(c + i), _mm512_mul_pd(two, _mm512_loadu_pd(b + i))),
+          _mm512_loadu_pd(a + i));
+      r[j] = _mm512_add_pd(r[j], _mm512_mul_pd(d, d));
+    }
+  double chain[kChains];
+  for (int j = 0; j < 2; ++j) _mm512_storeu_pd(chain + 8 * j, r[j]);
+  return combine(chain, rest_of(a, b, c, k, to));
+}
+#endif
+
+}  // namespace
+
+std::vector<SecondDifferenceSum> second_difference_sums() {
+  std::vector<SecondDifferenceSum> all = {{"portable", second_difference_squares_portable}};
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (__builtin_cpu_supports("avx2")) all.push_back({"avx2", second_difference_squares_avx2});
+  if (__builtin_cpu_supports("avx512f"))
+    all.push_back({"avx512f", second_difference_squares_avx512});
+#endif
+  return all;
+}
 
 std::vector<int64_t> cluster_sizes(int64_t n, TauSpacing spacing) {
   std::vector<int64_t> m;
@@ -99,42 +194,26 @@ std::vector<AllanPoint> overlapping_allan_deviation_of_sums(std::span<const doub
   const auto n_phase = static_cast<int64_t>(x.size());
   if (n_phase < 3 || !(rate_hz > 0)) return out;
   const double tau0 = 1.0 / rate_hz;
-  // Σ (x_{k+2m} − 2x_{k+m} + x_k)² for every m. Small clusters are summed together, block by
-  // block, so that each block of x is read from memory once and re-read from cache for every
-  // m; large clusters stream through x on their own.
-  constexpr int64_t kBlock = 16384, kSmall = 8192;
+  // Σ (x_{k+2m} − 2x_{k+m} + x_k)² for every m. The first kBlocked sizes (every octave or
+  // decade size) are summed together, block by block, so that each block of x and its copies m
+  // and 2m on are read from memory once and re-read from cache for every m; the octaves share
+  // those copies (2m is the next size's m). Any further sizes stream through x on their own.
+  constexpr int64_t kBlock = 16384;
+  constexpr size_t kBlocked = 64;
   std::vector<int64_t> valid;
   for (int64_t m : sizes)
     if (m >= 1 && 2 * m < n_phase) valid.push_back(m);
   std::vector<double> sum(valid.size(), 0.0);
   const double* data = x.data();
-  auto accumulate = [data](int64_t m, int64_t from, int64_t to) {
-    const double* a = data;
-    const double* b = data + m;
-    const double* c = data + 2 * m;
-    double s0 = 0, s1 = 0;  // two chains: the additions need not wait on each other
-    int64_t k = from;
-    for (; k + 1 < to; k += 2) {
-      const double d0 = c[k] - 2 * b[k] + a[k];
-      const double d1 = c[k + 1] - 2 * b[k + 1] + a[k + 1];
-      s0 += d0 * d0;
-      s1 += d1 * d1;
-    }
-    if (k < to) {
-      const double d = c[k] - 2 * b[k] + a[k];
-      s0 += d * d;
-    }
-    return s0 + s1;
-  };
+  const auto squares = second_difference_sums().back().sum;  // the fastest
+  const size_t blocked = std::min(valid.size(), kBlocked);
   for (int64_t k0 = 0; k0 < n_phase; k0 += kBlock)
-    for (size_t i = 0; i < valid.size(); ++i) {
-      const int64_t m = valid[i];
-      if (m > kSmall) continue;
-      const int64_t terms = n_phase - 2 * m;
-      if (k0 < terms) sum[i] += accumulate(m, k0, std::min(k0 + kBlock, terms));
+    for (size_t i = 0; i < blocked; ++i) {
+      const int64_t terms = n_phase - 2 * valid[i];
+      if (k0 < terms) sum[i] += squares(data, valid[i], k0, std::min(k0 + kBlock, terms));
     }
-  for (size_t i = 0; i < valid.size(); ++i)
-    if (valid[i] > kSmall) sum[i] = accumulate(valid[i], 0, n_phase - 2 * valid[i]);
+  for (size_t i = blocked; i < valid.size(); ++i)
+    sum[i] = squares(data, valid[i], 0, n_phase - 2 * valid[i]);
 
   for (size_t i = 0; i < valid.size(); ++i) {
     const int64_t m = valid[i];

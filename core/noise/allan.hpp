@@ -46,6 +46,15 @@ std::vector<AllanPoint> overlapping_allan_deviation(std::span<const double> rate
 std::vector<AllanPoint> overlapping_allan_deviation_of_sums(
     std::span<const double> sums, double rate_hz, const std::vector<int64_t>& cluster_sizes);
 
+// What each point is made of, Σ_{k=from}^{to−1} (S_{k+2m} − 2S_{k+m} + S_k)² over the sums S,
+// by every version this build and CPU have, the portable one first and the fastest last: all
+// give the very same sum, bit for bit (the test holds them to it).
+struct SecondDifferenceSum {
+  const char* name;
+  double (*sum)(const double* sums, int64_t m, int64_t from, int64_t to);
+};
+std::vector<SecondDifferenceSum> second_difference_sums();
+
 // SP 1065 Table 5 (Howe, Allan & Barnes): the equivalent degrees of freedom of the overlapping
 // Allan variance for N phase points and averaging factor m, by the noise type the local AVAR
 // slope μ = d ln σ²/d ln τ shows: white PM (μ < −1.5; flicker PM alike), white FM (< −0.5),

@@ -23,7 +23,7 @@ SampleTiming::SampleTiming(double nominal_rate_hz) {
   if (nominal_rate_hz > 0 && std::isfinite(nominal_rate_hz)) declared_dt_ = 1.0 / nominal_rate_hz;
 }
 
-void SampleTiming::add(double t) {
+void SampleTiming::add_any(double t) {
   if (n_++ == 0) {
     t_first_ = t_last_ = t;
     ticks_ = 1;
@@ -74,6 +74,36 @@ void SampleTiming::count_gap(double dt) {
   } else if (nominal_dt_ > 0 && dt > 1.5 * nominal_dt_) {
     gaps_ += samples_in(dt / nominal_dt_) - 1;
   }
+}
+
+SampleTiming SampleTiming::continued() const {
+  SampleTiming later;
+  later.declared_dt_ = declared_dt_;
+  later.decided_ = decided_;
+  later.coarse_ = coarse_;
+  later.median_dt_ = median_dt_;
+  later.nominal_dt_ = nominal_dt_;
+  return later;
+}
+
+bool SampleTiming::append(const SampleTiming& later) {
+  if (!decided_ || coarse_ || later.coarse_ || later.nominal_dt_ != nominal_dt_) return false;
+  if (later.n_ == 0) return true;
+  const double dt = later.t_first_ - t_last_;  // decided: this part has its samples
+  if (!(dt > 0)) return false;
+  count_gap(dt);
+  last_tick_index_ = n_ + later.last_tick_index_;
+  last_tick_t_ = later.last_tick_t_;
+  if (later.last_tick_index_ < 0) {  // one sample: its own tick
+    last_tick_index_ = n_;
+    last_tick_t_ = later.t_first_;
+  }
+  n_ += later.n_;
+  t_last_ = later.t_last_;
+  repeated_ += later.repeated_;
+  backwards_ += later.backwards_;
+  gaps_ += later.gaps_;
+  return true;
 }
 
 bool SampleTiming::coarse() const {

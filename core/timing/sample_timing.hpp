@@ -26,12 +26,33 @@ class SampleTiming {
   static constexpr int kWarmUp = 15;  // positive intervals that set the nominal interval
 
   explicit SampleTiming(double nominal_rate_hz = 0);
-  void add(double t_s);
+  void add(double t_s) {
+    // The common case inline (a long record's every sample): exact stamps past the warm-up,
+    // the interval no gap.
+    const double dt = t_s - t_last_;
+    if (decided_ && !coarse_ && n_ > 0 && ticks_ >= 2 && dt > 0 && !(dt > 1.5 * nominal_dt_)) {
+      last_tick_index_ = n_++;
+      last_tick_t_ = t_last_ = t_s;
+      return;
+    }
+    add_any(t_s);
+  }
+
+  // A record timed in parts at once: continued() is the timing of samples that come later in
+  // the same record, judged against this one's nominal interval (its warm-up must be decided);
+  // append() takes such a later part's samples after this one's, the interval across the cut
+  // judged like every other. The whole is then what add() over every sample would have been.
+  // Exact stamps only: append() returns false, and changes nothing, when either part is
+  // coarse, this one's warm-up is not decided, or the later part starts at or before this one's
+  // last stamp.
+  SampleTiming continued() const;
+  bool append(const SampleTiming& later);
 
   int64_t count() const { return n_; }
   int64_t gaps() const;
   double duration_s() const;
   double t_first_s() const { return t_first_; }
+  double t_last_s() const { return t_last_; }  // the latest stamp that advanced
   double rate_hz() const;
   // Samples whose stamp equals the one before (0 for exact stamps), and samples stamped
   // earlier than the one before.
@@ -43,6 +64,7 @@ class SampleTiming {
   double tick_s() const { return median_dt_; }
 
  private:
+  void add_any(double t_s);
   // Sets the nominal interval (and coarse or exact) from the warm-up so far.
   void decide_nominal();
   void count_gap(double dt);

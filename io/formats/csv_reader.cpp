@@ -18,7 +18,7 @@ namespace gyrocal {
 
 namespace {
 constexpr const auto& kColumnNames = kCsvColumnNames;
-constexpr size_t kBufferSize = 1 << 20;
+constexpr size_t kBufferSize = 1 << 18;
 
 std::string trim(std::string s) {
   const auto first = s.find_first_not_of(" \t\"");
@@ -56,6 +56,18 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   Status header = r.parse_header();
   if (!header) return header.error();
   return r;
+}
+
+CsvSampleReader::Layout CsvSampleReader::layout() const {
+  Layout layout;
+  layout.fd = file_.fd;
+  layout.data_begin = bytes_consumed();
+  layout.format = {field_count_, field_column_.data()};
+  layout.scale = scale_;
+  layout.scaled = scaled_;
+  layout.has_t = has_t_;
+  layout.separator = options_.columns.separator;
+  return layout;
 }
 
 Error CsvSampleReader::at_line(const std::string& message) const {
@@ -300,7 +312,8 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
     n += k;
   }
   if (n == 0) {
-    Status units = check_time_units();
+    Status units =
+        has_t_ ? check_time_units(path_, options_, rows_, first_t_, last_t_, notes_) : ok_status();
     if (!units) return units.error();
   }
   return n;
@@ -365,34 +378,36 @@ std::string CsvSampleReader::repeated_stamp_note() const {
 // one whose increments are plainly milliseconds (5 or more "seconds" per sample: 200 Hz or
 // slower logs written in ms). A slow log in seconds, 1 Hz for example, is valid; between
 // 0.2 and 2 Hz it passes with a note naming the millisecond reading.
-Status CsvSampleReader::check_time_units() {
-  if (!has_t_ || rows_ < 2) return ok_status();
-  const double span = last_t_ - first_t_;
+Status CsvSampleReader::check_time_units(const std::string& path, const CsvReadOptions& options,
+                                         int64_t rows, double first_t_s, double last_t_s,
+                                         std::vector<std::string>& notes) {
+  if (rows < 2) return ok_status();
+  const double span = last_t_s - first_t_s;
   if (!(span > 0))
-    return bad_input(path_ + ": column 't' does not advance (all " + std::to_string(rows_) +
-                     " rows at " + std::to_string(first_t_) +
+    return bad_input(path + ": column 't' does not advance (all " + std::to_string(rows) +
+                     " rows at " + std::to_string(first_t_s) +
                      " s): leave the column out and give the sample rate (docs/csv.md)");
-  const double rate_hz = static_cast<double>(rows_ - 1) / span;
+  const double rate_hz = static_cast<double>(rows - 1) / span;
   char figures[96];
   std::snprintf(figures, sizeof figures, "%lld samples in %.6g s (%.3g Hz)",
-                static_cast<long long>(rows_), span, rate_hz);
-  if (options_.rate_hz) {
-    const double declared = *options_.rate_hz;
+                static_cast<long long>(rows), span, rate_hz);
+  if (options.rate_hz) {
+    const double declared = *options.rate_hz;
     if (std::abs(rate_hz / declared - 1) < 0.02) return ok_status();
     char rate[32];
     std::snprintf(rate, sizeof rate, "%.6g Hz", declared);
     if (std::abs(1000 * rate_hz / declared - 1) < 0.02)
-      return bad_input(path_ + ": the t column puts " + figures + " against --rate " + rate +
+      return bad_input(path + ": the t column puts " + figures + " against --rate " + rate +
                        ": t is in milliseconds; divide it by 1000 (or leave the column out)");
-    return bad_input(path_ + ": the t column puts " + figures + " but --rate says " + rate +
+    return bad_input(path + ": the t column puts " + figures + " but --rate says " + rate +
                      ": drop --rate to use t, or correct it");
   }
   if (rate_hz > kMaxRateHz)
-    return bad_input(path_ + ": the t column puts " + figures +
+    return bad_input(path + ": the t column puts " + figures +
                      ": faster than any IMU samples; t must be in seconds: if it is in "
                      "microseconds, divide it by 1e6, in nanoseconds by 1e9 (docs/csv.md)");
   if (rate_hz < kMinRateHz)
-    return bad_input(path_ + ": the t column puts " + figures +
+    return bad_input(path + ": the t column puts " + figures +
                      ": t must be in seconds; if it is in milliseconds, divide it by 1000 "
                      "(docs/csv.md)");
   if (rate_hz < kNoteRateHz) {
@@ -401,7 +416,7 @@ Status CsvSampleReader::check_time_units() {
                   "t read as seconds: %.3g Hz; if it is in milliseconds (a %.4g Hz log), "
                   "divide it by 1000",
                   rate_hz, 1000 * rate_hz);
-    notes_.push_back(path_ + ": " + note);
+    notes.push_back(path + ": " + note);
   }
   return ok_status();
 }

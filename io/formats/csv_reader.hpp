@@ -58,15 +58,33 @@ class CsvSampleReader {
   // out, not refused.
   const std::vector<std::string>& notes() const { return notes_; }
 
- private:
+  // gyrocal's columns (kCsvColumnNames), as the slots of a row's values.
   enum Column : int { kT, kGx, kGy, kGz, kAx, kAy, kAz, kMx, kMy, kMz, kTemp, kColumnCount };
+  // What reading the rows after the header without this reader needs (csv_parts.hpp), valid
+  // while it lives: taken before the first read().
+  struct Layout {
+    int fd = -1;
+    uint64_t data_begin = 0;  // the byte after the header's line
+    PlainRowFormat format;    // the fields' slots (Column), for the plain-row parser
+    std::array<double, kColumnCount> scale{};  // each slot's factor into gyrocal's unit
+    bool scaled = false;                       // some factor is not 1
+    bool has_t = false;
+    char separator = ',';
+  };
+  Layout layout() const;
+  // The end-of-file check of the t column (see read()) for `rows` samples from first_t_s to
+  // last_t_s; a note for the user, if any, is appended to `notes`.
+  static Status check_time_units(const std::string& path, const CsvReadOptions& options,
+                                 int64_t rows, double first_t_s, double last_t_s,
+                                 std::vector<std::string>& notes);
+
+ private:
   CsvSampleReader() = default;
   bool next_line(const char*& begin, const char*& end);
   Status parse_header();
   // `skipped`: every column read was empty (another packet's row, interleaved).
   Status parse_row(const char* begin, const char* end, Sample& s, bool& skipped);
   Status parse_fields(const char* begin, const char* end, double* values, bool& all_empty) const;
-  Status check_time_units();
   // Parses rows through the retimer into ready_ until it holds `wanted` samples or the file
   // ends.
   Status read_rows(size_t wanted);

@@ -2,10 +2,18 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <future>
+#include <system_error>
+#include <thread>
 
 #include "core/timing/sample_timing.hpp"
+#include "io/files/content_hash.hpp"
+#include "io/formats/csv_parts.hpp"
 #include "io/formats/csv_reader.hpp"
 
 namespace gyrocal {
@@ -19,6 +27,254 @@ void ask_for_huge_pages(void* data, size_t bytes) {
   const auto end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
   if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
+
+// What either way of reading leaves for the log: the running sums, the samples' timing, the
+// reader's notes and the file's hash.
+struct Columns {
+  std::array<SumArray, 3> sums;
+  SampleTiming timing;
+  std::vector<std::string> notes;
+  uint64_t xxh3 = 0;
+  size_t parts = 0;
+};
+
+using Column = CsvSampleReader::Column;
+
+// The reader alone, a block of samples at a time.
+Result<Columns> read_sequentially(CsvSampleReader& reader, Column first, double rate_hz,
+                                  uint64_t file_bytes) {
+  Columns out;
+  out.timing = SampleTiming(rate_hz);
+  Eigen::Vector3d Sample::*const column =
+      first == Column::kAx ? &Sample::accel_g : &Sample::gyro_dps;
+  std::vector<Sample> buffer(8192);
+  double offset[3] = {0, 0, 0};  // the first sample: keeps the sums small
+  for (bool first_block = true;; first_block = false) {
+    auto n = reader.read(buffer);
+    if (!n) return n.error();
+    if (*n == 0) break;
+    if (first_block) {
+      // Reserve for the whole file from the first rows' length: no regrowth, no doubled peak.
+      const double rows = file_bytes == 0 || reader.bytes_consumed() == 0
+                              ? static_cast<double>(*n)
+                              : static_cast<double>(*n) * static_cast<double>(file_bytes) /
+                                    static_cast<double>(reader.bytes_consumed());
+      for (auto& axis : out.sums) {
+        axis.reserve(static_cast<size_t>(rows * 1.02) + 16);
+        ask_for_huge_pages(axis.data(), axis.capacity() * sizeof(double));
+      }
+    }
+    for (size_t i = 0; i < *n; ++i) {
+      const Eigen::Vector3d& v = buffer[i].*column;
+      if (first_block && i == 0)
+        for (int a = 0; a < 3; ++a) {
+          offset[a] = v[a];
+          out.sums[a].push_back(0.0);
+        }
+      for (int a = 0; a < 3; ++a) out.sums[a].push_back(out.sums[a].back() + (v[a] - offset[a]));
+      out.timing.add(buffer[i].t_s);
+    }
+  }
+  out.notes = reader.notes();
+  out.xxh3 = reader.content_hash();
+  return out;
+}
+
+// The next row in the lines [b, e), without its terminator, b moved past it; false at their
+// end. Blank lines and comments, which the reader skips, are passed over.
+bool next_row(const char*& b, const char* e, const char*& row, const char*& row_end) {
+  while (b < e) {
+    const char* nl = static_cast<const char*>(std::memchr(b, '\n', static_cast<size_t>(e - b)));
+    row = b;
+    row_end = nl ? nl : e;
+    b = nl ? nl + 1 : e;
+    if (row_end > row && row_end[-1] == '\r') --row_end;
+    if (row_end > row && *row != '#') return true;
+  }
+  return false;
+}
+
+// A row parsed into gyrocal's slots; the time (where the file has it) and the three columns
+// from `first` on in gyrocal's units.
+bool parse_plain(const char* b, const char* e, const CsvSampleReader::Layout& layout,
+                 PlainRowParser parse, Column first, double* v) {
+  if (!parse(b, e, layout.format, v)) return false;
+  if (!layout.scaled) return true;
+  auto scale = [&](int c) {
+    v[c] *= layout.scale[static_cast<size_t>(c)];
+    return std::isfinite(v[c]);
+  };
+  return (!layout.has_t || scale(Column::kT)) && scale(first) && scale(first + 1) &&
+         scale(first + 2);
+}
+
+// One part's rows, written as differences from the first sample.
+struct PartResult {
+  int64_t start = 0;  // the rows before the part's: an upper bound, its lines
+  int64_t rows = 0;
+  SampleTiming timing;
+  bool plain = true;
+};
+
+// Counting a part's lines costs about this share of parsing them (the cut balances the two).
+constexpr double kCountShare = 0.2;
+
+// The parts at once; nullopt where they cannot give what the reader alone would (a row that
+// is not plain, a repeated or backward stamp, a coarse clock, a read that fails, an error to
+// word), and the caller then reads the file with the reader.
+std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvReadOptions& options,
+                                     Column first, uint64_t file_bytes, size_t part_count,
+                                     bool with_hash) {
+  const CsvSampleReader::Layout layout = reader.layout();
+  if (layout.separator != ',' || file_bytes <= layout.data_begin) return std::nullopt;
+  const PlainRowParser parse = plain_row_parser();
+  const double rate_hz = options.rate_hz.value_or(0);
+  // Part k is read by a thread that first counts part k − 1's lines (where part k starts), so
+  // the first part, whose thread counts nothing, is the largest: p_k = p_0 − ρ·p_(k−1).
+  std::vector<double> shares{1.0};
+  for (size_t k = 1; k < part_count; ++k) shares.push_back(1.0 - kCountShare * shares.back());
+  auto parts = cut_into_parts(layout.fd, layout.data_begin, file_bytes, shares);
+  if (!parts) return std::nullopt;
+
+  // The first rows: the offset, the nominal interval that the later parts are judged by, and
+  // the length of a row, for the arrays' size.
+  double offset[3] = {0, 0, 0};
+  SampleTiming warm(rate_hz);
+  double bytes_per_row = 0;
+  {
+    CsvPartReader head(layout.fd, parts->front());
+    const char *b, *e;
+    if (!head.next_lines(b, e)) return std::nullopt;
+    bytes_per_row = static_cast<double>(e - b) / static_cast<double>(newlines_in(b, e) + 1);
+    double last_t = -HUGE_VAL;
+    const char *row, *row_end;
+    for (int64_t i = 0; i <= SampleTiming::kWarmUp && next_row(b, e, row, row_end); ++i) {
+      double v[Column::kColumnCount] = {};
+      if (!parse_plain(row, row_end, layout, parse, first, v)) return std::nullopt;
+      const double t = layout.has_t ? v[Column::kT] : static_cast<double>(i) / rate_hz;
+      if (!(t > last_t)) return std::nullopt;
+      last_t = t;
+      warm.add(t);
+      if (i == 0)
+        for (int a = 0; a < 3; ++a) offset[a] = v[first + a];
+    }
+    if (warm.count() <= SampleTiming::kWarmUp || warm.coarse()) return std::nullopt;
+  }
+
+  // Room for half again the rows the first block's length says: reserved, not touched (the
+  // pages are the kernel's until written). A record whose rows shrink further than that is
+  // left to the reader.
+  Columns out;
+  const double estimate = static_cast<double>(file_bytes - layout.data_begin) / bytes_per_row;
+  const auto capacity = static_cast<size_t>(1.5 * estimate) + 64;
+  for (auto& axis : out.sums) {
+    axis.resize(capacity);
+    ask_for_huge_pages(axis.data(), capacity * sizeof(double));
+  }
+
+  // Each part's start, passed on from thread to thread: part k starts after part k − 1's
+  // start and lines (at most one row a line; the parts are moved together after, where blank
+  // lines or comments left room).
+  std::vector<std::promise<std::optional<int64_t>>> starts(parts->size());
+  std::vector<std::future<std::optional<int64_t>>> start_of;
+  for (auto& promise : starts) start_of.push_back(promise.get_future());
+  starts[0].set_value(0);
+  auto read_part = [&](size_t k) {
+    PartResult result;
+    if (k > 0) {
+      const auto lines = count_newlines(layout.fd, (*parts)[k - 1]);
+      const auto before = start_of[k - 1].get();
+      const std::optional<int64_t> start =
+          lines && before ? std::optional(*before + *lines) : std::nullopt;
+      starts[k].set_value(start);
+      if (!start) {
+        result.plain = false;
+        return result;
+      }
+      result.start = *start;
+    }
+    result.timing = k == 0 ? SampleTiming(rate_hz) : warm.continued();
+    CsvPartReader lines(layout.fd, (*parts)[k]);
+    double* to[3] = {out.sums[0].data(), out.sums[1].data(), out.sums[2].data()};
+    int64_t index = result.start + 1;  // sums[0] is the first sample's: 0
+    const auto limit = static_cast<int64_t>(capacity) - 1;
+    double last_t = -HUGE_VAL;
+    const char *b, *e, *row, *row_end;
+    while (lines.next_lines(b, e)) {
+      while (next_row(b, e, row, row_end)) {
+        double v[Column::kColumnCount];  // the slots read are the parsed ones
+        if (index > limit || !parse_plain(row, row_end, layout, parse, first, v)) {
+          result.plain = false;
+          return result;
+        }
+        const double t = layout.has_t ? v[Column::kT] : static_cast<double>(index - 1) / rate_hz;
+        if (!(t > last_t)) {  // a repeated stamp is for the retimer, a backward one an error
+          result.plain = false;
+          return result;
+        }
+        last_t = t;
+        result.timing.add(t);
+        for (int a = 0; a < 3; ++a) to[a][index] = v[first + a] - offset[a];
+        ++index;
+      }
+    }
+    result.rows = index - 1 - result.start;
+    result.plain = !lines.failed();
+    return result;
+  };
+  std::vector<std::future<PartResult>> reading;
+  for (size_t k = 0; k < parts->size(); ++k)
+    reading.push_back(std::async(std::launch::async, read_part, k));
+  // The hash of every byte, beside them.
+  ContentHash hash;
+  bool hashed = true;
+  if (with_hash) {
+    CsvPartReader whole(layout.fd, {0, file_bytes});
+    const char *b, *e;
+    while (whole.next_lines(b, e)) hash.update(b, static_cast<size_t>(e - b));
+    hashed = !whole.failed();
+  }
+  std::vector<PartResult> results;
+  for (auto& part : reading) results.push_back(part.get());
+  if (!hashed) return std::nullopt;
+  out.xxh3 = hash.digest();
+
+  int64_t rows = 0;
+  for (size_t k = 0; k < results.size(); ++k) {
+    const PartResult& result = results[k];
+    if (!result.plain) return std::nullopt;
+    if (k == 0) {
+      out.timing = result.timing;
+    } else if (!out.timing.append(result.timing)) {
+      return std::nullopt;
+    }
+    if (result.start != rows)
+      for (auto& axis : out.sums)
+        std::memmove(axis.data() + rows + 1, axis.data() + result.start + 1,
+                     static_cast<size_t>(result.rows) * sizeof(double));
+    rows += result.rows;
+  }
+  if (out.timing.coarse() || rows < 1) return std::nullopt;
+  // The running sums, in the reader's order of additions: the very values it gives.
+  std::vector<std::future<void>> summing;
+  for (auto& axis : out.sums)
+    summing.push_back(std::async(std::launch::async, [&axis, rows] {
+      axis[0] = 0;
+      for (int64_t i = 1; i <= rows; ++i) axis[i] += axis[i - 1];
+      axis.resize(static_cast<size_t>(rows) + 1);
+    }));
+  for (auto& s : summing) s.get();
+
+  out.parts = parts->size();
+  out.notes = reader.notes();
+  if (layout.has_t) {
+    // The end-of-file check of the t column: its error is the reader's to word.
+    if (!CsvSampleReader::check_time_units(reader.path(), options, rows, out.timing.t_first_s(),
+                                           out.timing.t_last_s(), out.notes))
+      return std::nullopt;
+  }
+  return out;
+}
 }  // namespace
 
 const char* to_string(NoiseSensor sensor) {
@@ -26,59 +282,51 @@ const char* to_string(NoiseSensor sensor) {
 }
 
 Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
-                              NoiseSensor sensor) {
+                              const RateLogReading& reading) {
+  const std::optional<size_t> parts = reading.parts;
   const std::optional<double> rate_hz = options.rate_hz;
   if (rate_hz && !(*rate_hz > 0)) return bad_input("--rate must be > 0");
   auto reader = CsvSampleReader::open(path, options);
   if (!reader) return reader.error();
-  const bool accel = sensor == NoiseSensor::kAccel;
+  const bool accel = reading.sensor == NoiseSensor::kAccel;
   if (accel && !reader->channels().accel)
     return bad_input(path +
                      ": no accelerometer columns (ax, ay, az, in g): the accelerometer's noise "
                      "needs them (map a log's own with --columns, docs/csv.md)");
-  // Which columns, chosen once: the loop below is the record's one pass.
-  Eigen::Vector3d Sample::*const column = accel ? &Sample::accel_g : &Sample::gyro_dps;
-  RateLog log;
+  const Column first = accel ? Column::kAx : Column::kGx;
   std::error_code ec;
-  const auto bytes = std::filesystem::file_size(path, ec);
-  SampleTiming timing(rate_hz.value_or(0));
-  std::vector<Sample> buffer(8192);
-  double offset[3] = {0, 0, 0};  // the first sample: keeps the sums small
-  for (bool first = true;; first = false) {
-    auto n = reader->read(buffer);
-    if (!n) return n.error();
-    if (*n == 0) break;
-    if (first) {
-      // Reserve for the whole file from the first rows' length: no regrowth, no doubled peak.
-      const double rows = ec || reader->bytes_consumed() == 0
-                              ? static_cast<double>(*n)
-                              : static_cast<double>(*n) * static_cast<double>(bytes) /
-                                    static_cast<double>(reader->bytes_consumed());
-      for (auto& axis : log.sums) {
-        axis.reserve(static_cast<size_t>(rows * 1.02) + 16);
-        ask_for_huge_pages(axis.data(), axis.capacity() * sizeof(double));
-      }
-      for (int a = 0; a < 3; ++a) {
-        offset[a] = (buffer[0].*column)[a];
-        log.sums[a].push_back(0.0);
-      }
-    }
-    for (size_t i = 0; i < *n; ++i) {
-      for (int a = 0; a < 3; ++a)
-        log.sums[a].push_back(log.sums[a].back() + ((buffer[i].*column)[a] - offset[a]));
-      timing.add(buffer[i].t_s);
+  const uint64_t bytes = std::filesystem::file_size(path, ec);
+  const uint64_t file_bytes = ec ? 0 : bytes;
+  const size_t part_count = parts ? *parts
+                            : file_bytes >= kPartsFromBytes
+                                ? std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 16)
+                                : 0;
+  std::optional<Columns> columns;
+  if (part_count > 0) {
+    try {
+      columns = read_in_parts(*reader, options, first, file_bytes, part_count, reading.hash);
+    } catch (const std::system_error&) {  // no thread to be had: the reader alone
     }
   }
+  if (!columns) {
+    auto read = read_sequentially(*reader, first, rate_hz.value_or(0), file_bytes);
+    if (!read) return read.error();
+    columns = std::move(*read);
+  }
+  const SampleTiming& timing = columns->timing;
   if (timing.count() < 3) return bad_input(path + ": fewer than three samples");
+  RateLog log;
   log.rate_hz = rate_hz.value_or(timing.rate_hz());
   if (!(log.rate_hz > 0))
     return bad_input(path + ": the time column does not advance; give the rate with --rate");
+  log.sums = std::move(columns->sums);
   log.n = timing.count();
   log.duration_s = static_cast<double>(log.n) / log.rate_hz;
   log.gaps = timing.gaps();
-  log.notes = reader->notes();
-  log.xxh3 = reader->content_hash();
+  log.notes = std::move(columns->notes);
+  log.xxh3 = reading.hash ? columns->xxh3 : 0;
   log.has_accel = reader->channels().accel;
+  log.parts = columns->parts;
   return log;
 }
 

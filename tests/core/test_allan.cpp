@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -62,6 +63,34 @@ TEST(Allan, ConfidenceIntervalsCoverTheTruth) {
   }
   EXPECT_GT(inside, 0.58 * total);
   EXPECT_LT(inside, 0.80 * total);
+}
+
+// Every version of the sums the curve is made of gives the same bits, at every length (the
+// chains' remainders) and offset, so that a result does not depend on the CPU it ran on.
+TEST(Allan, EverySecondDifferenceSumGivesTheSameBits) {
+  Random rng(11);
+  std::vector<double> sums(5000);
+  double s = 0;
+  for (double& x : sums) x = (s += rng.normal() + 0.3);
+  const auto versions = second_difference_sums();
+  ASSERT_GE(versions.size(), 1u);
+  EXPECT_STREQ(versions.front().name, "portable");
+  for (int64_t m : {1, 2, 3, 16, 100, 1000})
+    for (int64_t from : {0, 1, 7, 17})
+      for (int64_t length : {0, 1, 15, 16, 17, 33, 2500}) {
+        const int64_t to = std::min<int64_t>(from + length, 5000 - 2 * m);
+        if (to < from) continue;
+        const double portable = versions.front().sum(sums.data(), m, from, to);
+        double direct = 0;
+        for (int64_t k = from; k < to; ++k) {
+          const double d = sums[k + 2 * m] - 2 * sums[k + m] + sums[k];
+          direct += d * d;
+        }
+        EXPECT_NEAR(portable, direct, 1e-12 * direct) << m << " " << from << " " << length;
+        for (const auto& version : versions)
+          EXPECT_EQ(version.sum(sums.data(), m, from, to), portable)
+              << version.name << " m " << m << " from " << from << " length " << length;
+      }
 }
 
 TEST(Allan, ClusterSizes) {

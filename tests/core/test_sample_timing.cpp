@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "core/base/random.hpp"
 
@@ -125,6 +126,39 @@ TEST(SampleTiming, BackwardsStampsAreCountedNotUsed) {
   EXPECT_EQ(t.backwards(), 2);
   EXPECT_NEAR(t.duration_s(), 9.9, 1e-12);
   EXPECT_EQ(t.gaps(), 0);
+}
+
+// A record timed in two parts at once, cut anywhere after the warm-up, is timed as a whole:
+// the same count, rate, duration and gaps, a gap across the cut included; a repeated stamp or a
+// coarse clock is refused.
+TEST(SampleTiming, TwoPartsAppendedAreTheWhole) {
+  std::vector<double> t;
+  for (int i = 0; i < 400; ++i) t.push_back((i + (i >= 200 ? 3 : 0) + (i >= 301 ? 5 : 0)) / 100.0);
+  for (double declared : {0.0, 100.0}) {
+    SampleTiming whole(declared);
+    for (double x : t) whole.add(x);
+    for (size_t cut :
+         {size_t{16}, size_t{100}, size_t{200}, size_t{201}, size_t{301}, size_t{399}}) {
+      SampleTiming warm(declared);
+      for (size_t i = 0; i <= SampleTiming::kWarmUp; ++i) warm.add(t[i]);
+      SampleTiming first(declared), later = warm.continued();
+      for (size_t i = 0; i < t.size(); ++i) (i < cut ? first : later).add(t[i]);
+      ASSERT_TRUE(first.append(later)) << cut;
+      EXPECT_EQ(first.count(), whole.count()) << cut;
+      EXPECT_EQ(first.gaps(), whole.gaps()) << cut;
+      EXPECT_EQ(first.gaps(), 8) << cut;
+      EXPECT_EQ(first.rate_hz(), whole.rate_hz()) << cut;
+      EXPECT_EQ(first.duration_s(), whole.duration_s()) << cut;
+      EXPECT_EQ(first.t_last_s(), whole.t_last_s()) << cut;
+    }
+  }
+  SampleTiming first = timed(50, 50), later = first.continued();
+  later.add(first.t_last_s());  // the stamp before the cut, repeated
+  later.add(first.t_last_s() + 0.02);
+  EXPECT_FALSE(first.append(later));
+  EXPECT_EQ(first.count(), 50);
+  SampleTiming coarse = timed(200, 50, 0.1);
+  EXPECT_FALSE(coarse.append(coarse.continued()));
 }
 
 }  // namespace

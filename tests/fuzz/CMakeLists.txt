@@ -10,7 +10,7 @@ add_library(gyrocal_fuzz_targets STATIC
 target_link_libraries(gyrocal_fuzz_targets PUBLIC gyrocal_app)
 
 if(GYROCAL_FUZZ)
-  foreach(target csv_file csv_row column_map noise_log plan_toml session_json source_spec serial_line
+  foreach(target csv_file csv_row column_map noise_log rate_log_parts plan_toml session_json source_spec serial_line
                  hid_descriptor hid_reports vendor_layout hex_text)
     add_executable(fuzz_${target} libfuzzer_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE GYROCAL_FUZZ_TARGET=${target})

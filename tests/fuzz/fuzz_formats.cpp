@@ -1,5 +1,5 @@
 // Fuzz targets of the file formats: sample CSV (whole files and the fast row parsers), noise
-// logs, plan TOML and session.json with its stored fit.
+// logs (and their reading in parts), plan TOML and session.json with its stored fit.
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -12,6 +12,7 @@
 #include "io/formats/json_text.hpp"
 #include "io/formats/plain_row.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/formats/rate_log.hpp"
 #include "io/session/fit_record.hpp"
 #include "io/session/session_store.hpp"
 #include "tests/fuzz/fuzz_targets.hpp"
@@ -133,6 +134,31 @@ int noise_log(const uint8_t* data, size_t size) {
           FUZZ_CHECK(std::isfinite(t.value) && std::isfinite(t.std) && std::isfinite(t.upper) &&
                      t.std >= 0);
     }
+  return 0;
+}
+
+// A long record read by the reader alone and in parts at once (io/formats/rate_log.hpp): the
+// same outcome, the sums bit for bit, the same error word for word. The first byte chooses the
+// part count, the sensor and a declared rate.
+int rate_log_parts(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::string path = scratch_file("parts.csv", text_of(data + 1, size - 1));
+  CsvReadOptions options;
+  if (data[0] & 1) options.rate_hz = 1 + (data[0] >> 5);
+  const size_t parts = 1 + (data[0] >> 1) % 8;
+  const NoiseSensor sensor = data[0] & 0x10 ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+  const auto alone = load_rate_log(path, options, {.sensor = sensor, .hash = true, .parts = 0});
+  const auto in_parts =
+      load_rate_log(path, options, {.sensor = sensor, .hash = true, .parts = parts});
+  FUZZ_CHECK(alone.ok() == in_parts.ok());
+  if (!alone.ok()) {
+    FUZZ_CHECK(alone.error().message == in_parts.error().message);
+    return 0;
+  }
+  FUZZ_CHECK(alone->n == in_parts->n && alone->rate_hz == in_parts->rate_hz &&
+             alone->duration_s == in_parts->duration_s && alone->gaps == in_parts->gaps);
+  FUZZ_CHECK(alone->notes == in_parts->notes && alone->xxh3 == in_parts->xxh3);
+  for (int a = 0; a < 3; ++a) FUZZ_CHECK(alone->sums[a] == in_parts->sums[a]);
   return 0;
 }
 

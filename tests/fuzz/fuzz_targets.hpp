@@ -29,6 +29,7 @@ int csv_file(const uint8_t* data, size_t size);
 int csv_row(const uint8_t* data, size_t size);
 int column_map(const uint8_t* data, size_t size);
 int noise_log(const uint8_t* data, size_t size);
+int rate_log_parts(const uint8_t* data, size_t size);
 int plan_toml(const uint8_t* data, size_t size);
 int session_json(const uint8_t* data, size_t size);
 int source_spec(const uint8_t* data, size_t size);
@@ -47,6 +48,7 @@ inline constexpr NamedTarget kTargets[] = {
     {"csv_row", csv_row},
     {"column_map", column_map},
     {"noise_log", noise_log},
+    {"rate_log_parts", rate_log_parts},
     {"plan_toml", plan_toml},
     {"session_json", session_json},
     {"source_spec", source_spec},
