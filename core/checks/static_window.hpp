@@ -26,6 +26,9 @@ struct StaticWindow {
   Eigen::Vector3d accel_mean_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_sem_g = Eigen::Vector3d::Zero();  // blocking SEM (capture_stats.hpp)
   Eigen::Vector3d gyro_mean_dps = Eigen::Vector3d::Zero();
+  // The magnetometer's standard deviation per axis: the platter still, the field is constant
+  // and this is the readings' noise (zero without a magnetometer).
+  Eigen::Vector3d mag_std = Eigen::Vector3d::Zero();
 };
 
 class StaticWindowCollector {
@@ -62,6 +65,8 @@ class StaticWindowCollector {
   double first_t_s_ = 0, last_t_s_ = 0, first_used_t_s_ = 0, last_used_t_s_ = 0;
   std::array<BlockingSem, 3> accel_;
   Eigen::Vector3d gyro_sum_ = Eigen::Vector3d::Zero();
+  // The magnetometer's running mean and sum of squared deviations (Welford).
+  Eigen::Vector3d mag_mean_ = Eigen::Vector3d::Zero(), mag_m2_ = Eigen::Vector3d::Zero();
   int64_t used_ = 0;
   std::deque<Sample> margin_;  // the last kSpinUpMarginS, not used until older
 };

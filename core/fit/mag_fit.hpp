@@ -35,7 +35,15 @@ struct MagCircle {
   std::string id;
   std::vector<Eigen::Vector3d> readings;
   Eigen::Vector3d noise = Eigen::Vector3d::Zero();
+  // The readings' scatter with the platter stopped (its static window, one axis's RMS σ), where
+  // measured: what the scatter about the ellipsoid should be.
+  std::optional<double> still_noise;
 };
+
+// A circle whose readings scatter about the ellipsoid more than this many times their noise
+// with the platter stopped is not a circle within the noise: a field there turns otherwise than
+// the platter (the motor's rotor, a magnet riding on the platter).
+inline constexpr double kMagScatterRatio = 1.5;
 
 struct MagCalibration {
   Eigen::Vector3d hard_iron = Eigen::Vector3d::Zero();
@@ -51,7 +59,9 @@ struct MagCircleResidual {
   std::string id;
   double mean_residual = 0, mean_residual_std = 0;  // d's mean over the step, its standard error
   double rms_residual = 0;
-  bool off_ellipsoid = false;  // the mean beyond 4 standard errors
+  bool off_ellipsoid = false;         // the mean beyond 4 standard errors
+  std::optional<double> still_noise;  // as its MagCircle's
+  bool not_a_circle = false;          // rms_residual beyond kMagScatterRatio·still_noise
 };
 
 struct MagFit {

@@ -104,6 +104,19 @@ MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan) {
     v.reasons.push_back("another field at step(s) " + off +
                         ": their readings sit off the ellipsoid (the turntable motor's magnet, "
                         "iron nearby); move the bench or the cube away from it and redo them");
+  std::string turning;
+  for (const MagCircleResidual& c : fit->circles)
+    if (c.not_a_circle)
+      turning += (turning.empty() ? "" : ", ") +
+                 strf("%s (%.3g about the ellipsoid, %.3g with the platter stopped)", c.id.c_str(),
+                      c.rms_residual, *c.still_noise);
+  if (!turning.empty())
+    v.reasons.push_back(
+        strf("the field is not a circle within its noise at step(s) %s: a field "
+             "there turns otherwise than the platter (the turntable motor's rotor, "
+             "a magnet riding on the platter); move the bench away from the motor "
+             "or shield it, and redo them",
+             turning.c_str()));
   const double field = f.calibration.field_norm;
   judge_precision("its hard iron", f.hard_iron_std.maxCoeff() / field, kMagHardIronStdFraction,
                   "of the field", v);

@@ -23,7 +23,10 @@ SensorInputs sensor_inputs(const SessionData& session) {
     if (in.has_accel && r.static_window)
       in.poses.push_back({r.id, r.static_window->accel_mean_g, r.static_window->accel_sem_g});
     if (in.has_mag && r.magnetometer && !r.mag_readings.empty())
-      in.circles.push_back({r.id, r.mag_readings, Eigen::Vector3d::Ones()});
+      in.circles.push_back({r.id, r.mag_readings, Eigen::Vector3d::Ones(),
+                            r.static_window && r.static_window->mag_std.minCoeff() > 0
+                                ? std::optional(r.static_window->mag_std.norm() / std::sqrt(3.0))
+                                : std::nullopt});
   }
   return in;
 }

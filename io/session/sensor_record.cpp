@@ -69,7 +69,9 @@ json magnetometer_json(const MagResult& result) {
                        {"mean_residual", c.mean_residual},
                        {"mean_residual_std", c.mean_residual_std},
                        {"rms_residual", c.rms_residual},
-                       {"off_ellipsoid", c.off_ellipsoid}});
+                       {"off_ellipsoid", c.off_ellipsoid},
+                       {"still_noise", number_or_null(c.still_noise)},
+                       {"not_a_circle", c.not_a_circle}});
   return {{"hard_iron", vec(f.calibration.hard_iron)},
           {"noise", result.noise},
           {"noise_estimated", result.noise_estimated},

@@ -80,6 +80,8 @@ std::vector<Key> keys() {
       {"mag_horizontal_ut", field(&SimConfig::mag_horizontal_ut)},
       {"mag_vertical_ut", field(&SimConfig::mag_vertical_ut)},
       {"mag_noise_ut", field(&SimConfig::mag_noise_ut)},
+      {"motor_field_ut", field(&SimConfig::motor_field_ut)},
+      {"motor_rotor_ut", field(&SimConfig::motor_rotor_ut)},
       {"mag_offset_x", offset(0)},
       {"mag_offset_y", offset(1)},
       {"mag_offset_z", offset(2)},
@@ -161,6 +163,10 @@ Status SimConfig::set(const std::string& key, const std::string& value) {
             "(s)");
       if (!(radius_m >= 0 && radius_m <= 1))
         return bad_input("sim option radius_m must be from 0 to 1 (m from the platter's axis)");
+      if (!(motor_field_ut >= 0 && motor_field_ut <= 1000 && motor_rotor_ut >= 0 &&
+            motor_rotor_ut <= 1000))
+        return bad_input(
+            "sim options motor_field_ut and motor_rotor_ut must be from 0 to 1000 (µT)");
       return ok_status();
     }
   }

@@ -57,6 +57,10 @@ struct SimConfig {
                                    0.02, 0.97, 0.015,                       //
                                    -0.01, 0.015, 1.0)
                                       .finished();
+  // The turntable motor's magnet, at the cube: a field fixed in the room whose direction depends
+  // on where over the motor the cube sits (its own at each placement), and the rotor's, turning
+  // in the platter's plane at ripple_rpm; µT, 0 for none.
+  double motor_field_ut = 0, motor_rotor_ut = 0;
   // At each rotating step with a static window, the operator starts the platter this long after
   // the window, and it spins up linearly over spin_up_s.
   double start_delay_s = 0.5, spin_up_s = 1.0;

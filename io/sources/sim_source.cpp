@@ -64,6 +64,12 @@ Status SimSource::begin_step(const Plan& plan, const Step& step) {
   const double azimuth = 2 * std::numbers::pi * where_rng.uniform();
   const auto [e1, e2] = across_axes(up_true_);
   outward_ = std::cos(azimuth) * e1 + std::sin(azimuth) * e2;
+  // The motor's field where the cube sits: a direction of its own at each placement.
+  const double z = 2 * where_rng.uniform() - 1, around = 2 * std::numbers::pi * where_rng.uniform();
+  motor_field_world_ =
+      config_.motor_field_ut * Eigen::Vector3d(std::sqrt(1 - z * z) * std::cos(around),
+                                               std::sqrt(1 - z * z) * std::sin(around), z);
+  motor_rotor_phase_ = 2 * std::numbers::pi * where_rng.uniform();
 
   rate_sign_ = step.role == StepRole::kStatic ? 0.0 : direction_sign(plan.turntable.direction);
   omega_dps_ =
@@ -177,7 +183,7 @@ double SimSource::measure_axis(double x) const {
 Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
   const double dt = 1.0 / config_.rate_hz;
   const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
-  const Eigen::Vector3d field_world(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
+  const Eigen::Vector3d earth_field(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
   // In real time, hand out a tenth of a second at a time, as a device would, and never more
   // than the timeout's worth (the wait for them is the read's).
   const double chunk_s = std::min(0.1, std::chrono::duration<double>(timeout).count());
@@ -210,6 +216,15 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
       for (int i = 0; i < 3; ++i) s.accel_g[i] += config_.accel_noise_g * rng_.normal();
     }
     if (config_.mag) {
+      // The room's field: the Earth's, the motor's, and its rotor's, turning while the motor
+      // runs (a record player's switch starts motor and platter together).
+      Eigen::Vector3d field_world = earth_field + motor_field_world_;
+      if (config_.motor_rotor_ut > 0 && platter.rate_dps != 0) {
+        const double rotor =
+            motor_rotor_phase_ + 2 * std::numbers::pi * config_.ripple_rpm / 60 * t;
+        field_world +=
+            config_.motor_rotor_ut * Eigen::Vector3d(std::cos(rotor), std::sin(rotor), 0);
+      }
       // World → sensor at time t is R0ᵀ·Rz(ψ)ᵀ.
       const double psi = platter.angle_deg * kRadPerDeg;
       const double c = std::cos(psi), sn = std::sin(psi);

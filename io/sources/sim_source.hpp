@@ -64,6 +64,8 @@ class SimSource final : public Source {
   double stopped_s_ = 0, spin_up_s_ = 0;  // the platter stopped, then spinning up, at the start
   Eigen::Vector3d up_true_ = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d outward_ = Eigen::Vector3d::UnitX();  // from the axis to the IMU, ⊥ up_true_
+  Eigen::Vector3d motor_field_world_ = Eigen::Vector3d::Zero();  // the motor's, at this placement
+  double motor_rotor_phase_ = 0;
   Eigen::Matrix3d world_to_sensor0_ = Eigen::Matrix3d::Identity();  // R0ᵀ
   Eigen::Vector3d bias_walk_ = Eigen::Vector3d::Zero();             // W at the next sample
   Eigen::Vector3d bias_walk_end_ = Eigen::Vector3d::Zero();         // W at the step's end

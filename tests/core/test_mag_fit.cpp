@@ -73,6 +73,29 @@ TEST(MagFit, AStepInAnotherFieldIsNamed) {
   EXPECT_LE(named, 3);
 }
 
+// The motor's rotor is a magnet turning at its own speed: at one step a field of twice the noise
+// turns three times faster than the platter, and its readings scatter about the ellipsoid more
+// than they do with the platter stopped. That step is named; the others, their scatter their
+// noise's, are not, and nor is a step whose stopped noise was not measured.
+TEST(MagFit, AStepWhoseFieldIsNotACircleWithinItsNoiseIsNamed) {
+  std::mt19937_64 rng(5);
+  auto circles = observe_circles(mag_truth(), rng, 0.3);
+  for (auto& c : circles) c.still_noise = 0.3;
+  MagCircle& turning = circles[2];
+  for (size_t k = 0; k < turning.readings.size(); ++k) {
+    const double phi = 3 * 2 * std::numbers::pi * static_cast<double>(k) /
+                       static_cast<double>(turning.readings.size());
+    turning.readings[k] += 0.6 * Eigen::Vector3d(std::cos(phi), std::sin(phi), 0);
+  }
+  circles[5].still_noise.reset();
+  auto fit = fit_magnetometer(circles);
+  ASSERT_TRUE(fit.ok());
+  for (size_t i = 0; i < circles.size(); ++i) {
+    EXPECT_EQ(fit->circles[i].not_a_circle, i == 2) << circles[i].id;
+    EXPECT_EQ(fit->circles[i].still_noise.has_value(), i != 5);
+  }
+}
+
 TEST(MagFit, RefusesTooFewReadingsBadFiguresAndOnePlane) {
   std::mt19937_64 rng(2);
   auto circles = observe_circles(mag_truth(), rng, 0.3);

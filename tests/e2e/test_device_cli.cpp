@@ -89,6 +89,22 @@ TEST(DeviceCli, RecordedStepsReplayIntoTheSameFit) {
   const json a = json::parse(replayed.out), b = json::parse(direct.out);
   for (int i = 0; i < 3; ++i)
     EXPECT_NEAR(a["gain"][i].get<double>(), b["gain"][i].get<double>(), 1e-6);
+  // The recorded files carry the accelerometer's static windows and the magnetometer's
+  // circles: both sensors are calibrated from the replay as from the simulator.
+  for (const char* sensor : {"accelerometer", "magnetometer"}) {
+    SCOPED_TRACE(sensor);
+    ASSERT_FALSE(a[sensor].is_null()) << a[std::string(sensor) + "_note"];
+    ASSERT_FALSE(b[sensor].is_null());
+    EXPECT_EQ(a[sensor]["verdict"]["trustworthy"], b[sensor]["verdict"]["trustworthy"]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(a["accelerometer"]["gain"][i].get<double>(),
+                b["accelerometer"]["gain"][i].get<double>(), 1e-6);
+    EXPECT_NEAR(a["accelerometer"]["bias_g"][i].get<double>(),
+                b["accelerometer"]["bias_g"][i].get<double>(), 1e-6);
+    EXPECT_NEAR(a["magnetometer"]["hard_iron"][i].get<double>(),
+                b["magnetometer"]["hard_iron"][i].get<double>(), 1e-4);
+  }
 }
 
 TEST(DeviceCli, CaptureTakesOneStepAtATime) {

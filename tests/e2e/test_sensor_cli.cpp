@@ -111,6 +111,43 @@ std::string apply_program() {
   return s.str();
 }
 
+// The turntable motor's magnet (sim keys motor_field_ut, motor_rotor_ut): its field fixed in the
+// room, of a direction of its own where each placement puts the cube, sets each step's circle
+// on a sphere of its own, off the others' ellipsoid; its rotor's, turning at the motor's speed
+// while the platter turns, scatters the readings about the ellipsoid more than the static window
+// shows them scattering. Either way the magnetometer is not trustworthy and the verdict says
+// which steps and why; a rotor of a little over the noise passes.
+TEST(SensorCli, TheMotorsMagnetIsNamedInTheMagnetometersVerdict) {
+  struct Case {
+    std::string keys, reason;
+    const char* flag;
+    bool named;
+  };
+  for (const Case& c :
+       {Case{"motor_field_ut=3", "sit off the ellipsoid", "off_ellipsoid", true},
+        Case{"motor_rotor_ut=3", "not a circle within its noise", "not_a_circle", true},
+        Case{"motor_rotor_ut=0.2", "", "not_a_circle", false}}) {
+    SCOPED_TRACE(c.keys);
+    testing::TempDir dir;
+    const json doc = run_json(dir, "sim,seed=21," + c.keys);
+    const json& m = doc.at("magnetometer");
+    ASSERT_FALSE(m.is_null()) << doc.at("magnetometer_note");
+    EXPECT_EQ(m.at("verdict").at("trustworthy").get<bool>(), !c.named) << m.at("verdict").dump();
+    int flagged = 0;
+    for (const json& circle : m.at("residual").at("circles")) {
+      flagged += circle.at(c.flag).get<bool>();
+      EXPECT_GT(circle.at("still_noise").get<double>(), 0.3);  // the static window's: 0.4 µT
+    }
+    if (c.named) {
+      EXPECT_GE(flagged, 5);
+      EXPECT_NE(m.at("verdict").at("reasons").dump().find(c.reason), std::string::npos)
+          << m.at("verdict").dump();
+    } else {
+      EXPECT_EQ(flagged, 0);
+    }
+  }
+}
+
 TEST(SensorCli, TheHeadersApplyFunctionsGiveTheJsonsCorrections) {
   testing::TempDir dir;
   const json doc = run_json(dir, "sim,seed=22");
