@@ -77,6 +77,7 @@ add_library(gyrocal_core STATIC
   core/fit/error_model.cpp
   core/fit/fit.cpp
   core/fit/fit_nlopt.cpp
+  core/fit/g_sensitivity.cpp
   core/fit/tilt_draw.cpp
   core/fit/identifiability.cpp
   core/fit/levenberg.cpp

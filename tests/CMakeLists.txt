@@ -11,6 +11,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_distributions
   core/test_error_model
   core/test_fit
+  core/test_g_sensitivity
   core/test_mag_fit
   core/test_model
   core/test_noise_terms

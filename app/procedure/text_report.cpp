@@ -204,6 +204,25 @@ std::vector<std::string> sensor_lines(const SessionData& session) {
             sd.segment<3>(0).maxCoeff(), sd.segment<3>(3).maxCoeff(), sd.segment<3>(6).maxCoeff(),
             a.fit->p_value ? fmt::format("{:.2g}", *a.fit->p_value) : "n/a", a.fit->poses.size()));
   }
+  const GSensitivityResult g = estimate_g_sensitivity(in);
+  if (!g.fit) {
+    out.push_back("gyro g-sensitivity: not determined: " + g.not_fitted);
+  } else {
+    const GSensitivityFit& f = *g.fit;
+    Eigen::Index row = 0, column = 0;
+    f.g_dps_per_g.cwiseAbs().maxCoeff(&row, &column);
+    const char* axes = "xyz";
+    out.push_back(fmt::format(
+        "gyro g-sensitivity: largest g{}{} {:.3g} ±{:.2g} °/s/g (95 %: ±{:.2g}; {} static windows) "
+        "· {}",
+        axes[row], axes[column], f.g_dps_per_g(row, column), f.std_dps_per_g(row, column),
+        f.t95 * f.std_dps_per_g(row, column), f.windows,
+        g.significant
+            ? fmt::format("the bias follows gravity (p-value {:.2g}): the gains took it in at "
+                          "the plan's rate, so at rest and at other rates the gyro errs by G·f",
+                          f.p_value_zero.minCoeff())
+            : fmt::format("not told from 0 (p-value {:.2g})", f.p_value_zero.minCoeff())));
+  }
   const MagResult m = calibrate_magnetometer(in, session.plan);
   if (!m.fit) {
     out.push_back("magnetometer: not calibrated: " + m.not_fitted);

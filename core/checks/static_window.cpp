@@ -48,6 +48,7 @@ std::optional<StaticWindow> StaticWindowCollector::window() const {
   StaticWindow w;
   w.n = all.used_;
   w.duration_s = all.last_used_t_s_ - all.first_used_t_s_;
+  w.t_s = (all.last_used_t_s_ + all.first_used_t_s_) / 2;
   for (int a = 0; a < 3; ++a) {
     const BlockingSem& c = all.accel_[static_cast<size_t>(a)];
     w.accel_mean_g[a] = c.mean();

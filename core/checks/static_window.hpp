@@ -23,6 +23,7 @@ namespace gyrocal {
 struct StaticWindow {
   int64_t n = 0;
   double duration_s = 0;
+  double t_s = 0;  // its middle, on the samples' clock
   Eigen::Vector3d accel_mean_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d accel_sem_g = Eigen::Vector3d::Zero();  // blocking SEM (capture_stats.hpp)
   Eigen::Vector3d gyro_mean_dps = Eigen::Vector3d::Zero();

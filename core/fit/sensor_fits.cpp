@@ -65,6 +65,22 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
   return r;
 }
 
+GSensitivityResult estimate_g_sensitivity(const SensorInputs& in) {
+  GSensitivityResult r;
+  if (!in.has_accel) {
+    r.not_fitted = "the source has no accelerometer";
+    return r;
+  }
+  auto fit = fit_g_sensitivity(in.at_rest);
+  if (!fit) {
+    r.not_fitted = fit.error().message;
+    return r;
+  }
+  r.fit = *fit;
+  r.significant = fit->p_value_zero.minCoeff() < kGSensitivityPValue;
+  return r;
+}
+
 MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan) {
   MagResult r;
   if (!in.has_mag) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/fit/accel_fit.hpp"
+#include "core/fit/g_sensitivity.hpp"
 #include "core/fit/mag_fit.hpp"
 #include "core/model/plan.hpp"
 
@@ -42,6 +43,8 @@ struct SensorInputs {
   bool has_accel = false, has_mag = false;
   std::vector<AccelPose> poses;
   std::vector<MagCircle> circles;
+  // The gyro and the accelerometer in every static window: the gyro's g-sensitivity.
+  std::vector<GyroAtRest> at_rest;
   // False: the circles' noise is not known (a placeholder); the fit estimates it from its
   // residuals, as for a magnetometer whose noise nothing else measures.
   bool mag_noise_known = true;
@@ -52,7 +55,17 @@ struct SensorInputs {
 inline constexpr double kMagHardIronStdFraction = 0.01;
 inline constexpr double kMagSoftIronStd = 0.01;
 
+// The gyro's g-sensitivity where the static windows determine it, or why not; `significant`:
+// some gyro axis's G differs from 0 beyond the 1 % level.
+struct GSensitivityResult {
+  std::optional<GSensitivityFit> fit;
+  std::string not_fitted;
+  bool significant = false;
+};
+inline constexpr double kGSensitivityPValue = 0.01;
+
 AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan);
+GSensitivityResult estimate_g_sensitivity(const SensorInputs& in);
 MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan);
 
 }  // namespace gyrocal

@@ -134,6 +134,7 @@ json fit_to_json(const FitReport& report, const SessionData& session) {
   const SensorInputs sensors = sensor_inputs(session);
   add_sensor_fits(j, calibrate_accelerometer(sensors, session.plan),
                   calibrate_magnetometer(sensors, session.plan));
+  add_g_sensitivity(j, estimate_g_sensitivity(sensors));
   j["trustworthy"] = report.verdict.status == VerdictStatus::kTrustworthy;
   j["verdict"] = verdict_json(report.verdict);
   j["method"] = to_string(report.method);

@@ -20,8 +20,11 @@ SensorInputs sensor_inputs(const SessionData& session) {
   in.mag_noise_known = false;
   for (const StepRecord& r : session.steps) {
     if (r.status != StepStatus::kDone) continue;
-    if (in.has_accel && r.static_window)
+    if (in.has_accel && r.static_window) {
       in.poses.push_back({r.id, r.static_window->accel_mean_g, r.static_window->accel_sem_g});
+      in.at_rest.push_back({r.id, r.static_window->gyro_mean_dps, r.static_window->accel_mean_g,
+                            r.static_window->t_s});
+    }
     if (in.has_mag && r.magnetometer && !r.mag_readings.empty())
       in.circles.push_back({r.id, r.mag_readings, Eigen::Vector3d::Ones(),
                             r.static_window && r.static_window->mag_std.minCoeff() > 0

@@ -90,6 +90,23 @@ json magnetometer_json(const MagResult& result) {
           {"verdict", verdict_json(result.verdict)}};
 }
 
+void add_g_sensitivity(json& document, const GSensitivityResult& g) {
+  document["gyro_g_sensitivity_note"] = g.not_fitted;
+  if (!g.fit) {
+    document["gyro_g_sensitivity"] = nullptr;
+    return;
+  }
+  const GSensitivityFit& f = *g.fit;
+  document["gyro_g_sensitivity"] = {{"g_dps_per_g", mat(f.g_dps_per_g)},
+                                    {"std_dps_per_g", mat(f.std_dps_per_g)},
+                                    {"t95", f.t95},
+                                    {"dof", f.dof},
+                                    {"windows", f.windows},
+                                    {"scatter_dps", vec(f.scatter_dps)},
+                                    {"p_value_zero", vec(f.p_value_zero)},
+                                    {"significant", g.significant}};
+}
+
 void add_sensor_fits(json& document, const AccelResult& accel, const MagResult& mag) {
   document["accelerometer"] = accelerometer_json(accel);
   document["accelerometer_note"] = accel.not_fitted;

@@ -14,5 +14,7 @@ nlohmann::json magnetometer_json(const MagResult& result);
 
 // Both, and their notes, into a fit's document.
 void add_sensor_fits(nlohmann::json& document, const AccelResult& accel, const MagResult& mag);
+// `gyro_g_sensitivity` (null with `gyro_g_sensitivity_note` saying why) beside them.
+void add_g_sensitivity(nlohmann::json& document, const GSensitivityResult& g);
 
 }  // namespace gyrocal

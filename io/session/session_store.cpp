@@ -147,6 +147,7 @@ json to_json_step(const StepRecord& s) {
   if (const auto& w = s.static_window)
     j["static_window"] = {{"n", w->n},
                           {"duration_s", w->duration_s},
+                          {"t_s", w->t_s},
                           {"accel_mean_g", vec(w->accel_mean_g)},
                           {"accel_sem_g", vec(w->accel_sem_g)},
                           {"gyro_mean_dps", vec(w->gyro_mean_dps)},
@@ -245,6 +246,7 @@ StepRecord step_from(const json& j) {
     StaticWindow window;
     window.n = w.at("n").get<int64_t>();
     window.duration_s = w.at("duration_s").get<double>();
+    window.t_s = w.value("t_s", 0.0);
     window.accel_mean_g = vec_from(w.at("accel_mean_g"));
     window.accel_sem_g = vec_from(w.at("accel_sem_g"));
     window.gyro_mean_dps = vec_from(w.at("gyro_mean_dps"));

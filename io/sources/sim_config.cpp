@@ -27,6 +27,9 @@ std::vector<Key> keys() {
   auto soft = [](int i, int j) {
     return [i, j](SimConfig& c, double v) { c.mag_soft_iron(i, j) = c.mag_soft_iron(j, i) = v; };
   };
+  auto g_sensitivity = [](int i, int j) {
+    return [i, j](SimConfig& c, double v) { c.g_sensitivity_dps_per_g(i, j) = v; };
+  };
   auto accel_gain = [](int i) {
     return [i](SimConfig& c, double v) { c.accel_truth.gain[i] = v; };
   };
@@ -60,6 +63,15 @@ std::vector<Key> keys() {
       {"bias_tc_x", tc(0)},
       {"bias_tc_y", tc(1)},
       {"bias_tc_z", tc(2)},
+      {"g_sens_xx", g_sensitivity(0, 0)},
+      {"g_sens_xy", g_sensitivity(0, 1)},
+      {"g_sens_xz", g_sensitivity(0, 2)},
+      {"g_sens_yx", g_sensitivity(1, 0)},
+      {"g_sens_yy", g_sensitivity(1, 1)},
+      {"g_sens_yz", g_sensitivity(1, 2)},
+      {"g_sens_zx", g_sensitivity(2, 0)},
+      {"g_sens_zy", g_sensitivity(2, 1)},
+      {"g_sens_zz", g_sensitivity(2, 2)},
       {"temp_start_c", field(&SimConfig::temp_start_c)},
       {"temp_rate_c_per_h", field(&SimConfig::temp_rate_c_per_h)},
       {"rpm_error_pct", field(&SimConfig::rpm_error_pct)},

@@ -25,6 +25,8 @@ struct SimConfig {
   double lsb_dps = 1.0 / 14.375;         // ITG-3200 LSB; 0 = no quantisation
   bool truncate_to_int = false;          // firmware fault: float °/s cast to int
   double bias_rw_dps_per_sqrt_s = 2e-4;  // bias random walk
+  // The gyro's bias per g of specific force (row: gyro axis; column: force along x, y, z).
+  Eigen::Matrix3d g_sensitivity_dps_per_g = Eigen::Matrix3d::Zero();
   Eigen::Vector3d bias_tc_dps_per_c{0.004, -0.003, 0.006};
   double temp_start_c = 24;
   double temp_rate_c_per_h = 1.5;

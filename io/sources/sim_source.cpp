@@ -202,17 +202,18 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
                                  config_.bias_tc_dps_per_c * (temp_c - config_.temp_start_c);
     advance_bias_walk(t, dt);
     const Platter platter = platter_at(t);
-    const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias;
+    // The specific force, in g: the reaction to gravity, up, and turning, the pull toward the
+    // axis (ω²·r) and, while the rate changes, along the motion (α·r).
+    const double omega = platter.rate_dps * kRadPerDeg;
+    const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
+    const double r_g = config_.radius_m / kMps2PerG;
+    const Eigen::Vector3d along = up_true_.cross(outward_);
+    const Eigen::Vector3d force_g = up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along;
+    const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias +
+                                config_.g_sensitivity_dps_per_g * force_g;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
     if (config_.accel) {
-      // The reaction to gravity, up, and turning, the pull toward the axis (ω²·r) and, while
-      // the rate changes, along the motion (α·r), in g.
-      const double omega = platter.rate_dps * kRadPerDeg;
-      const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
-      const double r_g = config_.radius_m / kMps2PerG;
-      const Eigen::Vector3d along = up_true_.cross(outward_);
-      s.accel_g = accel_reading(config_.accel_truth,
-                                up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along);
+      s.accel_g = accel_reading(config_.accel_truth, force_g);
       for (int i = 0; i < 3; ++i) s.accel_g[i] += config_.accel_noise_g * rng_.normal();
     }
     if (config_.mag) {

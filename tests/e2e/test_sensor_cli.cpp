@@ -148,6 +148,42 @@ TEST(SensorCli, TheMotorsMagnetIsNamedInTheMagnetometersVerdict) {
   }
 }
 
+// The gyro's g-sensitivity from the static windows (sim keys g_sens_ij): recovered within its
+// interval and told from 0 where the simulator has it; not told from 0 where it has none. The
+// text report says which.
+TEST(SensorCli, TheGyrosGSensitivityIsMeasuredFromTheStaticWindows) {
+  testing::TempDir dir;
+  Eigen::Matrix3d truth = Eigen::Matrix3d::Zero();
+  truth(0, 0) = 0.05, truth(1, 2) = -0.03, truth(2, 1) = 0.04;
+  // The gyro's own fit, which does not model G, sees it at the still step and says so (exit 3).
+  const auto run = testing::gyrocal(
+      "run --source sim,seed=21,g_sens_xx=0.05,g_sens_yz=-0.03,g_sens_zy=0.04 --session " +
+      dir / "s" + " --json");
+  EXPECT_EQ(run.exit_code, 3) << run.err;
+  const json doc = json::parse(run.out);
+  const json& g = doc.at("gyro_g_sensitivity");
+  ASSERT_FALSE(g.is_null()) << doc.at("gyro_g_sensitivity_note");
+  EXPECT_TRUE(g.at("significant").get<bool>());
+  EXPECT_EQ(g.at("dof").get<int>(), g.at("windows").get<int>() - 5);  // the drift fitted too
+  const Eigen::Matrix3d value = mat(g.at("g_dps_per_g")), sd = mat(g.at("std_dps_per_g"));
+  const double t95 = g.at("t95").get<double>();
+  int outside = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      EXPECT_LT(std::abs(value(i, j) - truth(i, j)), 4 * sd(i, j)) << i << j;
+      outside += std::abs(value(i, j) - truth(i, j)) > t95 * sd(i, j);
+    }
+  EXPECT_LE(outside, 2);
+  testing::TempDir plain;
+  const json none = run_json(plain, "sim,seed=21");
+  ASSERT_FALSE(none.at("gyro_g_sensitivity").is_null());
+  EXPECT_FALSE(none.at("gyro_g_sensitivity").at("significant").get<bool>());
+  const auto text = testing::gyrocal("fit --session " + plain / "s");
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("gyro g-sensitivity: largest"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("not told from 0"), std::string::npos) << text.out;
+}
+
 TEST(SensorCli, TheHeadersApplyFunctionsGiveTheJsonsCorrections) {
   testing::TempDir dir;
   const json doc = run_json(dir, "sim,seed=22");
