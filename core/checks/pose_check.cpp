@@ -49,11 +49,13 @@ static std::string describe_step(const Step& step) {
 }
 
 CheckResult pose_check(const Plan& plan, const Step& step,
-                       const std::optional<Eigen::Vector3d>& accel, const Eigen::Vector3d& gyro) {
+                       const std::optional<Eigen::Vector3d>& accel, const Eigen::Vector3d& gyro,
+                       bool accel_turning) {
   const CheckThresholds& t = plan.checks;
   const Eigen::Vector3d u = up_axis(step);
   CheckResult r;
-  if (accel && accel->norm() > 0.1) {
+  const bool turning = step.role != StepRole::kStatic && gyro.norm() >= 1;
+  if (accel && accel->norm() > 0.1 && !(accel_turning && turning)) {
     const Eigen::Vector3d seen = accel->normalized();
     r.value = angle_deg(seen, u);
     r.threshold = t.pose_fail_deg;
@@ -96,6 +98,17 @@ CheckResult pose_check(const Plan& plan, const Step& step,
     r.reason =
         strf("rotation axis %s, %.1f° from the step's (no accelerometer: raw rate direction)",
              what.c_str(), r.value);
+  }
+  if (accel_turning && accel && accel->norm() > 0.1 && r.status == CheckStatus::kPass) {
+    // Gravity read while turning, off the rate's axis by the pull ω²·r across it.
+    const Eigen::Vector3d axis = direction_sign(plan.turntable.direction) * gyro.normalized();
+    const double off_deg = angle_deg(accel->normalized(), axis);
+    const double omega = gyro.norm() * kRadPerDeg;
+    const double radius_cm = std::tan(off_deg * kRadPerDeg) * kMps2PerG / (omega * omega) * 100;
+    r.reason = strf(
+        "rotation axis %s, %.1f° from the step's (no static window: gravity, read while turning, "
+        "is %.1f° off the axis, the pull of a cube about %.1f cm from the centre)",
+        what.c_str(), r.value, off_deg, radius_cm);
   }
   return r;
 }

@@ -93,7 +93,7 @@ StepChecks StepMonitor::checks(const CaptureSummary& capture, const ReferenceRat
   c.step_dps = resolution_.step_dps();
   c.resolution = resolution_.result(plan_->checks, capture.std_dps, capture.sem_dps);
   c.pose = pose_check(*plan_, *step_, still_accel_g ? still_accel_g : capture.accel_mean_g,
-                      capture.mean_dps);
+                      capture.mean_dps, !still_accel_g.has_value());
   return c;
 }
 

@@ -323,6 +323,26 @@ TEST(Checks, PoseFromTheRateWithoutAccelerometer) {
   EXPECT_EQ(describe_pose(Eigen::Vector3d(0, 0, -1)), "-z up");
 }
 
+// Turning, the accelerometer feels the pull toward the axis across it: 0.06 g at 5 cm and
+// 200 °/s, 3.5° of apparent tilt, beyond the 3° an accelerometer's pose may be off. Without a
+// static window the rate's axis judges the pose, and the reason puts the pull at about 5 cm; a
+// cube truly tilted 30° off still fails.
+TEST(Checks, TurningThePullIsNotReadAsATilt) {
+  const Step& step = *kPlan.find_step("y-x-45");
+  const Eigen::Vector3d u = up_axis(step);
+  const auto [across, unused] = across_axes(u);
+  const double pull_g = std::pow(200 * std::numbers::pi / 180, 2) * 0.05 / 9.80665;
+  const Eigen::Vector3d turning = u - pull_g * across;
+  EXPECT_EQ(pose_check(kPlan, step, turning, -200 * u).status, CheckStatus::kFail);
+  const auto judged = pose_check(kPlan, step, turning, -200 * u, true);
+  EXPECT_EQ(judged.status, CheckStatus::kPass) << judged.reason;
+  EXPECT_NE(judged.reason.find("about 5.0 cm from the centre"), std::string::npos) << judged.reason;
+  Step other = step;
+  other.tilt_deg = 30;
+  EXPECT_EQ(pose_check(kPlan, step, up_axis(other), -200 * up_axis(other), true).status,
+            CheckStatus::kFail);
+}
+
 TEST(SpectralLine, KindNamesRoundTripAndOthersAreRefused) {
   for (const char* name : {"line", "platter", "platter harmonic 2", "platter harmonic 8"}) {
     SpectralLine line;
