@@ -94,18 +94,19 @@ bool next_row(const char*& b, const char* e, const char*& row, const char*& row_
   return false;
 }
 
-// A row parsed into gyrocal's slots; the time (where the file has it) and the three columns
-// from `first` on in gyrocal's units.
+// A row parsed into gyrocal's slots (the ones its fields fill), in gyrocal's units: a value
+// that its scale takes beyond any number is the reader's to word.
 bool parse_plain(const char* b, const char* e, const CsvSampleReader::Layout& layout,
-                 PlainRowParser parse, Column first, double* v) {
+                 PlainRowParser parse, double* v) {
   if (!parse(b, e, layout.format, v)) return false;
   if (!layout.scaled) return true;
-  auto scale = [&](int c) {
+  for (size_t f = 0; f < layout.format.field_count; ++f) {
+    const int c = layout.format.field_column[f];
+    if (c < 0) continue;
     v[c] *= layout.scale[static_cast<size_t>(c)];
-    return std::isfinite(v[c]);
-  };
-  return (!layout.has_t || scale(Column::kT)) && scale(first) && scale(first + 1) &&
-         scale(first + 2);
+    if (!std::isfinite(v[c])) return false;
+  }
+  return true;
 }
 
 // One part's rows, written as differences from the first sample.
@@ -150,7 +151,7 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     const char *row, *row_end;
     for (int64_t i = 0; i <= SampleTiming::kWarmUp && next_row(b, e, row, row_end); ++i) {
       double v[Column::kColumnCount] = {};
-      if (!parse_plain(row, row_end, layout, parse, first, v)) return std::nullopt;
+      if (!parse_plain(row, row_end, layout, parse, v)) return std::nullopt;
       const double t = layout.has_t ? v[Column::kT] : static_cast<double>(i) / rate_hz;
       if (!(t > last_t)) return std::nullopt;
       last_t = t;
@@ -203,7 +204,7 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     while (lines.next_lines(b, e)) {
       while (next_row(b, e, row, row_end)) {
         double v[Column::kColumnCount];  // the slots read are the parsed ones
-        if (index > limit || !parse_plain(row, row_end, layout, parse, first, v)) {
+        if (index > limit || !parse_plain(row, row_end, layout, parse, v)) {
           result.plain = false;
           return result;
         }

@@ -127,6 +127,19 @@ TEST(RateLog, NoTimeColumnAndAColumnMapWithUnits) {
   CsvReadOptions mapped;
   mapped.columns = *map;
   EXPECT_EQ(expect_parts_read_as_the_reader(dir / "mapped.csv", mapped), 7u);
+
+  // A column the noise does not read, scaled beyond any number at one row: the reader's error.
+  text = "t,gx,gy,gz,mx,my,mz\n";
+  for (int i = 0; i < 3000; ++i)
+    text +=
+        std::to_string(i / 100.0) + ",0.1,0.2,0.3," + (i == 2000 ? "99999999.5" : "1.5") + ",2,3\n";
+  write_text(dir / "huge.csv", text);
+  auto huge_map = parse_column_map("mx=mx:1e301");
+  ASSERT_TRUE(huge_map.ok()) << huge_map.error().message;
+  CsvReadOptions huge;
+  huge.columns = *huge_map;
+  EXPECT_EQ(expect_parts_read_as_the_reader(dir / "huge.csv", huge), 0u);
+  EXPECT_FALSE(load_rate_log(dir / "huge.csv", huge).ok());
 }
 
 // What a part leaves to the reader: the outcome is still the reader's, notes and errors alike.
