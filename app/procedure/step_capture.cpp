@@ -68,12 +68,11 @@ struct StepCapture::State {
     if (turning_t) return *turning_t + step->duration_s;
     return t0 + plan->turntable.static_window_s + plan->checks.settle_max_s + step->duration_s;
   }
-  // A rotating step's gravity, from its static window (none without one): turning, the
-  // accelerometer also feels the pull toward the axis.
-  std::optional<Eigen::Vector3d> still_accel_g() const {
-    if (step->role == StepRole::kStatic || !channels.accel) return std::nullopt;
-    const std::optional<StaticWindow> window = still.window();
-    if (!window) return std::nullopt;
+  // A rotating step's gravity, from its static window (`window`, the one so far by default;
+  // none without one): turning, the accelerometer also feels the pull toward the axis.
+  std::optional<Eigen::Vector3d> still_accel_g() const { return still_accel_g(still.window()); }
+  std::optional<Eigen::Vector3d> still_accel_g(const std::optional<StaticWindow>& window) const {
+    if (step->role == StepRole::kStatic || !channels.accel || !window) return std::nullopt;
     return window->accel_mean_g;
   }
   void use_released() {
@@ -244,7 +243,8 @@ void StepCapture::finish() {
   if (record.magnetometer) record.mag_readings = s.mag_trace.readings();
   record.reference = s.reference(record.magnetometer);
   record.source_notes = s.source->step_notes();
-  record.checks = s.monitor.checks(record.capture, record.reference, s.still_accel_g());
+  record.checks =
+      s.monitor.checks(record.capture, record.reference, s.still_accel_g(record.static_window));
   if (s.plan->checks.trim_to_line && !record.checks->lines.empty()) {
     const auto trimmed = s.stats.summary_over_whole_periods(1.0 / record.checks->lines.front().hz);
     if (trimmed) record.capture = *trimmed;
