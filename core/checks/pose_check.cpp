@@ -55,7 +55,8 @@ CheckResult pose_check(const Plan& plan, const Step& step,
   const Eigen::Vector3d u = up_axis(step);
   CheckResult r;
   const bool turning = step.role != StepRole::kStatic && gyro.norm() >= 1;
-  if (accel && accel->norm() > 0.1 && !(accel_turning && turning)) {
+  const bool gravity_seen = accel && accel->norm() > 0.1;
+  if (gravity_seen && !(accel_turning && turning)) {
     const Eigen::Vector3d seen = accel->normalized();
     r.value = angle_deg(seen, u);
     r.threshold = t.pose_fail_deg;
@@ -99,7 +100,7 @@ CheckResult pose_check(const Plan& plan, const Step& step,
         strf("rotation axis %s, %.1f° from the step's (no accelerometer: raw rate direction)",
              what.c_str(), r.value);
   }
-  if (accel_turning && accel && accel->norm() > 0.1 && r.status == CheckStatus::kPass) {
+  if (gravity_seen && r.status == CheckStatus::kPass) {  // accel_turning: the pull is the offset
     // Gravity read while turning, off the rate's axis by the pull ω²·r across it.
     const Eigen::Vector3d axis = direction_sign(plan.turntable.direction) * gyro.normalized();
     const double off_deg = angle_deg(accel->normalized(), axis);

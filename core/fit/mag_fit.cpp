@@ -207,10 +207,10 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
       r.rms_residual = std::sqrt(d.squaredNorm() / static_cast<double>(n));
       r.off_ellipsoid = std::abs(r.mean_residual) > kMagOffEllipsoidSigma * r.mean_residual_std;
       // The scatter about the circle's own offset: an offset is another test's.
-      const double scatter = std::sqrt(
+      r.scatter = std::sqrt(
           std::max(0.0, r.rms_residual * r.rms_residual - r.mean_residual * r.mean_residual));
       r.still_noise = c.still_noise;
-      r.not_a_circle = c.still_noise && scatter > kMagScatterRatio * *c.still_noise;
+      r.not_a_circle = c.still_noise && r.scatter > kMagScatterRatio * *c.still_noise;
     }
     at_reading += n;
     fit.circles.push_back(r);

@@ -60,8 +60,9 @@ struct MagCircleResidual {
   double mean_residual = 0, mean_residual_std = 0;  // d's mean over the step, its standard error
   double rms_residual = 0;
   bool off_ellipsoid = false;         // the mean beyond 4 standard errors
+  double scatter = 0;                 // d's RMS about its own mean: the circle's own wobble
   std::optional<double> still_noise;  // as its MagCircle's
-  bool not_a_circle = false;          // rms_residual beyond kMagScatterRatio·still_noise
+  bool not_a_circle = false;          // scatter beyond kMagScatterRatio·still_noise
 };
 
 struct MagFit {

@@ -125,7 +125,7 @@ MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan) {
     if (c.not_a_circle)
       turning += (turning.empty() ? "" : ", ") +
                  strf("%s (%.3g about the ellipsoid, %.3g with the platter stopped)", c.id.c_str(),
-                      c.rms_residual, *c.still_noise);
+                      c.scatter, *c.still_noise);
   if (!turning.empty())
     v.reasons.push_back(
         strf("the field is not a circle within its noise at step(s) %s: a field "

@@ -50,20 +50,22 @@ std::string hash_hex(uint64_t hash) {
 Result<uint64_t> hash_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return io_error("cannot open " + path + ": " + std::strerror(errno));
+  auto digest = hash_file(fd, path);
+  ::close(fd);
+  return digest;
+}
+
+Result<uint64_t> hash_file(int fd, const std::string& path) {
   ContentHash hash;
   std::vector<char> buffer(1 << 20);
-  for (;;) {
-    const ssize_t n = ::read(fd, buffer.data(), buffer.size());
+  for (off_t offset = 0;;) {
+    const ssize_t n = ::pread(fd, buffer.data(), buffer.size(), offset);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const std::string message = "cannot read " + path + ": " + std::strerror(errno);
-      ::close(fd);
-      return io_error(message);
-    }
+    if (n < 0) return io_error("cannot read " + path + ": " + std::strerror(errno));
     if (n == 0) break;
     hash.update(buffer.data(), static_cast<size_t>(n));
+    offset += n;
   }
-  ::close(fd);
   return hash.digest();
 }
 

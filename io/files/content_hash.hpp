@@ -33,5 +33,7 @@ class ContentHash {
 std::string hash_hex(uint64_t hash);
 // The hash of a whole file; the error names it.
 Result<uint64_t> hash_file(const std::string& path);
+// The same of a file already open (read from its start, whatever its offset), named `path`.
+Result<uint64_t> hash_file(int fd, const std::string& path);
 
 }  // namespace gyrocal

@@ -109,6 +109,23 @@ bool parse_plain(const char* b, const char* e, const CsvSampleReader::Layout& la
   return true;
 }
 
+// A part's rows as samples, in order: each parsed, timed (its t, or its index over the rate)
+// and later than the one before — a repeated stamp is for the retimer, a backward one an error.
+struct PlainSamples {
+  const CsvSampleReader::Layout& layout;
+  PlainRowParser parse;
+  double rate_hz;
+  double last_t = -HUGE_VAL;
+
+  // Row `index` of the record: its time, its values in v; nullopt where the reader must decide.
+  std::optional<double> take(const char* row, const char* row_end, int64_t index, double* v) {
+    if (!parse_plain(row, row_end, layout, parse, v)) return std::nullopt;
+    const double t = layout.has_t ? v[Column::kT] : static_cast<double>(index) / rate_hz;
+    if (!(t > last_t)) return std::nullopt;
+    return last_t = t;
+  }
+};
+
 // One part's rows, written as differences from the first sample.
 struct PartResult {
   int64_t start = 0;  // the rows before the part's: an upper bound, its lines
@@ -147,15 +164,13 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     const char *b, *e;
     if (!head.next_lines(b, e)) return std::nullopt;
     bytes_per_row = static_cast<double>(e - b) / static_cast<double>(newlines_in(b, e) + 1);
-    double last_t = -HUGE_VAL;
+    PlainSamples samples{layout, parse, rate_hz};
     const char *row, *row_end;
     for (int64_t i = 0; i <= SampleTiming::kWarmUp && next_row(b, e, row, row_end); ++i) {
       double v[Column::kColumnCount] = {};
-      if (!parse_plain(row, row_end, layout, parse, v)) return std::nullopt;
-      const double t = layout.has_t ? v[Column::kT] : static_cast<double>(i) / rate_hz;
-      if (!(t > last_t)) return std::nullopt;
-      last_t = t;
-      warm.add(t);
+      const auto t = samples.take(row, row_end, i, v);
+      if (!t) return std::nullopt;
+      warm.add(*t);
       if (i == 0)
         for (int a = 0; a < 3; ++a) offset[a] = v[first + a];
     }
@@ -199,22 +214,17 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     double* to[3] = {out.sums[0].data(), out.sums[1].data(), out.sums[2].data()};
     int64_t index = result.start + 1;  // sums[0] is the first sample's: 0
     const auto limit = static_cast<int64_t>(capacity) - 1;
-    double last_t = -HUGE_VAL;
+    PlainSamples samples{layout, parse, rate_hz};
     const char *b, *e, *row, *row_end;
     while (lines.next_lines(b, e)) {
       while (next_row(b, e, row, row_end)) {
         double v[Column::kColumnCount];  // the slots read are the parsed ones
-        if (index > limit || !parse_plain(row, row_end, layout, parse, v)) {
+        const auto t = index <= limit ? samples.take(row, row_end, index - 1, v) : std::nullopt;
+        if (!t) {
           result.plain = false;
           return result;
         }
-        const double t = layout.has_t ? v[Column::kT] : static_cast<double>(index - 1) / rate_hz;
-        if (!(t > last_t)) {  // a repeated stamp is for the retimer, a backward one an error
-          result.plain = false;
-          return result;
-        }
-        last_t = t;
-        result.timing.add(t);
+        result.timing.add(*t);
         for (int a = 0; a < 3; ++a) to[a][index] = v[first + a] - offset[a];
         ++index;
       }
@@ -227,18 +237,12 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
   for (size_t k = 0; k < parts->size(); ++k)
     reading.push_back(std::async(std::launch::async, read_part, k));
   // The hash of every byte, beside them.
-  ContentHash hash;
-  bool hashed = true;
-  if (with_hash) {
-    CsvPartReader whole(layout.fd, {0, file_bytes});
-    const char *b, *e;
-    while (whole.next_lines(b, e)) hash.update(b, static_cast<size_t>(e - b));
-    hashed = !whole.failed();
-  }
+  const std::optional<Result<uint64_t>> digest =
+      with_hash ? std::optional(hash_file(layout.fd, reader.path())) : std::nullopt;
   std::vector<PartResult> results;
   for (auto& part : reading) results.push_back(part.get());
-  if (!hashed) return std::nullopt;
-  out.xxh3 = hash.digest();
+  if (digest && !*digest) return std::nullopt;
+  if (digest) out.xxh3 = **digest;
 
   int64_t rows = 0;
   for (size_t k = 0; k < results.size(); ++k) {
