@@ -53,7 +53,7 @@ std::vector<std::string> rows_text() {
 }
 
 void BM_ParsePlainRow(benchmark::State& state) {
-  const auto parsers = plain_row_parsers();
+  const auto parsers = plain_parsers();
   const auto index = static_cast<size_t>(state.range(0));
   if (index >= parsers.size()) {
     state.SkipWithError("this CPU has no such parser");
@@ -73,7 +73,7 @@ void BM_ParsePlainRow(benchmark::State& state) {
   for (auto _ : state) {
     for (const auto& [offset, length] : rows) {
       const char* b = text.data() + offset;
-      if (!parsers[index].parse(b, b + length, format, values)) {
+      if (!parsers[index].row(b, b + length, format, values)) {
         state.SkipWithError("a row was declined");
         return;
       }
@@ -83,6 +83,60 @@ void BM_ParsePlainRow(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(rows.size()));
 }
 BENCHMARK(BM_ParsePlainRow)->DenseRange(0, 1)->ArgName("parser");
+
+// A still log's rows as instrument loggers write them: t and three rates, six decimals.
+std::string still_log_text(size_t n) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> noise(0, 0.1);
+  std::string text;
+  char row[128];
+  for (size_t i = 0; i < n; ++i) {
+    const int length =
+        std::snprintf(row, sizeof row, "%.6f,%.6f,%.6f,%.6f\n", static_cast<double>(i) * 0.001,
+                      noise(rng), noise(rng), noise(rng));
+    text.append(row, static_cast<size_t>(length));
+  }
+  return text;
+}
+
+// Whole lines, each finding its own end (the parts' reader of a long log): the still log's
+// four fields (range 1 = 0) or the sessions' eleven (1).
+void BM_ParsePlainLine(benchmark::State& state) {
+  const auto parsers = plain_parsers();
+  const auto index = static_cast<size_t>(state.range(0));
+  if (index >= parsers.size()) {
+    state.SkipWithError("this CPU has no such parser");
+    return;
+  }
+  const bool session_rows = state.range(1) != 0;
+  state.SetLabel(std::string(parsers[index].name) +
+                 (session_rows ? ", session rows" : ", still log"));
+  std::string text;
+  if (session_rows) {
+    for (const std::string& row : rows_text()) text += row;
+  } else {
+    text = still_log_text(kRows);
+  }
+  const size_t length = text.size();
+  text.append(kRowPadding, '\0');
+  const int columns[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  const PlainRowFormat format{session_rows ? std::size(columns) : 4, columns};
+  double values[11];
+  int64_t rows = 0;
+  for (auto _ : state) {
+    const char* end = text.data() + length;
+    for (const char* b = text.data(); b < end; ++rows) {
+      b = parsers[index].line(b, end, format, values);
+      if (!b) {
+        state.SkipWithError("a line was declined");
+        return;
+      }
+      benchmark::DoNotOptimize(values);
+    }
+  }
+  state.SetItemsProcessed(rows);
+}
+BENCHMARK(BM_ParsePlainLine)->ArgsProduct({{0, 1}, {0, 1}})->ArgNames({"parser", "session"});
 
 void BM_FormatRow(benchmark::State& state) {
   const auto samples = readings(kRows);

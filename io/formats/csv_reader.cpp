@@ -144,7 +144,7 @@ Status CsvSampleReader::parse_header() {
   }
   field_count_ = header_.size();
   field_column_.assign(field_count_, -1);
-  plain_row_ = plain_row_parser();
+  plain_row_ = plain_parser().row;
   bool present[kColumnCount] = {};
   std::string names;
   for (const auto& h : header_) names += (names.empty() ? "" : ",") + h;

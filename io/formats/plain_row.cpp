@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <utility>
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define GYROCAL_PLAIN_ROW_SSE41 1
@@ -107,20 +108,70 @@ bool field_portable(const char* p, const char* e, double& out) {
   return true;
 }
 
-uint32_t comma_bits_portable(const char* q) {
-  const uint64_t x = load8(q) ^ 0x2C2C2C2C2C2C2C2C;  // commas become zero bytes
+// Bit i set where q[i] is the byte `c`, for i < 8.
+uint32_t byte_bits_portable(const char* q, char c) {
+  const uint64_t x = load8(q) ^ (0x0101010101010101 * static_cast<uint8_t>(c));  // c → zero
   const uint64_t high = ~(((x & 0x7F7F7F7F7F7F7F7F) + 0x7F7F7F7F7F7F7F7F) | x) & 0x8080808080808080;
   return static_cast<uint32_t>((high >> 7) * 0x0102040810204080 >> 56);  // byte i's bit → bit i
+}
+
+bool parse_fields_portable(const char* b, const char** ends, const PlainRowFormat& format,
+                           double* values) {
+  return parse_fields(b, ends, format, values, [](const char* p, const char* q, double& x) {
+    return field_portable(p, q, x);
+  });
 }
 
 bool row_portable(const char* b, const char* e, const PlainRowFormat& format, double* values) {
   const char* ends[PlainRowFormat::kMaxFields];
   if (!field_ends<8>(b, e, format.field_count, ends,
-                     [](const char* q) { return comma_bits_portable(q); }))
+                     [](const char* q) { return byte_bits_portable(q, ','); }))
     return false;
-  return parse_fields(b, ends, format, values, [](const char* p, const char* q, double& x) {
-    return field_portable(p, q, x);
+  return parse_fields_portable(b, ends, format, values);
+}
+
+// The row's end: the '\r' before a '\n' is not the last field's.
+inline const char* without_cr(const char* line, const char* newline) {
+  return newline > line && newline[-1] == '\r' ? newline - 1 : newline;
+}
+
+// The line's field ends and its '\n', found in the same loads; nullptr where the line is not a
+// row of field_count fields ending before `limit`.
+template <ptrdiff_t kBlock, class Bits>
+inline const char* line_ends(const char* b, const char* limit, size_t field_count,
+                             const char** ends, Bits bits) {
+  if (field_count == 0 || field_count > PlainRowFormat::kMaxFields) return nullptr;
+  size_t commas = 0;
+  for (const char* q = b; q < limit; q += kBlock) {
+    auto [m, nl] = bits(q);
+    if (limit - q < kBlock) {
+      const uint32_t inside = (uint32_t{1} << (limit - q)) - 1;
+      m &= inside;
+      nl &= inside;
+    }
+    if (nl) m &= (nl & (0 - nl)) - 1;  // the commas before the line's end
+    for (; m; m &= m - 1) {
+      if (commas + 1 >= field_count) return nullptr;
+      ends[commas++] = q + __builtin_ctz(m);
+    }
+    if (nl) {
+      if (commas + 1 != field_count) return nullptr;
+      const char* newline = q + __builtin_ctz(nl);
+      ends[commas] = without_cr(b, newline);
+      return newline;
+    }
+  }
+  return nullptr;
+}
+
+const char* line_portable(const char* b, const char* limit, const PlainRowFormat& format,
+                          double* values) {
+  const char* ends[PlainRowFormat::kMaxFields];
+  const char* newline = line_ends<8>(b, limit, format.field_count, ends, [](const char* q) {
+    return std::pair{byte_bits_portable(q, ','), byte_bits_portable(q, '\n')};
   });
+  if (!newline || !parse_fields_portable(b, ends, format, values)) return nullptr;
+  return newline + 1;
 }
 
 // ---- SSE4.1: a field's sixteen characters at once ----
@@ -175,17 +226,30 @@ inline bool field_sse41(const char* p, const char* e, double& out) {
   return true;
 }
 
-// The loops of field_ends and parse_fields, written out: a helper compiled for the default
-// target cannot be inlined with this function's SSE4.1 code inside it.
+inline bool parse_fields_sse41(const char* b, const char** ends, const PlainRowFormat& format,
+                               double* values) {
+  const char* start = b;
+  for (size_t f = 0; f < format.field_count; ++f) {
+    const int column = format.field_column[f];
+    if (column >= 0 && !field_sse41(start, ends[f], values[column])) return false;
+    start = ends[f] + 1;
+  }
+  return true;
+}
+
+inline uint32_t bytes_equal(__m128i bytes, char c) {
+  return static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_set1_epi8(c))));
+}
+
+// The loops of field_ends and line_ends, written out: a helper compiled for the default target
+// cannot be inlined with this code inside it.
 bool row_sse41(const char* b, const char* e, const PlainRowFormat& format, double* values) {
   const size_t field_count = format.field_count;
   if (field_count == 0 || field_count > PlainRowFormat::kMaxFields) return false;
   const char* ends[PlainRowFormat::kMaxFields];
   size_t commas = 0;
   for (const char* q = b; q < e; q += 16) {
-    const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
-    uint32_t m =
-        static_cast<uint32_t>(_mm_movemask_epi8(_mm_cmpeq_epi8(bytes, _mm_set1_epi8(','))));
+    uint32_t m = bytes_equal(_mm_loadu_si128(reinterpret_cast<const __m128i*>(q)), ',');
     if (e - q < 16) m &= (uint32_t{1} << (e - q)) - 1;
     for (; m; m &= m - 1) {
       if (commas + 1 >= field_count) return false;
@@ -194,13 +258,36 @@ bool row_sse41(const char* b, const char* e, const PlainRowFormat& format, doubl
   }
   if (commas + 1 != field_count) return false;
   ends[commas] = e;
-  const char* start = b;
-  for (size_t f = 0; f < field_count; ++f) {
-    const int column = format.field_column[f];
-    if (column >= 0 && !field_sse41(start, ends[f], values[column])) return false;
-    start = ends[f] + 1;
+  return parse_fields_sse41(b, ends, format, values);
+}
+
+const char* line_sse41(const char* b, const char* limit, const PlainRowFormat& format,
+                       double* values) {
+  const size_t field_count = format.field_count;
+  if (field_count == 0 || field_count > PlainRowFormat::kMaxFields) return nullptr;
+  const char* ends[PlainRowFormat::kMaxFields];
+  size_t commas = 0;
+  for (const char* q = b; q < limit; q += 16) {
+    const __m128i bytes = _mm_loadu_si128(reinterpret_cast<const __m128i*>(q));
+    uint32_t m = bytes_equal(bytes, ','), nl = bytes_equal(bytes, '\n');
+    if (limit - q < 16) {
+      const uint32_t inside = (uint32_t{1} << (limit - q)) - 1;
+      m &= inside;
+      nl &= inside;
+    }
+    if (nl) m &= (nl & (0 - nl)) - 1;  // the commas before the line's end
+    for (; m; m &= m - 1) {
+      if (commas + 1 >= field_count) return nullptr;
+      ends[commas++] = q + __builtin_ctz(m);
+    }
+    if (nl) {
+      if (commas + 1 != field_count) return nullptr;
+      const char* newline = q + __builtin_ctz(nl);
+      ends[commas] = newline > b && newline[-1] == '\r' ? newline - 1 : newline;
+      return parse_fields_sse41(b, ends, format, values) ? newline + 1 : nullptr;
+    }
   }
-  return true;
+  return nullptr;
 }
 
 #pragma GCC pop_options
@@ -208,17 +295,17 @@ bool row_sse41(const char* b, const char* e, const PlainRowFormat& format, doubl
 
 }  // namespace
 
-PlainRowParser plain_row_parser() {
+PlainParser plain_parser() {
 #if GYROCAL_PLAIN_ROW_SSE41
-  if (__builtin_cpu_supports("sse4.1")) return row_sse41;
+  if (__builtin_cpu_supports("sse4.1")) return {"sse4.1", row_sse41, line_sse41};
 #endif
-  return row_portable;
+  return {"portable", row_portable, line_portable};
 }
 
-std::vector<NamedPlainRowParser> plain_row_parsers() {
-  std::vector<NamedPlainRowParser> all = {{"portable", row_portable}};
+std::vector<PlainParser> plain_parsers() {
+  std::vector<PlainParser> all = {{"portable", row_portable, line_portable}};
 #if GYROCAL_PLAIN_ROW_SSE41
-  if (__builtin_cpu_supports("sse4.1")) all.push_back({"sse4.1", row_sse41});
+  if (__builtin_cpu_supports("sse4.1")) all.push_back({"sse4.1", row_sse41, line_sse41});
 #endif
   return all;
 }

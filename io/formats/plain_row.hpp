@@ -29,14 +29,22 @@ struct PlainRowFormat {
 // with `values` partly written, when the row is not the plain case.
 using PlainRowParser = bool (*)(const char* begin, const char* end, const PlainRowFormat& format,
                                 double* values);
+// The same for the line at `line`, whose end it finds in the loads that find the commas: the
+// row is the line up to its '\n' (which must come before `limit`), without a '\r' just before
+// it. The next line's start, or nullptr (`values` partly written) when the row parser would
+// decline that row or there is no '\n' before `limit`: a blank line, a comment, a line cut off.
+using PlainLineParser = const char* (*)(const char* line, const char* limit,
+                                        const PlainRowFormat& format, double* values);
 
-// The fastest parser this CPU runs; all of them give the same values.
-PlainRowParser plain_row_parser();
-// Every parser this build has, the portable one first (for tests and benchmarks).
-struct NamedPlainRowParser {
+// A parser of each kind, for one instruction set; all of them give the same values.
+struct PlainParser {
   const char* name;
-  PlainRowParser parse;
+  PlainRowParser row;
+  PlainLineParser line;
 };
-std::vector<NamedPlainRowParser> plain_row_parsers();
+// The fastest this CPU runs.
+PlainParser plain_parser();
+// Every one this build has, the portable one first (for tests and benchmarks).
+std::vector<PlainParser> plain_parsers();
 
 }  // namespace gyrocal

@@ -94,11 +94,9 @@ bool next_row(const char*& b, const char* e, const char*& row, const char*& row_
   return false;
 }
 
-// A row parsed into gyrocal's slots (the ones its fields fill), in gyrocal's units: a value
-// that its scale takes beyond any number is the reader's to word.
-bool parse_plain(const char* b, const char* e, const CsvSampleReader::Layout& layout,
-                 PlainRowParser parse, double* v) {
-  if (!parse(b, e, layout.format, v)) return false;
+// A row parsed into gyrocal's slots (the ones its fields fill), scaled to gyrocal's units: a
+// value that its scale takes beyond any number is the reader's to word.
+bool scale_plain(const CsvSampleReader::Layout& layout, double* v) {
   if (!layout.scaled) return true;
   for (size_t f = 0; f < layout.format.field_count; ++f) {
     const int c = layout.format.field_column[f];
@@ -113,13 +111,26 @@ bool parse_plain(const char* b, const char* e, const CsvSampleReader::Layout& la
 // and later than the one before — a repeated stamp is for the retimer, a backward one an error.
 struct PlainSamples {
   const CsvSampleReader::Layout& layout;
-  PlainRowParser parse;
+  PlainParser parse;
   double rate_hz;
   double last_t = -HUGE_VAL;
+  bool ended = false;  // the last call found no row left, only blank lines or comments
 
-  // Row `index` of the record: its time, its values in v; nullopt where the reader must decide.
-  std::optional<double> take(const char* row, const char* row_end, int64_t index, double* v) {
-    if (!parse_plain(row, row_end, layout, parse, v)) return std::nullopt;
+  // The next row of the lines [b, e), b moved past it, as sample `index` of the record: its
+  // time, its values in v. Nullopt where the reader must decide, or `ended`.
+  std::optional<double> next(const char*& b, const char* e, int64_t index, double* v) {
+    ended = false;
+    if (const char* next_line = parse.line(b, e, layout.format, v)) {
+      b = next_line;  // the usual case: a plain row, its end found in the same loads
+    } else {
+      const char *row, *row_end;
+      if (!next_row(b, e, row, row_end)) {
+        ended = true;
+        return std::nullopt;
+      }
+      if (!parse.row(row, row_end, layout.format, v)) return std::nullopt;
+    }
+    if (!scale_plain(layout, v)) return std::nullopt;
     const double t = layout.has_t ? v[Column::kT] : static_cast<double>(index) / rate_hz;
     if (!(t > last_t)) return std::nullopt;
     return last_t = t;
@@ -145,7 +156,7 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
                                      bool with_hash) {
   const CsvSampleReader::Layout layout = reader.layout();
   if (layout.separator != ',' || file_bytes <= layout.data_begin) return std::nullopt;
-  const PlainRowParser parse = plain_row_parser();
+  const PlainParser parse = plain_parser();
   const double rate_hz = options.rate_hz.value_or(0);
   // Part k is read by a thread that first counts part k − 1's lines (where part k starts), so
   // the first part, whose thread counts nothing, is the largest: p_k = p_0 − ρ·p_(k−1).
@@ -165,11 +176,13 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     if (!head.next_lines(b, e)) return std::nullopt;
     bytes_per_row = static_cast<double>(e - b) / static_cast<double>(newlines_in(b, e) + 1);
     PlainSamples samples{layout, parse, rate_hz};
-    const char *row, *row_end;
-    for (int64_t i = 0; i <= SampleTiming::kWarmUp && next_row(b, e, row, row_end); ++i) {
+    for (int64_t i = 0; i <= SampleTiming::kWarmUp && b < e; ++i) {
       double v[Column::kColumnCount] = {};
-      const auto t = samples.take(row, row_end, i, v);
-      if (!t) return std::nullopt;
+      const auto t = samples.next(b, e, i, v);
+      if (!t) {
+        if (samples.ended) break;
+        return std::nullopt;
+      }
       warm.add(*t);
       if (i == 0)
         for (int a = 0; a < 3; ++a) offset[a] = v[first + a];
@@ -215,17 +228,23 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     int64_t index = result.start + 1;  // sums[0] is the first sample's: 0
     const auto limit = static_cast<int64_t>(capacity) - 1;
     PlainSamples samples{layout, parse, rate_hz};
-    const char *b, *e, *row, *row_end;
+    double sum[3] = {0, 0, 0};
+    const char *b, *e;
     while (lines.next_lines(b, e)) {
-      while (next_row(b, e, row, row_end)) {
+      while (b < e) {
         double v[Column::kColumnCount];  // the slots read are the parsed ones
-        const auto t = index <= limit ? samples.take(row, row_end, index - 1, v) : std::nullopt;
+        const auto t = index <= limit ? samples.next(b, e, index - 1, v) : std::nullopt;
         if (!t) {
+          if (samples.ended) break;
           result.plain = false;
           return result;
         }
         result.timing.add(*t);
-        for (int a = 0; a < 3; ++a) to[a][index] = v[first + a] - offset[a];
+        if (k == 0) {  // the first part's sums at once, in the reader's order of additions
+          for (int a = 0; a < 3; ++a) to[a][index] = (sum[a] += v[first + a] - offset[a]);
+        } else {
+          for (int a = 0; a < 3; ++a) to[a][index] = v[first + a] - offset[a];
+        }
         ++index;
       }
     }
@@ -260,12 +279,14 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
     rows += result.rows;
   }
   if (out.timing.coarse() || rows < 1) return std::nullopt;
-  // The running sums, in the reader's order of additions: the very values it gives.
+  // The later parts' running sums, on from the first part's, in the reader's order of
+  // additions: the very values it gives.
+  const int64_t summed = results.front().rows;
   std::vector<std::future<void>> summing;
   for (auto& axis : out.sums)
-    summing.push_back(std::async(std::launch::async, [&axis, rows] {
+    summing.push_back(std::async(std::launch::async, [&axis, rows, summed] {
       axis[0] = 0;
-      for (int64_t i = 1; i <= rows; ++i) axis[i] += axis[i - 1];
+      for (int64_t i = summed + 1; i <= rows; ++i) axis[i] += axis[i - 1];
       axis.resize(static_cast<size_t>(rows) + 1);
     }));
   for (auto& s : summing) s.get();

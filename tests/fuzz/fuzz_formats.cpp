@@ -91,14 +91,26 @@ int csv_row(const uint8_t* data, size_t size) {
   row.resize(length + kRowPadding, '\n');
   std::vector<std::vector<double>> results;
   std::vector<bool> accepted;
-  for (const auto& parser : plain_row_parsers()) {
+  for (const auto& parser : plain_parsers()) {
     std::vector<double> values(11, 0.0);
-    accepted.push_back(parser.parse(row.data(), row.data() + length, format, values.data()));
+    accepted.push_back(parser.row(row.data(), row.data() + length, format, values.data()));
     results.push_back(values);
   }
   for (size_t p = 1; p < results.size(); ++p) {
     FUZZ_CHECK(accepted[p] == accepted[0]);
     if (accepted[0]) FUZZ_CHECK(results[p] == results[0]);
+  }
+  // The same bytes as a line: each line parser reads the row up to the first '\n' (less a '\r'
+  // before it) as its row parser does, and gives the next line's start.
+  const char* newline = static_cast<const char*>(std::memchr(row.data(), '\n', length));
+  for (const auto& parser : plain_parsers()) {
+    std::vector<double> by_line(11, 0.0), by_row(11, 0.0);
+    const char* next = parser.line(row.data(), row.data() + length, format, by_line.data());
+    const char* row_end =
+        newline && newline > row.data() && newline[-1] == '\r' ? newline - 1 : newline;
+    const bool row_ok = newline && parser.row(row.data(), row_end, format, by_row.data());
+    FUZZ_CHECK((next != nullptr) == row_ok);
+    if (next) FUZZ_CHECK(next == newline + 1 && by_line == by_row);
   }
   if (!accepted[0]) return 0;
   // The plain case: the fields are plain decimals; strtod reads the same values.

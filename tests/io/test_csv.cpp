@@ -54,7 +54,7 @@ TEST(NumberParse, RejectsWhatIsNotANumber) {
 // accept every plain decimal of up to 16 characters after the sign and 8 digits on either side
 // of the point (the rest goes to the general parser).
 TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
-  const auto parsers = plain_row_parsers();
+  const auto parsers = plain_parsers();
   ASSERT_GE(parsers.size(), 1u);
   const int one_field[] = {0};
   for (size_t k = 0; k < parsers.size(); ++k) {
@@ -77,7 +77,7 @@ TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
       std::vector<char> row(s.begin(), s.end());
       row.insert(row.end(), after.begin(), after.end());
       double fast = 0;
-      const bool ok = parsers[k].parse(row.data(), row.data() + s.size(), {1, one_field}, &fast);
+      const bool ok = parsers[k].row(row.data(), row.data() + s.size(), {1, one_field}, &fast);
       const bool plain =
           odd != 0 && w <= 8 && f <= 8 && w + std::max(f, 0) > 0 && s.size() - (s[0] == '-') <= 16;
       if (plain) {
@@ -97,7 +97,7 @@ TEST(PlainRow, EveryParserIsExactAndCoversPlainDecimals) {
 // Rows of several fields: every parser finds the same values as the general parser, skips the
 // unwanted fields and declines a row with a field too many or too few.
 TEST(PlainRow, EveryParserReadsWholeRows) {
-  const auto parsers = plain_row_parsers();
+  const auto parsers = plain_parsers();
   const int columns[] = {0, -1, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10};  // field 1 is skipped
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> value(-2000, 2000);
@@ -121,12 +121,54 @@ TEST(PlainRow, EveryParserReadsWholeRows) {
     for (size_t k = 0; k < parsers.size(); ++k) {
       SCOPED_TRACE(parsers[k].name);
       double got[11] = {};
-      ASSERT_TRUE(parsers[k].parse(b, b + row.size(), {std::size(columns), columns}, got)) << row;
+      ASSERT_TRUE(parsers[k].row(b, b + row.size(), {std::size(columns), columns}, got)) << row;
       for (int c = 0; c < 11; ++c) ASSERT_EQ(got[c], expected[c]) << row;
-      EXPECT_FALSE(parsers[k].parse(b, b + row.size(), {std::size(columns) + 1, columns}, got));
-      EXPECT_FALSE(parsers[k].parse(b, b + row.size(), {std::size(columns) - 1, columns}, got));
+      EXPECT_FALSE(parsers[k].row(b, b + row.size(), {std::size(columns) + 1, columns}, got));
+      EXPECT_FALSE(parsers[k].row(b, b + row.size(), {std::size(columns) - 1, columns}, got));
     }
   }
+}
+
+// The line parsers read what the row parsers read from the same line up to its '\n' (less a
+// '\r' before it), and give the next line's start; they decline a line with no '\n' before
+// their limit, and blank lines and comments, as the row parsers do.
+TEST(PlainRow, EveryLineParserReadsTheRowItsLineHolds) {
+  const auto parsers = plain_parsers();
+  const int columns[] = {0, 1, -1, 2};
+  const PlainRowFormat format{std::size(columns), columns};
+  std::mt19937_64 rng(4);
+  const std::vector<std::string> pieces = {"0.25", "-1.5", "12",  ",", "\r",          "#",
+                                           "",     "7.",   "3e1", " ", "123456789.5", "\n"};
+  int accepted = 0;
+  for (int i = 0; i < 100000; ++i) {
+    // Mostly rows of four fields, now and then one with a piece of another shape in it.
+    std::string text;
+    for (int f = 0; f < 4; ++f) {
+      if (f) text += ',';
+      text += rng() % 8 ? pieces[rng() % 3] : pieces[rng() % pieces.size()];
+    }
+    if (rng() % 4) text += rng() % 5 ? "\n" : "\r\n";
+    text += "2.5,1,1,1\n";  // the next line, which the parser must not read
+    const size_t limit = rng() % 6 ? text.size() : rng() % (text.size() + 1);
+    std::vector<char> padded(text.begin(), text.end());  // exactly the padding: see above
+    padded.resize(text.size() + kRowPadding, '\n');
+    const char* b = padded.data();
+    const size_t newline = text.find('\n');
+    const bool ends = newline < limit;
+    const size_t row_end = ends && newline > 0 && text[newline - 1] == '\r' ? newline - 1 : newline;
+    for (const PlainParser& parser : parsers) {
+      SCOPED_TRACE(parser.name);
+      double by_line[3] = {}, by_row[3] = {};
+      const char* next = parser.line(b, b + limit, format, by_line);
+      const bool row_ok = ends && parser.row(b, b + row_end, format, by_row);
+      ASSERT_EQ(next != nullptr, row_ok) << text;
+      if (!next) continue;
+      ++accepted;
+      ASSERT_EQ(next, b + newline + 1) << text;
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(by_line[c], by_row[c]) << text;
+    }
+  }
+  EXPECT_GT(accepted, 60000);
 }
 
 TEST(Csv, ReadsEveryFormOfNumberInARow) {
