@@ -203,6 +203,16 @@ std::vector<std::string> sensor_lines(const SessionData& session) {
             "gains ±{:.2g}, angles ±{:.2g} rad, biases ±{:.2g} g · p-value {} ({} poses)",
             sd.segment<3>(0).maxCoeff(), sd.segment<3>(3).maxCoeff(), sd.segment<3>(6).maxCoeff(),
             a.fit->p_value ? fmt::format("{:.2g}", *a.fit->p_value) : "n/a", a.fit->poses.size()));
+    if (const auto& t = a.fit->temperature) {
+      Eigen::Index axis = 0;
+      t->slope_g_per_c.cwiseAbs().maxCoeff(&axis);
+      out.push_back(fmt::format(
+          "  its bias follows the temperature: largest slope {} {:.3g} ±{:.2g} g/°C about {:.2f} "
+          "°C",
+          "xyz"[axis], t -> slope_g_per_c[axis], t -> slope_std_g_per_c[axis], t -> reference_c));
+    } else if (a.temperature_spanned) {
+      out.push_back("  its bias against temperature: " + a.temperature_note);
+    }
   }
   const GSensitivityResult g = estimate_g_sensitivity(in);
   if (!g.fit) {

@@ -352,7 +352,7 @@ std::string sensors_section(const ReportContext& c) {
       const Eigen::Vector3d along = p.mean_g.normalized();
       const double sigma = along.cwiseProduct(p.sem_g).norm();
       poses.push_back(
-          {p.id, p.mean_g.norm(), accel_calibrated(accel.fit->params, p.mean_g).norm(), sigma});
+          {p.id, p.mean_g.norm(), accel_calibrated(*accel.fit, p.mean_g, p.temp_c).norm(), sigma});
     }
     h += figure(gravity_script(poses, c.d.plan.turntable.gravity_g()),
                 "accelerometer: each pose's static window, raw and calibrated, against gravity",

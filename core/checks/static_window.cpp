@@ -7,6 +7,7 @@ void StaticWindowCollector::use(const Sample& s) {
   last_used_t_s_ = s.t_s;
   for (int a = 0; a < 3; ++a) accel_[static_cast<size_t>(a)].add(s.accel_g[a]);
   gyro_sum_ += s.gyro_dps;
+  temp_sum_c_ += s.temp_c;
   const Eigen::Vector3d before = s.mag - mag_mean_;
   mag_mean_ += before / static_cast<double>(used_);
   mag_m2_ += before.cwiseProduct(s.mag - mag_mean_);
@@ -55,6 +56,7 @@ std::optional<StaticWindow> StaticWindowCollector::window() const {
     w.accel_sem_g[a] = c.sem();
   }
   w.gyro_mean_dps = all.gyro_sum_ / static_cast<double>(all.used_);
+  w.temp_c = all.temp_sum_c_ / static_cast<double>(all.used_);
   w.mag_std = (all.mag_m2_ / static_cast<double>(all.used_ - 1)).cwiseSqrt();
   return w;
 }

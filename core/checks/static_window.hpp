@@ -30,6 +30,9 @@ struct StaticWindow {
   // The magnetometer's standard deviation per axis: the platter still, the field is constant
   // and this is the readings' noise (zero without a magnetometer).
   Eigen::Vector3d mag_std = Eigen::Vector3d::Zero();
+  // The samples' mean temperature (what a source without the channel gives: its placeholder):
+  // the accelerometer's bias against temperature. None in a session stored before it was kept.
+  std::optional<double> temp_c;
 };
 
 class StaticWindowCollector {
@@ -66,6 +69,7 @@ class StaticWindowCollector {
   double first_t_s_ = 0, last_t_s_ = 0, first_used_t_s_ = 0, last_used_t_s_ = 0;
   std::array<BlockingSem, 3> accel_;
   Eigen::Vector3d gyro_sum_ = Eigen::Vector3d::Zero();
+  double temp_sum_c_ = 0;
   // The magnetometer's running mean and sum of squared deviations (Welford).
   Eigen::Vector3d mag_mean_ = Eigen::Vector3d::Zero(), mag_m2_ = Eigen::Vector3d::Zero();
   int64_t used_ = 0;

@@ -22,7 +22,7 @@ Result<AccelPrediction> predict_accelerometer(const Plan& plan, double density_g
     pose.sem_g = Eigen::Vector3d::Constant(density_g_per_sqrt_hz / std::sqrt(still_s));
     poses.push_back(pose);
   }
-  auto fit = fit_accelerometer(poses, plan.turntable.gravity_g());
+  auto fit = fit_accelerometer(poses, {plan.turntable.gravity_g(), std::nullopt});
   if (!fit)
     return bad_input("plan '" + plan.name +
                      "' cannot calibrate the accelerometer: " + fit.error().message);

@@ -15,6 +15,10 @@
 // with Levenberg's damping; its covariance the inverse of JᵀWJ, χ² on n − 9 dof for the
 // p-value. Poses in one hemisphere (x, y or z up, tilted toward another positive axis, as the
 // seed's nine) confound the gains with the biases: their standard errors say so.
+//
+// With a temperature reference T0 (the poses' temperatures spanning the plan's temp_range_c),
+// the bias follows the temperature as the gyro's does, b_a(T) = b_a + s_a·(T − T0) with each
+// pose's mean temperature T_i: three more parameters, twelve poses or more.
 #pragma once
 
 #include <Eigen/Core>
@@ -56,6 +60,14 @@ struct AccelPose {
   std::string id;
   Eigen::Vector3d mean_g = Eigen::Vector3d::Zero();
   Eigen::Vector3d sem_g = Eigen::Vector3d::Zero();
+  std::optional<double> temp_c;  // the window's mean temperature, when measured
+};
+
+// The bias's temperature slope, s_a in b_a(T) = b_a + s_a·(T − T0), when the fit modelled it.
+struct AccelTemperatureBias {
+  double reference_c = 0;  // T0: the poses' mean temperature
+  Eigen::Vector3d slope_g_per_c = Eigen::Vector3d::Zero();
+  Eigen::Vector3d slope_std_g_per_c = Eigen::Vector3d::Zero();
 };
 
 struct AccelPoseResidual {
@@ -68,9 +80,10 @@ struct AccelPoseResidual {
 };
 
 struct AccelFit {
-  AccelParams params;
+  AccelParams params;  // with a temperature model, the bias b_a is the one at T0
   AccelVector std = AccelVector::Zero();
   AccelCovariance covariance = AccelCovariance::Zero();
+  std::optional<AccelTemperatureBias> temperature;
   double chi2 = 0;
   int dof = 0;
   std::optional<double> p_value;  // none at dof 0
@@ -78,14 +91,27 @@ struct AccelFit {
   int iterations = 0;
 };
 
-// `gravity_g`: the local gravity's magnitude in g (1 for 9.80665 m/s²). Refused: fewer than
-// nine poses, a non-finite or non-positive figure, or poses that leave a parameter
-// undetermined (all along one line, say).
-Result<AccelFit> fit_accelerometer(const std::vector<AccelPose>& poses, double gravity_g = 1.0);
+// A reading calibrated by a fit: with a temperature model, by its bias at `temp_c` (T0's when
+// the reading has no temperature).
+Eigen::Vector3d accel_calibrated(const AccelFit& fit, const Eigen::Vector3d& reading_g,
+                                 std::optional<double> temp_c);
+
+struct AccelFitOptions {
+  double gravity_g = 1.0;  // the local gravity's magnitude in g (1 for 9.80665 m/s²)
+  // When set, the bias's temperature slope is fitted, about this T0 (°C); every pose then
+  // needs its temperature.
+  std::optional<double> temperature_reference_c;
+};
+
+// Refused: fewer poses than parameters (nine, twelve with the temperature), a non-finite or
+// non-positive figure, or poses that leave a parameter undetermined (all along one line, or
+// temperatures that do not tell the slope from the bias, say).
+Result<AccelFit> fit_accelerometer(const std::vector<AccelPose>& poses,
+                                   const AccelFitOptions& options = {});
 
 // fit_accelerometer, and each pose's leave-one-out z (AccelPoseResidual::loo_z): a pose whose
 // gravity the others' fit does not predict (the cube moved, or not still, in its window).
 Result<AccelFit> fit_accelerometer_with_loo(const std::vector<AccelPose>& poses,
-                                            double gravity_g = 1.0);
+                                            const AccelFitOptions& options = {});
 
 }  // namespace gyrocal

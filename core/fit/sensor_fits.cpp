@@ -1,5 +1,6 @@
 #include "core/fit/sensor_fits.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/base/text.hpp"
@@ -32,6 +33,38 @@ void judge_precision(const char* group, double worst_std, double tolerance, cons
                              group, worst_std, unit, tolerance));
 }
 
+// Every accelerometer group beyond its tolerance: gains, angles, biases and, with a temperature
+// model, the slope over the poses' span `spread_c` (the bias anywhere in it).
+std::vector<std::string> accel_precision_reasons(const AccelFit& fit, double spread_c,
+                                                 const Plan& plan) {
+  SensorVerdict v;
+  const AccelVector& s = fit.std;
+  judge_precision("its gains", s.segment<3>(0).maxCoeff(), plan.fit.max_gain_std, "", v);
+  judge_precision("its angles", s.segment<3>(3).maxCoeff(), plan.fit.max_alpha_std_rad, "rad", v);
+  judge_precision("its biases", s.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g, "g", v);
+  if (fit.temperature)
+    judge_precision("its bias's temperature slope (over the poses' span of temperatures)",
+                    fit.temperature->slope_std_g_per_c.maxCoeff() * spread_c / 2,
+                    plan.fit.max_accel_bias_std_g, "g", v);
+  return v.reasons;
+}
+
+// The poses' temperatures: their lowest, highest and mean, when every pose has one.
+struct TemperatureSpan {
+  double lo = HUGE_VAL, hi = -HUGE_VAL, mean = 0;
+};
+std::optional<TemperatureSpan> temperature_span(const std::vector<AccelPose>& poses) {
+  if (poses.empty()) return std::nullopt;
+  TemperatureSpan span;
+  for (const AccelPose& p : poses) {
+    if (!p.temp_c) return std::nullopt;
+    span.lo = std::min(span.lo, *p.temp_c);
+    span.hi = std::max(span.hi, *p.temp_c);
+    span.mean += *p.temp_c / static_cast<double>(poses.size());
+  }
+  return span;
+}
+
 }  // namespace
 
 AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
@@ -40,15 +73,51 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
     r.not_fitted = "the source has no accelerometer";
     return r;
   }
-  auto fit = fit_accelerometer_with_loo(in.poses, plan.turntable.gravity_g());
+  AccelFitOptions options{plan.turntable.gravity_g(), std::nullopt};
+  const std::optional<TemperatureSpan> span = temperature_span(in.poses);
+  const double spread_c = span ? span->hi - span->lo : 0;
+  r.temperature_spanned = span && spread_c >= plan.fit.temp_range_c;
+  if (r.temperature_spanned) options.temperature_reference_c = span->mean;
+  auto fit = fit_accelerometer_with_loo(in.poses, options);
+  if (fit && fit->temperature) {
+    // A slope these poses cannot pin down (one warm-up in the plan's order ties it to the
+    // poses' directions) spoils every parameter: where the constant bias fits as well, that
+    // is the calibration, and its χ² is the check that no drift with temperature was missed.
+    const std::vector<std::string> weak = accel_precision_reasons(*fit, spread_c, plan);
+    auto constant = fit_accelerometer_with_loo(in.poses, {options.gravity_g, std::nullopt});
+    if (!weak.empty() && constant && constant->p_value &&
+        *constant->p_value >= plan.fit.p_value_min) {
+      r.temperature_note = strf(
+          "the static windows span %.2f degC, but these poses do not tell the bias's "
+          "temperature slope well enough (%s): the bias is fitted as a constant, whose fit finds "
+          "no drift with temperature (chi-square p-value %.2g); the same poses captured again "
+          "at another temperature would tell the slope",
+          spread_c, weak.front().c_str(), *constant->p_value);
+      fit = std::move(constant);
+    }
+  } else if (!fit && options.temperature_reference_c) {
+    // The slope cannot be told from these poses: the constant bias, and why.
+    r.temperature_note = strf(
+        "the static windows span %.2f degC, but %s: the bias is fitted as a constant (more "
+        "static poses, spread over the session's temperatures, would tell its slope)",
+        spread_c, fit.error().message.c_str());
+    options.temperature_reference_c.reset();
+    fit = fit_accelerometer_with_loo(in.poses, options);
+  } else if (!span) {
+    r.temperature_note = "not modelled: the static windows have no temperature";
+  } else if (!options.temperature_reference_c) {
+    r.temperature_note =
+        strf("not modelled: the static windows span %.2f degC, under the plan's temp_range_c %g",
+             spread_c, plan.fit.temp_range_c);
+  }
   if (!fit) {
     r.not_fitted = fit.error().message;
+    r.temperature_note.clear();
     return r;
   }
   r.fit = *fit;
   SensorVerdict& v = r.verdict;
   judge_consistency(fit->p_value, fit->dof, plan, v);
-  const AccelVector& s = fit->std;
   // A pose the others do not predict, as the gyro's suspect steps (plan.fit.suspect_sigma).
   for (const AccelPoseResidual& pose : fit->poses)
     if (pose.loo_z && std::abs(*pose.loo_z) > plan.fit.suspect_sigma)
@@ -58,9 +127,8 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
           "window? "
           "Redo that step",
           pose.id.c_str(), *pose.loo_z, plan.fit.suspect_sigma));
-  judge_precision("its gains", s.segment<3>(0).maxCoeff(), plan.fit.max_gain_std, "", v);
-  judge_precision("its angles", s.segment<3>(3).maxCoeff(), plan.fit.max_alpha_std_rad, "rad", v);
-  judge_precision("its biases", s.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g, "g", v);
+  for (std::string& reason : accel_precision_reasons(*fit, spread_c, plan))
+    v.reasons.push_back(std::move(reason));
   v.trustworthy = v.reasons.empty();
   return r;
 }

@@ -24,6 +24,10 @@ struct AccelResult {
   std::optional<AccelFit> fit;
   std::string not_fitted;  // why there is no fit, when there is none
   SensorVerdict verdict;
+  // Why the fit has no temperature model, when it has none (empty without a fit).
+  std::string temperature_note;
+  // The poses' temperatures span the plan's temp_range_c: a temperature model was wanted.
+  bool temperature_spanned = false;
 };
 
 struct MagResult {
@@ -64,6 +68,11 @@ struct GSensitivityResult {
 };
 inline constexpr double kGSensitivityPValue = 0.01;
 
+// The bias follows the temperature, as the gyro's (core/fit/fit.hpp), where every pose has a
+// temperature and they span the plan's temp_range_c; its slope is judged with the bias, over
+// that span: the bias anywhere in it known to max_accel_bias_std_g. Where the slope leaves a
+// group beyond its tolerance and the constant bias fits (χ²'s p-value at least p_value_min),
+// the constant is the calibration, and temperature_note says why.
 AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan);
 GSensitivityResult estimate_g_sensitivity(const SensorInputs& in);
 MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan);

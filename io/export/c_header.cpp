@@ -157,10 +157,15 @@ std::string float_vector(const char* name, const Eigen::Vector3d& v) {
 }
 
 // out = M·(raw − offset), `out` may alias `raw`.
-std::string apply_function(const char* name, const char* matrix, const char* offset) {
-  std::string s = fmt::format("static inline void {}(const float raw[3], float out[3]) {{\n", name);
+// `offset`: the offset of axis {0}, an expression (after `prelude`'s lines) or an array's name.
+std::string apply_function(const char* name, const char* matrix, const std::string& offset,
+                           const char* parameters = "const float raw[3], float out[3]",
+                           const std::string& prelude = "") {
+  std::string s = fmt::format("static inline void {}({}) {{\n", name, parameters) + prelude;
+  const std::string element = offset.find("{0}") == std::string::npos ? offset + "[{0}]" : offset;
   for (int i = 0; i < 3; ++i)
-    s += fmt::format("  const float d{0} = raw[{0}] - {1}[{0}];\n", i, offset);
+    s += fmt::format("  const float d{0} = raw[{0}] - ", i) +
+         fmt::format(fmt::runtime(element), i) + ";\n";
   for (int r = 0; r < 3; ++r)
     s += fmt::format("  out[{0}] = {1}[{0}][0] * d0 + {1}[{0}][1] * d1 + {1}[{0}][2] * d2;\n", r,
                      matrix);
@@ -188,13 +193,35 @@ std::string header_accelerometer(const AccelResult& a) {
   for (int i = 0; i < kAccelParamCount; ++i)
     s += fmt::format(" *   {:<9} {: .7f} +- {:.2g}\n", kAccelParamNames[static_cast<size_t>(i)],
                      theta[i], f.std[i]);
+  if (f.temperature)
+    s += fmt::format(" *   (the biases at T0 = {:.2f} deg C; their temperature slope below)\n",
+                     f.temperature->reference_c);
   s += " */\n";
   s += fmt::format("#define GYROCAL_ACCEL_TRUSTWORTHY {}\n", a.verdict.trustworthy ? 1 : 0);
   s += float_matrix("gyrocal_accel_correction", f.params.correction());
   s += float_vector("gyrocal_accel_bias_g", f.params.bias_g);
   s += "/* Calibrated specific force (g) from a raw reading (g). `out` may alias `raw`. */\n";
-  return s +
-         apply_function("gyrocal_accel_apply", "gyrocal_accel_correction", "gyrocal_accel_bias_g");
+  s += apply_function("gyrocal_accel_apply", "gyrocal_accel_correction", "gyrocal_accel_bias_g");
+  if (const auto& t = f.temperature) {
+    s += "\n/* The accelerometer's bias follows the temperature: b(T) = b + slope * (T - T0). */\n";
+    s += fmt::format(
+        "#define GYROCAL_ACCEL_HAS_TEMPERATURE_MODEL 1\n"
+        "static const float gyrocal_accel_temp_reference_c = {:#.9g}f;\n",
+        t->reference_c);
+    s += fmt::format("/* g per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
+                     t->slope_std_g_per_c[0], t->slope_std_g_per_c[1], t->slope_std_g_per_c[2]);
+    s += fmt::format(
+        "static const float gyrocal_accel_bias_slope_g_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
+        "{:#.9g}f}};\n",
+        t->slope_g_per_c[0], t->slope_g_per_c[1], t->slope_g_per_c[2]);
+    s += "/* Calibrated specific force (g) from a raw reading (g) at temperature temp_c (deg C). "
+         "*/\n";
+    s += apply_function("gyrocal_accel_apply_temp", "gyrocal_accel_correction",
+                        "(gyrocal_accel_bias_g[{0}] + gyrocal_accel_bias_slope_g_per_c[{0}] * dt)",
+                        "const float raw[3], float temp_c, float out[3]",
+                        "  const float dt = temp_c - gyrocal_accel_temp_reference_c;\n");
+  }
+  return s;
 }
 
 // The magnetometer's hard and soft iron, m = inv(S)·(raw − h), or why there is none.

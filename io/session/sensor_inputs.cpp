@@ -15,13 +15,15 @@ SensorInputs sensor_inputs(const SessionData& session) {
   SensorInputs in;
   in.has_accel = has_channel(session, "accel");
   in.has_mag = has_channel(session, "mag");
+  const bool has_temp = has_channel(session, "temp");
   // A magnetometer's noise is measured nowhere else (the rate estimator's scatter about its
   // circle holds the soft iron's ellipse too): the fit estimates it from its residuals.
   in.mag_noise_known = false;
   for (const StepRecord& r : session.steps) {
     if (r.status != StepStatus::kDone) continue;
     if (in.has_accel && r.static_window) {
-      in.poses.push_back({r.id, r.static_window->accel_mean_g, r.static_window->accel_sem_g});
+      in.poses.push_back({r.id, r.static_window->accel_mean_g, r.static_window->accel_sem_g,
+                          has_temp ? r.static_window->temp_c : std::nullopt});
       in.at_rest.push_back({r.id, r.static_window->gyro_mean_dps, r.static_window->accel_mean_g,
                             r.static_window->t_s});
     }

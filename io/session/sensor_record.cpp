@@ -57,6 +57,12 @@ json accelerometer_json(const AccelResult& result) {
             {"dof", f.dof},
             {"p_value", number_or_null(f.p_value)},
             {"poses", poses}}},
+          {"temperature",
+           f.temperature ? json{{"reference_c", f.temperature->reference_c},
+                                {"bias_slope_g_per_c", vec(f.temperature->slope_g_per_c)},
+                                {"bias_slope_std_g_per_c", vec(f.temperature->slope_std_g_per_c)}}
+                         : json(nullptr)},
+          {"temperature_note", result.temperature_note},
           {"verdict", verdict_json(result.verdict)}};
 }
 

@@ -151,7 +151,8 @@ json to_json_step(const StepRecord& s) {
                           {"accel_mean_g", vec(w->accel_mean_g)},
                           {"accel_sem_g", vec(w->accel_sem_g)},
                           {"gyro_mean_dps", vec(w->gyro_mean_dps)},
-                          {"mag_std", vec(w->mag_std)}};
+                          {"mag_std", vec(w->mag_std)},
+                          {"temp_c", w->temp_c ? json(*w->temp_c) : json(nullptr)}};
   if (!s.mag_readings.empty()) {
     json readings = json::array();
     for (const Eigen::Vector3d& m : s.mag_readings) readings.push_back(vec(m));
@@ -251,6 +252,7 @@ StepRecord step_from(const json& j) {
     window.accel_sem_g = vec_from(w.at("accel_sem_g"));
     window.gyro_mean_dps = vec_from(w.at("gyro_mean_dps"));
     if (w.contains("mag_std")) window.mag_std = vec_from(w.at("mag_std"));
+    if (w.contains("temp_c") && !w["temp_c"].is_null()) window.temp_c = w["temp_c"].get<double>();
     s.static_window = window;
   }
   if (j.contains("mag_readings"))

@@ -23,6 +23,7 @@ std::vector<Key> keys() {
   auto gain = [](int i) { return [i](SimConfig& c, double v) { c.truth.gain[i] = v; }; };
   auto bias = [](int i) { return [i](SimConfig& c, double v) { c.truth.bias_dps[i] = v; }; };
   auto tc = [](int i) { return [i](SimConfig& c, double v) { c.bias_tc_dps_per_c[i] = v; }; };
+  auto accel_tc = [](int i) { return [i](SimConfig& c, double v) { c.accel_tc_g_per_c[i] = v; }; };
   auto offset = [](int i) { return [i](SimConfig& c, double v) { c.mag_offset_ut[i] = v; }; };
   auto soft = [](int i, int j) {
     return [i, j](SimConfig& c, double v) { c.mag_soft_iron(i, j) = c.mag_soft_iron(j, i) = v; };
@@ -112,6 +113,9 @@ std::vector<Key> keys() {
       {"accel_bx", accel_bias(0)},
       {"accel_by", accel_bias(1)},
       {"accel_bz", accel_bias(2)},
+      {"accel_tc_x", accel_tc(0)},
+      {"accel_tc_y", accel_tc(1)},
+      {"accel_tc_z", accel_tc(2)},
       {"start_delay_s", field(&SimConfig::start_delay_s)},
       {"spin_up_s", field(&SimConfig::spin_up_s)},
       {"full_scale_dps", field(&SimConfig::full_scale_dps)},

@@ -213,7 +213,8 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
                                 config_.g_sensitivity_dps_per_g * force_g;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
     if (config_.accel) {
-      s.accel_g = accel_reading(config_.accel_truth, force_g);
+      s.accel_g = accel_reading(config_.accel_truth, force_g) +
+                  config_.accel_tc_g_per_c * (temp_c - config_.temp_start_c);
       for (int i = 0; i < 3; ++i) s.accel_g[i] += config_.accel_noise_g * rng_.normal();
     }
     if (config_.mag) {

@@ -34,7 +34,7 @@ TEST(AccelAdvisor, FitsOfSimulatedPosesScatterAsPredicted) {
       const double still_s =
           step.role == StepRole::kStatic ? step.duration_s : plan.turntable.static_window_s;
       AccelPose pose{step.id, accel_reading(truth, up_axis(step)),
-                     Eigen::Vector3d::Constant(density / std::sqrt(still_s))};
+                     Eigen::Vector3d::Constant(density / std::sqrt(still_s)), std::nullopt};
       for (int a = 0; a < 3; ++a) pose.mean_g[a] += pose.sem_g[a] * normal(rng);
       poses.push_back(pose);
     }

@@ -95,6 +95,88 @@ TEST(AccelFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
   EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
 }
 
+// A session warming up: the eighteen poses in order, 0.4 °C apart (6.8 °C in all), the bias
+// following the temperature. 600 fits with the slope modelled: every group's 95 % intervals,
+// the slopes' included, hold the truth 95 ± 2 % of the time, and the p-values are uniform.
+TEST(AccelFit, TheBiasTemperatureSlopeIsRecoveredWithHonestIntervals) {
+  std::mt19937_64 rng(22);
+  constexpr int kRuns = 600;
+  const Eigen::Vector3d slope_truth(4e-4, -3e-4, 6e-4);  // g/°C
+  constexpr double kT0 = 25.0;
+  const AccelVector truth = kAccelTruth.to_vector();
+  std::array<int, 4> covered{}, counted{};
+  std::vector<double> p_values;
+  for (int r = 0; r < kRuns; ++r) {
+    std::vector<AccelPose> poses = observe_poses(sphere_ups(), 1e-3, rng);
+    for (size_t i = 0; i < poses.size(); ++i) {
+      poses[i].temp_c = 22.0 + 0.4 * static_cast<double>(i);
+      poses[i].mean_g += slope_truth * (*poses[i].temp_c - kT0);
+    }
+    auto fit = fit_accelerometer(poses, {1.0, kT0});
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    ASSERT_TRUE(fit->temperature);
+    ASSERT_EQ(fit->dof, 18 - 12);
+    p_values.push_back(*fit->p_value);
+    // A reading calibrated at a temperature takes the bias there; without one, the bias at T0.
+    const Eigen::Vector3d raw = poses[0].mean_g, b0 = fit->params.bias_g;
+    const Eigen::Vector3d b10 = b0 + 10 * fit->temperature->slope_g_per_c;
+    ASSERT_LT(
+        (accel_calibrated(*fit, raw, kT0 + 10) - fit->params.correction() * (raw - b10)).norm(),
+        1e-12);
+    ASSERT_LT(
+        (accel_calibrated(*fit, raw, std::nullopt) - fit->params.correction() * (raw - b0)).norm(),
+        1e-12);
+    const AccelVector theta = fit->params.to_vector();
+    for (int k = 0; k < kAccelParamCount; ++k) {
+      ++counted[static_cast<size_t>(k / 3)];
+      covered[static_cast<size_t>(k / 3)] += std::abs(theta[k] - truth[k]) <= 1.96 * fit->std[k];
+    }
+    for (int a = 0; a < 3; ++a) {
+      ++counted[3];
+      covered[3] += std::abs(fit->temperature->slope_g_per_c[a] - slope_truth[a]) <=
+                    1.96 * fit->temperature->slope_std_g_per_c[a];
+    }
+  }
+  const char* groups[] = {"gains", "angles", "biases", "slopes"};
+  for (size_t g = 0; g < 4; ++g)
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.02) << groups[g];
+  EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
+}
+
+// Left out, the same slope biases the fit: the poses disagree with one gravity (the model
+// fails χ²), which is why the plan's temp_range_c asks for it.
+TEST(AccelFit, AnUnmodelledTemperatureSlopeFailsTheFit) {
+  std::mt19937_64 rng(23);
+  int rejected = 0;
+  for (int r = 0; r < 50; ++r) {
+    std::vector<AccelPose> poses = observe_poses(sphere_ups(), 1e-3, rng);
+    for (size_t i = 0; i < poses.size(); ++i)
+      poses[i].mean_g += Eigen::Vector3d(4e-3, -3e-3, 6e-3) * (0.4 * static_cast<double>(i) - 3);
+    auto fit = fit_accelerometer(poses);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    rejected += *fit->p_value < 0.01;
+  }
+  EXPECT_GE(rejected, 45);
+}
+
+// The slope needs temperatures that differ, and a temperature at every pose; and twelve poses.
+TEST(AccelFit, TemperaturesThatCannotTellTheSlopeAreRefused) {
+  std::mt19937_64 rng(24);
+  std::vector<AccelPose> poses = observe_poses(sphere_ups(), 1e-3, rng);
+  for (AccelPose& p : poses) p.temp_c = 25.0;
+  auto same = fit_accelerometer(poses, {1.0, 25.0});
+  ASSERT_FALSE(same.ok());
+  EXPECT_EQ(same.error().code, ErrorCode::kUnidentified);
+  poses[3].temp_c.reset();
+  auto missing = fit_accelerometer(poses, {1.0, 25.0});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().message.find("no temperature"), std::string::npos);
+  std::vector<AccelPose> eleven(poses.begin() + 4, poses.begin() + 15);
+  auto few = fit_accelerometer(eleven, {1.0, 25.0});
+  ASSERT_FALSE(few.ok());
+  EXPECT_NE(few.error().message.find("twelve"), std::string::npos);
+}
+
 // The seed's nine poses lie in one hemisphere (x, y or z up, tilted toward another positive
 // axis): a bias and the gain on its axis move together. The cube turned over as well (the
 // flipped plan) separates them.
@@ -156,13 +238,13 @@ TEST(AccelFit, LeaveOneOutZsAreStandardAndAPulledPoseStandsOut) {
 TEST(AccelFit, TheLocalGravityIsTheMagnitude) {
   std::mt19937_64 rng(8);
   const double g = 9.7803 / 9.80665;  // the equator's
-  auto fit = fit_accelerometer(observe_poses(sphere_ups(), 1e-4, rng, g), g);
+  auto fit = fit_accelerometer(observe_poses(sphere_ups(), 1e-4, rng, g), {g, std::nullopt});
   ASSERT_TRUE(fit.ok());
   const AccelVector truth = kAccelTruth.to_vector();
   for (int k = 0; k < kAccelParamCount; ++k)
     EXPECT_NEAR(fit->params.to_vector()[k], truth[k], 4 * fit->std[k]) << kAccelParamNames[k];
   // Fitted to the standard gravity instead, the gains take the 0.27 % up.
-  auto wrong = fit_accelerometer(observe_poses(sphere_ups(), 1e-4, rng, g), 1.0);
+  auto wrong = fit_accelerometer(observe_poses(sphere_ups(), 1e-4, rng, g), {1.0, std::nullopt});
   ASSERT_TRUE(wrong.ok());
   EXPECT_NEAR(wrong->params.gain.x() / truth[0], g, 1e-3);
 }
@@ -186,7 +268,7 @@ TEST(AccelFit, RefusesTooFewPosesBadFiguresAndPosesOnOneLine) {
   auto collinear = fit_accelerometer(observe_poses(line, 1e-3, rng));
   ASSERT_FALSE(collinear.ok());
   EXPECT_EQ(collinear.error().code, ErrorCode::kUnidentified);
-  EXPECT_FALSE(fit_accelerometer(poses, -1).ok());
+  EXPECT_FALSE(fit_accelerometer(poses, {-1, std::nullopt}).ok());
 }
 
 }  // namespace

@@ -89,7 +89,7 @@ SensorInputs poses_of(const Plan& plan, double sem_g, std::mt19937_64& rng) {
     in.poses.push_back({s.id,
                         accel_reading(truth, up_axis(s)) +
                             sem_g * Eigen::Vector3d(normal(rng), normal(rng), normal(rng)),
-                        Eigen::Vector3d::Constant(sem_g)});
+                        Eigen::Vector3d::Constant(sem_g), std::nullopt});
   return in;
 }
 
@@ -111,6 +111,65 @@ TEST(SensorFits, TheSeedsHemisphereCannotDetermineTheAccelerometersBiasesTheDefa
   EXPECT_TRUE(good.verdict.trustworthy)
       << (good.verdict.reasons.empty() ? "" : good.verdict.reasons[0]);
   EXPECT_LT(good.fit->std.segment<3>(6).maxCoeff(), plan.fit.max_accel_bias_std_g);
+}
+
+// The bias against temperature where the windows span the plan's temp_range_c and the poses
+// tell its slope (the default plan's poses captured twice, 4 °C apart); a constant bias, and a
+// note that says why, where they span less, where one warm-up through the plan ties the slope
+// to the poses' directions (and the constant fits), or where there are under twelve poses.
+TEST(SensorFits, TheAccelerometersTemperatureModelIsFittedWhereThePosesTellTheSlope) {
+  std::mt19937_64 rng(10);
+  const Plan plan = default_plan();
+  auto warming = [](SensorInputs in, double step_c) {
+    for (size_t i = 0; i < in.poses.size(); ++i)
+      in.poses[i].temp_c = 24 + step_c * static_cast<double>(i);
+    return in;
+  };
+  Plan twice = plan;
+  for (Step step : plan.steps) {
+    step.id += "-warm";
+    twice.steps.push_back(step);
+  }
+  SensorInputs two_temperatures = poses_of(twice, 2e-4, rng);
+  for (size_t i = 0; i < two_temperatures.poses.size(); ++i)
+    two_temperatures.poses[i].temp_c = i < plan.steps.size() ? 24.0 : 28.0;
+  const AccelResult spanned = calibrate_accelerometer(two_temperatures, twice);
+  ASSERT_TRUE(spanned.fit) << spanned.not_fitted;
+  ASSERT_TRUE(spanned.fit->temperature) << spanned.temperature_note;
+  EXPECT_TRUE(spanned.temperature_spanned);
+  EXPECT_TRUE(spanned.temperature_note.empty());
+  EXPECT_TRUE(spanned.verdict.trustworthy)
+      << (spanned.verdict.reasons.empty() ? "" : spanned.verdict.reasons[0]);
+  EXPECT_NEAR(spanned.fit->temperature->reference_c, 26, 1e-9);
+  EXPECT_EQ(spanned.fit->dof, static_cast<int>(twice.steps.size()) - 12);
+
+  const AccelResult ramp = calibrate_accelerometer(warming(poses_of(plan, 2e-4, rng), 0.3), plan);
+  ASSERT_TRUE(ramp.fit);
+  EXPECT_FALSE(ramp.fit->temperature);
+  EXPECT_TRUE(ramp.temperature_spanned);
+  EXPECT_NE(ramp.temperature_note.find("do not tell the bias's temperature slope well enough"),
+            std::string::npos)
+      << ramp.temperature_note;
+  EXPECT_TRUE(ramp.verdict.trustworthy);
+
+  const AccelResult narrow =
+      calibrate_accelerometer(warming(poses_of(plan, 2e-4, rng), 0.05), plan);
+  ASSERT_TRUE(narrow.fit);
+  EXPECT_FALSE(narrow.fit->temperature);
+  EXPECT_EQ(narrow.temperature_note.rfind("not modelled: the static windows span 0.60 degC", 0), 0u)
+      << narrow.temperature_note;
+
+  Plan seed = seed_plan();
+  seed.steps.push_back(default_plan().steps.at(9));
+  const AccelResult few = calibrate_accelerometer(warming(poses_of(seed, 2e-4, rng), 0.5), seed);
+  ASSERT_TRUE(few.fit) << few.not_fitted;
+  EXPECT_FALSE(few.fit->temperature);
+  EXPECT_TRUE(few.temperature_spanned);
+  EXPECT_NE(few.temperature_note.find("twelve"), std::string::npos) << few.temperature_note;
+  EXPECT_NE(few.temperature_note.find("fitted as a constant"), std::string::npos);
+
+  const AccelResult untimed = calibrate_accelerometer(poses_of(plan, 2e-4, rng), plan);
+  EXPECT_EQ(untimed.temperature_note, "not modelled: the static windows have no temperature");
 }
 
 TEST(SensorFits, ASessionWithoutTheChannelSaysSo) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "io/sources/sim_config.hpp"
@@ -96,7 +97,9 @@ TEST(SensorCli, OffTheAxisTheStaticWindowsKeepThePullOutOfPoseAndFit) {
 const std::vector<Eigen::Vector3d> kAccelReadings = {{0.01, -0.005, 1.02}, {-0.98, 0.2, 0.1}};
 const std::vector<Eigen::Vector3d> kMagReadings = {{30.5, -12.25, 40}, {-20, 8, -33.5}};
 
-std::string apply_program() {
+// With `temp_c`, the accelerometer's readings through gyrocal_accel_apply_temp at that
+// temperature as well, after the others.
+std::string apply_program(std::optional<double> temp_c = std::nullopt) {
   std::ostringstream s;
   s << std::showpoint << "#include <stdio.h>\n#include \"calibration.h\"\nint main(void) {\n";
   s << "  static const float accel[][3] = {";
@@ -107,8 +110,35 @@ std::string apply_program() {
        "  for (i = 0; i < 2; ++i) {\n    gyrocal_accel_apply(accel[i], out);\n"
        "    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n"
        "  for (i = 0; i < 2; ++i) {\n    gyrocal_mag_apply(mag[i], out);\n"
-       "    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n  return 0;\n}\n";
+       "    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n";
+  if (temp_c)
+    s << "  for (i = 0; i < 2; ++i) {\n    gyrocal_accel_apply_temp(accel[i], " << *temp_c
+      << "f, out);\n    printf(\"%.9g %.9g %.9g\\n\", out[0], out[1], out[2]);\n  }\n";
+  s << "  return 0;\n}\n";
   return s.str();
+}
+
+// The header's functions, compiled as C99 and as C++17 in `dir` (calibration.h there), give
+// `want`, in the order apply_program prints them.
+void expect_header_gives(const testing::TempDir& dir, const std::string& program,
+                         const std::vector<Eigen::Vector3d>& want) {
+  for (const auto& [file, compiler] :
+       {std::pair{"apply.c", std::string(GYROCAL_C_COMPILER) + " -std=c99"},
+        std::pair{"apply.cpp", std::string(GYROCAL_CXX_COMPILER) + " -std=c++17"}}) {
+    testing::write_text(dir / file, program);
+    const auto build = testing::run_command(compiler + " -Wall -Wextra -Werror -pedantic -I" +
+                                            dir.path() + " " + dir / file + " -o " + dir / "apply");
+    ASSERT_EQ(build.exit_code, 0) << build.err;
+    const auto run = testing::run_command(dir / "apply");
+    ASSERT_EQ(run.exit_code, 0);
+    std::istringstream lines(run.out);
+    for (const Eigen::Vector3d& w : want) {
+      Eigen::Vector3d got;
+      lines >> got[0] >> got[1] >> got[2];
+      EXPECT_LE((got - w).cwiseAbs().maxCoeff(), 2e-6 * std::max(1.0, w.cwiseAbs().maxCoeff()))
+          << file << ": " << got.transpose() << " vs " << w.transpose();
+    }
+  }
 }
 
 // The turntable motor's magnet (sim keys motor_field_ut, motor_rotor_ut): its field fixed in the
@@ -199,23 +229,98 @@ TEST(SensorCli, TheHeadersApplyFunctionsGiveTheJsonsCorrections) {
     want.push_back(mat(a.at("correction_matrix")) * (r - vec(a.at("bias_g"))));
   for (const auto& r : kMagReadings)
     want.push_back(mat(m.at("soft_iron")).inverse() * (r - vec(m.at("hard_iron"))));
-  for (const auto& [file, compiler] :
-       {std::pair{"apply.c", std::string(GYROCAL_C_COMPILER) + " -std=c99"},
-        std::pair{"apply.cpp", std::string(GYROCAL_CXX_COMPILER) + " -std=c++17"}}) {
-    testing::write_text(dir / file, apply_program());
-    const auto build = testing::run_command(compiler + " -Wall -Wextra -Werror -pedantic -I" +
-                                            dir.path() + " " + dir / file + " -o " + dir / "apply");
-    ASSERT_EQ(build.exit_code, 0) << build.err;
-    const auto run = testing::run_command(dir / "apply");
-    ASSERT_EQ(run.exit_code, 0);
-    std::istringstream lines(run.out);
-    for (const Eigen::Vector3d& w : want) {
-      Eigen::Vector3d got;
-      lines >> got[0] >> got[1] >> got[2];
-      EXPECT_LE((got - w).cwiseAbs().maxCoeff(), 2e-6 * std::max(1.0, w.cwiseAbs().maxCoeff()))
-          << file << ": " << got.transpose() << " vs " << w.transpose();
-    }
+  expect_header_gives(dir, apply_program(), want);
+  EXPECT_EQ(header.out.find("gyrocal_accel_apply_temp"), std::string::npos)
+      << "the session spans 0.75 degC: no temperature model";
+}
+
+// The default plan's steps, then all of them again ("-warm"): the same poses at a later
+// temperature, as a plan file in `dir`.
+std::string twice_plan_file(const testing::TempDir& dir) {
+  const auto shown = testing::gyrocal("plan show");
+  EXPECT_EQ(shown.exit_code, 0) << shown.err;
+  const size_t first = shown.out.find("[[step]]");
+  std::string again = shown.out.substr(first);
+  for (size_t at = 0; (at = again.find("id = \"", at)) != std::string::npos;) {
+    at = again.find('"', at + 6);
+    again.insert(at, "-warm");
   }
+  testing::write_text(dir / "twice.toml", shown.out + "\n" + again);
+  return dir / "twice.toml";
+}
+
+// A session warming up 6 °C (sim temp_rate_c_per_h=6 over the plan captured twice) with an
+// accelerometer whose bias follows the temperature: its slope is fitted, recovered within the
+// reported errors and judged with the bias; the header's gyrocal_accel_apply_temp gives the
+// JSON's correction at another temperature. One warm-up through the default plan ties the
+// slope to the poses' directions: a constant bias, which fits, and a note that says so; the
+// default session, 0.75 °C, says it spans too little.
+TEST(SensorCli, TheAccelerometersBiasFollowsTheTemperatureWhereThePosesTellTheSlope) {
+  testing::TempDir dir;
+  const Eigen::Vector3d truth(1e-3, -8e-4, 1.2e-3);
+  const auto run = testing::gyrocal(
+      "run --source sim,seed=21,temp_rate_c_per_h=6,accel_tc_x=1e-3,accel_tc_y=-8e-4,"
+      "accel_tc_z=1.2e-3 --plan " +
+      twice_plan_file(dir) + " --session " + dir / "s" + " --json");
+  ASSERT_LE(run.exit_code, 3) << run.err;
+  const json doc = json::parse(run.out);
+  const json& a = doc.at("accelerometer");
+  ASSERT_FALSE(a.is_null()) << doc.at("accelerometer_note");
+  EXPECT_TRUE(a.at("verdict").at("trustworthy").get<bool>()) << a.at("verdict").dump();
+  const json& t = a.at("temperature");
+  ASSERT_FALSE(t.is_null()) << a.at("temperature_note");
+  EXPECT_EQ(a.at("residual").at("dof").get<int>(),
+            static_cast<int>(a.at("residual").at("poses").size()) - 12);
+  const Eigen::Vector3d slope = vec(t.at("bias_slope_g_per_c"));
+  const Eigen::Vector3d slope_std = vec(t.at("bias_slope_std_g_per_c"));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(slope[i] - truth[i]), 4 * slope_std[i]) << i;
+    EXPECT_LT(slope_std[i], std::abs(truth[i]) / 3) << i;
+  }
+  // The simulator's bias is its value at temp_start_c (24 °C); the fit's, at its T0.
+  const double t0 = t.at("reference_c").get<double>();
+  const SimConfig sim;
+  const Eigen::Vector3d bias = vec(a.at("bias_g")), bias_std = vec(a.at("std").at("bias_g"));
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(std::abs(bias[i] - (sim.accel_truth.bias_g[i] + truth[i] * (t0 - 24))),
+              4 * bias_std[i])
+        << i;
+  const auto text = testing::gyrocal("fit --session " + dir / "s");
+  EXPECT_NE(text.out.find("its bias follows the temperature"), std::string::npos) << text.out;
+
+  const auto header = testing::gyrocal("export --session " + dir / "s" + " --format header");
+  ASSERT_EQ(header.exit_code, 0) << header.err;
+  testing::write_text(dir / "calibration.h", header.out);
+  const double temp_c = t0 + 3;
+  std::vector<Eigen::Vector3d> want;
+  for (const auto& r : kAccelReadings) want.push_back(mat(a.at("correction_matrix")) * (r - bias));
+  const json& m = doc.at("magnetometer");
+  for (const auto& r : kMagReadings)
+    want.push_back(mat(m.at("soft_iron")).inverse() * (r - vec(m.at("hard_iron"))));
+  for (const auto& r : kAccelReadings)
+    want.push_back(mat(a.at("correction_matrix")) * (r - bias - slope * (temp_c - t0)));
+  expect_header_gives(dir, apply_program(temp_c), want);
+
+  testing::TempDir ramp;
+  const auto once = testing::gyrocal("run --source sim,seed=21,temp_rate_c_per_h=12 --session " +
+                                     ramp / "s" + " --json");
+  ASSERT_LE(once.exit_code, 3) << once.err;
+  const json once_doc = json::parse(once.out);
+  const json& tied = once_doc.at("accelerometer");
+  EXPECT_TRUE(tied.at("temperature").is_null());
+  EXPECT_NE(tied.at("temperature_note").get<std::string>().find("well enough"), std::string::npos)
+      << tied.at("temperature_note");
+  EXPECT_TRUE(tied.at("verdict").at("trustworthy").get<bool>()) << tied.at("verdict").dump();
+
+  testing::TempDir plain;
+  const json none = run_json(plain, "sim,seed=21");
+  EXPECT_TRUE(none.at("accelerometer").at("temperature").is_null());
+  EXPECT_EQ(none.at("accelerometer")
+                .at("temperature_note")
+                .get<std::string>()
+                .rfind("not modelled: the static windows span 0.", 0),
+            0u)
+      << none.at("accelerometer").at("temperature_note");
 }
 
 TEST(SensorCli, ASessionWithoutTheChannelsSaysWhyAndKeepsTheGyro) {

@@ -36,7 +36,8 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
                                  {0.01, -0.02, 1.003},
                                  {2e-4, 3e-4, 2.5e-4},
                                  {0.02, -0.03, 0.05},
-                                 {0.41, 0.375, 0.4}};
+                                 {0.41, 0.375, 0.4},
+                                 24.125};
   r.mag_readings = {{1.5, -2.25, 30}, {-4, 8.125, 31}};
   ASSERT_TRUE(store->save().ok());
 
@@ -60,6 +61,7 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
   EXPECT_EQ(d.steps[2].static_window->gyro_mean_dps, r.static_window->gyro_mean_dps);
   EXPECT_EQ(d.steps[2].static_window->t_s, 41.5);
   EXPECT_EQ(d.steps[2].static_window->mag_std, r.static_window->mag_std);
+  EXPECT_EQ(d.steps[2].static_window->temp_c, 24.125);
   EXPECT_EQ(d.steps[2].mag_readings, r.mag_readings);
   EXPECT_FALSE(d.steps[1].static_window);
   EXPECT_EQ(d.steps[0].status, StepStatus::kPending);
