@@ -210,8 +210,6 @@ std::vector<std::string> sensor_lines(const SessionData& session) {
           "  its bias follows the temperature: largest slope {} {:.3g} ±{:.2g} g/°C about {:.2f} "
           "°C",
           "xyz"[axis], t -> slope_g_per_c[axis], t -> slope_std_g_per_c[axis], t -> reference_c));
-    } else if (a.temperature_spanned) {
-      out.push_back("  its bias against temperature: " + a.temperature_note);
     }
   }
   const GSensitivityResult g = estimate_g_sensitivity(in);

@@ -79,27 +79,12 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
   r.temperature_spanned = span && spread_c >= plan.fit.temp_range_c;
   if (r.temperature_spanned) options.temperature_reference_c = span->mean;
   auto fit = fit_accelerometer_with_loo(in.poses, options);
-  if (fit && fit->temperature) {
-    // A slope these poses cannot pin down (one warm-up in the plan's order ties it to the
-    // poses' directions) spoils every parameter: where the constant bias fits as well, that
-    // is the calibration, and its χ² is the check that no drift with temperature was missed.
-    const std::vector<std::string> weak = accel_precision_reasons(*fit, spread_c, plan);
-    auto constant = fit_accelerometer_with_loo(in.poses, {options.gravity_g, std::nullopt});
-    if (!weak.empty() && constant && constant->p_value &&
-        *constant->p_value >= plan.fit.p_value_min) {
-      r.temperature_note = strf(
-          "the static windows span %.2f degC, but these poses do not tell the bias's "
-          "temperature slope well enough (%s): the bias is fitted as a constant, whose fit finds "
-          "no drift with temperature (chi-square p-value %.2g); the same poses captured again "
-          "at another temperature would tell the slope",
-          spread_c, weak.front().c_str(), *constant->p_value);
-      fit = std::move(constant);
-    }
-  } else if (!fit && options.temperature_reference_c) {
+  if (!fit && options.temperature_reference_c) {
     // The slope cannot be told from these poses: the constant bias, and why.
     r.temperature_note = strf(
-        "the static windows span %.2f degC, but %s: the bias is fitted as a constant (more "
-        "static poses, spread over the session's temperatures, would tell its slope)",
+        "the static windows span %.2f degC, but %s: the bias is fitted as a constant, whose "
+        "errors leave the slope out (the same poses captured again at another temperature "
+        "would tell it)",
         spread_c, fit.error().message.c_str());
     options.temperature_reference_c.reset();
     fit = fit_accelerometer_with_loo(in.poses, options);
@@ -127,8 +112,18 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
           "window? "
           "Redo that step",
           pose.id.c_str(), *pose.loo_z, plan.fit.suspect_sigma));
-  for (std::string& reason : accel_precision_reasons(*fit, spread_c, plan))
-    v.reasons.push_back(std::move(reason));
+  const std::vector<std::string> weak = accel_precision_reasons(*fit, spread_c, plan);
+  v.reasons.insert(v.reasons.end(), weak.begin(), weak.end());
+  if (r.temperature_spanned && !fit->temperature)
+    v.reasons.push_back("its bias against temperature: " + r.temperature_note);
+  if (fit->temperature && !weak.empty())
+    // A warm-up that runs through the plan once ties the slope to the poses' directions; left
+    // out, it would go into the gains unseen (a constant bias would not fit worse).
+    v.reasons.push_back(strf(
+        "the static windows span %.2f degC, and these poses do not tell the bias's temperature "
+        "slope from the gains and biases: capture the same poses again at another temperature, "
+        "or keep the session within temp_range_c (%g degC)",
+        spread_c, plan.fit.temp_range_c));
   v.trustworthy = v.reasons.empty();
   return r;
 }

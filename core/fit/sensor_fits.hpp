@@ -70,9 +70,12 @@ inline constexpr double kGSensitivityPValue = 0.01;
 
 // The bias follows the temperature, as the gyro's (core/fit/fit.hpp), where every pose has a
 // temperature and they span the plan's temp_range_c; its slope is judged with the bias, over
-// that span: the bias anywhere in it known to max_accel_bias_std_g. Where the slope leaves a
-// group beyond its tolerance and the constant bias fits (χ²'s p-value at least p_value_min),
-// the constant is the calibration, and temperature_note says why.
+// that span: the bias anywhere in it known to max_accel_bias_std_g. The slope is kept where
+// the poses tell it poorly (one warm-up through the plan ties it to their directions): left
+// out, a slope of 0.2 mg/°C over the default plan's poses in a 3.6 °C warm-up passes χ² and
+// takes the gains' intervals' coverage to 72 %; kept, the verdict names the weak groups and
+// asks for the poses again at another temperature. Where the slope cannot be fitted at all
+// (under twelve poses), the constant bias is the calibration and the verdict says why.
 AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan);
 GSensitivityResult estimate_g_sensitivity(const SensorInputs& in);
 MagResult calibrate_magnetometer(const SensorInputs& in, const Plan& plan);

@@ -114,9 +114,10 @@ TEST(SensorFits, TheSeedsHemisphereCannotDetermineTheAccelerometersBiasesTheDefa
 }
 
 // The bias against temperature where the windows span the plan's temp_range_c and the poses
-// tell its slope (the default plan's poses captured twice, 4 °C apart); a constant bias, and a
-// note that says why, where they span less, where one warm-up through the plan ties the slope
-// to the poses' directions (and the constant fits), or where there are under twelve poses.
+// tell its slope (the default plan's poses captured twice, 4 °C apart). One warm-up through the
+// plan ties the slope to the poses' directions: still modelled, and the verdict asks for the
+// poses again. A constant bias, and a note that says why, where they span less or there are
+// under twelve poses (then the verdict says so too).
 TEST(SensorFits, TheAccelerometersTemperatureModelIsFittedWhereThePosesTellTheSlope) {
   std::mt19937_64 rng(10);
   const Plan plan = default_plan();
@@ -145,12 +146,12 @@ TEST(SensorFits, TheAccelerometersTemperatureModelIsFittedWhereThePosesTellTheSl
 
   const AccelResult ramp = calibrate_accelerometer(warming(poses_of(plan, 2e-4, rng), 0.3), plan);
   ASSERT_TRUE(ramp.fit);
-  EXPECT_FALSE(ramp.fit->temperature);
-  EXPECT_TRUE(ramp.temperature_spanned);
-  EXPECT_NE(ramp.temperature_note.find("do not tell the bias's temperature slope well enough"),
+  EXPECT_TRUE(ramp.fit->temperature);
+  EXPECT_FALSE(ramp.verdict.trustworthy);
+  ASSERT_FALSE(ramp.verdict.reasons.empty());
+  EXPECT_NE(ramp.verdict.reasons.back().find("capture the same poses again at another temperature"),
             std::string::npos)
-      << ramp.temperature_note;
-  EXPECT_TRUE(ramp.verdict.trustworthy);
+      << ramp.verdict.reasons.back();
 
   const AccelResult narrow =
       calibrate_accelerometer(warming(poses_of(plan, 2e-4, rng), 0.05), plan);
@@ -167,6 +168,7 @@ TEST(SensorFits, TheAccelerometersTemperatureModelIsFittedWhereThePosesTellTheSl
   EXPECT_TRUE(few.temperature_spanned);
   EXPECT_NE(few.temperature_note.find("twelve"), std::string::npos) << few.temperature_note;
   EXPECT_NE(few.temperature_note.find("fitted as a constant"), std::string::npos);
+  EXPECT_EQ(few.verdict.reasons.back(), "its bias against temperature: " + few.temperature_note);
 
   const AccelResult untimed = calibrate_accelerometer(poses_of(plan, 2e-4, rng), plan);
   EXPECT_EQ(untimed.temperature_note, "not modelled: the static windows have no temperature");

@@ -253,8 +253,8 @@ std::string twice_plan_file(const testing::TempDir& dir) {
 // accelerometer whose bias follows the temperature: its slope is fitted, recovered within the
 // reported errors and judged with the bias; the header's gyrocal_accel_apply_temp gives the
 // JSON's correction at another temperature. One warm-up through the default plan ties the
-// slope to the poses' directions: a constant bias, which fits, and a note that says so; the
-// default session, 0.75 °C, says it spans too little.
+// slope to the poses' directions: the verdict asks for the poses again at another temperature;
+// the default session, 0.75 °C, says it spans too little.
 TEST(SensorCli, TheAccelerometersBiasFollowsTheTemperatureWhereThePosesTellTheSlope) {
   testing::TempDir dir;
   const Eigen::Vector3d truth(1e-3, -8e-4, 1.2e-3);
@@ -307,10 +307,11 @@ TEST(SensorCli, TheAccelerometersBiasFollowsTheTemperatureWhereThePosesTellTheSl
   ASSERT_LE(once.exit_code, 3) << once.err;
   const json once_doc = json::parse(once.out);
   const json& tied = once_doc.at("accelerometer");
-  EXPECT_TRUE(tied.at("temperature").is_null());
-  EXPECT_NE(tied.at("temperature_note").get<std::string>().find("well enough"), std::string::npos)
-      << tied.at("temperature_note");
-  EXPECT_TRUE(tied.at("verdict").at("trustworthy").get<bool>()) << tied.at("verdict").dump();
+  EXPECT_FALSE(tied.at("temperature").is_null());
+  EXPECT_FALSE(tied.at("verdict").at("trustworthy").get<bool>());
+  EXPECT_NE(tied.at("verdict").dump().find("capture the same poses again at another temperature"),
+            std::string::npos)
+      << tied.at("verdict").dump();
 
   testing::TempDir plain;
   const json none = run_json(plain, "sim,seed=21");
