@@ -174,6 +174,41 @@ TEST(SensorFits, TheAccelerometersTemperatureModelIsFittedWhereThePosesTellTheSl
   EXPECT_EQ(untimed.temperature_note, "not modelled: the static windows have no temperature");
 }
 
+// One warm-up through the default plan, 0.3 °C a pose, an accelerometer whose bias drifts
+// 0.2 mg/°C: the slope is kept, and over 400 sessions every group's 95 % intervals hold the
+// truth 95 ± 2.5 % of the time (its bias at T0) — left out, the gains' would hold it 72 %.
+TEST(SensorFits, TheKeptTemperatureSlopeKeepsTheAccelerometersIntervalsHonest) {
+  std::mt19937_64 rng(11);
+  const Plan plan = default_plan();
+  const Eigen::Vector3d slope(2e-4, -1.6e-4, 2.4e-4);
+  const AccelVector truth = [] {
+    AccelParams p;
+    p.gain = {1.004, 0.997, 1.006};
+    p.alpha_yz_rad = 0.002, p.alpha_zy_rad = -0.0015, p.alpha_zx_rad = 0.003;
+    p.bias_g = {0.008, -0.006, 0.012};
+    return p.to_vector();
+  }();
+  std::array<int, 3> covered{}, counted{};
+  for (int run = 0; run < 400; ++run) {
+    SensorInputs in = poses_of(plan, 2e-4, rng);
+    for (size_t i = 0; i < in.poses.size(); ++i) {
+      in.poses[i].temp_c = 24 + 0.3 * static_cast<double>(i);
+      in.poses[i].mean_g += slope * (*in.poses[i].temp_c - 24);
+    }
+    const AccelResult r = calibrate_accelerometer(in, plan);
+    ASSERT_TRUE(r.fit && r.fit->temperature) << r.not_fitted << r.temperature_note;
+    AccelVector want = truth;
+    want.segment<3>(6) += slope * (r.fit->temperature->reference_c - 24);
+    const AccelVector theta = r.fit->params.to_vector();
+    for (int k = 0; k < kAccelParamCount; ++k) {
+      ++counted[static_cast<size_t>(k / 3)];
+      covered[static_cast<size_t>(k / 3)] += std::abs(theta[k] - want[k]) <= 1.96 * r.fit->std[k];
+    }
+  }
+  for (size_t g = 0; g < 3; ++g)
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.025) << g;
+}
+
 TEST(SensorFits, ASessionWithoutTheChannelSaysSo) {
   const Plan plan = default_plan();
   const SensorInputs none;
