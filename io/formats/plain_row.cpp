@@ -16,6 +16,16 @@ constexpr double kPow10[] = {1e0, 1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7, 1e8,
                              1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16};
 constexpr uint64_t kMantissaLimit = uint64_t{1} << 53;
 
+// -value when `negative`, without a branch: a log's signs come at random, and a mispredicted
+// branch a field cost more than the rest of its parse.
+inline double with_sign(double value, bool negative) {
+  uint64_t bits;
+  std::memcpy(&bits, &value, 8);
+  bits ^= static_cast<uint64_t>(negative) << 63;
+  std::memcpy(&value, &bits, 8);
+  return value;
+}
+
 uint64_t load8(const char* p) {
   uint64_t w;
   std::memcpy(&w, p, 8);
@@ -104,7 +114,7 @@ bool field_portable(const char* p, const char* e, double& out) {
   const uint64_t mantissa = whole * kScale[fraction_digits] + fraction;
   if (mantissa >= kMantissaLimit) return false;
   const double value = static_cast<double>(mantissa) / kPow10[fraction_digits];
-  out = negative ? -value : value;
+  out = with_sign(value, negative);
   return true;
 }
 
@@ -222,7 +232,7 @@ inline bool field_sse41(const char* p, const char* e, double& out) {
                             static_cast<uint32_t>(_mm_extract_epi32(eights, 1));
   if (mantissa >= kMantissaLimit) return false;
   const double value = static_cast<double>(mantissa) / kPow10[fraction_digits];
-  out = negative ? -value : value;
+  out = with_sign(value, negative);
   return true;
 }
 
