@@ -187,9 +187,12 @@ std::string judgement_text(const FitReport& report, const SessionData& session) 
 std::vector<std::string> sensor_lines(const SessionData& session) {
   const SensorInputs in = sensor_inputs(session);
   std::vector<std::string> out;
-  auto verdict = [&](const char* sensor, const SensorVerdict& v, const std::string& figures) {
+  // The sensor's verdict and figures, a line of detail under them, then the reasons.
+  auto verdict = [&](const char* sensor, const SensorVerdict& v, const std::string& figures,
+                     const std::string& detail = "") {
     out.push_back(fmt::format("{}: {} · {}", sensor,
                               v.trustworthy ? "trustworthy" : "NOT trustworthy", figures));
+    if (!detail.empty()) out.push_back("  " + detail);
     for (const std::string& r : v.reasons) out.push_back("  - " + r);
   };
   const AccelResult a = calibrate_accelerometer(in, session.plan);
@@ -197,20 +200,22 @@ std::vector<std::string> sensor_lines(const SessionData& session) {
     out.push_back("accelerometer: not calibrated: " + a.not_fitted);
   } else {
     const AccelVector& sd = a.fit->std;
+    std::string temperature;
+    if (const auto& t = a.fit->temperature) {
+      Eigen::Index axis = 0;
+      t->slope_g_per_c.cwiseAbs().maxCoeff(&axis);
+      const char* axes = "xyz";
+      temperature = fmt::format(
+          "bias against temperature: largest slope {} {:.3g} ±{:.2g} g/°C, about {:.2f} °C",
+          axes[axis], t->slope_g_per_c[axis], t->slope_std_g_per_c[axis], t->reference_c);
+    }
     verdict(
         "accelerometer", a.verdict,
         fmt::format(
             "gains ±{:.2g}, angles ±{:.2g} rad, biases ±{:.2g} g · p-value {} ({} poses)",
             sd.segment<3>(0).maxCoeff(), sd.segment<3>(3).maxCoeff(), sd.segment<3>(6).maxCoeff(),
-            a.fit->p_value ? fmt::format("{:.2g}", *a.fit->p_value) : "n/a", a.fit->poses.size()));
-    if (const auto& t = a.fit->temperature) {
-      Eigen::Index axis = 0;
-      t->slope_g_per_c.cwiseAbs().maxCoeff(&axis);
-      out.push_back(fmt::format(
-          "  its bias follows the temperature: largest slope {} {:.3g} ±{:.2g} g/°C about {:.2f} "
-          "°C",
-          "xyz"[axis], t -> slope_g_per_c[axis], t -> slope_std_g_per_c[axis], t -> reference_c));
-    }
+            a.fit->p_value ? fmt::format("{:.2g}", *a.fit->p_value) : "n/a", a.fit->poses.size()),
+        temperature);
   }
   const GSensitivityResult g = estimate_g_sensitivity(in);
   if (!g.fit) {

@@ -29,8 +29,8 @@ void judge_consistency(const std::optional<double>& p_value, int dof, const Plan
 void judge_precision(const char* group, double worst_std, double tolerance, const char* unit,
                      SensorVerdict& v) {
   if (!(worst_std <= tolerance))
-    v.reasons.push_back(strf("%s not known well enough: a standard error of %.3g %s, beyond %.3g",
-                             group, worst_std, unit, tolerance));
+    v.reasons.push_back(strf("%s not known well enough: a standard error of %.3g%s%s, beyond %.3g",
+                             group, worst_std, *unit ? " " : "", unit, tolerance));
 }
 
 // Every accelerometer group beyond its tolerance: gains, angles, biases and, with a temperature

@@ -286,7 +286,8 @@ TEST(SensorCli, TheAccelerometersBiasFollowsTheTemperatureWhereThePosesTellTheSl
               4 * bias_std[i])
         << i;
   const auto text = testing::gyrocal("fit --session " + dir / "s");
-  EXPECT_NE(text.out.find("its bias follows the temperature"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("  bias against temperature: largest slope"), std::string::npos)
+      << text.out;
 
   const auto header = testing::gyrocal("export --session " + dir / "s" + " --format header");
   ASSERT_EQ(header.exit_code, 0) << header.err;
