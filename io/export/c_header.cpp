@@ -31,18 +31,38 @@ std::string optional_figure(const std::optional<double>& value, const char* unit
   return fmt::format("{:.4g}{}{}", *value, *unit ? " " : "", unit);
 }
 
-// The body both apply functions share: d = raw − bias, out = C·d. `bias` is a format string of
-// the axis index {0}: the constant bias, or the temperature-compensated one.
-std::string correction_body(const char* bias) {
+// The body every apply function shares: d = raw − offset, out = M·d, in `raw` and `out`.
+// `offset` is a format string of the axis index {0}: an array's element, or the
+// temperature-compensated bias.
+std::string correction_body(const char* raw, const char* out, const char* matrix,
+                            const std::string& offset) {
   std::string s;
   for (int i = 0; i < 3; ++i)
-    s += fmt::format("  const float d{0} = raw_dps[{0}] - {1};\n", i,
-                     fmt::format(fmt::runtime(bias), i));
+    s += fmt::format("  const float d{0} = {1}[{0}] - {2};\n", i, raw,
+                     fmt::format(fmt::runtime(offset), i));
   for (int r = 0; r < 3; ++r)
-    s += fmt::format(
-        "  out_dps[{0}] = gyrocal_correction[{0}][0] * d0 + gyrocal_correction[{0}][1] * d1 + "
-        "gyrocal_correction[{0}][2] * d2;\n",
-        r);
+    s += fmt::format("  {1}[{0}] = {2}[{0}][0] * d0 + {2}[{0}][1] * d1 + {2}[{0}][2] * d2;\n", r,
+                     out, matrix);
+  return s;
+}
+
+// The gyro's body, in raw_dps and out_dps.
+std::string gyro_correction_body(const char* bias) {
+  return correction_body("raw_dps", "out_dps", "gyrocal_correction", bias);
+}
+
+// A bias's temperature model as constants: the define that says it is there, T0, and the slope
+// per axis with its standard errors in a comment (`unit`: the slope's).
+std::string temperature_constants(const char* define, const char* reference, const char* slope,
+                                  const char* unit, double reference_c,
+                                  const Eigen::Vector3d& slope_per_c,
+                                  const Eigen::Vector3d& slope_std_per_c) {
+  std::string s = fmt::format("#define {} 1\nstatic const float {} = {:#.9g}f;\n", define,
+                              reference, reference_c);
+  s += fmt::format("/* {} per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n", unit,
+                   slope_std_per_c[0], slope_std_per_c[1], slope_std_per_c[2]);
+  s += fmt::format("static const float {}[3] = {{{:#.9g}f, {:#.9g}f, {:#.9g}f}};\n", slope,
+                   slope_per_c[0], slope_per_c[1], slope_per_c[2]);
   return s;
 }
 
@@ -115,7 +135,7 @@ std::string header_correction(const FitReport& fit) {
                    b[0], b[1], b[2]);
   s += "/* Calibrated rate (deg/s) from a raw reading (deg/s). `out` may alias `raw`. */\n";
   s += "static inline void gyrocal_apply(const float raw_dps[3], float out_dps[3]) {\n";
-  s += correction_body("gyrocal_bias_dps[{0}]");
+  s += gyro_correction_body("gyrocal_bias_dps[{0}]");
   s += "}\n";
   return s;
 }
@@ -124,21 +144,15 @@ std::string header_correction(const FitReport& fit) {
 std::string header_temperature(const TemperatureBias& t) {
   std::string s;
   s += "\n/* The bias follows the temperature: b(T) = b + slope * (T - T0), T in deg C. */\n";
-  s += fmt::format(
-      "#define GYROCAL_HAS_TEMPERATURE_MODEL 1\nstatic const float gyrocal_temp_reference_c = "
-      "{:#.9g}f;\n",
-      t.reference_c);
-  s += fmt::format("/* deg/s per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
-                   t.slope_std_dps_per_c[0], t.slope_std_dps_per_c[1], t.slope_std_dps_per_c[2]);
-  s += fmt::format(
-      "static const float gyrocal_bias_slope_dps_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
-      "{:#.9g}f}};\n\n",
-      t.slope_dps_per_c[0], t.slope_dps_per_c[1], t.slope_dps_per_c[2]);
+  s += temperature_constants("GYROCAL_HAS_TEMPERATURE_MODEL", "gyrocal_temp_reference_c",
+                             "gyrocal_bias_slope_dps_per_c", "deg/s", t.reference_c,
+                             t.slope_dps_per_c, t.slope_std_dps_per_c) +
+       "\n";
   s += "/* Calibrated rate (deg/s) from a raw reading (deg/s) at temperature temp_c (deg C). */\n";
   s += "static inline void gyrocal_apply_temp(const float raw_dps[3], float temp_c, float "
        "out_dps[3]) {\n";
   s += "  const float dt = temp_c - gyrocal_temp_reference_c;\n";
-  s += correction_body("(gyrocal_bias_dps[{0}] + gyrocal_bias_slope_dps_per_c[{0}] * dt)");
+  s += gyro_correction_body("(gyrocal_bias_dps[{0}] + gyrocal_bias_slope_dps_per_c[{0}] * dt)");
   s += "}\n";
   return s;
 }
@@ -156,20 +170,13 @@ std::string float_vector(const char* name, const Eigen::Vector3d& v) {
                      v[1], v[2]);
 }
 
-// out = M·(raw − offset), `out` may alias `raw`.
-// `offset`: the offset of axis {0}, an expression (after `prelude`'s lines) or an array's name.
+// out = M·(raw − offset), `out` may alias `raw`; `offset` as correction_body's, after
+// `prelude`'s lines.
 std::string apply_function(const char* name, const char* matrix, const std::string& offset,
                            const char* parameters = "const float raw[3], float out[3]",
                            const std::string& prelude = "") {
-  std::string s = fmt::format("static inline void {}({}) {{\n", name, parameters) + prelude;
-  const std::string element = offset.find("{0}") == std::string::npos ? offset + "[{0}]" : offset;
-  for (int i = 0; i < 3; ++i)
-    s += fmt::format("  const float d{0} = raw[{0}] - ", i) +
-         fmt::format(fmt::runtime(element), i) + ";\n";
-  for (int r = 0; r < 3; ++r)
-    s += fmt::format("  out[{0}] = {1}[{0}][0] * d0 + {1}[{0}][1] * d1 + {1}[{0}][2] * d2;\n", r,
-                     matrix);
-  return s + "}\n";
+  return fmt::format("static inline void {}({}) {{\n", name, parameters) + prelude +
+         correction_body("raw", "out", matrix, offset) + "}\n";
 }
 
 std::string sensor_verdict_lines(const SensorVerdict& v) {
@@ -201,19 +208,13 @@ std::string header_accelerometer(const AccelResult& a) {
   s += float_matrix("gyrocal_accel_correction", f.params.correction());
   s += float_vector("gyrocal_accel_bias_g", f.params.bias_g);
   s += "/* Calibrated specific force (g) from a raw reading (g). `out` may alias `raw`. */\n";
-  s += apply_function("gyrocal_accel_apply", "gyrocal_accel_correction", "gyrocal_accel_bias_g");
+  s += apply_function("gyrocal_accel_apply", "gyrocal_accel_correction",
+                      "gyrocal_accel_bias_g[{0}]");
   if (const auto& t = f.temperature) {
     s += "\n/* The accelerometer's bias follows the temperature: b(T) = b + slope * (T - T0). */\n";
-    s += fmt::format(
-        "#define GYROCAL_ACCEL_HAS_TEMPERATURE_MODEL 1\n"
-        "static const float gyrocal_accel_temp_reference_c = {:#.9g}f;\n",
-        t->reference_c);
-    s += fmt::format("/* g per deg C; standard errors {:.2g}, {:.2g}, {:.2g} */\n",
-                     t->slope_std_g_per_c[0], t->slope_std_g_per_c[1], t->slope_std_g_per_c[2]);
-    s += fmt::format(
-        "static const float gyrocal_accel_bias_slope_g_per_c[3] = {{{:#.9g}f, {:#.9g}f, "
-        "{:#.9g}f}};\n",
-        t->slope_g_per_c[0], t->slope_g_per_c[1], t->slope_g_per_c[2]);
+    s += temperature_constants("GYROCAL_ACCEL_HAS_TEMPERATURE_MODEL",
+                               "gyrocal_accel_temp_reference_c", "gyrocal_accel_bias_slope_g_per_c",
+                               "g", t->reference_c, t->slope_g_per_c, t->slope_std_g_per_c);
     s += "/* Calibrated specific force (g) from a raw reading (g) at temperature temp_c (deg C). "
          "*/\n";
     s += apply_function("gyrocal_accel_apply_temp", "gyrocal_accel_correction",
@@ -247,7 +248,7 @@ std::string header_magnetometer(const MagResult& m) {
   s += "/* Calibrated field (the magnetometer's unit) from a raw reading. `out` may alias `raw`. "
        "*/\n";
   return s + apply_function("gyrocal_mag_apply", "gyrocal_mag_soft_iron_inverse",
-                            "gyrocal_mag_hard_iron");
+                            "gyrocal_mag_hard_iron[{0}]");
 }
 
 }  // namespace
