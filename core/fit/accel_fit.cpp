@@ -45,6 +45,18 @@ Eigen::Vector3d accel_calibrated(const AccelParams& p, const Eigen::Vector3d& re
   return p.correction() * (reading_g - p.bias_g);
 }
 
+std::optional<PoseTemperatures> pose_temperatures(const std::vector<AccelPose>& poses) {
+  if (poses.empty()) return std::nullopt;
+  PoseTemperatures t{HUGE_VAL, -HUGE_VAL, 0};
+  for (const AccelPose& p : poses) {
+    if (!p.temp_c) return std::nullopt;
+    t.lo_c = std::min(t.lo_c, *p.temp_c);
+    t.hi_c = std::max(t.hi_c, *p.temp_c);
+    t.mean_c += *p.temp_c / static_cast<double>(poses.size());
+  }
+  return t;
+}
+
 Eigen::Vector3d accel_calibrated(const AccelFit& fit, const Eigen::Vector3d& reading_g,
                                  std::optional<double> temp_c) {
   Eigen::Vector3d bias = fit.params.bias_g;
@@ -158,15 +170,7 @@ Result<Solved> solve(const std::vector<AccelPose>& poses, const AccelFitOptions&
   // Undetermined: the data leave a parameter free (a standard error that the noise alone
   // makes finite, beyond half of a gain, half a radian or half a g — for a slope, half a g
   // over the poses' span of temperatures).
-  double span_c = 0;
-  if (l.reference_c) {
-    double lo = HUGE_VAL, hi = -HUGE_VAL;
-    for (const AccelPose& p : poses) {
-      lo = std::min(lo, *p.temp_c);
-      hi = std::max(hi, *p.temp_c);
-    }
-    span_c = hi - lo;
-  }
+  const double span_c = l.reference_c ? pose_temperatures(poses)->span_c() : 0;
   if (!full_rank || !(std.head<kAccelParamCount>().array() < 0.5).all())
     return Error{ErrorCode::kUnidentified,
                  "the static poses leave the accelerometer's calibration undetermined: they "

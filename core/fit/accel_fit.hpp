@@ -63,6 +63,13 @@ struct AccelPose {
   std::optional<double> temp_c;  // the window's mean temperature, when measured
 };
 
+// The poses' temperatures: lowest, highest and mean; none unless every pose has one.
+struct PoseTemperatures {
+  double lo_c = 0, hi_c = 0, mean_c = 0;
+  double span_c() const { return hi_c - lo_c; }
+};
+std::optional<PoseTemperatures> pose_temperatures(const std::vector<AccelPose>& poses);
+
 // The bias's temperature slope, s_a in b_a(T) = b_a + s_a·(T − T0), when the fit modelled it.
 struct AccelTemperatureBias {
   double reference_c = 0;  // T0: the poses' mean temperature

@@ -1,6 +1,5 @@
 #include "core/fit/sensor_fits.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "core/base/text.hpp"
@@ -49,22 +48,6 @@ std::vector<std::string> accel_precision_reasons(const AccelFit& fit, double spr
   return v.reasons;
 }
 
-// The poses' temperatures: their lowest, highest and mean, when every pose has one.
-struct TemperatureSpan {
-  double lo = HUGE_VAL, hi = -HUGE_VAL, mean = 0;
-};
-std::optional<TemperatureSpan> temperature_span(const std::vector<AccelPose>& poses) {
-  if (poses.empty()) return std::nullopt;
-  TemperatureSpan span;
-  for (const AccelPose& p : poses) {
-    if (!p.temp_c) return std::nullopt;
-    span.lo = std::min(span.lo, *p.temp_c);
-    span.hi = std::max(span.hi, *p.temp_c);
-    span.mean += *p.temp_c / static_cast<double>(poses.size());
-  }
-  return span;
-}
-
 }  // namespace
 
 AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
@@ -74,10 +57,10 @@ AccelResult calibrate_accelerometer(const SensorInputs& in, const Plan& plan) {
     return r;
   }
   AccelFitOptions options{plan.turntable.gravity_g(), std::nullopt};
-  const std::optional<TemperatureSpan> span = temperature_span(in.poses);
-  const double spread_c = span ? span->hi - span->lo : 0;
+  const std::optional<PoseTemperatures> span = pose_temperatures(in.poses);
+  const double spread_c = span ? span->span_c() : 0;
   r.temperature_spanned = span && spread_c >= plan.fit.temp_range_c;
-  if (r.temperature_spanned) options.temperature_reference_c = span->mean;
+  if (r.temperature_spanned) options.temperature_reference_c = span->mean_c;
   auto fit = fit_accelerometer_with_loo(in.poses, options);
   if (!fit && options.temperature_reference_c) {
     // The slope cannot be told from these poses: the constant bias, and why.
