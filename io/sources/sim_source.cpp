@@ -191,6 +191,9 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
       config_.realtime
           ? std::max<size_t>(1, static_cast<size_t>(config_.rate_hz * config_.speed * chunk_s))
           : out.size();
+  // The specific force is wanted by the accelerometer and by a g-sensitive gyro, and costs a
+  // second evaluation of the platter a sample.
+  const bool feels_force = config_.accel || !config_.g_sensitivity_dps_per_g.isZero();
   size_t n = 0;
   for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
     const double t = static_cast<double>(emitted_) * dt;
@@ -204,11 +207,14 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
     const Platter platter = platter_at(t);
     // The specific force, in g: the reaction to gravity, up, and turning, the pull toward the
     // axis (ω²·r) and, while the rate changes, along the motion (α·r).
-    const double omega = platter.rate_dps * kRadPerDeg;
-    const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
-    const double r_g = config_.radius_m / kMps2PerG;
-    const Eigen::Vector3d along = up_true_.cross(outward_);
-    const Eigen::Vector3d force_g = up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along;
+    Eigen::Vector3d force_g = Eigen::Vector3d::Zero();
+    if (feels_force) {
+      const double omega = platter.rate_dps * kRadPerDeg;
+      const double alpha = (platter_at(t + dt).rate_dps - platter.rate_dps) * kRadPerDeg / dt;
+      const double r_g = config_.radius_m / kMps2PerG;
+      const Eigen::Vector3d along = up_true_.cross(outward_);
+      force_g = up_true_ - omega * omega * r_g * outward_ + alpha * r_g * along;
+    }
     const Eigen::Vector3d raw = sensitivity_ * (platter.rate_dps * up_true_) + bias +
                                 config_.g_sensitivity_dps_per_g * force_g;
     for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
