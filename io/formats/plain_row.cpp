@@ -293,7 +293,7 @@ const char* line_sse41(const char* b, const char* limit, const PlainRowFormat& f
     if (nl) {
       if (commas + 1 != field_count) return nullptr;
       const char* newline = q + __builtin_ctz(nl);
-      ends[commas] = newline > b && newline[-1] == '\r' ? newline - 1 : newline;
+      ends[commas] = without_cr(b, newline);
       return parse_fields_sse41(b, ends, format, values) ? newline + 1 : nullptr;
     }
   }
