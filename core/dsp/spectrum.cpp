@@ -10,13 +10,21 @@
 namespace gyrocal {
 
 namespace {
-// The largest power of two that `available` samples hold, up to the first one covering
-// `cover` samples, at least 64.
+// A capture holds a little less than its plan's duration at its rate (its first samples set
+// the time base, a dropped packet takes a few): the segments are sized to this share of it, so
+// that a capture one sample short still completes its first segment.
+constexpr double kCaptureShare = 0.9;
+
+// The longest of 2^k and 3·2^k samples (lengths FFTW transforms fast) that `available` samples
+// hold at kCaptureShare, up to the first covering `cover` samples, at least 64.
 size_t segment_length(double available, double cover) {
-  size_t cap = 64;
-  while (static_cast<double>(cap) < cover) cap *= 2;
+  const auto fits = [&](size_t n) { return static_cast<double>(n) <= kCaptureShare * available; };
   size_t length = 64;
-  while (static_cast<double>(length * 2) <= available && length < cap) length *= 2;
+  for (size_t power = 64; static_cast<double>(length) < cover; power *= 2) {
+    if (fits(power * 3 / 2)) length = power * 3 / 2;
+    if (static_cast<double>(length) >= cover || !fits(power * 2)) break;
+    length = power * 2;
+  }
   return length;
 }
 }  // namespace

@@ -2,8 +2,9 @@
 // stand above its noise floor, at a cost per sample that does not grow with the sample rate.
 //
 // Two bands. The low band resolves what turns with the platter: segments of L samples (the
-// largest power of two the capture holds, up to the first covering 10 s, so that a 45 rpm motor
-// line at 0.75 Hz stands apart from a 33.3 rpm platter at 0.56 Hz) of the stream decimated by
+// longest of 2^k and 3·2^k that nine tenths of the planned capture hold, up to the first
+// covering 10 s, so that a 45 rpm motor line at 0.75 Hz stands apart from a 33.3 rpm platter
+// at 0.56 Hz, and a 20 s step at 104 Hz has its segment) of the stream decimated by
 // D = ⌈f_s / 512 Hz⌉ (decimator.hpp: a fourth-order CIC, its passband droop divided out), so
 // that the segments hold the same few thousand samples at 500 Hz or 32 kHz. Above 512 Hz the
 // low band stops at a crossover of a fifth of its rate (CIC aliases at least 48 dB down) and

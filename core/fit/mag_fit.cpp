@@ -21,28 +21,32 @@ namespace {
 constexpr int kParams = 9;  // Q's Cholesky factor (6, row by row) and h (3)
 using Theta = Eigen::Matrix<double, kParams, 1>;
 
+// θ as the quantities the residual is written in: Q = L·Lᵀ, B = det(Q)^(−1/6) = |L₀₀L₁₁L₂₂|^(−1/3).
 struct Ellipsoid {
-  Eigen::Matrix3d q;
+  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
   Eigen::Vector3d h;
+  double b = 0;
+  bool ok = false;  // Q positive definite and B finite
 };
 
+constexpr int kRow[6] = {0, 1, 1, 2, 2, 2}, kCol[6] = {0, 0, 1, 0, 1, 2};
+
 Ellipsoid ellipsoid_of(const Theta& t) {
-  Eigen::Matrix3d l = Eigen::Matrix3d::Zero();
-  l(0, 0) = t[0];
-  l(1, 0) = t[1];
-  l(1, 1) = t[2];
-  l(2, 0) = t[3];
-  l(2, 1) = t[4];
-  l(2, 2) = t[5];
-  return {l * l.transpose(), t.tail<3>()};
+  Ellipsoid e;
+  for (int k = 0; k < 6; ++k) e.l(kRow[k], kCol[k]) = t[k];
+  e.h = t.tail<3>();
+  const double diagonal = std::abs(t[0] * t[2] * t[5]);
+  e.b = std::pow(diagonal, -1.0 / 3);
+  e.ok = diagonal > 0 && std::isfinite(e.b);
+  return e;
 }
 
-// B = det(Q)^(−1/6) (det S = 1) and S = (B²Q)^(−1/2).
+// S = (B²Q)^(−1/2).
 MagCalibration calibration_of(const Ellipsoid& e) {
   MagCalibration c;
   c.hard_iron = e.h;
-  c.field_norm = std::pow(e.q.determinant(), -1.0 / 6);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(c.field_norm * c.field_norm * e.q);
+  c.field_norm = e.b;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(e.b * e.b * e.l * e.l.transpose());
   c.soft_iron = eig.eigenvectors() * eig.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() *
                 eig.eigenvectors().transpose();
   return c;
@@ -53,49 +57,57 @@ struct Reading {
   const Eigen::Vector3d* noise;
 };
 
+// One reading's radial residual d, its standard deviation σ (the noise along the gradient) and
+// g = ∂d/∂θ (σ held), in closed form: with v = m − h, w = Lᵀv and ρ = |w|, ∂ρ/∂L_jk = w_k·v_j/ρ,
+// ∂ρ/∂h = −L·w/ρ and ∂B/∂L_ii = −B/(3L_ii).
+struct ReadingTerms {
+  double d = 0, sigma = 0;
+  Theta gradient;
+};
+
+ReadingTerms terms_at(const Ellipsoid& e, const Eigen::Vector3d& m, const Eigen::Vector3d& noise) {
+  const Eigen::Vector3d v = m - e.h;
+  const Eigen::Vector3d w = e.l.transpose() * v;
+  const double rho = std::max(w.norm(), 1e-150);
+  const Eigen::Vector3d lw = e.l * w;
+  ReadingTerms out;
+  out.d = e.b * (rho - 1);
+  out.sigma = e.b / rho * (lw.array() * noise.array()).matrix().norm();
+  for (int k = 0; k < 6; ++k) {
+    const double drho = w[kCol[k]] * v[kRow[k]] / rho;
+    const double db = kRow[k] == kCol[k] ? -e.b / (3 * e.l(kRow[k], kRow[k])) : 0;
+    out.gradient[k] = (rho - 1) * db + e.b * drho;
+  }
+  out.gradient.tail<3>() = -e.b / rho * lw;
+  return out;
+}
+
 struct Evaluation {
   Eigen::VectorXd d, sigma, whitened;
+  Eigen::MatrixXd jacobian;  // ∂(d_i/σ_i)/∂θ with σ held
   double chi2 = 0;
   bool ok = false;
 };
 
 Evaluation evaluate(const std::vector<Reading>& readings, const Theta& t) {
   const Ellipsoid e = ellipsoid_of(t);
-  const double det = e.q.determinant();
   Evaluation out;
-  if (!(det > 0) || !std::isfinite(det)) return out;
-  const double b = std::pow(det, -1.0 / 6);
+  if (!e.ok) return out;
   const auto n = static_cast<Eigen::Index>(readings.size());
   out.d.resize(n);
   out.sigma.resize(n);
+  out.jacobian.resize(n, kParams);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Reading& r = readings[static_cast<size_t>(i)];
-    const Eigen::Vector3d v = *r.m - e.h;
-    const Eigen::Vector3d qv = e.q * v;
-    const double rho = std::sqrt(std::max(v.dot(qv), 1e-300));
-    out.d[i] = b * (rho - 1);
-    out.sigma[i] = b / rho * (qv.array() * r.noise->array()).matrix().norm();
+    const ReadingTerms at = terms_at(e, *r.m, *r.noise);
+    out.d[i] = at.d;
+    out.sigma[i] = at.sigma;
+    out.jacobian.row(i) = at.gradient.transpose() / at.sigma;
   }
   out.whitened = out.d.cwiseQuotient(out.sigma);
   out.chi2 = out.whitened.squaredNorm();
-  out.ok = out.whitened.allFinite();
+  out.ok = out.whitened.allFinite() && out.jacobian.allFinite();
   return out;
-}
-
-// Each step a millionth of the entry, or of Q's first diagonal factor for its other entries.
-Theta steps_at(const Theta& t) {
-  Theta step;
-  for (int k = 0; k < kParams; ++k)
-    step[k] = 1e-6 * std::max(std::abs(t[k]), k < 6 ? std::abs(t[0]) : 1.0);
-  return step;
-}
-
-// ∂(d_i/σ_i)/∂θ with σ held.
-Eigen::MatrixXd jacobian(const std::vector<Reading>& readings, const Theta& t,
-                         const Eigen::VectorXd& sigma) {
-  return sigma.cwiseInverse().asDiagonal() *
-         central_differences([&](const Eigen::VectorXd& x) { return evaluate(readings, x).d; }, t,
-                             steps_at(t));
 }
 
 // The algebraic fit of a general quadric to the readings (centred and scaled for its
@@ -131,6 +143,72 @@ std::optional<Theta> algebraic_start(const std::vector<Reading>& readings) {
   return t;
 }
 
+// ψ = g·d/σ², one reading's term of least squares' estimating equation Σ ψ_i = 0.
+Theta score_term(const Ellipsoid& e, const Eigen::Vector3d& m, const Eigen::Vector3d& noise,
+                 Eigen::Matrix<double, kParams, kParams>* information = nullptr) {
+  const ReadingTerms at = terms_at(e, m, noise);
+  const double weight = 1 / (at.sigma * at.sigma);
+  if (information) *information += weight * at.gradient * at.gradient.transpose();
+  return at.gradient * (at.d * weight);
+}
+
+// Least squares' estimating equation is biased on readings with noise: d is a curved function
+// of the reading, so at the truth E[ψ_i] = ½·Σ_k σ_k²·∂²ψ_i/∂m_k² (σ_k the noise of axis k), of
+// the order of the noise's variance over the field. On circles that cover part of the
+// ellipsoid it moves h, B and S by several standard errors at a few thousand readings a step
+// (six at 1 µT of noise). The corrected score Σ (ψ_i − E[ψ_i]) = 0 leaves the estimate
+// unbiased to second order in the noise; the other second-order term, from the score's slope
+// sharing each reading's noise with its value, is smaller by the number of readings. Each
+// second derivative by central differences a thousandth of the field wide. The noise's size is
+// the residuals' (σ_k times `noise_scale2`'s root, χ²/dof at least squares), so that readings
+// whose noise is given only in shape (a session's magnetometer, its noise unmeasured) are
+// corrected as if it were measured. `information` gets Σ g·gᵀ/σ², the score's slope.
+Theta corrected_score(const std::vector<Reading>& readings, const Ellipsoid& e, double noise_scale2,
+                      Eigen::Matrix<double, kParams, kParams>* information) {
+  const double step = 1e-3 * e.b;
+  Theta score = Theta::Zero();
+  information->setZero();
+  for (const Reading& r : readings) {
+    const Theta psi = score_term(e, *r.m, *r.noise, information);
+    Theta curvature = Theta::Zero();
+    for (int k = 0; k < 3; ++k) {
+      Eigen::Vector3d up = *r.m, down = *r.m;
+      up[k] += step;
+      down[k] -= step;
+      curvature += (*r.noise)[k] * (*r.noise)[k] *
+                   (score_term(e, up, *r.noise) - 2 * psi + score_term(e, down, *r.noise));
+    }
+    score += psi - noise_scale2 * curvature / (2 * step * step);
+  }
+  return score;
+}
+
+// From least squares' θ, the root of the corrected score by Gauss–Newton's steps; nothing when
+// the steps leave the ellipsoids or do not settle within 10⁻⁶ of a standard error.
+std::optional<Theta> corrected_root(const std::vector<Reading>& readings, Theta t,
+                                    double noise_scale2) {
+  Eigen::Matrix<double, kParams, kParams> information;
+  for (int iteration = 0; iteration < 50; ++iteration) {
+    const Ellipsoid e = ellipsoid_of(t);
+    if (!e.ok) return std::nullopt;
+    const Theta score = corrected_score(readings, e, noise_scale2, &information);
+    const Theta delta = -information.ldlt().solve(score);
+    if (!delta.allFinite()) return std::nullopt;
+    t += delta;
+    if (delta.dot(information * delta) < 1e-12)
+      return ellipsoid_of(t).ok ? std::optional(t) : std::nullopt;
+  }
+  return std::nullopt;
+}
+
+// Each step a millionth of the entry, or of Q's first diagonal factor for its other entries.
+Theta steps_at(const Theta& t) {
+  Theta step;
+  for (int k = 0; k < kParams; ++k)
+    step[k] = 1e-6 * std::max(std::abs(t[k]), k < 6 ? std::abs(t[0]) : 1.0);
+  return step;
+}
+
 // (h, B, S's six entries) from θ, for their covariance.
 Eigen::Matrix<double, 10, 1> reported(const Theta& t) {
   const MagCalibration c = calibration_of(ellipsoid_of(t));
@@ -161,18 +239,22 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
   const std::optional<Theta> start = algebraic_start(readings);
   if (!start) return undetermined;
   if (!evaluate(readings, *start).ok) return undetermined;
-  const Theta theta = levenberg_marquardt(
-                          *start,
-                          [&](const Eigen::VectorXd& t) -> std::optional<Eigen::VectorXd> {
-                            Evaluation e = evaluate(readings, t);
-                            return e.ok ? std::optional(std::move(e.whitened)) : std::nullopt;
-                          },
-                          [&](const Eigen::VectorXd& t) {
-                            return jacobian(readings, t, evaluate(readings, t).sigma);
-                          })
-                          .theta;
+  const Theta least_squares =
+      levenberg_marquardt(
+          *start,
+          [&](const Eigen::VectorXd& t) -> std::optional<Eigen::VectorXd> {
+            Evaluation e = evaluate(readings, t);
+            return e.ok ? std::optional(std::move(e.whitened)) : std::nullopt;
+          },
+          [&](const Eigen::VectorXd& t) { return evaluate(readings, t).jacobian; })
+          .theta;
+  // Least squares stands where the corrected score's steps do not settle (a fit too poor for a
+  // second-order correction to mean anything); its p-value then says so.
+  const double noise_scale2 =
+      evaluate(readings, least_squares).chi2 / static_cast<double>(readings.size() - kParams);
+  const Theta theta = corrected_root(readings, least_squares, noise_scale2).value_or(least_squares);
   const Evaluation at = evaluate(readings, theta);
-  const Eigen::MatrixXd j = jacobian(readings, theta, at.sigma);
+  const Eigen::MatrixXd& j = at.jacobian;
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
   const Eigen::VectorXd s = svd.singularValues();
   if (!(s[kParams - 1] > 1e-10 * s[0])) return undetermined;

@@ -9,7 +9,10 @@
 // ellipsoid (m − h)ᵀ·Q·(m − h) = 1, Q = S⁻²/B². The fit: an algebraic ellipsoid fit to start,
 // then weighted Gauss–Newton with Levenberg's damping on each reading's radial residual
 // d = B·(√((m − h)ᵀQ(m − h)) − 1) (its variance the reading's noise along the gradient), over
-// Q's Cholesky factor and h; the covariance the inverse of JᵀWJ, carried to h, B and S.
+// Q's Cholesky factor and h; then the root of that fit's estimating equation less its bias
+// from the residual's curvature in the noise (the corrected score: least squares on circles
+// that cover part of the ellipsoid is biased by several standard errors); the covariance the
+// inverse of JᵀWJ, carried to h, B and S.
 //
 // A field that is not one sphere within the noise shows in χ²'s p-value; a step whose
 // readings sit off the ellipsoid as a whole (its mean residual beyond 4 standard errors) is

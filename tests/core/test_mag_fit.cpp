@@ -60,6 +60,32 @@ TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
   EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
 }
 
+// Least squares on circles that cover one side of the ellipsoid is biased by the noise's
+// variance over the field: at 3 000 readings a step and 1.4 µT of noise, by about eight
+// standard errors of h and B. The corrected score takes it out, its noise told only in shape
+// as a session tells it: over 40 fits the mean of each z = (estimate − truth)/standard error
+// is zero within three of its sampling errors (1/√40).
+TEST(MagFit, ThousandsOfReadingsAStepLeaveTheEstimateUnbiased) {
+  std::mt19937_64 rng(12);
+  const MagCalibration t = mag_truth();
+  constexpr int kRuns = 40;
+  Eigen::Vector4d mean_z = Eigen::Vector4d::Zero();
+  for (int r = 0; r < kRuns; ++r) {
+    std::vector<MagCircle> circles = observe_circles(t, rng, 1.4, 3000);
+    for (MagCircle& c : circles) c.noise = Eigen::Vector3d::Ones();  // a session's: its shape
+    auto fit = fit_magnetometer(circles);
+    ASSERT_TRUE(fit.ok()) << fit.error().message;
+    const double scale = std::sqrt(fit->chi2 / fit->dof);  // the noise as the residuals tell it
+    for (int k = 0; k < 3; ++k)
+      mean_z[k] += (fit->calibration.hard_iron[k] - t.hard_iron[k]) /
+                   (scale * fit->hard_iron_std[k] * kRuns);
+    mean_z[3] +=
+        (fit->calibration.field_norm - t.field_norm) / (scale * fit->field_norm_std * kRuns);
+  }
+  for (int k = 0; k < 4; ++k)
+    EXPECT_NEAR(mean_z[k], 0, 3 / std::sqrt(kRuns)) << "hx hy hz B"[3 * k];
+}
+
 // The turntable's motor is a magnet: where the cube sits closer to it the field is stronger,
 // and that step's circle lies off the ellipsoid of the others.
 TEST(MagFit, AStepInAnotherFieldIsNamed) {

@@ -197,6 +197,29 @@ INSTANTIATE_TEST_SUITE_P(Rates, EveryRate,
                            return std::to_string(static_cast<int>(info.param)) + "Hz";
                          });
 
+// A step planned for 20 s holds a little less (2 028 samples at 104 Hz, not 2 080): its segment
+// still completes, at every output rate a consumer IMU offers, and the 45 rpm motor's line
+// stands apart from the platter's.
+TEST(WelchSpectrum, AStepALittleShortOfItsPlanStillHasItsSegment) {
+  for (const double rate_hz : {50.0, 100.0, 104.0, 200.0, 208.0, 400.0, 416.0, 833.0}) {
+    WelchSpectrum w(rate_hz, 20);
+    Random rng(3);
+    const auto n = static_cast<int64_t>(19.5 * rate_hz);
+    for (int64_t i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) / rate_hz;
+      Eigen::Vector3d g(rng.normal(), rng.normal(), rng.normal());
+      g *= 0.05;
+      g.z() += -200 + 0.4 * std::sin(kTwoPi * 0.75 * t);
+      g.x() += 0.3 * std::sin(kTwoPi * 100.0 / 3 / 60 * t);
+      w.add(g);
+    }
+    ASSERT_GT(w.segments(), 0) << rate_hz << " Hz";
+    const auto lines = w.lines(100.0 / 3 / 60);
+    EXPECT_NE(line_near(lines, 2, 0.75, 0.05), nullptr) << rate_hz << " Hz: no motor line";
+    EXPECT_NE(line_near(lines, 0, 100.0 / 3 / 60, 0.05), nullptr) << rate_hz << " Hz: no platter";
+  }
+}
+
 // A strong vibration where the decimator suppresses its alias least (a fifth of the low band's
 // rate from its rate) leaves no line in the low band worth a warning.
 TEST(WelchSpectrum, AStrongVibrationLeavesNoAliasWorthAWarning) {
