@@ -8,6 +8,7 @@
 #include <future>
 
 #include "core/noise/noise_terms.hpp"
+#include "io/formats/csv_reader.hpp"
 #include "io/formats/rate_log.hpp"
 #include "io/sources/replay_source.hpp"
 
@@ -39,44 +40,14 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
   return m;
 }
 
-Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
-                                       const std::string& taus, bool fit_terms, NoiseSensor sensor,
-                                       const NoiseSelection& selection) {
-  auto log = load_rate_log(file, read, {.sensor = sensor, .hash = false, .parts = std::nullopt});
-  if (!log) return log.error();
-  return analyse_rate_log(*log, file, taus, fit_terms, sensor, selection);
-}
-
 namespace {
 
-std::string spans_text(const std::vector<MotionSpan>& spans, const char* unit, double scale) {
-  std::string s;
-  for (size_t i = 0; i < spans.size() && i < 5; ++i)
-    s += fmt::format("{}{:.2f}–{:.2f} s (up to {:.3g} {})", i == 0 ? "" : ", ", spans[i].from_s,
-                     spans[i].to_s, spans[i].peak * scale, unit);
-  if (spans.size() > 5) s += fmt::format(" and {} more", spans.size() - 5);
-  return s;
-}
+// The part of the record asked for, as sample indices [first, last).
+struct Part {
+  int64_t first = 0, last = 0;
+};
 
-// The longest span without motion, for the message's --from/--to.
-std::pair<double, double> longest_still(const std::vector<MotionSpan>& spans, double duration_s) {
-  std::pair<double, double> best{0, 0};
-  double start = 0;
-  for (const MotionSpan& m : spans) {
-    if (m.from_s - start > best.second - best.first) best = {start, m.from_s};
-    start = m.to_s;
-  }
-  if (duration_s - start > best.second - best.first) best = {start, duration_s};
-  return best;
-}
-
-}  // namespace
-
-Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
-                                     const std::string& taus, bool fit_terms, NoiseSensor sensor,
-                                     const NoiseSelection& selection) {
-  // The part asked for, as sample indices: the sums are differences, so a part of them is the
-  // part's own record.
+Result<Part> part_of(const RateLog& log, const std::string& file, const NoiseSelection& selection) {
   const double rate = log.rate_hz;
   const double from_s = selection.from_s.value_or(0);
   const double to_s = selection.to_s.value_or(static_cast<double>(log.n) / rate);
@@ -85,18 +56,103 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
         fmt::format("{}: --from {:g} --to {:g}: the part must start at 0 s or later "
                     "and end after it starts",
                     file, from_s, to_s));
-  const auto first = static_cast<int64_t>(std::llround(from_s * rate));
-  const int64_t last = std::min(log.n, static_cast<int64_t>(std::llround(to_s * rate)));
-  if (last - first < 2)
+  Part part;
+  part.first = static_cast<int64_t>(std::llround(from_s * rate));
+  part.last = std::min(log.n, static_cast<int64_t>(std::llround(to_s * rate)));
+  if (part.last - part.first < 2)
     return bad_input(
         fmt::format("{}: --from {:g} --to {:g} holds fewer than two of the record's "
                     "{} samples ({:.6g} s at {:.6g} Hz)",
                     file, from_s, to_s, log.n, static_cast<double>(log.n) / rate, rate));
+  return part;
+}
+
+// The part's running sums: the sums are differences, so a part of them is the part's own record.
+std::array<std::span<const double>, 3> sums_of(const RateLog& log, const Part& part) {
   std::array<std::span<const double>, 3> sums;
   for (int a = 0; a < 3; ++a)
-    sums[a] =
-        std::span<const double>(log.sums[a].data() + first, static_cast<size_t>(last - first + 1));
-  const int64_t n = last - first;
+    sums[a] = std::span<const double>(log.sums[a].data() + part.first,
+                                      static_cast<size_t>(part.last - part.first + 1));
+  return sums;
+}
+
+MotionFinding motion_in(const RateLog& log, const Part& part, NoiseSensor sensor) {
+  return find_motion(
+      sums_of(log, part), log.rate_hz,
+      {.floor = sensor == NoiseSensor::kGyro ? kGyroMotionFloorDps : kAccelMotionFloorG});
+}
+
+}  // namespace
+
+Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
+                                       const std::string& taus, bool fit_terms, NoiseSensor sensor,
+                                       const NoiseSelection& selection) {
+  // The record's other sensor first, in a pass of its own whose sums are gone before the
+  // analysed sensor's are read: what it saw move, at one record's memory.
+  std::optional<OtherSensorMotion> other;
+  {
+    auto reader = CsvSampleReader::open(file, read);
+    if (!reader) return reader.error();
+    const bool has_other = sensor == NoiseSensor::kAccel || reader->channels().accel;
+    if (has_other) {
+      const NoiseSensor other_sensor =
+          sensor == NoiseSensor::kGyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+      auto other_log =
+          load_rate_log(file, read, {.sensor = other_sensor, .hash = false, .parts = std::nullopt});
+      if (!other_log) return other_log.error();
+      auto part = part_of(*other_log, file, selection);
+      if (!part) return part.error();
+      other = OtherSensorMotion{other_sensor, motion_in(*other_log, *part, other_sensor)};
+    }
+  }
+  auto log = load_rate_log(file, read, {.sensor = sensor, .hash = false, .parts = std::nullopt});
+  if (!log) return log.error();
+  return analyse_rate_log(*log, file, taus, fit_terms, sensor, selection, other);
+}
+
+namespace {
+
+// One sensor's spans, against its noise: "1.30–2.40 s (up to 39.8 °/s) against 0.0053 °/s of
+// noise in a 0.1 s mean", its peaks in °/s or mg.
+std::string spans_text(const std::vector<MotionSpan>& spans, const MotionFinding& finding,
+                       NoiseSensor sensor) {
+  const bool gyro = sensor == NoiseSensor::kGyro;
+  const char* unit = gyro ? "°/s" : "mg";
+  const double scale = gyro ? 1 : 1000;
+  std::string s;
+  for (size_t i = 0; i < spans.size() && i < 5; ++i)
+    s += fmt::format("{}{:.2f}–{:.2f} s (up to {:.3g} {})", i == 0 ? "" : ", ", spans[i].from_s,
+                     spans[i].to_s, spans[i].peak * scale, unit);
+  if (spans.size() > 5) s += fmt::format(" and {} more", spans.size() - 5);
+  return s + fmt::format(" against {:.2g} {} of noise in a {:.1f} s mean",
+                         finding.block_noise * scale, unit, finding.block_s);
+}
+
+// The longest span of [from_s, to_s) without motion, for the message's --from/--to: `spans` in
+// order of their starts (two sensors' spans may overlap).
+std::pair<double, double> longest_still(const std::vector<SensorMotion>& spans, double from_s,
+                                        double to_s) {
+  std::pair<double, double> best{from_s, from_s};
+  double start = from_s;
+  for (const SensorMotion& m : spans) {
+    if (m.span.from_s - start > best.second - best.first) best = {start, m.span.from_s};
+    start = std::max(start, m.span.to_s);
+  }
+  if (to_s - start > best.second - best.first) best = {start, to_s};
+  return best;
+}
+
+}  // namespace
+
+Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file,
+                                     const std::string& taus, bool fit_terms, NoiseSensor sensor,
+                                     const NoiseSelection& selection,
+                                     const std::optional<OtherSensorMotion>& other) {
+  auto part = part_of(log, file, selection);
+  if (!part) return part.error();
+  const std::array<std::span<const double>, 3> sums = sums_of(log, *part);
+  const int64_t n = part->last - part->first;
+  const double rate = log.rate_hz;
   auto sizes = parse_taus(taus, n, rate);
   if (!sizes) return sizes.error();
   NoiseReport report;
@@ -106,32 +162,41 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
   report.rate_hz = rate;
   report.n = n;
   report.duration_s = static_cast<double>(n) / rate;
-  if (first == 0 && last == log.n) report.duration_s = log.duration_s;
-  report.from_s = static_cast<double>(first) / rate;
+  if (part->first == 0 && part->last == log.n) report.duration_s = log.duration_s;
+  report.from_s = static_cast<double>(part->first) / rate;
   report.to_s = report.from_s + static_cast<double>(n) / rate;
   report.gaps = log.gaps;
-  const bool gyro = sensor == NoiseSensor::kGyro;
-  const MotionFinding motion =
-      find_motion(sums, rate, {.floor = gyro ? kGyroMotionFloorDps : kAccelMotionFloorG});
-  report.motion = motion.spans;
-  for (MotionSpan& m : report.motion) {
-    m.from_s += report.from_s;
-    m.to_s += report.from_s;
-  }
+  const MotionFinding motion = motion_in(log, *part, sensor);
+  std::vector<std::string> seen;
+  auto add = [&](NoiseSensor by, const MotionFinding& finding) {
+    if (finding.spans.empty()) return;
+    std::vector<MotionSpan> spans = finding.spans;
+    for (MotionSpan& m : spans) {
+      m.from_s += report.from_s;
+      m.to_s += report.from_s;
+      report.motion.push_back({by, m});
+    }
+    seen.push_back((by == sensor               ? ""
+                    : by == NoiseSensor::kGyro ? "the gyro saw "
+                                               : "the accelerometer saw ") +
+                   spans_text(spans, finding, by));
+  };
+  add(sensor, motion);
+  if (other) add(other->sensor, other->finding);
+  std::stable_sort(
+      report.motion.begin(), report.motion.end(),
+      [](const SensorMotion& a, const SensorMotion& b) { return a.span.from_s < b.span.from_s; });
   if (!report.motion.empty()) {
-    const char* unit = gyro ? "°/s" : "mg";
-    const double scale = gyro ? 1 : 1000;
-    const std::string seen = fmt::format(
-        "the IMU moved: {} against {:.2g} {} of noise in a {:.1f} s mean",
-        spans_text(report.motion, unit, scale), motion.block_noise * scale, unit, motion.block_s);
+    std::string text = "the IMU moved: " + seen.front();
+    if (seen.size() > 1) text += "; " + seen.back();
     if (!selection.allow_motion) {
-      const auto [still_from, still_to] = longest_still(motion.spans, report.duration_s);
+      const auto [still_from, still_to] = longest_still(report.motion, report.from_s, report.to_s);
       return bad_input(fmt::format(
           "{}: {}; a noise analysis needs the IMU untouched: analyse a still part with --from S "
           "--to S (the longest: --from {:.2f} --to {:.2f}), or go on with --allow-motion",
-          file, seen, report.from_s + still_from, report.from_s + still_to));
+          file, text, still_from, still_to));
     }
-    report.warnings.push_back(seen + " (--allow-motion: its noise is in the figures)");
+    report.warnings.push_back(text + " (--allow-motion: its noise is in the figures)");
   }
   if (const std::string short_record = short_record_warning(log.duration_s);
       fit_terms && !short_record.empty())
@@ -182,6 +247,7 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
     if (step.report.has_accel) {
       auto accel = analyse(NoiseSensor::kAccel);
       if (!accel) return accel.error();
+      if (!accel->motion.empty()) continue;  // tilted where the gyro's rate stayed quiet
       step.accel = std::move(*accel);
     }
     out.push_back(std::move(step));

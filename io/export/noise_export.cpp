@@ -77,8 +77,11 @@ json noise_to_json(const NoiseReport& r) {
   j["from_s"] = r.from_s;
   j["to_s"] = r.to_s;
   j["motion"] = json::array();
-  for (const MotionSpan& m : r.motion)
-    j["motion"].push_back({{"from_s", m.from_s}, {"to_s", m.to_s}, {"peak", m.peak}});
+  for (const SensorMotion& m : r.motion)
+    j["motion"].push_back({{"sensor", to_string(m.sensor)},
+                           {"from_s", m.span.from_s},
+                           {"to_s", m.span.to_s},
+                           {"peak", m.span.peak}});
   // The calibration plan's bias walk (fit.bias_rw_dps_per_sqrt_s) from this record.
   const bool gyro = r.sensor == NoiseSensor::kGyro;
   const auto walk = gyro ? common_rate_random_walk(r.axes) : std::nullopt;

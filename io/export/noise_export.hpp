@@ -11,6 +11,11 @@
 
 namespace gyrocal {
 
+struct SensorMotion {
+  NoiseSensor sensor = NoiseSensor::kGyro;
+  MotionSpan span;  // its peak in the sensor's unit: °/s, or g
+};
+
 struct NoiseReport {
   std::string file;
   NoiseSensor sensor = NoiseSensor::kGyro;  // the gyro's °/s or the accelerometer's g
@@ -23,8 +28,10 @@ struct NoiseReport {
   std::vector<std::string> warnings;
   // The part of the record analysed (--from, --to), seconds from its start.
   double from_s = 0, to_s = 0;
-  // Where the IMU moved (core/noise/motion.hpp): refused unless allowed, then a warning.
-  std::vector<MotionSpan> motion;
+  // Where the IMU moved (core/noise/motion.hpp), seen by the analysed sensor or by the record's
+  // other one (the accelerometer tilting where the gyro's rate stays under its floor): refused
+  // unless allowed, then a warning.
+  std::vector<SensorMotion> motion;
 };
 
 // One reported figure of a term: its JSON key, its label in text, unit and scale from the

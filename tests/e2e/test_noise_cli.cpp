@@ -329,5 +329,49 @@ TEST(NoiseCli, ALogInWhichTheIMUMovedIsRefusedNamingTheSpans) {
   EXPECT_EQ(gyrocal("noise " + dir / "warming.csv" + " --from 30 --to 20").exit_code, 2);
 }
 
+// The other sensor sees what the analysed one cannot: the bench knocked (the cube pushed 100 mg
+// one way for 0.3 s and back, no turn) leaves the gyro's rate alone; a turn about the vertical
+// (40 °/s for a second) leaves gravity where it was. `noise` refuses each log naming the sensor
+// that saw it, and the JSON says whose span it is.
+TEST(NoiseCli, TheOtherSensorsMotionRefusesTheLogToo) {
+  testing::TempDir dir;
+  auto write = [&](const std::string& name, bool knock, bool turn) {
+    std::ofstream out(dir / name);
+    out << "t,gx,gy,gz,ax,ay,az\n";
+    Random rng(5);
+    const double fs = 200;
+    for (int i = 0; i < 120 * 200; ++i) {
+      const double t = i / fs;
+      const double push = !knock ? 0 : t >= 40 && t < 40.3 ? 0.1 : t >= 40.3 && t < 40.6 ? -0.1 : 0;
+      const double yaw = turn && t >= 60 && t < 61 ? 40 : 0;
+      out << t << ',' << 0.3 + 0.05 * rng.normal() << ',' << -0.2 + 0.05 * rng.normal() << ','
+          << 0.1 + yaw + 0.05 * rng.normal() << ',' << push + 0.002 * rng.normal() << ','
+          << 0.002 * rng.normal() << ',' << 1 + 0.002 * rng.normal() << '\n';
+    }
+  };
+  write("knocked.csv", true, false);
+  write("turned.csv", false, true);
+  const auto knocked = gyrocal("noise " + dir / "knocked.csv" + " --no-terms");
+  EXPECT_EQ(knocked.exit_code, 2) << knocked.err;
+  EXPECT_NE(knocked.err.find("the IMU moved: the accelerometer saw 40.0"), std::string::npos)
+      << knocked.err;
+  EXPECT_NE(knocked.err.find("mg of noise"), std::string::npos) << knocked.err;
+  EXPECT_NE(knocked.err.find("--from 40.60 --to 120.00"), std::string::npos) << knocked.err;
+  const auto turned = gyrocal("noise " + dir / "turned.csv" + " --sensor accel --no-terms");
+  EXPECT_EQ(turned.exit_code, 2) << turned.err;
+  EXPECT_NE(turned.err.find("the IMU moved: the gyro saw 60.00–61.00 s (up to 40 °/s)"),
+            std::string::npos)
+      << turned.err;
+  const auto allowed =
+      gyrocal("noise " + dir / "knocked.csv" + " --no-terms --allow-motion --json");
+  ASSERT_EQ(allowed.exit_code, 0) << allowed.err;
+  const json a = json::parse(allowed.out);
+  ASSERT_EQ(a["motion"].size(), 1u);
+  EXPECT_EQ(a["motion"][0]["sensor"], "accel");
+  EXPECT_NEAR(a["motion"][0]["peak"].get<double>(), 0.1, 0.01);  // g
+  EXPECT_EQ(gyrocal("noise " + dir / "knocked.csv" + " --to 39.5 --no-terms").exit_code, 0);
+  EXPECT_EQ(gyrocal("noise " + dir / "turned.csv" + " --no-terms").exit_code, 2);
+}
+
 }  // namespace
 }  // namespace gyrocal
