@@ -79,6 +79,14 @@ double condition_of(const ParamCovariance& cov) {
 // A plan's steps as the fit will have them, taken in the plan's order, each after the one
 // before and the time to place the cube: with the bias's random walk they share K²·D
 // (core/fit/bias_drift.hpp), so that their information does not add step by step.
+// A rotating step's static window, as the fit reads it (fit.use_static_windows): the platter
+// stopped for turntable.static_window_s with the cube placed, a zero-rate reading of the bias
+// at that placement seconds before it turns.
+bool has_window(const Plan& plan, const Step& s) {
+  return s.role == StepRole::kCalibrate && plan.fit.use_static && plan.fit.use_static_windows &&
+         plan.turntable.static_window_s > 0;
+}
+
 struct PlanDesign {
   SequentialInformation information;
   double next_start_s = 0;  // when a step appended to the plan would start
@@ -87,14 +95,37 @@ struct PlanDesign {
       : information(plan.fit.bias_rw_dps_per_sqrt_s) {
     for (const Step& s : plan.steps) add(plan, s, in);
   }
-  StepSpan next(const Step& s) const { return {next_start_s, s.duration_s}; }
   ParamCovariance with(const Plan& plan, const Step& s, const PredictionInputs& in) const {
-    return fitted(plan, s) ? information.with(step_terms(plan, s, in), next(s))
-                           : information.information();
+    if (!fitted(plan, s)) return information.information();
+    if (!has_window(plan, s)) return information.with(step_terms(plan, s, in), turning(plan, s));
+    SequentialInformation more = information;
+    more.append(step_terms(plan, window_of(plan, s), in), window_span(plan));
+    return more.with(step_terms(plan, s, in), turning(plan, s));
   }
   void add(const Plan& plan, const Step& s, const PredictionInputs& in) {
-    if (fitted(plan, s)) information.append(step_terms(plan, s, in), next(s));
-    next_start_s += s.duration_s + in.setup_s;
+    if (fitted(plan, s)) {
+      if (has_window(plan, s))
+        information.append(step_terms(plan, window_of(plan, s), in), window_span(plan));
+      information.append(step_terms(plan, s, in), turning(plan, s));
+    }
+    next_start_s += window_s(plan, s) + s.duration_s + in.setup_s;
+  }
+
+ private:
+  static double window_s(const Plan& plan, const Step& s) {
+    return s.role == StepRole::kStatic ? 0.0 : plan.turntable.static_window_s;
+  }
+  static Step window_of(const Plan& plan, const Step& s) {
+    Step w = s;
+    w.role = StepRole::kStatic;
+    w.duration_s = plan.turntable.static_window_s;
+    return w;
+  }
+  StepSpan window_span(const Plan& plan) const {
+    return {next_start_s, plan.turntable.static_window_s};
+  }
+  StepSpan turning(const Plan& plan, const Step& s) const {
+    return {next_start_s + window_s(plan, s), s.duration_s};
   }
 };
 

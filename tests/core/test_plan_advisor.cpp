@@ -48,11 +48,28 @@ Plan flipped_and_static_plan() {
 TEST(PlanAdvisor, ThePredictionIsTheFitsCovarianceAtNoiseFreeObservations) {
   const PredictionInputs in = inputs(0.03, 0.2);
   for (const double walk : {0.0, 2e-4, 2e-3}) {
-    for (Plan plan : {seed_plan(), flipped_and_static_plan()}) {
+    for (Plan plan : {seed_plan(), flipped_and_static_plan(), default_plan()}) {
       plan.fit.bias_rw_dps_per_sqrt_s = walk;
       std::vector<FitObservation> obs;
       double clock_s = 0;
       for (const Step& s : plan.steps) {
+        // A rotating step begins with its static window, a zero-rate reading where the fit
+        // uses it.
+        const double window_s = s.role == StepRole::kStatic ? 0 : plan.turntable.static_window_s;
+        if (s.role == StepRole::kCalibrate && plan.fit.use_static && plan.fit.use_static_windows &&
+            window_s > 0) {
+          FitObservation w;
+          w.step_id = s.id;
+          w.role = StepRole::kStatic;
+          w.static_window = true;
+          w.up = up_axis(s);
+          w.mean_dps = Eigen::Vector3d::Zero();
+          w.sem_dps = Eigen::Vector3d::Constant(0.03 / std::sqrt(window_s));
+          w.start_s = clock_s;
+          w.duration_s = window_s;
+          obs.push_back(w);
+        }
+        clock_s += window_s;
         FitObservation o;
         o.step_id = s.id;
         o.role = s.role;
