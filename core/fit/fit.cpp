@@ -128,8 +128,7 @@ Status refine_nlopt(const std::vector<const FitObservation*>& fitted, const Line
 
 Result<FitReport> fit_calibration(const std::vector<FitObservation>& observations,
                                   const FitOptions& options) {
-  std::string why;
-  if (!options.is_valid(&why)) return bad_input("fit options: " + why);
+  if (Status valid = validate_fit_options(options); !valid) return valid.error();
   auto inputs = fit_inputs(observations, options);
   if (!inputs) return inputs.error();
   const std::vector<const FitObservation*>& fitted = inputs->fitted;

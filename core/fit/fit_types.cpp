@@ -11,25 +11,23 @@ const char* to_string(FitLoss loss) {
   return loss == FitLoss::kL2 ? "l2" : "huber";
 }
 
-bool FitOptions::is_valid(std::string* error) const {
-  auto fail = [&](const char* m) {
-    if (error) *error = m;
-    return false;
-  };
-  if (loss == FitLoss::kHuber && method != FitMethod::kNlopt)
+Status validate_fit_options(const FitOptions& o) {
+  auto fail = [](const char* m) { return Status(bad_input(std::string("fit options: ") + m)); };
+  if (o.loss == FitLoss::kHuber && o.method != FitMethod::kNlopt)
     return fail("the Huber loss needs the nlopt method");
-  if (!(huber_delta > 0)) return fail("huber_delta must be > 0");
-  if (!(placement_std_deg >= 0)) return fail("placement_std_deg must be >= 0");
-  if (!(bias_rw_dps_per_sqrt_s >= 0)) return fail("bias_rw_dps_per_sqrt_s must be >= 0");
-  if (!(shared_rate_rel_std >= 0)) return fail("shared_rate_rel_std must be >= 0");
-  if (!(sem_floor_dps > 0)) return fail("sem_floor_dps must be > 0");
-  if (!(suspect_sigma > 0)) return fail("suspect_sigma must be > 0");
-  if (max_evaluations < 1) return fail("max_evaluations must be >= 1");
-  if (min_placement_dof < 1) return fail("min_placement_dof must be >= 1");
-  if (p_value_draws < 50) return fail("p_value_draws must be >= 50");
-  if (!(p_value_min >= 0 && p_value_min < p_value_max && p_value_max <= 1))
+  if (!(o.huber_delta > 0)) return fail("huber_delta must be > 0");
+  if (!(o.placement_std_deg >= 0)) return fail("placement_std_deg must be >= 0");
+  if (!(o.bias_rw_dps_per_sqrt_s >= 0)) return fail("bias_rw_dps_per_sqrt_s must be >= 0");
+  if (!(o.shared_rate_rel_std >= 0)) return fail("shared_rate_rel_std must be >= 0");
+  if (!(o.sem_floor_dps > 0)) return fail("sem_floor_dps must be > 0");
+  if (!(o.verdict.suspect_sigma > 0)) return fail("suspect_sigma must be > 0");
+  if (o.max_evaluations < 1) return fail("max_evaluations must be >= 1");
+  if (o.min_placement_dof < 1) return fail("min_placement_dof must be >= 1");
+  if (o.p_value_draws < 50) return fail("p_value_draws must be >= 50");
+  if (!(o.verdict.p_value_min >= 0 && o.verdict.p_value_min < o.verdict.p_value_max &&
+        o.verdict.p_value_max <= 1))
     return fail("p_value_min and p_value_max must satisfy 0 <= min < max <= 1");
-  return true;
+  return ok_status();
 }
 
 const char* to_string(FitTermination termination) {

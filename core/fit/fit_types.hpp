@@ -64,15 +64,10 @@ struct FitOptions {
   int p_value_draws = 400;         // bootstrap draws for the p-value when σ_p is estimated
   double shared_rate_rel_std = 0;  // σ_s
   double sem_floor_dps = 1e-6;     // keeps Σ invertible for perfectly quiet (simulated) data
-  double p_value_min = FitThresholds{}.p_value_min;  // below: not trustworthy
-  double p_value_max = FitThresholds{}.p_value_max;  // above: a warning, the noise is over-stated
-  double suspect_sigma = FitThresholds{}.suspect_sigma;
-  double max_pose_error_deg = FitThresholds{}.max_pose_error_deg;  // the fine pose check
-  // A fit with nothing to check it (dof 0) is still accepted.
-  bool accept_unchecked = FitThresholds{}.accept_unchecked;
-  // The standard errors every parameter must reach (precision), and the groups that may stay
-  // beyond them (fit.max_gain_std, max_alpha_std_rad, max_bias_std_dps, accept_weak).
-  ParamTolerances tolerances;
+  // The plan's verdict thresholds: the p-value's range, suspect_sigma, max_pose_error_deg,
+  // accept_unchecked, and the standard errors every parameter must reach with the groups that
+  // may stay beyond them (fit.max_gain_std, max_alpha_std_rad, max_bias_std_dps, accept_weak).
+  VerdictThresholds verdict;
   // What would bring parameter k of the fit so far (its std, its placement error) within its
   // tolerance, in words ("add a static step (20 s, the platter stopped) (predicted ±0.0067 °/s)"):
   // the plan advisor's suggestion, which the caller supplies (core/design depends on the fit,
@@ -85,9 +80,11 @@ struct FitOptions {
   std::optional<double> temperature_reference_c;
   int max_evaluations = 20000;
   double xtol_abs = 1e-10;  // NLopt's step tolerance, in standard errors of θ
-
-  bool is_valid(std::string* error) const;
 };
+
+// Refused (bad_input, "fit options: …"): a figure out of its range, the Huber loss without
+// the nlopt method.
+Status validate_fit_options(const FitOptions& options);
 
 struct StepResidual {
   std::string step_id;

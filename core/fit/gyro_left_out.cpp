@@ -74,7 +74,7 @@ std::vector<SuspectStep> find_suspects(std::vector<const FitObservation*> obs,
         worst_index = i;
       }
     }
-    if (worst_index == obs.size() || worst <= options.suspect_sigma) break;
+    if (worst_index == obs.size() || worst <= options.verdict.suspect_sigma) break;
     suspects.push_back({obs[worst_index]->step_id, worst});
     obs = without(obs, worst_index);
   }
@@ -126,7 +126,7 @@ FitSuspects add_leave_one_out(const std::vector<const FitObservation*>& fitted,
     if (std::find(report.suspect_steps.begin(), report.suspect_steps.end(), s.step_id) ==
         report.suspect_steps.end())
       report.suspect_steps.push_back(s.step_id);
-  if (report.p_value && *report.p_value < options.p_value_min) {
+  if (report.p_value && *report.p_value < options.verdict.p_value_min) {
     for (const StepResidual& sr : report.steps)
       if (sr.chi2 > 0.5 * report.chi2 &&
           std::find(report.suspect_steps.begin(), report.suspect_steps.end(), sr.step_id) ==

@@ -82,14 +82,9 @@ std::vector<FitObservation> make_observations(const std::vector<CapturedStep>& s
 FitOptions fit_options_for(const Plan& plan, const std::vector<CapturedStep>& steps) {
   FitOptions o;
   o.placement_std_deg = plan.turntable.placement_std_deg;
-  o.p_value_min = plan.fit.p_value_min;
-  o.p_value_max = plan.fit.p_value_max;
-  o.accept_unchecked = plan.fit.accept_unchecked;
-  o.suspect_sigma = plan.fit.suspect_sigma;
-  o.max_pose_error_deg = plan.fit.max_pose_error_deg;
+  o.verdict = plan.fit;  // the thresholds alone: what goes into the fit is set here
   o.bias_rw_dps_per_sqrt_s = plan.fit.bias_rw_dps_per_sqrt_s;
   o.estimate_bias_rw = plan.fit.estimate_bias_rw;
-  o.tolerances = static_cast<const ParamTolerances&>(plan.fit);
   for (const auto& s : steps)
     if (s.step->role == StepRole::kCalibrate && s.reference.source != RateSource::kMagnetometer &&
         s.reference.rate_about_up_dps != 0)

@@ -14,13 +14,13 @@ GroupPrecision group_precision(ParamBlock block, const FitReport& report,
   const ParamVector& std_error = report.std_error;
   GroupPrecision p;
   p.group = block;
-  p.tolerance = options.tolerances.tolerance(block);
+  p.tolerance = options.verdict.tolerance(block);
   p.worst = worst_in_block(std_error, block);
   for (int k = block_first(block); k < block_first(block) + block_size(block); ++k)
     if (!(std_error[k] <= p.tolerance)) p.beyond.push_back(k);
   p.worst_std = std_error[p.worst];
   p.ok = p.beyond.empty();
-  p.accepted_weak = !p.ok && options.tolerances.accepts_weak(block);
+  p.accepted_weak = !p.ok && options.verdict.accepts_weak(block);
   if (!p.ok && options.precision_fix) p.fix = options.precision_fix(p.worst, report);
   return p;
 }
@@ -63,26 +63,26 @@ Verdict decide_verdict(const FitReport& report, const std::vector<SuspectStep>& 
         strf("NLopt stopped at its evaluation limit (%d) before converging", report.evaluations));
   for (const std::string& id : options.failed_steps)
     condemn.push_back("step " + id + " failed its live checks and was left out of the fit");
-  if (report.p_value && *report.p_value < options.p_value_min)
+  if (report.p_value && *report.p_value < options.verdict.p_value_min)
     condemn.push_back(
         strf("chi2 %.2f on %d dof, p-value %.3g below p_value_min %.3g: the "
              "residuals are larger than the noise explains",
-             report.chi2, report.dof, *report.p_value, options.p_value_min));
+             report.chi2, report.dof, *report.p_value, options.verdict.p_value_min));
   for (const SuspectStep& s : loo_suspects)
     condemn.push_back(
         strf("step %s: its leave-one-out residual is %.1f standard errors "
              "(suspect_sigma %.3g)",
-             s.step_id.c_str(), s.z, options.suspect_sigma));
+             s.step_id.c_str(), s.z, options.verdict.suspect_sigma));
   for (const std::string& id : chi2_suspects)
     condemn.push_back("step " + id + " carries more than half of a failing chi2");
   for (const StepResidual& s : report.steps)
-    if (s.pose_error_deg && *s.pose_error_deg > options.max_pose_error_deg)
+    if (s.pose_error_deg && *s.pose_error_deg > options.verdict.max_pose_error_deg)
       condemn.push_back(strf(
           "step %s: the platter's axis was %.2f° ± %.2f° from the step's up axis (the calibrated "
           "spin axis, the step left out; fit.max_pose_error_deg %.3g): a crooked cube or a wrong "
           "wedge — place it as the step says and redo it",
           s.step_id.c_str(), *s.pose_error_deg, s.pose_error_std_deg.value_or(0),
-          options.max_pose_error_deg));
+          options.verdict.max_pose_error_deg));
   if (report.dof <= 0)
     unchecked.push_back(
         strf("%zu fitted steps give %zu equations for %zu unknowns: no degree "
@@ -115,16 +115,16 @@ Verdict decide_verdict(const FitReport& report, const std::vector<SuspectStep>& 
              : !unchecked.empty()                   ? VerdictStatus::kNotChecked
                                                     : VerdictStatus::kTrustworthy;
   v.accepted = v.status == VerdictStatus::kTrustworthy ||
-               (v.status == VerdictStatus::kNotChecked && options.accept_unchecked);
+               (v.status == VerdictStatus::kNotChecked && options.verdict.accept_unchecked);
   v.reasons = condemn;
   v.reasons.insert(v.reasons.end(), imprecise.begin(), imprecise.end());
   v.reasons.insert(v.reasons.end(), unchecked.begin(), unchecked.end());
   add_consistent_with_zero(report, v);
-  if (report.p_value && *report.p_value > options.p_value_max)
+  if (report.p_value && *report.p_value > options.verdict.p_value_max)
     v.warnings.push_back(
         strf("p-value %.3g above p_value_max %.3g: the residuals are smaller "
              "than the stated noise explains (the capture noise is over-stated)",
-             *report.p_value, options.p_value_max));
+             *report.p_value, options.verdict.p_value_max));
   if (!report.placement.estimated && !report.placement.note.empty())
     v.warnings.push_back(strf("placement error: the plan's %.3g deg was used, not estimated: %s",
                               report.placement.prior_deg, report.placement.note.c_str()));

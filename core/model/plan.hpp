@@ -84,7 +84,9 @@ struct ParamTolerances {
   }
 };
 
-struct FitThresholds : ParamTolerances {
+// What the verdict holds a fit to: the parameters' tolerances and these. The fit takes them
+// as they are (FitOptions::verdict).
+struct VerdictThresholds : ParamTolerances {
   double p_value_min = 0.001;  // a fit whose χ² p-value is lower is not trustworthy
   double p_value_max = 0.999;  // higher: a warning, the noise is over-stated
   // A fit that nothing can check (no degree of freedom left, no step that can be left out)
@@ -94,6 +96,10 @@ struct FitThresholds : ParamTolerances {
   // The fine pose check: a rotating step's calibrated spin axis, predicted by the fit of the
   // others, farther than this from the step's up axis is a crooked cube or a wrong wedge.
   double max_pose_error_deg = 1.0;
+};
+
+// The plan's [fit]: the verdict's thresholds, and what goes into the fit and how.
+struct FitThresholds : VerdictThresholds {
   double temp_range_c = 2.0;  // steps spanning this many °C: fit b(T) = b0 + b1·(T − T0)
   // Static steps' means enter the fit as zero-rate bias measurements (and, when their
   // temperatures differ, in the bias's temperature model); false leaves them out of both.

@@ -234,9 +234,9 @@ TEST(Fit, SharedRateUncertaintyWidensOnlyTheGains) {
 TEST(Fit, OptionsAreValidated) {
   FitOptions o;
   o.loss = FitLoss::kHuber;
-  std::string why;
-  EXPECT_FALSE(o.is_valid(&why));
-  EXPECT_NE(why.find("nlopt"), std::string::npos);
+  const Status valid = validate_fit_options(o);
+  ASSERT_FALSE(valid.ok());
+  EXPECT_NE(valid.error().message.find("nlopt"), std::string::npos);
   EXPECT_FALSE(fit_calibration(observe(seed_plan(), {}), o).ok());
 }
 
@@ -277,7 +277,7 @@ TEST(Verdict, NoDegreeOfFreedomIsNotChecked) {
   EXPECT_FALSE(report->placement.estimated);  // too few dof: the prior, and a warning says so
   ASSERT_FALSE(report->verdict.warnings.empty());
   FitOptions accepting;
-  accepting.accept_unchecked = true;
+  accepting.verdict.accept_unchecked = true;
   const auto accepted = fit_calibration(observe(four_step_plan(), {}), accepting);
   ASSERT_TRUE(accepted.ok());
   EXPECT_EQ(accepted->verdict.status, VerdictStatus::kNotChecked);
@@ -288,7 +288,7 @@ TEST(Verdict, OverStatedNoiseWarnsButDoesNotCondemn) {
   auto observations = observe(seed_plan(), {});
   for (auto& o : observations) o.sem_dps *= 20;  // the captures claim 20× their real noise
   FitOptions options;  // consistency alone: the seed's nine cannot reach the bias tolerance
-  options.tolerances.accept_weak = {ParamBlock::kGain, ParamBlock::kAlpha, ParamBlock::kBias};
+  options.verdict.accept_weak = {ParamBlock::kGain, ParamBlock::kAlpha, ParamBlock::kBias};
   const auto report = fit_calibration(observations, options);
   ASSERT_TRUE(report.ok());
   ASSERT_TRUE(report->p_value.has_value());
