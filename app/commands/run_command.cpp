@@ -10,6 +10,7 @@
 
 #include "app/exit/exit_code.hpp"
 #include "app/exit/interrupt.hpp"
+#include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/placement_monitor.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/text_report.hpp"
@@ -119,12 +120,14 @@ class Run {
     const PredictedAdvice advice = predicted_advice(procedure_.plan(), advisor);
     if (tty_) std::cerr << advice.summary << "\n";
     for (const std::string& line : advice.warnings) std::cerr << "gyrocal: note: " << line << "\n";
-    // The longest static step is the noise analysis's record: a note on it alone (the short
-    // still poses for the accelerometer are not meant as one).
+    // The longest static step is the noise analysis's record: a note on it alone, where it is
+    // long enough to be analysed (the short still poses for the bias and the accelerometer are
+    // not meant as one).
     const Step* longest = nullptr;
     for (const size_t index : procedure_.steps_to_capture()) {
       const Step& step = procedure_.plan().steps[index];
-      if (step.role == StepRole::kStatic && (!longest || step.duration_s > longest->duration_s))
+      if (step.role == StepRole::kStatic && step.duration_s >= kNoiseStepMinS &&
+          (!longest || step.duration_s > longest->duration_s))
         longest = &step;
     }
     if (longest)

@@ -223,7 +223,7 @@ Result<std::vector<StaticStepNoise>> analyse_static_steps(const SessionStore& se
   for (size_t i = 0; i < d.steps.size(); ++i) {
     const StepRecord& r = d.steps[i];
     if (d.plan.steps[i].role != StepRole::kStatic || r.status == StepStatus::kPending ||
-        r.capture.duration_s < 60)
+        r.capture.duration_s < kNoiseStepMinS)
       continue;
     const std::string path = session.path_of(r.raw_file);
     const CsvReadOptions read = ReplaySource::read_options_for(d.source_spec);

@@ -49,7 +49,11 @@ Result<NoiseReport> analyse_rate_log(const RateLog& log, const std::string& file
                                      const NoiseSelection& selection = {},
                                      const std::optional<OtherSensorMotion>& other = std::nullopt);
 
-// A session's static step captured long enough (a minute or more) to tell its noise.
+// A session's static step this long or longer is analysed for its noise (shorter ones hold
+// the bias, not an Allan curve).
+inline constexpr double kNoiseStepMinS = 60;
+
+// A session's static step captured long enough (kNoiseStepMinS or more) to tell its noise.
 struct StaticStepNoise {
   std::string step_id;
   NoiseReport report;

@@ -974,6 +974,14 @@ TEST(CliStatic, AStillStepPinsTheBiasAndPutsTheNoiseInTheHeader) {
   const auto r = gyrocal("run --source sim,bias_rw=0,bias_tc_x=0,bias_tc_y=0,bias_tc_z=0 --plan " +
                          dir / "p.toml" + " --session " + dir / "s" + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Five minutes are a noise record, if a short one: run says so before the first step. The
+  // default plan's 20 s static step holds the bias alone and gets no such note.
+  EXPECT_NE(r.err.find("noise-model fits (bias instability, rate random walk) usually want 3 h"),
+            std::string::npos)
+      << r.err;
+  const auto plain = gyrocal("run --source sim --session " + dir / "default");
+  EXPECT_EQ(plain.exit_code, 0) << plain.err;
+  EXPECT_EQ(plain.err.find("noise-model fits"), std::string::npos) << plain.err;
   const json fit = json::parse(r.out);
   expect_truth_within_4_sigma(fit, "with a static step");
   EXPECT_LT(fit["std"]["bias_dps"][0].get<double>(), 0.01);
