@@ -175,48 +175,58 @@ json failure_to_json(const Error& error, const SessionData* session) {
 
 namespace {
 
-// A stored fit's field that is missing or of the wrong kind, named by its path
-// ("fit.std_error.gain[1]").
-struct FieldError : std::runtime_error {
-  using std::runtime_error::runtime_error;
+// A stored fit is read field by field, straight through: the first field that is missing or of
+// the wrong kind is kept, named by its path ("fit.std_error.gain[1]"), and every read after it
+// gives a neutral value (null, 0, false, ""), so that the caller checks once, at the end.
+struct FieldProblem {
+  std::optional<std::string> first;
+  void note(std::string problem) {
+    if (!first) first = std::move(problem);
+  }
 };
 
-// A node of the stored fit with its path, so that every error names the field it is about.
+const json& null_json() {
+  static const json null;
+  return null;
+}
+
+// A node of the stored fit with its path, so that every problem names the field it is about.
 struct Node {
   const json& j;
   std::string path;
+  FieldProblem* problem;
 
   Node operator[](const char* key) const {
-    if (!j.is_object() || !j.contains(key)) throw FieldError(path + "." + key + " is missing");
-    return {j[key], path + "." + key};
+    if (!j.is_object() || !j.contains(key)) return missing(path + "." + key + " is missing", key);
+    return {j[key], path + "." + key, problem};
   }
   Node at(size_t i) const {
     if (!j.is_array() || i >= j.size())
-      throw FieldError(path + strf(" must be a list of at least %zu entries", i + 1));
-    return {j[i], strf("%s[%zu]", path.c_str(), i)};
+      return missing(path + strf(" must be a list of at least %zu entries", i + 1), "");
+    return {j[i], strf("%s[%zu]", path.c_str(), i), problem};
   }
   bool is_null() const { return j.is_null(); }
   bool has(const char* key) const { return j.is_object() && j.contains(key); }
   double number() const {
-    if (!j.is_number()) throw FieldError(path + " must be a number");
+    if (!j.is_number()) return wrong(" must be a number", 0.0);
     return j.get<double>();
   }
   int whole() const {
     if (!j.is_number_integer() || j.get<int64_t>() < INT32_MIN || j.get<int64_t>() > INT32_MAX)
-      throw FieldError(path + " must be a whole number");
+      return wrong(" must be a whole number", 0);
     return static_cast<int>(j.get<int64_t>());
   }
   bool flag() const {
-    if (!j.is_boolean()) throw FieldError(path + " must be true or false");
+    if (!j.is_boolean()) return wrong(" must be true or false", false);
     return j.get<bool>();
   }
   std::string text() const {
-    if (!j.is_string()) throw FieldError(path + " must be a string");
+    if (!j.is_string()) return wrong(" must be a string", std::string());
     return j.get<std::string>();
   }
-  // The length of a list; `what` names its entries in the error when it is not one.
+  // The length of a list; `what` names its entries in the problem when it is not one.
   size_t list_size(const char* what) const {
-    if (!j.is_array()) throw FieldError(path + " must be a list" + what);
+    if (!j.is_array()) return wrong(std::string(" must be a list") + what, size_t{0});
     return j.size();
   }
   std::vector<std::string> texts() const {
@@ -233,7 +243,7 @@ struct Node {
     if (is_null()) return std::nullopt;
     return vec();
   }
-  // One of `names` (an enum's to_string over its values), as its index.
+  // One of `values` by its to_string; the first of them where it is none.
   template <class Enum, size_t N>
   Enum one_of(const std::array<Enum, N>& values) const {
     const std::string t = text();
@@ -241,7 +251,19 @@ struct Node {
       if (t == to_string(v)) return v;
     std::string list;
     for (const Enum v : values) list += std::string(list.empty() ? "" : ", ") + to_string(v);
-    throw FieldError(path + " '" + t + "' is not one of " + list);
+    return wrong(" '" + t + "' is not one of " + list, values[0]);
+  }
+  void fail(const std::string& what) const { problem->note(path + what); }
+
+ private:
+  Node missing(std::string what, const char* key) const {
+    problem->note(std::move(what));
+    return {null_json(), path + (*key ? "." : "") + key, problem};
+  }
+  template <class T>
+  T wrong(const std::string& what, T neutral) const {
+    fail(what);
+    return neutral;
   }
 };
 
@@ -249,7 +271,8 @@ int parameter_named(const Node& n) {
   const std::string name = n.text();
   for (size_t k = 0; k < kParamNames.size(); ++k)
     if (name == kParamNames[k]) return static_cast<int>(k);
-  throw FieldError(n.path + " '" + name + "' is not a parameter's name");
+  n.fail(" '" + name + "' is not a parameter's name");
+  return 0;
 }
 
 ParamVector params_from(const Node& block) {
@@ -340,8 +363,8 @@ std::vector<StepResidual> step_residuals_from(const Node& steps) {
     r.step_id = s["id"].text();
     const std::string role = s["role"].text();
     const auto parsed = parse_step_role(role);
-    if (!parsed) throw FieldError(s.path + ".role '" + role + "' is not a step role");
-    r.role = *parsed;
+    if (!parsed) s["role"].fail(" '" + role + "' is not a step role");
+    r.role = parsed.value_or(StepRole::kCalibrate);
     r.residual_dps = s["residual_dps"].vec();
     r.sigma_dps = s["sigma_dps"].vec();
     r.chi2 = s["chi2"].number();
@@ -365,7 +388,7 @@ FitReport report_from(const Node& n) {
   // What gyrocal writes always inverts: gains that are not zero, angles a long way from 1 rad.
   if (!r.sensitivity.allFinite() || !r.correction.allFinite() ||
       !(r.params.gain.cwiseAbs().minCoeff() > 0))
-    throw FieldError(n.path + ": the gains and angles do not make an invertible model");
+    n.fail(": the gains and angles do not make an invertible model");
   r.std_error = params_from(n["std"]);
   r.ci95 = params_from(n["ci95"]);
   r.interval_dof = params_from(n["ci95_dof"]);
@@ -403,13 +426,10 @@ Result<FitReport> stored_fit(const SessionStore& store) {
 }
 
 Result<FitReport> fit_from_json(const json& j) {
-  try {
-    return report_from(Node{j, "fit"});
-  } catch (const FieldError& e) {
-    return bad_input(e.what());
-  } catch (const json::exception& e) {
-    return bad_input(std::string("fit: ") + e.what());
-  }
+  FieldProblem problem;
+  FitReport report = report_from(Node{j, "fit", &problem});
+  if (problem.first) return bad_input(*problem.first);
+  return report;
 }
 
 }  // namespace gyrocal
