@@ -149,6 +149,151 @@ struct PartResult {
 // Counting a part's lines costs about this share of parsing them (the cut balances the two).
 constexpr double kCountShare = 0.2;
 
+// The record's first rows, read before the parts: the offset every sum is taken from, the
+// timing the later parts are judged by, and the length of a row, for the arrays' size.
+struct FirstRows {
+  double offset[3] = {0, 0, 0};
+  SampleTiming timing;
+  double bytes_per_row = 0;
+};
+
+std::optional<FirstRows> first_rows(const CsvSampleReader::Layout& layout, const PlainParser& parse,
+                                    double rate_hz, const CsvPart& part, Column first) {
+  FirstRows out{{0, 0, 0}, SampleTiming(rate_hz), 0};
+  CsvPartReader head(layout.fd, part);
+  const char *b, *e;
+  if (!head.next_lines(b, e)) return std::nullopt;
+  out.bytes_per_row = static_cast<double>(e - b) / static_cast<double>(newlines_in(b, e) + 1);
+  PlainSamples samples{layout, parse, rate_hz};
+  for (int64_t i = 0; i <= SampleTiming::kWarmUp && b < e; ++i) {
+    double v[Column::kColumnCount] = {};
+    const auto t = samples.next(b, e, i, v);
+    if (!t) {
+      if (samples.ended) break;
+      return std::nullopt;
+    }
+    out.timing.add(*t);
+    if (i == 0)
+      for (int a = 0; a < 3; ++a) out.offset[a] = v[first + a];
+  }
+  if (out.timing.count() <= SampleTiming::kWarmUp || out.timing.coarse()) return std::nullopt;
+  return out;
+}
+
+// The parts read at once, each by a thread that writes its rows into the shared arrays at the
+// index its part starts from. Part k starts after part k − 1's start and lines (at most one row
+// a line; join_parts moves the parts together where blank lines or comments left room), passed
+// on from thread to thread.
+class PartReading {
+ public:
+  PartReading(const CsvSampleReader::Layout& layout, const PlainParser& parse, double rate_hz,
+              const std::vector<CsvPart>& parts, const FirstRows& head, Column first, Columns& out,
+              size_t capacity)
+      : layout_(layout),
+        parse_(parse),
+        rate_hz_(rate_hz),
+        parts_(parts),
+        head_(head),
+        first_(first),
+        out_(out),
+        capacity_(capacity),
+        starts_(parts.size()) {
+    for (auto& promise : starts_) start_of_.push_back(promise.get_future());
+    starts_[0].set_value(0);
+  }
+
+  PartResult read(size_t k) {
+    PartResult result;
+    if (k > 0) {
+      const auto lines = count_newlines(layout_.fd, parts_[k - 1]);
+      const auto before = start_of_[k - 1].get();
+      const std::optional<int64_t> start =
+          lines && before ? std::optional(*before + *lines) : std::nullopt;
+      starts_[k].set_value(start);
+      if (!start) {
+        result.plain = false;
+        return result;
+      }
+      result.start = *start;
+    }
+    result.timing = k == 0 ? SampleTiming(rate_hz_) : head_.timing.continued();
+    CsvPartReader lines(layout_.fd, parts_[k]);
+    double* to[3] = {out_.sums[0].data(), out_.sums[1].data(), out_.sums[2].data()};
+    int64_t index = result.start + 1;  // sums[0] is the first sample's: 0
+    const auto limit = static_cast<int64_t>(capacity_) - 1;
+    PlainSamples samples{layout_, parse_, rate_hz_};
+    double sum[3] = {0, 0, 0};
+    const char *b, *e;
+    while (lines.next_lines(b, e)) {
+      while (b < e) {
+        double v[Column::kColumnCount];  // the slots read are the parsed ones
+        const auto t = index <= limit ? samples.next(b, e, index - 1, v) : std::nullopt;
+        if (!t) {
+          if (samples.ended) break;
+          result.plain = false;
+          return result;
+        }
+        result.timing.add(*t);
+        if (k == 0) {  // the first part's sums at once, in the reader's order of additions
+          for (int a = 0; a < 3; ++a) to[a][index] = (sum[a] += v[first_ + a] - head_.offset[a]);
+        } else {
+          for (int a = 0; a < 3; ++a) to[a][index] = v[first_ + a] - head_.offset[a];
+        }
+        ++index;
+      }
+    }
+    result.rows = index - 1 - result.start;
+    result.plain = !lines.failed();
+    return result;
+  }
+
+ private:
+  const CsvSampleReader::Layout& layout_;
+  const PlainParser& parse_;
+  double rate_hz_;
+  const std::vector<CsvPart>& parts_;
+  const FirstRows& head_;
+  Column first_;
+  Columns& out_;
+  size_t capacity_;
+  std::vector<std::promise<std::optional<int64_t>>> starts_;
+  std::vector<std::future<std::optional<int64_t>>> start_of_;
+};
+
+// The parts' rows moved together and their timings joined, in order: the rows in all, or
+// nothing where a part was not plain or its timing does not continue the one before.
+std::optional<int64_t> join_parts(const std::vector<PartResult>& results, Columns& out) {
+  int64_t rows = 0;
+  for (size_t k = 0; k < results.size(); ++k) {
+    const PartResult& result = results[k];
+    if (!result.plain) return std::nullopt;
+    if (k == 0) {
+      out.timing = result.timing;
+    } else if (!out.timing.append(result.timing)) {
+      return std::nullopt;
+    }
+    if (result.start != rows)
+      for (auto& axis : out.sums)
+        std::memmove(axis.data() + rows + 1, axis.data() + result.start + 1,
+                     static_cast<size_t>(result.rows) * sizeof(double));
+    rows += result.rows;
+  }
+  return rows;
+}
+
+// The later parts' running sums, on from the first part's (`summed` rows), in the reader's
+// order of additions: the very values it gives; each axis on a thread of its own.
+void sum_later_parts(Columns& out, int64_t rows, int64_t summed) {
+  std::vector<std::future<void>> summing;
+  for (auto& axis : out.sums)
+    summing.push_back(std::async(std::launch::async, [&axis, rows, summed] {
+      axis[0] = 0;
+      for (int64_t i = summed + 1; i <= rows; ++i) axis[i] += axis[i - 1];
+      axis.resize(static_cast<size_t>(rows) + 1);
+    }));
+  for (auto& s : summing) s.get();
+}
+
 // The parts at once; nullopt where they cannot give what the reader alone would (a row that
 // is not plain, a repeated or backward stamp, a coarse clock, a read that fails, an error to
 // word), and the caller then reads the file with the reader.
@@ -165,138 +310,41 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
   for (size_t k = 1; k < part_count; ++k) shares.push_back(1.0 - kCountShare * shares.back());
   auto parts = cut_into_parts(layout.fd, layout.data_begin, file_bytes, shares);
   if (!parts) return std::nullopt;
-
-  // The first rows: the offset, the nominal interval that the later parts are judged by, and
-  // the length of a row, for the arrays' size.
-  double offset[3] = {0, 0, 0};
-  SampleTiming warm(rate_hz);
-  double bytes_per_row = 0;
-  {
-    CsvPartReader head(layout.fd, parts->front());
-    const char *b, *e;
-    if (!head.next_lines(b, e)) return std::nullopt;
-    bytes_per_row = static_cast<double>(e - b) / static_cast<double>(newlines_in(b, e) + 1);
-    PlainSamples samples{layout, parse, rate_hz};
-    for (int64_t i = 0; i <= SampleTiming::kWarmUp && b < e; ++i) {
-      double v[Column::kColumnCount] = {};
-      const auto t = samples.next(b, e, i, v);
-      if (!t) {
-        if (samples.ended) break;
-        return std::nullopt;
-      }
-      warm.add(*t);
-      if (i == 0)
-        for (int a = 0; a < 3; ++a) offset[a] = v[first + a];
-    }
-    if (warm.count() <= SampleTiming::kWarmUp || warm.coarse()) return std::nullopt;
-  }
+  const std::optional<FirstRows> head = first_rows(layout, parse, rate_hz, parts->front(), first);
+  if (!head) return std::nullopt;
 
   // Room for half again the rows the first block's length says: reserved, not touched (the
   // pages are the kernel's until written). A record whose rows shrink further than that is
   // left to the reader.
   Columns out;
-  const double estimate = static_cast<double>(file_bytes - layout.data_begin) / bytes_per_row;
+  const double estimate = static_cast<double>(file_bytes - layout.data_begin) / head->bytes_per_row;
   const auto capacity = static_cast<size_t>(1.5 * estimate) + 64;
   for (auto& axis : out.sums) {
     axis.resize(capacity);
     ask_for_huge_pages(axis.data(), capacity * sizeof(double));
   }
 
-  // Each part's start, passed on from thread to thread: part k starts after part k − 1's
-  // start and lines (at most one row a line; the parts are moved together after, where blank
-  // lines or comments left room).
-  std::vector<std::promise<std::optional<int64_t>>> starts(parts->size());
-  std::vector<std::future<std::optional<int64_t>>> start_of;
-  for (auto& promise : starts) start_of.push_back(promise.get_future());
-  starts[0].set_value(0);
-  auto read_part = [&](size_t k) {
-    PartResult result;
-    if (k > 0) {
-      const auto lines = count_newlines(layout.fd, (*parts)[k - 1]);
-      const auto before = start_of[k - 1].get();
-      const std::optional<int64_t> start =
-          lines && before ? std::optional(*before + *lines) : std::nullopt;
-      starts[k].set_value(start);
-      if (!start) {
-        result.plain = false;
-        return result;
-      }
-      result.start = *start;
-    }
-    result.timing = k == 0 ? SampleTiming(rate_hz) : warm.continued();
-    CsvPartReader lines(layout.fd, (*parts)[k]);
-    double* to[3] = {out.sums[0].data(), out.sums[1].data(), out.sums[2].data()};
-    int64_t index = result.start + 1;  // sums[0] is the first sample's: 0
-    const auto limit = static_cast<int64_t>(capacity) - 1;
-    PlainSamples samples{layout, parse, rate_hz};
-    double sum[3] = {0, 0, 0};
-    const char *b, *e;
-    while (lines.next_lines(b, e)) {
-      while (b < e) {
-        double v[Column::kColumnCount];  // the slots read are the parsed ones
-        const auto t = index <= limit ? samples.next(b, e, index - 1, v) : std::nullopt;
-        if (!t) {
-          if (samples.ended) break;
-          result.plain = false;
-          return result;
-        }
-        result.timing.add(*t);
-        if (k == 0) {  // the first part's sums at once, in the reader's order of additions
-          for (int a = 0; a < 3; ++a) to[a][index] = (sum[a] += v[first + a] - offset[a]);
-        } else {
-          for (int a = 0; a < 3; ++a) to[a][index] = v[first + a] - offset[a];
-        }
-        ++index;
-      }
-    }
-    result.rows = index - 1 - result.start;
-    result.plain = !lines.failed();
-    return result;
-  };
-  std::vector<std::future<PartResult>> reading;
+  PartReading reading(layout, parse, rate_hz, *parts, *head, first, out, capacity);
+  std::vector<std::future<PartResult>> reads;
   for (size_t k = 0; k < parts->size(); ++k)
-    reading.push_back(std::async(std::launch::async, read_part, k));
+    reads.push_back(std::async(std::launch::async, [&reading, k] { return reading.read(k); }));
   // The hash of every byte, beside them.
   const std::optional<Result<uint64_t>> digest =
       with_hash ? std::optional(hash_file(layout.fd, reader.path())) : std::nullopt;
   std::vector<PartResult> results;
-  for (auto& part : reading) results.push_back(part.get());
+  for (auto& part : reads) results.push_back(part.get());
   if (digest && !*digest) return std::nullopt;
   if (digest) out.xxh3 = **digest;
 
-  int64_t rows = 0;
-  for (size_t k = 0; k < results.size(); ++k) {
-    const PartResult& result = results[k];
-    if (!result.plain) return std::nullopt;
-    if (k == 0) {
-      out.timing = result.timing;
-    } else if (!out.timing.append(result.timing)) {
-      return std::nullopt;
-    }
-    if (result.start != rows)
-      for (auto& axis : out.sums)
-        std::memmove(axis.data() + rows + 1, axis.data() + result.start + 1,
-                     static_cast<size_t>(result.rows) * sizeof(double));
-    rows += result.rows;
-  }
-  if (out.timing.coarse() || rows < 1) return std::nullopt;
-  // The later parts' running sums, on from the first part's, in the reader's order of
-  // additions: the very values it gives.
-  const int64_t summed = results.front().rows;
-  std::vector<std::future<void>> summing;
-  for (auto& axis : out.sums)
-    summing.push_back(std::async(std::launch::async, [&axis, rows, summed] {
-      axis[0] = 0;
-      for (int64_t i = summed + 1; i <= rows; ++i) axis[i] += axis[i - 1];
-      axis.resize(static_cast<size_t>(rows) + 1);
-    }));
-  for (auto& s : summing) s.get();
+  const std::optional<int64_t> rows = join_parts(results, out);
+  if (!rows || out.timing.coarse() || *rows < 1) return std::nullopt;
+  sum_later_parts(out, *rows, results.front().rows);
 
   out.parts = parts->size();
   out.notes = reader.notes();
   if (layout.has_t) {
     // The end-of-file check of the t column: its error is the reader's to word.
-    if (!CsvSampleReader::check_time_units(reader.path(), options, rows, out.timing.t_first_s(),
+    if (!CsvSampleReader::check_time_units(reader.path(), options, *rows, out.timing.t_first_s(),
                                            out.timing.t_last_s(), out.notes))
       return std::nullopt;
   }
