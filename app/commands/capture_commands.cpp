@@ -86,8 +86,7 @@ Result<Recorded> record_samples(Source& s, SampleCsvWriter& writer, double durat
         done = true;
         break;
       }
-      Status written = writer.write(buffer[i]);
-      if (!written) return written.error();
+      GYROCAL_TRY(writer.write(buffer[i]));
       ++r.samples;
     }
     if (tty && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {

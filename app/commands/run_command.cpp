@@ -144,8 +144,7 @@ class Run {
     for (const size_t index : procedure_.steps_to_capture()) {
       const Step& step = procedure_.plan().steps[index];
       if (live) {
-        Status placed = wait_for_placement(procedure_, index, args_.auto_start, input_ended);
-        if (!placed) return placed.error();
+        GYROCAL_TRY(wait_for_placement(procedure_, index, args_.auto_start, input_ended));
       }
       auto record = procedure_.capture(index, progress_);
       if (tty_) std::cerr << "\r\033[K";

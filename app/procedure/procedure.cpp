@@ -77,8 +77,7 @@ Result<std::vector<std::string>> reset_changed(
   if (!notes.empty()) {
     store.data().fit.reset();
     store.data().updated_at = utc_now_iso8601();
-    Status saved = store.save();
-    if (!saved) return saved.error();
+    GYROCAL_TRY(store.save());
   }
   return notes;
 }
@@ -209,8 +208,7 @@ Result<std::unique_ptr<Source>> open_checked_source(const ProcedureOptions& opti
     return bad_input("session " + options.session_dir + " was captured from source '" + stored +
                      "', not '" + (*source)->spec() +
                      "': resume without --source, or start a new --session");
-  Status checked = (*source)->preflight(o.plan);
-  if (!checked) return checked.error();
+  GYROCAL_TRY((*source)->preflight(o.plan));
   return source;
 }
 
@@ -424,8 +422,7 @@ Result<StepRecord> Procedure::store(size_t index, StepRecord record) {
   if (data.device.empty() || data.device.is_null()) data.device = device_json(*source_);
   data.fit.reset();
   data.updated_at = record.captured_at;
-  Status saved = session_.save();
-  if (!saved) return saved.error();
+  GYROCAL_TRY(session_.save());
   redo_.erase(index);
   return record;
 }
@@ -444,8 +441,7 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       record.status =
           record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
     }
-    Status kept = keep_recorded(index, measured->file, measured->record);
-    if (!kept) return kept.error();
+    GYROCAL_TRY(keep_recorded(index, measured->file, measured->record));
     return store(index, std::move(measured->record));
   }
   auto capture = begin_capture(index);
@@ -476,8 +472,7 @@ Result<PlanExtension> Procedure::complete_plan() {
   data.plan_extensions.push_back(extension);
   data.fit.reset();  // the plan it was fitted on has changed
   data.updated_at = extension.at;
-  Status saved = session_.save();
-  if (!saved) return saved.error();
+  GYROCAL_TRY(session_.save());
   return extension;
 }
 
@@ -538,8 +533,7 @@ Result<FitReport> fit_session(SessionStore& session, FitMethod method, FitLoss l
   data.fit = *report;
   data.fit_problem.clear();
   data.updated_at = utc_now_iso8601();
-  Status saved = session.save();
-  if (!saved) return saved.error();
+  GYROCAL_TRY(session.save());
   return report;
 }
 

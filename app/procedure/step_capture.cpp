@@ -126,13 +126,11 @@ Result<StepCapture> StepCapture::begin(const Plan& plan, size_t index, Source& s
                                        std::optional<double> operator_rpm,
                                        const std::string& raw_path,
                                        const SessionKnowledge& session) {
-  Status began = source.begin_step(plan, plan.steps.at(index));
-  if (!began) return began.error();
+  GYROCAL_TRY(source.begin_step(plan, plan.steps.at(index)));
   auto state = std::make_unique<State>(plan, index, source, operator_rpm, session);
   if (!raw_path.empty()) {
     state->writer = std::make_unique<SampleCsvWriter>();
-    Status opened = state->writer->open(raw_path, state->channels);
-    if (!opened) return opened.error();
+    GYROCAL_TRY(state->writer->open(raw_path, state->channels));
   }
   return StepCapture(std::move(state));
 }
@@ -185,8 +183,7 @@ Result<bool> StepCapture::poll(size_t max_samples, std::chrono::milliseconds tim
     else
       s.use_released();
     if (s.writer) {
-      Status written = s.writer->write(sample);
-      if (!written) return written.error();
+      GYROCAL_TRY(s.writer->write(sample));
     }
     ++s.samples;
     s.elapsed_s = sample.t_s - s.t0;

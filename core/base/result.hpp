@@ -81,3 +81,11 @@ inline Status ok_status() {
 }
 
 }  // namespace gyrocal
+
+// A Status whose failure the caller passes on as it is: GYROCAL_TRY(write_all(fd, text));
+// returns its Error from the enclosing function (of any Result type). A Result whose value is
+// used goes by name: `auto x = f(); if (!x) return x.error();`.
+#define GYROCAL_TRY(expr)                                      \
+  do {                                                         \
+    if (::gyrocal::Status s_ = (expr); !s_) return s_.error(); \
+  } while (0)

@@ -160,8 +160,7 @@ Result<FitReport> fit_calibration(const std::vector<FitObservation>& observation
   CalibrationParams params = decompose_sensitivity(linear.m, linear.b);
   report.message = "closed-form generalised least squares";
   if (options.method == FitMethod::kNlopt) {
-    Status refined = refine_nlopt(fitted, linear, options, drift, params, report);
-    if (!refined) return refined.error();
+    GYROCAL_TRY(refine_nlopt(fitted, linear, options, drift, params, report));
   }
   report.params = params;
   report.sensitivity = sensitivity_matrix(params);

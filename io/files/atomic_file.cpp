@@ -140,8 +140,7 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
   ::unlink(part.c_str());  // a leftover of an interrupted keep
   if (::link(source.c_str(), part.c_str()) == 0) {
     ::close(in);
-    Status committed = commit_file(part, dest);
-    if (!committed) return committed.error();
+    GYROCAL_TRY(commit_file(part, dest));
     return KeptAs::kHardLink;
   }
   // EXDEV (another file system), EPERM (one that refuses links), EMLINK...: write a file.
@@ -163,10 +162,8 @@ Result<KeptAs> keep_file_atomic(const std::string& source, const std::string& de
     ::unlink(part.c_str());
     return copied.error();
   }
-  Status flushed = flush_and_close(out, part);
-  if (!flushed) return flushed.error();
-  Status committed = commit_file(part, dest);
-  if (!committed) return committed.error();
+  GYROCAL_TRY(flush_and_close(out, part));
+  GYROCAL_TRY(commit_file(part, dest));
   return kept;
 }
 

@@ -53,8 +53,7 @@ Result<CsvSampleReader> CsvSampleReader::open(const std::string& path,
   // A small file needs no more than itself (the buffer grows for a longer line).
   const size_t wanted = st.st_size > 0 ? static_cast<size_t>(st.st_size) + 1 : kBufferSize;
   r.buffer_.resize(std::clamp<size_t>(wanted, 4096, kBufferSize) + kRowPadding);
-  Status header = r.parse_header();
-  if (!header) return header.error();
+  GYROCAL_TRY(r.parse_header());
   return r;
 }
 
@@ -378,8 +377,7 @@ Result<size_t> CsvSampleReader::read(std::span<Sample> out) {
       if (rows_done_) break;
       ready_.clear();
       ready_pos_ = 0;
-      Status parsed = read_rows(out.size() - n);
-      if (!parsed) return parsed.error();
+      GYROCAL_TRY(read_rows(out.size() - n));
       continue;
     }
     const size_t k = std::min(out.size() - n, ready_.size() - ready_pos_);

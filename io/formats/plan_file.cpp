@@ -272,12 +272,6 @@ std::string write_section(const std::vector<PlanKey<Section>>& keys, const Secti
   return s;
 }
 
-#define GYROCAL_TRY(expr)       \
-  do {                          \
-    Status s_ = (expr);         \
-    if (!s_) return s_.error(); \
-  } while (0)
-
 Result<Step> parse_step(const toml::table& t, const std::string& origin, size_t index) {
   const std::string where = at(origin, t);
   GYROCAL_TRY(only_keys(t,

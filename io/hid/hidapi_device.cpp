@@ -151,8 +151,7 @@ Result<std::vector<DeviceInfo>> list_devices() {
 }
 
 Result<std::unique_ptr<Transport>> open_device(const std::string& address) {
-  Status started = ensure_init();
-  if (!started) return started.error();
+  GYROCAL_TRY(ensure_init());
   std::string path = address;
   std::string label = address;
   if (address.empty() || address[0] != '/') {

@@ -96,8 +96,7 @@ Result<LayoutField> parse_field(const toml::node& node, const std::string& origi
   const toml::table* t = node.as_table();
   if (!t) return bad_input(at(origin, node) + "each field must be a [[field]] table");
   const FieldTable field(node, *t, origin);
-  Status known = field.only_known_keys();
-  if (!known) return known.error();
+  GYROCAL_TRY(field.only_known_keys());
   auto channel_name = field.text("channel", nullptr);
   if (!channel_name) return channel_name.error();
   const auto channel = channel_named(*channel_name);
@@ -188,8 +187,7 @@ Result<Layout> parse_vendor_layout(const std::string& text, const std::string& o
     bytes = std::max(bytes, static_cast<size_t>(field->bit_offset / 8 + field->bit_size / 8));
     layout.fields.push_back(*field);
   }
-  Status channels = check_channels(named, origin);
-  if (!channels) return channels.error();
+  GYROCAL_TRY(check_channels(named, origin));
   layout.data_bytes[*report_id] = bytes;
   return layout;
 }

@@ -349,15 +349,13 @@ std::string SessionStore::path_of(const std::string& relative) const {
 }
 
 Result<SessionStore> SessionStore::create(const std::string& dir, SessionData data) {
-  Status made = make_directories((std::filesystem::path(dir) / "steps").string());
-  if (!made) return made.error();
+  GYROCAL_TRY(make_directories((std::filesystem::path(dir) / "steps").string()));
   SessionStore store;
   store.dir_ = dir;
   store.data_ = std::move(data);
   if (store.data_.steps.empty())
     for (const Step& step : store.data_.plan.steps) store.data_.steps.emplace_back(step.id);
-  Status saved = store.save();
-  if (!saved) return saved.error();
+  GYROCAL_TRY(store.save());
   return store;
 }
 

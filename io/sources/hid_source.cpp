@@ -65,15 +65,13 @@ Result<std::unique_ptr<HidSource>> HidSource::open_on(std::unique_ptr<hid::Trans
   if (layout.full_scale_dps() > 0) source->full_scale_dps_ = layout.full_scale_dps();
   source->stall_s_ = *stall_s;
   if (descriptor) {
-    Status on = source->switch_on(*descriptor, interval_ms);
-    if (!on) return on.error();
+    GYROCAL_TRY(source->switch_on(*descriptor, interval_ms));
   } else if (interval_ms) {
     return bad_input(where +
                      ": interval_ms needs a HID Sensor device (a vendor layout has no "
                      "report interval to set)");
   }
-  Status warm = source->warm_up();
-  if (!warm) return warm.error();
+  GYROCAL_TRY(source->warm_up());
   return source;
 }
 

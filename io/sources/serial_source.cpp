@@ -64,8 +64,7 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
   auto port = open_serial_port(path, baud, where);
   if (!port) return port.error();
   source->port_ = std::move(*port);
-  Status warm = source->warm_up();
-  if (!warm) return warm.error();
+  GYROCAL_TRY(source->warm_up());
   return std::unique_ptr<Source>(std::move(source));
 }
 
