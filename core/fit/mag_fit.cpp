@@ -248,10 +248,10 @@ Result<MagFit> fit_magnetometer(const std::vector<MagCircle>& circles) {
           },
           [&](const Eigen::VectorXd& t) { return evaluate(readings, t).jacobian; })
           .theta;
-  // Least squares stands where the corrected score's steps do not settle (a fit too poor for a
-  // second-order correction to mean anything); its p-value then says so.
   const double noise_scale2 =
       evaluate(readings, least_squares).chi2 / static_cast<double>(readings.size() - kParams);
+  // Least squares stands where the corrected score's steps do not settle (a fit too poor for a
+  // second-order correction to mean anything); its p-value then says so.
   const Theta theta = corrected_root(readings, least_squares, noise_scale2).value_or(least_squares);
   const Evaluation at = evaluate(readings, theta);
   const Eigen::MatrixXd& j = at.jacobian;
