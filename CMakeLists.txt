@@ -170,8 +170,16 @@ add_library(gyrocal_app STATIC
   app/procedure/text_report.cpp
   app/report/report.cpp
   app/report/report_plots.cpp
+  app/wizard/capture_screen.cpp
+  app/wizard/device_watch.cpp
+  app/wizard/failed_screen.cpp
   app/wizard/ncurses_terminal.cpp
+  app/wizard/place_screen.cpp
+  app/wizard/results_screen.cpp
+  app/wizard/scrolling.cpp
+  app/wizard/start_screen.cpp
   app/wizard/wizard.cpp
+  app/wizard/wizard_state.cpp
   app/wizard/wizard_view.cpp
 )
 target_link_libraries(gyrocal_app PUBLIC gyrocal_io CLI11::CLI11 PkgConfig::NCURSESW)

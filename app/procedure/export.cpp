@@ -2,6 +2,8 @@
 
 #include "app/procedure/procedure.hpp"
 #include "io/export/c_header.hpp"
+#include "io/export/noise_export.hpp"
+#include "io/files/atomic_file.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/session/fit_record.hpp"
 #include "io/session/sensor_inputs.hpp"
@@ -38,6 +40,38 @@ Result<std::string> export_text(const SessionStore& session, const std::string& 
   auto noise = analyse_static_steps(session);
   if (!noise) return noise.error();
   return export_text(session, format, *noise);
+}
+
+ExportedFiles export_session_files(const SessionStore& session,
+                                   const Result<std::vector<StaticStepNoise>>& noise) {
+  ExportedFiles out;
+  if (!noise) {
+    out.failure = noise.error();
+    return out;
+  }
+  const auto write = [&](const std::string& name, const Result<std::string>& text) -> Status {
+    if (!text) return text.error();
+    const std::string path = session.dir() + "/" + name;
+    GYROCAL_TRY(write_file_atomic(path, *text));
+    out.paths.push_back(path);
+    return ok_status();
+  };
+  // The static steps were analysed for the results: not again.
+  Status written = write("gyro_cal.json", export_text(session, "json", *noise));
+  if (written) written = write("gyro_cal.h", export_text(session, "header", *noise));
+  if (written && !noise->empty()) {
+    const StaticStepNoise& still = noise->front();
+    written =
+        write("imu.yaml", kalibr_imu_yaml(still.report, still.accel ? &*still.accel : nullptr));
+  }
+  if (!written) out.failure = written.error();
+  return out;
+}
+
+std::optional<std::string> export_question(const FitReport& report) {
+  if (report.verdict.accepted) return std::nullopt;
+  return "The fit is NOT trustworthy (see the verdict). Export it anyway, marked "
+         "GYROCAL_TRUSTWORTHY 0?";
 }
 
 }  // namespace gyrocal

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "app/exit/exit_code.hpp"
+#include "app/wizard/scrolling.hpp"
 #include "app/wizard/wizard.hpp"
 #include "app/wizard/wizard_view.hpp"
 #include "core/model/plan.hpp"
@@ -250,6 +251,35 @@ TEST(WizardView, TheSpectrumRowShowsTheLine) {
 }
 
 // Keys handed out to blocking reads; none while a step is being captured (read_key(0)).
+// A screen taller than the terminal: the body scrolls (held within it), the status and key
+// lines stay at the bottom with the hint on them, and the tones follow their rows.
+TEST(WizardView, ATallScreenScrollsItsBodyAndKeepsItsStatusAndKeyLines) {
+  Drawing screen;
+  for (int i = 0; i < 30; ++i) screen.lines.push_back(fmt::format("line {}", i));
+  screen.lines.push_back("status");
+  screen.lines.push_back("keys");
+  screen.fixed_rows = 2;
+  screen.marks = {{.row = 12, .column = 0, .length = 4, .tone = Tone::kFail},
+                  {.row = 31, .column = 0, .length = 4, .tone = Tone::kPass}};
+  int scroll = 10;
+  const Drawing window = scrolled(screen, scroll, 60, 10, true);
+  ASSERT_EQ(window.lines.size(), 10u);
+  EXPECT_EQ(window.lines.front(), "line 10");
+  EXPECT_EQ(window.lines[7], "line 17");
+  EXPECT_EQ(window.lines[8], "status");
+  EXPECT_EQ(window.lines[9], "keys    ↑↓ PgUp PgDn: more");
+  ASSERT_EQ(window.marks.size(), 2u);
+  EXPECT_EQ(window.marks[0].row, 2u);
+  EXPECT_EQ(window.marks[1].row, 9u);
+
+  scroll = 100;  // past the end: the last page
+  EXPECT_EQ(scrolled(screen, scroll, 60, 10, false).lines.front(), "line 22");
+  EXPECT_EQ(scroll, 22);
+  scroll = 5;  // a terminal tall enough: all of it, unscrolled
+  EXPECT_EQ(scrolled(screen, scroll, 60, 40, true).lines, screen.lines);
+  EXPECT_EQ(scroll, 0);
+}
+
 class ScriptedTerminal : public Terminal {
  public:
   explicit ScriptedTerminal(std::deque<int> keys) : keys_(std::move(keys)) {}

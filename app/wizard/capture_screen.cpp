@@ -1,0 +1,57 @@
+#include "app/wizard/capture_screen.hpp"
+
+namespace gyrocal {
+
+std::optional<ScreenId> CaptureScreen::tick(WizardState& state, bool /*covered*/) {
+  auto ended = state.capture->poll();
+  if (!ended) {
+    const std::string what =
+        "the capture stopped, nothing of it stored: " + state.capture->fail(ended.error()).message;
+    state.capture.reset();
+    if (state.live())
+      state.lose_source(Error{ended.error().code, what});
+    else
+      state.message = what;
+    state.auto_start = false;
+    return ScreenId::kPlace;
+  }
+  if (!*ended) return std::nullopt;
+  state.progress = state.capture->progress(true);
+  auto record = state.capture->result();
+  if (!record) {
+    state.message = record.error().message;
+    state.auto_start = false;
+    state.abort_capture();
+    return ScreenId::kPlace;
+  }
+  if (record->status == StepStatus::kFailed) return ScreenId::kFailed;
+  return state.commit(false);
+}
+
+std::optional<ScreenId> CaptureScreen::key(WizardState& state, int key) {
+  if (key == 'a') {
+    state.abort_capture();
+    state.message = "aborted: nothing of that capture was kept";
+    state.auto_start = false;
+    return ScreenId::kPlace;
+  }
+  if (key == 'q') {
+    state.abort_capture();
+    return ScreenId::kQuit;
+  }
+  return std::nullopt;
+}
+
+WizardView CaptureScreen::view(WizardState& state) {
+  state.progress = state.capture->progress(true);
+  StepView v;
+  v.plan = &state.plan();
+  v.index = state.index;
+  v.capturing = true;
+  v.progress = state.progress;
+  v.note = state.message;
+  v.auto_start = state.auto_start;
+  return v;
+}
+
+}  // namespace gyrocal

@@ -1,0 +1,44 @@
+#include "app/wizard/failed_screen.hpp"
+
+namespace gyrocal {
+
+void FailedScreen::enter(WizardState& state) {
+  auto record = state.capture->result();
+  problems_ = record ? record->checks->problems() : std::vector<std::string>{};
+  confirm_keep_ = false;
+}
+
+std::optional<ScreenId> FailedScreen::key(WizardState& state, int key) {
+  if (confirm_keep_) {
+    if (key == 'y') return state.commit(true);
+    if (key == 'n') confirm_keep_ = false;
+    return std::nullopt;
+  }
+  if (key == 'r') {
+    state.abort_capture();
+    state.message = "redo " + state.plan().steps.at(state.index).id + ": place the cube again";
+    state.auto_start = false;
+    return ScreenId::kPlace;
+  }
+  if (key == 'k') confirm_keep_ = true;
+  if (key == 'q') {
+    state.abort_capture();
+    return ScreenId::kQuit;
+  }
+  return std::nullopt;
+}
+
+WizardView FailedScreen::view(WizardState& state) {
+  StepView v;
+  v.plan = &state.plan();
+  v.index = state.index;
+  v.capturing = true;
+  v.progress = state.progress;
+  v.problems = problems_;
+  v.confirm_keep = confirm_keep_;
+  v.note = state.message;
+  v.auto_start = state.auto_start;
+  return v;
+}
+
+}  // namespace gyrocal
