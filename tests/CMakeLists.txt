@@ -90,3 +90,8 @@ add_test(NAME Layout.RoomsIncludeOnlyWhatTheirReadmeAllows
 add_test(NAME Docs.CliSynopsesListEveryOptionOfEachCommand
          COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/tools/check_cli_docs.py
                  $<TARGET_FILE:gyrocal> ${PROJECT_SOURCE_DIR}/docs/cli.md)
+# docs/json.md's keys are the fit document's, as `run --json` prints it.
+add_test(NAME Docs.JsonReferenceNamesEveryKeyOfTheFitDocument
+         COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/tests/tools/check_json_docs.py
+                 $<TARGET_FILE:gyrocal> ${PROJECT_SOURCE_DIR}/docs/json.md
+                 ${CMAKE_CURRENT_BINARY_DIR})

@@ -5,18 +5,17 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/fit/reml_ascent.hpp"
 #include "core/fit/variance_component.hpp"
 
 namespace gyrocal {
 
 namespace {
 
-struct Evaluation {
-  bool ok = false;
-  double log_lik = 0, chi2 = 0;
-  Eigen::VectorXd beta, score;
-  Eigen::MatrixXd information;  // expected: ½ tr(P·S_a·P·S_b)
-  Eigen::MatrixXd observed;  // −∂²ℓ_R: yᵀ·P·S_a·P·S_b·P·y − ½ tr(P·S_a·P·S_b)
+// One evaluation of the restricted likelihood at θ, with its derivatives when asked.
+struct Evaluation : RemlPoint {
+  double chi2 = 0;
+  Eigen::VectorXd beta;
 };
 
 // Whether a shape is block diagonal in 3 × 3 blocks (a step's own component, as the placement
@@ -98,16 +97,15 @@ Evaluation evaluate(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::
     p_s_py.push_back(ps[c] * py);
   }
   e.score.resize(k);
-  e.information.resize(k, k);
+  e.expected.resize(k, k);
   e.observed.resize(k, k);
   for (Eigen::Index a = 0; a < k; ++a) {
     const auto ia = static_cast<size_t>(a);
     e.score[a] = 0.5 * (py.dot(s_py[ia]) - ps[ia].trace());
     for (Eigen::Index b = a; b < k; ++b) {
       const auto ib = static_cast<size_t>(b);
-      e.information(a, b) = e.information(b, a) =
-          0.5 * ps[ia].cwiseProduct(ps[ib].transpose()).sum();
-      e.observed(a, b) = e.observed(b, a) = s_py[ia].dot(p_s_py[ib]) - e.information(a, b);
+      e.expected(a, b) = e.expected(b, a) = 0.5 * ps[ia].cwiseProduct(ps[ib].transpose()).sum();
+      e.observed(a, b) = e.observed(b, a) = s_py[ia].dot(p_s_py[ib]) - e.expected(a, b);
     }
   }
   return e;
@@ -122,69 +120,13 @@ double scale_of(const DenseModel& m, const Eigen::MatrixXd& shape) {
   return scale < 1e300 ? scale : 1.0;
 }
 
-struct Maximum {
-  Eigen::VectorXd theta;
-  Evaluation at;
-  int iterations = 0;
-};
-
-Maximum maximise(const DenseModel& m, const Eigen::VectorXd& y, const Eigen::VectorXd& start,
-                 const std::vector<bool>& estimate, Bound bound) {
-  const bool at_zero = bound == Bound::kZero;
-  const auto k = static_cast<Eigen::Index>(m.shapes.size());
-  Eigen::VectorXd tolerance(k);
-  for (Eigen::Index c = 0; c < k; ++c)
+RemlMaximum<Evaluation> maximise(const DenseModel& m, const Eigen::VectorXd& start,
+                                 const std::vector<bool>& estimate, Bound bound) {
+  Eigen::VectorXd tolerance(start.size());
+  for (Eigen::Index c = 0; c < start.size(); ++c)
     tolerance[c] = 1e-6 * scale_of(m, m.shapes[static_cast<size_t>(c)]);
-  Maximum out{at_zero ? start.cwiseMax(0.0) : start, {}, 0};
-  out.at = evaluate(m, y, out.theta, true);
-  for (; out.iterations < 100 && out.at.ok; ++out.iterations) {
-    // The components that move: estimated, and not held at 0 by a score that pushes below.
-    std::vector<Eigen::Index> free;
-    for (Eigen::Index c = 0; c < k; ++c)
-      if (estimate[static_cast<size_t>(c)] &&
-          !(at_zero && out.theta[c] == 0 && out.at.score[c] <= 0))
-        free.push_back(c);
-    if (free.empty()) break;
-    const auto nf = static_cast<Eigen::Index>(free.size());
-    Eigen::VectorXd score(nf);
-    Eigen::MatrixXd observed(nf, nf), expected(nf, nf);
-    for (Eigen::Index a = 0; a < nf; ++a) {
-      const Eigen::Index fa = free[static_cast<size_t>(a)];
-      score[a] = out.at.score[fa];
-      for (Eigen::Index b = 0; b < nf; ++b) {
-        const Eigen::Index fb = free[static_cast<size_t>(b)];
-        observed(a, b) = out.at.observed(fa, fb);
-        expected(a, b) = out.at.information(fa, fb);
-      }
-    }
-    // Newton's step where the likelihood is concave, converging in a few steps; Fisher
-    // scoring's elsewhere, whose expected information is never indefinite but which creeps
-    // toward a walk's K² by a constant fraction a step.
-    const auto positive = [](const Eigen::LDLT<Eigen::MatrixXd>& f) {
-      return f.info() == Eigen::Success && (f.vectorD().array() > 0).all();
-    };
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(observed);
-    if (!positive(ldlt)) ldlt.compute(expected);
-    if (!positive(ldlt)) break;
-    const Eigen::VectorXd step = ldlt.solve(score);
-    // Converged: the maximum lies within 10⁻⁶ of a standard error of θ in every direction.
-    if (score.dot(step) < 1e-12) break;
-    Eigen::VectorXd next = out.theta;
-    for (Eigen::Index a = 0; a < nf; ++a) next[free[static_cast<size_t>(a)]] += step[a];
-    if (at_zero) next = next.cwiseMax(0.0);
-    if (next == out.theta) break;
-    Evaluation en = evaluate(m, y, next, true);
-    for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < out.at.log_lik); ++halve) {
-      next = 0.5 * (out.theta + next);
-      en = evaluate(m, y, next, true);
-    }
-    if (!en.ok || en.log_lik < out.at.log_lik) break;
-    const Eigen::VectorXd moved = (next - out.theta).cwiseAbs();
-    out.theta = next;
-    out.at = std::move(en);
-    if ((moved.array() <= tolerance.array() + 1e-6 * out.theta.array().abs()).all()) break;
-  }
-  return out;
+  const auto at = [&m](const Eigen::VectorXd& theta) { return evaluate(m, m.y, theta, true); };
+  return maximise_reml<Evaluation>(at, start, estimate, bound, tolerance);
 }
 
 DenseFit finish(const DenseModel& m, const Eigen::VectorXd& theta, const Evaluation& e) {
@@ -216,6 +158,11 @@ Eigen::MatrixXd covariance_at(const DenseModel& model, const Eigen::VectorXd& th
   return v;
 }
 
+RemlPoint dense_reml_point(const DenseModel& model, const Eigen::VectorXd& theta) {
+  if (!usable(model)) return {};
+  return evaluate(model, model.y, theta, true);
+}
+
 DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta) {
   if (!usable(model)) return {};
   return finish(model, theta, evaluate(model, model.y, theta, false));
@@ -224,7 +171,7 @@ DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta) {
 DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
                         const std::vector<bool>& estimate, Bound bound) {
   if (!usable(model) || estimate.size() != model.shapes.size()) return {};
-  const Maximum max = maximise(model, model.y, start, estimate, bound);
+  const RemlMaximum<Evaluation> max = maximise(model, start, estimate, bound);
   DenseFit fit = finish(model, max.theta, max.at);
   if (!fit.ok) return fit;
   fit.iterations = max.iterations;
@@ -236,7 +183,7 @@ DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
   Eigen::MatrixXd info(ne, ne);
   for (Eigen::Index a = 0; a < ne; ++a)
     for (Eigen::Index b = 0; b < ne; ++b)
-      info(a, b) = max.at.information(est[static_cast<size_t>(a)], est[static_cast<size_t>(b)]);
+      info(a, b) = max.at.expected(est[static_cast<size_t>(a)], est[static_cast<size_t>(b)]);
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(info);
   if (ne > 0 && lu.isInvertible()) {
     const Eigen::MatrixXd cov = lu.inverse();

@@ -11,19 +11,15 @@
 //   ℓ_R(θ) = −½ (log|V| + log|XᵀV⁻¹X| + yᵀPy),   P = V⁻¹ − V⁻¹X(XᵀV⁻¹X)⁻¹XᵀV⁻¹,
 //
 // with score ½(yᵀPS_kPy − tr PS_k), expected information ½ tr(PS_kPS_l) and observed information
-// yᵀPS_kPS_lPy − ½ tr(PS_kPS_l). It is maximised by Newton's steps where the observed information
-// is positive definite and Fisher scoring's elsewhere: Fisher scoring alone creeps toward the
-// walk's K² by a constant fraction a step (ten to fifty steps a fit), Newton's takes three to
-// five. Each component is held at its bound 0 while its score pushes it below (or free below 0,
-// Bound), with step halving; a component not estimated stays where it was given. The maximum is
-// reached when it lies within 10⁻⁶ of a standard error of θ. At n ≤ 30 steps an evaluation is a
-// few 90 × 90 products, cheap enough for the p-value's bootstrap (core/fit/gyro_p_value.cpp).
+// yᵀPS_kPS_lPy − ½ tr(PS_kPS_l), climbed as core/fit/reml_ascent.hpp does. At n ≤ 30 steps an
+// evaluation is a few 90 × 90 products, cheap enough for the p-value's bootstrap
+// (core/fit/gyro_p_value.cpp).
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
 
-#include "core/fit/variance_component.hpp"
+#include "core/fit/reml_ascent.hpp"
 
 namespace gyrocal {
 
@@ -46,11 +42,14 @@ struct DenseFit {
 
 Eigen::MatrixXd covariance_at(const DenseModel& model, const Eigen::VectorXd& theta);
 
+// ℓ_R at θ with its score and information, as the climb reads them.
+RemlPoint dense_reml_point(const DenseModel& model, const Eigen::VectorXd& theta);
+
 // β at θ given.
 DenseFit solve_dense_at(const DenseModel& model, const Eigen::VectorXd& theta);
 
 // θ by REML from `start`, moving only the components with `estimate[k]`, within `bound`
-// (core/fit/variance_component.hpp).
+// (core/fit/reml_ascent.hpp).
 DenseFit fit_dense_reml(const DenseModel& model, const Eigen::VectorXd& start,
                         const std::vector<bool>& estimate, Bound bound = Bound::kZero);
 

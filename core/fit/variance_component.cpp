@@ -10,10 +10,9 @@ namespace gyrocal {
 
 namespace {
 
-// One evaluation of the restricted likelihood at λ, with its score and information when asked.
-struct Evaluation {
-  bool ok = false;
-  double log_lik = 0, score = 0, information = 0, chi2 = 0;
+// One evaluation of the restricted likelihood at λ, with its derivatives when asked.
+struct Evaluation : RemlPoint {
+  double chi2 = 0;
   Eigen::VectorXd beta;
 };
 
@@ -61,14 +60,23 @@ Evaluation evaluate_q(const std::vector<VarianceBlock>& blocks,
   if (f_llt.info() != Eigen::Success) return e;
   const VectorP beta = f_llt.solve(g);
   e.beta = beta;
-  double ypbpy = 0;
+  // yᵀPBPy = Σ (Py)_iᵀ·B_i·(Py)_i, and with u = B·P·y, yᵀPBPBPy = uᵀ·P·u = Σ u_iᵀW_iu_i − cᵀF⁻¹c,
+  // c = Σ XᵢᵀWᵢuᵢ: the observed information's term.
+  double ypbpy = 0, uwu = 0;
+  VectorP c = VectorP::Zero();
   for (size_t i = 0; i < blocks.size(); ++i) {
     const VectorQ z = blocks[i].z;
     Eigen::Vector3d r;
     for (int k = 0; k < 3; ++k) r[k] = ys[i][k] - z.dot(beta.template segment<Q>(Q * k));
     const Eigen::Vector3d pe = w[i] * r;  // (P·y)_i
     e.chi2 += r.dot(pe);
-    if (derivatives) ypbpy += pe.dot(blocks[i].b * pe);
+    if (derivatives) {
+      const Eigen::Vector3d u = blocks[i].b * pe;
+      const Eigen::Vector3d wu = w[i] * u;
+      ypbpy += pe.dot(u);
+      uwu += u.dot(wu);
+      for (int k = 0; k < 3; ++k) c.template segment<Q>(Q * k) += wu[k] * z;
+    }
   }
   e.log_lik = -0.5 * (log_det_v + 2 * std::log(f_llt.matrixLLT().diagonal().prod()) + e.chi2);
   e.ok = true;
@@ -80,8 +88,10 @@ Evaluation evaluate_q(const std::vector<VarianceBlock>& blocks,
   const double tr_pb = tr_wb - fh.trace();
   const double tr_pbpb =
       tr_wbwb - 2 * f_inv.cwiseProduct(gg).sum() + fh.cwiseProduct(fh.transpose()).sum();
-  e.score = 0.5 * (ypbpy - tr_pb);
-  e.information = 0.5 * tr_pbpb;
+  const double information = 0.5 * tr_pbpb;
+  e.score = Eigen::VectorXd::Constant(1, 0.5 * (ypbpy - tr_pb));
+  e.expected = Eigen::MatrixXd::Constant(1, 1, information);
+  e.observed = Eigen::MatrixXd::Constant(1, 1, uwu - c.dot(f_llt.solve(c)) - information);
   return e;
 }
 
@@ -107,35 +117,15 @@ double lambda_scale(const std::vector<VarianceBlock>& blocks) {
   return scale < 1e300 ? scale : 1.0;
 }
 
-// Fisher scoring with step halving, λ ≥ 0 or (Bound::kPositiveDefinite) as low as V stays
-// positive definite: a step beyond that fails its evaluation and is halved. Returns λ and the
-// evaluation there.
-std::pair<double, Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
-                                       const std::vector<Eigen::Vector3d>& ys, double start,
-                                       Bound bound, int* iterations) {
-  const double floor = bound == Bound::kZero ? 0.0 : -HUGE_VAL;
-  // λ to a millionth of itself or of where it starts to be felt: χ² and the errors change by
-  // less than that.
-  const double tolerance = 1e-6 * lambda_scale(blocks);
-  double lambda = std::max(floor, start);
-  Evaluation e = evaluate(blocks, ys, lambda, true);
-  int it = 0;
-  for (; it < 100 && e.ok && e.information > 0; ++it) {
-    double next = std::max(floor, lambda + e.score / e.information);
-    if (next == lambda) break;
-    Evaluation en = evaluate(blocks, ys, next, true);
-    for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < e.log_lik); ++halve) {
-      next = 0.5 * (lambda + next);
-      en = evaluate(blocks, ys, next, true);
-    }
-    const double moved = std::abs(next - lambda);
-    if (!en.ok || en.log_lik < e.log_lik) break;
-    lambda = next;
-    e = std::move(en);
-    if (moved <= tolerance + 1e-6 * std::abs(lambda)) break;
-  }
-  if (iterations) *iterations = it;
-  return {lambda, std::move(e)};
+// λ from `start` within `bound` (core/fit/reml_ascent.hpp): λ and the evaluation there.
+RemlMaximum<Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
+                                 const std::vector<Eigen::Vector3d>& ys, double start,
+                                 Bound bound) {
+  const auto at = [&](const Eigen::VectorXd& lambda) {
+    return evaluate(blocks, ys, lambda[0], true);
+  };
+  return maximise_reml<Evaluation>(at, Eigen::VectorXd::Constant(1, start), {true}, bound,
+                                   Eigen::VectorXd::Constant(1, 1e-6 * lambda_scale(blocks)));
 }
 
 // (XᵀV⁻¹X)⁻¹ from the QR factor of the whitened rows L_i⁻¹·X_i.
@@ -195,15 +185,20 @@ VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda
   return finish(blocks, lambda, evaluate(blocks, observed(blocks), lambda, false));
 }
 
+RemlPoint variance_component_point(const std::vector<VarianceBlock>& blocks, double lambda) {
+  if (!usable(blocks)) return {};
+  return evaluate(blocks, observed(blocks), lambda, true);
+}
+
 VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start,
                                    Bound bound) {
   if (!usable(blocks)) return {};
-  int iterations = 0;
-  const auto [lambda, e] = maximise(blocks, observed(blocks), lambda_start, bound, &iterations);
-  VarianceFit fit = finish(blocks, lambda, e);
+  const RemlMaximum<Evaluation> max = maximise(blocks, observed(blocks), lambda_start, bound);
+  VarianceFit fit = finish(blocks, max.theta[0], max.at);
   fit.estimated = true;
-  fit.iterations = iterations;
-  fit.lambda_std = e.information > 0 ? std::sqrt(1 / e.information) : 0;
+  fit.iterations = max.iterations;
+  const double information = max.at.ok ? max.at.expected(0, 0) : 0;
+  fit.lambda_std = information > 0 ? std::sqrt(1 / information) : 0;
   return fit;
 }
 

@@ -14,18 +14,21 @@
 //
 //   ℓ_R(λ) = −½ (log|V| + log|XᵀV⁻¹X| + yᵀPy),   P = V⁻¹ − V⁻¹X(XᵀV⁻¹X)⁻¹XᵀV⁻¹,
 //
-// by Fisher scoring with step halving: score ½(yᵀPBPy − tr PB), information ½ tr(PBPB), all
-// accumulated block by block. REML, not maximum likelihood: ML ignores the degrees of freedom
-// that β takes and puts λ low by about p/n. The information gives λ's standard error.
+// climbed as core/fit/reml_ascent.hpp does: score ½(yᵀPBPy − tr PB), expected information
+// ½ tr(PBPB), observed yᵀPBPBPy − ½ tr(PBPB), all accumulated block by block. REML, not maximum
+// likelihood: ML ignores the degrees of freedom that β takes and puts λ low by about p/n. The
+// information gives λ's standard error.
 //
 // yᵀPy is the fit's χ². With λ estimated it is no longer χ² on n−p degrees of freedom (REML
 // adjusts λ to the scatter it sees), so the fit's p-value comes from a parametric bootstrap
-// (core/fit/gyro_p_value.cpp): χ² recomputed at λ re-estimated without its bound (Bound below), on
-// the observed steps and on each draw from the fitted model.
+// (core/fit/gyro_p_value.cpp): χ² recomputed at λ re-estimated without its bound (Bound,
+// core/fit/reml_ascent.hpp), on the observed steps and on each draw from the fitted model.
 #pragma once
 
 #include <Eigen/Core>
 #include <vector>
+
+#include "core/fit/reml_ascent.hpp"
 
 namespace gyrocal {
 
@@ -60,13 +63,8 @@ Eigen::MatrixXd block_regressor(const VarianceBlock& block);
 // β by generalised least squares with λ given.
 VarianceFit solve_gls_at(const std::vector<VarianceBlock>& blocks, double lambda);
 
-// Where an estimated component may go. kZero: to its bound 0, as a variance must.
-// kPositiveDefinite: below 0 as far as V stays positive definite, the unrestricted estimate. The
-// p-value's statistic is χ² at the unrestricted estimate: at the bound, the restricted χ² has a
-// different distribution when the true component is 0 (half the draws held at 0, their excess not
-// absorbed) than when it is just above, and a bootstrap at the one cannot stand for the other;
-// the unrestricted χ² has nearly the same distribution at both.
-enum class Bound { kZero, kPositiveDefinite };
+// ℓ_R at λ with its score and information, as the climb reads them.
+RemlPoint variance_component_point(const std::vector<VarianceBlock>& blocks, double lambda);
 
 // λ and β by REML, starting from `lambda_start` (≥ 0 with Bound::kZero).
 VarianceFit fit_variance_component(const std::vector<VarianceBlock>& blocks, double lambda_start,

@@ -187,6 +187,10 @@ StepChecks checks_from(const json& j) {
   c.oscillation = check_from(j.at("oscillation"));
   c.resolution = check_from(j.at("resolution"));
   c.pose = check_from(j.at("pose"));
+  if (j.contains("stillness"))
+    c.stillness = check_from(j.at("stillness"));
+  else  // a session from before the check was stored
+    c.stillness.reason = "not recorded with the step";
   for (const auto& l : j.at("oscillation").at("lines")) {
     SpectralLine line;
     line.axis = enum_from<int>(l.at("axis"), "line axis", {{"x", 0}, {"y", 1}, {"z", 2}});
@@ -321,6 +325,7 @@ json to_json(const StepChecks& c) {
             {"oscillation", one(c.oscillation)},
             {"resolution", one(c.resolution)},
             {"pose", one(c.pose)},
+            {"stillness", one(c.stillness)},
             {"settled_after_s", c.settled_after_s}};
   j["oscillation"]["lines"] = json::array();
   for (const SpectralLine& l : c.lines)

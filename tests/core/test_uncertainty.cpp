@@ -220,7 +220,8 @@ DenseModel dense_model_of(const std::vector<VarianceBlock>& blocks) {
 }
 
 // The dense REML, with the drift's component held at 0, is the block-by-block one: the same λ,
-// β and covariance, and the p-value within its bootstrap's sampling error.
+// β and covariance, and the same climb (core/fit/reml_ascent.hpp) step for step, which holds
+// the block algebra's observed information to the dense one's.
 TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
@@ -243,6 +244,48 @@ TEST(VarianceComponent, DenseRemlWithoutDriftIsTheBlockRemlsAnswer) {
   EXPECT_LT((dense.beta - block.beta).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_LT((dense.beta_cov - block.beta_cov).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_NEAR(dense.chi2, block.chi2, 1e-8 * block.chi2);
+  EXPECT_EQ(dense.iterations, block.iterations);
+  EXPECT_LE(block.iterations, 5) << "Newton's steps";
+}
+
+// The derivatives the climb steps by, from both algebras at the same λ: the same, and the
+// observed information the score's slope (central differences).
+TEST(VarianceComponent, TheScoreAndInformationAreTheLikelihoodsDerivatives) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  std::vector<VarianceBlock> blocks;
+  for (int i = 0; i < 9; ++i) {
+    VarianceBlock b;
+    b.z = Eigen::Matrix<double, 5, 1>(normal(rng), normal(rng), normal(rng), 1, normal(rng));
+    // Each step its own shapes, as placements on different poses have (the same shape on
+    // every step would leave the information's regression term at 0).
+    const Eigen::Vector3d u = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    b.b = Eigen::Matrix3d::Identity() - u * u.transpose();
+    b.a = Eigen::Vector3d(1 + i % 3, 2, 0.5 + 0.1 * i).asDiagonal();
+    const Eigen::LLT<Eigen::Matrix3d> v(b.a + 2 * b.b);
+    b.y = v.matrixL() * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+    for (int k = 0; k < 3; ++k) b.y[k] += b.z[k];
+    blocks.push_back(b);
+  }
+  const DenseModel m = dense_model_of(blocks);
+  for (double lambda : {0.3, 2.0, 7.0}) {
+    const RemlPoint block = variance_component_point(blocks, lambda);
+    const RemlPoint dense = dense_reml_point(m, Eigen::VectorXd::Constant(1, lambda));
+    ASSERT_TRUE(block.ok && dense.ok);
+    EXPECT_NEAR(block.log_lik - dense.log_lik, 0.0, 1e-9 * std::abs(dense.log_lik));
+    EXPECT_NEAR(block.score[0], dense.score[0], 1e-9 * std::abs(dense.score[0]) + 1e-12);
+    EXPECT_NEAR(block.expected(0, 0), dense.expected(0, 0), 1e-9 * dense.expected(0, 0));
+    EXPECT_NEAR(block.observed(0, 0), dense.observed(0, 0), 1e-9 * std::abs(dense.observed(0, 0)));
+    const double h = 1e-4 * lambda;
+    const double slope = (variance_component_point(blocks, lambda + h).score[0] -
+                          variance_component_point(blocks, lambda - h).score[0]) /
+                         (2 * h);
+    EXPECT_NEAR(block.observed(0, 0), -slope, 1e-5 * std::abs(slope)) << "λ " << lambda;
+    const double rise = (variance_component_point(blocks, lambda + h).log_lik -
+                         variance_component_point(blocks, lambda - h).log_lik) /
+                        (2 * h);
+    EXPECT_NEAR(block.score[0], rise, 1e-5 * std::abs(block.expected(0, 0)));
+  }
 }
 
 // Without its bound (Bound::kPositiveDefinite) REML goes below 0 where the scatter is smaller

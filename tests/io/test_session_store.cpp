@@ -43,6 +43,10 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
                                  0.0021,
                                  0.0008};
   r.mag_readings = {{1.5, -2.25, 30}, {-4, 8.125, 31}};
+  StepChecks checks;
+  checks.pose = {CheckStatus::kPass, 0.5, 7.5, "x up"};
+  checks.stillness = {CheckStatus::kWarn, 0.007, 0.02, "the cube moved: 7 mg"};
+  r.checks = checks;
   ASSERT_TRUE(store->save().ok());
 
   auto reopened = SessionStore::open(dir / "s");
@@ -70,6 +74,12 @@ TEST(SessionStore, CreatesAndReopensTheSameSession) {
   EXPECT_EQ(d.steps[2].static_window->mag_std, r.static_window->mag_std);
   EXPECT_EQ(d.steps[2].static_window->temp_c, 24.125);
   EXPECT_EQ(d.steps[2].mag_readings, r.mag_readings);
+  ASSERT_TRUE(d.steps[2].checks);
+  EXPECT_EQ(d.steps[2].checks->pose.reason, "x up");
+  // Every check, the stillness one too: a resumed session's verdict names the cube's motion.
+  EXPECT_EQ(d.steps[2].checks->stillness.status, CheckStatus::kWarn);
+  EXPECT_EQ(d.steps[2].checks->stillness.value, 0.007);
+  EXPECT_EQ(d.steps[2].checks->stillness.reason, "the cube moved: 7 mg");
   EXPECT_FALSE(d.steps[1].static_window);
   EXPECT_EQ(d.steps[0].status, StepStatus::kPending);
   EXPECT_FALSE(std::filesystem::exists(dir / "s/session.json.part"));
