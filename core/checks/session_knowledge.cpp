@@ -3,6 +3,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "core/base/units.hpp"
+
 namespace gyrocal {
 
 namespace {
@@ -45,8 +47,8 @@ std::optional<AccelCorrection> fit_accel_correction(
     double worst_deg = kOutlierDeg;
     for (size_t i = 0; i < poses.size(); ++i) {
       const Eigen::Vector3d g = c->apply(poses[i].second).normalized();
-      const double deg = std::atan2(g.cross(poses[i].first).norm(), g.dot(poses[i].first)) * 180 /
-                         3.141592653589793;
+      const double deg =
+          std::atan2(g.cross(poses[i].first).norm(), g.dot(poses[i].first)) * kDegPerRad;
       if (deg > worst_deg) {
         worst_deg = deg;
         worst = i;
