@@ -128,6 +128,9 @@ add_library(gyrocal_io STATIC
   io/hid/hidapi_device.cpp
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
+  io/logs/log_file.cpp
+  io/logs/ulog.cpp
+  io/logs/ulog_imu.cpp
   io/report/gnuplot.cpp
   io/serial/line_format.cpp
   io/serial/serial_port.cpp

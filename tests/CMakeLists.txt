@@ -34,6 +34,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_session_store
   io/test_sim_source
   io/test_source_spec
+  io/test_ulog
   app/test_default_plan
   app/test_sim_presets
   app/test_step_capture
@@ -45,6 +46,9 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
+# The real logs beside the project (README-sources.md there), read where they are.
+target_compile_definitions(test_ulog PRIVATE
+  GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 # The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
 foreach(name test_plan_advisor test_default_plan test_sim_presets)
   target_compile_definitions(${name} PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)

@@ -1,5 +1,8 @@
 #include "app/commands/noise_command.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -8,10 +11,12 @@
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/report/report_plots.hpp"
+#include "core/base/text.hpp"
 #include "io/export/noise_export.hpp"
 #include "io/files/atomic_file.hpp"
 #include "io/formats/column_map.hpp"
 #include "io/formats/json_text.hpp"
+#include "io/logs/log_file.hpp"
 #include "io/report/gnuplot.hpp"
 
 namespace gyrocal {
@@ -28,10 +33,63 @@ struct NoiseArgs {
   std::string columns, separator;  // a log's own column names and units (docs/csv.md)
   bool no_terms = false;
   std::string sensor = "gyro";  // whose columns: gyro or accel
-  NoiseSelection selection;     // --from, --to, --allow-motion
+  NoiseSelection selection;     // --from, --to, --allow-motion, --topic
+  bool list = false;            // what a log holds, instead of its noise
 };
 
+std::string reads_text(const ImuTopicContent& c) {
+  std::vector<std::string> groups;
+  if (c.gyro) groups.push_back("gyro");
+  if (c.accel) groups.push_back("accel");
+  if (c.mag) groups.push_back("mag");
+  return joined(groups);
+}
+
+// `noise FILE --list`: a log's topics, their types, counts and rates, and what gyrocal reads.
+int list_topics(const NoiseArgs& args) {
+  auto listing = list_log(args.file);
+  if (!listing) return fail(listing.error(), args.json);
+  if (args.json) {
+    nlohmann::json j = {{"file", args.file},
+                        {"kind", listing->kind},
+                        {"topics", nlohmann::json::array()},
+                        {"notes", listing->notes}};
+    for (const LogTopicInfo& t : listing->topics) {
+      nlohmann::json reads = nlohmann::json::array();
+      for (const char* g : {"gyro", "accel", "mag"})
+        if ((g[0] == 'g' && t.content.gyro) || (g[0] == 'a' && t.content.accel) ||
+            (g[0] == 'm' && t.content.mag))
+          reads.push_back(g);
+      j["topics"].push_back({{"topic", t.label},
+                             {"type", t.type},
+                             {"count", t.count},
+                             {"rate_hz", t.rate_hz > 0 ? nlohmann::json(t.rate_hz) : nullptr},
+                             {"duration_s", t.duration_s},
+                             {"reads", reads}});
+    }
+    std::cout << json_text(j);
+    return kExitOk;
+  }
+  size_t label_width = 5, type_width = 4;
+  for (const LogTopicInfo& t : listing->topics) {
+    label_width = std::max(label_width, t.label.size());
+    type_width = std::max(type_width, t.type.size());
+  }
+  std::cout << fmt::format("{}: {}, {} topics\n", args.file, listing->kind,
+                           listing->topics.size());
+  std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8}  {}\n", "topic", label_width,
+                           "type", type_width, "messages", "rate Hz", "span s", "gyrocal reads");
+  for (const LogTopicInfo& t : listing->topics)
+    std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8.1f}  {}\n", t.label,
+                             label_width, t.type, type_width, t.count,
+                             t.rate_hz > 0 ? fmt::format("{:.1f}", t.rate_hz) : "-",
+                             t.duration_s, reads_text(t.content));
+  for (const std::string& note : listing->notes) std::cout << "note: " << note << "\n";
+  return kExitOk;
+}
+
 int command_noise(const NoiseArgs& args) {
+  if (args.list) return list_topics(args);
   auto map = parse_column_map(args.columns, args.separator);
   if (!map) return fail(map.error(), args.json);
   CsvReadOptions read;
@@ -78,8 +136,12 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   auto noise = std::make_shared<NoiseArgs>();
   auto* cmd =
       app.add_subcommand("noise", "Allan deviation and noise terms of a rate log (the IMU still)");
-  cmd->add_option("file", noise->file, "CSV with gx,gy,gz (and t, unless --rate is given)")
+  cmd->add_option("file", noise->file,
+                  "CSV with gx,gy,gz (and t, unless --rate is given), or a PX4 ULog (docs/logs.md)")
       ->required();
+  cmd->add_option("--topic", noise->selection.topic,
+                  "a log's topic to read: sensor_combined, sensor_gyro:1, ... (--list shows them)");
+  cmd->add_flag("--list", noise->list, "list a log's topics (types, counts, rates) and exit");
   cmd->add_option("--rate", noise->rate_hz, "sample rate, Hz (default: from the t column)");
   cmd->add_option("--sensor", noise->sensor,
                   "whose columns: gyro (gx, gy, gz, deg/s) or accel (ax, ay, az, g)")

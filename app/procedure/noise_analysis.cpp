@@ -10,6 +10,7 @@
 #include "core/noise/noise_terms.hpp"
 #include "io/formats/csv_reader.hpp"
 #include "io/formats/rate_log.hpp"
+#include "io/logs/log_file.hpp"
 #include "io/sources/replay_source.hpp"
 
 namespace gyrocal {
@@ -84,9 +85,49 @@ MotionFinding motion_in(const RateLog& log, const Part& part, NoiseSensor sensor
 
 }  // namespace
 
+namespace {
+
+// A log's topic (io/logs/): the sensor's readings and, where the topic has them, the other's.
+Result<NoiseReport> analyse_log_topic(const std::string& file, const CsvReadOptions& read,
+                                      const std::string& taus, bool fit_terms, NoiseSensor sensor,
+                                      const NoiseSelection& selection) {
+  auto record = read_log_topic(file, selection.topic,
+                               sensor == NoiseSensor::kAccel ? LogGroup::kAccel : LogGroup::kGyro);
+  if (!record) return record.error();
+  const ImuTopicContent& content = record->content;
+  if (!(sensor == NoiseSensor::kAccel ? content.accel : content.gyro))
+    return bad_input(fmt::format("{}: topic {} has no {} readings{}", file, record->topic,
+                                 sensor == NoiseSensor::kAccel ? "accelerometer" : "gyro",
+                                 content.accel  ? " (--sensor accel reads its accelerometer)"
+                                 : content.gyro ? " (--sensor gyro reads its gyro)"
+                                                : ""));
+  const std::string what = file + " (" + record->topic + ")";
+  std::optional<OtherSensorMotion> other;
+  if (content.gyro && content.accel) {
+    const NoiseSensor other_sensor =
+        sensor == NoiseSensor::kGyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+    auto other_log = rate_log_from_samples(record->samples, other_sensor, read.rate_hz, true, what);
+    if (!other_log) return other_log.error();
+    auto part = part_of(*other_log, file, selection);
+    if (!part) return part.error();
+    other = OtherSensorMotion{other_sensor, motion_in(*other_log, *part, other_sensor)};
+  }
+  auto log = rate_log_from_samples(record->samples, sensor, read.rate_hz, content.accel, what);
+  if (!log) return log.error();
+  log->notes.insert(log->notes.begin(), record->notes.begin(), record->notes.end());
+  return analyse_rate_log(*log, file, taus, fit_terms, sensor, selection, other);
+}
+
+}  // namespace
+
 Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOptions& read,
                                        const std::string& taus, bool fit_terms, NoiseSensor sensor,
                                        const NoiseSelection& selection) {
+  if (is_log_file(file)) return analyse_log_topic(file, read, taus, fit_terms, sensor, selection);
+  if (!selection.topic.empty())
+    return bad_input(file +
+                     ": --topic chooses a topic of a log (ULog, docs/logs.md); this is "
+                     "not one");
   // The record's other sensor first, in a pass of its own whose sums are gone before the
   // analysed sensor's are read: what it saw move, at one record's memory.
   std::optional<OtherSensorMotion> other;

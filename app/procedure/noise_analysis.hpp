@@ -24,6 +24,8 @@ Result<std::vector<int64_t>> parse_taus(const std::string& text, int64_t n, doub
 struct NoiseSelection {
   std::optional<double> from_s, to_s;  // seconds from the record's start
   bool allow_motion = false;
+  // A log's topic (docs/logs.md): "sensor_gyro:1"; empty: the one that carries the sensor.
+  std::string topic;
 };
 
 // What the record's other sensor saw move: the accelerometer's direction turning where the

@@ -40,6 +40,41 @@ struct Columns {
 
 using Column = CsvSampleReader::Column;
 
+// Samples onto the running sums of one group's readings (`offset`: the first reading, which
+// keeps the sums small).
+void add_samples(Columns& out, Eigen::Vector3d Sample::*column, const Sample* samples, size_t n,
+                 double offset[3]) {
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& v = samples[i].*column;
+    if (!has_reading(v)) continue;  // the sensor read at its own rate: not in this row
+    if (out.sums[0].empty())
+      for (int a = 0; a < 3; ++a) {
+        offset[a] = v[a];
+        out.sums[a].push_back(0.0);
+      }
+    for (int a = 0; a < 3; ++a) out.sums[a].push_back(out.sums[a].back() + (v[a] - offset[a]));
+    out.timing.add(samples[i].t_s);
+  }
+}
+
+// The log from its sums: the rate (given, or from the times) and its duration; an error for
+// fewer than three samples or times that do not advance.
+Result<RateLog> finish(Columns&& columns, std::optional<double> rate_hz, const std::string& path) {
+  const SampleTiming& timing = columns.timing;
+  if (timing.count() < 3) return bad_input(path + ": fewer than three samples");
+  RateLog log;
+  log.rate_hz = rate_hz.value_or(timing.rate_hz());
+  if (!(log.rate_hz > 0))
+    return bad_input(path + ": the time column does not advance; give the rate with --rate");
+  log.sums = std::move(columns.sums);
+  log.n = timing.count();
+  log.duration_s = static_cast<double>(log.n) / log.rate_hz;
+  log.gaps = timing.gaps();
+  log.notes = std::move(columns.notes);
+  log.parts = columns.parts;
+  return log;
+}
+
 // The reader alone, a block of samples at a time.
 Result<Columns> read_sequentially(CsvSampleReader& reader, Column first, double rate_hz,
                                   uint64_t file_bytes) {
@@ -64,17 +99,7 @@ Result<Columns> read_sequentially(CsvSampleReader& reader, Column first, double 
         ask_for_huge_pages(axis.data(), axis.capacity() * sizeof(double));
       }
     }
-    for (size_t i = 0; i < *n; ++i) {
-      const Eigen::Vector3d& v = buffer[i].*column;
-      if (!has_reading(v)) continue;  // the sensor read at its own rate: not in this row
-      if (out.sums[0].empty())
-        for (int a = 0; a < 3; ++a) {
-          offset[a] = v[a];
-          out.sums[a].push_back(0.0);
-        }
-      for (int a = 0; a < 3; ++a) out.sums[a].push_back(out.sums[a].back() + (v[a] - offset[a]));
-      out.timing.add(buffer[i].t_s);
-    }
+    add_samples(out, column, buffer.data(), *n, offset);
   }
   out.notes = reader.notes();
   out.xxh3 = reader.content_hash();
@@ -388,20 +413,27 @@ Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& opt
     if (!read) return read.error();
     columns = std::move(*read);
   }
-  const SampleTiming& timing = columns->timing;
-  if (timing.count() < 3) return bad_input(path + ": fewer than three samples");
-  RateLog log;
-  log.rate_hz = rate_hz.value_or(timing.rate_hz());
-  if (!(log.rate_hz > 0))
-    return bad_input(path + ": the time column does not advance; give the rate with --rate");
-  log.sums = std::move(columns->sums);
-  log.n = timing.count();
-  log.duration_s = static_cast<double>(log.n) / log.rate_hz;
-  log.gaps = timing.gaps();
-  log.notes = std::move(columns->notes);
-  log.xxh3 = reading.hash ? columns->xxh3 : 0;
-  log.has_accel = reader->channels().accel;
-  log.parts = columns->parts;
+  const uint64_t xxh3 = columns->xxh3;
+  auto log = finish(std::move(*columns), rate_hz, path);
+  if (!log) return log.error();
+  log->xxh3 = reading.hash ? xxh3 : 0;
+  log->has_accel = reader->channels().accel;
+  return log;
+}
+
+Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
+                                      std::optional<double> rate_hz, bool has_accel,
+                                      const std::string& what) {
+  if (rate_hz && !(*rate_hz > 0)) return bad_input("--rate must be > 0");
+  Columns columns;
+  columns.timing = SampleTiming(rate_hz.value_or(0));
+  double offset[3] = {0, 0, 0};
+  for (auto& axis : columns.sums) axis.reserve(samples.size() + 1);
+  add_samples(columns, sensor == NoiseSensor::kAccel ? &Sample::accel_g : &Sample::gyro_dps,
+              samples.data(), samples.size(), offset);
+  auto log = finish(std::move(columns), rate_hz, what);
+  if (!log) return log.error();
+  log->has_accel = has_accel;
   return log;
 }
 

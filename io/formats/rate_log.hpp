@@ -70,4 +70,10 @@ struct RateLogReading {
 Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
                               const RateLogReading& reading = {});
 
+// The same of samples already read (a log's topic, io/logs/), `what` naming them in errors; the
+// rate given, or from their times.
+Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
+                                      std::optional<double> rate_hz, bool has_accel,
+                                      const std::string& what);
+
 }  // namespace gyrocal

@@ -13,6 +13,7 @@
 #include "core/base/random.hpp"
 #include "tests/support/cli_support.hpp"
 #include "tests/support/test_support.hpp"
+#include "tests/support/ulog_writer.hpp"
 
 namespace gyrocal {
 namespace {
@@ -371,6 +372,100 @@ TEST(NoiseCli, TheOtherSensorsMotionRefusesTheLogToo) {
   EXPECT_NEAR(a["motion"][0]["peak"].get<double>(), 0.1, 0.01);  // g
   EXPECT_EQ(gyrocal("noise " + dir / "knocked.csv" + " --to 39.5 --no-terms").exit_code, 0);
   EXPECT_EQ(gyrocal("noise " + dir / "turned.csv" + " --no-terms").exit_code, 2);
+}
+
+// A PX4 log read where a CSV goes: ten minutes still at 200 Hz in sensor_combined (rad/s and
+// m/s², as PX4 logs them) give the Allan deviation of the same samples written as a CSV in °/s,
+// and their noise density within its standard error; sensor_gyro beside it makes the gyro's
+// topic a choice the error names, and --list shows both.
+TEST(NoiseCli, APx4LogsTopicIsReadAsTheSameRecordAsACsv) {
+  testing::TempDir dir;
+  using testing::ULogWriter;
+  ULogWriter w;
+  w.format(
+      "sensor_combined:uint64_t timestamp;float[3] gyro_rad;uint32_t gyro_integral_dt;"
+      "int32_t accelerometer_timestamp_relative;float[3] accelerometer_m_s2;"
+      "uint32_t accelerometer_integral_dt;uint8_t accelerometer_clipping;uint8_t[3] _padding0;");
+  w.format(
+      "sensor_gyro:uint64_t timestamp;uint64_t timestamp_sample;uint32_t device_id;float x;"
+      "float y;float z;float temperature;uint32_t error_count;");
+  w.add(0, 0, "sensor_combined").add(0, 1, "sensor_gyro");
+  std::ofstream csv(dir / "same.csv");
+  csv << "t,gx,gy,gz,ax,ay,az\n";
+  Random rng(21);
+  const double fs = 200, density_dps = 0.005, density_g = 2e-4;
+  constexpr double kDegPerRad = 57.29577951308232, kG = 9.80665;
+  for (int i = 0; i < 10 * 60 * 200; ++i) {
+    const uint64_t t_us = 5000000 + 5000 * static_cast<uint64_t>(i);
+    float g[3], a[3];
+    for (int k = 0; k < 3; ++k) {
+      g[k] = static_cast<float>((0.1 + density_dps * std::sqrt(fs) * rng.normal()) / kDegPerRad);
+      a[k] =
+          static_cast<float>(((k == 2 ? -1 : 0) + density_g * std::sqrt(fs) * rng.normal()) * kG);
+    }
+    std::string payload = ULogWriter::le(t_us, 8);
+    for (float v : g) payload += ULogWriter::f32(v);
+    payload += ULogWriter::le(5000, 4) + ULogWriter::le(0, 4);
+    for (float v : a) payload += ULogWriter::f32(v);
+    payload += ULogWriter::le(5000, 4) + ULogWriter::le(0, 1);
+    w.data(0, payload);
+    if (i % 200 == 0)
+      w.data(1, ULogWriter::le(t_us, 8) + ULogWriter::le(t_us, 8) + ULogWriter::le(1, 4) +
+                    std::string(20, '\0'));
+    csv << fmt::format("{:.6f},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", t_us * 1e-6,
+                       g[0] * kDegPerRad, g[1] * kDegPerRad, g[2] * kDegPerRad, a[0] / kG,
+                       a[1] / kG, a[2] / kG);
+  }
+  csv.close();
+  testing::write_text(dir / "still.ulg", w.bytes());
+
+  const auto several = gyrocal("noise " + dir / "still.ulg");
+  EXPECT_EQ(several.exit_code, 2);
+  EXPECT_NE(several.err.find("several topics carry the gyro's readings: sensor_combined "
+                             "(120000 messages), sensor_gyro (600 messages); choose one with "
+                             "--topic"),
+            std::string::npos)
+      << several.err;
+  const auto missing = gyrocal("noise " + dir / "still.ulg" + " --topic sensor_mag --json");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(json::parse(missing.out)["error"]["message"].get<std::string>().find(
+                "no topic sensor_mag; its IMU topics: sensor_combined, sensor_gyro"),
+            std::string::npos);
+
+  const auto list = gyrocal("noise " + dir / "still.ulg" + " --list --json");
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  const json topics = json::parse(list.out)["topics"];
+  ASSERT_EQ(topics.size(), 2u);
+  EXPECT_EQ(topics[0]["topic"], "sensor_combined");
+  EXPECT_EQ(topics[0]["count"], 120000);
+  EXPECT_NEAR(topics[0]["rate_hz"].get<double>(), 200, 1e-6);
+  EXPECT_EQ(topics[0]["reads"], json::array({"gyro", "accel"}));
+  const auto text = gyrocal("noise " + dir / "still.ulg" + " --list");
+  EXPECT_NE(text.out.find("ULog v1, 2 topics"), std::string::npos) << text.out;
+
+  for (const char* sensor : {"gyro", "accel"}) {
+    const std::string args = std::string(" --sensor ") + sensor + " --json";
+    const auto from_log = gyrocal("noise " + dir / "still.ulg" + " --topic sensor_combined" + args);
+    const auto from_csv = gyrocal("noise " + dir / "same.csv" + args);
+    ASSERT_EQ(from_log.exit_code, 0) << from_log.err;
+    ASSERT_EQ(from_csv.exit_code, 0) << from_csv.err;
+    const json l = json::parse(from_log.out), c = json::parse(from_csv.out);
+    EXPECT_NEAR(l["rate_hz"].get<double>(), 200, 1e-6);
+    const char* adev = std::string(sensor) == "gyro" ? "adev_dps" : "adev_g";
+    for (const char* axis : {"x", "y", "z"}) {
+      const json& la = l["axes"][axis][adev];
+      const json& ca = c["axes"][axis][adev];
+      ASSERT_EQ(la.size(), ca.size()) << axis;
+      for (size_t k = 0; k < la.size(); ++k)
+        EXPECT_NEAR(la[k].get<double>(), ca[k].get<double>(), 1e-6 * ca[k].get<double>());
+      const json& t = l["terms"][axis];
+      const char* key = std::string(sensor) == "gyro" ? "noise_density_dps_per_sqrt_hz"
+                                                      : "noise_density_ug_per_sqrt_hz";
+      const double truth = std::string(sensor) == "gyro" ? density_dps : density_g * 1e6;
+      EXPECT_NEAR(t[key].get<double>(), truth, 4 * t[std::string(key) + "_std"].get<double>())
+          << sensor << " " << axis;
+    }
+  }
 }
 
 }  // namespace

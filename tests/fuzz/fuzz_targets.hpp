@@ -38,6 +38,7 @@ int hid_descriptor(const uint8_t* data, size_t size);
 int hid_reports(const uint8_t* data, size_t size);
 int vendor_layout(const uint8_t* data, size_t size);
 int hex_text(const uint8_t* data, size_t size);
+int ulog(const uint8_t* data, size_t size);
 
 struct NamedTarget {
   const char* name;
@@ -57,6 +58,7 @@ inline constexpr NamedTarget kTargets[] = {
     {"hid_reports", hid_reports},
     {"vendor_layout", vendor_layout},
     {"hex_text", hex_text},
+    {"ulog", ulog},
 };
 
 // The input as text.

@@ -1,0 +1,46 @@
+// The logs other tools write, read where a CSV goes (docs/logs.md): PX4's ULog. What a log
+// holds (its topics, with their counts and rates) and one topic's samples.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
+#include "io/logs/ulog_imu.hpp"
+
+namespace gyrocal {
+
+// Whether `path` is a log this reader knows, by its first bytes (not its name).
+bool is_log_file(const std::string& path);
+
+struct LogTopicInfo {
+  std::string label;                   // how --topic names it: "sensor_gyro:1"
+  std::string type;                    // its message type: the ULog format's name
+  size_t count = 0;                    // messages
+  double rate_hz = 0, duration_s = 0;  // from its first and last times (0: fewer than two)
+  ImuTopicContent content;             // what gyrocal reads of it
+};
+
+struct LogListing {
+  std::string kind;  // "ULog v1"
+  std::vector<LogTopicInfo> topics;
+  std::vector<std::string> notes;  // the reader's (dropouts, damaged messages)
+};
+Result<LogListing> list_log(const std::string& path);
+
+// Which group of a sample a reading is for.
+enum class LogGroup { kGyro, kAccel, kMag };
+
+struct LogRecord {
+  std::string topic;
+  std::vector<Sample> samples;
+  ImuTopicContent content;
+  std::vector<std::string> notes;
+};
+
+// The samples of `topic`; with none named, of the one IMU topic that carries `group` (an error
+// naming them when several do, or saying what the log holds when none does).
+Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic, LogGroup group);
+
+}  // namespace gyrocal

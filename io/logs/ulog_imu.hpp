@@ -1,0 +1,34 @@
+// The IMU topics of a PX4 ULog as gyrocal's samples: what each topic carries, in PX4's units
+// (rad/s, m/s², gauss: docs/logs.md), turned into °/s, g and µT, at the topic's own sample
+// time (`timestamp_sample` where the topic has one, else `timestamp`).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/base/result.hpp"
+#include "core/base/sample.hpp"
+#include "io/logs/ulog.hpp"
+
+namespace gyrocal {
+
+// What a topic gives: the groups of a Sample it fills.
+struct ImuTopicContent {
+  bool gyro = false, accel = false, mag = false, temp = false;
+  bool any() const { return gyro || accel || mag; }
+};
+
+// The groups `topic` fills, by its name and fields; none for a topic that is not an IMU's.
+ImuTopicContent imu_content(const ULog& log, const ULogTopic& topic);
+
+struct TopicSamples {
+  std::vector<Sample> samples;  // in the log's order; the groups a topic lacks are kNoReading
+  ImuTopicContent content;
+  std::vector<std::string> notes;  // readings missing (NaN), messages without a time
+};
+
+// The samples of one topic; an error when it is no IMU topic.
+Result<TopicSamples> ulog_topic_samples(const ULog& log, const ULogTopic& topic,
+                                        const std::string& path);
+
+}  // namespace gyrocal

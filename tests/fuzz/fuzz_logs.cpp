@@ -1,0 +1,38 @@
+// The logs other tools write (io/logs/): a ULog's bytes, parsed, listed and read as every
+// IMU topic's samples.
+#include "io/logs/log_file.hpp"
+#include "io/logs/ulog.hpp"
+#include "io/logs/ulog_imu.hpp"
+#include "tests/fuzz/fuzz_targets.hpp"
+
+namespace gyrocal::fuzz {
+
+int ulog(const uint8_t* data, size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  auto log = ULog::parse(bytes, "fuzz.ulg");
+  if (!log) return 0;
+  for (const ULogTopic& topic : log->topics()) {
+    const ULogFormat& format = log->format_of(topic);
+    FUZZ_CHECK(format.data_size <= format.size);
+    for (uint64_t at : topic.messages) {
+      // Every message kept holds its format's data, inside the file.
+      FUZZ_CHECK(at + format.data_size <= size);
+      const std::string_view payload = log->payload(at, format);
+      FUZZ_CHECK(payload.size() >= format.data_size);
+      for (const ULogField& field : format.fields)
+        for (size_t i = 0; i < field.count && i < 4; ++i) (void)ULog::number(payload, field, i);
+    }
+    if (imu_content(*log, topic).any()) {
+      auto samples = ulog_topic_samples(*log, topic, "fuzz.ulg");
+      if (samples) FUZZ_CHECK(samples->samples.size() <= topic.messages.size());
+    }
+  }
+  const std::string path = scratch_file("log.ulg", bytes);
+  auto listing = list_log(path);
+  FUZZ_CHECK(listing.ok());
+  FUZZ_CHECK(listing->topics.size() == log->topics().size());
+  (void)read_log_topic(path, "", LogGroup::kGyro);
+  return 0;
+}
+
+}  // namespace gyrocal::fuzz
