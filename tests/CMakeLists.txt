@@ -29,6 +29,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_hid
   io/test_hid_source
   io/test_plan_file
+  io/test_ros1_bag
   io/test_rate_log
   io/test_serial
   io/test_session_store
@@ -47,8 +48,10 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The real logs beside the project (README-sources.md there), read where they are.
-target_compile_definitions(test_ulog PRIVATE
-  GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+foreach(name test_ulog test_ros1_bag)
+  target_compile_definitions(${name} PRIVATE
+    GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+endforeach()
 # The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
 foreach(name test_plan_advisor test_default_plan test_sim_presets)
   target_compile_definitions(${name} PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)

@@ -75,15 +75,14 @@ int list_topics(const NoiseArgs& args) {
     label_width = std::max(label_width, t.label.size());
     type_width = std::max(type_width, t.type.size());
   }
-  std::cout << fmt::format("{}: {}, {} topics\n", args.file, listing->kind,
-                           listing->topics.size());
+  std::cout << fmt::format("{}: {}, {} topics\n", args.file, listing->kind, listing->topics.size());
   std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8}  {}\n", "topic", label_width,
                            "type", type_width, "messages", "rate Hz", "span s", "gyrocal reads");
   for (const LogTopicInfo& t : listing->topics)
-    std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8.1f}  {}\n", t.label,
-                             label_width, t.type, type_width, t.count,
-                             t.rate_hz > 0 ? fmt::format("{:.1f}", t.rate_hz) : "-",
-                             t.duration_s, reads_text(t.content));
+    std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8.1f}  {}\n", t.label, label_width,
+                             t.type, type_width, t.count,
+                             t.rate_hz > 0 ? fmt::format("{:.1f}", t.rate_hz) : "-", t.duration_s,
+                             reads_text(t.content));
   for (const std::string& note : listing->notes) std::cout << "note: " << note << "\n";
   return kExitOk;
 }
@@ -137,10 +136,13 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   auto* cmd =
       app.add_subcommand("noise", "Allan deviation and noise terms of a rate log (the IMU still)");
   cmd->add_option("file", noise->file,
-                  "CSV with gx,gy,gz (and t, unless --rate is given), or a PX4 ULog (docs/logs.md)")
+                  "CSV with gx,gy,gz (and t, unless --rate is given), a PX4 ULog or a ROS 1 bag "
+                  "(docs/logs.md)")
       ->required();
-  cmd->add_option("--topic", noise->selection.topic,
-                  "a log's topic to read: sensor_combined, sensor_gyro:1, ... (--list shows them)");
+  cmd->add_option(
+      "--topic", noise->selection.topic,
+      "a log's topic to read: sensor_combined, sensor_gyro:1, /imu/data_raw, ... (--list "
+      "shows them)");
   cmd->add_flag("--list", noise->list, "list a log's topics (types, counts, rates) and exit");
   cmd->add_option("--rate", noise->rate_hz, "sample rate, Hz (default: from the t column)");
   cmd->add_option("--sensor", noise->sensor,

@@ -2,14 +2,32 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "core/base/text.hpp"
+#include "core/base/units.hpp"
+#include "io/logs/ros1_bag.hpp"
+#include "io/logs/ros_messages.hpp"
 #include "io/logs/ulog.hpp"
 
 namespace gyrocal {
 
 namespace {
+
+enum class LogKind { kNone, kULog, kRos1Bag };
+
+LogKind kind_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[16] = {};
+  in.read(head, sizeof head);
+  const std::string_view bytes(head, static_cast<size_t>(in.gcount()));
+  if (bytes.size() >= 7 && bytes.substr(0, 4) == "ULog" && bytes[4] == 0x01 && bytes[5] == 0x12 &&
+      bytes[6] == 0x35)
+    return LogKind::kULog;
+  if (is_ros1_bag(bytes)) return LogKind::kRos1Bag;
+  return LogKind::kNone;
+}
 
 bool carries(const ImuTopicContent& c, LogGroup group) {
   return group == LogGroup::kGyro ? c.gyro : group == LogGroup::kAccel ? c.accel : c.mag;
@@ -21,32 +39,54 @@ const char* group_name(LogGroup group) {
                                      : "magnetometer";
 }
 
-}  // namespace
-
-bool is_log_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  char head[7] = {};
-  in.read(head, sizeof head);
-  return in.gcount() == 7 && std::string_view(head, 4) == "ULog" && head[4] == 0x01 &&
-         head[5] == 0x12 && head[6] == 0x35;
+// The topic `topic` names, or the one IMU topic with messages that carries `group`: its index
+// in `topics`, or the error that names what there is.
+Result<size_t> choose(const std::vector<LogTopicInfo>& topics, const std::string& topic,
+                      LogGroup group, const std::string& path) {
+  if (!topic.empty()) {
+    for (size_t i = 0; i < topics.size(); ++i)
+      if (topics[i].label == topic) return i;
+    std::vector<std::string> imu;
+    for (const LogTopicInfo& t : topics)
+      if (t.content.any()) imu.push_back(t.label);
+    return bad_input(fmt::format(
+        "{}: no topic {}{}", path, topic,
+        imu.empty() ? " (and no IMU topic at all)" : "; its IMU topics: " + joined(imu)));
+  }
+  std::vector<size_t> candidates;
+  for (size_t i = 0; i < topics.size(); ++i)
+    if (topics[i].count > 0 && carries(topics[i].content, group)) candidates.push_back(i);
+  if (candidates.empty())
+    return bad_input(
+        fmt::format("{}: no topic with the {}'s readings (--list shows what the log holds)", path,
+                    group_name(group)));
+  if (candidates.size() > 1) {
+    std::vector<std::string> names;
+    for (size_t i : candidates)
+      names.push_back(fmt::format("{} ({} messages)", topics[i].label, topics[i].count));
+    return bad_input(
+        fmt::format("{}: several topics carry the {}'s readings: {}; choose one with --topic", path,
+                    group_name(group), joined(names)));
+  }
+  return candidates.front();
 }
 
-Result<LogListing> list_log(const std::string& path) {
-  auto log = ULog::read(path);
-  if (!log) return log.error();
+// --- PX4 ULog ---
+
+LogListing listing_of(const ULog& log) {
   LogListing out;
-  out.kind = fmt::format("ULog v{}", log->version());
-  out.notes = log->notes();
-  for (const ULogTopic& topic : log->topics()) {
+  out.kind = fmt::format("ULog v{}", log.version());
+  out.notes = log.notes();
+  for (const ULogTopic& topic : log.topics()) {
     LogTopicInfo info;
     info.label = topic.label();
     info.type = topic.name;
     info.count = topic.messages.size();
-    info.content = imu_content(*log, topic);
-    const ULogFormat& format = log->format_of(topic);
+    info.content = imu_content(log, topic);
+    const ULogFormat& format = log.format_of(topic);
     if (const ULogField* time = format.field("timestamp"); time && info.count >= 2) {
-      const auto first = ULog::number(log->payload(topic.messages.front(), format), *time);
-      const auto last = ULog::number(log->payload(topic.messages.back(), format), *time);
+      const auto first = ULog::number(log.payload(topic.messages.front(), format), *time);
+      const auto last = ULog::number(log.payload(topic.messages.back(), format), *time);
       if (first && last && *last > *first) {
         info.duration_s = (*last - *first) * 1e-6;
         info.rate_hz = static_cast<double>(info.count - 1) / info.duration_s;
@@ -57,50 +97,146 @@ Result<LogListing> list_log(const std::string& path) {
   return out;
 }
 
-Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
-                                 LogGroup group) {
+Result<LogRecord> read_ulog_topic(const std::string& path, const std::string& topic,
+                                  LogGroup group) {
   auto log = ULog::read(path);
   if (!log) return log.error();
-  const ULogTopic* chosen = nullptr;
-  if (!topic.empty()) {
-    chosen = log->topic(topic);
-    if (!chosen) {
-      std::vector<std::string> imu;
-      for (const ULogTopic& t : log->topics())
-        if (imu_content(*log, t).any()) imu.push_back(t.label());
-      return bad_input(fmt::format(
-          "{}: no topic {}{}", path, topic,
-          imu.empty() ? " (and no IMU topic at all)" : "; its IMU topics: " + joined(imu)));
-    }
-  } else {
-    std::vector<const ULogTopic*> candidates;
-    for (const ULogTopic& t : log->topics())
-      if (!t.messages.empty() && carries(imu_content(*log, t), group)) candidates.push_back(&t);
-    if (candidates.empty())
-      return bad_input(
-          fmt::format("{}: no topic with the {}'s readings (--list shows what the "
-                      "log holds)",
-                      path, group_name(group)));
-    if (candidates.size() > 1) {
-      std::vector<std::string> names;
-      for (const ULogTopic* t : candidates)
-        names.push_back(fmt::format("{} ({} messages)", t->label(), t->messages.size()));
-      return bad_input(
-          fmt::format("{}: several topics carry the {}'s readings: {}; choose one "
-                      "with --topic",
-                      path, group_name(group), joined(names)));
-    }
-    chosen = candidates.front();
-  }
-  auto samples = ulog_topic_samples(*log, *chosen, path);
+  const LogListing listing = listing_of(*log);
+  auto chosen = choose(listing.topics, topic, group, path);
+  if (!chosen) return chosen.error();
+  auto samples = ulog_topic_samples(*log, log->topics().at(*chosen), path);
   if (!samples) return samples.error();
   LogRecord out;
-  out.topic = chosen->label();
+  out.topic = listing.topics.at(*chosen).label;
   out.samples = std::move(samples->samples);
   out.content = samples->content;
   out.notes = log->notes();
   out.notes.insert(out.notes.end(), samples->notes.begin(), samples->notes.end());
   return out;
+}
+
+// --- ROS 1 bags ---
+
+constexpr double kMicroteslaPerTesla = 1e6;
+
+ImuTopicContent ros_content(const std::string& type) {
+  if (type == "sensor_msgs/Imu") return {.gyro = true, .accel = true};
+  if (type == "sensor_msgs/MagneticField") return {.mag = true};
+  return {};
+}
+
+LogListing listing_of(const Ros1Bag& bag) {
+  LogListing out;
+  out.kind = "ROS 1 bag";
+  out.notes = bag.notes();
+  for (const BagConnection& c : bag.connections()) {
+    LogTopicInfo info;
+    info.label = c.topic;
+    info.type = c.type;
+    info.count = c.count;
+    info.content = ros_content(c.type);
+    if (c.count >= 2 && c.last_ns > c.first_ns) {
+      info.duration_s = static_cast<double>(c.last_ns - c.first_ns) * 1e-9;
+      info.rate_hz = static_cast<double>(c.count - 1) / info.duration_s;
+    }
+    out.topics.push_back(std::move(info));
+  }
+  return out;
+}
+
+Result<LogRecord> read_bag_topic(const std::string& path, const std::string& topic,
+                                 LogGroup group) {
+  auto bag = Ros1Bag::read(path);
+  if (!bag) return bag.error();
+  const LogListing listing = listing_of(*bag);
+  auto chosen = choose(listing.topics, topic, group, path);
+  if (!chosen) return chosen.error();
+  const LogTopicInfo& info = listing.topics.at(*chosen);
+  if (!info.content.any())
+    return bad_input(
+        fmt::format("{}: topic {} is a {}, not an IMU's (sensor_msgs/Imu, "
+                    "sensor_msgs/MagneticField)",
+                    path, info.label, info.type));
+  LogRecord out;
+  out.topic = info.label;
+  out.content = info.content;
+  out.samples.reserve(info.count);
+  const bool imu = info.content.gyro;
+  int64_t undecodable = 0, missing = 0, unstamped = 0;
+  Status read = bag->for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
+    Sample s;
+    s.gyro_dps = s.accel_g = s.mag = Eigen::Vector3d::Constant(kNoReading);
+    s.temp_c = kNoReading;
+    double stamp = 0;
+    if (imu) {
+      const auto m = ros1_imu(data);
+      if (!m) return void(++undecodable);
+      stamp = m->stamp_s;
+      s.gyro_dps = m->gyro_rad_s * kDegPerRad;
+      s.accel_g = m->accel_mps2 / kMps2PerG;
+    } else {
+      const auto m = ros1_magnetic_field(data);
+      if (!m) return void(++undecodable);
+      stamp = m->stamp_s;
+      s.mag = m->field_t * kMicroteslaPerTesla;
+    }
+    for (Eigen::Vector3d* group_values : {&s.gyro_dps, &s.accel_g, &s.mag})
+      if (!group_values->allFinite()) group_values->setConstant(kNoReading);
+    missing += imu ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g) : !has_reading(s.mag);
+    // The message's own stamp; the record's time where the driver set none.
+    unstamped += stamp == 0;
+    s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
+    out.samples.push_back(s);
+  });
+  if (!read) return read.error();
+  out.notes = bag->notes();
+  if (undecodable > 0)
+    out.notes.push_back(fmt::format("{} of {}'s messages do not decode as a {}: left out",
+                                    undecodable, info.label, info.type));
+  if (missing > 0)
+    out.notes.push_back(fmt::format("{} of {}'s messages miss a reading (NaN): skipped for it",
+                                    missing, info.label));
+  if (unstamped > 0)
+    out.notes.push_back(fmt::format("{} of {}'s messages have no header stamp: timed by the bag",
+                                    unstamped, info.label));
+  return out;
+}
+
+}  // namespace
+
+bool is_log_file(const std::string& path) {
+  return kind_of(path) != LogKind::kNone;
+}
+
+Result<LogListing> list_log(const std::string& path) {
+  switch (kind_of(path)) {
+    case LogKind::kULog: {
+      auto log = ULog::read(path);
+      if (!log) return log.error();
+      return listing_of(*log);
+    }
+    case LogKind::kRos1Bag: {
+      auto bag = Ros1Bag::read(path);
+      if (!bag) return bag.error();
+      return listing_of(*bag);
+    }
+    case LogKind::kNone:
+      break;
+  }
+  return bad_input(path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag: docs/logs.md)");
+}
+
+Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
+                                 LogGroup group) {
+  switch (kind_of(path)) {
+    case LogKind::kULog:
+      return read_ulog_topic(path, topic, group);
+    case LogKind::kRos1Bag:
+      return read_bag_topic(path, topic, group);
+    case LogKind::kNone:
+      break;
+  }
+  return bad_input(path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag: docs/logs.md)");
 }
 
 }  // namespace gyrocal

@@ -1,6 +1,9 @@
 // The logs other tools write (io/logs/): a ULog's bytes, parsed, listed and read as every
 // IMU topic's samples.
+#include <map>
+
 #include "io/logs/log_file.hpp"
+#include "io/logs/ros1_bag.hpp"
 #include "io/logs/ulog.hpp"
 #include "io/logs/ulog_imu.hpp"
 #include "tests/fuzz/fuzz_targets.hpp"
@@ -32,6 +35,28 @@ int ulog(const uint8_t* data, size_t size) {
   FUZZ_CHECK(listing.ok());
   FUZZ_CHECK(listing->topics.size() == log->topics().size());
   (void)read_log_topic(path, "", LogGroup::kGyro);
+  return 0;
+}
+
+// A ROS 1 bag's bytes: parsed, listed and read as every topic's samples (each decoded as an IMU
+// topic, whatever its type says).
+int ros1_bag(const uint8_t* data, size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  auto bag = Ros1Bag::parse(bytes, "fuzz.bag");
+  if (!bag) return 0;
+  // A second pass over one topic visits the messages the first one counted for it.
+  std::map<std::string, size_t> counted;
+  for (const BagConnection& c : bag->connections()) counted[c.topic] += c.count;
+  for (const auto& [topic, count] : counted) {
+    size_t seen = 0;
+    FUZZ_CHECK(bag->for_each(topic, [&](uint64_t, std::string_view) { ++seen; }).ok());
+    FUZZ_CHECK(seen == count);
+  }
+  const std::string path = scratch_file("log.bag", bytes);
+  auto listing = list_log(path);
+  FUZZ_CHECK(listing.ok());
+  for (const LogTopicInfo& t : listing->topics)
+    for (LogGroup g : {LogGroup::kGyro, LogGroup::kMag}) (void)read_log_topic(path, t.label, g);
   return 0;
 }
 

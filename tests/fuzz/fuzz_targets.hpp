@@ -39,6 +39,7 @@ int hid_reports(const uint8_t* data, size_t size);
 int vendor_layout(const uint8_t* data, size_t size);
 int hex_text(const uint8_t* data, size_t size);
 int ulog(const uint8_t* data, size_t size);
+int ros1_bag(const uint8_t* data, size_t size);
 
 struct NamedTarget {
   const char* name;
@@ -59,6 +60,7 @@ inline constexpr NamedTarget kTargets[] = {
     {"vendor_layout", vendor_layout},
     {"hex_text", hex_text},
     {"ulog", ulog},
+    {"ros1_bag", ros1_bag},
 };
 
 // The input as text.

@@ -1,0 +1,86 @@
+#include "io/logs/ros_messages.hpp"
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace gyrocal {
+
+namespace {
+
+// Reads ROS 1's packed little-endian fields in order; once past the end, every read fails.
+class Ros1Reader {
+ public:
+  explicit Ros1Reader(std::string_view data) : data_(data) {}
+  bool ok() const { return ok_; }
+
+  uint64_t integer(size_t width) {
+    if (!ok_ || width > data_.size() - pos_) {
+      ok_ = false;
+      return 0;
+    }
+    uint64_t v = 0;
+    for (size_t i = 0; i < width; ++i)
+      v |= uint64_t{static_cast<unsigned char>(data_[pos_ + i])} << (8 * i);
+    pos_ += width;
+    return v;
+  }
+  double float64() { return std::bit_cast<double>(integer(8)); }
+  Eigen::Vector3d vector3() {
+    const double x = float64(), y = float64(), z = float64();
+    return {x, y, z};
+  }
+  void skip(size_t bytes) {
+    if (!ok_ || bytes > data_.size() - pos_) {
+      ok_ = false;
+      return;
+    }
+    pos_ += bytes;
+  }
+  // std_msgs/Header: seq, stamp (sec, nsec), frame_id.
+  double header() {
+    (void)integer(4);
+    const uint64_t sec = integer(4), nsec = integer(4);
+    skip(integer(4));
+    return static_cast<double>(sec) + static_cast<double>(nsec) * 1e-9;
+  }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+}  // namespace
+
+std::optional<RosImu> ros1_imu(std::string_view data) {
+  Ros1Reader r(data);
+  RosImu m;
+  m.stamp_s = r.header();
+  r.skip(4 * 8 + 9 * 8);  // orientation and its covariance
+  m.gyro_rad_s = r.vector3();
+  const double gyro_cov = r.float64();
+  r.skip(8 * 8);
+  m.accel_mps2 = r.vector3();
+  const double accel_cov = r.float64();
+  r.skip(8 * 8);
+  if (!r.ok()) return std::nullopt;
+  if (gyro_cov == -1) m.gyro_rad_s.setConstant(kNaN);
+  if (accel_cov == -1) m.accel_mps2.setConstant(kNaN);
+  return m;
+}
+
+std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data) {
+  Ros1Reader r(data);
+  RosMagneticField m;
+  m.stamp_s = r.header();
+  m.field_t = r.vector3();
+  r.skip(9 * 8);
+  if (!r.ok()) return std::nullopt;
+  return m;
+}
+
+}  // namespace gyrocal
