@@ -48,9 +48,11 @@ pkg_check_modules(SERIALPORT REQUIRED IMPORTED_TARGET libserialport)
 find_package(tomlplusplus 3 REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
-# The logs other tools write: a ROS 1 bag's chunks are bz2 or lz4 (docs/logs.md).
+# The logs other tools write: a ROS 1 bag's chunks are bz2 or lz4, an MCAP's zstd or lz4
+# (docs/logs.md).
 find_package(BZip2 REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 # FFTW's thread-safe planner (fftw_make_planner_thread_safe) lives in its threads library.
 find_library(FFTW3_THREADS_LIBRARY fftw3_threads REQUIRED)
 find_package(Threads REQUIRED)
@@ -132,6 +134,7 @@ add_library(gyrocal_io STATIC
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
   io/logs/log_file.cpp
+  io/logs/mcap.cpp
   io/logs/ros1_bag.cpp
   io/logs/ros_messages.cpp
   io/logs/ulog.cpp
@@ -154,7 +157,7 @@ add_library(gyrocal_io STATIC
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
   tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT PkgConfig::XXHASH
-  BZip2::BZip2 PkgConfig::LZ4)
+  BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD)
 target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
 
 # app: composition (procedure, commands); main.cpp only calls into it.

@@ -125,9 +125,10 @@ Result<NoiseReport> analyse_noise_file(const std::string& file, const CsvReadOpt
                                        const NoiseSelection& selection) {
   if (is_log_file(file)) return analyse_log_topic(file, read, taus, fit_terms, sensor, selection);
   if (!selection.topic.empty())
-    return bad_input(file +
-                     ": --topic chooses a topic of a log (a ULog, a ROS 1 bag: docs/logs.md); this "
-                     "is not one");
+    return bad_input(
+        file +
+        ": --topic chooses a topic of a log (a ULog, a bag, an MCAP: docs/logs.md); this "
+        "is not one");
   // The record's other sensor first, in a pass of its own whose sums are gone before the
   // analysed sensor's are read: what it saw move, at one record's memory.
   std::optional<OtherSensorMotion> other;

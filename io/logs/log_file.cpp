@@ -7,6 +7,7 @@
 
 #include "core/base/text.hpp"
 #include "core/base/units.hpp"
+#include "io/logs/mcap.hpp"
 #include "io/logs/ros1_bag.hpp"
 #include "io/logs/ros_messages.hpp"
 #include "io/logs/ulog.hpp"
@@ -15,7 +16,7 @@ namespace gyrocal {
 
 namespace {
 
-enum class LogKind { kNone, kULog, kRos1Bag };
+enum class LogKind { kNone, kULog, kRos1Bag, kMcap };
 
 LogKind kind_of(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -26,6 +27,7 @@ LogKind kind_of(const std::string& path) {
       bytes[6] == 0x35)
     return LogKind::kULog;
   if (is_ros1_bag(bytes)) return LogKind::kRos1Bag;
+  if (is_mcap(bytes)) return LogKind::kMcap;
   return LogKind::kNone;
 }
 
@@ -115,47 +117,66 @@ Result<LogRecord> read_ulog_topic(const std::string& path, const std::string& to
   return out;
 }
 
-// --- ROS 1 bags ---
+// --- ROS bags: ROS 1's, and ROS 2's in MCAP ---
 
 constexpr double kMicroteslaPerTesla = 1e6;
 
+// The ROS messages gyrocal reads, by their type's name in ROS 1 and in ROS 2.
 ImuTopicContent ros_content(const std::string& type) {
-  if (type == "sensor_msgs/Imu") return {.gyro = true, .accel = true};
-  if (type == "sensor_msgs/MagneticField") return {.mag = true};
+  if (type == "sensor_msgs/Imu" || type == "sensor_msgs/msg/Imu")
+    return {.gyro = true, .accel = true};
+  if (type == "sensor_msgs/MagneticField" || type == "sensor_msgs/msg/MagneticField")
+    return {.mag = true};
   return {};
+}
+
+LogTopicInfo topic_info(const std::string& topic, const std::string& type, size_t count,
+                        uint64_t first_ns, uint64_t last_ns) {
+  LogTopicInfo info;
+  info.label = topic;
+  info.type = type;
+  info.count = count;
+  info.content = ros_content(type);
+  if (count >= 2 && last_ns > first_ns) {
+    info.duration_s = static_cast<double>(last_ns - first_ns) * 1e-9;
+    info.rate_hz = static_cast<double>(count - 1) / info.duration_s;
+  }
+  return info;
 }
 
 LogListing listing_of(const Ros1Bag& bag) {
   LogListing out;
   out.kind = "ROS 1 bag";
   out.notes = bag.notes();
-  for (const BagConnection& c : bag.connections()) {
-    LogTopicInfo info;
-    info.label = c.topic;
-    info.type = c.type;
-    info.count = c.count;
-    info.content = ros_content(c.type);
-    if (c.count >= 2 && c.last_ns > c.first_ns) {
-      info.duration_s = static_cast<double>(c.last_ns - c.first_ns) * 1e-9;
-      info.rate_hz = static_cast<double>(c.count - 1) / info.duration_s;
-    }
+  for (const BagConnection& c : bag.connections())
+    out.topics.push_back(topic_info(c.topic, c.type, c.count, c.first_ns, c.last_ns));
+  return out;
+}
+
+LogListing listing_of(const Mcap& mcap) {
+  LogListing out;
+  out.kind = "MCAP";
+  out.notes = mcap.notes();
+  for (const McapChannel& c : mcap.channels()) {
+    LogTopicInfo info = topic_info(c.topic, c.type, c.count, c.first_ns, c.last_ns);
+    if (c.message_encoding != "cdr") info.content = {};  // not ROS 2's serialization
     out.topics.push_back(std::move(info));
   }
   return out;
 }
 
-Result<LogRecord> read_bag_topic(const std::string& path, const std::string& topic,
-                                 LogGroup group) {
-  auto bag = Ros1Bag::read(path);
-  if (!bag) return bag.error();
-  const LogListing listing = listing_of(*bag);
+// A ROS topic's messages as samples: `imu` and `mag` decode one message of each kind.
+template <class Bag, class DecodeImu, class DecodeMag>
+Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, const std::string& path,
+                                 const std::string& topic, LogGroup group,
+                                 const DecodeImu& decode_imu, const DecodeMag& decode_mag) {
   auto chosen = choose(listing.topics, topic, group, path);
   if (!chosen) return chosen.error();
   const LogTopicInfo& info = listing.topics.at(*chosen);
   if (!info.content.any())
     return bad_input(
-        fmt::format("{}: topic {} is a {}, not an IMU's (sensor_msgs/Imu, "
-                    "sensor_msgs/MagneticField)",
+        fmt::format("{}: topic {} is a {}, not an IMU's (sensor_msgs Imu, "
+                    "MagneticField)",
                     path, info.label, info.type));
   LogRecord out;
   out.topic = info.label;
@@ -163,33 +184,33 @@ Result<LogRecord> read_bag_topic(const std::string& path, const std::string& top
   out.samples.reserve(info.count);
   const bool imu = info.content.gyro;
   int64_t undecodable = 0, missing = 0, unstamped = 0;
-  Status read = bag->for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
+  Status read = bag.for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
     Sample s;
     s.gyro_dps = s.accel_g = s.mag = Eigen::Vector3d::Constant(kNoReading);
     s.temp_c = kNoReading;
     double stamp = 0;
     if (imu) {
-      const auto m = ros1_imu(data);
+      const auto m = decode_imu(data);
       if (!m) return void(++undecodable);
       stamp = m->stamp_s;
       s.gyro_dps = m->gyro_rad_s * kDegPerRad;
       s.accel_g = m->accel_mps2 / kMps2PerG;
     } else {
-      const auto m = ros1_magnetic_field(data);
+      const auto m = decode_mag(data);
       if (!m) return void(++undecodable);
       stamp = m->stamp_s;
       s.mag = m->field_t * kMicroteslaPerTesla;
     }
-    for (Eigen::Vector3d* group_values : {&s.gyro_dps, &s.accel_g, &s.mag})
-      if (!group_values->allFinite()) group_values->setConstant(kNoReading);
+    for (Eigen::Vector3d* values : {&s.gyro_dps, &s.accel_g, &s.mag})
+      if (!values->allFinite()) values->setConstant(kNoReading);
     missing += imu ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g) : !has_reading(s.mag);
-    // The message's own stamp; the record's time where the driver set none.
-    unstamped += stamp == 0;
+    // The message's own stamp; the bag's time where the driver set none.
+    unstamped += !(stamp > 0);
     s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
     out.samples.push_back(s);
   });
   if (!read) return read.error();
-  out.notes = bag->notes();
+  out.notes = bag.notes();
   if (undecodable > 0)
     out.notes.push_back(fmt::format("{} of {}'s messages do not decode as a {}: left out",
                                     undecodable, info.label, info.type));
@@ -200,6 +221,21 @@ Result<LogRecord> read_bag_topic(const std::string& path, const std::string& top
     out.notes.push_back(fmt::format("{} of {}'s messages have no header stamp: timed by the bag",
                                     unstamped, info.label));
   return out;
+}
+
+Result<LogRecord> read_bag_topic(const std::string& path, const std::string& topic,
+                                 LogGroup group) {
+  auto bag = Ros1Bag::read(path);
+  if (!bag) return bag.error();
+  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, ros1_imu, ros1_magnetic_field);
+}
+
+Result<LogRecord> read_mcap_topic(const std::string& path, const std::string& topic,
+                                  LogGroup group) {
+  auto mcap = Mcap::read(path);
+  if (!mcap) return mcap.error();
+  return read_ros_topic(*mcap, listing_of(*mcap), path, topic, group, ros2_imu,
+                        ros2_magnetic_field);
 }
 
 }  // namespace
@@ -220,10 +256,16 @@ Result<LogListing> list_log(const std::string& path) {
       if (!bag) return bag.error();
       return listing_of(*bag);
     }
+    case LogKind::kMcap: {
+      auto mcap = Mcap::read(path);
+      if (!mcap) return mcap.error();
+      return listing_of(*mcap);
+    }
     case LogKind::kNone:
       break;
   }
-  return bad_input(path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag: docs/logs.md)");
+  return bad_input(
+      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag, an MCAP: docs/logs.md)");
 }
 
 Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
@@ -233,10 +275,13 @@ Result<LogRecord> read_log_topic(const std::string& path, const std::string& top
       return read_ulog_topic(path, topic, group);
     case LogKind::kRos1Bag:
       return read_bag_topic(path, topic, group);
+    case LogKind::kMcap:
+      return read_mcap_topic(path, topic, group);
     case LogKind::kNone:
       break;
   }
-  return bad_input(path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag: docs/logs.md)");
+  return bad_input(
+      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag, an MCAP: docs/logs.md)");
 }
 
 }  // namespace gyrocal

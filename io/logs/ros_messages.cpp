@@ -52,35 +52,112 @@ class Ros1Reader {
   bool ok_ = true;
 };
 
+// Reads CDR (ROS 2's serialization) in order: a 4-byte encapsulation header (0x00 0x01 little-
+// endian, 0x00 0x00 big-endian), then each primitive aligned to its size from the header's end.
+class CdrReader {
+ public:
+  explicit CdrReader(std::string_view data) : data_(data) {
+    if (data.size() < 4 || data[0] != 0 || (data[1] != 0 && data[1] != 1)) {
+      ok_ = false;
+      return;
+    }
+    little_ = data[1] == 1;
+    pos_ = 4;
+  }
+  bool ok() const { return ok_; }
+
+  uint64_t integer(size_t width) {
+    const size_t misaligned = (pos_ - 4) % width;
+    if (misaligned) skip(width - misaligned);
+    if (!ok_ || width > data_.size() - pos_) {
+      ok_ = false;
+      return 0;
+    }
+    uint64_t v = 0;
+    for (size_t i = 0; i < width; ++i) {
+      const uint64_t byte = static_cast<unsigned char>(data_[pos_ + i]);
+      v |= byte << (8 * (little_ ? i : width - 1 - i));
+    }
+    pos_ += width;
+    return v;
+  }
+  double float64() { return std::bit_cast<double>(integer(8)); }
+  Eigen::Vector3d vector3() {
+    const double x = float64(), y = float64(), z = float64();
+    return {x, y, z};
+  }
+  void skip(size_t bytes) {
+    if (!ok_ || bytes > data_.size() - pos_) {
+      ok_ = false;
+      return;
+    }
+    pos_ += bytes;
+  }
+  // std_msgs/msg/Header: stamp (int32 sec, uint32 nanosec), frame_id (its length counts the
+  // closing NUL).
+  double header() {
+    const auto sec = static_cast<int32_t>(integer(4));
+    const uint64_t nsec = integer(4);
+    skip(integer(4));
+    return static_cast<double>(sec) + static_cast<double>(nsec) * 1e-9;
+  }
+
+ private:
+  std::string_view data_;
+  size_t pos_ = 0;
+  bool ok_ = true, little_ = true;
+};
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-}  // namespace
-
-std::optional<RosImu> ros1_imu(std::string_view data) {
-  Ros1Reader r(data);
+// The fields after the header, the same in both serializations.
+template <class Reader>
+std::optional<RosImu> imu_of(Reader& r) {
   RosImu m;
   m.stamp_s = r.header();
-  r.skip(4 * 8 + 9 * 8);  // orientation and its covariance
+  for (int i = 0; i < 4 + 9; ++i) (void)r.float64();  // orientation and its covariance
   m.gyro_rad_s = r.vector3();
   const double gyro_cov = r.float64();
-  r.skip(8 * 8);
+  for (int i = 0; i < 8; ++i) (void)r.float64();
   m.accel_mps2 = r.vector3();
   const double accel_cov = r.float64();
-  r.skip(8 * 8);
+  for (int i = 0; i < 8; ++i) (void)r.float64();
   if (!r.ok()) return std::nullopt;
   if (gyro_cov == -1) m.gyro_rad_s.setConstant(kNaN);
   if (accel_cov == -1) m.accel_mps2.setConstant(kNaN);
   return m;
 }
 
-std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data) {
-  Ros1Reader r(data);
+template <class Reader>
+std::optional<RosMagneticField> magnetic_field_of(Reader& r) {
   RosMagneticField m;
   m.stamp_s = r.header();
   m.field_t = r.vector3();
-  r.skip(9 * 8);
+  for (int i = 0; i < 9; ++i) (void)r.float64();
   if (!r.ok()) return std::nullopt;
   return m;
+}
+
+}  // namespace
+
+std::optional<RosImu> ros1_imu(std::string_view data) {
+  Ros1Reader r(data);
+  return imu_of(r);
+}
+
+std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data) {
+  Ros1Reader r(data);
+  return magnetic_field_of(r);
+}
+
+std::optional<RosImu> ros2_imu(std::string_view data) {
+  CdrReader r(data);
+  return imu_of(r);
+}
+
+std::optional<RosMagneticField> ros2_magnetic_field(std::string_view data) {
+  CdrReader r(data);
+  return magnetic_field_of(r);
 }
 
 }  // namespace gyrocal

@@ -1,5 +1,6 @@
-// The IMU messages of ROS as ROS 1 serializes them (little-endian, packed, strings with a
-// 32-bit length): sensor_msgs/Imu and sensor_msgs/MagneticField, in their SI units.
+// The IMU messages of ROS, sensor_msgs/Imu and sensor_msgs/MagneticField, in their SI units:
+// as ROS 1 serializes them (little-endian, packed, strings with a 32-bit length), and as ROS 2
+// does (CDR: an encapsulation header saying the byte order, each field aligned to its size).
 #pragma once
 
 #include <Eigen/Core>
@@ -24,5 +25,7 @@ struct RosMagneticField {
 // None when the bytes are too short for the message.
 std::optional<RosImu> ros1_imu(std::string_view data);
 std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data);
+std::optional<RosImu> ros2_imu(std::string_view data);
+std::optional<RosMagneticField> ros2_magnetic_field(std::string_view data);
 
 }  // namespace gyrocal

@@ -12,7 +12,7 @@ target_link_libraries(gyrocal_fuzz_targets PUBLIC gyrocal_app)
 
 if(GYROCAL_FUZZ)
   foreach(target csv_file csv_row column_map noise_log rate_log_parts plan_toml session_json source_spec serial_line
-                 hid_descriptor hid_reports vendor_layout hex_text ulog ros1_bag)
+                 hid_descriptor hid_reports vendor_layout hex_text ulog ros1_bag mcap)
     add_executable(fuzz_${target} libfuzzer_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE GYROCAL_FUZZ_TARGET=${target})
     target_link_libraries(fuzz_${target} PRIVATE gyrocal_fuzz_targets)

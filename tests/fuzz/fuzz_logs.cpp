@@ -3,6 +3,7 @@
 #include <map>
 
 #include "io/logs/log_file.hpp"
+#include "io/logs/mcap.hpp"
 #include "io/logs/ros1_bag.hpp"
 #include "io/logs/ulog.hpp"
 #include "io/logs/ulog_imu.hpp"
@@ -53,6 +54,26 @@ int ros1_bag(const uint8_t* data, size_t size) {
     FUZZ_CHECK(seen == count);
   }
   const std::string path = scratch_file("log.bag", bytes);
+  auto listing = list_log(path);
+  FUZZ_CHECK(listing.ok());
+  for (const LogTopicInfo& t : listing->topics)
+    for (LogGroup g : {LogGroup::kGyro, LogGroup::kMag}) (void)read_log_topic(path, t.label, g);
+  return 0;
+}
+
+// An MCAP file's bytes: parsed, listed and read as every topic's samples.
+int mcap(const uint8_t* data, size_t size) {
+  const std::string bytes(reinterpret_cast<const char*>(data), size);
+  auto file = Mcap::parse(bytes, "fuzz.mcap");
+  if (!file) return 0;
+  std::map<std::string, size_t> counted;
+  for (const McapChannel& c : file->channels()) counted[c.topic] += c.count;
+  for (const auto& [topic, count] : counted) {
+    size_t seen = 0;
+    FUZZ_CHECK(file->for_each(topic, [&](uint64_t, std::string_view) { ++seen; }).ok());
+    FUZZ_CHECK(seen == count);
+  }
+  const std::string path = scratch_file("log.mcap", bytes);
   auto listing = list_log(path);
   FUZZ_CHECK(listing.ok());
   for (const LogTopicInfo& t : listing->topics)

@@ -40,6 +40,7 @@ int vendor_layout(const uint8_t* data, size_t size);
 int hex_text(const uint8_t* data, size_t size);
 int ulog(const uint8_t* data, size_t size);
 int ros1_bag(const uint8_t* data, size_t size);
+int mcap(const uint8_t* data, size_t size);
 
 struct NamedTarget {
   const char* name;
@@ -61,6 +62,7 @@ inline constexpr NamedTarget kTargets[] = {
     {"hex_text", hex_text},
     {"ulog", ulog},
     {"ros1_bag", ros1_bag},
+    {"mcap", mcap},
 };
 
 // The input as text.

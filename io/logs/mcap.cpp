@@ -1,0 +1,253 @@
+#include "io/logs/mcap.hpp"
+
+#include <fmt/format.h>
+#include <lz4frame.h>
+#include <zstd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+namespace gyrocal {
+
+namespace {
+
+constexpr std::string_view kMagic("\x89MCAP0\r\n", 8);
+constexpr uint8_t kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06, kDataEnd = 0x0F;
+constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
+
+// Reads a record's fields in order; once past its end, every read fails.
+class Fields {
+ public:
+  explicit Fields(std::string_view data) : data_(data) {}
+  bool ok() const { return ok_; }
+  uint64_t integer(size_t width) {
+    if (!ok_ || width > data_.size() - pos_) return fail();
+    uint64_t v = 0;
+    for (size_t i = 0; i < width; ++i)
+      v |= uint64_t{static_cast<unsigned char>(data_[pos_ + i])} << (8 * i);
+    pos_ += width;
+    return v;
+  }
+  // A string or byte array with a length prefix of `width` bytes.
+  std::string_view prefixed(size_t width) {
+    const uint64_t n = integer(width);
+    if (!ok_ || n > data_.size() - pos_) {
+      fail();
+      return {};
+    }
+    const std::string_view out = data_.substr(pos_, n);
+    pos_ += n;
+    return out;
+  }
+  std::string_view rest() {
+    const std::string_view out = ok_ ? data_.substr(pos_) : std::string_view();
+    pos_ = data_.size();
+    return out;
+  }
+
+ private:
+  uint64_t fail() {
+    ok_ = false;
+    return 0;
+  }
+  std::string_view data_;
+  size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+Result<std::string> decompress(std::string_view compression, std::string_view data, uint64_t size) {
+  if (compression.empty()) return std::string(data);
+  if (size > kMaxChunkBytes)
+    return bad_input(fmt::format("a chunk claims {} bytes uncompressed", size));
+  std::string out(size, '\0');
+  if (compression == "zstd") {
+    const size_t n = ZSTD_decompress(out.data(), out.size(), data.data(), data.size());
+    if (ZSTD_isError(n) || n != size)
+      return bad_input(std::string("a zstd chunk does not decompress: ") +
+                       (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "its size is not its own"));
+    return out;
+  }
+  if (compression == "lz4") {
+    LZ4F_dctx* ctx = nullptr;
+    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
+      return Error{ErrorCode::kIo, "lz4: no decompression context"};
+    size_t written = 0, read = 0, hint = 1;
+    while (hint != 0 && read < data.size() && written < size) {
+      size_t out_size = size - written, in_size = data.size() - read;
+      hint = LZ4F_decompress(ctx, out.data() + written, &out_size, data.data() + read, &in_size,
+                             nullptr);
+      if (LZ4F_isError(hint) || (out_size == 0 && in_size == 0)) break;
+      written += out_size;
+      read += in_size;
+    }
+    LZ4F_freeDecompressionContext(ctx);
+    if (LZ4F_isError(hint) || written != size) return bad_input("an lz4 chunk does not decompress");
+    return out;
+  }
+  return bad_input("a chunk compressed as '" + std::string(compression) +
+                   "' (MCAP's are zstd, lz4 or none)");
+}
+
+struct Schema {
+  std::string name;
+};
+
+class Scanner {
+ public:
+  using Visit = std::function<void(const McapChannel&, uint64_t, std::string_view)>;
+  Scanner(const std::string& path, const Visit& visit) : path_(path), visit_(visit) {}
+
+  // The records of `region` (the file after its magic, or a chunk's records).
+  void records(std::string_view region, bool in_chunk) {
+    size_t pos = 0;
+    while (pos < region.size()) {
+      if (!in_chunk && region.substr(pos) == kMagic) return;  // the closing magic
+      if (region.size() - pos < 9) {
+        cut(in_chunk);
+        return;
+      }
+      const auto op = static_cast<uint8_t>(region[pos]);
+      Fields head(region.substr(pos + 1, 8));
+      const uint64_t length = head.integer(8);
+      if (length > region.size() - pos - 9) {
+        cut(in_chunk);
+        return;
+      }
+      const std::string_view body = region.substr(pos + 9, length);
+      pos += 9 + length;
+      if (op == kDataEnd && !in_chunk) {
+        ended_ = true;
+        continue;  // the summary after it repeats the schemas and channels
+      }
+      if (op == kSchema) schema(body);
+      if (op == kChannel) channel(body);
+      if (op == kMessage && !ended_) message(body);
+      if (op == kChunk && !in_chunk && !ended_) chunk(body);
+    }
+  }
+
+  std::map<uint16_t, McapChannel>& channels() { return channels_; }
+  std::vector<std::string> notes() const {
+    std::vector<std::string> out = notes_;
+    if (damaged_ > 0) out.push_back(fmt::format("{} records not readable, left out", damaged_));
+    if (orphans_ > 0)
+      out.push_back(fmt::format("{} messages of no channel the file declares", orphans_));
+    if (was_cut_)
+      out.push_back("the file ends mid-record (a recording cut off): read as far as it goes");
+    return out;
+  }
+
+ private:
+  void cut(bool in_chunk) { (in_chunk ? damaged_ : was_cut_) += 1; }
+
+  void schema(std::string_view body) {
+    Fields f(body);
+    const auto id = static_cast<uint16_t>(f.integer(2));
+    const std::string_view name = f.prefixed(4);
+    if (!f.ok()) return void(++damaged_);
+    schemas_.try_emplace(id, Schema{std::string(name)});
+  }
+
+  void channel(std::string_view body) {
+    Fields f(body);
+    McapChannel c;
+    c.id = static_cast<uint16_t>(f.integer(2));
+    const auto schema_id = static_cast<uint16_t>(f.integer(2));
+    c.topic = std::string(f.prefixed(4));
+    c.message_encoding = std::string(f.prefixed(4));
+    if (!f.ok()) return void(++damaged_);
+    if (const auto s = schemas_.find(schema_id); s != schemas_.end()) c.type = s->second.name;
+    const auto known = channels_.find(c.id);
+    if (known == channels_.end()) {
+      channels_.emplace(c.id, std::move(c));
+    } else if (known->second.type.empty()) {
+      known->second.type = c.type;
+    }
+  }
+
+  void message(std::string_view body) {
+    Fields f(body);
+    const auto id = static_cast<uint16_t>(f.integer(2));
+    (void)f.integer(4);  // sequence
+    const uint64_t log_ns = f.integer(8);
+    (void)f.integer(8);  // publish time
+    const std::string_view data = f.rest();
+    const auto c = channels_.find(id);
+    if (!f.ok() || c == channels_.end()) return void(++orphans_);
+    McapChannel& channel = c->second;
+    if (channel.count == 0) channel.first_ns = log_ns;
+    channel.last_ns = log_ns;
+    ++channel.count;
+    if (visit_) visit_(channel, log_ns, data);
+  }
+
+  void chunk(std::string_view body) {
+    Fields f(body);
+    (void)f.integer(8);  // start time
+    (void)f.integer(8);  // end time
+    const uint64_t size = f.integer(8);
+    (void)f.integer(4);  // crc
+    const std::string_view compression = f.prefixed(4);
+    const std::string_view records_data = f.prefixed(8);
+    if (!f.ok()) return void(++damaged_);
+    auto inner = decompress(compression, records_data, size);
+    if (!inner) {
+      notes_.push_back(path_ + ": " + inner.error().message + ": its messages are left out");
+      return;
+    }
+    records(*inner, true);
+  }
+
+  const std::string& path_;
+  const Visit& visit_;
+  std::map<uint16_t, Schema> schemas_;
+  std::map<uint16_t, McapChannel> channels_;
+  std::vector<std::string> notes_;
+  uint64_t damaged_ = 0, orphans_ = 0, was_cut_ = 0;
+  bool ended_ = false;
+};
+
+}  // namespace
+
+bool is_mcap(std::string_view head) {
+  return head.substr(0, kMagic.size()) == kMagic;
+}
+
+Result<Mcap> Mcap::read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{ErrorCode::kBadInput, path + ": cannot open: " + std::strerror(errno)};
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) return Error{ErrorCode::kIo, path + ": read failed"};
+  return parse(std::move(bytes).str(), path);
+}
+
+Result<Mcap> Mcap::parse(std::string bytes, const std::string& path) {
+  if (!is_mcap(bytes)) return bad_input(path + ": not an MCAP file (no MCAP magic)");
+  Mcap mcap;
+  mcap.bytes_ = std::move(bytes);
+  mcap.path_ = path;
+  const Scanner::Visit none;
+  Scanner scanner(path, none);
+  scanner.records(std::string_view(mcap.bytes_).substr(kMagic.size()), false);
+  for (auto& [id, c] : scanner.channels()) mcap.channels_.push_back(std::move(c));
+  mcap.notes_ = scanner.notes();
+  return mcap;
+}
+
+Status Mcap::for_each(
+    const std::string& topic,
+    const std::function<void(uint64_t log_ns, std::string_view data)>& visit) const {
+  const Scanner::Visit filtered = [&](const McapChannel& c, uint64_t ns, std::string_view data) {
+    if (c.topic == topic) visit(ns, data);
+  };
+  Scanner scanner(path_, filtered);
+  scanner.records(std::string_view(bytes_).substr(kMagic.size()), false);
+  return ok_status();
+}
+
+}  // namespace gyrocal
