@@ -53,6 +53,8 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(BZip2 REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# rosbag2's sqlite3 storage (ROS 2 bags before Iron).
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 # FFTW's thread-safe planner (fftw_make_planner_thread_safe) lives in its threads library.
 find_library(FFTW3_THREADS_LIBRARY fftw3_threads REQUIRED)
 find_package(Threads REQUIRED)
@@ -136,6 +138,7 @@ add_library(gyrocal_io STATIC
   io/logs/log_file.cpp
   io/logs/mcap.cpp
   io/logs/ros1_bag.cpp
+  io/logs/rosbag2_sqlite.cpp
   io/logs/ros_messages.cpp
   io/logs/ulog.cpp
   io/logs/ulog_imu.cpp
@@ -157,7 +160,7 @@ add_library(gyrocal_io STATIC
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
   tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT PkgConfig::XXHASH
-  BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD)
+  BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::SQLITE3)
 target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
 
 # app: composition (procedure, commands); main.cpp only calls into it.

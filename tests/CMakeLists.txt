@@ -31,6 +31,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_mcap
   io/test_plan_file
   io/test_ros1_bag
+  io/test_rosbag2_sqlite
   io/test_rate_log
   io/test_serial
   io/test_session_store
@@ -49,7 +50,7 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The real logs beside the project (README-sources.md there), read where they are.
-foreach(name test_ulog test_ros1_bag test_mcap)
+foreach(name test_ulog test_ros1_bag test_mcap test_rosbag2_sqlite)
   target_compile_definitions(${name} PRIVATE
     GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()

@@ -135,10 +135,9 @@ void add_noise_command(CLI::App& app, int& exit_code) {
   auto noise = std::make_shared<NoiseArgs>();
   auto* cmd =
       app.add_subcommand("noise", "Allan deviation and noise terms of a rate log (the IMU still)");
-  cmd->add_option(
-         "file", noise->file,
-         "CSV with gx,gy,gz (and t, unless --rate is given), a PX4 ULog, a ROS 1 bag or an "
-         "MCAP (docs/logs.md)")
+  cmd->add_option("file", noise->file,
+                  "CSV with gx,gy,gz (and t, unless --rate is given), a PX4 ULog, a ROS 1 bag, an "
+                  "MCAP or a rosbag2 folder (docs/logs.md)")
       ->required();
   cmd->add_option(
       "--topic", noise->selection.topic,

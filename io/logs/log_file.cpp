@@ -10,15 +10,17 @@
 #include "io/logs/mcap.hpp"
 #include "io/logs/ros1_bag.hpp"
 #include "io/logs/ros_messages.hpp"
+#include "io/logs/rosbag2_sqlite.hpp"
 #include "io/logs/ulog.hpp"
 
 namespace gyrocal {
 
 namespace {
 
-enum class LogKind { kNone, kULog, kRos1Bag, kMcap };
+enum class LogKind { kNone, kULog, kRos1Bag, kMcap, kRosbag2Sqlite };
 
 LogKind kind_of(const std::string& path) {
+  if (is_rosbag2_sqlite(path)) return LogKind::kRosbag2Sqlite;
   std::ifstream in(path, std::ios::binary);
   char head[16] = {};
   in.read(head, sizeof head);
@@ -165,6 +167,18 @@ LogListing listing_of(const Mcap& mcap) {
   return out;
 }
 
+LogListing listing_of(const Rosbag2Sqlite& bag) {
+  LogListing out;
+  out.kind = "ROS 2 bag (sqlite3)";
+  out.notes = bag.notes();
+  for (const Rosbag2Topic& t : bag.topics()) {
+    LogTopicInfo info = topic_info(t.name, t.type, t.count, t.first_ns, t.last_ns);
+    if (t.serialization_format != "cdr") info.content = {};
+    out.topics.push_back(std::move(info));
+  }
+  return out;
+}
+
 // A ROS topic's messages as samples: `imu` and `mag` decode one message of each kind.
 template <class Bag, class DecodeImu, class DecodeMag>
 Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, const std::string& path,
@@ -238,6 +252,13 @@ Result<LogRecord> read_mcap_topic(const std::string& path, const std::string& to
                         ros2_magnetic_field);
 }
 
+Result<LogRecord> read_rosbag2_topic(const std::string& path, const std::string& topic,
+                                     LogGroup group) {
+  auto bag = Rosbag2Sqlite::open(path);
+  if (!bag) return bag.error();
+  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, ros2_imu, ros2_magnetic_field);
+}
+
 }  // namespace
 
 bool is_log_file(const std::string& path) {
@@ -261,11 +282,16 @@ Result<LogListing> list_log(const std::string& path) {
       if (!mcap) return mcap.error();
       return listing_of(*mcap);
     }
+    case LogKind::kRosbag2Sqlite: {
+      auto bag = Rosbag2Sqlite::open(path);
+      if (!bag) return bag.error();
+      return listing_of(*bag);
+    }
     case LogKind::kNone:
       break;
   }
   return bad_input(
-      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag, an MCAP: docs/logs.md)");
+      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 or ROS 2 bag: docs/logs.md)");
 }
 
 Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
@@ -277,11 +303,13 @@ Result<LogRecord> read_log_topic(const std::string& path, const std::string& top
       return read_bag_topic(path, topic, group);
     case LogKind::kMcap:
       return read_mcap_topic(path, topic, group);
+    case LogKind::kRosbag2Sqlite:
+      return read_rosbag2_topic(path, topic, group);
     case LogKind::kNone:
       break;
   }
   return bad_input(
-      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 bag, an MCAP: docs/logs.md)");
+      path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 or ROS 2 bag: docs/logs.md)");
 }
 
 }  // namespace gyrocal
