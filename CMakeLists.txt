@@ -53,6 +53,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_package(BZip2 REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+find_package(ZLIB REQUIRED)  # an MCAP chunk's CRC-32
 # rosbag2's sqlite3 storage (ROS 2 bags before Iron).
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 # FFTW's thread-safe planner (fftw_make_planner_thread_safe) lives in its threads library.
@@ -160,7 +161,7 @@ add_library(gyrocal_io STATIC
 )
 target_link_libraries(gyrocal_io PUBLIC gyrocal_core nlohmann_json::nlohmann_json fmt::fmt
   tomlplusplus::tomlplusplus PkgConfig::HIDAPI PkgConfig::SERIALPORT PkgConfig::XXHASH
-  BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD PkgConfig::SQLITE3)
+  BZip2::BZip2 PkgConfig::LZ4 PkgConfig::ZSTD ZLIB::ZLIB PkgConfig::SQLITE3)
 target_compile_definitions(gyrocal_io PUBLIC GYROCAL_VERSION="${PROJECT_VERSION}")
 
 # app: composition (procedure, commands); main.cpp only calls into it.

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <lz4frame.h>
+#include <zlib.h>
 #include <zstd.h>
 
 #include <cerrno>
@@ -101,23 +102,25 @@ class Scanner {
   using Visit = std::function<void(const McapChannel&, uint64_t, std::string_view)>;
   Scanner(const std::string& path, const Visit& visit) : path_(path), visit_(visit) {}
 
-  // The records of `region` (the file after its magic, or a chunk's records).
-  void records(std::string_view region, bool in_chunk) {
+  // The records of `region` (the file after its magic, or a chunk's records, `base` bytes into
+  // the file); an error for a chunk that does not decompress or whose CRC is not its records'.
+  Status records(std::string_view region, bool in_chunk, uint64_t base) {
     size_t pos = 0;
     while (pos < region.size()) {
-      if (!in_chunk && region.substr(pos) == kMagic) return;  // the closing magic
+      if (!in_chunk && region.substr(pos) == kMagic) return ok_status();  // the closing magic
       if (region.size() - pos < 9) {
         cut(in_chunk);
-        return;
+        return ok_status();
       }
       const auto op = static_cast<uint8_t>(region[pos]);
       Fields head(region.substr(pos + 1, 8));
       const uint64_t length = head.integer(8);
       if (length > region.size() - pos - 9) {
         cut(in_chunk);
-        return;
+        return ok_status();
       }
       const std::string_view body = region.substr(pos + 9, length);
+      const uint64_t at = base + pos;
       pos += 9 + length;
       if (op == kDataEnd && !in_chunk) {
         ended_ = true;
@@ -126,8 +129,9 @@ class Scanner {
       if (op == kSchema) schema(body);
       if (op == kChannel) channel(body);
       if (op == kMessage && !ended_) message(body);
-      if (op == kChunk && !in_chunk && !ended_) chunk(body);
+      if (op == kChunk && !in_chunk && !ended_) GYROCAL_TRY(chunk(body, at));
     }
+    return ok_status();
   }
 
   std::map<uint16_t, McapChannel>& channels() { return channels_; }
@@ -185,21 +189,37 @@ class Scanner {
     if (visit_) visit_(channel, log_ns, data);
   }
 
-  void chunk(std::string_view body) {
+  Status chunk(std::string_view body, uint64_t at) {
     Fields f(body);
     (void)f.integer(8);  // start time
     (void)f.integer(8);  // end time
     const uint64_t size = f.integer(8);
-    (void)f.integer(4);  // crc
+    const auto crc = static_cast<uint32_t>(f.integer(4));
     const std::string_view compression = f.prefixed(4);
     const std::string_view records_data = f.prefixed(8);
-    if (!f.ok()) return void(++damaged_);
+    if (!f.ok())
+      return bad_input(
+          fmt::format("{}: the chunk at byte {}: its fields run past its length", path_, at));
     auto inner = decompress(compression, records_data, size);
-    if (!inner) {
-      notes_.push_back(path_ + ": " + inner.error().message + ": its messages are left out");
-      return;
+    if (!inner)
+      return bad_input(
+          fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
+    if (inner->size() != size)
+      return bad_input(
+          fmt::format("{}: the chunk at byte {} holds {} bytes of records where it "
+                      "says {}",
+                      path_, at, inner->size(), size));
+    // A CRC of 0: none computed (the specification's).
+    if (crc != 0) {
+      const auto actual = static_cast<uint32_t>(crc32(
+          0, reinterpret_cast<const Bytef*>(inner->data()), static_cast<uInt>(inner->size())));
+      if (actual != crc)
+        return bad_input(
+            fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
+                        "chunk says {:08x} (the file is damaged)",
+                        path_, at, actual, crc));
     }
-    records(*inner, true);
+    return records(*inner, true, at);
   }
 
   const std::string& path_;
@@ -233,7 +253,8 @@ Result<Mcap> Mcap::parse(std::string bytes, const std::string& path) {
   mcap.path_ = path;
   const Scanner::Visit none;
   Scanner scanner(path, none);
-  scanner.records(std::string_view(mcap.bytes_).substr(kMagic.size()), false);
+  GYROCAL_TRY(
+      scanner.records(std::string_view(mcap.bytes_).substr(kMagic.size()), false, kMagic.size()));
   for (auto& [id, c] : scanner.channels()) mcap.channels_.push_back(std::move(c));
   mcap.notes_ = scanner.notes();
   return mcap;
@@ -246,8 +267,7 @@ Status Mcap::for_each(
     if (c.topic == topic) visit(ns, data);
   };
   Scanner scanner(path_, filtered);
-  scanner.records(std::string_view(bytes_).substr(kMagic.size()), false);
-  return ok_status();
+  return scanner.records(std::string_view(bytes_).substr(kMagic.size()), false, kMagic.size());
 }
 
 }  // namespace gyrocal

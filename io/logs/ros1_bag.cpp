@@ -101,10 +101,12 @@ class Scanner {
   using Visit = std::function<void(const BagConnection&, uint64_t, std::string_view)>;
   Scanner(const std::string& path, const Visit& visit) : path_(path), visit_(visit) {}
 
-  // The records of `region`; an error for what cannot be read at all.
-  Status records(std::string_view region, bool in_chunk) {
+  // The records of `region` (`base` bytes into the file); an error for a chunk that does not
+  // decompress to what it says.
+  Status records(std::string_view region, bool in_chunk, uint64_t base) {
     size_t pos = 0;
     while (pos < region.size()) {
+      const uint64_t at = base + pos;
       if (pos + 4 > region.size()) return cut(in_chunk);
       const uint64_t header_len = little_endian(region, pos, 4);
       if (header_len > region.size() - pos - 4) return cut(in_chunk);
@@ -133,11 +135,13 @@ class Scanner {
           continue;
         }
         auto inner = decompress(*compression, data, *size);
-        if (!inner) {
-          notes_.push_back(path_ + ": " + inner.error().message + ": its messages are left out");
-          continue;
-        }
-        GYROCAL_TRY(records(*inner, true));
+        if (!inner)
+          return bad_input(
+              fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
+        if (inner->size() != *size)
+          return bad_input(fmt::format("{}: the chunk at byte {} holds {} bytes where it says {}",
+                                       path_, at, inner->size(), *size));
+        GYROCAL_TRY(records(*inner, true, at));
       } else if (*op == kConnection) {
         connection(*fields, data);
       } else if (*op == kMessageData) {
@@ -239,7 +243,8 @@ Result<Ros1Bag> Ros1Bag::parse(std::string bytes, const std::string& path) {
   bag.path_ = path;
   const Scanner::Visit none;
   Scanner scanner(path, none);
-  GYROCAL_TRY(scanner.records(std::string_view(bag.bytes_).substr(kMagic.size()), false));
+  GYROCAL_TRY(
+      scanner.records(std::string_view(bag.bytes_).substr(kMagic.size()), false, kMagic.size()));
   for (auto& [id, c] : scanner.connections()) bag.connections_.push_back(std::move(c));
   bag.notes_ = scanner.notes();
   return bag;
@@ -252,7 +257,7 @@ Status Ros1Bag::for_each(
     if (c.topic == topic) visit(ns, data);
   };
   Scanner scanner(path_, filtered);
-  return scanner.records(std::string_view(bytes_).substr(kMagic.size()), false);
+  return scanner.records(std::string_view(bytes_).substr(kMagic.size()), false, kMagic.size());
 }
 
 }  // namespace gyrocal

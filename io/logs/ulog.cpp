@@ -239,7 +239,7 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
   std::map<uint16_t, Subscription> subscriptions;
   std::vector<DataMessage> data;
   std::vector<uint64_t> appended;  // where appended data starts, in order
-  uint64_t dropouts = 0, dropout_ms = 0, damaged = 0, skipped_bytes = 0;
+  uint64_t dropouts = 0, dropout_ms = 0, damaged = 0, skipped_bytes = 0, unknown = 0;
   bool cut_off = false;
   size_t pos = kHeaderBytes;
   bool first = true;
@@ -304,7 +304,17 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
         ++dropouts;
         if (size >= 2) dropout_ms += little_endian(m, 0, 2);
         break;
-      default:  // info, parameters, logged strings, sync, and types not known: not needed
+      case 'I':
+      case 'M':
+      case 'P':
+      case 'Q':
+      case 'L':
+      case 'C':
+      case 'S':
+      case 'R':
+        break;  // info, parameters, logged strings, sync: not needed
+      default:  // a type the specification does not define: skipped, as it asks
+        ++unknown;
         break;
     }
     first = false;
@@ -362,6 +372,9 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
   if (unsubscribed > 0)
     log.notes_.push_back(
         fmt::format("{} data messages skipped: of no topic the log declares", unsubscribed));
+  if (unknown > 0)
+    log.notes_.push_back(
+        fmt::format("{} messages of a type the format does not define: skipped", unknown));
   if (cut_off) log.notes_.push_back("the last message is cut off (the log ends mid-message)");
   return log;
 }

@@ -26,7 +26,7 @@ std::string imu_mcap(bool finished) {
   w.channel(3, 1, "/imu/data_raw");
   w.channel(4, 2, "/imu/mag");
   for (int i = 0; i < 9; ++i) {
-    if (i == 3) w.end_chunk("zstd");
+    if (i == 3) w.end_chunk("zstd", true);
     if (i == 6) w.end_chunk("lz4");
     const double t = 10 + 0.02 * i;
     const double gyro[3] = {0.01 * i, -0.02, 0.5}, accel[3] = {0.1, 0.2, -9.80665};
@@ -66,6 +66,33 @@ TEST(Mcap, ChannelsAndMessagesAcrossCompressedChunksInBothByteOrders) {
     EXPECT_NEAR(mag->samples[8].mag[2], 40.0, 1e-9);
   }
   EXPECT_FALSE(Mcap::parse("#ROSBAG V2.0\n", "x.mcap").ok());
+}
+
+// A chunk whose records are not what its CRC says, or that does not decompress: an error that
+// names the file and the chunk's byte.
+TEST(Mcap, ADamagedChunkIsAnErrorNamingItsByte) {
+  const double gyro[3] = {0, 0, 0}, accel[3] = {0, 0, 9.8};
+  McapWriter wrong_crc;
+  wrong_crc.schema(1, "sensor_msgs/msg/Imu");
+  wrong_crc.channel(3, 1, "/imu");
+  wrong_crc.message(3, 1, McapWriter::imu(true, 1, gyro, accel));
+  wrong_crc.end_chunk("", false, 0xDEADBEEF);
+  auto crc = Mcap::parse(wrong_crc.bytes(), "w.mcap");
+  ASSERT_FALSE(crc.ok());
+  EXPECT_NE(crc.error().message.find("w.mcap: the chunk at byte 42: its records' CRC is"),
+            std::string::npos)
+      << crc.error().message;
+  McapWriter bad_zstd;
+  bad_zstd.schema(1, "sensor_msgs/msg/Imu");
+  bad_zstd.end_chunk("zstd");
+  std::string bytes = bad_zstd.bytes();
+  bytes[42 + 53] ^= 0x55;  // the zstd frame's magic, after the chunk's fields
+  auto zstd = Mcap::parse(bytes, "z.mcap");
+  ASSERT_FALSE(zstd.ok());
+  EXPECT_NE(zstd.error().message.find("z.mcap: the chunk at byte 42: a zstd chunk does not "
+                                      "decompress"),
+            std::string::npos)
+      << zstd.error().message;
 }
 
 // The real ROS 2 bags, written from the ROS 1 bags' messages unchanged: the same samples.

@@ -51,6 +51,23 @@ TEST(Ros1Bag, ConnectionsAndMessagesAcrossCompressedChunksAndACutEnd) {
   EXPECT_FALSE(Ros1Bag::parse("#ROSBAG V1.2\n", "old.bag").ok());
 }
 
+// A bz2 chunk that does not decompress: an error naming the file and the chunk's byte.
+TEST(Ros1Bag, ADamagedChunkIsAnErrorNamingItsByte) {
+  Ros1BagWriter w;
+  w.connection(0, "/imu", "sensor_msgs/Imu");
+  const double g[3] = {0, 0, 0}, a[3] = {0, 0, 9.8};
+  for (int i = 0; i < 20; ++i) w.message(0, 1 + i, Ros1BagWriter::imu(0, 1 + i, g, a));
+  w.end_chunk("bz2");
+  std::string bytes = w.bytes();
+  bytes[bytes.size() - 20] ^= 0x55;
+  auto bag = Ros1Bag::parse(bytes, "d.bag");
+  ASSERT_FALSE(bag.ok());
+  EXPECT_NE(bag.error().message.find("d.bag: the chunk at byte 13: a bz2 chunk does not "
+                                     "decompress"),
+            std::string::npos)
+      << bag.error().message;
+}
+
 TEST(Ros1Bag, ImuAndMagneticFieldBecomeSamplesAtTheirHeaderStamps) {
   testing::TempDir dir;
   const std::string path = dir / "imu.bag";

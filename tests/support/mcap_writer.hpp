@@ -4,6 +4,7 @@
 #pragma once
 
 #include <lz4frame.h>
+#include <zlib.h>
 #include <zstd.h>
 
 #include <cstdint>
@@ -87,8 +88,12 @@ class McapWriter {
   void message(uint16_t channel, uint64_t log_ns, const std::string& data) {
     chunk_ += record(0x05, le(channel, 2) + le(0, 4) + le(log_ns, 8) + le(log_ns, 8) + data);
   }
-  // Ends the chunk in hand: "", "zstd" or "lz4".
-  void end_chunk(const std::string& compression) {
+  // Ends the chunk in hand: "", "zstd" or "lz4"; its records' CRC-32 computed with `crc`, else
+  // `crc_value` written as it is (0: none).
+  void end_chunk(const std::string& compression, bool crc = false, uint32_t crc_value = 0) {
+    if (crc)
+      crc_value = static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(chunk_.data()),
+                                              static_cast<uInt>(chunk_.size())));
     std::string data = chunk_;
     if (compression == "zstd") {
       std::string out(ZSTD_compressBound(chunk_.size()), '\0');
@@ -99,7 +104,7 @@ class McapWriter {
       out.resize(LZ4F_compressFrame(out.data(), out.size(), chunk_.data(), chunk_.size(), nullptr));
       data = out;
     }
-    bytes_ += record(0x06, le(0, 8) + le(0, 8) + le(chunk_.size(), 8) + le(0, 4) +
+    bytes_ += record(0x06, le(0, 8) + le(0, 8) + le(chunk_.size(), 8) + le(crc_value, 4) +
                                str(compression) + le(data.size(), 8) + data);
     chunk_.clear();
   }
