@@ -136,6 +136,7 @@ add_library(gyrocal_io STATIC
   io/hid/hidapi_device.cpp
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
+  io/logs/chunk_compression.cpp
   io/logs/log_file.cpp
   io/logs/mcap.cpp
   io/logs/ros1_bag.cpp

@@ -1,16 +1,13 @@
 #include "io/logs/mcap.hpp"
 
 #include <fmt/format.h>
-#include <lz4frame.h>
 #include <zlib.h>
-#include <zstd.h>
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
+
+#include "io/files/atomic_file.hpp"
+#include "io/logs/chunk_compression.hpp"
 
 namespace gyrocal {
 
@@ -18,7 +15,6 @@ namespace {
 
 constexpr std::string_view kMagic("\x89MCAP0\r\n", 8);
 constexpr uint8_t kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06, kDataEnd = 0x0F;
-constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
 
 // Reads a record's fields in order; once past its end, every read fails.
 class Fields {
@@ -60,37 +56,11 @@ class Fields {
   bool ok_ = true;
 };
 
-Result<std::string> decompress(std::string_view compression, std::string_view data, uint64_t size) {
-  if (compression.empty()) return std::string(data);
-  if (size > kMaxChunkBytes)
-    return bad_input(fmt::format("a chunk claims {} bytes uncompressed", size));
-  std::string out(size, '\0');
-  if (compression == "zstd") {
-    const size_t n = ZSTD_decompress(out.data(), out.size(), data.data(), data.size());
-    if (ZSTD_isError(n) || n != size)
-      return bad_input(std::string("a zstd chunk does not decompress: ") +
-                       (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "its size is not its own"));
-    return out;
-  }
-  if (compression == "lz4") {
-    LZ4F_dctx* ctx = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
-      return Error{ErrorCode::kIo, "lz4: no decompression context"};
-    size_t written = 0, read = 0, hint = 1;
-    while (hint != 0 && read < data.size() && written < size) {
-      size_t out_size = size - written, in_size = data.size() - read;
-      hint = LZ4F_decompress(ctx, out.data() + written, &out_size, data.data() + read, &in_size,
-                             nullptr);
-      if (LZ4F_isError(hint) || (out_size == 0 && in_size == 0)) break;
-      written += out_size;
-      read += in_size;
-    }
-    LZ4F_freeDecompressionContext(ctx);
-    if (LZ4F_isError(hint) || written != size) return bad_input("an lz4 chunk does not decompress");
-    return out;
-  }
-  return bad_input("a chunk compressed as '" + std::string(compression) +
-                   "' (MCAP's are zstd, lz4 or none)");
+std::optional<ChunkCompression> compression_named(std::string_view name) {
+  if (name.empty()) return ChunkCompression::kNone;
+  if (name == "zstd") return ChunkCompression::kZstd;
+  if (name == "lz4") return ChunkCompression::kLz4;
+  return std::nullopt;
 }
 
 struct Schema {
@@ -200,15 +170,16 @@ class Scanner {
     if (!f.ok())
       return bad_input(
           fmt::format("{}: the chunk at byte {}: its fields run past its length", path_, at));
-    auto inner = decompress(compression, records_data, size);
+    const std::optional<ChunkCompression> method = compression_named(compression);
+    if (!method)
+      return bad_input(
+          fmt::format("{}: the chunk at byte {} is compressed as '{}' (MCAP's are "
+                      "zstd, lz4 or none)",
+                      path_, at, compression));
+    auto inner = decompress_chunk(*method, records_data, size);
     if (!inner)
       return bad_input(
           fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
-    if (inner->size() != size)
-      return bad_input(
-          fmt::format("{}: the chunk at byte {} holds {} bytes of records where it "
-                      "says {}",
-                      path_, at, inner->size(), size));
     // A CRC of 0: none computed (the specification's).
     if (crc != 0) {
       const auto actual = static_cast<uint32_t>(crc32(
@@ -238,12 +209,9 @@ bool is_mcap(std::string_view head) {
 }
 
 Result<Mcap> Mcap::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{ErrorCode::kBadInput, path + ": cannot open: " + std::strerror(errno)};
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (in.bad()) return Error{ErrorCode::kIo, path + ": read failed"};
-  return parse(std::move(bytes).str(), path);
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return parse(std::move(*bytes), path);
 }
 
 Result<Mcap> Mcap::parse(std::string bytes, const std::string& path) {

@@ -1,15 +1,12 @@
 #include "io/logs/ros1_bag.hpp"
 
-#include <bzlib.h>
 #include <fmt/format.h>
-#include <lz4frame.h>
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
 #include <map>
 #include <optional>
-#include <sstream>
+
+#include "io/files/atomic_file.hpp"
+#include "io/logs/chunk_compression.hpp"
 
 namespace gyrocal {
 
@@ -17,14 +14,19 @@ namespace {
 
 constexpr std::string_view kMagic = "#ROSBAG V2.0\n";
 constexpr uint8_t kMessageData = 0x02, kChunk = 0x05, kConnection = 0x07;
-// A chunk that claims more than this is damaged: no recorder writes chunks of a gigabyte.
-constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
 
 uint64_t little_endian(std::string_view bytes, size_t at, size_t width) {
   uint64_t v = 0;
   for (size_t i = 0; i < width; ++i)
     v |= uint64_t{static_cast<unsigned char>(bytes[at + i])} << (8 * i);
   return v;
+}
+
+std::optional<ChunkCompression> compression_named(std::string_view name) {
+  if (name == "none") return ChunkCompression::kNone;
+  if (name == "bz2") return ChunkCompression::kBz2;
+  if (name == "lz4") return ChunkCompression::kLz4;
+  return std::nullopt;
 }
 
 // A record's header: its name=value fields.
@@ -57,42 +59,6 @@ std::optional<Fields> parse_fields(std::string_view header) {
     out.fields.emplace_back(field.substr(0, eq), field.substr(eq + 1));
   }
   return out;
-}
-
-Result<std::string> decompress(std::string_view compression, std::string_view data, uint64_t size) {
-  if (size > kMaxChunkBytes)
-    return bad_input(fmt::format("a chunk claims {} bytes uncompressed", size));
-  if (compression == "none") return std::string(data);
-  std::string out(size, '\0');
-  if (compression == "bz2") {
-    auto length = static_cast<unsigned int>(size);
-    const int rc = BZ2_bzBuffToBuffDecompress(out.data(), &length, const_cast<char*>(data.data()),
-                                              static_cast<unsigned int>(data.size()), 0, 0);
-    if (rc != BZ_OK || length != size)
-      return bad_input(fmt::format("a bz2 chunk does not decompress (bzip2 error {})", rc));
-    return out;
-  }
-  if (compression == "lz4") {
-    LZ4F_dctx* ctx = nullptr;
-    if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION)))
-      return Error{ErrorCode::kIo, "lz4: no decompression context"};
-    size_t written = 0, read = 0;
-    size_t hint = 1;
-    while (hint != 0 && read < data.size() && written < size) {
-      size_t out_size = size - written, in_size = data.size() - read;
-      hint = LZ4F_decompress(ctx, out.data() + written, &out_size, data.data() + read, &in_size,
-                             nullptr);
-      if (LZ4F_isError(hint)) break;
-      written += out_size;
-      read += in_size;
-      if (out_size == 0 && in_size == 0) break;
-    }
-    LZ4F_freeDecompressionContext(ctx);
-    if (LZ4F_isError(hint) || written != size) return bad_input("an lz4 chunk does not decompress");
-    return out;
-  }
-  return bad_input("a chunk compressed as '" + std::string(compression) +
-                   "' (a bag's chunks are none, bz2 or lz4)");
 }
 
 // Walks the records of a bag (or of a chunk), connections into `conns`, messages to `visit`.
@@ -134,13 +100,16 @@ class Scanner {
           ++damaged_;
           continue;
         }
-        auto inner = decompress(*compression, data, *size);
+        const std::optional<ChunkCompression> method = compression_named(*compression);
+        if (!method)
+          return bad_input(
+              fmt::format("{}: the chunk at byte {} is compressed as '{}' (a bag's "
+                          "chunks are none, bz2 or lz4)",
+                          path_, at, *compression));
+        auto inner = decompress_chunk(*method, data, *size);
         if (!inner)
           return bad_input(
               fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
-        if (inner->size() != *size)
-          return bad_input(fmt::format("{}: the chunk at byte {} holds {} bytes where it says {}",
-                                       path_, at, inner->size(), *size));
         GYROCAL_TRY(records(*inner, true, at));
       } else if (*op == kConnection) {
         connection(*fields, data);
@@ -225,12 +194,9 @@ const BagConnection* Ros1Bag::connection(std::string_view topic) const {
 }
 
 Result<Ros1Bag> Ros1Bag::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{ErrorCode::kBadInput, path + ": cannot open: " + std::strerror(errno)};
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (in.bad()) return Error{ErrorCode::kIo, path + ": read failed"};
-  return parse(std::move(bytes).str(), path);
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return parse(std::move(*bytes), path);
 }
 
 Result<Ros1Bag> Ros1Bag::parse(std::string bytes, const std::string& path) {

@@ -9,54 +9,16 @@ namespace gyrocal {
 
 namespace {
 
-// Reads ROS 1's packed little-endian fields in order; once past the end, every read fails.
-class Ros1Reader {
+enum class Serialization { kRos1, kCdr };
+
+// Reads a message's fields in order. ROS 1: packed, little-endian. CDR (ROS 2): a 4-byte
+// encapsulation header (0x00 0x01 little-endian, 0x00 0x00 big-endian), then each primitive
+// aligned to its size from the header's end. Once past the end, every read fails.
+class MessageReader {
  public:
-  explicit Ros1Reader(std::string_view data) : data_(data) {}
-  bool ok() const { return ok_; }
-
-  uint64_t integer(size_t width) {
-    if (!ok_ || width > data_.size() - pos_) {
-      ok_ = false;
-      return 0;
-    }
-    uint64_t v = 0;
-    for (size_t i = 0; i < width; ++i)
-      v |= uint64_t{static_cast<unsigned char>(data_[pos_ + i])} << (8 * i);
-    pos_ += width;
-    return v;
-  }
-  double float64() { return std::bit_cast<double>(integer(8)); }
-  Eigen::Vector3d vector3() {
-    const double x = float64(), y = float64(), z = float64();
-    return {x, y, z};
-  }
-  void skip(size_t bytes) {
-    if (!ok_ || bytes > data_.size() - pos_) {
-      ok_ = false;
-      return;
-    }
-    pos_ += bytes;
-  }
-  // std_msgs/Header: seq, stamp (sec, nsec), frame_id.
-  double header() {
-    (void)integer(4);
-    const uint64_t sec = integer(4), nsec = integer(4);
-    skip(integer(4));
-    return static_cast<double>(sec) + static_cast<double>(nsec) * 1e-9;
-  }
-
- private:
-  std::string_view data_;
-  size_t pos_ = 0;
-  bool ok_ = true;
-};
-
-// Reads CDR (ROS 2's serialization) in order: a 4-byte encapsulation header (0x00 0x01 little-
-// endian, 0x00 0x00 big-endian), then each primitive aligned to its size from the header's end.
-class CdrReader {
- public:
-  explicit CdrReader(std::string_view data) : data_(data) {
+  MessageReader(std::string_view data, Serialization serialization)
+      : data_(data), cdr_(serialization == Serialization::kCdr) {
+    if (!cdr_) return;
     if (data.size() < 4 || data[0] != 0 || (data[1] != 0 && data[1] != 1)) {
       ok_ = false;
       return;
@@ -67,8 +29,7 @@ class CdrReader {
   bool ok() const { return ok_; }
 
   uint64_t integer(size_t width) {
-    const size_t misaligned = (pos_ - 4) % width;
-    if (misaligned) skip(width - misaligned);
+    if (cdr_ && (pos_ - 4) % width) skip(width - (pos_ - 4) % width);
     if (!ok_ || width > data_.size() - pos_) {
       ok_ = false;
       return 0;
@@ -93,26 +54,27 @@ class CdrReader {
     }
     pos_ += bytes;
   }
-  // std_msgs/msg/Header: stamp (int32 sec, uint32 nanosec), frame_id (its length counts the
-  // closing NUL).
+  // std_msgs/Header: ROS 1's seq, stamp (sec, nsec) and frame_id; ROS 2's stamp (int32 sec,
+  // uint32 nanosec) and frame_id, whose length counts its closing NUL.
   double header() {
-    const auto sec = static_cast<int32_t>(integer(4));
-    const uint64_t nsec = integer(4);
+    if (!cdr_) (void)integer(4);
+    const uint64_t sec = integer(4), nsec = integer(4);
     skip(integer(4));
-    return static_cast<double>(sec) + static_cast<double>(nsec) * 1e-9;
+    const double seconds =
+        cdr_ ? static_cast<double>(static_cast<int32_t>(sec)) : static_cast<double>(sec);
+    return seconds + static_cast<double>(nsec) * 1e-9;
   }
 
  private:
   std::string_view data_;
   size_t pos_ = 0;
-  bool ok_ = true, little_ = true;
+  bool cdr_ = false, ok_ = true, little_ = true;
 };
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // The fields after the header, the same in both serializations.
-template <class Reader>
-std::optional<RosImu> imu_of(Reader& r) {
+std::optional<RosImu> imu_of(MessageReader r) {
   RosImu m;
   m.stamp_s = r.header();
   for (int i = 0; i < 4 + 9; ++i) (void)r.float64();  // orientation and its covariance
@@ -128,8 +90,7 @@ std::optional<RosImu> imu_of(Reader& r) {
   return m;
 }
 
-template <class Reader>
-std::optional<RosMagneticField> magnetic_field_of(Reader& r) {
+std::optional<RosMagneticField> magnetic_field_of(MessageReader r) {
   RosMagneticField m;
   m.stamp_s = r.header();
   m.field_t = r.vector3();
@@ -141,23 +102,19 @@ std::optional<RosMagneticField> magnetic_field_of(Reader& r) {
 }  // namespace
 
 std::optional<RosImu> ros1_imu(std::string_view data) {
-  Ros1Reader r(data);
-  return imu_of(r);
+  return imu_of(MessageReader(data, Serialization::kRos1));
 }
 
 std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data) {
-  Ros1Reader r(data);
-  return magnetic_field_of(r);
+  return magnetic_field_of(MessageReader(data, Serialization::kRos1));
 }
 
 std::optional<RosImu> ros2_imu(std::string_view data) {
-  CdrReader r(data);
-  return imu_of(r);
+  return imu_of(MessageReader(data, Serialization::kCdr));
 }
 
 std::optional<RosMagneticField> ros2_magnetic_field(std::string_view data) {
-  CdrReader r(data);
-  return magnetic_field_of(r);
+  return magnetic_field_of(MessageReader(data, Serialization::kCdr));
 }
 
 }  // namespace gyrocal

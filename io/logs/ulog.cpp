@@ -6,9 +6,9 @@
 #include <bit>
 #include <charconv>
 #include <cstring>
-#include <fstream>
 #include <map>
-#include <sstream>
+
+#include "io/files/atomic_file.hpp"
 
 namespace gyrocal {
 
@@ -219,12 +219,9 @@ std::optional<double> ULog::number(std::string_view payload, const ULogField& fi
 }
 
 Result<ULog> ULog::read(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{ErrorCode::kBadInput, path + ": cannot open: " + std::strerror(errno)};
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (in.bad()) return Error{ErrorCode::kIo, path + ": read failed"};
-  return parse(std::move(bytes).str(), path);
+  auto bytes = read_file(path);
+  if (!bytes) return bytes.error();
+  return parse(std::move(*bytes), path);
 }
 
 Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
