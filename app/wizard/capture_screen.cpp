@@ -1,8 +1,11 @@
 #include "app/wizard/capture_screen.hpp"
 
+#include "core/base/invariant.hpp"
+
 namespace gyrocal {
 
 std::optional<ScreenId> CaptureScreen::tick(WizardState& state, bool /*covered*/) {
+  GYROCAL_INVARIANT(state.capture);  // the place screen starts it before coming here
   auto ended = state.capture->poll();
   if (!ended) {
     const std::string what =
@@ -43,6 +46,7 @@ std::optional<ScreenId> CaptureScreen::key(WizardState& state, int key) {
 }
 
 WizardView CaptureScreen::view(WizardState& state) {
+  GYROCAL_INVARIANT(state.capture);
   state.progress = state.capture->progress(true);
   StepView v;
   v.plan = &state.plan();

@@ -1,8 +1,11 @@
 #include "app/wizard/failed_screen.hpp"
 
+#include "core/base/invariant.hpp"
+
 namespace gyrocal {
 
 void FailedScreen::enter(WizardState& state) {
+  GYROCAL_INVARIANT(state.capture);  // the capture screen comes here with the step it ended
   auto record = state.capture->result();
   problems_ = record ? record->checks->problems() : std::vector<std::string>{};
   confirm_keep_ = false;

@@ -1,5 +1,6 @@
 #include "app/wizard/wizard_state.hpp"
 
+#include "core/base/invariant.hpp"
 #include "core/base/text.hpp"
 
 namespace gyrocal {
@@ -31,6 +32,7 @@ void WizardState::abort_capture() {
 }
 
 ScreenId WizardState::commit(bool keep_failed) {
+  GYROCAL_INVARIANT(capture);
   auto stored = procedure.commit(index, *capture, keep_failed);
   capture.reset();
   if (!stored) {

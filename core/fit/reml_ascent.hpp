@@ -15,6 +15,8 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "core/base/invariant.hpp"
+
 namespace gyrocal {
 
 // Where an estimated component may go. kZero: to its bound 0, as a variance must.
@@ -49,6 +51,8 @@ template <class Evaluation, class Evaluate>
 RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::VectorXd& start,
                                       const std::vector<bool>& estimate, Bound bound,
                                       const Eigen::VectorXd& tolerance) {
+  GYROCAL_INVARIANT(estimate.size() == static_cast<size_t>(start.size()) &&
+                    tolerance.size() == start.size());
   const bool at_zero = bound == Bound::kZero;
   const Eigen::Index k = start.size();
   RemlMaximum<Evaluation> out{at_zero ? Eigen::VectorXd(start.cwiseMax(0.0)) : start, {}, 0};
