@@ -9,8 +9,11 @@ namespace gyrocal {
 
 namespace {
 
-// A chunk that claims more than this is damaged: no recorder writes chunks of a gigabyte.
+// A chunk that claims more than this is damaged: no recorder writes chunks of a gigabyte, and
+// none that a compressor shrank 65536-fold (IMU samples shrink three- to tenfold). Checked
+// before the records' memory is taken.
 constexpr uint64_t kMaxChunkBytes = uint64_t{1} << 30;
+constexpr uint64_t kMaxRatio = 65536;
 
 Result<std::string> lz4_frame(std::string_view data, uint64_t size) {
   std::string out(size, '\0');
@@ -40,8 +43,9 @@ Result<std::string> decompress_chunk(ChunkCompression compression, std::string_v
       return bad_input(fmt::format("it holds {} bytes where it says {}", data.size(), size));
     return std::string(data);
   }
-  if (size > kMaxChunkBytes)
-    return bad_input(fmt::format("a chunk claims {} bytes uncompressed", size));
+  if (size > kMaxChunkBytes || size / kMaxRatio > data.size())
+    return bad_input(
+        fmt::format("it claims {} bytes uncompressed from {} (a damaged size)", size, data.size()));
   if (compression == ChunkCompression::kLz4) return lz4_frame(data, size);
   std::string out(size, '\0');
   if (compression == ChunkCompression::kBz2) {
