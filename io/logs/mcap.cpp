@@ -79,14 +79,14 @@ class Scanner {
     while (pos < region.size()) {
       if (!in_chunk && region.substr(pos) == kMagic) return ok_status();  // the closing magic
       if (region.size() - pos < 9) {
-        cut(in_chunk);
+        cut(in_chunk, base + pos);
         return ok_status();
       }
       const auto op = static_cast<uint8_t>(region[pos]);
       Fields head(region.substr(pos + 1, 8));
       const uint64_t length = head.integer(8);
       if (length > region.size() - pos - 9) {
-        cut(in_chunk);
+        cut(in_chunk, base + pos);
         return ok_status();
       }
       const std::string_view body = region.substr(pos + 9, length);
@@ -110,13 +110,22 @@ class Scanner {
     if (damaged_ > 0) out.push_back(fmt::format("{} records not readable, left out", damaged_));
     if (orphans_ > 0)
       out.push_back(fmt::format("{} messages of no channel the file declares", orphans_));
-    if (was_cut_)
-      out.push_back("the file ends mid-record (a recording cut off): read as far as it goes");
+    if (cut_at_)
+      out.push_back(
+          fmt::format("the file ends mid-record at byte {} (a recording cut off): read "
+                      "as far as it goes",
+                      *cut_at_));
     return out;
   }
 
  private:
-  void cut(bool in_chunk) { (in_chunk ? damaged_ : was_cut_) += 1; }
+  // A record that runs past its region: damaged inside a chunk, the recording's end outside.
+  void cut(bool in_chunk, uint64_t at) {
+    if (in_chunk)
+      ++damaged_;
+    else
+      cut_at_ = at;
+  }
 
   void schema(std::string_view body) {
     Fields f(body);
@@ -198,7 +207,8 @@ class Scanner {
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::string> notes_;
-  uint64_t damaged_ = 0, orphans_ = 0, was_cut_ = 0;
+  uint64_t damaged_ = 0, orphans_ = 0;
+  std::optional<uint64_t> cut_at_;  // where the last whole record ends, when the file is cut
   bool ended_ = false;
 };
 

@@ -73,14 +73,14 @@ class Scanner {
     size_t pos = 0;
     while (pos < region.size()) {
       const uint64_t at = base + pos;
-      if (pos + 4 > region.size()) return cut(in_chunk);
+      if (pos + 4 > region.size()) return cut(in_chunk, at);
       const uint64_t header_len = little_endian(region, pos, 4);
-      if (header_len > region.size() - pos - 4) return cut(in_chunk);
+      if (header_len > region.size() - pos - 4) return cut(in_chunk, at);
       const std::string_view header = region.substr(pos + 4, header_len);
       pos += 4 + header_len;
-      if (pos + 4 > region.size()) return cut(in_chunk);
+      if (pos + 4 > region.size()) return cut(in_chunk, at);
       const uint64_t data_len = little_endian(region, pos, 4);
-      if (data_len > region.size() - pos - 4) return cut(in_chunk);
+      if (data_len > region.size() - pos - 4) return cut(in_chunk, at);
       const std::string_view data = region.substr(pos + 4, data_len);
       pos += 4 + data_len;
       const std::optional<Fields> fields = parse_fields(header);
@@ -126,17 +126,21 @@ class Scanner {
     if (damaged_ > 0) out.push_back(fmt::format("{} records not readable, left out", damaged_));
     if (orphans_ > 0)
       out.push_back(fmt::format("{} messages of no connection the bag declares", orphans_));
-    if (was_cut_)
-      out.push_back("the bag ends mid-record (a recording cut off): read as far as it goes");
+    if (cut_at_)
+      out.push_back(
+          fmt::format("the bag ends mid-record at byte {} (a recording cut off): read "
+                      "as far as it goes",
+                      *cut_at_));
     return out;
   }
 
  private:
-  Status cut(bool in_chunk) {
+  // A record that runs past its region: damaged inside a chunk, the recording's end outside.
+  Status cut(bool in_chunk, uint64_t at) {
     if (in_chunk) {
       ++damaged_;
     } else {
-      was_cut_ = true;
+      cut_at_ = at;
     }
     return ok_status();
   }
@@ -178,7 +182,7 @@ class Scanner {
   std::map<uint32_t, BagConnection> conns_;
   std::vector<std::string> notes_;
   uint64_t damaged_ = 0, orphans_ = 0;
-  bool was_cut_ = false;
+  std::optional<uint64_t> cut_at_;  // where the last whole record ends, when the bag is cut
 };
 
 }  // namespace

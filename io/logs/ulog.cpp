@@ -372,7 +372,10 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
   if (unknown > 0)
     log.notes_.push_back(
         fmt::format("{} messages of a type the format does not define: skipped", unknown));
-  if (cut_off) log.notes_.push_back("the last message is cut off (the log ends mid-message)");
+  if (cut_off)
+    log.notes_.push_back(fmt::format(
+        "the last message is cut off at byte {} (the log ends mid-message): read as far as it goes",
+        pos));
   return log;
 }
 

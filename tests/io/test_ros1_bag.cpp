@@ -47,7 +47,10 @@ TEST(Ros1Bag, ConnectionsAndMessagesAcrossCompressedChunksAndACutEnd) {
   EXPECT_EQ(bag->connections()[0].count, 10u);
   EXPECT_EQ(bag->connections()[1].count, 10u);
   ASSERT_EQ(bag->notes().size(), 1u);
-  EXPECT_NE(bag->notes()[0].find("cut off"), std::string::npos);
+  EXPECT_NE(bag->notes()[0].find("ends mid-record at byte " + std::to_string(imu_bag().size() - 7) +
+                                 " (a recording cut off)"),
+            std::string::npos)
+      << bag->notes()[0];
   EXPECT_FALSE(Ros1Bag::parse("#ROSBAG V1.2\n", "old.bag").ok());
 }
 

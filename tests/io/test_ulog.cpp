@@ -150,7 +150,9 @@ TEST(ULog, DropoutsADamagedStretchAndACutOffEndAreNotedAndTheRestIsRead) {
   for (const auto& n : log->notes()) notes += n + "\n";
   EXPECT_NE(notes.find("1 dropouts: the logger lost 25 ms"), std::string::npos) << notes;
   EXPECT_NE(notes.find("1 damaged stretches"), std::string::npos) << notes;
-  EXPECT_NE(notes.find("cut off"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("the last message is cut off at byte " + std::to_string(w.size() - 8)),
+            std::string::npos)
+      << notes;
 }
 
 // Data appended to a log whose last message was cut where the appending began: the reader goes
