@@ -37,12 +37,13 @@ struct NoiseArgs {
   bool list = false;            // what a log holds, instead of its noise
 };
 
-std::string reads_text(const ImuTopicContent& c) {
+// What gyrocal reads of a topic: "gyro", "accel", "mag".
+std::vector<std::string> reads_of(const ImuTopicContent& c) {
   std::vector<std::string> groups;
   if (c.gyro) groups.push_back("gyro");
   if (c.accel) groups.push_back("accel");
   if (c.mag) groups.push_back("mag");
-  return joined(groups);
+  return groups;
 }
 
 // `noise FILE --list`: a log's topics, their types, counts and rates, and what gyrocal reads.
@@ -55,11 +56,7 @@ int list_topics(const NoiseArgs& args) {
                         {"topics", nlohmann::json::array()},
                         {"notes", listing->notes}};
     for (const LogTopicInfo& t : listing->topics) {
-      nlohmann::json reads = nlohmann::json::array();
-      for (const char* g : {"gyro", "accel", "mag"})
-        if ((g[0] == 'g' && t.content.gyro) || (g[0] == 'a' && t.content.accel) ||
-            (g[0] == 'm' && t.content.mag))
-          reads.push_back(g);
+      const nlohmann::json reads = reads_of(t.content);
       j["topics"].push_back({{"topic", t.label},
                              {"type", t.type},
                              {"count", t.count},
@@ -82,7 +79,7 @@ int list_topics(const NoiseArgs& args) {
     std::cout << fmt::format("  {:<{}}  {:<{}}  {:>9}  {:>8}  {:>8.1f}  {}\n", t.label, label_width,
                              t.type, type_width, t.count,
                              t.rate_hz > 0 ? fmt::format("{:.1f}", t.rate_hz) : "-", t.duration_s,
-                             reads_text(t.content));
+                             joined(reads_of(t.content)));
   for (const std::string& note : listing->notes) std::cout << "note: " << note << "\n";
   return kExitOk;
 }

@@ -19,17 +19,17 @@ namespace {
 
 enum class LogKind { kNone, kULog, kRos1Bag, kMcap, kRosbag2Sqlite };
 
+// By the file's first bytes, each format's own magic; a folder by its .db3 files.
 LogKind kind_of(const std::string& path) {
-  if (is_rosbag2_sqlite(path)) return LogKind::kRosbag2Sqlite;
+  if (is_rosbag2_folder(path)) return LogKind::kRosbag2Sqlite;
   std::ifstream in(path, std::ios::binary);
   char head[16] = {};
   in.read(head, sizeof head);
   const std::string_view bytes(head, static_cast<size_t>(in.gcount()));
-  if (bytes.size() >= 7 && bytes.substr(0, 4) == "ULog" && bytes[4] == 0x01 && bytes[5] == 0x12 &&
-      bytes[6] == 0x35)
-    return LogKind::kULog;
+  if (is_ulog(bytes)) return LogKind::kULog;
   if (is_ros1_bag(bytes)) return LogKind::kRos1Bag;
   if (is_mcap(bytes)) return LogKind::kMcap;
+  if (is_sqlite(bytes)) return LogKind::kRosbag2Sqlite;
   return LogKind::kNone;
 }
 

@@ -8,6 +8,7 @@
 
 #include "io/files/atomic_file.hpp"
 #include "io/logs/chunk_compression.hpp"
+#include "io/logs/little_endian.hpp"
 
 namespace gyrocal {
 
@@ -23,9 +24,7 @@ class Fields {
   bool ok() const { return ok_; }
   uint64_t integer(size_t width) {
     if (!ok_ || width > data_.size() - pos_) return fail();
-    uint64_t v = 0;
-    for (size_t i = 0; i < width; ++i)
-      v |= uint64_t{static_cast<unsigned char>(data_[pos_ + i])} << (8 * i);
+    const uint64_t v = little_endian(data_, pos_, width);
     pos_ += width;
     return v;
   }

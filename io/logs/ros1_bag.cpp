@@ -7,6 +7,7 @@
 
 #include "io/files/atomic_file.hpp"
 #include "io/logs/chunk_compression.hpp"
+#include "io/logs/little_endian.hpp"
 
 namespace gyrocal {
 
@@ -14,13 +15,6 @@ namespace {
 
 constexpr std::string_view kMagic = "#ROSBAG V2.0\n";
 constexpr uint8_t kMessageData = 0x02, kChunk = 0x05, kConnection = 0x07;
-
-uint64_t little_endian(std::string_view bytes, size_t at, size_t width) {
-  uint64_t v = 0;
-  for (size_t i = 0; i < width; ++i)
-    v |= uint64_t{static_cast<unsigned char>(bytes[at + i])} << (8 * i);
-  return v;
-}
 
 std::optional<ChunkCompression> compression_named(std::string_view name) {
   if (name == "none") return ChunkCompression::kNone;

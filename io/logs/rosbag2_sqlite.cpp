@@ -28,8 +28,7 @@ bool is_sqlite_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   char head[16] = {};
   in.read(head, sizeof head);
-  return in.gcount() == 16 &&
-         std::string_view(head, 16) == std::string_view("SQLite format 3\0", 16);
+  return is_sqlite(std::string_view(head, static_cast<size_t>(in.gcount())));
 }
 
 // A split bag's files in the order of the number before ".db3" (bag_0.db3, bag_1.db3, …).
@@ -76,10 +75,13 @@ std::string text(sqlite3_stmt* s, int column) {
 
 }  // namespace
 
-bool is_rosbag2_sqlite(const std::string& path) {
+bool is_sqlite(std::string_view head) {
+  return head.substr(0, 16) == std::string_view("SQLite format 3\0", 16);
+}
+
+bool is_rosbag2_folder(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) return !db3_files(path).empty();
-  return is_sqlite_file(path);
+  return fs::is_directory(path, ec) && !db3_files(path).empty();
 }
 
 Result<Rosbag2Sqlite> Rosbag2Sqlite::open(const std::string& path) {

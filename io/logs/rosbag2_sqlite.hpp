@@ -37,7 +37,9 @@ class Rosbag2Sqlite {
   std::vector<std::string> notes_;
 };
 
-// Whether `path` is a rosbag2 sqlite3 bag: a folder holding .db3 files, or an SQLite file.
-bool is_rosbag2_sqlite(const std::string& path);
+// Whether `path` is a folder holding .db3 files, a rosbag2 sqlite3 bag.
+bool is_rosbag2_folder(const std::string& path);
+// Whether bytes start as an SQLite database file does (a .db3 file alone).
+bool is_sqlite(std::string_view head);
 
 }  // namespace gyrocal

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "io/files/atomic_file.hpp"
+#include "io/logs/little_endian.hpp"
 
 namespace gyrocal {
 
@@ -19,13 +20,6 @@ constexpr unsigned char kSyncMagic[8] = {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xB
 constexpr size_t kHeaderBytes = 16, kMessageHeaderBytes = 3;
 // A nested format deeper than this is a cycle or a damaged definition.
 constexpr int kMaxNesting = 16;
-
-uint64_t little_endian(std::string_view bytes, size_t at, size_t width) {
-  uint64_t v = 0;
-  for (size_t i = 0; i < width; ++i)
-    v |= uint64_t{static_cast<unsigned char>(bytes[at + i])} << (8 * i);
-  return v;
-}
 
 struct Primitive {
   const char* name;
@@ -164,6 +158,10 @@ struct DataMessage {
 
 }  // namespace
 
+bool is_ulog(std::string_view head) {
+  return head.substr(0, 7) == std::string_view(kMagic, 7);
+}
+
 const ULogField* ULogFormat::field(std::string_view name) const {
   for (const ULogField& f : fields)
     if (f.name == name) return &f;
@@ -228,7 +226,7 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
   ULog log;
   log.bytes_ = std::move(bytes);
   const std::string_view all(log.bytes_);
-  if (all.size() < kHeaderBytes || all.substr(0, 7) != std::string_view(kMagic, 7))
+  if (all.size() < kHeaderBytes || !is_ulog(all))
     return bad_input(path + ": not a ULog file (no 'ULog' header)");
   log.version_ = static_cast<unsigned char>(all[7]);
 

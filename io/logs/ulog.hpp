@@ -85,4 +85,7 @@ class ULog {
   std::vector<std::string> notes_;
 };
 
+// Whether bytes start as a ULog does (its magic, before the version byte).
+bool is_ulog(std::string_view head);
+
 }  // namespace gyrocal
