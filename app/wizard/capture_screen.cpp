@@ -48,13 +48,8 @@ std::optional<ScreenId> CaptureScreen::key(WizardState& state, int key) {
 WizardView CaptureScreen::view(WizardState& state) {
   GYROCAL_INVARIANT(state.capture);
   state.progress = state.capture->progress(true);
-  StepView v;
-  v.plan = &state.plan();
-  v.index = state.index;
+  StepView v = state.step_view();
   v.capturing = true;
-  v.progress = state.progress;
-  v.note = state.message;
-  v.auto_start = state.auto_start;
   return v;
 }
 

@@ -32,15 +32,10 @@ std::optional<ScreenId> FailedScreen::key(WizardState& state, int key) {
 }
 
 WizardView FailedScreen::view(WizardState& state) {
-  StepView v;
-  v.plan = &state.plan();
-  v.index = state.index;
+  StepView v = state.step_view();
   v.capturing = true;
-  v.progress = state.progress;
   v.problems = problems_;
   v.confirm_keep = confirm_keep_;
-  v.note = state.message;
-  v.auto_start = state.auto_start;
   return v;
 }
 

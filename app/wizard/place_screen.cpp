@@ -37,13 +37,8 @@ std::optional<ScreenId> PlaceScreen::key(WizardState& state, int key) {
 }
 
 WizardView PlaceScreen::view(WizardState& state) {
-  StepView v;
-  v.plan = &state.plan();
-  v.index = state.index;
-  v.progress = state.progress;
-  v.note = state.message;
+  StepView v = state.step_view();
   v.placement = state.device.placement();
-  v.auto_start = state.auto_start;
   return v;
 }
 

@@ -5,6 +5,16 @@
 
 namespace gyrocal {
 
+StepView WizardState::step_view() const {
+  StepView v;
+  v.plan = &plan();
+  v.index = index;
+  v.progress = progress;
+  v.note = message;
+  v.auto_start = auto_start;
+  return v;
+}
+
 ScreenId WizardState::next_step() {
   for (size_t i : procedure.steps_to_capture())
     if (!skipped.count(i)) {

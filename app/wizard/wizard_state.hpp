@@ -11,6 +11,7 @@
 #include "app/procedure/procedure.hpp"
 #include "app/procedure/step_capture.hpp"
 #include "app/wizard/device_watch.hpp"
+#include "app/wizard/wizard_view.hpp"
 
 namespace gyrocal {
 
@@ -34,6 +35,9 @@ struct WizardState {
   DeviceWatch device;                  // a live device between steps
 
   const Plan& plan() const { return procedure.plan(); }
+  // The step in hand as the step screens show it: its place in the plan, the capture's
+  // progress, the message; each screen adds what is its own.
+  StepView step_view() const;
   bool live() const { return procedure.source().traits().live; }
 
   // The next step to capture after the skipped ones (kPlace), or the results when none is left.
