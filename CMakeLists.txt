@@ -68,6 +68,9 @@ add_library(gyrocal_core STATIC
   core/checks/line_free_mean.cpp
   core/checks/placement_watch.cpp
   core/checks/pose_check.cpp
+  core/segment/motion_windows.cpp
+  core/segment/step_finder.cpp
+  core/segment/stretches.cpp
   core/checks/reference_rate.cpp
   core/checks/resolution_check.cpp
   core/checks/rpm_check.cpp
@@ -131,6 +134,7 @@ add_library(gyrocal_io STATIC
   io/formats/plain_row.cpp
   io/formats/plan_file.cpp
   io/formats/rate_log.cpp
+  io/formats/segments_file.cpp
   io/hid/hex_text.cpp
   io/hid/hid_layout.cpp
   io/hid/hidapi_device.cpp
@@ -138,7 +142,9 @@ add_library(gyrocal_io STATIC
   io/hid/vendor_layout.cpp
   io/logs/chunk_compression.cpp
   io/logs/log_file.cpp
+  io/logs/log_recording.cpp
   io/logs/mcap.cpp
+  io/logs/mcap_writer.cpp
   io/logs/ros1_bag.cpp
   io/logs/rosbag2_sqlite.cpp
   io/logs/ros_messages.cpp
@@ -152,6 +158,7 @@ add_library(gyrocal_io STATIC
   io/session/sensor_inputs.cpp
   io/session/sensor_record.cpp
   io/sources/hid_source.cpp
+  io/sources/log_source.cpp
   io/sources/replay_source.cpp
   io/sources/serial_source.cpp
   io/sources/sim_config.cpp

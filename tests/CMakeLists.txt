@@ -21,6 +21,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_reference_rate
   core/test_sensor_fits
   core/test_static_window
+  core/test_step_finder
   core/test_sample_timing
   core/test_spectrum
   core/test_stamp_retimer
@@ -29,6 +30,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_hid
   io/test_hid_source
   io/test_mcap
+  io/test_mcap_writer
   io/test_plan_file
   io/test_ros1_bag
   io/test_rosbag2_sqlite
@@ -50,7 +52,7 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endforeach()
 # The real logs beside the project (README-sources.md there), read where they are.
-foreach(name test_ulog test_ros1_bag test_mcap test_rosbag2_sqlite)
+foreach(name test_ulog test_ros1_bag test_mcap test_mcap_writer test_rosbag2_sqlite)
   target_compile_definitions(${name} PRIVATE
     GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()
@@ -68,7 +70,7 @@ target_link_libraries(gyrocal_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 
-foreach(name test_cli test_c_header test_device_cli test_faults test_noise_cli test_report
+foreach(name test_cli test_c_header test_device_cli test_faults test_log_session test_noise_cli test_report
              test_sensor_cli test_wizard_tmux)
   add_executable(${name} e2e/${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)

@@ -14,6 +14,7 @@
 #include "io/formats/csv_writer.hpp"
 #include "io/formats/json_text.hpp"
 #include "io/formats/plan_file.hpp"
+#include "io/logs/mcap_writer.hpp"
 #include "io/sources/source.hpp"
 
 namespace gyrocal {
@@ -33,46 +34,101 @@ Result<size_t> step_index(const Plan& plan, const std::string& id) {
 
 namespace {
 
-// The source made ready: a live device as it is, sim and replay placed on the step to record.
-Status prepare_record_source(Source& s, const RecordArgs& args) {
-  const bool live = s.traits().live;
-  if (live ? !(args.duration_s > 0) : args.duration_s < 0)
-    return bad_input(live ? "record on a live device needs --duration S (seconds)"
-                          : "--duration must not be negative");
-  if (live) return ok_status();
-  // Sim and replay deliver steps: record one, for its own length unless --duration cuts it.
-  auto plan = load_plan(args.plan);
-  if (!plan) return plan.error();
-  auto index = args.step.empty() ? Result<size_t>(size_t{0}) : step_index(*plan, args.step);
-  if (!index) return index.error();
-  return s.begin_step(*plan, plan->steps[*index]);
+// The file `record` writes: gyrocal's CSV (docs/csv.md) or a ROS 2 MCAP (docs/logs.md).
+class RecordFile {
+ public:
+  virtual ~RecordFile() = default;
+  virtual Status open(const std::string& path, const Channels& channels) = 0;
+  virtual Status write(const Sample& s) = 0;
+  virtual Status commit() = 0;
+  virtual void abandon() = 0;
+};
+
+template <class Writer>
+class RecordFileOf final : public RecordFile {
+ public:
+  Status open(const std::string& path, const Channels& channels) override {
+    return writer_.open(path, channels);
+  }
+  Status write(const Sample& s) override { return writer_.write(s); }
+  Status commit() override { return writer_.commit(); }
+  void abandon() override { writer_.abandon(); }
+
+ private:
+  Writer writer_;
+};
+
+bool ends_with(const std::string& text, const std::string& end) {
+  return text.size() >= end.size() && text.compare(text.size() - end.size(), end.size(), end) == 0;
 }
 
-Status open_record_file(SampleCsvWriter& writer, const std::string& output,
-                        const Channels& channels) {
+Result<std::unique_ptr<RecordFile>> record_file_for(const RecordArgs& args) {
+  const std::string format = !args.format.empty()              ? args.format
+                             : ends_with(args.output, ".mcap") ? "mcap"
+                                                               : "csv";
+  if (format == "csv") return std::unique_ptr<RecordFile>(new RecordFileOf<SampleCsvWriter>());
+  if (format == "mcap") return std::unique_ptr<RecordFile>(new RecordFileOf<McapSampleWriter>());
+  return bad_input("--format must be csv or mcap, not '" + format + "'");
+}
+
+// What `record` takes from the source: a live device for --duration; a recording of the whole
+// bench (a log) as it is; one step of a plan (sim, replay); or the plan's every step, one after
+// another, with the handling between them where the source simulates it (sim).
+struct RecordPlan {
+  std::optional<Plan> plan;
+  std::vector<size_t> steps;  // none: the source is read as it is
+};
+
+Result<RecordPlan> plan_record(Source& s, const RecordArgs& args) {
+  const SourceTraits traits = s.traits();
+  if (traits.live ? !(args.duration_s > 0) : args.duration_s < 0)
+    return bad_input(traits.live ? "record on a live device needs --duration S (seconds)"
+                                 : "--duration must not be negative");
+  RecordPlan r;
+  if (traits.live || (traits.one_recording && args.step.empty())) return r;
+  auto plan = load_plan(args.plan);
+  if (!plan) return plan.error();
+  r.plan = std::move(*plan);
+  if (!args.step.empty()) {
+    auto index = step_index(*r.plan, args.step);
+    if (!index) return index.error();
+    r.steps.push_back(*index);
+  } else {
+    for (size_t i = 0; i < r.plan->steps.size(); ++i) r.steps.push_back(i);
+  }
+  if (traits.one_recording || !args.step.empty()) return r;
+  GYROCAL_TRY(s.preflight(*r.plan));
+  return r;
+}
+
+Status open_record_file(RecordFile& file, const std::string& output, const Channels& channels) {
   if (const auto parent = std::filesystem::path(output).parent_path(); !parent.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(parent, ec);
     if (ec) return io_error(fmt::format("cannot create {}: {}", parent.string(), ec.message()));
   }
-  return writer.open(output, channels);
+  return file.open(output, channels);
 }
 
 struct Recorded {
   int64_t samples = 0;
-  double elapsed_s = 0;
+  double first_t = 0, last_t = 0;
+  double offset_s = 0;              // added to a step's times that would go back (a replay's files)
+  bool done = false;                // --duration reached
   std::optional<Error> stopped_by;  // the source's error that ended it early
+  double elapsed_s() const { return samples > 0 ? last_t - first_t : 0; }
 };
 
-// Samples from the source into the file until the step or --duration ends, a signal arrives
-// or the source fails, with a progress line on a terminal.
-Result<Recorded> record_samples(Source& s, SampleCsvWriter& writer, double duration_s) {
+// Samples from the source into the file until what is being read ends (a step, the handling
+// before it, a log), --duration is reached, a signal arrives or the source fails, with a
+// progress line on a terminal.
+Status record_samples(Source& s, RecordFile& file, double duration_s, const std::string& what,
+                      Recorded& r) {
   const bool tty = ::isatty(STDERR_FILENO);
   std::vector<Sample> buffer(4096);
-  Recorded r;
-  double t0 = 0;
+  bool first_of_part = true;
   auto last_progress = std::chrono::steady_clock::now();
-  for (bool done = false; !done && !interrupting_signal();) {
+  while (!r.done && !interrupting_signal()) {
     auto got = s.read(buffer, std::chrono::milliseconds(100));
     if (!got) {
       r.stopped_by = got.error();
@@ -80,54 +136,89 @@ Result<Recorded> record_samples(Source& s, SampleCsvWriter& writer, double durat
     }
     if (got->step_ended) break;
     for (size_t i = 0; i < got->samples; ++i) {
-      if (r.samples == 0) t0 = buffer[i].t_s;
-      r.elapsed_s = buffer[i].t_s - t0;
-      if (duration_s > 0 && r.elapsed_s >= duration_s) {
-        done = true;
+      Sample sample = buffer[i];
+      // One recording's time goes on: a part whose clock starts again follows the last.
+      if (first_of_part && r.samples > 0 && sample.t_s + r.offset_s <= r.last_t)
+        r.offset_s = r.last_t + 1.0 - sample.t_s;
+      first_of_part = false;
+      sample.t_s += r.offset_s;
+      if (r.samples == 0) r.first_t = sample.t_s;
+      if (duration_s > 0 && sample.t_s - r.first_t >= duration_s) {
+        r.done = true;
         break;
       }
-      GYROCAL_TRY(writer.write(buffer[i]));
+      GYROCAL_TRY(file.write(sample));
+      r.last_t = sample.t_s;
       ++r.samples;
     }
     if (tty && std::chrono::steady_clock::now() - last_progress > std::chrono::milliseconds(250)) {
       last_progress = std::chrono::steady_clock::now();
-      std::cerr << fmt::format("\rrecording {:.1f}{} s, {} samples\033[K", r.elapsed_s,
+      std::cerr << fmt::format("\rrecording {}{:.1f}{} s, {} samples\033[K", what, r.elapsed_s(),
                                duration_s > 0 ? fmt::format(" / {:.1f}", duration_s) : "",
                                r.samples)
                 << std::flush;
     }
   }
   if (tty) std::cerr << "\r\033[K";
-  return r;
+  return ok_status();
+}
+
+// Every part `what` plans, in order, into the file.
+Status record_all(Source& s, RecordFile& file, const RecordArgs& args, const RecordPlan& what,
+                  Recorded& r) {
+  if (what.steps.empty()) return record_samples(s, file, args.duration_s, "", r);
+  const Plan& plan = *what.plan;
+  for (size_t k = 0; k < what.steps.size() && !r.done && !r.stopped_by; ++k) {
+    if (interrupting_signal()) break;
+    const Step& step = plan.steps.at(what.steps[k]);
+    const std::string label =
+        what.steps.size() > 1 ? fmt::format("{} ({}/{}) ", step.id, k + 1, what.steps.size()) : "";
+    if (k > 0 && s.begin_handling(plan, step))
+      GYROCAL_TRY(record_samples(s, file, args.duration_s, label, r));
+    if (r.done || r.stopped_by || interrupting_signal()) break;
+    GYROCAL_TRY(s.begin_step(plan, step));
+    GYROCAL_TRY(record_samples(s, file, args.duration_s, label, r));
+  }
+  return ok_status();
 }
 
 }  // namespace
 
 int command_record(const RecordArgs& args) {
-  if (args.output.empty()) return fail(bad_input("record needs -o FILE.csv"));
+  if (args.output.empty()) return fail(bad_input("record needs -o FILE"));
+  auto file = record_file_for(args);
+  if (!file) return fail(file.error());
   auto source = open_source(args.source);
   if (!source) return fail(source.error());
   Source& s = **source;
-  Status prepared = prepare_record_source(s, args);
-  if (!prepared) return fail(prepared.error());
-  SampleCsvWriter writer;
-  Status opened = open_record_file(writer, args.output, s.channels());
+  auto what = plan_record(s, args);
+  if (!what) return fail(what.error());
+  // The channels are the source's once its first part is prepared.
+  if (what->steps.size() == 1 || (!what->steps.empty() && !s.traits().one_recording)) {
+    Status began = s.begin_step(*what->plan, what->plan->steps.at(what->steps.front()));
+    if (!began) return fail(began.error());
+  }
+  Status opened = open_record_file(**file, args.output, s.channels());
   if (!opened) return fail(opened.error());
   catch_interrupts();
-  auto recorded = record_samples(s, writer, args.duration_s);
-  if (!recorded) return fail(recorded.error());
+  Recorded recorded;
+  Status written = record_all(s, **file, args, *what, recorded);
+  if (!written) {
+    (*file)->abandon();
+    return fail(written.error());
+  }
   // What was recorded is kept whatever stopped it: an unplugged device or Ctrl-C loses nothing.
-  const std::optional<Error>& stopped_by = recorded->stopped_by;
-  if (recorded->samples == 0) {
-    writer.abandon();
+  const std::optional<Error>& stopped_by = recorded.stopped_by;
+  if (recorded.samples == 0) {
+    (*file)->abandon();
     return fail(stopped_by ? *stopped_by
                            : Error{ErrorCode::kDevice, s.spec() + " delivered no sample"});
   }
-  Status committed = writer.commit();
+  Status committed = (*file)->commit();
   if (!committed) return fail(committed.error());
   s.close();
   std::cerr << fmt::format("wrote {}: {} samples over {:.2f} s from {}\n", args.output,
-                           recorded->samples, recorded->elapsed_s, s.spec());
+                           recorded.samples, recorded.elapsed_s(), s.spec());
   for (const std::string& note : s.step_notes()) std::cerr << "gyrocal: note: " << note << "\n";
   if (stopped_by) {
     std::cerr << "gyrocal: error: " << stopped_by->message << " (the samples before it are in "
@@ -206,16 +297,20 @@ int command_capture(const CaptureArgs& args) {
 
 void add_record_command(CLI::App& app, int& exit_code) {
   auto record = std::make_shared<RecordArgs>();
-  auto* cmd = app.add_subcommand("record",
-                                 "write what a source delivers as a replay CSV file (docs/csv.md)");
+  auto* cmd = app.add_subcommand(
+      "record", "write what a source delivers as a replay CSV or a ROS 2 MCAP (docs/devices.md)");
   cmd->add_option("--source", record->source, "source spec: " + source_usage())
       ->capture_default_str();
   cmd->add_option("--duration", record->duration_s,
                   "seconds to record (a live device needs it; sim and replay: the step's)");
-  cmd->add_option("-o,--output", record->output, "the CSV file to write")->required();
-  cmd->add_option("--plan", record->plan, "sim and replay: the plan whose step to record")
+  cmd->add_option("-o,--output", record->output, "the file to write")->required();
+  cmd->add_option("--format", record->format,
+                  "csv (gyrocal's replay CSV) or mcap (ROS 2); default: mcap for FILE.mcap");
+  cmd->add_option("--plan", record->plan, "sim and replay: the plan whose steps to record")
       ->capture_default_str();
-  cmd->add_option("--step", record->step, "sim and replay: the step (default: the first)");
+  cmd->add_option("--step", record->step,
+                  "sim, replay and log: one step (default: every step as one recording, or a "
+                  "log as it is)");
   cmd->callback([record, &exit_code] { exit_code = command_record(*record); });
 }
 

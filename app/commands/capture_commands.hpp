@@ -15,8 +15,9 @@ struct RecordArgs {
   std::string source = "sim";
   double duration_s = 0;
   std::string output;
-  std::string plan = "default";  // sim and replay deliver a step: which one
-  std::string step;              // default: the plan's first
+  std::string plan = "default";  // sim and replay deliver the plan's steps
+  std::string step;              // one of them; default: all, one after another
+  std::string format;            // "csv" or "mcap"; default: by the output's extension
 };
 int command_record(const RecordArgs& args);
 

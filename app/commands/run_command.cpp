@@ -18,6 +18,7 @@
 #include "core/base/text.hpp"
 #include "core/noise/noise_terms.hpp"
 #include "io/sources/source.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
 
@@ -198,6 +199,16 @@ class Run {
   bool tty_;  // standard error is a terminal: progress lines redrawn in place
 };
 
+// The source spec with --segments as its segments= option: only a log source has steps to set.
+Result<std::string> with_segments(const std::optional<std::string>& source,
+                                  const std::string& segments) {
+  auto spec = parse_source_spec(source.value_or(""));
+  if (!source || !spec || spec->kind != "log")
+    return bad_input("--segments sets the steps of one recording: it goes with --source log:FILE");
+  spec->options["segments"] = segments;
+  return spec->to_string();
+}
+
 }  // namespace
 
 int command_run(const RunArgs& args) {
@@ -206,6 +217,11 @@ int command_run(const RunArgs& args) {
   ProcedureOptions options = args.procedure;
   options.operator_rpm = args.rpm;
   options.complete = args.complete;
+  if (!args.segments.empty()) {
+    auto spec = with_segments(options.source, args.segments);
+    if (!spec) return fail_fit(spec.error(), nullptr, args.json);
+    options.source = *spec;
+  }
   const bool tty = ::isatty(STDERR_FILENO);
   const ProgressFn progress = tty ? ProgressFn(print_progress) : ProgressFn();
   auto opened = Procedure::open(options, progress);
@@ -260,6 +276,9 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--complete", run->complete,
                 "add the plan advisor's steps when the plan cannot reach a tolerance (before "
                 "capturing, and once more after a fit beyond one); stored in the session");
+  cmd->add_option("--segments", run->segments,
+                  "a log source: each step's start_s and end_s in the recording, set by hand "
+                  "(a CSV step,start_s,end_s; docs/logs.md)");
   add_fit_options(cmd, run->fit);
   cmd->callback([run, &exit_code] { exit_code = command_run(*run); });
 }

@@ -21,6 +21,8 @@ struct RunArgs {
   // Complete the plan with the advisor's steps before capturing, and again once after a fit
   // that is beyond a tolerance (with the noise and placement then measured).
   bool complete = false;
+  // A log source's steps set by hand (io/formats/segments_file.hpp): the spec's segments=.
+  std::string segments;
   FitChoice fit;
 };
 int command_run(const RunArgs& args);

@@ -136,13 +136,13 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
         }
       }();
       const std::optional<RecordedFile> file = from.recorded_file();
-      if (record && !file)
+      if (record && !file && !from.traits().one_recording)
         record = io_error("step " + plan.steps[i].id + ": the recording was not read through");
       if (!record) {
         failed = true;
         results[i] = record.error();
       } else {
-        results[i] = Measured{std::move(*record), *file};
+        results[i] = Measured{std::move(*record), file};
       }
     }
   };
@@ -277,6 +277,7 @@ Result<Procedure> Procedure::open(const ProcedureOptions& options, const Progres
     if (!created) return created.error();
     store.emplace(std::move(*created));
   }
+  for (const std::string& note : (*source)->notes()) notes.push_back(note);
   return Procedure(std::move(*store), std::move(*source), resuming, rpm, std::move(measured),
                    std::move(notes));
 }
@@ -370,7 +371,9 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
     record->status = StepStatus::kDone;
   }
-  if (source_->traits().recorded) {
+  if (source_->traits().one_recording) {
+    GYROCAL_TRY(write_recorded_step(index, *record));
+  } else if (source_->traits().recorded) {
     const std::optional<RecordedFile> file = source_->recorded_file();
     if (!file) return io_error("step " + record->id + ": the recording was not read through");
     Status kept = keep_recorded(index, *file, *record);
@@ -381,6 +384,22 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->raw_xxh3 = *hash;
   }
   return store(index, std::move(*record));
+}
+
+Status Procedure::write_recorded_step(size_t index, StepRecord& record) {
+  GYROCAL_TRY(source_->begin_step(plan(), plan().steps.at(index)));
+  SampleCsvWriter writer;
+  GYROCAL_TRY(writer.open(raw_path_of(index), source_->channels()));
+  std::vector<Sample> buffer(4096);
+  for (;;) {
+    auto got = source_->read(buffer, std::chrono::milliseconds(0));
+    if (!got) return got.error();
+    if (got->step_ended) break;
+    for (size_t i = 0; i < got->samples; ++i) GYROCAL_TRY(writer.write(buffer[i]));
+  }
+  GYROCAL_TRY(writer.commit());
+  record.raw_xxh3 = writer.content_hash();
+  return ok_status();
 }
 
 Status Procedure::keep_recorded(size_t index, const RecordedFile& file, StepRecord& record) {
@@ -441,7 +460,10 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       record.status =
           record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
     }
-    GYROCAL_TRY(keep_recorded(index, measured->file, measured->record));
+    if (measured->file)
+      GYROCAL_TRY(keep_recorded(index, *measured->file, measured->record));
+    else
+      GYROCAL_TRY(write_recorded_step(index, measured->record));
     return store(index, std::move(measured->record));
   }
   auto capture = begin_capture(index);

@@ -89,10 +89,11 @@ class Procedure {
   const std::vector<std::string>& notes() const { return notes_; }
 
  private:
-  // A step measured but not yet stored, and the recorded file that holds its samples.
+  // A step measured but not yet stored, and the recorded file that holds its samples (none
+  // when the source is one recording of the whole bench: the session writes the step's part).
   struct Measured {
     StepRecord record;
-    RecordedFile file;
+    std::optional<RecordedFile> file;
   };
   // The `wanted` steps of a recorded source read through the live checks, by step index.
   static Result<std::vector<std::optional<Measured>>> measure_recorded(
@@ -101,6 +102,9 @@ class Procedure {
   Result<StepRecord> store(size_t index, StepRecord record);
   // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
   // where it can), once it is known to still be what was measured; notes how in `record`.
+  // A step of one recording of the whole bench (a log): its samples read again from the
+  // source and written as the step's raw file.
+  Status write_recorded_step(size_t index, StepRecord& record);
   Status keep_recorded(size_t index, const RecordedFile& file, StepRecord& record);
   // Where step `index`'s raw samples live in the session.
   std::string raw_path_of(size_t index) const;

@@ -219,7 +219,7 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
       if (!values->allFinite()) values->setConstant(kNoReading);
     missing += imu ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g) : !has_reading(s.mag);
     // The message's own stamp; the bag's time where the driver set none.
-    unstamped += !(stamp > 0);
+    unstamped += !(stamp > 0) && time_ns != 0;  // a stamp of 0 at log time 0 agrees
     s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
     out.samples.push_back(s);
   });

@@ -100,6 +100,8 @@ class Scanner {
       if (op == kMessage && !ended_) message(body);
       if (op == kChunk && !in_chunk && !ended_) GYROCAL_TRY(chunk(body, at));
     }
+    // The whole records end where the file does, with no data end: its writing stopped there.
+    if (!in_chunk && !ended_) unended_at_ = base + pos;
     return ok_status();
   }
 
@@ -109,6 +111,11 @@ class Scanner {
     if (damaged_ > 0) out.push_back(fmt::format("{} records not readable, left out", damaged_));
     if (orphans_ > 0)
       out.push_back(fmt::format("{} messages of no channel the file declares", orphans_));
+    if (unended_at_ && !cut_at_)
+      out.push_back(fmt::format(
+          "the file ends at byte {} after a whole record, with no data end nor footer (a "
+          "recording cut off): read as far as it goes",
+          *unended_at_));
     if (cut_at_)
       out.push_back(
           fmt::format("the file ends mid-record at byte {} (a recording cut off): read "
@@ -207,7 +214,8 @@ class Scanner {
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::string> notes_;
   uint64_t damaged_ = 0, orphans_ = 0;
-  std::optional<uint64_t> cut_at_;  // where the last whole record ends, when the file is cut
+  std::optional<uint64_t> cut_at_;      // where the last whole record ends, when the file is cut
+  std::optional<uint64_t> unended_at_;  // the file's end, when no data end came before it
   bool ended_ = false;
 };
 

@@ -99,7 +99,64 @@ std::optional<RosMagneticField> magnetic_field_of(MessageReader r) {
   return m;
 }
 
+// Writes CDR as MessageReader reads it: little-endian, each primitive aligned to its size from
+// the end of the encapsulation header.
+class CdrWriter {
+ public:
+  CdrWriter() : out_("\0\1\0\0", 4) {}
+  void integer(uint64_t v, size_t width) {
+    while ((out_.size() - 4) % width) out_ += '\0';
+    for (size_t i = 0; i < width; ++i) out_ += static_cast<char>((v >> (8 * i)) & 0xFF);
+  }
+  void float64(double v) { integer(std::bit_cast<uint64_t>(v), 8); }
+  // std_msgs/Header: stamp (int32 sec, uint32 nanosec) and frame_id, its length counting the
+  // closing NUL.
+  void header(double stamp_s, std::string_view frame_id) {
+    const double whole = std::floor(stamp_s);
+    auto nanosec = static_cast<int64_t>(std::llround((stamp_s - whole) * 1e9));
+    auto sec = static_cast<int64_t>(whole);
+    if (nanosec >= 1'000'000'000) {
+      nanosec -= 1'000'000'000;
+      ++sec;
+    }
+    integer(static_cast<uint32_t>(static_cast<int32_t>(sec)), 4);
+    integer(static_cast<uint64_t>(nanosec), 4);
+    integer(frame_id.size() + 1, 4);
+    out_.append(frame_id);
+    out_ += '\0';
+  }
+  // A vector and its covariance: absent (NaN) as sensor_msgs says, −1 first, values 0.
+  void reading(const Eigen::Vector3d& v) {
+    const bool present = v.allFinite();
+    for (int i = 0; i < 3; ++i) float64(present ? v[i] : 0.0);
+    float64(present ? 0.0 : -1.0);
+    for (int i = 0; i < 8; ++i) float64(0);
+  }
+  std::string take() { return std::move(out_); }
+
+ private:
+  std::string out_;
+};
+
 }  // namespace
+
+std::string ros2_imu_bytes(const RosImu& m, std::string_view frame_id) {
+  CdrWriter w;
+  w.header(m.stamp_s, frame_id);
+  for (double q : {0.0, 0.0, 0.0, 1.0}) w.float64(q);
+  w.float64(-1);  // no orientation
+  for (int i = 0; i < 8; ++i) w.float64(0);
+  w.reading(m.gyro_rad_s);
+  w.reading(m.accel_mps2);
+  return w.take();
+}
+
+std::string ros2_magnetic_field_bytes(const RosMagneticField& m, std::string_view frame_id) {
+  CdrWriter w;
+  w.header(m.stamp_s, frame_id);
+  w.reading(m.field_t);
+  return w.take();
+}
 
 std::optional<RosImu> ros1_imu(std::string_view data) {
   return imu_of(MessageReader(data, Serialization::kRos1));

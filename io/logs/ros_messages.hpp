@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace gyrocal {
@@ -27,5 +28,11 @@ std::optional<RosImu> ros1_imu(std::string_view data);
 std::optional<RosMagneticField> ros1_magnetic_field(std::string_view data);
 std::optional<RosImu> ros2_imu(std::string_view data);
 std::optional<RosMagneticField> ros2_magnetic_field(std::string_view data);
+
+// The same two messages as ROS 2 writes them (CDR, little-endian), for a recording gyrocal
+// writes (record --format mcap). A reading that is NaN is written absent: its covariance's
+// first element −1, its values 0. The orientation is always absent.
+std::string ros2_imu_bytes(const RosImu& m, std::string_view frame_id);
+std::string ros2_magnetic_field_bytes(const RosMagneticField& m, std::string_view frame_id);
 
 }  // namespace gyrocal

@@ -34,6 +34,7 @@ SimSource::SimSource(SimConfig config, std::string spec)
       sensitivity_(sensitivity_matrix(config_.truth)) {}
 
 Status SimSource::begin_step(const Plan& plan, const Step& step) {
+  handling_.reset();
   size_t index = 0;
   double start_s = 0;
   for (; index < plan.steps.size() && plan.steps[index].id != step.id; ++index)
@@ -186,6 +187,107 @@ double SimSource::measure_axis(double x) const {
   return std::clamp(x, -config_.full_scale_dps, config_.full_scale_dps);
 }
 
+bool SimSource::begin_handling(const Plan& plan, const Step& next) {
+  size_t index = 0;
+  while (index < plan.steps.size() && plan.steps[index].id != next.id) ++index;
+  if (index == 0 || index >= plan.steps.size() || !(config_.setup_s > 0)) return false;
+  // Where the step before left the cube, then where the next one finds it.
+  if (!begin_step(plan, plan.steps[index - 1])) return false;
+  Handling h;
+  const double before_s = static_cast<double>(total_) / config_.rate_hz;
+  const Platter end = platter_at(before_s);
+  h.start_s = step_start_s_ + before_s;
+  h.rate_dps = end.rate_dps;
+  h.angle_deg = end.angle_deg;
+  h.up = up_true_;
+  h.world_to_sensor0 = world_to_sensor0_;
+  h.bias_from = bias_walk_end_;
+  h.spin_down_s = end.rate_dps != 0 ? std::min(config_.spin_up_s, config_.setup_s / 4) : 0;
+  const double stopped_deg = h.angle_deg + h.rate_dps * h.spin_down_s / 2;
+  auto sensor_to_world = [](const Eigen::Matrix3d& w2s0, double angle_deg) {
+    const Eigen::Matrix3d rz =
+        Eigen::AngleAxisd(angle_deg * kRadPerDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return Eigen::Quaterniond(rz * w2s0.transpose()).normalized();
+  };
+  h.from = sensor_to_world(h.world_to_sensor0, stopped_deg);
+  if (!begin_step(plan, next)) return false;
+  h.to = sensor_to_world(world_to_sensor0_, platter_at(0).angle_deg);
+  h.bias_to = bias_walk_;
+  const Eigen::AngleAxisd turn(h.from.conjugate() * h.to);
+  h.axis = turn.axis();
+  h.turn_rad = turn.angle();
+  // The hand lifts the cube a second after the platter stops and sets it down a second before
+  // the next step begins.
+  const double rest_s = std::min(1.0, config_.setup_s / 8);
+  h.lift_s = h.spin_down_s + rest_s;
+  h.move_s = std::max(0.0, config_.setup_s - h.lift_s - rest_s);
+  total_ = std::llround(config_.setup_s * config_.rate_hz);
+  emitted_ = 0;
+  uint64_t mix = config_.seed * 0x9e37'79b9ULL + index;
+  rng_ = Random(Random::splitmix64(mix));
+  handling_ = h;
+  wall_start_ = std::chrono::steady_clock::now();
+  return true;
+}
+
+// The handling's samples: the gyro reads the cube's turn (the platter's as it slows, then the
+// hand's), the accelerometer gravity as the cube's pose has it and the hand's tremor, the
+// magnetometer the Earth's field.
+size_t SimSource::read_handling(std::span<Sample> out, size_t limit) {
+  const Handling& h = *handling_;
+  const double dt = 1.0 / config_.rate_hz;
+  const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
+  const Eigen::Vector3d earth_field(config_.mag_horizontal_ut, 0, config_.mag_vertical_ut);
+  size_t n = 0;
+  for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
+    const double t = static_cast<double>(emitted_) * dt;
+    Sample& s = out[n];
+    s.t_s = h.start_s + t;
+    Eigen::Vector3d rate_dps = Eigen::Vector3d::Zero();
+    Eigen::Quaterniond pose = h.from;
+    if (t < h.spin_down_s) {
+      const double u = t / h.spin_down_s;
+      rate_dps = h.rate_dps * (1 - u) * h.up;
+      const double angle_deg = h.angle_deg + h.rate_dps * t * (1 - u / 2);
+      pose =
+          Eigen::Quaterniond(Eigen::AngleAxisd(angle_deg * kRadPerDeg, Eigen::Vector3d::UnitZ()) *
+                             h.world_to_sensor0.transpose());
+    } else if (t >= h.lift_s && h.move_s > 0) {
+      // A smooth turn: s = 3u² − 2u³ from rest to rest, about one axis fixed in the cube.
+      const double u = std::min(1.0, (t - h.lift_s) / h.move_s);
+      const double along = u * u * (3 - 2 * u), speed = 6 * u * (1 - u) / h.move_s;
+      pose = h.from * Eigen::Quaterniond(Eigen::AngleAxisd(along * h.turn_rad, h.axis));
+      rate_dps = speed * h.turn_rad * kDegPerRad * h.axis;
+      if (u < 1) rate_dps += 3.0 * Eigen::Vector3d(rng_.normal(), rng_.normal(), rng_.normal());
+    }
+    const double frac = std::min(1.0, t / config_.setup_s);
+    const Eigen::Vector3d bias =
+        config_.truth.bias_dps + h.bias_from + (h.bias_to - h.bias_from) * frac;
+    const Eigen::Vector3d raw = sensitivity_ * rate_dps + bias;
+    for (int i = 0; i < 3; ++i) s.gyro_dps[i] = measure_axis(raw[i] + white * rng_.normal());
+    const Eigen::Matrix3d world_to_sensor = pose.toRotationMatrix().transpose();
+    const double temp_c = config_.temp_start_c + config_.temp_rate_c_per_h * s.t_s / 3600.0;
+    if (config_.accel) {
+      Eigen::Vector3d force_g = world_to_sensor * Eigen::Vector3d::UnitZ();
+      if (t >= h.lift_s && t < h.lift_s + h.move_s)
+        force_g += 0.02 * Eigen::Vector3d(rng_.normal(), rng_.normal(), rng_.normal());
+      s.accel_g = accel_reading(config_.accel_truth, force_g) +
+                  config_.accel_tc_g_per_c * (temp_c - config_.temp_start_c);
+      for (int i = 0; i < 3; ++i)
+        s.accel_g[i] = quantised(s.accel_g[i] + config_.accel_noise_g * rng_.normal(),
+                                 config_.accel_lsb_g, config_.accel_full_scale_g);
+    }
+    if (config_.mag) {
+      s.mag = config_.mag_soft_iron * (world_to_sensor * earth_field) + config_.mag_offset_ut;
+      for (int i = 0; i < 3; ++i)
+        s.mag[i] = quantised(s.mag[i] + config_.mag_noise_ut * rng_.normal(), config_.mag_lsb_ut,
+                             HUGE_VAL);
+    }
+    if (config_.temp) s.temp_c = temp_c;
+  }
+  return n;
+}
+
 Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseconds timeout) {
   const double dt = 1.0 / config_.rate_hz;
   const double white = config_.noise_dps_per_sqrt_hz * std::sqrt(config_.rate_hz);
@@ -200,8 +302,8 @@ Result<ReadResult> SimSource::read(std::span<Sample> out, std::chrono::milliseco
   // The specific force is wanted by the accelerometer and by a g-sensitive gyro, and costs a
   // second evaluation of the platter a sample.
   const bool feels_force = config_.accel || !config_.g_sensitivity_dps_per_g.isZero();
-  size_t n = 0;
-  for (; n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
+  size_t n = handling_ ? read_handling(out, limit) : 0;
+  for (; !handling_ && n < std::min(limit, out.size()) && emitted_ < total_; ++n, ++emitted_) {
     const double t = static_cast<double>(emitted_) * dt;
     Sample& s = out[n];
     s.t_s = step_start_s_ + t;  // bench time: one clock for every step

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <chrono>
+#include <optional>
 
 #include "core/base/random.hpp"
 #include "io/sources/sim_config.hpp"
@@ -24,6 +25,9 @@ class SimSource final : public Source {
   Status preflight(const Plan&) override { return ok_status(); }
   Status begin_step(const Plan& plan, const Step& step) override;
   Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) override;
+  // The operator's handling between two steps: the platter spun down (after a rotating step),
+  // the cube lifted, turned by hand onto its next pose and set down, over the bench's setup_s.
+  bool begin_handling(const Plan& plan, const Step& next) override;
   Channels channels() const override { return {config_.accel, config_.mag, config_.temp}; }
   double nominal_rate_hz() const override { return config_.rate_hz; }
   double full_scale_dps() const override { return config_.full_scale_dps; }
@@ -49,6 +53,23 @@ class SimSource final : public Source {
   void advance_bias_walk(double t_s, double dt_s);
   double disturbance(double t_s, bool integral) const;
   double measure_axis(double x) const;
+  size_t read_handling(std::span<Sample> out, size_t limit);
+
+  // Between two steps (begin_handling): where the cube is and how it moves.
+  struct Handling {
+    double start_s = 0;             // bench time of its first sample
+    double spin_down_s = 0;         // the platter slowing from rate_dps to a stop
+    double rate_dps = 0;            // the platter's rate when the step before it ended
+    double angle_deg = 0;           // its angle then
+    double lift_s = 0, move_s = 0;  // when the hand lifts the cube, and for how long
+    Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the step before's up, in the sensor
+    Eigen::Matrix3d world_to_sensor0 = Eigen::Matrix3d::Identity();  // its R0ᵀ
+    Eigen::Quaterniond from, to;                      // sensor → world, set down and picked up
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // the turn between them, sensor frame
+    double turn_rad = 0;
+    Eigen::Vector3d bias_from = Eigen::Vector3d::Zero(), bias_to = Eigen::Vector3d::Zero();
+  };
+  std::optional<Handling> handling_;
 
   SimConfig config_;
   std::string spec_;

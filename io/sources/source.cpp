@@ -1,6 +1,7 @@
 #include "io/sources/source.hpp"
 
 #include "io/sources/hid_source.hpp"
+#include "io/sources/log_source.hpp"
 #include "io/sources/replay_source.hpp"
 #include "io/sources/serial_source.hpp"
 #include "io/sources/sim_source.hpp"
@@ -28,6 +29,10 @@ const std::vector<SourceKind>& source_kinds() {
       {"sim", "sim[,key=value...]", "the simulated bench (docs/sources.md)", open_sim},
       {"replay", "replay:DIR", "recorded steps, one <step-id>.csv each (docs/csv.md)",
        ReplaySource::open},
+      {"log", "log:FILE[,topic=T][,segments=FILE]",
+       "one recording of the whole bench: a ULog, ROS bag or MCAP, its steps found in it "
+       "(docs/logs.md)",
+       LogSource::open},
       {"serial", "serial:PATH[@BAUD][,format=mongoose|csv]",
        "an IMU printing lines on a serial port (docs/devices.md)", SerialSource::open},
       {"hid", "hid:VID:PID[:SERIAL] | hid:PATH[,layout=FILE.toml]",

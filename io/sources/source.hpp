@@ -29,6 +29,10 @@ struct SourceTraits {
   // How long a live device may stay silent before the capture calls it stalled; 0 for the
   // default (StepCapture::stall_after_s). A logger that sends in bursts sets it (stall_s=).
   double stall_s = 0;
+  // The source is one recording of the whole bench (a log): read outside any step, it
+  // delivers all of it, from its first sample to its last; a step is the part of it the
+  // step was found in.
+  bool one_recording = false;
 };
 
 // What one read delivered: `samples` at the front of the buffer, and whether the step's data
@@ -64,6 +68,11 @@ class Source {
   // Fills the front of `out`, waiting at most `timeout` for the first sample. A live device
   // can be read at any time, in a step or not; sim and replay only within a step.
   virtual Result<ReadResult> read(std::span<Sample> out, std::chrono::milliseconds timeout) = 0;
+  // One recording of the whole bench (`record` without --step) holds what comes between two
+  // steps as well: the platter stopped, the cube lifted off one placement and set on the next.
+  // A source that knows what that looks like (sim) prepares it here, before `next`, and it is
+  // then read as a step is; false: the source has nothing between its steps.
+  virtual bool begin_handling(const Plan&, const Step& /*next*/) { return false; }
   // Releases the device (the destructor does too; a second close does nothing).
   virtual void close() {}
 
@@ -82,6 +91,9 @@ class Source {
   // What the source noticed in the current step's data that the operator should know, once
   // the step is read (a replay: a last line cut short and left out).
   virtual std::vector<std::string> step_notes() const { return {}; }
+  // What the source noticed as a whole, once preflight has run (a recording: the steps found
+  // in it, what its reader noted).
+  virtual std::vector<std::string> notes() const { return {}; }
 };
 
 // Moves to the front of `out` the samples a live source read ahead of the caller (its warm-up,

@@ -24,6 +24,7 @@
 #include "io/sources/sim_config.hpp"
 #include "tests/support/cli_support.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/fit_json.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -35,22 +36,8 @@ using testing::TempDir;
 
 using testing::gyrocal;
 
-ParamVector theta_of(const json& j, const char* block = nullptr) {
-  const json& b = block ? j.at(block) : j;
-  ParamVector t;
-  for (int i = 0; i < 3; ++i) t[i] = b.at("gain").at(i).get<double>();
-  for (int i = 0; i < 6; ++i)
-    t[3 + i] = b.at("alpha_rad").at(std::string(kAlphaNames[i])).get<double>();
-  for (int i = 0; i < 3; ++i) t[9 + i] = b.at("bias_dps").at(i).get<double>();
-  return t;
-}
-
-void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
-  const ParamVector truth = SimConfig{}.truth.to_vector();
-  const ParamVector z = (theta_of(fit) - truth).cwiseQuotient(theta_of(fit, "std"));
-  for (int i = 0; i < kParamCount; ++i)
-    EXPECT_LT(std::abs(z[i]), 4.0) << what << ": " << kParamNames[i];
-}
+using testing::expect_truth_within_4_sigma;
+using testing::theta_of;
 
 std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
   Plan plan = default_plan();

@@ -11,6 +11,7 @@
 #include "io/sources/sim_source.hpp"
 #include "tests/support/cli_support.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/fit_json.hpp"
 #include "tests/support/hid_descriptors.hpp"
 #include "tests/support/pty_device.hpp"
 #include "tests/support/test_support.hpp"
@@ -30,19 +31,7 @@ std::string hex_lines(const std::vector<uint8_t>& bytes) {
   return out + "\n";
 }
 
-void expect_truth_within_4_sigma(const json& fit, const std::string& what) {
-  const ParamVector truth = SimConfig{}.truth.to_vector();
-  for (int i = 0; i < kParamCount; ++i) {
-    const double value = i < 3   ? fit["gain"][i].get<double>()
-                         : i < 9 ? fit["alpha_rad"][std::string(kAlphaNames[i - 3])].get<double>()
-                                 : fit["bias_dps"][i - 9].get<double>();
-    const double std = i < 3 ? fit["std"]["gain"][i].get<double>()
-                       : i < 9
-                           ? fit["std"]["alpha_rad"][std::string(kAlphaNames[i - 3])].get<double>()
-                           : fit["std"]["bias_dps"][i - 9].get<double>();
-    EXPECT_LT(std::abs(value - truth[i]) / std, 4.0) << what << ": " << kParamNames[i];
-  }
-}
+using testing::expect_truth_within_4_sigma;
 
 TEST(DeviceCli, HidDescribeNamesTheFieldsAndDecodeWritesReplayCsv) {
   TempDir dir;

@@ -7,12 +7,14 @@ add_library(gyrocal_fuzz_targets STATIC
   fuzz_sources.cpp
   fuzz_hid.cpp
   fuzz_logs.cpp
+  fuzz_segments.cpp
 )
 target_link_libraries(gyrocal_fuzz_targets PUBLIC gyrocal_app)
 
 if(GYROCAL_FUZZ)
   foreach(target csv_file csv_row column_map noise_log rate_log_parts plan_toml session_json source_spec serial_line
-                 hid_descriptor hid_reports vendor_layout hex_text ulog ros1_bag mcap)
+                 hid_descriptor hid_reports vendor_layout hex_text ulog ros1_bag mcap segments_file
+                 step_finder)
     add_executable(fuzz_${target} libfuzzer_main.cpp)
     target_compile_definitions(fuzz_${target} PRIVATE GYROCAL_FUZZ_TARGET=${target})
     target_link_libraries(fuzz_${target} PRIVATE gyrocal_fuzz_targets)

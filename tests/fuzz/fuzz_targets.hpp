@@ -41,6 +41,8 @@ int hex_text(const uint8_t* data, size_t size);
 int ulog(const uint8_t* data, size_t size);
 int ros1_bag(const uint8_t* data, size_t size);
 int mcap(const uint8_t* data, size_t size);
+int segments_file(const uint8_t* data, size_t size);
+int step_finder(const uint8_t* data, size_t size);
 
 struct NamedTarget {
   const char* name;
@@ -63,6 +65,8 @@ inline constexpr NamedTarget kTargets[] = {
     {"ulog", ulog},
     {"ros1_bag", ros1_bag},
     {"mcap", mcap},
+    {"segments_file", segments_file},
+    {"step_finder", step_finder},
 };
 
 // The input as text.
