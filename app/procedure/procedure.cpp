@@ -135,9 +135,9 @@ Result<std::vector<std::optional<Procedure::Measured>>> Procedure::measure_recor
           return io_error("step " + plan.steps[i].id + ": " + e.what());
         }
       }();
+      // The file that holds the step's samples as the session keeps them; none for a part of
+      // one recording or a step's log, whose samples the session writes anew.
       const std::optional<RecordedFile> file = from.recorded_file();
-      if (record && !file && !from.traits().one_recording)
-        record = io_error("step " + plan.steps[i].id + ": the recording was not read through");
       if (!record) {
         failed = true;
         results[i] = record.error();
@@ -371,13 +371,9 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->source_notes.push_back("kept by the operator despite its failed checks: " + problems);
     record->status = StepStatus::kDone;
   }
-  if (source_->traits().one_recording) {
-    GYROCAL_TRY(write_recorded_step(index, *record));
-  } else if (source_->traits().recorded) {
+  if (source_->traits().recorded) {
     const std::optional<RecordedFile> file = source_->recorded_file();
-    if (!file) return io_error("step " + record->id + ": the recording was not read through");
-    Status kept = keep_recorded(index, *file, *record);
-    if (!kept) return kept.error();
+    GYROCAL_TRY(file ? keep_recorded(index, *file, *record) : write_recorded_step(index, *record));
   } else {
     auto hash = capture.commit_raw();
     if (!hash) return hash.error();
@@ -386,6 +382,8 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
   return store(index, std::move(*record));
 }
 
+// A recorded step whose samples are not in a file the session can keep (a part of one
+// recording, a step's log): read again from the source and written as the step's raw file.
 Status Procedure::write_recorded_step(size_t index, StepRecord& record) {
   GYROCAL_TRY(source_->begin_step(plan(), plan().steps.at(index)));
   SampleCsvWriter writer;

@@ -90,7 +90,7 @@ class Procedure {
 
  private:
   // A step measured but not yet stored, and the recorded file that holds its samples (none
-  // when the source is one recording of the whole bench: the session writes the step's part).
+  // for a part of one recording or a step's log: the session writes the step's samples).
   struct Measured {
     StepRecord record;
     std::optional<RecordedFile> file;
@@ -102,8 +102,8 @@ class Procedure {
   Result<StepRecord> store(size_t index, StepRecord record);
   // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
   // where it can), once it is known to still be what was measured; notes how in `record`.
-  // A step of one recording of the whole bench (a log): its samples read again from the
-  // source and written as the step's raw file.
+  // A recorded step without a file the session keeps: its samples read again from the source
+  // and written as the step's raw file.
   Status write_recorded_step(size_t index, StepRecord& record);
   Status keep_recorded(size_t index, const RecordedFile& file, StepRecord& record);
   // Where step `index`'s raw samples live in the session.

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "io/logs/log_file.hpp"
+
 namespace gyrocal {
 
 Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
@@ -21,6 +23,12 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
       (key == "columns" ? columns : separator) = value;
       continue;
     }
+    if (key == "topic" || key == "accel_topic" || key == "mag_topic") {
+      (key == "topic"         ? source->topics_.gyro
+       : key == "accel_topic" ? source->topics_.accel
+                              : source->topics_.mag) = value;
+      continue;
+    }
     auto x = spec_number(spec, key, value);
     if (!x) return x.error();
     if (key == "rate_hz")
@@ -29,7 +37,8 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
       source->full_scale_dps_ = *x;
     else
       return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key +
-                       "' (known: rate_hz, full_scale_dps, columns, separator)");
+                       "' (known: rate_hz, full_scale_dps, columns, separator, topic, "
+                       "accel_topic, mag_topic)");
   }
   auto map = parse_column_map(columns, separator);
   if (!map) return bad_input("source '" + spec.to_string() + "': " + map.error().message);
@@ -38,16 +47,17 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
 }
 
 namespace {
-// What the directory holds instead, for the not-found message: its .csv files, a few of them.
-std::string csv_files_in(const std::string& dir) {
+// What the directory holds instead, for the not-found message: its step files, a few of them.
+std::string step_files_in(const std::string& dir) {
   std::vector<std::string> names;
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     std::string ext = entry.path().extension().string();
     for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    if (ext == ".csv") names.push_back(entry.path().filename().string());
+    if (ext == ".csv" || ext == ".mcap" || ext == ".bag" || ext == ".ulg" || ext == ".db3")
+      names.push_back(entry.path().filename().string());
   }
-  if (names.empty()) return "the directory has no .csv file";
+  if (names.empty()) return "the directory has no .csv file, nor a log";
   std::sort(names.begin(), names.end());
   std::string list = "the directory has ";
   for (size_t i = 0; i < names.size() && i < 12; ++i) list += (i ? ", " : "") + names[i];
@@ -80,7 +90,13 @@ CsvReadOptions ReplaySource::read_options() const {
 }
 
 std::string ReplaySource::step_path(const Step& step) const {
-  return (std::filesystem::path(dir_) / (step.id + ".csv")).string();
+  const std::filesystem::path csv = std::filesystem::path(dir_) / (step.id + ".csv");
+  if (std::filesystem::exists(csv)) return csv.string();
+  for (const char* ext : {".mcap", ".bag", ".ulg", ".db3", ""}) {
+    const std::filesystem::path log = std::filesystem::path(dir_) / (step.id + ext);
+    if (std::filesystem::exists(log) && is_log_file(log.string())) return log.string();
+  }
+  return csv.string();
 }
 
 Status ReplaySource::preflight(const Plan& plan) {
@@ -88,7 +104,10 @@ Status ReplaySource::preflight(const Plan& plan) {
     const std::string path = step_path(step);
     if (!std::filesystem::exists(path))
       return bad_input(path + ": not found; replay:" + dir_ +
-                       " needs one CSV per step, named <step-id>.csv (" + csv_files_in(dir_) + ")");
+                       " needs one file per step: <step-id>.csv, or a log <step-id>.mcap, .bag, "
+                       ".ulg or .db3 (" +
+                       step_files_in(dir_) + ")");
+    if (is_log_file(path)) continue;  // read whole when its step begins
     auto reader = CsvSampleReader::open(path, read_options());
     if (!reader) return reader.error();
   }
@@ -96,6 +115,16 @@ Status ReplaySource::preflight(const Plan& plan) {
 }
 
 Status ReplaySource::begin_step(const Plan&, const Step& step) {
+  log_.reset();
+  reader_.reset();
+  read_through_ = false;
+  if (const std::string path = step_path(step); is_log_file(path)) {
+    auto log = read_log_recording(path, topics_, spec_ + ",");
+    if (!log) return log.error();
+    log_ = std::move(*log);
+    log_cursor_ = 0;
+    return ok_status();
+  }
   auto reader = CsvSampleReader::open(step_path(step), read_options());
   if (!reader) return reader.error();
   reader_.emplace(std::move(*reader));
@@ -104,6 +133,13 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
 }
 
 Result<ReadResult> ReplaySource::read(std::span<Sample> out, std::chrono::milliseconds) {
+  if (log_) {
+    // A step's log, read whole: the session writes its samples anew (no recorded_file).
+    const size_t n = std::min(out.size(), log_->samples.size() - log_cursor_);
+    std::copy_n(log_->samples.begin() + static_cast<long>(log_cursor_), n, out.begin());
+    log_cursor_ += n;
+    return ReadResult{.samples = n, .step_ended = n == 0};
+  }
   if (!reader_) return ReadResult{.step_ended = true};
   auto n = reader_->read(out);
   if (!n) return n.error();

@@ -169,5 +169,33 @@ TEST(LogSession, RecordTurnsALogIntoCsvWholeOrAStepOfIt) {
   EXPECT_NE(not_log.err.find("is not a log this gyrocal reads"), std::string::npos);
 }
 
+TEST(LogSession, AReplayTakesAStepsLogWhereItsCsvWouldBeAndTheReportReadsTheSession) {
+  TempDir dir;
+  const Plan plan = default_plan();
+  // Half the steps as ROS 2 MCAPs, half as CSV: one replay directory.
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    const std::string& id = plan.steps[i].id;
+    const std::string file = dir / ("steps/" + id + (i % 2 ? ".mcap" : ".csv"));
+    ASSERT_EQ(gyrocal("record --source sim,seed=7 --step " + id + " -o " + file).exit_code, 0);
+  }
+  const auto r =
+      gyrocal("run --source replay:" + dir / "steps" + " --session " + dir / "s" + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json fit = json::parse(r.out);
+  EXPECT_EQ(fit["verdict"]["status"], "trustworthy");
+  testing::expect_truth_within_4_sigma(fit, "a replay of logs");
+  // The session keeps gyrocal's CSV of every step, a log's written anew.
+  EXPECT_EQ(testing::read_text(dir / "s/steps/x-z-30.csv").substr(0, 10), "t,gx,gy,gz");
+  const auto report = gyrocal("report --session " + dir / "s" + " -o " + dir / "r.html");
+  EXPECT_EQ(report.exit_code, 0) << report.err;
+  EXPECT_GT(std::filesystem::file_size(dir / "r.html"), 10000u);
+  // A step with neither: the message names what the directory has.
+  std::filesystem::remove(dir / "steps/x-z-30.mcap");
+  const auto missing = gyrocal("run --source replay:" + dir / "steps" + " --session " + dir / "t");
+  EXPECT_EQ(missing.exit_code, kExitBadInput);
+  EXPECT_NE(missing.err.find("x-z-30.csv: not found"), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("or a log <step-id>.mcap"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace gyrocal
