@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from noise_vs_numpy import octave_m, oadev_numpy  # noqa: E402
+from noise_vs_numpy import oadev_numpy, octave_m, timed_run  # noqa: E402
 
 
 def write_ulog(path, t_s, gyro_rad, accel_mps2):
@@ -39,28 +39,6 @@ def write_ulog(path, t_s, gyro_rad, accel_mps2):
     with open(path, "wb") as out:
         out.write(header + flags + message(b"F", fmt) + add)
         out.write(data.tobytes())
-
-
-def run(binary, args):
-    """Wall seconds, peak memory (MB) and standard output of `gyrocal ARGS`."""
-    start = time.perf_counter()
-    with tempfile.TemporaryFile("w+") as sink:
-        child = subprocess.Popen([binary] + args, stdout=sink)
-        peak_kb = 0
-        while child.poll() is None:
-            try:
-                with open(f"/proc/{child.pid}/status") as status:
-                    for line in status:
-                        if line.startswith("VmHWM:"):
-                            peak_kb = max(peak_kb, int(line.split()[1]))
-            except OSError:
-                pass
-            time.sleep(0.002)
-        seconds = time.perf_counter() - start
-        if child.returncode != 0:
-            sys.exit(f"gyrocal {' '.join(args)} failed with exit code {child.returncode}")
-        sink.seek(0)
-        return seconds, peak_kb / 1024.0, sink.read()
 
 
 def main():
@@ -98,7 +76,7 @@ def main():
         numpy_times = []
         for _ in range(3):
             for name, path in (("CSV", csv), ("MCAP", mcap), ("ULog", ulog)):
-                times[name].append(run(binary, ["noise", path, "--no-terms", "--json"]))
+                times[name].append(timed_run(binary, ["noise", path, "--no-terms", "--json"]))
             start = time.perf_counter()
             for axis in range(3):
                 ours_numpy = oadev_numpy(gyro_dps[:, axis], rate_hz, octave_m(n))

@@ -32,6 +32,29 @@ def oadev_numpy(y, rate_hz, ms):
     return np.array(out)
 
 
+def timed_run(binary, args):
+    """Wall seconds, peak memory (MB) and standard output of `BINARY ARGS`; exits on a failure."""
+    start = time.perf_counter()
+    with tempfile.TemporaryFile("w+") as sink:
+        child = subprocess.Popen([binary] + args, stdout=sink)
+        # The child's own high-water mark (VmHWM starts afresh at exec), read until it exits.
+        peak_kb = 0
+        while child.poll() is None:
+            try:
+                with open(f"/proc/{child.pid}/status") as status:
+                    for line in status:
+                        if line.startswith("VmHWM:"):
+                            peak_kb = max(peak_kb, int(line.split()[1]))
+            except OSError:
+                pass
+            time.sleep(0.002)
+        seconds = time.perf_counter() - start
+        if child.returncode != 0:
+            sys.exit(f"{' '.join([binary] + args)} failed with exit code {child.returncode}")
+        sink.seek(0)
+        return seconds, peak_kb / 1024.0, sink.read()
+
+
 def main():
     binary = sys.argv[1] if len(sys.argv) > 1 else "build/gyrocal"
     seconds = float(sys.argv[2]) if len(sys.argv) > 2 else 3600.0
@@ -46,25 +69,7 @@ def main():
 
     def run_gyrocal(path, extra):
         """Wall seconds, peak memory (MB) and JSON output of `gyrocal noise PATH --json EXTRA`."""
-        start = time.perf_counter()
-        with tempfile.TemporaryFile("w+") as sink:
-            child = subprocess.Popen([binary, "noise", path, "--json"] + extra, stdout=sink)
-            # The child's own high-water mark (VmHWM starts afresh at exec), read until it exits.
-            peak_kb = 0
-            while child.poll() is None:
-                try:
-                    with open(f"/proc/{child.pid}/status") as status:
-                        for line in status:
-                            if line.startswith("VmHWM:"):
-                                peak_kb = max(peak_kb, int(line.split()[1]))
-                except OSError:
-                    pass
-                time.sleep(0.002)
-            seconds = time.perf_counter() - start
-            if child.returncode != 0:
-                sys.exit(f"gyrocal noise failed with exit code {child.returncode}")
-            sink.seek(0)
-            return seconds, peak_kb / 1024.0, sink.read()
+        return timed_run(binary, ["noise", path, "--json"] + extra)
 
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "still.csv")
