@@ -69,7 +69,10 @@ struct Schema {
 class Scanner {
  public:
   using Visit = std::function<void(const McapChannel&, uint64_t, std::string_view)>;
-  Scanner(const std::string& path, const Visit& visit) : path_(path), visit_(visit) {}
+  // `check_crc`: the chunks' CRCs are checked (a second pass over bytes a first pass checked
+  // need not check them again).
+  Scanner(const std::string& path, const Visit& visit, bool check_crc = true)
+      : path_(path), visit_(visit), check_crc_(check_crc) {}
 
   // The records of `region` (the file after its magic, or a chunk's records, `base` bytes into
   // the file); an error for a chunk that does not decompress or whose CRC is not its records'.
@@ -196,7 +199,7 @@ class Scanner {
       return bad_input(
           fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
     // A CRC of 0: none computed (the specification's).
-    if (crc != 0) {
+    if (crc != 0 && check_crc_) {
       const auto actual = static_cast<uint32_t>(crc32(
           0, reinterpret_cast<const Bytef*>(inner->data()), static_cast<uInt>(inner->size())));
       if (actual != crc)
@@ -210,6 +213,7 @@ class Scanner {
 
   const std::string& path_;
   const Visit& visit_;
+  bool check_crc_;
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::string> notes_;
@@ -251,7 +255,7 @@ Status Mcap::for_each(
   const Scanner::Visit filtered = [&](const McapChannel& c, uint64_t ns, std::string_view data) {
     if (c.topic == topic) visit(ns, data);
   };
-  Scanner scanner(path_, filtered);
+  Scanner scanner(path_, filtered, /*check_crc=*/false);  // parse checked them
   return scanner.records(std::string_view(bytes_).substr(kMagic.size()), false, kMagic.size());
 }
 
