@@ -50,10 +50,14 @@ struct Run {
   }
 };
 
-// Whether `w` goes on the turning or still run `r`.
+// Whether `w` goes on the turning or still run `r`: a still one while gravity stays where it
+// is (a cube turned over between two windows is another placement).
 bool continues(const Run& r, const MotionWindow& w) {
   if (w.motion != r.motion) return false;
-  if (r.motion == Motion::kStill) return true;
+  if (r.motion == Motion::kStill) {
+    const auto g = r.accel();
+    return !g || !w.accel_mean_g || angle_deg(*g, *w.accel_mean_g) < kSameGravityDeg;
+  }
   const Eigen::Vector3d rate = r.rate();
   return angle_deg(rate, w.rate_dps) < kSameDirectionDeg &&
          std::abs(w.rate_dps.norm() - rate.norm()) < kSameRateFraction * rate.norm();

@@ -78,6 +78,11 @@ TEST(StepFinder, AFactoryBiasNoAccelerometerAnOffAxisCubeAndATouchChangeNothing)
   const Recording off_axis = record("sim,seed=6,radius_m=0.08", plan);
   expect_every_step_found(find_plan_steps(off_axis.samples, plan, off_axis.channels), plan,
                           "off the axis");
+  // No handling at all: each step's first sample follows the last one's, the cube on another
+  // face (a static step turned over straight into its flipped one).
+  const Recording jumps = record("sim,seed=13,setup_s=0", plan);
+  expect_every_step_found(find_plan_steps(jumps.samples, plan, jumps.channels), plan,
+                          "back to back");
   // A hand on the platter for half a second, 8 s into every turning: kept inside the step,
   // where the rpm check judges it.
   const Recording touched = record("sim,seed=7,touch_at_s=8,touch_s=0.5,touch_pct=20", plan);
