@@ -296,6 +296,14 @@ std::string steps_section(const ReportContext& c) {
                                         {"pose", &s.checks->pose}})
         h += fmt::format("<li>{} {}: {}</li>\n", escape(s.id), name, escape(check->reason));
   h += "</ul></details>\n";
+  // What the source said of each step: where in one recording it was found, a line cut short.
+  std::string notes;
+  for (const StepRecord& s : c.d.steps)
+    for (const std::string& note : s.source_notes)
+      notes += fmt::format("<li>{}: {}</li>\n", escape(s.id), escape(note));
+  if (!notes.empty())
+    h += "<details open id=\"source-notes\"><summary>where the samples came from</summary><ul>\n" +
+         notes + "</ul></details>\n";
   return h;
 }
 

@@ -61,6 +61,14 @@ TEST(LogSession, AWholeBenchInOneMcapFitsAsTheLiveBenchDoes) {
     EXPECT_LT(d.head<9>().cwiseAbs().maxCoeff(), 1.5) << d.transpose();
     EXPECT_TRUE(fit["accelerometer"]["verdict"]["trustworthy"].get<bool>());
     EXPECT_TRUE(fit["magnetometer"]["verdict"]["trustworthy"].get<bool>());
+    // The report says where each step's samples were found.
+    if (seed == 2) {
+      const auto report = gyrocal("report --session " + dir / "l2" + " -o " + dir / "r.html");
+      EXPECT_EQ(report.exit_code, 0) << report.err;
+      const std::string html = testing::read_text(dir / "r.html");
+      EXPECT_NE(html.find("id=\"source-notes\""), std::string::npos);
+      EXPECT_NE(html.find("z-y-45: from the recording's"), std::string::npos);
+    }
   }
 }
 
