@@ -30,19 +30,66 @@ bool is_static(const Step& step) {
   return step.role == StepRole::kStatic;
 }
 
+// The accelerometer's gain and offset per axis, as the rotating placements show them: each
+// one's static window reads gravity raw, and its turning tells the true up (the gyro's rate
+// direction, 2–3° off at most). A consumer accelerometer's offsets (the ADXL345's ±150 mg on x
+// and y, ±250 mg on z) tilt raw gravity by up to 15°, beyond the poses' limit: the still
+// stretches are judged with them taken out.
+struct GravityCorrection {
+  Eigen::Vector3d gain = Eigen::Vector3d::Ones(), offset_g = Eigen::Vector3d::Zero();
+  bool fitted = false;
+};
+
+std::optional<Eigen::Vector3d> turning_up(const Stretch& s, const Plan& plan) {
+  return Eigen::Vector3d(direction_sign(plan.turntable.direction) * s.rate_direction);
+}
+
+// Per axis, raw = gain·up + offset by least squares over the rotating placements; none when
+// fewer than three, an axis's up does not vary across them, or the result is beyond belief.
+GravityCorrection gravity_correction(const std::vector<Stretch>& stretches, const Plan& plan) {
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;  // (up, raw gravity)
+  for (const Stretch& s : stretches)
+    if (s.motion == Motion::kTurning && s.still_before) {
+      const Stretch& still = stretches[*s.still_before];
+      if (still.accel_mean_g) pairs.emplace_back(*turning_up(s, plan), *still.accel_mean_g);
+    }
+  GravityCorrection c;
+  if (pairs.size() < 3) return c;
+  const double n = static_cast<double>(pairs.size());
+  for (int a = 0; a < 3; ++a) {
+    double su = 0, sg = 0, suu = 0, sug = 0;
+    for (const auto& [up, g] : pairs) {
+      su += up[a];
+      sg += g[a];
+      suu += up[a] * up[a];
+      sug += up[a] * g[a];
+    }
+    const double var = suu / n - (su / n) * (su / n);
+    if (!(var > 0.02)) return {};
+    c.gain[a] = (sug / n - (su / n) * (sg / n)) / var;
+    c.offset_g[a] = sg / n - c.gain[a] * su / n;
+    if (!(c.gain[a] > 0.7 && c.gain[a] < 1.3 && std::abs(c.offset_g[a]) < 0.5)) return {};
+  }
+  c.fitted = true;
+  return c;
+}
+
 // The up axis a stretch shows, in the sensor frame: a turning one's rate direction signed by
-// the platter's direction (cw turns about −up), a still one's gravity.
-std::optional<Eigen::Vector3d> measured_up(const Stretch& s, const Plan& plan) {
-  if (s.motion == Motion::kTurning)
-    return Eigen::Vector3d(direction_sign(plan.turntable.direction) * s.rate_direction);
-  if (s.accel_mean_g && s.accel_mean_g->norm() > 0) return s.accel_mean_g->normalized();
-  return std::nullopt;
+// the platter's direction (cw turns about −up), a still one's gravity, corrected.
+std::optional<Eigen::Vector3d> measured_up(const Stretch& s, const Plan& plan,
+                                           const GravityCorrection& correction) {
+  if (s.motion == Motion::kTurning) return turning_up(s, plan);
+  if (!s.accel_mean_g) return std::nullopt;
+  const Eigen::Vector3d g = (*s.accel_mean_g - correction.offset_g).cwiseQuotient(correction.gain);
+  if (!(g.norm() > 0)) return std::nullopt;
+  return g.normalized();
 }
 
 class Matcher {
  public:
-  Matcher(const std::vector<Stretch>& stretches, const Plan& plan, double window_s)
-      : s_(stretches), plan_(plan), window_s_(window_s) {}
+  Matcher(const std::vector<Stretch>& stretches, const Plan& plan, double window_s,
+          const GravityCorrection& correction)
+      : s_(stretches), plan_(plan), window_s_(window_s), correction_(correction) {}
 
   // The cost of stretch i taking step j; none when it cannot (another kind, another rate,
   // another face).
@@ -55,10 +102,14 @@ class Matcher {
       if (std::abs(s.rate_dps - rate) > kRateTolerance * rate) return std::nullopt;
     }
     double cost = kUnknownPoseCost;
-    if (const auto up = measured_up(s, plan_)) {
+    if (const auto up = measured_up(s, plan_, correction_)) {
+      // Raw gravity, when nothing corrected it, within twice the limit: the static steps'
+      // poses are 90° apart in gyrocal's plans, and the order tells the rest.
+      const double limit =
+          plan_.checks.pose_fail_deg * (s.motion == Motion::kStill && !correction_.fitted ? 2 : 1);
       const double off = angle_deg(*up, up_axis(step));
-      if (off > plan_.checks.pose_fail_deg) return std::nullopt;
-      cost = off / plan_.checks.pose_fail_deg;
+      if (off > limit) return std::nullopt;
+      cost = off / limit;
     }
     return cost + (too_short(i, j) ? kShortCost : 0);
   }
@@ -73,6 +124,7 @@ class Matcher {
   const std::vector<Stretch>& s_;
   const Plan& plan_;
   double window_s_;
+  GravityCorrection correction_;
 };
 
 std::string seconds_text(double t0, double t1) {
@@ -95,7 +147,8 @@ StepFinding find_plan_steps(std::span<const Sample> samples, const Plan& plan,
   const MotionWindows windows = motion_windows(samples, plan, channels);
   const std::vector<Stretch> s = stretches_of(windows, plan.checks.settle_max_s);
   const double t_zero = samples.empty() ? 0 : samples.front().t_s;
-  const Matcher matcher(s, plan, windows.window_s);
+  const GravityCorrection correction = gravity_correction(s, plan);
+  const Matcher matcher(s, plan, windows.window_s, correction);
   const size_t m = s.size(), n = plan.steps.size();
 
   // The ordered alignment of stretches to steps of least cost.
@@ -156,7 +209,7 @@ StepFinding find_plan_steps(std::span<const Sample> samples, const Plan& plan,
       f.still_s = st.seconds();
     }
     f.start_s = samples[f.first].t_s - t_zero;
-    if (const auto up = measured_up(st, plan)) f.pose = describe_pose(*up);
+    if (const auto up = measured_up(st, plan, correction)) f.pose = describe_pose(*up);
     out.steps[j] = f;
   }
 
@@ -179,7 +232,7 @@ StepFinding find_plan_steps(std::span<const Sample> samples, const Plan& plan,
     for (size_t i = 0; i < m && !elsewhere; ++i)
       if (!step_of[i] && s[i].motion == (is_static(step) ? Motion::kStill : Motion::kTurning) &&
           !explained[i] && fits(i, j) &&
-          (s[i].motion == Motion::kTurning || measured_up(s[i], plan)))
+          (s[i].motion == Motion::kTurning || measured_up(s[i], plan, correction)))
         elsewhere = i;
     if (elsewhere) {
       explained[*elsewhere] = true;
@@ -195,7 +248,7 @@ StepFinding find_plan_steps(std::span<const Sample> samples, const Plan& plan,
   }
   for (size_t i = 0; i < m; ++i) {
     if (step_of[i] || explained[i] || s[i].motion != Motion::kTurning) continue;
-    const auto up = measured_up(s[i], plan);
+    const auto up = measured_up(s[i], plan, correction);
     out.problems.push_back(
         strf("the platter turns at %s at %.1f °/s with %s, which no step of the plan takes there",
              seconds_text(s[i].t0_s - t_zero, s[i].t1_s - t_zero).c_str(), s[i].rate_dps,
@@ -216,7 +269,7 @@ StepFinding find_plan_steps(std::span<const Sample> samples, const Plan& plan,
     if (s[i].still_before && step_of[i] && !step_of[*s[i].still_before])
       role[*s[i].still_before] = "static window of step " + plan.steps[*step_of[i]].id;
   for (size_t i = 0; i < m; ++i) {
-    const auto up = measured_up(s[i], plan);
+    const auto up = measured_up(s[i], plan, correction);
     const bool turning = s[i].motion == Motion::kTurning;
     out.table.push_back(strf("%8.1f %8.1f  %-8s %7s  ", s[i].t0_s - t_zero, s[i].t1_s - t_zero,
                              turning ? "turning" : "still",

@@ -70,6 +70,11 @@ TEST(StepFinder, AFactoryBiasNoAccelerometerAnOffAxisCubeAndATouchChangeNothing)
   expect_every_step_found(find_plan_steps(record("sim,seed=4,bx=38,by=-40,bz=25", plan).samples,
                                           plan, {.accel = true, .mag = true}),
                           plan, "a 40 °/s bias");
+  // The ADXL345's offsets at their datasheet limits (±150 mg on x and y, ±250 mg on z): raw
+  // gravity 19° off on a flipped face, taken out with what the rotating placements show.
+  const Recording offsets = record("sim,seed=3,accel_bx=0.15,accel_by=-0.15,accel_bz=0.25", plan);
+  expect_every_step_found(find_plan_steps(offsets.samples, plan, offsets.channels), plan,
+                          "accelerometer offsets");
   const Recording gyro_only = record("sim,seed=5,accel=0,mag=0,bx=-30", plan);
   EXPECT_FALSE(gyro_only.channels.accel);
   expect_every_step_found(find_plan_steps(gyro_only.samples, plan, gyro_only.channels), plan,
