@@ -37,12 +37,13 @@ struct NoiseArgs {
   bool list = false;            // what a log holds, instead of its noise
 };
 
-// What gyrocal reads of a topic: "gyro", "accel", "mag".
+// What gyrocal reads of a topic: "gyro", "accel", "mag", "temp".
 std::vector<std::string> reads_of(const ImuTopicContent& c) {
   std::vector<std::string> groups;
   if (c.gyro) groups.push_back("gyro");
   if (c.accel) groups.push_back("accel");
   if (c.mag) groups.push_back("mag");
+  if (c.temp) groups.push_back("temp");
   return groups;
 }
 

@@ -18,6 +18,23 @@ namespace gyrocal {
 namespace {
 
 enum class LogKind { kNone, kULog, kRos1Bag, kMcap, kRosbag2Sqlite };
+}  // namespace
+
+bool carries(const ImuTopicContent& c, LogGroup group) {
+  switch (group) {
+    case LogGroup::kGyro:
+      return c.gyro;
+    case LogGroup::kAccel:
+      return c.accel;
+    case LogGroup::kMag:
+      return c.mag;
+    case LogGroup::kTemp:
+      return c.temp;
+  }
+  return false;
+}
+
+namespace {
 
 // By the file's first bytes, each format's own magic; a folder by its .db3 files.
 LogKind kind_of(const std::string& path) {
@@ -33,14 +50,11 @@ LogKind kind_of(const std::string& path) {
   return LogKind::kNone;
 }
 
-bool carries(const ImuTopicContent& c, LogGroup group) {
-  return group == LogGroup::kGyro ? c.gyro : group == LogGroup::kAccel ? c.accel : c.mag;
-}
-
 const char* group_name(LogGroup group) {
   return group == LogGroup::kGyro    ? "gyro"
          : group == LogGroup::kAccel ? "accelerometer"
-                                     : "magnetometer";
+         : group == LogGroup::kMag   ? "magnetometer"
+                                     : "temperature";
 }
 
 // The topic `topic` names, or the one IMU topic with messages that carries `group`: its index
@@ -129,6 +143,8 @@ ImuTopicContent ros_content(const std::string& type) {
     return {.gyro = true, .accel = true};
   if (type == "sensor_msgs/MagneticField" || type == "sensor_msgs/msg/MagneticField")
     return {.mag = true};
+  if (type == "sensor_msgs/Temperature" || type == "sensor_msgs/msg/Temperature")
+    return {.temp = true};
   return {};
 }
 
@@ -179,24 +195,33 @@ LogListing listing_of(const Rosbag2Sqlite& bag) {
   return out;
 }
 
-// A ROS topic's messages as samples: `imu` and `mag` decode one message of each kind.
-template <class Bag, class DecodeImu, class DecodeMag>
+// How one serialization decodes each message gyrocal reads.
+struct RosDecoders {
+  std::optional<RosImu> (*imu)(std::string_view);
+  std::optional<RosMagneticField> (*mag)(std::string_view);
+  std::optional<RosTemperature> (*temp)(std::string_view);
+};
+constexpr RosDecoders kRos1Decoders{ros1_imu, ros1_magnetic_field, ros1_temperature};
+constexpr RosDecoders kRos2Decoders{ros2_imu, ros2_magnetic_field, ros2_temperature};
+
+// A ROS topic's messages as samples, each decoded as its type says.
+template <class Bag>
 Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, const std::string& path,
                                  const std::string& topic, LogGroup group,
-                                 const DecodeImu& decode_imu, const DecodeMag& decode_mag) {
+                                 const RosDecoders& decode) {
   auto chosen = choose(listing.topics, topic, group, path);
   if (!chosen) return chosen.error();
   const LogTopicInfo& info = listing.topics.at(*chosen);
   if (!info.content.any())
     return bad_input(
         fmt::format("{}: topic {} is a {}, not an IMU's (sensor_msgs Imu, "
-                    "MagneticField)",
+                    "MagneticField, Temperature)",
                     path, info.label, info.type));
   LogRecord out;
   out.topic = info.label;
   out.content = info.content;
   out.samples.reserve(info.count);
-  const bool imu = info.content.gyro;
+  const bool imu = info.content.gyro, temperature = info.content.temp && !imu;
   int64_t undecodable = 0, missing = 0, unstamped = 0;
   Status read = bag.for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
     Sample s;
@@ -204,20 +229,27 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
     s.temp_c = kNoReading;
     double stamp = 0;
     if (imu) {
-      const auto m = decode_imu(data);
+      const auto m = decode.imu(data);
       if (!m) return void(++undecodable);
       stamp = m->stamp_s;
       s.gyro_dps = m->gyro_rad_s * kDegPerRad;
       s.accel_g = m->accel_mps2 / kMps2PerG;
+    } else if (temperature) {
+      const auto m = decode.temp(data);
+      if (!m) return void(++undecodable);
+      stamp = m->stamp_s;
+      s.temp_c = std::isfinite(m->temperature_c) ? m->temperature_c : kNoReading;
     } else {
-      const auto m = decode_mag(data);
+      const auto m = decode.mag(data);
       if (!m) return void(++undecodable);
       stamp = m->stamp_s;
       s.mag = m->field_t * kMicroteslaPerTesla;
     }
     for (Eigen::Vector3d* values : {&s.gyro_dps, &s.accel_g, &s.mag})
       if (!values->allFinite()) values->setConstant(kNoReading);
-    missing += imu ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g) : !has_reading(s.mag);
+    missing += imu           ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g)
+               : temperature ? !has_reading(s.temp_c)
+                             : !has_reading(s.mag);
     // The message's own stamp; the bag's time where the driver set none.
     unstamped += !(stamp > 0) && time_ns != 0;  // a stamp of 0 at log time 0 agrees
     s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
@@ -241,22 +273,21 @@ Result<LogRecord> read_bag_topic(const std::string& path, const std::string& top
                                  LogGroup group) {
   auto bag = Ros1Bag::read(path);
   if (!bag) return bag.error();
-  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, ros1_imu, ros1_magnetic_field);
+  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos1Decoders);
 }
 
 Result<LogRecord> read_mcap_topic(const std::string& path, const std::string& topic,
                                   LogGroup group) {
   auto mcap = Mcap::read(path);
   if (!mcap) return mcap.error();
-  return read_ros_topic(*mcap, listing_of(*mcap), path, topic, group, ros2_imu,
-                        ros2_magnetic_field);
+  return read_ros_topic(*mcap, listing_of(*mcap), path, topic, group, kRos2Decoders);
 }
 
 Result<LogRecord> read_rosbag2_topic(const std::string& path, const std::string& topic,
                                      LogGroup group) {
   auto bag = Rosbag2Sqlite::open(path);
   if (!bag) return bag.error();
-  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, ros2_imu, ros2_magnetic_field);
+  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos2Decoders);
 }
 
 }  // namespace

@@ -30,7 +30,9 @@ struct LogListing {
 Result<LogListing> list_log(const std::string& path);
 
 // Which group of a sample a reading is for.
-enum class LogGroup { kGyro, kAccel, kMag };
+enum class LogGroup { kGyro, kAccel, kMag, kTemp };
+// Whether a topic's messages carry the group.
+bool carries(const ImuTopicContent& c, LogGroup group);
 
 struct LogRecord {
   std::string topic;

@@ -11,12 +11,12 @@ namespace gyrocal {
 
 namespace {
 
-bool carries(const ImuTopicContent& c, LogGroup group) {
-  return group == LogGroup::kGyro ? c.gyro : group == LogGroup::kAccel ? c.accel : c.mag;
-}
-
+// The group as its source option names it: topic=, accel_topic=, mag_topic=, temp_topic=.
 const char* group_name(LogGroup group) {
-  return group == LogGroup::kGyro ? "gyro" : group == LogGroup::kAccel ? "accel" : "mag";
+  return group == LogGroup::kGyro    ? "gyro"
+         : group == LogGroup::kAccel ? "accel"
+         : group == LogGroup::kMag   ? "mag"
+                                     : "temp";
 }
 
 // The topic to read for `group`: the one named, else the one with messages that carries it
@@ -51,22 +51,27 @@ size_t place_readings(std::vector<Sample>& samples, const std::vector<Sample>& r
   if (samples.empty()) return readings.size();
   const double span = samples.back().t_s - samples.front().t_s;
   const double period = samples.size() > 1 ? span / static_cast<double>(samples.size() - 1) : 0;
+  // The group's first value stands for it: has_reading() reads it, and it is copied whole.
+  auto first_of = [&](Sample& s) -> double* {
+    return group == LogGroup::kAccel ? s.accel_g.data()
+           : group == LogGroup::kMag ? s.mag.data()
+                                     : &s.temp_c;
+  };
+  const int width = group == LogGroup::kTemp ? 1 : 3;
   size_t left_out = 0, k = 0;
-  for (const Sample& r : readings) {
-    const Eigen::Vector3d& value = group == LogGroup::kAccel ? r.accel_g : r.mag;
-    if (!has_reading(value)) continue;
+  for (Sample r : readings) {
+    const double* value = first_of(r);
+    if (!has_reading(*value)) continue;
     while (k < samples.size() && samples[k].t_s < r.t_s) ++k;
     size_t at = k;
-    auto slot = [&](size_t i) -> Eigen::Vector3d& {
-      return group == LogGroup::kAccel ? samples[i].accel_g : samples[i].mag;
-    };
-    while (at < samples.size() && has_reading(slot(at)) && samples[at].t_s - r.t_s <= 2 * period)
+    while (at < samples.size() && has_reading(*first_of(samples[at])) &&
+           samples[at].t_s - r.t_s <= 2 * period)
       ++at;
     if (at >= samples.size() || samples[at].t_s - r.t_s > 2 * period) {
       ++left_out;
       continue;
     }
-    slot(at) = value;
+    std::copy_n(value, width, first_of(samples[at]));
   }
   return left_out;
 }
@@ -93,10 +98,15 @@ Result<LogRecording> read_log_recording(const std::string& path, const LogTopics
   sort_by_time(out.samples);
   out.topics.push_back(gyro->topic);
   out.notes = gyro->notes;
-  out.channels.temp = gyro->content.temp;
   auto add_group = [&](LogGroup group, const std::string& named, bool in_primary) -> Status {
     if (in_primary || named == "none") return ok_status();
     auto topic = topic_for(*listing, named, group, true, path, option_prefix);
+    // A temperature is a help, not a need: several topics with one (PX4 logs one with each
+    // sensor) and none named read none.
+    if (!topic && group == LogGroup::kTemp) {
+      out.notes.push_back(topic.error().message + " (no temperature read)");
+      return ok_status();
+    }
     if (!topic) return topic.error();
     if (topic->empty() || *topic == *gyro_topic) return ok_status();
     auto read = read_log_topic(path, *topic, group);
@@ -113,9 +123,11 @@ Result<LogRecording> read_log_recording(const std::string& path, const LogTopics
   };
   GYROCAL_TRY(add_group(LogGroup::kAccel, topics.accel, gyro->content.accel));
   GYROCAL_TRY(add_group(LogGroup::kMag, topics.mag, gyro->content.mag));
+  GYROCAL_TRY(add_group(LogGroup::kTemp, topics.temp, gyro->content.temp));
   for (const Sample& s : out.samples) {
     out.channels.accel = out.channels.accel || has_reading(s.accel_g);
     out.channels.mag = out.channels.mag || has_reading(s.mag);
+    out.channels.temp = out.channels.temp || has_reading(s.temp_c);
   }
   if (out.samples.size() < 2)
     return bad_input(fmt::format("{}: topic {} has {} readings; a recording needs two at least",

@@ -1,7 +1,8 @@
-// One log read as one recording of the IMU: the gyro's topic, with the accelerometer's and
-// the magnetometer's readings from their own topics where the log keeps them apart (PX4's
-// sensor_accel, ROS's MagneticField), each reading placed on the first gyro sample at or after
-// it, as a group read at its own rate (core/base/sample.hpp). The `log:` source's input.
+// One log read as one recording of the IMU: the gyro's topic, with the accelerometer's, the
+// magnetometer's and the temperature's readings from their own topics where the log keeps
+// them apart (PX4's sensor_accel, ROS's MagneticField and Temperature), each reading placed on
+// the first gyro sample at or after it, as a group read at its own rate (core/base/sample.hpp).
+// The `log:` source's input, and a replay's step logs'.
 #pragma once
 
 #include <string>
@@ -12,10 +13,10 @@
 
 namespace gyrocal {
 
-// Which topics to read; empty: the one the log has (an error naming them when it has several).
-// `mag_topic` "none" leaves the magnetometer out.
+// Which topics to read; empty: the one the log has (an error naming them when it has several;
+// for the temperature, none is read then, with a note). "none" leaves a group out.
 struct LogTopics {
-  std::string gyro, accel, mag;
+  std::string gyro, accel, mag, temp;
 };
 
 struct LogRecording {

@@ -23,7 +23,7 @@ constexpr std::string_view kMagic("\x89MCAP0\r\n", 8);
 constexpr uint8_t kHeader = 0x01, kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05,
                   kChunk = 0x06, kMessageIndex = 0x07, kChunkIndex = 0x08, kStatistics = 0x0B,
                   kSummaryOffset = 0x0E, kDataEnd = 0x0F;
-constexpr uint16_t kImuChannel = 1, kMagChannel = 2;
+constexpr uint16_t kImuChannel = 1, kMagChannel = 2, kTemperatureChannel = 3;
 // A chunk ends at this many bytes of records or this much log time, whichever comes first: a
 // recording cut off loses at most the last second.
 constexpr size_t kChunkBytes = 1 << 20;
@@ -83,6 +83,12 @@ const std::string kMagDefinition = std::string(
                                        "float64[9] magnetic_field_covariance\n") +
                                    kHeaderDefinitions;
 
+const std::string kTemperatureDefinition = std::string(
+                                               "std_msgs/Header header\n"
+                                               "float64 temperature\n"
+                                               "float64 variance\n") +
+                                           kHeaderDefinitions;
+
 std::string schema_record(uint16_t id, std::string_view name, const std::string& definition) {
   std::string body;
   le(body, id, 2);
@@ -102,6 +108,37 @@ std::string channel_record(uint16_t id, std::string_view topic) {
   return record(kChannel, body);
 }
 
+// The topics a source's channels are written on, with their schemas.
+struct Declared {
+  uint16_t id;
+  const char* topic;
+  const char* type;
+  const std::string* definition;
+};
+std::vector<Declared> declared(const Channels& channels) {
+  std::vector<Declared> out = {
+      {kImuChannel, kMcapImuTopic, "sensor_msgs/msg/Imu", &kImuDefinition}};
+  if (channels.mag)
+    out.push_back({kMagChannel, kMcapMagTopic, "sensor_msgs/msg/MagneticField", &kMagDefinition});
+  if (channels.temp)
+    out.push_back({kTemperatureChannel, kMcapTemperatureTopic, "sensor_msgs/msg/Temperature",
+                   &kTemperatureDefinition});
+  return out;
+}
+
+// The schemas, then the channels: written once before the first chunk and again in the
+// summary.
+std::string schema_records(const Channels& channels) {
+  std::string out;
+  for (const Declared& d : declared(channels)) out += schema_record(d.id, d.type, *d.definition);
+  return out;
+}
+std::string channel_records(const Channels& channels) {
+  std::string out;
+  for (const Declared& d : declared(channels)) out += channel_record(d.id, d.topic);
+  return out;
+}
+
 }  // namespace
 
 McapSampleWriter::~McapSampleWriter() {
@@ -114,18 +151,6 @@ Status McapSampleWriter::append(const std::string& bytes) {
   return ok_status();
 }
 
-// The schemas and channels, written once before the first chunk and again in the summary.
-namespace {
-std::string declarations(const Channels& channels) {
-  std::string out = schema_record(kImuChannel, "sensor_msgs/msg/Imu", kImuDefinition);
-  if (channels.mag)
-    out += schema_record(kMagChannel, "sensor_msgs/msg/MagneticField", kMagDefinition);
-  out += channel_record(kImuChannel, kMcapImuTopic);
-  if (channels.mag) out += channel_record(kMagChannel, kMcapMagTopic);
-  return out;
-}
-}  // namespace
-
 Status McapSampleWriter::open(const std::string& final_path, const Channels& channels) {
   abandon();
   final_path_ = final_path;
@@ -135,7 +160,7 @@ Status McapSampleWriter::open(const std::string& final_path, const Channels& cha
   sequence_ = 0;
   chunk_.clear();
   chunks_.clear();
-  for (int c = 0; c < 3; ++c) {
+  for (int c = 0; c < 4; ++c) {
     chunk_index_[c].clear();
     message_counts_[c] = 0;
   }
@@ -146,7 +171,7 @@ Status McapSampleWriter::open(const std::string& final_path, const Channels& cha
   str(header, "ros2");
   str(header, "gyrocal " GYROCAL_VERSION);
   head += record(kHeader, header);
-  head += declarations(channels);
+  head += schema_records(channels) + channel_records(channels);
   return append(head);
 }
 
@@ -186,6 +211,12 @@ Status McapSampleWriter::write(const Sample& s) {
     field.field_t = s.mag / kMicroteslaPerTesla;
     message(kMagChannel, log_ns, ros2_magnetic_field_bytes(field, "imu"));
   }
+  if (channels_.temp && has_reading(s.temp_c)) {
+    RosTemperature temperature;
+    temperature.stamp_s = imu.stamp_s;
+    temperature.temperature_c = s.temp_c;
+    message(kTemperatureChannel, log_ns, ros2_temperature_bytes(temperature, "imu"));
+  }
   if (chunk_.size() >= kChunkBytes || chunk_end_ns_ - chunk_start_ns_ >= kChunkNs)
     return end_chunk();
   return ok_status();
@@ -218,7 +249,7 @@ Status McapSampleWriter::end_chunk() {
                    .message_index_offsets = {},
                    .message_index_length = 0};
   std::string bytes = record(kChunk, body);
-  for (uint16_t c : {kImuChannel, kMagChannel}) {
+  for (uint16_t c : {kImuChannel, kMagChannel, kTemperatureChannel}) {
     if (chunk_index_[c].empty()) continue;
     std::string entries;
     for (const IndexEntry& e : chunk_index_[c]) {
@@ -255,16 +286,14 @@ Status McapSampleWriter::commit() {
     groups.emplace_back(op, summary_start + summary.size(), bytes.size());
     summary += bytes;
   };
-  std::string schemas = schema_record(kImuChannel, "sensor_msgs/msg/Imu", kImuDefinition);
-  if (channels_.mag)
-    schemas += schema_record(kMagChannel, "sensor_msgs/msg/MagneticField", kMagDefinition);
-  group(kSchema, schemas);
-  std::string channel_records = channel_record(kImuChannel, kMcapImuTopic);
-  if (channels_.mag) channel_records += channel_record(kMagChannel, kMcapMagTopic);
-  group(kChannel, channel_records);
+  group(kSchema, schema_records(channels_));
+  group(kChannel, channel_records(channels_));
   std::string stats;
-  const uint16_t channel_count = channels_.mag ? 2 : 1;
-  le(stats, message_counts_[kImuChannel] + message_counts_[kMagChannel], 8);
+  const std::vector<Declared> channels = declared(channels_);
+  const auto channel_count = static_cast<uint16_t>(channels.size());
+  uint64_t total = 0;
+  for (const Declared& d : channels) total += message_counts_[d.id];
+  le(stats, total, 8);
   le(stats, channel_count, 2);  // schemas
   le(stats, channel_count, 4);  // channels
   le(stats, 0, 4);              // attachments
@@ -273,9 +302,9 @@ Status McapSampleWriter::commit() {
   le(stats, first_ns_, 8);
   le(stats, last_ns_, 8);
   std::string counts;
-  for (uint16_t c = 1; c <= channel_count; ++c) {
-    le(counts, c, 2);
-    le(counts, message_counts_[c], 8);
+  for (const Declared& d : channels) {
+    le(counts, d.id, 2);
+    le(counts, message_counts_[d.id], 8);
   }
   le(stats, counts.size(), 4);
   stats += counts;

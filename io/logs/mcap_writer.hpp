@@ -1,6 +1,7 @@
 // Writes samples as a ROS 2 MCAP recording (mcap.dev/spec), the way `ros2 bag record` would
 // have: the gyro and accelerometer as sensor_msgs/msg/Imu on /imu/data_raw, the magnetometer
-// as sensor_msgs/msg/MagneticField on /imu/mag, in SI units (rad/s, m/s², tesla), CDR with
+// as sensor_msgs/msg/MagneticField on /imu/mag, the temperature as sensor_msgs/msg/Temperature
+// on /imu/temperature, in ROS's units (rad/s, m/s², tesla, °C), CDR with
 // their ros2msg schemas, so Foxglove, PlotJuggler and `ros2 bag` open it. Messages go into
 // zstd chunks, each with its CRC and message indexes; the summary (statistics, chunk indexes)
 // and the footer close the file. It is written as NAME.part, whole chunks at a time, and
@@ -19,6 +20,7 @@ namespace gyrocal {
 
 inline constexpr const char* kMcapImuTopic = "/imu/data_raw";
 inline constexpr const char* kMcapMagTopic = "/imu/mag";
+inline constexpr const char* kMcapTemperatureTopic = "/imu/temperature";
 
 class McapSampleWriter {
  public:
@@ -28,11 +30,10 @@ class McapSampleWriter {
   ~McapSampleWriter();
 
   // Channels: the accelerometer absent is written absent in every Imu message (its covariance
-  // −1); the magnetometer's topic is there only with the group. Temperature has no place in
-  // these messages and is not written.
+  // −1); the magnetometer's and the temperature's topics are there only with their groups.
   Status open(const std::string& final_path, const Channels& channels);
   // Samples in time order, t_s ≥ 0 (a ROS time): a sample without a magnetometer reading
-  // writes no MagneticField message.
+  // writes no MagneticField message, one without a temperature no Temperature message.
   Status write(const Sample& s);
   Status commit();  // the last chunk, the summary, fsync, rename into place
   void abandon();   // close and remove the .part file
@@ -59,9 +60,9 @@ class McapSampleWriter {
   // The chunk in hand: its records, times and each channel's message offsets in it.
   std::string chunk_;
   uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
-  std::vector<IndexEntry> chunk_index_[3];  // by channel id (1, 2)
+  std::vector<IndexEntry> chunk_index_[4];  // by channel id (1, 2, 3)
   std::vector<ChunkIndex> chunks_;
-  uint64_t message_counts_[3] = {0, 0, 0};
+  uint64_t message_counts_[4] = {0, 0, 0, 0};
   uint64_t first_ns_ = 0;
 };
 

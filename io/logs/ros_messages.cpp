@@ -138,6 +138,15 @@ class CdrWriter {
   std::string out_;
 };
 
+std::optional<RosTemperature> temperature_of(MessageReader r) {
+  RosTemperature m;
+  m.stamp_s = r.header();
+  m.temperature_c = r.float64();
+  (void)r.float64();  // its variance
+  if (!r.ok()) return std::nullopt;
+  return m;
+}
+
 }  // namespace
 
 std::string ros2_imu_bytes(const RosImu& m, std::string_view frame_id) {
@@ -156,6 +165,22 @@ std::string ros2_magnetic_field_bytes(const RosMagneticField& m, std::string_vie
   w.header(m.stamp_s, frame_id);
   w.reading(m.field_t);
   return w.take();
+}
+
+std::string ros2_temperature_bytes(const RosTemperature& m, std::string_view frame_id) {
+  CdrWriter w;
+  w.header(m.stamp_s, frame_id);
+  w.float64(m.temperature_c);
+  w.float64(0);  // variance unknown
+  return w.take();
+}
+
+std::optional<RosTemperature> ros1_temperature(std::string_view data) {
+  return temperature_of(MessageReader(data, Serialization::kRos1));
+}
+
+std::optional<RosTemperature> ros2_temperature(std::string_view data) {
+  return temperature_of(MessageReader(data, Serialization::kCdr));
 }
 
 std::optional<RosImu> ros1_imu(std::string_view data) {

@@ -15,7 +15,7 @@ namespace gyrocal {
 // What a topic gives: the groups of a Sample it fills.
 struct ImuTopicContent {
   bool gyro = false, accel = false, mag = false, temp = false;
-  bool any() const { return gyro || accel || mag; }
+  bool any() const { return gyro || accel || mag || temp; }
 };
 
 // The groups `topic` fills, by its name and fields; none for a topic that is not an IMU's.

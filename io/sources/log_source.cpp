@@ -32,6 +32,8 @@ Result<std::unique_ptr<Source>> LogSource::open(const SourceSpec& spec) {
       source->topics_.accel = value;
     } else if (key == "mag_topic") {
       source->topics_.mag = value;
+    } else if (key == "temp_topic") {
+      source->topics_.temp = value;
     } else if (key == "segments") {
       source->segments_path_ = value;
     } else if (key == "full_scale_dps") {
@@ -42,7 +44,8 @@ Result<std::unique_ptr<Source>> LogSource::open(const SourceSpec& spec) {
       source->full_scale_dps_ = *x;
     } else {
       return bad_input("source '" + spec.to_string() + "': unknown log option '" + key +
-                       "' (known: topic, accel_topic, mag_topic, segments, full_scale_dps)");
+                       "' (known: topic, accel_topic, mag_topic, temp_topic, segments, "
+                       "full_scale_dps)");
     }
   }
   // Read now: a damaged log is an error before anything else, and the channels are known.

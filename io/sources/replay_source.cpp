@@ -38,7 +38,7 @@ Result<std::unique_ptr<Source>> ReplaySource::open(const SourceSpec& spec) {
     else
       return bad_input("source '" + spec.to_string() + "': unknown replay option '" + key +
                        "' (known: rate_hz, full_scale_dps, columns, separator, topic, "
-                       "accel_topic, mag_topic)");
+                       "accel_topic, mag_topic, temp_topic)");
   }
   auto map = parse_column_map(columns, separator);
   if (!map) return bad_input("source '" + spec.to_string() + "': " + map.error().message);

@@ -72,6 +72,27 @@ TEST(LogSession, AWholeBenchInOneMcapFitsAsTheLiveBenchDoes) {
   }
 }
 
+TEST(LogSession, TheTemperatureOnItsOwnTopicGivesTheBiasItsTemperatureModel) {
+  TempDir dir;
+  // 20 °C an hour over the 17-minute bench: the fit models b(T) (beyond fit.temp_range_c).
+  const std::string spec = "sim,seed=3,temp_rate_c_per_h=20";
+  ASSERT_EQ(gyrocal("record --source " + spec + " -o " + dir / "ramp.mcap").exit_code, 0);
+  const auto from_log =
+      gyrocal("run --source log:" + dir / "ramp.mcap" + " --session " + dir / "l" + " --json");
+  const auto live = gyrocal("run --source " + spec + " --session " + dir / "s" + " --json");
+  ASSERT_EQ(from_log.exit_code, 0) << from_log.err;
+  ASSERT_EQ(live.exit_code, 0) << live.err;
+  const json a = json::parse(from_log.out)["temperature"], b = json::parse(live.out)["temperature"];
+  ASSERT_FALSE(a.is_null());
+  ASSERT_FALSE(b.is_null());
+  EXPECT_NEAR(a["reference_c"].get<double>(), b["reference_c"].get<double>(), 0.01);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(std::abs(a["bias_slope_dps_per_c"][i].get<double>() -
+                       b["bias_slope_dps_per_c"][i].get<double>()),
+              1.5 * b["bias_slope_std_dps_per_c"][i].get<double>())
+        << i;
+}
+
 TEST(LogSession, ARecordingThatDoesNotMatchThePlanIsRefusedSayingWhich) {
   TempDir dir;
   struct Case {
@@ -159,16 +180,16 @@ TEST(LogSession, RecordTurnsALogIntoCsvWholeOrAStepOfIt) {
   const std::string a = testing::read_text(dir / "whole.csv"),
                     b = testing::read_text(dir / "direct.csv");
   EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), std::count(b.begin(), b.end(), '\n'));
-  // The same columns, but the temperature: a ROS Imu message has no place for it.
-  EXPECT_EQ(a.substr(0, a.find('\n')), "t,gx,gy,gz,ax,ay,az,mx,my,mz");
-  EXPECT_EQ(b.substr(0, b.find('\n')), "t,gx,gy,gz,ax,ay,az,mx,my,mz,temp");
+  // The same columns, the temperature from its own topic.
+  EXPECT_EQ(a.substr(0, a.find('\n')), "t,gx,gy,gz,ax,ay,az,mx,my,mz,temp");
+  EXPECT_EQ(b.substr(0, b.find('\n')), a.substr(0, a.find('\n')));
   // One step: the part of the recording it was found in.
   const auto step = gyrocal("record --source log:" + log + " --step z-y-45 -o " + dir / "z.csv");
   ASSERT_EQ(step.exit_code, 0) << step.err;
   EXPECT_NE(step.err.find("note: from the recording's"), std::string::npos) << step.err;
   const auto noise_list = gyrocal("noise " + log + " --list --json");
   ASSERT_EQ(noise_list.exit_code, 0);
-  EXPECT_EQ(json::parse(noise_list.out)["topics"].size(), 2u);
+  EXPECT_EQ(json::parse(noise_list.out)["topics"].size(), 3u);  // IMU, field, temperature
   // An unknown format, and a log that is not one.
   EXPECT_EQ(gyrocal("record --source sim --format ulog -o " + dir / "x").exit_code, kExitBadInput);
   testing::write_text(dir / "not.bag", "hello");

@@ -19,7 +19,8 @@
 namespace gyrocal {
 namespace {
 
-// 30 s at 200 Hz: the magnetometer at a quarter of the rate, one gyro reading missing.
+// 30 s at 200 Hz: the magnetometer at a quarter of the rate, the temperature at a tenth, one
+// gyro reading missing.
 std::vector<Sample> samples() {
   std::vector<Sample> out;
   for (int i = 0; i < 6000; ++i) {
@@ -29,6 +30,7 @@ std::vector<Sample> samples() {
     s.accel_g = Eigen::Vector3d(0.01, -0.02 * std::cos(i * 0.02), 1.0);
     s.mag =
         i % 4 == 0 ? Eigen::Vector3d(20 + 0.1 * i, -5, 40) : Eigen::Vector3d::Constant(kNoReading);
+    s.temp_c = i % 10 == 0 ? 25 + 0.001 * i : kNoReading;
     if (i == 77) s.gyro_dps.setConstant(kNoReading);
     out.push_back(s);
   }
@@ -38,7 +40,7 @@ std::vector<Sample> samples() {
 std::string write(const testing::TempDir& dir, const std::string& name, bool commit) {
   McapSampleWriter w;
   const std::string path = dir / name;
-  EXPECT_TRUE(w.open(path, {.accel = true, .mag = true}).ok());
+  EXPECT_TRUE(w.open(path, {.accel = true, .mag = true, .temp = true}).ok());
   for (const Sample& s : samples()) EXPECT_TRUE(w.write(s).ok());
   if (!commit) {
     // What a crash leaves: the .part file as it is.
@@ -72,6 +74,11 @@ TEST(McapWriter, ReadsBackAsTheSamplesWritten) {
   ASSERT_TRUE(mag.ok()) << mag.error().message;
   ASSERT_EQ(mag->samples.size(), want.size() / 4);
   EXPECT_LT((mag->samples[3].mag - want[12].mag).norm(), 1e-9);
+  auto temp = read_log_topic(path, kMcapTemperatureTopic, LogGroup::kTemp);
+  ASSERT_TRUE(temp.ok()) << temp.error().message;
+  ASSERT_EQ(temp->samples.size(), want.size() / 10);
+  EXPECT_DOUBLE_EQ(temp->samples[7].temp_c, want[70].temp_c);
+  EXPECT_NEAR(temp->samples[7].t_s, want[70].t_s, 1e-9);
   // Nothing to note but the missing reading.
   ASSERT_EQ(imu->notes.size(), 1u) << imu->notes[0];
   EXPECT_NE(imu->notes[0].find("1 of /imu/data_raw's messages miss a reading"), std::string::npos);
@@ -108,7 +115,7 @@ TEST(McapWriter, EverySummaryRecordPointsWhereTheSpecificationSays) {
   for (uint8_t op : {0x03, 0x04, 0x0B, 0x08}) EXPECT_TRUE(groups.count(op)) << int(op);
   // Statistics: every message counted, by channel.
   const uint64_t stats = groups[0x0B].first + 9;
-  EXPECT_EQ(le_at(b, stats, 8), 6000u + 1500u);
+  EXPECT_EQ(le_at(b, stats, 8), 6000u + 1500u + 600u);
   // Each chunk index: a chunk record there, of that length, its message indexes after it.
   size_t chunks = 0;
   for (uint64_t at = groups[0x08].first; at < groups[0x08].first + groups[0x08].second;
@@ -118,7 +125,7 @@ TEST(McapWriter, EverySummaryRecordPointsWhereTheSpecificationSays) {
     ASSERT_EQ(b[chunk], '\x06');
     EXPECT_EQ(9 + le_at(b, chunk + 1, 8), length);
     const uint64_t map_bytes = le_at(b, at + 41, 4);
-    ASSERT_EQ(map_bytes, 2u * 10u);
+    ASSERT_EQ(map_bytes, 3u * 10u);  // a message index for each of the three channels
     for (uint64_t e = at + 45; e < at + 45 + map_bytes; e += 10)
       EXPECT_EQ(b[le_at(b, e + 2, 8)], '\x07');
     EXPECT_EQ(le_at(b, at + 45 + map_bytes, 8) > 0, true);  // message index length
@@ -137,13 +144,14 @@ TEST(McapWriter, DeclaresItsTopicsAsRos2BagsDo) {
   }
   EXPECT_EQ(types[kMcapImuTopic], "sensor_msgs/msg/Imu");
   EXPECT_EQ(types[kMcapMagTopic], "sensor_msgs/msg/MagneticField");
+  EXPECT_EQ(types[kMcapTemperatureTopic], "sensor_msgs/msg/Temperature");
   const std::string fixture =
       std::string(GYROCAL_SHARED_DATA) + "/ros2_imu_mag_phidgets_upside_down_imu_tools.mcap";
   if (!std::filesystem::exists(fixture)) GTEST_SKIP() << fixture << " is not here";
   auto theirs = Mcap::read(fixture);
   ASSERT_TRUE(theirs.ok());
   for (const McapChannel& c : theirs->channels()) {
-    EXPECT_EQ(types[c.topic], c.type) << c.topic;  // the same topics, of the same types
+    EXPECT_EQ(types.at(c.topic), c.type) << c.topic;  // the same topics, of the same types
     EXPECT_EQ(c.message_encoding, "cdr");
   }
   // Both begin with a header of ROS 2's profile: opcode 0x01, its length, "ros2".
