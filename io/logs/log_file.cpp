@@ -222,7 +222,7 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
   out.content = info.content;
   out.samples.reserve(info.count);
   const bool imu = info.content.gyro, temperature = info.content.temp && !imu;
-  int64_t undecodable = 0, missing = 0, unstamped = 0;
+  int64_t undecodable = 0, missing = 0, unstamped = 0, accel_missing = 0;
   Status read = bag.for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
     Sample s;
     s.gyro_dps = s.accel_g = s.mag = Eigen::Vector3d::Constant(kNoReading);
@@ -250,6 +250,7 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
     missing += imu           ? !has_reading(s.gyro_dps) || !has_reading(s.accel_g)
                : temperature ? !has_reading(s.temp_c)
                              : !has_reading(s.mag);
+    accel_missing += imu && !has_reading(s.accel_g);
     // The message's own stamp; the bag's time where the driver set none.
     unstamped += !(stamp > 0) && time_ns != 0;  // a stamp of 0 at log time 0 agrees
     s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
@@ -260,6 +261,13 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
   if (undecodable > 0)
     out.notes.push_back(fmt::format("{} of {}'s messages do not decode as a {}: left out",
                                     undecodable, info.label, info.type));
+  // An Imu topic whose every message says it has no acceleration (covariance −1: a gyro
+  // alone) carries no accelerometer; its absence then is no reading missed.
+  if (imu && accel_missing == static_cast<int64_t>(out.samples.size()) && !out.samples.empty()) {
+    out.content.accel = false;
+    missing = 0;
+    for (const Sample& s : out.samples) missing += !has_reading(s.gyro_dps);
+  }
   if (missing > 0)
     out.notes.push_back(fmt::format("{} of {}'s messages miss a reading (NaN): skipped for it",
                                     missing, info.label));

@@ -175,6 +175,21 @@ TEST(McapWriter, ACutOffRecordingKeepsItsWholeChunks) {
   EXPECT_TRUE(noted);
 }
 
+TEST(McapWriter, AGyroAloneIsReadAsAGyroAloneWithNothingMissing) {
+  testing::TempDir dir;
+  McapSampleWriter w;
+  ASSERT_TRUE(w.open(dir / "g.mcap", {}).ok());
+  for (const Sample& s : samples()) ASSERT_TRUE(w.write(s).ok());
+  ASSERT_TRUE(w.commit().ok());
+  auto imu = read_log_topic(dir / "g.mcap", "", LogGroup::kGyro);
+  ASSERT_TRUE(imu.ok()) << imu.error().message;
+  EXPECT_TRUE(imu->content.gyro);
+  EXPECT_FALSE(imu->content.accel);
+  ASSERT_EQ(imu->notes.size(), 1u);  // the one gyro reading missing, only
+  EXPECT_NE(imu->notes[0].find("1 of /imu/data_raw's messages miss a reading"), std::string::npos)
+      << imu->notes[0];
+}
+
 TEST(McapWriter, ATimeBeforeZeroIsRefusedNamingTheFile) {
   testing::TempDir dir;
   McapSampleWriter w;
