@@ -372,14 +372,18 @@ Result<StepRecord> Procedure::commit(size_t index, StepCapture& capture, bool ke
     record->status = StepStatus::kDone;
   }
   if (source_->traits().recorded) {
-    const std::optional<RecordedFile> file = source_->recorded_file();
-    GYROCAL_TRY(file ? keep_recorded(index, *file, *record) : write_recorded_step(index, *record));
+    GYROCAL_TRY(keep_or_write_recorded(index, source_->recorded_file(), *record));
   } else {
     auto hash = capture.commit_raw();
     if (!hash) return hash.error();
     record->raw_xxh3 = *hash;
   }
   return store(index, std::move(*record));
+}
+
+Status Procedure::keep_or_write_recorded(size_t index, const std::optional<RecordedFile>& file,
+                                         StepRecord& record) {
+  return file ? keep_recorded(index, *file, record) : write_recorded_step(index, record);
 }
 
 // A recorded step whose samples are not in a file the session can keep (a part of one
@@ -458,10 +462,7 @@ Result<StepRecord> Procedure::capture(size_t index, const ProgressFn& progress) 
       record.status =
           record.checks->overall() == CheckStatus::kFail ? StepStatus::kFailed : StepStatus::kDone;
     }
-    if (measured->file)
-      GYROCAL_TRY(keep_recorded(index, *measured->file, measured->record));
-    else
-      GYROCAL_TRY(write_recorded_step(index, measured->record));
+    GYROCAL_TRY(keep_or_write_recorded(index, measured->file, measured->record));
     return store(index, std::move(measured->record));
   }
   auto capture = begin_capture(index);

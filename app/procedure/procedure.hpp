@@ -102,6 +102,10 @@ class Procedure {
   Result<StepRecord> store(size_t index, StepRecord record);
   // Brings a recorded source's file into the session as step `index`'s raw file (a hard link
   // where it can), once it is known to still be what was measured; notes how in `record`.
+  // A recorded step's samples into the session: its file kept where the source has one, else
+  // written anew (write_recorded_step).
+  Status keep_or_write_recorded(size_t index, const std::optional<RecordedFile>& file,
+                                StepRecord& record);
   // A recorded step without a file the session keeps: its samples read again from the source
   // and written as the step's raw file.
   Status write_recorded_step(size_t index, StepRecord& record);

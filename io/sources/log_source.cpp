@@ -159,20 +159,13 @@ Status LogSource::begin_step(const Plan& plan, const Step& step) {
 }
 
 Result<ReadResult> LogSource::read(std::span<Sample> out, std::chrono::milliseconds) {
-  if (!step_) {
-    // Outside a step: the whole recording, once.
-    GYROCAL_TRY(load());
-    if (!whole_read_) {
-      whole_read_ = true;
-      cursor_ = 0;
-      end_ = recording_->samples.size();
-    }
+  // Outside a step: the whole recording (read when the source opened), once.
+  if (!step_ && !whole_read_) {
+    whole_read_ = true;
+    cursor_ = 0;
+    end_ = recording_->samples.size();
   }
-  const std::vector<Sample>& samples = recording_->samples;
-  const size_t n = std::min(out.size(), end_ - std::min(cursor_, end_));
-  std::copy_n(samples.begin() + static_cast<long>(cursor_), n, out.begin());
-  cursor_ += n;
-  return ReadResult{.samples = n, .step_ended = n == 0};
+  return hand_out_recorded(recording_->samples, cursor_, end_, out);
 }
 
 std::vector<std::string> LogSource::step_notes() const {

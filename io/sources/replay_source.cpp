@@ -133,13 +133,8 @@ Status ReplaySource::begin_step(const Plan&, const Step& step) {
 }
 
 Result<ReadResult> ReplaySource::read(std::span<Sample> out, std::chrono::milliseconds) {
-  if (log_) {
-    // A step's log, read whole: the session writes its samples anew (no recorded_file).
-    const size_t n = std::min(out.size(), log_->samples.size() - log_cursor_);
-    std::copy_n(log_->samples.begin() + static_cast<long>(log_cursor_), n, out.begin());
-    log_cursor_ += n;
-    return ReadResult{.samples = n, .step_ended = n == 0};
-  }
+  // A step's log, read whole: the session writes its samples anew (no recorded_file).
+  if (log_) return hand_out_recorded(log_->samples, log_cursor_, log_->samples.size(), out);
   if (!reader_) return ReadResult{.step_ended = true};
   auto n = reader_->read(out);
   if (!n) return n.error();

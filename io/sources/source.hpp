@@ -105,6 +105,17 @@ inline size_t hand_out_held(std::vector<Sample>& held, std::span<Sample> out) {
   return n;
 }
 
+// Hands out the next samples of a recording held in memory, from `cursor` up to `end`: the read
+// of a source that read its file whole (a log). The step has ended when none are left.
+inline ReadResult hand_out_recorded(const std::vector<Sample>& samples, size_t& cursor, size_t end,
+                                    std::span<Sample> out) {
+  end = std::min(end, samples.size());
+  const size_t n = std::min(out.size(), end - std::min(cursor, end));
+  std::copy_n(samples.begin() + static_cast<long>(cursor), n, out.begin());
+  cursor += n;
+  return ReadResult{.samples = n, .step_ended = n == 0};
+}
+
 struct SourceSpec;
 
 // One kind of source: its spec prefix, how it is written, what it is, and how it opens. Every
