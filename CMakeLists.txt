@@ -127,6 +127,7 @@ add_library(gyrocal_io STATIC
   io/export/noise_export.cpp
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
+  io/files/huge_pages.cpp
   io/formats/column_map.cpp
   io/formats/csv_parts.cpp
   io/formats/csv_reader.cpp
@@ -141,6 +142,7 @@ add_library(gyrocal_io STATIC
   io/hid/report_descriptor.cpp
   io/hid/vendor_layout.cpp
   io/logs/chunk_compression.cpp
+  io/logs/chunk_pipeline.cpp
   io/logs/log_file.cpp
   io/logs/log_recording.cpp
   io/logs/mcap.cpp

@@ -91,8 +91,20 @@ namespace {
 Result<NoiseReport> analyse_log_topic(const std::string& file, const CsvReadOptions& read,
                                       const std::string& taus, bool fit_terms, NoiseSensor sensor,
                                       const NoiseSelection& selection) {
-  auto record = read_log_topic(file, selection.topic,
-                               sensor == NoiseSensor::kAccel ? LogGroup::kAccel : LogGroup::kGyro);
+  // Both sensors' sums in the one pass over the log, its samples not kept.
+  const NoiseSensor other_sensor =
+      sensor == NoiseSensor::kGyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
+  RateLogBuilder sums(sensor, read.rate_hz), other_sums(other_sensor, read.rate_hz);
+  auto record = visit_log_topic(
+      file, selection.topic, sensor == NoiseSensor::kAccel ? LogGroup::kAccel : LogGroup::kGyro,
+      [&](const Sample& s) {
+        sums.add(s);
+        other_sums.add(s);
+      },
+      [&](size_t messages) {
+        sums.reserve(messages);
+        other_sums.reserve(messages);
+      });
   if (!record) return record.error();
   const ImuTopicContent& content = record->content;
   if (!(sensor == NoiseSensor::kAccel ? content.accel : content.gyro))
@@ -104,15 +116,13 @@ Result<NoiseReport> analyse_log_topic(const std::string& file, const CsvReadOpti
   const std::string what = file + " (" + record->topic + ")";
   std::optional<OtherSensorMotion> other;
   if (content.gyro && content.accel) {
-    const NoiseSensor other_sensor =
-        sensor == NoiseSensor::kGyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;
-    auto other_log = rate_log_from_samples(record->samples, other_sensor, read.rate_hz, true, what);
+    auto other_log = std::move(other_sums).finish(true, what);
     if (!other_log) return other_log.error();
     auto part = part_of(*other_log, file, selection);
     if (!part) return part.error();
     other = OtherSensorMotion{other_sensor, motion_in(*other_log, *part, other_sensor)};
   }
-  auto log = rate_log_from_samples(record->samples, sensor, read.rate_hz, content.accel, what);
+  auto log = std::move(sums).finish(content.accel, what);
   if (!log) return log.error();
   log->notes.insert(log->notes.begin(), record->notes.begin(), record->notes.end());
   return analyse_rate_log(*log, file, taus, fit_terms, sensor, selection, other);

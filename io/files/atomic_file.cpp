@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "io/files/huge_pages.hpp"
+
 namespace gyrocal {
 
 namespace {
@@ -194,8 +196,11 @@ Result<std::string> read_file(const std::string& path) {
   if (fd < 0) return failed("cannot open");
   std::string content;
   struct stat st {};
-  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode))
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
     content.reserve(static_cast<size_t>(st.st_size));
+    if (content.capacity() >= kHugePagesFrom)
+      ask_for_huge_pages(content.data(), content.capacity());
+  }
   char buffer[1 << 16];
   for (;;) {
     const ssize_t n = ::read(fd, buffer, sizeof buffer);

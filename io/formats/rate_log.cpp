@@ -1,7 +1,5 @@
 #include "io/formats/rate_log.hpp"
 
-#include <sys/mman.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -13,21 +11,13 @@
 
 #include "core/timing/sample_timing.hpp"
 #include "io/files/content_hash.hpp"
+#include "io/files/huge_pages.hpp"
 #include "io/formats/csv_parts.hpp"
 #include "io/formats/csv_reader.hpp"
 
 namespace gyrocal {
 
 namespace {
-// A long record's arrays are hundreds of megabytes touched once, in order: 2 MiB pages make
-// their first touch ~500 times fewer page faults. Advice only: ignored where unsupported.
-void ask_for_huge_pages(void* data, size_t bytes) {
-  constexpr uintptr_t kHuge = uintptr_t{2} << 20;
-  const auto begin = (reinterpret_cast<uintptr_t>(data) + kHuge - 1) & ~(kHuge - 1);
-  const auto end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHuge - 1);
-  if (end > begin) ::madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-}
-
 // What either way of reading leaves for the log: the running sums, the samples' timing, the
 // reader's notes and the file's hash.
 struct Columns {
@@ -421,20 +411,46 @@ Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& opt
   return log;
 }
 
-Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
-                                      std::optional<double> rate_hz, bool has_accel,
-                                      const std::string& what) {
-  if (rate_hz && !(*rate_hz > 0)) return bad_input("--rate must be > 0");
+struct RateLogBuilder::Sums {
   Columns columns;
-  columns.timing = SampleTiming(rate_hz.value_or(0));
   double offset[3] = {0, 0, 0};
-  for (auto& axis : columns.sums) axis.reserve(samples.size() + 1);
-  add_samples(columns, sensor == NoiseSensor::kAccel ? &Sample::accel_g : &Sample::gyro_dps,
-              samples.data(), samples.size(), offset);
-  auto log = finish(std::move(columns), rate_hz, what);
+};
+
+RateLogBuilder::RateLogBuilder(NoiseSensor sensor, std::optional<double> rate_hz)
+    : sums_(std::make_unique<Sums>()),
+      column_(sensor == NoiseSensor::kAccel ? &Sample::accel_g : &Sample::gyro_dps),
+      rate_hz_(rate_hz) {
+  sums_->columns.timing = SampleTiming(rate_hz.value_or(0));
+}
+RateLogBuilder::~RateLogBuilder() = default;
+RateLogBuilder::RateLogBuilder(RateLogBuilder&&) noexcept = default;
+
+void RateLogBuilder::reserve(size_t samples) {
+  for (auto& axis : sums_->columns.sums) {
+    axis.reserve(samples + 1);
+    ask_for_huge_pages(axis.data(), axis.capacity() * sizeof(double));
+  }
+}
+
+void RateLogBuilder::add(const Sample& sample) {
+  add_samples(sums_->columns, column_, &sample, 1, sums_->offset);
+}
+
+Result<RateLog> RateLogBuilder::finish(bool has_accel, const std::string& what) && {
+  if (rate_hz_ && !(*rate_hz_ > 0)) return bad_input("--rate must be > 0");
+  auto log = gyrocal::finish(std::move(sums_->columns), rate_hz_, what);
   if (!log) return log.error();
   log->has_accel = has_accel;
   return log;
+}
+
+Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
+                                      std::optional<double> rate_hz, bool has_accel,
+                                      const std::string& what) {
+  RateLogBuilder builder(sensor, rate_hz);
+  builder.reserve(samples.size());
+  for (const Sample& s : samples) builder.add(s);
+  return std::move(builder).finish(has_accel, what);
 }
 
 }  // namespace gyrocal

@@ -70,8 +70,28 @@ struct RateLogReading {
 Result<RateLog> load_rate_log(const std::string& path, const CsvReadOptions& options,
                               const RateLogReading& reading = {});
 
-// The same of samples already read (a log's topic, io/logs/), `what` naming them in errors; the
-// rate given, or from their times.
+// The same of samples as they come (a log's topic, io/logs/, read message by message): the
+// sensor's readings summed, a sample without one passed over; the rate given, or from their
+// times.
+class RateLogBuilder {
+ public:
+  RateLogBuilder(NoiseSensor sensor, std::optional<double> rate_hz);
+  ~RateLogBuilder();
+  RateLogBuilder(RateLogBuilder&&) noexcept;
+  // Room for the samples to come (a log's count of messages): the sums then never regrow.
+  void reserve(size_t samples);
+  void add(const Sample& sample);
+  // `what` names the samples in errors.
+  Result<RateLog> finish(bool has_accel, const std::string& what) &&;
+
+ private:
+  struct Sums;
+  std::unique_ptr<Sums> sums_;
+  Eigen::Vector3d Sample::*column_;
+  std::optional<double> rate_hz_;
+};
+
+// The same of samples already read.
 Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
                                       std::optional<double> rate_hz, bool has_accel,
                                       const std::string& what);

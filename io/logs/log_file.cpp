@@ -115,21 +115,24 @@ LogListing listing_of(const ULog& log) {
   return out;
 }
 
-Result<LogRecord> read_ulog_topic(const std::string& path, const std::string& topic,
-                                  LogGroup group) {
+using Visit = std::function<void(const Sample&)>;
+using Expect = std::function<void(size_t)>;
+
+Result<LogTopicRead> visit_ulog(const std::string& path, const std::string& topic, LogGroup group,
+                                const Visit& visit, const Expect& expect) {
   auto log = ULog::read(path);
   if (!log) return log.error();
   const LogListing listing = listing_of(*log);
   auto chosen = choose(listing.topics, topic, group, path);
   if (!chosen) return chosen.error();
-  auto samples = ulog_topic_samples(*log, log->topics().at(*chosen), path);
-  if (!samples) return samples.error();
-  LogRecord out;
+  if (expect) expect(listing.topics.at(*chosen).count);
+  auto read = visit_ulog_topic(*log, log->topics().at(*chosen), path, visit);
+  if (!read) return read.error();
+  LogTopicRead out;
   out.topic = listing.topics.at(*chosen).label;
-  out.samples = std::move(samples->samples);
-  out.content = samples->content;
+  out.content = read->content;
   out.notes = log->notes();
-  out.notes.insert(out.notes.end(), samples->notes.begin(), samples->notes.end());
+  out.notes.insert(out.notes.end(), read->notes.begin(), read->notes.end());
   return out;
 }
 
@@ -206,9 +209,10 @@ constexpr RosDecoders kRos2Decoders{ros2_imu, ros2_magnetic_field, ros2_temperat
 
 // A ROS topic's messages as samples, each decoded as its type says.
 template <class Bag>
-Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, const std::string& path,
-                                 const std::string& topic, LogGroup group,
-                                 const RosDecoders& decode) {
+Result<LogTopicRead> visit_ros_topic(const Bag& bag, const LogListing& listing,
+                                     const std::string& path, const std::string& topic,
+                                     LogGroup group, const RosDecoders& decode, const Visit& visit,
+                                     const Expect& expect) {
   auto chosen = choose(listing.topics, topic, group, path);
   if (!chosen) return chosen.error();
   const LogTopicInfo& info = listing.topics.at(*chosen);
@@ -217,12 +221,13 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
         fmt::format("{}: topic {} is a {}, not an IMU's (sensor_msgs Imu, "
                     "MagneticField, Temperature)",
                     path, info.label, info.type));
-  LogRecord out;
+  if (expect) expect(info.count);
+  LogTopicRead out;
   out.topic = info.label;
   out.content = info.content;
-  out.samples.reserve(info.count);
   const bool imu = info.content.gyro, temperature = info.content.temp && !imu;
-  int64_t undecodable = 0, missing = 0, unstamped = 0, accel_missing = 0;
+  int64_t visited = 0, undecodable = 0, missing = 0, unstamped = 0, accel_missing = 0,
+          gyro_missing = 0;
   Status read = bag.for_each(info.label, [&](uint64_t time_ns, std::string_view data) {
     Sample s;
     s.gyro_dps = s.accel_g = s.mag = Eigen::Vector3d::Constant(kNoReading);
@@ -251,10 +256,12 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
                : temperature ? !has_reading(s.temp_c)
                              : !has_reading(s.mag);
     accel_missing += imu && !has_reading(s.accel_g);
+    gyro_missing += imu && !has_reading(s.gyro_dps);
     // The message's own stamp; the bag's time where the driver set none.
     unstamped += !(stamp > 0) && time_ns != 0;  // a stamp of 0 at log time 0 agrees
     s.t_s = stamp > 0 ? stamp : static_cast<double>(time_ns) * 1e-9;
-    out.samples.push_back(s);
+    ++visited;
+    visit(s);
   });
   if (!read) return read.error();
   out.notes = bag.notes();
@@ -263,10 +270,9 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
                                     undecodable, info.label, info.type));
   // An Imu topic whose every message says it has no acceleration (covariance −1: a gyro
   // alone) carries no accelerometer; its absence then is no reading missed.
-  if (imu && accel_missing == static_cast<int64_t>(out.samples.size()) && !out.samples.empty()) {
+  if (imu && accel_missing == visited && visited > 0) {
     out.content.accel = false;
-    missing = 0;
-    for (const Sample& s : out.samples) missing += !has_reading(s.gyro_dps);
+    missing = gyro_missing;
   }
   if (missing > 0)
     out.notes.push_back(fmt::format("{} of {}'s messages miss a reading (NaN): skipped for it",
@@ -277,25 +283,27 @@ Result<LogRecord> read_ros_topic(const Bag& bag, const LogListing& listing, cons
   return out;
 }
 
-Result<LogRecord> read_bag_topic(const std::string& path, const std::string& topic,
-                                 LogGroup group) {
+Result<LogTopicRead> visit_bag(const std::string& path, const std::string& topic, LogGroup group,
+                               const Visit& visit, const Expect& expect) {
   auto bag = Ros1Bag::read(path);
   if (!bag) return bag.error();
-  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos1Decoders);
+  return visit_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos1Decoders, visit, expect);
 }
 
-Result<LogRecord> read_mcap_topic(const std::string& path, const std::string& topic,
-                                  LogGroup group) {
-  auto mcap = Mcap::read(path);
+Result<LogTopicRead> visit_mcap(const std::string& path, const std::string& topic, LogGroup group,
+                                const Visit& visit, const Expect& expect) {
+  // The channels from the summary: the chunks then decompressed once, as they are read.
+  auto mcap = Mcap::read(path, McapIndex::kSummary);
   if (!mcap) return mcap.error();
-  return read_ros_topic(*mcap, listing_of(*mcap), path, topic, group, kRos2Decoders);
+  return visit_ros_topic(*mcap, listing_of(*mcap), path, topic, group, kRos2Decoders, visit,
+                         expect);
 }
 
-Result<LogRecord> read_rosbag2_topic(const std::string& path, const std::string& topic,
-                                     LogGroup group) {
+Result<LogTopicRead> visit_rosbag2(const std::string& path, const std::string& topic,
+                                   LogGroup group, const Visit& visit, const Expect& expect) {
   auto bag = Rosbag2Sqlite::open(path);
   if (!bag) return bag.error();
-  return read_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos2Decoders);
+  return visit_ros_topic(*bag, listing_of(*bag), path, topic, group, kRos2Decoders, visit, expect);
 }
 
 }  // namespace
@@ -333,22 +341,35 @@ Result<LogListing> list_log(const std::string& path) {
       path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 or ROS 2 bag: docs/logs.md)");
 }
 
-Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
-                                 LogGroup group) {
+Result<LogTopicRead> visit_log_topic(const std::string& path, const std::string& topic,
+                                     LogGroup group,
+                                     const std::function<void(const Sample&)>& visit,
+                                     const std::function<void(size_t messages)>& expect) {
   switch (kind_of(path)) {
     case LogKind::kULog:
-      return read_ulog_topic(path, topic, group);
+      return visit_ulog(path, topic, group, visit, expect);
     case LogKind::kRos1Bag:
-      return read_bag_topic(path, topic, group);
+      return visit_bag(path, topic, group, visit, expect);
     case LogKind::kMcap:
-      return read_mcap_topic(path, topic, group);
+      return visit_mcap(path, topic, group, visit, expect);
     case LogKind::kRosbag2Sqlite:
-      return read_rosbag2_topic(path, topic, group);
+      return visit_rosbag2(path, topic, group, visit, expect);
     case LogKind::kNone:
       break;
   }
   return bad_input(
       path + ": not a log this gyrocal reads (a PX4 ULog, a ROS 1 or ROS 2 bag: docs/logs.md)");
+}
+
+Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic,
+                                 LogGroup group) {
+  LogRecord out;
+  auto read = visit_log_topic(
+      path, topic, group, [&](const Sample& s) { out.samples.push_back(s); },
+      [&](size_t messages) { out.samples.reserve(messages); });
+  if (!read) return read.error();
+  static_cast<LogTopicRead&>(out) = std::move(*read);
+  return out;
 }
 
 }  // namespace gyrocal

@@ -2,6 +2,7 @@
 // holds (its topics, with their counts and rates) and one topic's samples.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,15 +35,27 @@ enum class LogGroup { kGyro, kAccel, kMag, kTemp };
 // Whether a topic's messages carry the group.
 bool carries(const ImuTopicContent& c, LogGroup group);
 
-struct LogRecord {
+// What reading a topic found: the topic read, what its messages carry, the reader's notes.
+struct LogTopicRead {
   std::string topic;
-  std::vector<Sample> samples;
   ImuTopicContent content;
   std::vector<std::string> notes;
 };
 
-// The samples of `topic`; with none named, of the one IMU topic that carries `group` (an error
-// naming them when several do, or saying what the log holds when none does).
+// Each message of `topic` as a sample, in the log's order, handed to `visit` and not kept (a
+// long log is then read at the memory of what the caller keeps of it); with no topic named, of
+// the one IMU topic that carries `group` (an error naming them when several do, or saying what
+// the log holds when none does).
+// `expect`, where given, hears first how many messages the topic holds (room to reserve).
+Result<LogTopicRead> visit_log_topic(const std::string& path, const std::string& topic,
+                                     LogGroup group,
+                                     const std::function<void(const Sample&)>& visit,
+                                     const std::function<void(size_t messages)>& expect = {});
+
+struct LogRecord : LogTopicRead {
+  std::vector<Sample> samples;
+};
+// The same, the samples kept.
 Result<LogRecord> read_log_topic(const std::string& path, const std::string& topic, LogGroup group);
 
 }  // namespace gyrocal

@@ -8,6 +8,7 @@
 
 #include "io/files/atomic_file.hpp"
 #include "io/logs/chunk_compression.hpp"
+#include "io/logs/chunk_pipeline.hpp"
 #include "io/logs/little_endian.hpp"
 
 namespace gyrocal {
@@ -15,7 +16,8 @@ namespace gyrocal {
 namespace {
 
 constexpr std::string_view kMagic("\x89MCAP0\r\n", 8);
-constexpr uint8_t kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06, kDataEnd = 0x0F;
+constexpr uint8_t kFooter = 0x02, kSchema = 0x03, kChannel = 0x04, kMessage = 0x05, kChunk = 0x06,
+                  kStatistics = 0x0B, kDataEnd = 0x0F;
 
 // Reads a record's fields in order; once past its end, every read fails.
 class Fields {
@@ -74,38 +76,75 @@ class Scanner {
   Scanner(const std::string& path, const Visit& visit, bool check_crc = true)
       : path_(path), visit_(visit), check_crc_(check_crc) {}
 
-  // The records of `region` (the file after its magic, or a chunk's records, `base` bytes into
-  // the file); an error for a chunk that does not decompress or whose CRC is not its records'.
-  Status records(std::string_view region, bool in_chunk, uint64_t base) {
+  // The file's records after its magic (`base` bytes into the file), in order; its chunks
+  // decompressed ahead on other threads (chunk_pipeline.hpp). An error for a chunk that does
+  // not decompress or whose CRC is not its records'.
+  Status file_records(std::string_view region, uint64_t base) {
+    struct TopRecord {
+      uint8_t op;
+      std::string_view body;
+      uint64_t at;
+      std::optional<ChunkFields> chunk;  // a chunk's fields, read as it is listed
+    };
+    std::vector<TopRecord> top;
+    std::vector<PipelinedChunk> chunks;
     size_t pos = 0;
+    bool ended = false;
     while (pos < region.size()) {
-      if (!in_chunk && region.substr(pos) == kMagic) return ok_status();  // the closing magic
+      if (region.substr(pos) == kMagic) break;  // the closing magic
       if (region.size() - pos < 9) {
-        cut(in_chunk, base + pos);
-        return ok_status();
+        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
+        break;
       }
       const auto op = static_cast<uint8_t>(region[pos]);
-      Fields head(region.substr(pos + 1, 8));
-      const uint64_t length = head.integer(8);
+      const uint64_t length = little_endian(region, pos + 1, 8);
       if (length > region.size() - pos - 9) {
-        cut(in_chunk, base + pos);
-        return ok_status();
+        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
+        break;
       }
-      const std::string_view body = region.substr(pos + 9, length);
-      const uint64_t at = base + pos;
+      TopRecord r{op, region.substr(pos + 9, length), base + pos, std::nullopt};
       pos += 9 + length;
-      if (op == kDataEnd && !in_chunk) {
-        ended_ = true;
-        continue;  // the summary after it repeats the schemas and channels
+      if (op == kDataEnd) ended = true;  // the summary after it repeats the schemas and channels
+      if (op == kChunk && !ended) {
+        auto fields = chunk_fields(r.body, r.at);
+        if (!fields) return fields.error();
+        chunks.push_back(
+            {fields->compression, fields->records, fields->size, fields->crc != 0 && check_crc_});
+        r.chunk = *fields;
       }
-      if (op == kSchema) schema(body);
-      if (op == kChannel) channel(body);
-      if (op == kMessage && !ended_) message(body);
-      if (op == kChunk && !in_chunk && !ended_) GYROCAL_TRY(chunk(body, at));
+      if (op == kSchema || op == kChannel || (op == kMessage && !ended) || r.chunk)
+        top.push_back(r);
     }
     // The whole records end where the file does, with no data end: its writing stopped there.
-    if (!in_chunk && !ended_) unended_at_ = base + pos;
+    if (!ended && !cut_at_ && (pos >= region.size() || region.substr(pos) != kMagic))
+      unended_at_ = base + pos;
+
+    ChunkPipeline pipeline(std::move(chunks));
+    for (const TopRecord& r : top) {
+      if (r.op == kChunk) {
+        auto inner = pipeline.next();
+        if (!inner)
+          return bad_input(
+              fmt::format("{}: the chunk at byte {}: {}", path_, r.at, inner.error().message));
+        // A CRC of 0: none computed (the specification's).
+        if (r.chunk->crc != 0 && check_crc_ && inner->crc != r.chunk->crc)
+          return bad_input(
+              fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
+                          "chunk says {:08x} (the file is damaged)",
+                          path_, r.at, inner->crc, r.chunk->crc));
+        chunk_records(inner->records);
+      } else {
+        record(r.op, r.body);
+      }
+    }
     return ok_status();
+  }
+
+  // A schema, a channel or a message, wherever it stands.
+  void record(uint8_t op, std::string_view body) {
+    if (op == kSchema) schema(body);
+    if (op == kChannel) channel(body);
+    if (op == kMessage) message(body);
   }
 
   std::map<uint16_t, McapChannel>& channels() { return channels_; }
@@ -128,14 +167,6 @@ class Scanner {
   }
 
  private:
-  // A record that runs past its region: damaged inside a chunk, the recording's end outside.
-  void cut(bool in_chunk, uint64_t at) {
-    if (in_chunk)
-      ++damaged_;
-    else
-      cut_at_ = at;
-  }
-
   void schema(std::string_view body) {
     Fields f(body);
     const auto id = static_cast<uint16_t>(f.integer(2));
@@ -177,14 +208,22 @@ class Scanner {
     if (visit_) visit_(channel, log_ns, data);
   }
 
-  Status chunk(std::string_view body, uint64_t at) {
+  struct ChunkFields {
+    uint64_t size = 0;
+    uint32_t crc = 0;
+    ChunkCompression compression = ChunkCompression::kNone;
+    std::string_view records;  // as stored
+  };
+
+  Result<ChunkFields> chunk_fields(std::string_view body, uint64_t at) const {
     Fields f(body);
     (void)f.integer(8);  // start time
     (void)f.integer(8);  // end time
-    const uint64_t size = f.integer(8);
-    const auto crc = static_cast<uint32_t>(f.integer(4));
+    ChunkFields out;
+    out.size = f.integer(8);
+    out.crc = static_cast<uint32_t>(f.integer(4));
     const std::string_view compression = f.prefixed(4);
-    const std::string_view records_data = f.prefixed(8);
+    out.records = f.prefixed(8);
     if (!f.ok())
       return bad_input(
           fmt::format("{}: the chunk at byte {}: its fields run past its length", path_, at));
@@ -194,21 +233,21 @@ class Scanner {
           fmt::format("{}: the chunk at byte {} is compressed as '{}' (MCAP's are "
                       "zstd, lz4 or none)",
                       path_, at, compression));
-    auto inner = decompress_chunk(*method, records_data, size);
-    if (!inner)
-      return bad_input(
-          fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
-    // A CRC of 0: none computed (the specification's).
-    if (crc != 0 && check_crc_) {
-      const auto actual = static_cast<uint32_t>(crc32(
-          0, reinterpret_cast<const Bytef*>(inner->data()), static_cast<uInt>(inner->size())));
-      if (actual != crc)
-        return bad_input(
-            fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
-                        "chunk says {:08x} (the file is damaged)",
-                        path_, at, actual, crc));
+    out.compression = *method;
+    return out;
+  }
+
+  // A chunk's records: a record that runs past the chunk is damaged.
+  void chunk_records(std::string_view region) {
+    size_t pos = 0;
+    while (pos < region.size()) {
+      if (region.size() - pos < 9) return void(++damaged_);
+      const auto op = static_cast<uint8_t>(region[pos]);
+      const uint64_t length = little_endian(region, pos + 1, 8);
+      if (length > region.size() - pos - 9) return void(++damaged_);
+      if (op != kChunk && op != kDataEnd) record(op, region.substr(pos + 9, length));
+      pos += 9 + length;
     }
-    return records(*inner, true, at);
   }
 
   const std::string& path_;
@@ -217,11 +256,71 @@ class Scanner {
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::string> notes_;
+  ChunkBuffer buffer_;  // each chunk's records, read before the next is decompressed
   uint64_t damaged_ = 0, orphans_ = 0;
   std::optional<uint64_t> cut_at_;      // where the last whole record ends, when the file is cut
   std::optional<uint64_t> unended_at_;  // the file's end, when no data end came before it
-  bool ended_ = false;
 };
+
+// The channels as the summary section holds them (mcap.dev/spec#summary-section), with their
+// counts from its statistics: where the writer closed the file, what it holds without a pass
+// through its chunks. None where there is no footer, no summary, no statistics, or the
+// summary's CRC is not its bytes'.
+std::optional<std::vector<McapChannel>> summary_channels(std::string_view all,
+                                                         const std::string& path) {
+  constexpr size_t kFooterBytes = 9 + 20;
+  if (all.size() < 2 * kMagic.size() + kFooterBytes || all.substr(all.size() - 8) != kMagic)
+    return std::nullopt;
+  const size_t footer = all.size() - kMagic.size() - kFooterBytes;
+  if (static_cast<uint8_t>(all[footer]) != kFooter || little_endian(all, footer + 1, 8) != 20)
+    return std::nullopt;
+  const uint64_t start = little_endian(all, footer + 9, 8);
+  const uint64_t offsets = little_endian(all, footer + 17, 8);
+  const auto crc = static_cast<uint32_t>(little_endian(all, footer + 25, 4));
+  if (start < kMagic.size() || start >= footer) return std::nullopt;
+  if (crc != 0) {
+    // Of every byte from the summary's start through the footer's summary offset field.
+    const std::string_view covered = all.substr(start, footer + 25 - start);
+    if (crc32_z(0, reinterpret_cast<const Bytef*>(covered.data()), covered.size()) != crc)
+      return std::nullopt;
+  }
+  const size_t end = offsets > start && offsets <= footer ? offsets : footer;
+  const Scanner::Visit none;
+  Scanner scanner(path, none);
+  std::optional<std::map<uint16_t, uint64_t>> counts;
+  for (size_t pos = start; pos < end;) {
+    if (end - pos < 9) return std::nullopt;
+    const auto op = static_cast<uint8_t>(all[pos]);
+    const uint64_t length = little_endian(all, pos + 1, 8);
+    if (length > end - pos - 9) return std::nullopt;
+    const std::string_view body = all.substr(pos + 9, length);
+    pos += 9 + length;
+    if (op == kSchema || op == kChannel) scanner.record(op, body);
+    if (op != kStatistics) continue;
+    Fields f(body);
+    (void)f.integer(8);  // messages
+    (void)f.integer(2);  // schemas
+    (void)f.integer(4);  // channels
+    (void)f.integer(4);  // attachments
+    (void)f.integer(4);  // metadata
+    (void)f.integer(4);  // chunks
+    (void)f.integer(8);  // first message time
+    (void)f.integer(8);  // last message time
+    const std::string_view map = f.prefixed(4);
+    if (!f.ok() || map.size() % 10 != 0) return std::nullopt;
+    counts.emplace();
+    for (size_t at = 0; at < map.size(); at += 10)
+      (*counts)[static_cast<uint16_t>(little_endian(map, at, 2))] = little_endian(map, at + 2, 8);
+  }
+  if (!counts || scanner.channels().empty() || !scanner.notes().empty()) return std::nullopt;
+  std::vector<McapChannel> out;
+  for (auto& [id, c] : scanner.channels()) {
+    const auto n = counts->find(id);
+    c.count = n == counts->end() ? 0 : n->second;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -229,21 +328,28 @@ bool is_mcap(std::string_view head) {
   return head.substr(0, kMagic.size()) == kMagic;
 }
 
-Result<Mcap> Mcap::read(const std::string& path) {
+Result<Mcap> Mcap::read(const std::string& path, McapIndex index) {
   auto bytes = read_file(path);
   if (!bytes) return bytes.error();
-  return parse(std::move(*bytes), path);
+  return parse(std::move(*bytes), path, index);
 }
 
-Result<Mcap> Mcap::parse(std::string bytes, const std::string& path) {
+Result<Mcap> Mcap::parse(std::string bytes, const std::string& path, McapIndex index) {
   if (!is_mcap(bytes)) return bad_input(path + ": not an MCAP file (no MCAP magic)");
   Mcap mcap;
   mcap.bytes_ = std::move(bytes);
   mcap.path_ = path;
+  if (index == McapIndex::kSummary) {
+    if (auto channels = summary_channels(mcap.bytes_, path)) {
+      mcap.channels_ = std::move(*channels);
+      mcap.unread_ = true;
+      return mcap;
+    }
+  }
   const Scanner::Visit none;
   Scanner scanner(path, none);
   GYROCAL_TRY(
-      scanner.records(std::string_view(mcap.bytes_).substr(kMagic.size()), false, kMagic.size()));
+      scanner.file_records(std::string_view(mcap.bytes_).substr(kMagic.size()), kMagic.size()));
   for (auto& [id, c] : scanner.channels()) mcap.channels_.push_back(std::move(c));
   mcap.notes_ = scanner.notes();
   return mcap;
@@ -255,8 +361,11 @@ Status Mcap::for_each(
   const Scanner::Visit filtered = [&](const McapChannel& c, uint64_t ns, std::string_view data) {
     if (c.topic == topic) visit(ns, data);
   };
-  Scanner scanner(path_, filtered, /*check_crc=*/false);  // parse checked them
-  return scanner.records(std::string_view(bytes_).substr(kMagic.size()), false, kMagic.size());
+  // The chunks' CRCs are checked once: by the parse that read them, else here.
+  Scanner scanner(path_, filtered, /*check_crc=*/unread_);
+  GYROCAL_TRY(scanner.file_records(std::string_view(bytes_).substr(kMagic.size()), kMagic.size()));
+  if (unread_) notes_ = scanner.notes();
+  return ok_status();
 }
 
 }  // namespace gyrocal

@@ -23,21 +23,32 @@ struct McapChannel {
   uint64_t first_ns = 0, last_ns = 0;  // their log times
 };
 
+// How much a parse reads before the messages are asked for.
+enum class McapIndex {
+  kFull,     // every record: the channels' counts and times, every note
+  kSummary,  // the summary's channels and counts where the writer closed the file (no times:
+             // 0), the records themselves read once, by for_each; else every record
+};
+
 class Mcap {
  public:
-  static Result<Mcap> parse(std::string bytes, const std::string& path);
-  static Result<Mcap> read(const std::string& path);
+  static Result<Mcap> parse(std::string bytes, const std::string& path,
+                            McapIndex index = McapIndex::kFull);
+  static Result<Mcap> read(const std::string& path, McapIndex index = McapIndex::kFull);
 
   const std::vector<McapChannel>& channels() const { return channels_; }
-  // Every message of `topic`, in file order: its log time (ns) and its bytes.
+  // Every message of `topic`, in file order: its log time (ns) and its bytes. An error for a
+  // damaged chunk the parse did not read.
   Status for_each(const std::string& topic,
                   const std::function<void(uint64_t log_ns, std::string_view data)>& visit) const;
+  // What the reader let pass; from the summary, once for_each has read the records.
   const std::vector<std::string>& notes() const { return notes_; }
 
  private:
   std::string bytes_, path_;
   std::vector<McapChannel> channels_;
-  std::vector<std::string> notes_;
+  mutable std::vector<std::string> notes_;
+  bool unread_ = false;  // the channels are the summary's: the records are for_each's to check
 };
 
 bool is_mcap(std::string_view head);

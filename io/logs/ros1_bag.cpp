@@ -100,7 +100,7 @@ class Scanner {
               fmt::format("{}: the chunk at byte {} is compressed as '{}' (a bag's "
                           "chunks are none, bz2 or lz4)",
                           path_, at, *compression));
-        auto inner = decompress_chunk(*method, data, *size);
+        auto inner = decompress_chunk(*method, data, *size, buffer_);
         if (!inner)
           return bad_input(
               fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
@@ -175,6 +175,7 @@ class Scanner {
   const Visit& visit_;
   std::map<uint32_t, BagConnection> conns_;
   std::vector<std::string> notes_;
+  ChunkBuffer buffer_;  // each chunk's records, read before the next is decompressed
   uint64_t damaged_ = 0, orphans_ = 0;
   std::optional<uint64_t> cut_at_;  // where the last whole record ends, when the bag is cut
 };

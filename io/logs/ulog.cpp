@@ -40,10 +40,23 @@ const Primitive* primitive(std::string_view name) {
   return nullptr;
 }
 
+// A switch, not a search of kPrimitives: every field of every message read asks.
 size_t size_of(ULogType type) {
-  for (const Primitive& p : kPrimitives)
-    if (p.type == type) return p.size;
-  return 1;
+  switch (type) {
+    case ULogType::kInt16:
+    case ULogType::kUInt16:
+      return 2;
+    case ULogType::kInt32:
+    case ULogType::kUInt32:
+    case ULogType::kFloat:
+      return 4;
+    case ULogType::kInt64:
+    case ULogType::kUInt64:
+    case ULogType::kDouble:
+      return 8;
+    default:
+      return 1;
+  }
 }
 
 // A format message's text as written: "name:type field;type[n] field;…".
@@ -150,10 +163,23 @@ struct Subscription {
   uint8_t instance = 0;
 };
 
-struct DataMessage {
-  uint16_t msg_id = 0;
-  uint64_t offset = 0;  // of the payload after msg_id
-  size_t size = 0;
+// The data messages of each msg_id, as their payloads' offsets (after the msg_id), in file
+// order: kept by id as they come, a long log's millions of messages each stored once.
+class DataByTopic {
+ public:
+  void add(uint16_t msg_id, uint64_t offset) {
+    if (last_ == nullptr || msg_id != last_id_) {
+      last_ = &by_id_[msg_id];
+      last_id_ = msg_id;
+    }
+    last_->push_back(offset);
+  }
+  std::map<uint16_t, std::vector<uint64_t>>& by_id() { return by_id_; }
+
+ private:
+  std::map<uint16_t, std::vector<uint64_t>> by_id_;
+  std::vector<uint64_t>* last_ = nullptr;
+  uint16_t last_id_ = 0;
 };
 
 }  // namespace
@@ -232,7 +258,7 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
 
   std::map<std::string, RawFormat> raw_formats;
   std::map<uint16_t, Subscription> subscriptions;
-  std::vector<DataMessage> data;
+  DataByTopic data;
   std::vector<uint64_t> appended;  // where appended data starts, in order
   uint64_t dropouts = 0, dropout_ms = 0, damaged = 0, skipped_bytes = 0, unknown = 0;
   bool cut_off = false;
@@ -292,8 +318,7 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
               std::string(m.substr(3)), static_cast<uint8_t>(m[0])};
         break;
       case 'D':
-        if (size >= 2)
-          data.push_back({static_cast<uint16_t>(little_endian(m, 0, 2)), body + 2, size - 2});
+        if (size >= 2) data.add(static_cast<uint16_t>(little_endian(m, 0, 2)), body + 2);
         break;
       case 'O':
         ++dropouts;
@@ -340,19 +365,26 @@ Result<ULog> ULog::parse(std::string bytes, const std::string& path) {
     log.topics_.push_back({sub.name, sub.instance, msg_id, known->second, {}});
   }
   uint64_t unsubscribed = 0, wrong_size = 0;
-  for (const DataMessage& d : data) {
-    const auto t = topic_of.find(d.msg_id);
+  for (auto& [msg_id, offsets] : data.by_id()) {
+    const auto t = topic_of.find(msg_id);
     if (t == topic_of.end()) {
-      ++unsubscribed;
+      unsubscribed += offsets.size();
       continue;
     }
     ULogTopic& topic = log.topics_[t->second];
     const ULogFormat& format = log.formats_[topic.format];
-    if (d.size < format.data_size || d.size > format.size) {
-      ++wrong_size;
-      continue;
+    // Each payload's size from its message's header, 5 bytes before it (size, type, msg_id).
+    size_t kept = 0;
+    for (const uint64_t offset : offsets) {
+      const size_t size = little_endian(all, offset - 5, 2) - 2;
+      if (size < format.data_size || size > format.size) {
+        ++wrong_size;
+        continue;
+      }
+      offsets[kept++] = offset;
     }
-    topic.messages.push_back(d.offset);
+    offsets.resize(kept);
+    topic.messages = std::move(offsets);
   }
   if (dropouts > 0)
     log.notes_.push_back(

@@ -83,11 +83,11 @@ ImuTopicContent imu_content(const ULog& log, const ULogTopic& topic) {
   return {t.gyro.found(), t.accel.found(), t.mag.found(), t.temp != nullptr};
 }
 
-Result<TopicSamples> ulog_topic_samples(const ULog& log, const ULogTopic& topic,
-                                        const std::string& path) {
+Result<TopicRead> visit_ulog_topic(const ULog& log, const ULogTopic& topic, const std::string& path,
+                                   const std::function<void(const Sample&)>& visit) {
   const ULogFormat& format = log.format_of(topic);
   const TopicFields t = fields_of(format, topic.name);
-  TopicSamples out;
+  TopicRead out;
   out.content = {t.gyro.found(), t.accel.found(), t.mag.found(), t.temp != nullptr};
   if (!out.content.any())
     return bad_input(
@@ -97,7 +97,6 @@ Result<TopicSamples> ulog_topic_samples(const ULog& log, const ULogTopic& topic,
   const ULogField* time = format.field("timestamp_sample");
   if (!time) time = format.field("timestamp");
   if (!time) return bad_input(fmt::format("{}: topic {} has no timestamp", path, topic.label()));
-  out.samples.reserve(topic.messages.size());
   int64_t missing = 0, untimed = 0;
   for (uint64_t at : topic.messages) {
     const std::string_view payload = log.payload(at, format);
@@ -118,7 +117,7 @@ Result<TopicSamples> ulog_topic_samples(const ULog& log, const ULogTopic& topic,
     const std::optional<double> temp = t.temp ? ULog::number(payload, *t.temp) : std::nullopt;
     s.temp_c = temp && std::isfinite(*temp) ? *temp : kNoReading;
     missing += gap;
-    out.samples.push_back(s);
+    visit(s);
   }
   if (missing > 0)
     out.notes.push_back(fmt::format("{} of {}'s messages miss a reading (NaN): skipped for it",

@@ -3,6 +3,7 @@
 // time (`timestamp_sample` where the topic has one, else `timestamp`).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,14 +22,14 @@ struct ImuTopicContent {
 // The groups `topic` fills, by its name and fields; none for a topic that is not an IMU's.
 ImuTopicContent imu_content(const ULog& log, const ULogTopic& topic);
 
-struct TopicSamples {
-  std::vector<Sample> samples;  // in the log's order; the groups a topic lacks are kNoReading
+struct TopicRead {
   ImuTopicContent content;
   std::vector<std::string> notes;  // readings missing (NaN), messages without a time
 };
 
-// The samples of one topic; an error when it is no IMU topic.
-Result<TopicSamples> ulog_topic_samples(const ULog& log, const ULogTopic& topic,
-                                        const std::string& path);
+// Each message of one topic as a sample, in the log's order (the groups the topic lacks are
+// kNoReading), handed to `visit` and not kept; an error when it is no IMU topic.
+Result<TopicRead> visit_ulog_topic(const ULog& log, const ULogTopic& topic, const std::string& path,
+                                   const std::function<void(const Sample&)>& visit);
 
 }  // namespace gyrocal

@@ -27,8 +27,9 @@ int ulog(const uint8_t* data, size_t size) {
         for (size_t i = 0; i < field.count && i < 4; ++i) (void)ULog::number(payload, field, i);
     }
     if (imu_content(*log, topic).any()) {
-      auto samples = ulog_topic_samples(*log, topic, "fuzz.ulg");
-      if (samples) FUZZ_CHECK(samples->samples.size() <= topic.messages.size());
+      size_t visited = 0;
+      auto read = visit_ulog_topic(*log, topic, "fuzz.ulg", [&](const Sample&) { ++visited; });
+      if (read) FUZZ_CHECK(visited <= topic.messages.size());
     }
   }
   const std::string path = scratch_file("log.ulg", bytes);

@@ -1,0 +1,62 @@
+// A log's chunks decompressed ahead of their reading, on threads of their own: the reader
+// decodes one chunk's records while the next ones decompress (and have their CRCs computed),
+// so that a long MCAP or bag is read at the speed of its decompression spread over the cores,
+// not of decompression and decoding one after the other.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <string_view>
+#include <thread>
+#include <vector>
+
+#include "core/base/result.hpp"
+#include "io/logs/chunk_compression.hpp"
+
+namespace gyrocal {
+
+struct PipelinedChunk {
+  ChunkCompression compression = ChunkCompression::kNone;
+  std::string_view data;  // as stored; must outlive the pipeline
+  uint64_t size = 0;      // its records' size, uncompressed
+  bool crc = false;       // whether to compute the CRC-32 of its records
+};
+
+struct DecompressedChunk {
+  std::string_view records;  // valid until the next call to next()
+  uint32_t crc = 0;          // of the records, where asked for
+};
+
+class ChunkPipeline {
+ public:
+  // `threads` 0: one per core.
+  explicit ChunkPipeline(std::vector<PipelinedChunk> chunks, size_t threads = 0);
+  ~ChunkPipeline();
+  ChunkPipeline(const ChunkPipeline&) = delete;
+  ChunkPipeline& operator=(const ChunkPipeline&) = delete;
+
+  // The chunks in their order, one a call: its records, or the error of its decompression.
+  Result<DecompressedChunk> next();
+
+ private:
+  struct Slot {
+    ChunkBuffer buffer;
+    std::optional<Result<DecompressedChunk>> done;  // set by a worker, taken by next()
+  };
+  void work(size_t worker);
+  void stop();
+
+  std::vector<PipelinedChunk> chunks_;
+  std::vector<Slot> slots_;  // chunk i goes into slot i % slots_.size()
+  size_t workers_ = 0;
+  size_t next_ = 0;      // the chunk next() gives next
+  size_t released_ = 0;  // the chunks before it the reader is done with
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  bool stopping_ = false;
+  std::vector<std::thread> threads_;
+};
+
+}  // namespace gyrocal
