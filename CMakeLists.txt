@@ -77,6 +77,8 @@ add_library(gyrocal_core STATIC
   core/checks/static_window.cpp
   core/checks/session_knowledge.cpp
   core/checks/step_monitor.cpp
+  core/conventions/matrix_factors.cpp
+  core/conventions/partial_correction.cpp
   core/design/accel_advisor.cpp
   core/design/plan_advisor.cpp
   core/design/sequential_information.cpp

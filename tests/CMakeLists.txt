@@ -26,6 +26,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_spectrum
   core/test_stamp_retimer
   core/test_uncertainty
+  io/test_chunk_pipeline
   io/test_csv
   io/test_hid
   io/test_hid_source

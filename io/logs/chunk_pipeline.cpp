@@ -10,13 +10,19 @@ namespace gyrocal {
 namespace {
 // Chunks each worker may have decompressed ahead of the reader.
 constexpr size_t kAheadPerWorker = 2;
+// Below this many bytes of records in all, threads cost more than they save: the reader
+// decompresses each chunk itself.
+constexpr uint64_t kThreadsFromBytes = uint64_t{4} << 20;
 }  // namespace
 
 ChunkPipeline::ChunkPipeline(std::vector<PipelinedChunk> chunks, size_t threads)
     : chunks_(std::move(chunks)) {
   const size_t cores = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 16);
-  workers_ = std::min(threads == 0 ? cores : threads, std::max<size_t>(chunks_.size(), 1));
-  slots_ = std::vector<Slot>(workers_ * kAheadPerWorker);
+  uint64_t bytes = 0;
+  for (const PipelinedChunk& c : chunks_) bytes += c.size;
+  const size_t wanted = threads > 0 ? threads : bytes < kThreadsFromBytes ? 0 : cores;
+  workers_ = std::min(wanted, chunks_.size());
+  slots_ = std::vector<Slot>(std::max<size_t>(workers_ * kAheadPerWorker, 1));
   try {
     for (size_t w = 0; w < workers_; ++w) threads_.emplace_back([this, w] { work(w); });
   } catch (const std::system_error&) {

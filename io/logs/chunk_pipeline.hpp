@@ -31,7 +31,7 @@ struct DecompressedChunk {
 
 class ChunkPipeline {
  public:
-  // `threads` 0: one per core.
+  // `threads` 0: one per core, none (the reader decompresses each chunk) for a few megabytes.
   explicit ChunkPipeline(std::vector<PipelinedChunk> chunks, size_t threads = 0);
   ~ChunkPipeline();
   ChunkPipeline(const ChunkPipeline&) = delete;

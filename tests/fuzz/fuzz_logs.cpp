@@ -65,6 +65,10 @@ int ros1_bag(const uint8_t* data, size_t size) {
 // An MCAP file's bytes: parsed, listed and read as every topic's samples.
 int mcap(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
+  // From the summary, whatever it claims: reading the records ends in messages or an error.
+  if (auto summary = Mcap::parse(bytes, "fuzz.mcap", McapIndex::kSummary); summary.ok())
+    for (const McapChannel& c : summary->channels())
+      (void)summary->for_each(c.topic, [](uint64_t, std::string_view) {});
   auto file = Mcap::parse(bytes, "fuzz.mcap");
   if (!file) return 0;
   std::map<std::string, size_t> counted;

@@ -2,6 +2,7 @@
 // written; laid out as the specification says (every summary offset, chunk index and message
 // index where it points, the statistics and the footer's CRC true); declared as the ROS 2
 // fixture bags declare theirs; and, cut off before it is committed, read as far as it went.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -131,6 +132,56 @@ TEST(McapWriter, EverySummaryRecordPointsWhereTheSpecificationSays) {
     EXPECT_EQ(le_at(b, at + 45 + map_bytes, 8) > 0, true);  // message index length
   }
   EXPECT_GE(chunks, 30u);  // a chunk a second at most
+}
+
+// A finished file is read from its summary: the same channels and counts as a read of every
+// record, and the chunks then read once. A chunk damaged in such a file is found as it is
+// read, an error naming its byte; a summary whose CRC is wrong is not trusted (every record
+// is read, and the damaged chunk found there).
+TEST(McapWriter, TheSummaryGivesWhatEveryRecordGives) {
+  testing::TempDir dir;
+  const std::string path = write(dir, "s.mcap", true);
+  auto full = Mcap::read(path, McapIndex::kFull);
+  auto summary = Mcap::read(path, McapIndex::kSummary);
+  ASSERT_TRUE(full.ok() && summary.ok());
+  ASSERT_EQ(full->channels().size(), summary->channels().size());
+  for (size_t i = 0; i < full->channels().size(); ++i) {
+    const McapChannel &a = full->channels()[i], &b = summary->channels()[i];
+    EXPECT_EQ(a.topic, b.topic);
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.message_encoding, b.message_encoding);
+    EXPECT_EQ(a.count, b.count) << a.topic;
+  }
+  size_t visited = 0;
+  ASSERT_TRUE(
+      summary->for_each(kMcapImuTopic, [&](uint64_t, std::string_view) { ++visited; }).ok());
+  EXPECT_EQ(visited, full->channels().front().count);
+  EXPECT_TRUE(summary->notes().empty());
+
+  // A byte of the second chunk's compressed records flipped.
+  auto bytes = read_file(path);
+  ASSERT_TRUE(bytes.ok());
+  const size_t first = 8 + 9 + little_endian(*bytes, 9, 8);  // after the header record
+  size_t chunk = first, seen = 0;
+  while (seen < 2) {
+    if ((*bytes)[chunk] == 0x06 && ++seen == 2) break;
+    chunk += 9 + little_endian(*bytes, chunk + 1, 8);
+  }
+  std::string damaged = *bytes;
+  damaged[chunk + 9 + 100] ^= 0x5A;
+  testing::write_text(dir / "d.mcap", damaged);
+  auto read = read_log_topic(dir / "d.mcap", kMcapImuTopic, LogGroup::kGyro);
+  ASSERT_FALSE(read.ok());
+  EXPECT_NE(read.error().message.find(fmt::format("the chunk at byte {}", chunk)),
+            std::string::npos)
+      << read.error().message;
+  // The footer's summary CRC wrong as well: the summary is not used, the parse finds the chunk.
+  damaged[damaged.size() - 8 - 4] ^= 0x01;
+  testing::write_text(dir / "e.mcap", damaged);
+  auto untrusted = Mcap::read(dir / "e.mcap", McapIndex::kSummary);
+  ASSERT_FALSE(untrusted.ok());
+  EXPECT_NE(untrusted.error().message.find(fmt::format("the chunk at byte {}", chunk)),
+            std::string::npos);
 }
 
 TEST(McapWriter, DeclaresItsTopicsAsRos2BagsDo) {
