@@ -125,8 +125,14 @@ target_link_libraries(gyrocal_core PUBLIC Eigen3::Eigen NLopt::nlopt ${FFTW3_THR
 
 # io: sources, session storage, file formats and exporters.
 add_library(gyrocal_io STATIC
+  io/export/ardupilot_params.cpp
   io/export/c_header.cpp
+  io/export/dropped_terms.cpp
+  io/export/imucal_json.cpp
   io/export/noise_export.cpp
+  io/export/openvins_yaml.cpp
+  io/export/px4_params.cpp
+  io/export/target_calibration.cpp
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
   io/files/huge_pages.cpp
@@ -191,6 +197,7 @@ add_library(gyrocal_app STATIC
   app/exit/exit_code.cpp
   app/exit/interrupt.cpp
   app/procedure/export.cpp
+  app/procedure/target_export.cpp
   app/procedure/noise_analysis.cpp
   app/procedure/plan_advice.cpp
   app/procedure/procedure.cpp

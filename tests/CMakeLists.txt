@@ -8,6 +8,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_axis_geometry
   core/test_capture_stats
   core/test_checks
+  core/test_conventions
   core/test_distributions
   core/test_error_model
   core/test_fit
@@ -40,6 +41,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_session_store
   io/test_sim_source
   io/test_source_spec
+  io/test_target_exports
   io/test_ulog
   app/test_default_plan
   app/test_sim_presets
@@ -71,7 +73,7 @@ target_link_libraries(gyrocal_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 
-foreach(name test_cli test_c_header test_device_cli test_faults test_log_session test_noise_cli test_report
+foreach(name test_cli test_c_header test_device_cli test_export_cli test_faults test_log_session test_noise_cli test_report
              test_sensor_cli test_wizard_tmux)
   add_executable(${name} e2e/${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)

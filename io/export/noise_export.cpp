@@ -192,15 +192,12 @@ std::vector<std::string> noise_summary_lines(const NoiseReport& r) {
 
 namespace {
 
-// A sensor's worst white noise and random walk over its axes, in its own unit. A term the data
-// bound but do not show enters at its upper limit: a filter tuned to it errs toward trusting
-// the sensor less.
-struct KalibrNoise {
-  double density = 0, walk = 0;
-  bool walk_is_limit = false;
-};
-KalibrNoise kalibr_noise(const NoiseReport& r) {
-  KalibrNoise k;
+constexpr const char* kWalkLimitNote = "  # an upper limit: the record does not show a random walk";
+
+}  // namespace
+
+FilterNoise filter_noise(const NoiseReport& r) {
+  FilterNoise k;
   for (const AxisNoise& a : r.axes) {
     if (!a.terms) continue;
     const TermEstimate& n = (*a.terms)[NoiseTerm::kWhite];
@@ -215,12 +212,8 @@ KalibrNoise kalibr_noise(const NoiseReport& r) {
   return k;
 }
 
-constexpr const char* kWalkLimitNote = "  # an upper limit: the record does not show a random walk";
-
-}  // namespace
-
 std::string kalibr_imu_yaml(const NoiseReport& r, const NoiseReport* accel) {
-  const KalibrNoise gyro = kalibr_noise(r);
+  const FilterNoise gyro = filter_noise(r);
   std::string s;
   s += "# IMU noise model for Kalibr, from gyrocal's Allan analysis of " + r.file + "\n";
   s += "# Continuous-time parameters (the largest of the three axes):\n";
@@ -241,7 +234,7 @@ std::string kalibr_imu_yaml(const NoiseReport& r, const NoiseReport* accel) {
   s += fmt::format("gyroscope_random_walk: {:.6e}{}\n", gyro.walk * kRadPerDeg,
                    gyro.walk_is_limit ? kWalkLimitNote : "");
   if (accel) {
-    const KalibrNoise a = kalibr_noise(*accel);
+    const FilterNoise a = filter_noise(*accel);
     s += fmt::format("accelerometer_noise_density: {:.6e}\n", a.density * kMps2PerG);
     s += fmt::format("accelerometer_random_walk: {:.6e}{}\n", a.walk * kMps2PerG,
                      a.walk_is_limit ? kWalkLimitNote : "");

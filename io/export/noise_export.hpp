@@ -50,6 +50,15 @@ std::string noise_to_text(const NoiseReport& report);
 // Kalibr's continuous-time noise, the worst axis: the gyroscope's (rad/s/√Hz, rad/s²/√Hz) and,
 // from the same still record's accelerometer columns, the accelerometer's (m/s²/√Hz,
 // m/s³/√Hz); without those, a comment saying that they are missing.
+// A sensor's worst white noise and random walk over its axes, in its own unit (°/s/√Hz and
+// °/s²/√Hz, or g's): what Kalibr's and OpenVINS's filters take. A term the data bound but do
+// not show enters at its upper limit: a filter tuned to it errs toward trusting the sensor less.
+struct FilterNoise {
+  double density = 0, walk = 0;
+  bool walk_is_limit = false;
+};
+FilterNoise filter_noise(const NoiseReport& r);
+
 std::string kalibr_imu_yaml(const NoiseReport& gyro, const NoiseReport* accel = nullptr);
 // One line per axis for a comment: noise density, ARW, bias instability, rate random walk.
 std::vector<std::string> noise_summary_lines(const NoiseReport& report);
