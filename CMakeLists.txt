@@ -105,6 +105,7 @@ add_library(gyrocal_core STATIC
   core/fit/observations.cpp
   core/fit/variance_component.cpp
   core/fit/verdict.cpp
+  core/history/parameter_change.cpp
   core/model/axis.cpp
   core/model/geometry.cpp
   core/model/model.cpp
@@ -136,6 +137,7 @@ add_library(gyrocal_io STATIC
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
   io/files/huge_pages.cpp
+  io/history/history_db.cpp
   io/formats/column_map.cpp
   io/formats/csv_parts.cpp
   io/formats/csv_reader.cpp
@@ -189,6 +191,7 @@ add_library(gyrocal_app STATIC
   app/commands/device_commands.cpp
   app/commands/fit_commands.cpp
   app/commands/fit_output.cpp
+  app/commands/history_command.cpp
   app/commands/noise_command.cpp
   app/commands/plan_commands.cpp
   app/commands/report_command.cpp
@@ -197,6 +200,8 @@ add_library(gyrocal_app STATIC
   app/exit/exit_code.cpp
   app/exit/interrupt.cpp
   app/procedure/export.cpp
+  app/procedure/history_changes.cpp
+  app/procedure/history_record.cpp
   app/procedure/target_export.cpp
   app/procedure/noise_analysis.cpp
   app/procedure/plan_advice.cpp

@@ -16,6 +16,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_mag_fit
   core/test_model
   core/test_noise_terms
+  core/test_parameter_change
   core/test_placement_watch
   core/test_plan_advisor
   core/test_accel_advisor
@@ -31,6 +32,7 @@ set(GYROCAL_UNIT_TESTS
   io/test_csv
   io/test_hid
   io/test_hid_source
+  io/test_history_db
   io/test_mcap
   io/test_mcap_writer
   io/test_plan_file
@@ -84,7 +86,9 @@ foreach(name test_cli test_c_header test_device_cli test_export_cli test_faults 
     GYROCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GYROCAL_FAULT_SHIM="$<TARGET_FILE:gyrocal_fault_shim>")
   add_dependencies(${name} gyrocal gyrocal_fault_shim)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A calibration history of the tests' own, not the user's (docs/history.md).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                       ENVIRONMENT "XDG_DATA_HOME=${CMAKE_BINARY_DIR}/test-data-home")
 endforeach()
 
 # Every fuzz target over its corpus and every crash a fuzzer ever found (tests/fuzz/).

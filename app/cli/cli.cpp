@@ -9,6 +9,7 @@
 #include "app/commands/capture_commands.hpp"
 #include "app/commands/device_commands.hpp"
 #include "app/commands/fit_commands.hpp"
+#include "app/commands/history_command.hpp"
 #include "app/commands/noise_command.hpp"
 #include "app/commands/plan_commands.hpp"
 #include "app/commands/report_command.hpp"
@@ -49,6 +50,7 @@ int run_commands(int argc, char** argv) {
   add_run_command(app, exit_code);
   add_fit_command(app, exit_code);
   add_export_command(app, exit_code);
+  add_history_command(app, exit_code);
   add_noise_command(app, exit_code);
   add_report_command(app, exit_code);
   add_wizard_command(app, exit_code);

@@ -10,8 +10,10 @@
 #include <vector>
 
 #include "app/commands/fit_output.hpp"
+#include "app/commands/history_command.hpp"
 #include "app/exit/exit_code.hpp"
 #include "app/procedure/export.hpp"
+#include "app/procedure/history_record.hpp"
 #include "app/procedure/procedure.hpp"
 #include "app/procedure/target_export.hpp"
 #include "io/files/atomic_file.hpp"
@@ -45,7 +47,15 @@ struct ExportArgs {
   int instance = 0;
   int vehicle_id = 1;
   std::string noise_log, topic;  // openvins: a still record for the noise figures
+  HistoryOptions history;
 };
+
+// Every export goes into the device's history, as what was handed out.
+void record_export(const ExportArgs& args, const SessionStore& session, const FitReport& fit) {
+  const std::string note =
+      record_history(args.history, history_entry(session, fit, "export", args.format), session);
+  if (!note.empty()) std::cerr << "gyrocal: note: " << note << "\n";
+}
 
 // `--device-id`: one id for every sensor, or each its own (gyro=N,accel=N,mag=N). PX4's ids are
 // unsigned 32-bit numbers stored in int32 parameters: the bits are kept.
@@ -151,7 +161,10 @@ int export_to_target(const ExportArgs& args, const SessionStore& session) {
   auto file = render_target(*calibration, options);
   if (!file) return fail(file.error());
   for (const std::string& note : file->notes) std::cerr << "gyrocal: note: " << note << "\n";
-  return write_output(args, file->text);
+  const int code = write_output(args, file->text);
+  if (code == kExitOk)
+    if (auto fit = stored_fit(session)) record_export(args, session, *fit);
+  return code;
 }
 
 int command_export(const ExportArgs& args) {
@@ -177,7 +190,9 @@ int command_export(const ExportArgs& args) {
   }
   auto text = export_text(*session, args.format);
   if (!text) return fail(text.error());
-  return write_output(args, *text);
+  const int code = write_output(args, *text);
+  if (code == kExitOk) record_export(args, *session, *fit);
+  return code;
 }
 
 }  // namespace
@@ -214,6 +229,7 @@ void add_export_command(CLI::App& app, int& exit_code) {
                   "openvins: a still record (CSV or log, as `noise` reads) for the noise "
                   "figures, where the session has no still step of 60 s");
   cmd->add_option("--topic", args->topic, "the --noise-log's topic, for a log with several");
+  add_history_options(cmd, args->history);
   cmd->add_option("--vehicle-id", args->vehicle_id,
                   "px4: the vehicle (MAVLink system) id QGC loads the file onto")
       ->capture_default_str();

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/commands/history_command.hpp"
 #include "app/exit/exit_code.hpp"
 #include "app/exit/interrupt.hpp"
 #include "app/procedure/noise_analysis.hpp"
@@ -179,6 +180,14 @@ class Run {
       }
       return code;
     }
+    // A trustworthy calibration goes into the device's history; a history that cannot be
+    // written loses only itself.
+    if (report->verdict.accepted)
+      if (const std::string note =
+              record_history(args_.history, history_entry(procedure_.session(), *report, "run", ""),
+                             procedure_.session());
+          !note.empty())
+        std::cerr << "gyrocal: note: " << note << "\n";
     return print_fit(*report, procedure_.session().data(), args_.json);
   }
 
@@ -280,6 +289,7 @@ void add_run_command(CLI::App& app, int& exit_code) {
                   "a log source: each step's start_s and end_s in the recording, set by hand "
                   "(a CSV step,start_s,end_s; docs/logs.md)");
   add_fit_options(cmd, run->fit);
+  add_history_options(cmd, run->history);
   cmd->callback([run, &exit_code] { exit_code = command_run(*run); });
 }
 

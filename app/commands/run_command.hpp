@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/commands/fit_output.hpp"
+#include "app/procedure/history_record.hpp"
 #include "app/procedure/procedure.hpp"
 
 namespace gyrocal {
@@ -24,6 +25,7 @@ struct RunArgs {
   // A log source's steps set by hand (io/formats/segments_file.hpp): the spec's segments=.
   std::string segments;
   FitChoice fit;
+  HistoryOptions history;  // where a trustworthy fit is recorded
 };
 int command_run(const RunArgs& args);
 

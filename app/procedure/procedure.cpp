@@ -48,9 +48,11 @@ void remove_partial_files(const std::string& session_dir) {
 
 nlohmann::json device_json(const Source& source) {
   const Channels ch = source.channels();
-  return {{"rate_hz", source.nominal_rate_hz()},
-          {"full_scale_dps", source.full_scale_dps()},
-          {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
+  nlohmann::json j = {{"rate_hz", source.nominal_rate_hz()},
+                      {"full_scale_dps", source.full_scale_dps()},
+                      {"channels", {{"accel", ch.accel}, {"mag", ch.mag}, {"temp", ch.temp}}}};
+  if (const std::string id = source.identity(); !id.empty()) j["identity"] = id;
+  return j;
 }
 
 // A step kept as a hard link shares its file with the outside: the steps whose file has

@@ -27,6 +27,9 @@ class Transport {
   virtual Result<std::vector<uint8_t>> report_descriptor() = 0;
   // "16c0:0486 Teensyduino RawHID (/dev/hidraw3)", for messages.
   virtual std::string name() const = 0;
+  // The device's own identity, "VID:PID:SERIAL" (hex ids), where it reports a serial number;
+  // empty without one. A calibration history is keyed by it.
+  virtual std::string identity() const { return {}; }
 };
 
 // One entry of `gyrocal devices`.

@@ -104,6 +104,12 @@ class HidapiDevice final : public Transport {
   std::string name() const override {
     return name_;
   }
+  std::string identity() const override {
+    const hid_device_info* info = hid_get_device_info(device_);  // owned by the device
+    if (!info || !info->serial_number || !*info->serial_number) return {};
+    return fmt::format("{:04x}:{:04x}:{}", info->vendor_id, info->product_id,
+                       narrow(info->serial_number));
+  }
 
  private:
   hid_device* device_;

@@ -10,7 +10,13 @@
 namespace gyrocal {
 
 HidSource::HidSource(std::string spec, std::unique_ptr<hid::Transport> device, hid::Layout layout)
-    : spec_(std::move(spec)), device_(std::move(device)), decoder_(std::move(layout), Channels{}) {}
+    : spec_(std::move(spec)), device_(std::move(device)), decoder_(std::move(layout), Channels{}) {
+  if (const std::string id = device_->identity(); !id.empty()) identity_ = "hid:" + id;
+}
+
+std::string HidSource::identity() const {
+  return identity_;
+}
 
 Result<std::unique_ptr<Source>> HidSource::open(const SourceSpec& spec) {
   if (spec.address.empty())

@@ -35,6 +35,7 @@ class HidSource final : public Source {
   double full_scale_dps() const override { return full_scale_dps_; }
   SourceTraits traits() const override { return {.live = true, .stall_s = stall_s_}; }
   std::vector<std::string> step_notes() const override;
+  std::string identity() const override;
 
   const hid::Layout& layout() const { return decoder_.layout(); }
 
@@ -57,6 +58,7 @@ class HidSource final : public Source {
   int64_t bad_reports_ = 0;
   std::string first_bad_;
   std::vector<std::string> open_notes_;
+  std::string identity_;  // read when opened: the device may be gone when it is asked for
 };
 
 }  // namespace gyrocal

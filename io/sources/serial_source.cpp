@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <filesystem>
 
 namespace gyrocal {
 
@@ -64,8 +65,25 @@ Result<std::unique_ptr<Source>> SerialSource::open(const SourceSpec& spec) {
   auto port = open_serial_port(path, baud, where);
   if (!port) return port.error();
   source->port_ = std::move(*port);
+  source->identity_ = usb_identity(path);
   GYROCAL_TRY(source->warm_up());
   return std::unique_ptr<Source>(std::move(source));
+}
+
+// The USB serial number of the adapter behind `path` (a /dev/serial/by-id link resolved), as
+// libserialport lists it; empty for a port that is not USB or has none (a pty).
+std::string SerialSource::usb_identity(const std::string& path) {
+  std::error_code ec;
+  const std::filesystem::path real = std::filesystem::canonical(path, ec);
+  auto ports = list_serial_ports();
+  if (!ports || ec) return {};
+  for (const SerialPortInfo& p : *ports) {
+    std::error_code ec2;
+    if (std::filesystem::canonical(p.path, ec2) != real || ec2) continue;
+    if (p.usb_vid < 0 || p.serial.empty()) return {};
+    return fmt::format("usb:{:04x}:{:04x}:{}", p.usb_vid, p.usb_pid, p.serial);
+  }
+  return {};
 }
 
 // Reads until the first line that parses: the field order (and so the channels) is then

@@ -31,6 +31,7 @@ class SerialSource final : public Source {
   double full_scale_dps() const override { return full_scale_dps_; }
   SourceTraits traits() const override { return {.live = true, .stall_s = stall_s_}; }
   std::vector<std::string> step_notes() const override;
+  std::string identity() const override { return identity_; }
 
  private:
   SerialSource(std::string spec, std::string path, LineFormat format);
@@ -40,7 +41,10 @@ class SerialSource final : public Source {
   Status warm_up();
   void stamp_host_time(double t_arrival);
 
+  static std::string usb_identity(const std::string& path);
+
   std::string spec_, path_;
+  std::string identity_;
   std::unique_ptr<SerialPort> port_;
   LineParser parser_;
   std::string pending_;  // bytes after the last end of line

@@ -7,8 +7,28 @@
 
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
+#include "io/sources/source_spec.hpp"
 
 namespace gyrocal {
+
+std::string SimSource::identity() const {
+  auto spec = parse_source_spec(spec_);
+  if (!spec) return "sim";
+  std::string id = "sim";
+  const auto option = [&](const char* key) -> std::string {
+    const auto it = spec->options.find(key);
+    return it == spec->options.end() ? "" : it->second;
+  };
+  if (const std::string imu = option("imu"); !imu.empty()) {
+    const std::string seed = option("seed");
+    id += ":imu=" + imu + ",seed=" + (seed.empty() ? "1" : seed);
+  }
+  if (const std::string config = option("config"); !config.empty()) {
+    id += id == "sim" ? ":config=" : ",config=";
+    id += config;
+  }
+  return id;
+}
 
 namespace {
 

@@ -32,6 +32,9 @@ class SimSource final : public Source {
   double nominal_rate_hz() const override { return config_.rate_hz; }
   double full_scale_dps() const override { return config_.full_scale_dps; }
   SourceTraits traits() const override { return {}; }
+  // The simulated unit: "sim" (the default unit, whatever the seed's noise), or the preset's
+  // unit its seed draws, "sim:imu=mpu6050,seed=3"; a config file's unit names the file.
+  std::string identity() const override;
 
   const SimConfig& config() const { return config_; }
   // The true platter rate about up (°/s) and its angle (°, about up from the step's start

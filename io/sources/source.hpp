@@ -94,6 +94,11 @@ class Source {
   // What the source noticed as a whole, once preflight has run (a recording: the steps found
   // in it, what its reader noted).
   virtual std::vector<std::string> notes() const { return {}; }
+  // The device's identity, which its calibration history is keyed by (docs/history.md): a HID
+  // device's serial number ("hid:16c0:0486:SERIAL"), the USB serial number behind a serial port
+  // ("usb:0403:6001:SERIAL"), the simulated unit ("sim", "sim:imu=mpu6050,seed=3"); empty
+  // where the source cannot tell (a replay, a log: `--device NAME` names it).
+  virtual std::string identity() const { return {}; }
 };
 
 // Moves to the front of `out` the samples a live source read ahead of the caller (its warm-up,
