@@ -75,7 +75,7 @@ target_link_libraries(gyrocal_fault_shim PRIVATE ${CMAKE_DL_LIBS})
 target_compile_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 target_link_options(gyrocal_fault_shim PRIVATE -fno-sanitize=all)
 
-foreach(name test_cli test_c_header test_device_cli test_export_cli test_faults test_log_session test_noise_cli test_report
+foreach(name test_cli test_c_header test_device_cli test_export_cli test_faults test_history_cli test_log_session test_noise_cli test_report
              test_sensor_cli test_wizard_tmux)
   add_executable(${name} e2e/${name}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)

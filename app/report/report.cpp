@@ -2,11 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
+#include "app/procedure/history_changes.hpp"
 #include "app/procedure/noise_analysis.hpp"
 #include "app/procedure/plan_advice.hpp"
 #include "app/procedure/procedure.hpp"
 #include "app/procedure/text_report.hpp"
 #include "app/report/report_plots.hpp"
+#include "core/base/text.hpp"
 #include "core/base/units.hpp"
 #include "core/model/geometry.hpp"
 #include "io/formats/csv_reader.hpp"
@@ -443,6 +447,73 @@ std::string temperature_section(const ReportContext& c) {
                 "bias against temperature", c.problems);
 }
 
+// The device's calibrations: a table of them, the latest one's changes since the one before,
+// and each group of parameters against the date with its 95 % interval.
+std::string history_section(const ReportContext& c, const ReportHistory& history) {
+  if (history.device.empty()) return "";
+  std::string h = "<h2 id=\"history\">History of " + escape(history.device) + "</h2>\n";
+  if (history.entries.empty())
+    return h + "<p>" +
+           escape(history.note.empty() ? "no calibration of this device recorded yet"
+                                       : history.note) +
+           "</p>\n";
+  h += "<table><tr><th>#</th><th>date (UTC)</th><th>kind</th><th>session</th>"
+       "<th>trustworthy</th></tr>\n";
+  for (const HistoryEntry& e : history.entries)
+    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n", e.id,
+                     escape(e.at_utc), escape(e.kind + (e.format.empty() ? "" : " " + e.format)),
+                     escape(e.session),
+                     escape(e.sensors_trusted.empty() ? "none" : joined(e.sensors_trusted)));
+  h += "</table>\n";
+  if (history.entries.size() >= 2) {
+    const HistoryEntry &before = history.entries[history.entries.size() - 2],
+                       &now = history.entries.back();
+    const CalibrationChanges changes = changes_between(before, now);
+    h += fmt::format(
+        "<p>#{} since #{} ({}): {} of {} parameters moved, a change beyond {:.2f} of its "
+        "standard error (5 % for all at once).</p>\n<table><tr><th>sensor</th><th>parameter</th>"
+        "<th>change</th><th>±σ</th><th></th></tr>\n",
+        now.id, before.id, escape(before.at_utc), changes.moved_count(), changes.parameters.size(),
+        changes.threshold_z);
+    for (const ChangedParameter& p : changes.parameters)
+      h += fmt::format(
+          "<tr><td>{}</td><td>{}</td><td>{:+.3g} {}</td><td>{:.2g}</td><td{}>{}</td></tr>\n",
+          escape(p.sensor), escape(p.name), p.change.delta, escape(p.unit), p.change.std,
+          p.change.moved ? " class=\"fail\"" : "", p.change.moved ? "moved" : "unchanged");
+    h += "</table>\n";
+  }
+  // One plot a group: a sensor's parameters of one kind (its gains, its angles, ...).
+  std::vector<std::pair<std::string, std::string>> groups;  // (sensor, kind), in order
+  for (const HistoryEntry& e : history.entries)
+    for (const HistoryParameter& p : e.parameters) {
+      const std::string kind = p.name.substr(0, p.name.rfind(' '));
+      if (std::find(groups.begin(), groups.end(), std::pair(p.sensor, kind)) == groups.end())
+        groups.emplace_back(p.sensor, kind);
+    }
+  std::vector<std::string> labels;
+  for (const HistoryEntry& e : history.entries)
+    labels.push_back(fmt::format("#{} {}", e.id, e.at_utc.substr(0, 10)));
+  for (const auto& [sensor, kind] : groups) {
+    std::vector<HistorySeries> series;
+    std::string unit;
+    for (size_t place = 0; place < history.entries.size(); ++place)
+      for (const HistoryParameter& p : history.entries[place].parameters) {
+        if (p.sensor != sensor || p.name.substr(0, p.name.rfind(' ')) != kind) continue;
+        auto it = std::find_if(series.begin(), series.end(),
+                               [&](const HistorySeries& s) { return s.name == p.name; });
+        if (it == series.end()) it = series.insert(series.end(), HistorySeries{p.name, {}, {}, {}});
+        it->place.push_back(static_cast<double>(place + 1));
+        it->value.push_back(p.value);
+        it->half_width_95.push_back(1.96 * p.std);
+        unit = p.unit;
+      }
+    h += figure(history_script(sensor + " " + kind + " by calibration, 95 % intervals",
+                               unit.empty() ? "(no unit)" : unit, series, labels),
+                "history: " + sensor + " " + kind, c.problems);
+  }
+  return h;
+}
+
 std::string problems_section(const std::vector<std::string>& problems) {
   if (problems.empty()) return "";
   std::string h = "<h2>Problems making this report</h2>\n<ul>\n";
@@ -452,7 +523,7 @@ std::string problems_section(const std::vector<std::string>& problems) {
 
 }  // namespace
 
-Result<ReportDocument> report_html(const SessionStore& store) {
+Result<ReportDocument> report_html(const SessionStore& store, const ReportHistory& history) {
   auto fit = stored_fit(store);
   if (!fit) return Error{fit.error().code, "report: " + fit.error().message};
   std::vector<std::string> problems;
@@ -467,6 +538,7 @@ Result<ReportDocument> report_html(const SessionStore& store) {
   h += signals_section(c);
   h += noise_section(c);
   h += temperature_section(c);
+  h += history_section(c, history);
   h += problems_section(problems);
   h += "</body></html>\n";
   return ReportDocument{std::move(h), std::move(problems)};

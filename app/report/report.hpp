@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/base/result.hpp"
+#include "io/history/history_db.hpp"
 #include "io/session/session_store.hpp"
 
 namespace gyrocal {
@@ -18,7 +19,16 @@ struct ReportDocument {
   std::vector<std::string> problems;
 };
 
-// The document for a fitted session. Every number in it is the session's stored fit's.
-Result<ReportDocument> report_html(const SessionStore& session);
+// The device's calibration history, as the report shows it (docs/history.md): read by the
+// caller, so the report itself opens no database.
+struct ReportHistory {
+  std::string device;                 // empty: no history section
+  std::vector<HistoryEntry> entries;  // oldest first
+  std::string note;                   // why there is none, when there is none
+};
+
+// The document for a fitted session. Every number in it is the session's stored fit's, or its
+// device's history's.
+Result<ReportDocument> report_html(const SessionStore& session, const ReportHistory& history = {});
 
 }  // namespace gyrocal

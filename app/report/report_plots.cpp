@@ -230,4 +230,32 @@ std::string field_script(const std::vector<FieldTrace>& steps, double field_norm
   return s;
 }
 
+std::string history_script(const std::string& title, const std::string& unit,
+                           const std::vector<HistorySeries>& series,
+                           const std::vector<std::string>& labels) {
+  constexpr const char* kColours[6] = {"#c0392b", "#27ae60", "#2c6fbb",
+                                       "#8e44ad", "#d35400", "#16a085"};
+  std::string s = preamble(900, 300, title, "calibration", unit);
+  // One calibration a place, labelled by its number and date: calibrations minutes or years
+  // apart read alike.
+  s += "set xtics rotate by -30 (";
+  for (size_t i = 0; i < labels.size(); ++i)
+    s += fmt::format("{}{} {}", i ? ", " : "", gnuplot_quoted(labels[i]), i + 1);
+  s += fmt::format(")\nset xrange [0.5:{}]\n", labels.size() + 0.5);
+  for (size_t k = 0; k < series.size(); ++k) {
+    std::vector<std::vector<double>> rows;
+    const HistorySeries& h = series[k];
+    for (size_t i = 0; i < h.value.size() && i < h.place.size() && i < h.half_width_95.size(); ++i)
+      rows.push_back({h.place[i] + 0.06 * (static_cast<double>(k) -
+                                           static_cast<double>(series.size() - 1) / 2),
+                      h.value[i], h.half_width_95[i]});
+    s += datablock(fmt::format("d{}", k), rows);
+  }
+  s += "plot ";
+  for (size_t k = 0; k < series.size(); ++k)
+    s += fmt::format("{}$d{} using 1:2:3 with yerrorlines pt 7 ps 0.7 lw 1.2 lc rgb '{}' title {}",
+                     k ? ", " : "", k, kColours[k % 6], gnuplot_quoted(series[k].name));
+  return s + "\n";
+}
+
 }  // namespace gyrocal
