@@ -54,7 +54,9 @@ foreach(path ${GYROCAL_UNIT_TESTS})
   get_filename_component(name ${path} NAME)
   add_executable(${name} ${path}.cpp)
   target_link_libraries(${name} PRIVATE gyrocal_app GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # A calibration history of the tests' own, not the user's (docs/history.md).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_BINARY_DIR}/test-data-home")
 endforeach()
 # The real logs beside the project (README-sources.md there), read where they are.
 foreach(name test_ulog test_ros1_bag test_mcap test_mcap_writer test_rosbag2_sqlite)

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "app/commands/history_command.hpp"
 #include "app/commands/run_command.hpp"
 #include "app/exit/exit_code.hpp"
 #include "app/exit/interrupt.hpp"
@@ -24,6 +25,7 @@ int command_wizard(const WizardOptions& options) {
     RunArgs run;
     run.procedure = options.procedure;
     run.rpm = options.procedure.operator_rpm;
+    run.history = options.history;
     return command_run(run);
   }
   auto terminal = open_ncurses_terminal();
@@ -55,6 +57,7 @@ void add_wizard_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--rpm", wizard->procedure.operator_rpm,
                   "a tachometer reading, used without a magnetometer");
+  add_history_options(cmd, wizard->history);
   cmd->add_flag("--auto", wizard->auto_start,
                 "start each step by itself: on sim and replay as soon as the previous one "
                 "is stored, on a live device when the cube is placed and the platter "

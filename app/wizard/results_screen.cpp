@@ -46,7 +46,15 @@ void ResultsScreen::enter(WizardState& state) {
     completes_ = done && !done->added.empty();
   }
   state.message.clear();
-  analyse_static_steps(state.procedure.session());
+  // A trustworthy fit goes into the device's history, once (the screen is entered again after
+  // a look back at the steps).
+  const SessionStore& session = state.procedure.session();
+  if (report_->verdict.accepted && state.history_recorded_at != data.updated_at) {
+    state.history_recorded_at = data.updated_at;
+    state.message =
+        record_history(state.history, history_entry(session, *report_, "run", ""), session);
+  }
+  analyse_static_steps(session);
 }
 
 void ResultsScreen::analyse_static_steps(const SessionStore& session) {
@@ -109,7 +117,13 @@ std::optional<ScreenId> ResultsScreen::key(WizardState& state, int key) {
 void ResultsScreen::export_files(WizardState& state) {
   ExportedFiles exported = export_session_files(state.procedure.session(), static_noise_);
   exported_ = std::move(exported.paths);
-  if (exported.failure) state.message = "export failed: " + exported.failure->message;
+  if (exported.failure) {
+    state.message = "export failed: " + exported.failure->message;
+  } else if (report_) {
+    state.message = record_history(
+        state.history, history_entry(state.procedure.session(), *report_, "export", "wizard"),
+        state.procedure.session());
+  }
 }
 
 std::optional<ScreenId> ResultsScreen::redo_suspect(WizardState& state, size_t n) {

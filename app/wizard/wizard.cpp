@@ -20,8 +20,10 @@ namespace {
 // help over it when asked), and gives it the keys that help and scrolling do not take.
 class Wizard {
  public:
-  Wizard(Procedure& procedure, Terminal& terminal, bool auto_start)
-      : state_(procedure, auto_start), terminal_(terminal), start_(procedure) {}
+  Wizard(Procedure& procedure, Terminal& terminal, bool auto_start, HistoryOptions history)
+      : state_(procedure, auto_start), terminal_(terminal), start_(procedure) {
+    state_.history = std::move(history);
+  }
 
   int run() {
     using Clock = std::chrono::steady_clock;
@@ -143,7 +145,7 @@ Result<int> run_wizard(const WizardOptions& options, Terminal& terminal) {
   procedure_options.measure_recordings_first = false;
   auto procedure = Procedure::open(procedure_options);
   if (!procedure) return procedure.error();
-  Wizard wizard(*procedure, terminal, options.auto_start);
+  Wizard wizard(*procedure, terminal, options.auto_start, options.history);
   return wizard.run();
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "app/procedure/history_record.hpp"
 #include "app/procedure/procedure.hpp"
 #include "app/wizard/terminal.hpp"
 
@@ -20,6 +21,8 @@ struct WizardOptions {
   // The simulated bench twenty times faster than real time (demos, tests): a sim source gets
   // realtime=1,speed=20 unless its spec says otherwise. Other sources are not affected.
   bool fast = false;
+  // Where a trustworthy fit and each export are recorded (docs/history.md).
+  HistoryOptions history;
 };
 
 // Runs the wizard until the operator quits; the exit code as `run`'s: 0 with a trustworthy

@@ -8,6 +8,7 @@
 #include <set>
 #include <string>
 
+#include "app/procedure/history_record.hpp"
 #include "app/procedure/procedure.hpp"
 #include "app/procedure/step_capture.hpp"
 #include "app/wizard/device_watch.hpp"
@@ -33,6 +34,8 @@ struct WizardState {
   std::optional<StepCapture> capture;  // the step being captured, or ended with a failed check
   StepProgress progress;               // the capture's, as last drawn
   DeviceWatch device;                  // a live device between steps
+  HistoryOptions history;              // where trustworthy fits and exports are recorded
+  std::string history_recorded_at;     // the session's updated_at when its fit was recorded
 
   const Plan& plan() const { return procedure.plan(); }
   // The step in hand as the step screens show it: its place in the plan, the capture's

@@ -309,6 +309,7 @@ WizardOptions on_sim(const testing::TempDir& dir, const std::string& source = "s
   WizardOptions options;
   options.procedure.session_dir = dir / "s";
   options.procedure.source = source;
+  options.history.path = dir / "history.sqlite";
   return options;
 }
 
@@ -333,6 +334,16 @@ TEST(Wizard, CapturesEveryStepFitsExportsAndQuits) {
             std::string::npos);
   const auto session = nlohmann::json::parse(testing::read_text(dir / "s/session.json"));
   for (const auto& step : session["steps"]) EXPECT_EQ(step["status"], "done") << step["id"];
+  // The trustworthy fit and the export are in the device's history, and the screen said so.
+  EXPECT_TRUE(terminal.showed("history: calibration #1 of sim recorded"));
+  auto history = HistoryDb::open(dir / "history.sqlite", false);
+  ASSERT_TRUE(history.ok()) << history.error().message;
+  auto entries = history->entries("sim");
+  ASSERT_TRUE(entries.ok());
+  ASSERT_EQ(entries->size(), 2u);
+  EXPECT_EQ((*entries)[0].kind, "run");
+  EXPECT_EQ((*entries)[1].kind, "export");
+  EXPECT_EQ((*entries)[1].format, "wizard");
 }
 
 // The seed's nine steps cannot pin the biases: the start screen says so with the step that
