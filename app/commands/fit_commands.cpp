@@ -47,6 +47,7 @@ struct ExportArgs {
   int instance = 0;
   int vehicle_id = 1;
   std::string noise_log, topic;  // openvins: a still record for the noise figures
+  std::string mag_unit;          // the magnetometer readings' unit
   HistoryOptions history;
 };
 
@@ -120,6 +121,7 @@ int export_to_target(const ExportArgs& args, const SessionStore& session) {
   options.instance = args.instance;
   options.px4.instance = args.instance;
   options.px4.vehicle_id = args.vehicle_id;
+  options.mag_unit = args.mag_unit;
   if (Status ids = parse_device_ids(args.device_id, options.px4); !ids) return fail(ids.error());
   std::vector<StaticStepNoise> noise;
   if (!args.noise_log.empty()) {  // the filter's noise figures from a still record of its own
@@ -141,7 +143,8 @@ int export_to_target(const ExportArgs& args, const SessionStore& session) {
     if (!analysed) return fail(analysed.error());
     noise = std::move(*analysed);
   }
-  auto calibration = target_calibration(session, noise, args.sensors);
+  auto calibration = target_calibration(session, noise, args.sensors, args.mag_unit,
+                                        format_holds_mag(args.format));
   if (!calibration) return fail(calibration.error());
   const std::vector<std::string> untrusted = untrustworthy_sensors(*calibration);
   if (!untrusted.empty()) {
@@ -225,6 +228,9 @@ void add_export_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--instance", args->instance,
                   "px4, ardupilot: the sensor instance (CAL_GYRO0, INS_GYROFFS: 0)")
       ->capture_default_str();
+  cmd->add_option("--mag-unit", args->mag_unit,
+                  "px4, ardupilot: the magnetometer readings' unit (uT, nT, mG, gauss, T; "
+                  "default uT, the simulator's and the logs')");
   cmd->add_option("--noise-log", args->noise_log,
                   "openvins: a still record (CSV or log, as `noise` reads) for the noise "
                   "figures, where the session has no still step of 60 s");

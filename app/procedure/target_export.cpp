@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "app/procedure/procedure.hpp"
 #include "core/base/units.hpp"
@@ -43,14 +44,36 @@ double gyro_temp_span_c(const SessionData& d) {
 
 }  // namespace
 
+bool format_holds_mag(const std::string& format) {
+  return format == "px4" || format == "ardupilot";
+}
+
 bool is_target_format(const std::string& format) {
   return std::find(std::begin(kTargetFormats), std::end(kTargetFormats), format) !=
          std::end(kTargetFormats);
 }
 
+namespace {
+// µT per unit of the magnetometer's readings.
+std::optional<double> microtesla_per(const std::string& unit) {
+  if (unit.empty() || unit == "uT" || unit == "µT") return 1.0;
+  if (unit == "nT") return 1e-3;
+  if (unit == "mG") return 0.1;
+  if (unit == "gauss" || unit == "G") return 100.0;
+  if (unit == "T") return 1e6;
+  return std::nullopt;
+}
+// The Earth's field at its surface, with room for a bench's local disturbance.
+constexpr double kEarthFieldMinUt = 20, kEarthFieldMaxUt = 70;
+}  // namespace
+
 Result<TargetCalibration> target_calibration(const SessionStore& session,
                                              const std::vector<StaticStepNoise>& noise,
-                                             const std::vector<std::string>& sensors) {
+                                             const std::vector<std::string>& sensors,
+                                             const std::string& mag_unit, bool with_mag) {
+  const std::optional<double> to_ut = microtesla_per(mag_unit);
+  if (!to_ut)
+    return bad_input("--mag-unit " + mag_unit + ": not a unit of a field (uT, nT, mG, gauss, T)");
   for (const std::string& s : sensors)
     if (s != "gyro" && s != "accel" && s != "mag")
       return bad_input("--sensors: '" + s + "' is not a sensor (gyro, accel, mag)");
@@ -98,8 +121,10 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
     c.accel = a;
   }
 
-  const MagResult mag = calibrate_magnetometer(inputs, d.plan);
-  if (!wanted(sensors, "mag")) {
+  const MagResult mag = with_mag ? calibrate_magnetometer(inputs, d.plan) : MagResult{};
+  if (!with_mag) {
+    c.mag_absent = "this target holds no magnetometer";
+  } else if (!wanted(sensors, "mag")) {
     c.mag_absent = "left out (--sensors)";
   } else if (!mag.fit) {
     if (!sensors.empty())
@@ -109,9 +134,16 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
   } else {
     MagForExport m;
     m.soft_iron = mag.fit->calibration.soft_iron;
-    m.hard_iron_ut = mag.fit->calibration.hard_iron;
-    m.field_ut = mag.fit->calibration.field_norm;
+    m.hard_iron_ut = mag.fit->calibration.hard_iron * *to_ut;
+    m.field_ut = mag.fit->calibration.field_norm * *to_ut;
     m.trust = trust_of(mag.verdict);
+    if (!(m.field_ut >= kEarthFieldMinUt && m.field_ut <= kEarthFieldMaxUt))
+      return bad_input(fmt::format(
+          "the magnetometer's fitted field is {:.4g} {}: as {} that is not the Earth's "
+          "({}–{} µT), so its offsets would be wrong by a factor; give the readings' unit with "
+          "--mag-unit (uT, nT, mG, gauss, T), or leave the magnetometer out (--sensors gyro,accel)",
+          mag.fit->calibration.field_norm, mag_unit.empty() ? "uT" : mag_unit,
+          mag_unit.empty() ? "µT" : mag_unit, kEarthFieldMinUt, kEarthFieldMaxUt));
     c.mag = m;
   }
 

@@ -23,15 +23,27 @@ struct TargetExportOptions {
   std::vector<std::string> sensors;  // gyro, accel, mag; empty: every one the session fitted
   Px4Options px4;                    // the device ids, instance, vehicle (px4)
   int instance = 0;                  // ardupilot's
+  // The magnetometer readings' unit (a replay's are in any unit, docs/csv.md): uT, nT, mG,
+  // gauss or T. Empty: µT, the unit of the simulator and of every log gyrocal reads.
+  std::string mag_unit;
 };
 
 // The session's calibration for the exporters: the gyro's fit, the accelerometer's and the
 // magnetometer's where the session fitted them and `sensors` asks for them, the g-sensitivity
 // where significant, the noise figures of its first still step (`noise`, analysed by the
 // caller). An error when the session has no fit, or a sensor asked for was not fitted.
+// The magnetometer's hard iron and field are given in µT: read in `mag_unit`, and refused
+// when the field they give is not the Earth's (a unit mistaken), which PX4's and ArduPilot's
+// offsets would carry wrong by a factor.
 Result<TargetCalibration> target_calibration(const SessionStore& session,
                                              const std::vector<StaticStepNoise>& noise,
-                                             const std::vector<std::string>& sensors);
+                                             const std::vector<std::string>& sensors,
+                                             const std::string& mag_unit = "",
+                                             bool with_mag = true);
+
+// Whether the format's file holds a magnetometer (PX4's and ArduPilot's do; OpenVINS's and
+// imucal's do not, and their export neither reads nor judges it).
+bool format_holds_mag(const std::string& format);
 
 // The sensors the file would carry whose verdicts are not trustworthy: "accelerometer: REASON;
 // ..." each; empty when every one is.

@@ -257,6 +257,13 @@ TEST_F(ExportCli, OptionsErrorsNameTheFix) {
       gyrocal("export --session " + session() + " --format imucal --sensors gyro,baro");
   EXPECT_EQ(bad_sensor.exit_code, kExitBadInput);
   EXPECT_NE(bad_sensor.err.find("'baro' is not a sensor"), std::string::npos) << bad_sensor.err;
+  // The simulator's field is µT: read as gauss it is no Earth's field, and the offsets would be
+  // a hundred times off.
+  const auto unit = gyrocal("export --session " + session() +
+                            " --format ardupilot --mag-unit gauss --no-history");
+  EXPECT_EQ(unit.exit_code, kExitBadInput);
+  EXPECT_NE(unit.err.find("not the Earth's"), std::string::npos) << unit.err;
+  EXPECT_NE(unit.err.find("--mag-unit"), std::string::npos) << unit.err;
   // The gyro alone: the file carries no accelerometer and says why.
   const auto gyro_only =
       gyrocal("export --session " + session() + " --format px4 --device-id 7 --sensors gyro");
