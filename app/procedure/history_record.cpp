@@ -52,10 +52,15 @@ HistoryEntry history_entry(const SessionStore& session, const FitReport& fit,
   if (const MagResult mag = calibrate_magnetometer(inputs, d.plan); mag.fit) {
     if (mag.verdict.trustworthy) e.sensors_trusted.push_back("mag");
     const MagFit& f = *mag.fit;
+    // µT from the simulator and from logs; a replay's or a device's readings are in their own.
+    const bool microtesla =
+        d.source_spec.rfind("sim", 0) == 0 || d.source_spec.rfind("log:", 0) == 0;
+    const char* field_unit = microtesla ? "µT" : "the magnetometer's unit";
     for (int a = 0; a < 3; ++a)
-      e.parameters.push_back({"mag", fmt::format("hard iron {}", "xyz"[a]), "µT",
+      e.parameters.push_back({"mag", fmt::format("hard iron {}", "xyz"[a]), field_unit,
                               f.calibration.hard_iron[a], f.hard_iron_std[a]});
-    e.parameters.push_back({"mag", "field", "µT", f.calibration.field_norm, f.field_norm_std});
+    e.parameters.push_back(
+        {"mag", "field", field_unit, f.calibration.field_norm, f.field_norm_std});
     for (int i = 0; i < 3; ++i)
       for (int j = i; j < 3; ++j)
         e.parameters.push_back({"mag", fmt::format("soft iron {}{}", "xyz"[i], "xyz"[j]), "",
