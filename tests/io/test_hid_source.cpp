@@ -74,6 +74,7 @@ class ScriptedGyrometer final : public hid::Transport {
     return testing::gyrometer_descriptor();
   }
   std::string name() const override { return "scripted gyrometer"; }
+  std::string identity() const override { return "16c0:0486:GYRO-0042"; }
 
  private:
   DeviceLog& log_;
@@ -101,6 +102,8 @@ TEST(HidSource, SwitchesTheSensorOnSetsItsIntervalAndReadsIt) {
   EXPECT_NEAR((*source)->nominal_rate_hz(), 200, 1e-9);
   EXPECT_NEAR((*source)->full_scale_dps(), 327.67, 1e-9);
   EXPECT_TRUE((*source)->traits().live);
+  // Its serial number names it in the calibration history.
+  EXPECT_EQ((*source)->identity(), "hid:16c0:0486:GYRO-0042");
   std::vector<Sample> buffer(32);
   auto r = (*source)->read(buffer, std::chrono::milliseconds(100));
   ASSERT_TRUE(r.ok()) << r.error().message;

@@ -203,5 +203,18 @@ TEST(Random, IsDeterministicForASeed) {
   EXPECT_NE(a.next(), c.next());
 }
 
+// The simulated unit names itself in the calibration history: the default unit whatever the
+// seed's noise and pacing, a preset's unit by its seed.
+TEST(SimSource, NamesItsUnit) {
+  for (const auto& [spec, identity] : {std::pair<std::string, std::string>{"sim", "sim"},
+                                       {"sim,seed=7,realtime=1,speed=20", "sim"},
+                                       {"sim,imu=mpu6050,seed=3", "sim:imu=mpu6050,seed=3"},
+                                       {"sim,imu=mongoose", "sim:imu=mongoose,seed=1"}}) {
+    auto source = open_source(spec);
+    ASSERT_TRUE(source.ok()) << source.error().message;
+    EXPECT_EQ((*source)->identity(), identity) << spec;
+  }
+}
+
 }  // namespace
 }  // namespace gyrocal
