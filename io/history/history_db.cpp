@@ -18,6 +18,13 @@ struct Finalize {
 };
 using Statement = std::unique_ptr<sqlite3_stmt, Finalize>;
 
+// A prepared statement, or none (sqlite3_errmsg says why).
+Statement prepared(sqlite3* db, const char* sql) {
+  sqlite3_stmt* raw = nullptr;
+  if (sqlite3_prepare_v2(db, sql, -1, &raw, nullptr) != SQLITE_OK) return Statement(nullptr);
+  return Statement(raw);
+}
+
 std::string column_text(sqlite3_stmt* s, int column) {
   const unsigned char* t = sqlite3_column_text(s, column);
   return t ? reinterpret_cast<const char*>(t) : "";
@@ -151,19 +158,14 @@ Status HistoryDb::exec(const char* sql, const char* what) const {
 Status HistoryDb::prepare() {
   // Whose file: read before anything is written. A file that is not a database fails here.
   const auto pragma_int = [&](const char* sql) -> Result<int64_t> {
-    sqlite3_stmt* raw = nullptr;
-    if (sqlite3_prepare_v2(db_, sql, -1, &raw, nullptr) != SQLITE_OK)
-      return error("cannot read the history");
-    Statement s(raw);
+    Statement s = prepared(db_, sql);
+    if (!s) return error("cannot read the history");
     if (sqlite3_step(s.get()) != SQLITE_ROW) return error("cannot read the history");
     return sqlite3_column_int64(s.get(), 0);
   };
   const auto tables_of = [&]() -> Result<std::vector<std::string>> {
-    sqlite3_stmt* raw = nullptr;
-    if (sqlite3_prepare_v2(db_, "SELECT name FROM sqlite_master WHERE type = 'table'", -1, &raw,
-                           nullptr) != SQLITE_OK)
-      return error("cannot read the history");
-    Statement s(raw);
+    Statement s = prepared(db_, "SELECT name FROM sqlite_master WHERE type = 'table'");
+    if (!s) return error("cannot read the history");
     std::vector<std::string> names;
     int rc;
     while ((rc = sqlite3_step(s.get())) == SQLITE_ROW) names.push_back(column_text(s.get(), 0));
@@ -228,14 +230,11 @@ Result<int64_t> HistoryDb::add(const HistoryEntry& e) {
     (void)exec("ROLLBACK", "rollback");
     return err;
   };
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db_,
-                         "INSERT INTO calibrations (device, at_utc, kind, session, source, "
-                         "trustworthy, format, plan, gyrocal_version, sensors_trusted) "
-                         "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                         -1, &raw, nullptr) != SQLITE_OK)
-    return fail("cannot write the history");
-  Statement insert(raw);
+  Statement insert = prepared(db_,
+                              "INSERT INTO calibrations (device, at_utc, kind, session, source, "
+                              "trustworthy, format, plan, gyrocal_version, sensors_trusted) "
+                              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  if (!insert) return fail("cannot write the history");
   const std::string trusted = joined(e.sensors_trusted, ",");
   int k = 1;
   for (const std::string* t : {&e.device, &e.at_utc, &e.kind, &e.session, &e.source})
@@ -245,13 +244,11 @@ Result<int64_t> HistoryDb::add(const HistoryEntry& e) {
     sqlite3_bind_text(insert.get(), k++, t->c_str(), -1, SQLITE_TRANSIENT);
   if (sqlite3_step(insert.get()) != SQLITE_DONE) return fail("cannot write the history");
   const int64_t id = sqlite3_last_insert_rowid(db_);
-  raw = nullptr;
-  if (sqlite3_prepare_v2(db_,
-                         "INSERT INTO parameters (calibration_id, sensor, name, value, std, unit) "
-                         "VALUES (?, ?, ?, ?, ?, ?)",
-                         -1, &raw, nullptr) != SQLITE_OK)
-    return fail("cannot write the history");
-  Statement param(raw);
+  Statement param =
+      prepared(db_,
+               "INSERT INTO parameters (calibration_id, sensor, name, value, std, unit) "
+               "VALUES (?, ?, ?, ?, ?, ?)");
+  if (!param) return fail("cannot write the history");
   for (const HistoryParameter& p : e.parameters) {
     sqlite3_reset(param.get());
     sqlite3_bind_int64(param.get(), 1, id);
@@ -267,14 +264,11 @@ Result<int64_t> HistoryDb::add(const HistoryEntry& e) {
 }
 
 Result<std::vector<HistoryEntry>> HistoryDb::entries(const std::string& device) const {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db_,
+  Statement s = prepared(db_,
                          "SELECT id, device, at_utc, kind, format, session, source, plan, "
                          "gyrocal_version, trustworthy, sensors_trusted FROM calibrations "
-                         "WHERE device = ? ORDER BY at_utc, id",
-                         -1, &raw, nullptr) != SQLITE_OK)
-    return error("cannot read the history");
-  Statement s(raw);
+                         "WHERE device = ? ORDER BY at_utc, id");
+  if (!s) return error("cannot read the history");
   sqlite3_bind_text(s.get(), 1, device.c_str(), -1, SQLITE_TRANSIENT);
   std::vector<HistoryEntry> out;
   int rc;
@@ -289,13 +283,10 @@ Result<std::vector<HistoryEntry>> HistoryDb::entries(const std::string& device) 
     out.push_back(std::move(e));
   }
   if (rc != SQLITE_DONE) return error("cannot read the history");
-  raw = nullptr;
-  if (sqlite3_prepare_v2(db_,
+  Statement p = prepared(db_,
                          "SELECT sensor, name, unit, value, std FROM parameters "
-                         "WHERE calibration_id = ? ORDER BY rowid",
-                         -1, &raw, nullptr) != SQLITE_OK)
-    return error("cannot read the history");
-  Statement p(raw);
+                         "WHERE calibration_id = ? ORDER BY rowid");
+  if (!p) return error("cannot read the history");
   for (HistoryEntry& e : out) {
     sqlite3_reset(p.get());
     sqlite3_bind_int64(p.get(), 1, e.id);
@@ -309,13 +300,10 @@ Result<std::vector<HistoryEntry>> HistoryDb::entries(const std::string& device) 
 }
 
 Result<std::vector<HistoryDevice>> HistoryDb::devices() const {
-  sqlite3_stmt* raw = nullptr;
-  if (sqlite3_prepare_v2(db_,
+  Statement s = prepared(db_,
                          "SELECT device, count(*), min(at_utc), max(at_utc) FROM calibrations "
-                         "GROUP BY device ORDER BY device",
-                         -1, &raw, nullptr) != SQLITE_OK)
-    return error("cannot read the history");
-  Statement s(raw);
+                         "GROUP BY device ORDER BY device");
+  if (!s) return error("cannot read the history");
   std::vector<HistoryDevice> out;
   int rc;
   while ((rc = sqlite3_step(s.get())) == SQLITE_ROW)
