@@ -490,25 +490,22 @@ std::string history_section(const ReportContext& c, const ReportHistory& history
       if (std::find(groups.begin(), groups.end(), std::pair(p.sensor, kind)) == groups.end())
         groups.emplace_back(p.sensor, kind);
     }
-  std::vector<std::string> labels;
-  for (const HistoryEntry& e : history.entries)
-    labels.push_back(fmt::format("#{} {}", e.id, e.at_utc.substr(0, 10)));
   for (const auto& [sensor, kind] : groups) {
     std::vector<HistorySeries> series;
     std::string unit;
-    for (size_t place = 0; place < history.entries.size(); ++place)
-      for (const HistoryParameter& p : history.entries[place].parameters) {
+    for (const HistoryEntry& e : history.entries)
+      for (const HistoryParameter& p : e.parameters) {
         if (p.sensor != sensor || p.name.substr(0, p.name.rfind(' ')) != kind) continue;
         auto it = std::find_if(series.begin(), series.end(),
                                [&](const HistorySeries& s) { return s.name == p.name; });
         if (it == series.end()) it = series.insert(series.end(), HistorySeries{p.name, {}, {}, {}});
-        it->place.push_back(static_cast<double>(place + 1));
+        it->at_utc.push_back(e.at_utc);
         it->value.push_back(p.value);
         it->half_width_95.push_back(1.96 * p.std);
         unit = p.unit;
       }
     h += figure(history_script(sensor + " " + kind + " by calibration, 95 % intervals",
-                               unit.empty() ? "(no unit)" : unit, series, labels),
+                               unit.empty() ? "(no unit)" : unit, series),
                 "history: " + sensor + " " + kind, c.problems);
   }
   return h;

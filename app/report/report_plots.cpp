@@ -231,25 +231,19 @@ std::string field_script(const std::vector<FieldTrace>& steps, double field_norm
 }
 
 std::string history_script(const std::string& title, const std::string& unit,
-                           const std::vector<HistorySeries>& series,
-                           const std::vector<std::string>& labels) {
+                           const std::vector<HistorySeries>& series) {
   constexpr const char* kColours[6] = {"#c0392b", "#27ae60", "#2c6fbb",
                                        "#8e44ad", "#d35400", "#16a085"};
-  std::string s = preamble(900, 300, title, "calibration", unit);
-  // One calibration a place, labelled by its number and date: calibrations minutes or years
-  // apart read alike.
-  s += "set xtics rotate by -30 (";
-  for (size_t i = 0; i < labels.size(); ++i)
-    s += fmt::format("{}{} {}", i ? ", " : "", gnuplot_quoted(labels[i]), i + 1);
-  s += fmt::format(")\nset xrange [0.5:{}]\n", labels.size() + 0.5);
+  std::string s = preamble(900, 300, title, "date (UTC)", unit);
+  // The dates read by gnuplot itself: calibrations minutes or years apart on one axis.
+  s += "set xdata time\nset timefmt '%Y-%m-%dT%H:%M:%SZ'\nset format x \"%Y-%m-%d\\n%H:%M\"\n";
+  s += "set offsets graph 0.05, graph 0.05, 0, 0\n";
   for (size_t k = 0; k < series.size(); ++k) {
-    std::vector<std::vector<double>> rows;
     const HistorySeries& h = series[k];
-    for (size_t i = 0; i < h.value.size() && i < h.place.size() && i < h.half_width_95.size(); ++i)
-      rows.push_back({h.place[i] + 0.06 * (static_cast<double>(k) -
-                                           static_cast<double>(series.size() - 1) / 2),
-                      h.value[i], h.half_width_95[i]});
-    s += datablock(fmt::format("d{}", k), rows);
+    s += fmt::format("$d{} << EOD\n", k);
+    for (size_t i = 0; i < h.value.size() && i < h.at_utc.size() && i < h.half_width_95.size(); ++i)
+      s += fmt::format("{} {:.12g} {:.6g}\n", h.at_utc[i], h.value[i], h.half_width_95[i]);
+    s += "EOD\n";
   }
   s += "plot ";
   for (size_t k = 0; k < series.size(); ++k)

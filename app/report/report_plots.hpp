@@ -62,15 +62,14 @@ std::string temperature_script(const std::vector<TemperaturePoint>& points,
                                double reference_c, const Eigen::Vector3d& bias0_dps,
                                const Eigen::Vector3d& slope_dps_per_c);
 
-// A device's calibrations in its history: each parameter of one group, calibration after
-// calibration (`labels`: "#3 2026-11-02", at 1, 2, ...), with its 95 % interval (±1.96σ).
+// A device's calibrations in its history: each parameter of one group against the calibration's
+// date, with its 95 % interval (±1.96σ).
 struct HistorySeries {
   std::string name;                          // "bias bx"
-  std::vector<double> place;                 // the calibration's place: 1, 2, ... in labels
+  std::vector<std::string> at_utc;           // ISO 8601 ("2026-11-02T09:00:00Z"), oldest first
   std::vector<double> value, half_width_95;  // the value and its interval's half-width
 };
 std::string history_script(const std::string& title, const std::string& unit,
-                           const std::vector<HistorySeries>& series,
-                           const std::vector<std::string>& labels);
+                           const std::vector<HistorySeries>& series);
 
 }  // namespace gyrocal
