@@ -55,7 +55,9 @@ std::vector<std::string> svgs_of(const std::string& html) {
 TEST(Report, EveryPlotIsDrawnAndEveryNumberIsTheSessionsJson) {
   TempDir dir;
   const std::string session = fitted_session(dir);
-  const auto r = gyrocal("report --session " + session + " -o " + dir / "report.html");
+  // The session's own plots: the device's history (shared by the tests' runs) left out.
+  const auto r =
+      gyrocal("report --session " + session + " -o " + dir / "report.html" + " --no-history");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = testing::read_text(dir / "report.html");
   EXPECT_EQ(html.find("Problems making this report"), std::string::npos);

@@ -11,7 +11,6 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <regex>
 
 #include "core/base/units.hpp"
 #include "core/fit/accel_fit.hpp"
@@ -109,11 +108,11 @@ Vector3d gyrocal_field(const TargetCalibration& c, const Vector3d& raw_ut) {
 }
 
 // The first number after `prefix` in one of the notes.
-double stated(const std::vector<std::string>& notes, const std::string& pattern) {
-  const std::regex re(pattern + "([0-9.e+-]+)");
+double stated(const std::vector<std::string>& notes, const std::string& prefix) {
   for (const std::string& n : notes)
-    if (std::smatch m; std::regex_search(n, m, re)) return std::stod(m[1]);
-  ADD_FAILURE() << "no note matches " << pattern;
+    if (const size_t at = n.find(prefix); at != std::string::npos)
+      return std::stod(n.substr(at + prefix.size()));
+  ADD_FAILURE() << "no note says " << prefix;
   return 0;
 }
 
