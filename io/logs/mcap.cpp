@@ -77,67 +77,40 @@ class Scanner {
       : path_(path), visit_(visit), check_crc_(check_crc) {}
 
   // The file's records after its magic (`base` bytes into the file), in order; its chunks
-  // decompressed ahead on other threads (chunk_pipeline.hpp). An error for a chunk that does
-  // not decompress or whose CRC is not its records'.
+  // decompressed ahead on other threads (chunk_pipeline.hpp). Two walks over the records'
+  // headers: the first lists the chunks for the pipeline (and finds where the file ends), the
+  // second reads every record as it stands, each chunk's from the pipeline. An error for a
+  // chunk that does not decompress or whose CRC is not its records'.
   Status file_records(std::string_view region, uint64_t base) {
-    struct TopRecord {
-      uint8_t op;
-      std::string_view body;
-      uint64_t at;
-      std::optional<ChunkFields> chunk;  // a chunk's fields, read as it is listed
-    };
-    std::vector<TopRecord> top;
     std::vector<PipelinedChunk> chunks;
-    size_t pos = 0;
-    bool ended = false;
-    while (pos < region.size()) {
-      if (region.substr(pos) == kMagic) break;  // the closing magic
-      if (region.size() - pos < 9) {
-        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
-        break;
-      }
-      const auto op = static_cast<uint8_t>(region[pos]);
-      const uint64_t length = little_endian(region, pos + 1, 8);
-      if (length > region.size() - pos - 9) {
-        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
-        break;
-      }
-      TopRecord r{op, region.substr(pos + 9, length), base + pos, std::nullopt};
-      pos += 9 + length;
-      if (op == kDataEnd) ended = true;  // the summary after it repeats the schemas and channels
-      if (op == kChunk && !ended) {
-        auto fields = chunk_fields(r.body, r.at);
-        if (!fields) return fields.error();
-        chunks.push_back(
-            {fields->compression, fields->records, fields->size, fields->crc != 0 && check_crc_});
-        r.chunk = *fields;
-      }
-      if (op == kSchema || op == kChannel || (op == kMessage && !ended) || r.chunk)
-        top.push_back(r);
-    }
-    // The whole records end where the file does, with no data end: its writing stopped there.
-    if (!ended && !cut_at_ && (pos >= region.size() || region.substr(pos) != kMagic))
-      unended_at_ = base + pos;
-
+    GYROCAL_TRY(walk(region, base, [&](uint8_t op, std::string_view body, uint64_t at) -> Status {
+      if (op != kChunk) return ok_status();
+      auto fields = chunk_fields(body, at);
+      if (!fields) return fields.error();
+      chunks.push_back(
+          {fields->compression, fields->records, fields->size, fields->crc != 0 && check_crc_});
+      return ok_status();
+    }));
     ChunkPipeline pipeline(std::move(chunks));
-    for (const TopRecord& r : top) {
-      if (r.op == kChunk) {
-        auto inner = pipeline.next();
-        if (!inner)
-          return bad_input(
-              fmt::format("{}: the chunk at byte {}: {}", path_, r.at, inner.error().message));
-        // A CRC of 0: none computed (the specification's).
-        if (r.chunk->crc != 0 && check_crc_ && inner->crc != r.chunk->crc)
-          return bad_input(
-              fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
-                          "chunk says {:08x} (the file is damaged)",
-                          path_, r.at, inner->crc, r.chunk->crc));
-        chunk_records(inner->records);
-      } else {
-        record(r.op, r.body);
+    return walk(region, base, [&](uint8_t op, std::string_view body, uint64_t at) -> Status {
+      if (op != kChunk) {
+        record(op, body);
+        return ok_status();
       }
-    }
-    return ok_status();
+      auto inner = pipeline.next();
+      if (!inner)
+        return bad_input(
+            fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
+      // A CRC of 0: none computed (the specification's). The first walk checked the fields.
+      const uint32_t crc = chunk_fields(body, at)->crc;
+      if (crc != 0 && check_crc_ && inner->crc != crc)
+        return bad_input(
+            fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
+                        "chunk says {:08x} (the file is damaged)",
+                        path_, at, inner->crc, crc));
+      chunk_records(inner->records);
+      return ok_status();
+    });
   }
 
   // A schema, a channel or a message, wherever it stands.
@@ -206,6 +179,32 @@ class Scanner {
     channel.last_ns = log_ns;
     ++channel.count;
     if (visit_) visit_(channel, log_ns, data);
+  }
+
+  // The file's top-level records in order, each schema, channel, message and chunk handed to
+  // `visit` (after the data end, only the schemas and channels the summary repeats); where the
+  // file ends cut off, or with no data end, noted.
+  template <class Visit>
+  Status walk(std::string_view region, uint64_t base, Visit&& visit) {
+    size_t pos = 0;
+    bool ended = false;
+    while (pos < region.size()) {
+      if (region.substr(pos) == kMagic) return ok_status();  // the closing magic
+      if (region.size() - pos < 9 || little_endian(region, pos + 1, 8) > region.size() - pos - 9) {
+        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
+        return ok_status();
+      }
+      const auto op = static_cast<uint8_t>(region[pos]);
+      const std::string_view body = region.substr(pos + 9, little_endian(region, pos + 1, 8));
+      const uint64_t at = base + pos;
+      pos += 9 + body.size();
+      if (op == kDataEnd) ended = true;  // the summary after it repeats the schemas and channels
+      if (op == kSchema || op == kChannel || (!ended && (op == kMessage || op == kChunk)))
+        GYROCAL_TRY(visit(op, body, at));
+    }
+    // The whole records end where the file does, with no data end: its writing stopped there.
+    if (!ended) unended_at_ = base + pos;
+    return ok_status();
   }
 
   struct ChunkFields {
