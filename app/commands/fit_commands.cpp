@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -112,9 +113,27 @@ int write_output(const ExportArgs& args, const std::string& text) {
   return kExitOk;
 }
 
+// A production fixture must not flash what a verdict refused: nothing is written unless asked
+// for by name (--force), and then the file says so. `what` is what is not trustworthy and why,
+// `fix` how to do without it; the exit code when nothing may be written.
+std::optional<int> refuse_untrustworthy(const ExportArgs& args, const std::string& what,
+                                        const std::string& fix) {
+  if (!args.force) {
+    std::cerr << "gyrocal: error: " << what << "\nnothing written: " << fix
+              << ", or export it anyway with --force\n";
+    return kExitUntrustworthy;
+  }
+  std::cerr << "gyrocal: warning: " << what << "\nexported anyway (--force); the file says so\n";
+  return std::nullopt;
+}
+
+std::string plan_check_fix(const ExportArgs& args) {
+  return "fix the plan (gyrocal plan check --session " + args.session_dir + ")";
+}
+
 // Another tool's file: every sensor it carries trustworthy, or --force and the file says so;
 // what the target cannot hold on stderr as in the file.
-int export_to_target(const ExportArgs& args, const SessionStore& session) {
+int export_to_target(const ExportArgs& args, const SessionStore& session, const FitReport& fit) {
   TargetExportOptions options;
   options.format = args.format;
   options.sensors = args.sensors;
@@ -143,53 +162,42 @@ int export_to_target(const ExportArgs& args, const SessionStore& session) {
     if (!analysed) return fail(analysed.error());
     noise = std::move(*analysed);
   }
-  auto calibration = target_calibration(session, noise, args.sensors, args.mag_unit,
+  auto calibration = target_calibration(session, fit, noise, args.sensors, args.mag_unit,
                                         format_holds_mag(args.format));
   if (!calibration) return fail(calibration.error());
-  const std::vector<std::string> untrusted = untrustworthy_sensors(*calibration);
-  if (!untrusted.empty()) {
+  if (const std::vector<std::string> untrusted = untrustworthy_sensors(*calibration);
+      !untrusted.empty()) {
     std::string why;
     for (const std::string& u : untrusted) why += "\n  - " + u;
-    if (!args.force) {
-      std::cerr << "gyrocal: error: session " << args.session_dir
-                << " has sensors that are not trustworthy:" << why
-                << "\nnothing written: leave them out (--sensors), fix the plan (gyrocal plan "
-                   "check --session "
-                << args.session_dir << "), or export anyway with --force\n";
-      return kExitUntrustworthy;
-    }
-    std::cerr << "gyrocal: warning: not trustworthy:" << why
-              << "\nexported anyway (--force); the file says so\n";
+    if (auto code = refuse_untrustworthy(
+            args, "session " + args.session_dir + " has sensors that are not trustworthy:" + why,
+            "leave them out (--sensors), " + plan_check_fix(args)))
+      return *code;
   }
   auto file = render_target(*calibration, options);
   if (!file) return fail(file.error());
   for (const std::string& note : file->notes) std::cerr << "gyrocal: note: " << note << "\n";
   const int code = write_output(args, file->text);
-  if (code == kExitOk)
-    if (auto fit = stored_fit(session)) record_export(args, session, *fit);
+  if (code == kExitOk) record_export(args, session, fit);
   return code;
 }
 
 int command_export(const ExportArgs& args) {
   auto session = SessionStore::open(args.session_dir);
   if (!session) return fail(session.error());
-  if (is_target_format(args.format)) return export_to_target(args, *session);
   auto fit = stored_fit(*session);
   if (!fit) return fail(fit.error());
-  // A production fixture must not flash what the verdict refused: nothing is written unless
-  // asked for by name, and then the file says so (GYROCAL_TRUSTWORTHY 0, the verdict).
+  if (is_target_format(args.format)) return export_to_target(args, *session, *fit);
+  // The header says so too: GYROCAL_TRUSTWORTHY 0, and the verdict.
   if (!fit->verdict.accepted) {
     std::string why;
     for (const std::string& r : fit->verdict.reasons) why += "\n  - " + r;
-    const std::string what = fmt::format("the fit of session {} is {}:{}", args.session_dir,
-                                         to_string(fit->verdict.status), why);
-    if (!args.force) {
-      std::cerr << "gyrocal: error: " << what
-                << "\nnothing written: fix the plan (gyrocal plan check --session "
-                << args.session_dir << "), or export it anyway with --force\n";
-      return kExitUntrustworthy;
-    }
-    std::cerr << "gyrocal: warning: " << what << "\nexported anyway (--force); the file says so\n";
+    if (auto code =
+            refuse_untrustworthy(args,
+                                 fmt::format("the fit of session {} is {}:{}", args.session_dir,
+                                             to_string(fit->verdict.status), why),
+                                 plan_check_fix(args)))
+      return *code;
   }
   auto text = export_text(*session, args.format);
   if (!text) return fail(text.error());

@@ -3,17 +3,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cmath>
 #include <optional>
 
 #include "app/procedure/procedure.hpp"
+#include "core/base/temperature_span.hpp"
 #include "core/base/units.hpp"
 #include "core/fit/sensor_fits.hpp"
 #include "io/export/ardupilot_params.hpp"
 #include "io/export/imucal_json.hpp"
 #include "io/export/noise_export.hpp"
 #include "io/export/openvins_yaml.hpp"
-#include "io/session/fit_record.hpp"
 #include "io/session/sensor_inputs.hpp"
 
 namespace gyrocal {
@@ -32,14 +31,13 @@ bool wanted(const std::vector<std::string>& sensors, const char* name) {
 
 // The span of the fitted steps' mean temperatures, 0 where a step has none.
 double gyro_temp_span_c(const SessionData& d) {
-  double lo = HUGE_VAL, hi = -HUGE_VAL;
+  TemperatureSpan span;
   for (const StepRecord& s : d.steps) {
     if (s.status != StepStatus::kDone) continue;
     if (!s.capture.temp_mean_c) return 0;
-    lo = std::min(lo, *s.capture.temp_mean_c);
-    hi = std::max(hi, *s.capture.temp_mean_c);
+    span.add(*s.capture.temp_mean_c);
   }
-  return hi > lo ? hi - lo : 0;
+  return span.span_c();
 }
 
 }  // namespace
@@ -67,7 +65,7 @@ std::optional<double> microtesla_per(const std::string& unit) {
 constexpr double kEarthFieldMinUt = 20, kEarthFieldMaxUt = 70;
 }  // namespace
 
-Result<TargetCalibration> target_calibration(const SessionStore& session,
+Result<TargetCalibration> target_calibration(const SessionStore& session, const FitReport& fit,
                                              const std::vector<StaticStepNoise>& noise,
                                              const std::vector<std::string>& sensors,
                                              const std::string& mag_unit, bool with_mag) {
@@ -79,8 +77,6 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
       return bad_input("--sensors: '" + s + "' is not a sensor (gyro, accel, mag)");
   if (!sensors.empty() && !wanted(sensors, "gyro"))
     return bad_input("--sensors: every target's file carries the gyro; name it too");
-  auto fit = stored_fit(session);
-  if (!fit) return fit.error();
   const SessionData& d = session.data();
   TargetCalibration c;
   c.generated_at = utc_now_iso8601();
@@ -88,12 +84,12 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
   c.source = d.source_spec;
   c.session = session.dir();
   c.rate_hz = d.device.value("rate_hz", 0.0);
-  c.gyro.sensitivity = fit->sensitivity;
-  c.gyro.bias_dps = fit->params.bias_dps;
+  c.gyro.sensitivity = fit.sensitivity;
+  c.gyro.bias_dps = fit.params.bias_dps;
   c.gyro.rate_dps = d.plan.turntable.rpm * kDpsPerRpm;
-  c.gyro.trust = {fit->verdict.accepted, fit->verdict.reasons};
-  if (fit->temperature) {
-    c.gyro.bias_slope_dps_per_c = fit->temperature->slope_dps_per_c;
+  c.gyro.trust = {fit.verdict.accepted, fit.verdict.reasons};
+  if (fit.temperature) {
+    c.gyro.bias_slope_dps_per_c = fit.temperature->slope_dps_per_c;
     c.gyro.temp_span_c = gyro_temp_span_c(d);
   }
 
@@ -169,20 +165,6 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
     c.noise = n;
   }
   return c;
-}
-
-std::vector<std::string> untrustworthy_sensors(const TargetCalibration& c) {
-  std::vector<std::string> out;
-  const auto add = [&](const char* name, const SensorTrust& t) {
-    if (t.trustworthy) return;
-    std::string why;
-    for (const std::string& r : t.reasons) why += (why.empty() ? "" : "; ") + r;
-    out.push_back(std::string(name) + ": " + why);
-  };
-  add("gyro", c.gyro.trust);
-  if (c.accel) add("accelerometer", c.accel->trust);
-  if (c.mag) add("magnetometer", c.mag->trust);
-  return out;
 }
 
 Result<TargetFile> render_target(const TargetCalibration& c, const TargetExportOptions& options) {

@@ -9,6 +9,7 @@
 
 #include "app/procedure/noise_analysis.hpp"
 #include "core/base/result.hpp"
+#include "core/fit/fit.hpp"
 #include "io/export/px4_params.hpp"
 #include "io/export/target_calibration.hpp"
 #include "io/session/session_store.hpp"
@@ -28,14 +29,15 @@ struct TargetExportOptions {
   std::string mag_unit;
 };
 
-// The session's calibration for the exporters: the gyro's fit, the accelerometer's and the
+// The session's calibration for the exporters: the gyro's fit (the session's stored one), the
+// accelerometer's and the
 // magnetometer's where the session fitted them and `sensors` asks for them, the g-sensitivity
 // where significant, the noise figures of its first still step (`noise`, analysed by the
-// caller). An error when the session has no fit, or a sensor asked for was not fitted.
+// caller). An error when a sensor asked for was not fitted.
 // The magnetometer's hard iron and field are given in µT: read in `mag_unit`, and refused
 // when the field they give is not the Earth's (a unit mistaken), which PX4's and ArduPilot's
 // offsets would carry wrong by a factor.
-Result<TargetCalibration> target_calibration(const SessionStore& session,
+Result<TargetCalibration> target_calibration(const SessionStore& session, const FitReport& fit,
                                              const std::vector<StaticStepNoise>& noise,
                                              const std::vector<std::string>& sensors,
                                              const std::string& mag_unit = "",
@@ -44,10 +46,6 @@ Result<TargetCalibration> target_calibration(const SessionStore& session,
 // Whether the format's file holds a magnetometer (PX4's and ArduPilot's do; OpenVINS's and
 // imucal's do not, and their export neither reads nor judges it).
 bool format_holds_mag(const std::string& format);
-
-// The sensors the file would carry whose verdicts are not trustworthy: "accelerometer: REASON;
-// ..." each; empty when every one is.
-std::vector<std::string> untrustworthy_sensors(const TargetCalibration& c);
 
 // The target's file of the calibration.
 Result<TargetFile> render_target(const TargetCalibration& c, const TargetExportOptions& options);

@@ -1,21 +1,35 @@
 #include "io/export/target_calibration.hpp"
 
+#include "core/base/text.hpp"
+
 namespace gyrocal {
 
 namespace {
-void mark(std::vector<std::string>& out, const char* sensor, const SensorTrust& trust) {
-  if (trust.trustworthy) return;
-  std::string why;
-  for (const std::string& r : trust.reasons) why += (why.empty() ? "" : "; ") + r;
-  out.push_back(std::string(sensor) + ": NOT trustworthy (exported with --force): " + why);
+struct Untrusted {
+  std::string sensor, reasons;
+};
+std::vector<Untrusted> untrusted(const TargetCalibration& c) {
+  std::vector<Untrusted> out;
+  const auto add = [&](const char* sensor, const SensorTrust& trust) {
+    if (!trust.trustworthy) out.push_back({sensor, joined(trust.reasons, "; ")});
+  };
+  add("gyro", c.gyro.trust);
+  if (c.accel) add("accelerometer", c.accel->trust);
+  if (c.mag) add("magnetometer", c.mag->trust);
+  return out;
 }
 }  // namespace
 
+std::vector<std::string> untrustworthy_sensors(const TargetCalibration& c) {
+  std::vector<std::string> out;
+  for (const Untrusted& u : untrusted(c)) out.push_back(u.sensor + ": " + u.reasons);
+  return out;
+}
+
 std::vector<std::string> untrustworthy_marks(const TargetCalibration& c) {
   std::vector<std::string> out;
-  mark(out, "gyro", c.gyro.trust);
-  if (c.accel) mark(out, "accelerometer", c.accel->trust);
-  if (c.mag) mark(out, "magnetometer", c.mag->trust);
+  for (const Untrusted& u : untrusted(c))
+    out.push_back(u.sensor + ": NOT trustworthy (exported with --force): " + u.reasons);
   return out;
 }
 

@@ -77,8 +77,9 @@ struct TargetFile {
   std::vector<std::string> notes;
 };
 
-// Each sensor the file carries that is not trustworthy, as the file marks it: "gyro: NOT
-// trustworthy (exported with --force): REASONS".
+// Each sensor the file carries that is not trustworthy: "magnetometer: REASON; REASON".
+std::vector<std::string> untrustworthy_sensors(const TargetCalibration& c);
+// The same as the file marks them: "magnetometer: NOT trustworthy (exported with --force): ...".
 std::vector<std::string> untrustworthy_marks(const TargetCalibration& c);
 
 }  // namespace gyrocal
