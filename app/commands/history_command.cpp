@@ -107,7 +107,7 @@ int show_device(HistoryDb& db, const HistoryArgs& args) {
 
 int command_history(const HistoryArgs& args) {
   std::string why;
-  const std::string path = args.path.empty() ? default_history_path(&why) : args.path;
+  const std::string path = history_path(args.path, &why);
   if (path.empty()) return fail(bad_input("no calibration history: " + why), args.json);
   auto db = HistoryDb::open(path, false);
   if (!db) return fail(db.error(), args.json);

@@ -28,7 +28,7 @@ ReportHistory read_history(const HistoryOptions& options, const SessionStore& se
   out.device = history_device(options, session);
   if (out.device.empty()) return out;
   std::string why;
-  const std::string path = options.path.empty() ? default_history_path(&why) : options.path;
+  const std::string path = history_path(options.path, &why);
   if (path.empty()) {
     out.note = "no calibration history: " + why;
     return out;

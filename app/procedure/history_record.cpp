@@ -11,7 +11,15 @@ namespace gyrocal {
 namespace {
 
 const char* gyro_unit(int k) {
-  return k < 3 ? "" : k < 9 ? "rad" : "°/s";
+  switch (param_block(k)) {
+    case ParamBlock::kGain:
+      return "";
+    case ParamBlock::kAlpha:
+      return "rad";
+    case ParamBlock::kBias:
+      return "°/s";
+  }
+  return "";
 }
 const char* accel_unit(int k) {
   return k < 3 ? "" : k < 6 ? "rad" : "g";
@@ -84,7 +92,7 @@ std::string record_history(const HistoryOptions& options, HistoryEntry entry,
         "name it with --device NAME",
         session.data().source_spec);
   std::string why;
-  const std::string path = options.path.empty() ? default_history_path(&why) : options.path;
+  const std::string path = history_path(options.path, &why);
   if (path.empty()) return "history not recorded: " + why;
   if (entry.at_utc.empty()) entry.at_utc = utc_now_iso8601();
   auto db = HistoryDb::open(path, true);

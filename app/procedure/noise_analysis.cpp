@@ -91,6 +91,8 @@ namespace {
 Result<NoiseReport> analyse_log_topic(const std::string& file, const CsvReadOptions& read,
                                       const std::string& taus, bool fit_terms, NoiseSensor sensor,
                                       const NoiseSelection& selection) {
+  if (read.rate_hz && !(*read.rate_hz > 0))
+    return bad_input("--rate must be > 0");  // before reading
   // Both sensors' sums in the one pass over the log, its samples not kept.
   const NoiseSensor other_sensor =
       sensor == NoiseSensor::kGyro ? NoiseSensor::kAccel : NoiseSensor::kGyro;

@@ -82,6 +82,10 @@ std::string default_history_path(std::string* why) {
   return {};
 }
 
+std::string history_path(const std::string& given, std::string* why) {
+  return given.empty() ? default_history_path(why) : given;
+}
+
 Result<HistoryDb> HistoryDb::open(const std::string& path, bool create) {
   std::error_code ec;
   if (!create && !std::filesystem::exists(path, ec))

@@ -86,5 +86,7 @@ const std::vector<const char*>& history_migrations();
 // $XDG_DATA_HOME/gyrocal/history.sqlite, else ~/.local/share/gyrocal/history.sqlite; empty
 // (with the reason in `why`) when there is no home to put it in.
 std::string default_history_path(std::string* why = nullptr);
+// `given` (--history PATH), else the default one.
+std::string history_path(const std::string& given, std::string* why = nullptr);
 
 }  // namespace gyrocal
