@@ -91,14 +91,12 @@ Result<TargetFile> ardupilot_parameters(const TargetCalibration& c, int instance
   std::string& t = out.text;
   t += fmt::format("# ArduPilot parameters: calibration by gyrocal {} on {}\n", c.gyrocal_version,
                    c.generated_at);
-  t += "# Session: " + c.session + "\n";
-  t += "# Source: " + c.source + "\n";
-  t += "# Load with MAVProxy's `param load FILE`, Mission Planner's Config > Full Parameter List "
-       "> Load from file, or --defaults FILE.\n";
-  for (const std::string& mark : untrustworthy_marks(c)) t += "# " + mark + "\n";
-  if (!c.accel) t += "# No accelerometer parameters: " + c.accel_absent + "\n";
-  if (!c.mag) t += "# No compass parameters: " + c.mag_absent + "\n";
-  for (const std::string& note : out.notes) t += "# " + note + "\n";
+  std::vector<std::string> extra = {
+      "Load with MAVProxy's `param load FILE`, Mission Planner's Config > Full Parameter List > "
+      "Load from file, or --defaults FILE."};
+  if (!c.accel) extra.push_back("No accelerometer parameters: " + c.accel_absent);
+  if (!c.mag) extra.push_back("No compass parameters: " + c.mag_absent);
+  t += provenance_comments(c, extra, out.notes);
   t += rows;
   return out;
 }

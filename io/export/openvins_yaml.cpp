@@ -80,11 +80,8 @@ Result<TargetFile> openvins_imu_chain(const TargetCalibration& c) {
   t += "\n";
   t += fmt::format("# IMU intrinsics and noise for OpenVINS: calibration by gyrocal {} on {}\n",
                    c.gyrocal_version, c.generated_at);
-  t += "# Session: " + c.session + "\n";
-  t += "# Source: " + c.source + "\n";
-  t += "# Noise: the worst axis of the Allan analysis of " + n.measured_on + "\n";
-  for (const std::string& mark : untrustworthy_marks(c)) t += "# " + mark + "\n";
-  for (const std::string& note : out.notes) t += "# " + note + "\n";
+  t += provenance_comments(c, {"Noise: the worst axis of the Allan analysis of " + n.measured_on},
+                           out.notes);
   t += "\n";
   t += "imu0:\n";
   t += "  T_i_b:\n";

@@ -114,12 +114,10 @@ Result<TargetFile> px4_parameters(const TargetCalibration& c, const Px4Options& 
   t += "#\n";
   t += "# Stack: PX4 Pro\n";
   t += fmt::format("# Calibration by gyrocal {} on {}\n", c.gyrocal_version, c.generated_at);
-  t += "# Session: " + c.session + "\n";
-  t += "# Source: " + c.source + "\n";
-  for (const std::string& m : untrustworthy_marks(c)) t += "# " + m + "\n";
-  if (!c.accel) t += "# No accelerometer parameters: " + c.accel_absent + "\n";
-  if (!c.mag) t += "# No magnetometer parameters: " + c.mag_absent + "\n";
-  for (const std::string& note : out.notes) t += "# " + note + "\n";
+  std::vector<std::string> absent;
+  if (!c.accel) absent.push_back("No accelerometer parameters: " + c.accel_absent);
+  if (!c.mag) absent.push_back("No magnetometer parameters: " + c.mag_absent);
+  t += provenance_comments(c, absent, out.notes);
   t += "#\n";
   t += "# Vehicle-Id Component-Id Name Value Type\n";
   t += rows.text;

@@ -33,4 +33,13 @@ std::vector<std::string> untrustworthy_marks(const TargetCalibration& c) {
   return out;
 }
 
+std::string provenance_comments(const TargetCalibration& c, const std::vector<std::string>& extra,
+                                const std::vector<std::string>& notes) {
+  std::string out = "# Session: " + c.session + "\n# Source: " + c.source + "\n";
+  for (const std::string& line : extra) out += "# " + line + "\n";
+  for (const std::string& line : untrustworthy_marks(c)) out += "# " + line + "\n";
+  for (const std::string& line : notes) out += "# " + line + "\n";
+  return out;
+}
+
 }  // namespace gyrocal

@@ -82,4 +82,10 @@ std::vector<std::string> untrustworthy_sensors(const TargetCalibration& c);
 // The same as the file marks them: "magnetometer: NOT trustworthy (exported with --force): ...".
 std::vector<std::string> untrustworthy_marks(const TargetCalibration& c);
 
+// The comment lines every target's file carries after its own title, each "# ": the session
+// and the source, `extra` (the target's own), the untrustworthy marks, then `notes` (what the
+// target cannot hold).
+std::string provenance_comments(const TargetCalibration& c, const std::vector<std::string>& extra,
+                                const std::vector<std::string>& notes);
+
 }  // namespace gyrocal
