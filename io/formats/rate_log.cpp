@@ -444,13 +444,4 @@ Result<RateLog> RateLogBuilder::finish(bool has_accel, const std::string& what) 
   return log;
 }
 
-Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
-                                      std::optional<double> rate_hz, bool has_accel,
-                                      const std::string& what) {
-  RateLogBuilder builder(sensor, rate_hz);
-  builder.reserve(samples.size());
-  for (const Sample& s : samples) builder.add(s);
-  return std::move(builder).finish(has_accel, what);
-}
-
 }  // namespace gyrocal

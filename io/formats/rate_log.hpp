@@ -91,9 +91,4 @@ class RateLogBuilder {
   std::optional<double> rate_hz_;
 };
 
-// The same of samples already read.
-Result<RateLog> rate_log_from_samples(const std::vector<Sample>& samples, NoiseSensor sensor,
-                                      std::optional<double> rate_hz, bool has_accel,
-                                      const std::string& what);
-
 }  // namespace gyrocal
