@@ -482,32 +482,31 @@ std::string history_section(const ReportContext& c, const ReportHistory& history
           p.change.moved ? " class=\"fail\"" : "", p.change.moved ? "moved" : "unchanged");
     h += "</table>\n";
   }
-  // One plot a group: a sensor's parameters of one kind (its gains, its angles, ...).
-  std::vector<std::pair<std::string, std::string>> groups;  // (sensor, kind), in order
+  // One plot a group: a sensor's parameters of one kind (its gains, its angles, ...), in the
+  // order the calibrations first hold them; each parameter a series.
+  struct Group {
+    std::string sensor, kind, unit;
+    std::vector<HistorySeries> series;
+  };
+  std::vector<Group> groups;
   for (const HistoryEntry& e : history.entries)
     for (const HistoryParameter& p : e.parameters) {
       const std::string kind = p.name.substr(0, p.name.rfind(' '));
-      if (std::find(groups.begin(), groups.end(), std::pair(p.sensor, kind)) == groups.end())
-        groups.emplace_back(p.sensor, kind);
+      auto g = std::find_if(groups.begin(), groups.end(),
+                            [&](const Group& g) { return g.sensor == p.sensor && g.kind == kind; });
+      if (g == groups.end()) g = groups.insert(groups.end(), Group{p.sensor, kind, p.unit, {}});
+      auto it = std::find_if(g->series.begin(), g->series.end(),
+                             [&](const HistorySeries& s) { return s.name == p.name; });
+      if (it == g->series.end())
+        it = g->series.insert(g->series.end(), HistorySeries{p.name, {}, {}, {}});
+      it->at_utc.push_back(e.at_utc);
+      it->value.push_back(p.value);
+      it->half_width_95.push_back(1.96 * p.std);
     }
-  for (const auto& [sensor, kind] : groups) {
-    std::vector<HistorySeries> series;
-    std::string unit;
-    for (const HistoryEntry& e : history.entries)
-      for (const HistoryParameter& p : e.parameters) {
-        if (p.sensor != sensor || p.name.substr(0, p.name.rfind(' ')) != kind) continue;
-        auto it = std::find_if(series.begin(), series.end(),
-                               [&](const HistorySeries& s) { return s.name == p.name; });
-        if (it == series.end()) it = series.insert(series.end(), HistorySeries{p.name, {}, {}, {}});
-        it->at_utc.push_back(e.at_utc);
-        it->value.push_back(p.value);
-        it->half_width_95.push_back(1.96 * p.std);
-        unit = p.unit;
-      }
-    h += figure(history_script(sensor + " " + kind + " by calibration, 95 % intervals",
-                               unit.empty() ? "(no unit)" : unit, series),
-                "history: " + sensor + " " + kind, c.problems);
-  }
+  for (const Group& g : groups)
+    h += figure(history_script(g.sensor + " " + g.kind + " by calibration, 95 % intervals",
+                               g.unit.empty() ? "(no unit)" : g.unit, g.series),
+                "history: " + g.sensor + " " + g.kind, c.problems);
   return h;
 }
 
