@@ -276,12 +276,15 @@ class PartReading {
 };
 
 // The parts' rows moved together and their timings joined, in order: the rows in all, or
-// nothing where a part was not plain or its timing does not continue the one before.
-std::optional<int64_t> join_parts(const std::vector<PartResult>& results, Columns& out) {
+// nothing where a part was not plain or its timing does not continue the one before. A record
+// without a t column is timed by its row index, which a part after blank lines or comments
+// took from its line count: those times are not the reader's, and it reads the record itself.
+std::optional<int64_t> join_parts(const std::vector<PartResult>& results, bool timed_by_index,
+                                  Columns& out) {
   int64_t rows = 0;
   for (size_t k = 0; k < results.size(); ++k) {
     const PartResult& result = results[k];
-    if (!result.plain) return std::nullopt;
+    if (!result.plain || (timed_by_index && result.start != rows)) return std::nullopt;
     if (k == 0) {
       out.timing = result.timing;
     } else if (!out.timing.append(result.timing)) {
@@ -351,7 +354,7 @@ std::optional<Columns> read_in_parts(const CsvSampleReader& reader, const CsvRea
   if (digest && !*digest) return std::nullopt;
   if (digest) out.xxh3 = **digest;
 
-  const std::optional<int64_t> rows = join_parts(results, out);
+  const std::optional<int64_t> rows = join_parts(results, !layout.has_t, out);
   if (!rows || out.timing.coarse() || *rows < 1) return std::nullopt;
   sum_later_parts(out, *rows, results.front().rows);
 
