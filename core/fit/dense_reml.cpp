@@ -125,7 +125,9 @@ RemlMaximum<Evaluation> maximise(const DenseModel& m, const Eigen::VectorXd& sta
   Eigen::VectorXd tolerance(start.size());
   for (Eigen::Index c = 0; c < start.size(); ++c)
     tolerance[c] = 1e-6 * scale_of(m, m.shapes[static_cast<size_t>(c)]);
-  const auto at = [&m](const Eigen::VectorXd& theta) { return evaluate(m, m.y, theta, true); };
+  const auto at = [&m](const Eigen::VectorXd& theta, bool derivatives) {
+    return evaluate(m, m.y, theta, derivatives);
+  };
   return maximise_reml<Evaluation>(at, start, estimate, bound, tolerance);
 }
 

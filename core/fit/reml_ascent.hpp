@@ -44,8 +44,8 @@ struct RemlMaximum {
   int iterations = 0;
 };
 
-// θ from `start`, moving the components with `estimate[k]` within `bound`; `evaluate(θ)`
-// returns an Evaluation that is a RemlPoint with the derivatives. `tolerance[k]`: a move of
+// θ from `start`, moving the components with `estimate[k]` within `bound`; `evaluate(θ, d)`
+// returns an Evaluation that is a RemlPoint, with the derivatives where d. `tolerance[k]`: a move of
 // component k that changes nothing reported (a millionth of where it starts to be felt).
 template <class Evaluation, class Evaluate>
 RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::VectorXd& start,
@@ -56,7 +56,7 @@ RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::Vec
   const bool at_zero = bound == Bound::kZero;
   const Eigen::Index k = start.size();
   RemlMaximum<Evaluation> out{at_zero ? Eigen::VectorXd(start.cwiseMax(0.0)) : start, {}, 0};
-  out.at = evaluate(out.theta);
+  out.at = evaluate(out.theta, true);
   for (; out.iterations < 100 && out.at.ok; ++out.iterations) {
     // The components that move: estimated, and not held at 0 by a score that pushes below.
     std::vector<Eigen::Index> free;
@@ -90,16 +90,28 @@ RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::Vec
     for (Eigen::Index a = 0; a < nf; ++a) next[free[static_cast<size_t>(a)]] += step[a];
     if (at_zero) next = next.cwiseMax(0.0);
     if (next == out.theta) break;
-    Evaluation en = evaluate(next);
+    // A move that changes nothing reported: within every component's tolerance of θ.
+    const auto negligible = [&](const Eigen::VectorXd& to) {
+      return ((to - out.theta).array().abs() <= tolerance.array() + 1e-6 * to.array().abs())
+          .all();
+    };
+    Evaluation en = evaluate(next, true);
+    // The halving's trial points need ℓ_R alone (a third of the work: no P); near the maximum,
+    // where rounding leaves ℓ_R flat, the halving ends once the step is negligible.
+    bool halved = false;
     for (int halve = 0; halve < 40 && (!en.ok || en.log_lik < out.at.log_lik); ++halve) {
       next = 0.5 * (out.theta + next);
-      en = evaluate(next);
+      if (negligible(next)) break;
+      en = evaluate(next, false);
+      halved = true;
     }
     if (!en.ok || en.log_lik < out.at.log_lik) break;
-    const Eigen::VectorXd moved = (next - out.theta).cwiseAbs();
+    if (halved) en = evaluate(next, true);
+    if (!en.ok) break;
+    const bool converged = negligible(next);
     out.theta = next;
     out.at = std::move(en);
-    if ((moved.array() <= tolerance.array() + 1e-6 * out.theta.array().abs()).all()) break;
+    if (converged) break;
   }
   return out;
 }

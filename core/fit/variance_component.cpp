@@ -121,8 +121,8 @@ double lambda_scale(const std::vector<VarianceBlock>& blocks) {
 RemlMaximum<Evaluation> maximise(const std::vector<VarianceBlock>& blocks,
                                  const std::vector<Eigen::Vector3d>& ys, double start,
                                  Bound bound) {
-  const auto at = [&](const Eigen::VectorXd& lambda) {
-    return evaluate(blocks, ys, lambda[0], true);
+  const auto at = [&](const Eigen::VectorXd& lambda, bool derivatives) {
+    return evaluate(blocks, ys, lambda[0], derivatives);
   };
   return maximise_reml<Evaluation>(at, Eigen::VectorXd::Constant(1, start), {true}, bound,
                                    Eigen::VectorXd::Constant(1, 1e-6 * lambda_scale(blocks)));
