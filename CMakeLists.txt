@@ -136,6 +136,7 @@ add_library(gyrocal_io STATIC
   io/export/target_calibration.cpp
   io/files/atomic_file.cpp
   io/files/content_hash.cpp
+  io/files/file_window.cpp
   io/files/huge_pages.cpp
   io/history/history_db.cpp
   io/formats/column_map.cpp

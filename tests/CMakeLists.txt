@@ -30,6 +30,7 @@ set(GYROCAL_UNIT_TESTS
   core/test_uncertainty
   io/test_chunk_pipeline
   io/test_csv
+  io/test_file_window
   io/test_hid
   io/test_hid_source
   io/test_history_db

@@ -45,8 +45,8 @@ struct RemlMaximum {
 };
 
 // θ from `start`, moving the components with `estimate[k]` within `bound`; `evaluate(θ, d)`
-// returns an Evaluation that is a RemlPoint, with the derivatives where d. `tolerance[k]`: a move of
-// component k that changes nothing reported (a millionth of where it starts to be felt).
+// returns an Evaluation that is a RemlPoint, with the derivatives where d. `tolerance[k]`: a move
+// of component k that changes nothing reported (a millionth of where it starts to be felt).
 template <class Evaluation, class Evaluate>
 RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::VectorXd& start,
                                       const std::vector<bool>& estimate, Bound bound,
@@ -92,8 +92,7 @@ RemlMaximum<Evaluation> maximise_reml(const Evaluate& evaluate, const Eigen::Vec
     if (next == out.theta) break;
     // A move that changes nothing reported: within every component's tolerance of θ.
     const auto negligible = [&](const Eigen::VectorXd& to) {
-      return ((to - out.theta).array().abs() <= tolerance.array() + 1e-6 * to.array().abs())
-          .all();
+      return ((to - out.theta).array().abs() <= tolerance.array() + 1e-6 * to.array().abs()).all();
     };
     Evaluation en = evaluate(next, true);
     // The halving's trial points need ℓ_R alone (a third of the work: no P); near the maximum,

@@ -15,8 +15,9 @@ constexpr size_t kAheadPerWorker = 2;
 constexpr uint64_t kThreadsFromBytes = uint64_t{4} << 20;
 }  // namespace
 
-ChunkPipeline::ChunkPipeline(std::vector<PipelinedChunk> chunks, size_t threads)
-    : chunks_(std::move(chunks)) {
+ChunkPipeline::ChunkPipeline(const FileWindow& file, std::vector<PipelinedChunk> chunks,
+                             size_t threads)
+    : file_(file), chunks_(std::move(chunks)) {
   const size_t cores = std::clamp<size_t>(std::thread::hardware_concurrency(), 1, 16);
   uint64_t bytes = 0;
   for (const PipelinedChunk& c : chunks_) bytes += c.size;
@@ -50,8 +51,12 @@ void ChunkPipeline::stop() {
 }
 
 namespace {
-Result<DecompressedChunk> decompress(const PipelinedChunk& chunk, ChunkBuffer& buffer) {
-  auto records = decompress_chunk(chunk.compression, chunk.data, chunk.size, buffer);
+Result<DecompressedChunk> decompress(const FileWindow& file, const PipelinedChunk& chunk,
+                                     ChunkBuffer& stored, ChunkBuffer& buffer) {
+  auto data = file.read(chunk.offset, chunk.stored,
+                        [&stored](size_t length) { return stored.room(length); });
+  if (!data) return data.error();
+  auto records = decompress_chunk(chunk.compression, *data, chunk.size, buffer);
   if (!records) return records.error();
   DecompressedChunk out{*records, 0};
   if (chunk.crc)
@@ -71,7 +76,7 @@ void ChunkPipeline::work(size_t worker) {
       if (stopping_) return;
       slot = &slots_[i % slots_.size()];
     }
-    Result<DecompressedChunk> result = decompress(chunks_[i], slot->buffer);
+    Result<DecompressedChunk> result = decompress(file_, chunks_[i], slot->stored, slot->buffer);
     {
       std::lock_guard lock(mutex_);
       slot->done = std::move(result);
@@ -90,7 +95,7 @@ Result<DecompressedChunk> ChunkPipeline::next() {
   if (workers_ == 0) {
     ++next_;
     lock.unlock();
-    return decompress(chunks_[i], slot.buffer);
+    return decompress(file_, chunks_[i], slot.stored, slot.buffer);
   }
   changed_.wait(lock, [&] { return slot.done.has_value(); });
   Result<DecompressedChunk> out = std::move(*slot.done);

@@ -6,7 +6,6 @@
 #include <map>
 #include <optional>
 
-#include "io/files/atomic_file.hpp"
 #include "io/logs/chunk_compression.hpp"
 #include "io/logs/chunk_pipeline.hpp"
 #include "io/logs/little_endian.hpp"
@@ -76,25 +75,27 @@ class Scanner {
   Scanner(const std::string& path, const Visit& visit, bool check_crc = true)
       : path_(path), visit_(visit), check_crc_(check_crc) {}
 
-  // The file's records after its magic (`base` bytes into the file), in order; its chunks
-  // decompressed ahead on other threads (chunk_pipeline.hpp). Two walks over the records'
-  // headers: the first lists the chunks for the pipeline (and finds where the file ends), the
-  // second reads every record as it stands, each chunk's from the pipeline. An error for a
-  // chunk that does not decompress or whose CRC is not its records'.
-  Status file_records(std::string_view region, uint64_t base) {
+  // The file's records after its magic, in order; its chunks read and decompressed ahead on
+  // other threads (chunk_pipeline.hpp). Two walks over the records' headers: the first lists
+  // the chunks for the pipeline (and finds where the file ends), the second reads every record
+  // as it stands, each chunk's from the pipeline. An error for a chunk that does not decompress
+  // or whose CRC is not its records', or a file that cannot be read.
+  Status file_records(FileWindow& file) {
     std::vector<PipelinedChunk> chunks;
-    GYROCAL_TRY(walk(region, base, [&](uint8_t op, std::string_view body, uint64_t at) -> Status {
+    GYROCAL_TRY(walk(file, [&](uint8_t op, uint64_t at, uint64_t length) -> Status {
       if (op != kChunk) return ok_status();
-      auto fields = chunk_fields(body, at);
+      auto fields = chunk_fields(file, at, length);
       if (!fields) return fields.error();
-      chunks.push_back(
-          {fields->compression, fields->records, fields->size, fields->crc != 0 && check_crc_});
+      chunks.push_back({fields->compression, fields->records_at, fields->stored, fields->size,
+                        fields->crc != 0 && check_crc_});
       return ok_status();
     }));
-    ChunkPipeline pipeline(std::move(chunks));
-    return walk(region, base, [&](uint8_t op, std::string_view body, uint64_t at) -> Status {
+    ChunkPipeline pipeline(file, std::move(chunks));
+    return walk(file, [&](uint8_t op, uint64_t at, uint64_t length) -> Status {
       if (op != kChunk) {
-        record(op, body);
+        auto body = file.at(at + 9, length);
+        if (!body) return body.error();
+        record(op, *body);
         return ok_status();
       }
       auto inner = pipeline.next();
@@ -102,12 +103,13 @@ class Scanner {
         return bad_input(
             fmt::format("{}: the chunk at byte {}: {}", path_, at, inner.error().message));
       // A CRC of 0: none computed (the specification's). The first walk checked the fields.
-      const uint32_t crc = chunk_fields(body, at)->crc;
-      if (crc != 0 && check_crc_ && inner->crc != crc)
+      auto fields = chunk_fields(file, at, length);
+      if (!fields) return fields.error();
+      if (fields->crc != 0 && check_crc_ && inner->crc != fields->crc)
         return bad_input(
             fmt::format("{}: the chunk at byte {}: its records' CRC is {:08x}, the "
                         "chunk says {:08x} (the file is damaged)",
-                        path_, at, inner->crc, crc));
+                        path_, at, inner->crc, fields->crc));
       chunk_records(inner->records);
       return ok_status();
     });
@@ -181,29 +183,41 @@ class Scanner {
     if (visit_) visit_(channel, log_ns, data);
   }
 
-  // The file's top-level records in order, each schema, channel, message and chunk handed to
-  // `visit` (after the data end, only the schemas and channels the summary repeats); where the
-  // file ends cut off, or with no data end, noted.
+  // The file's top-level records in order after its magic, each schema, channel, message and
+  // chunk handed to `visit` with its offset and its body's length (after the data end, only the
+  // schemas and channels the summary repeats); where the file ends cut off, or with no data
+  // end, noted.
   template <class Visit>
-  Status walk(std::string_view region, uint64_t base, Visit&& visit) {
-    size_t pos = 0;
+  Status walk(FileWindow& file, Visit&& visit) {
+    const uint64_t size = file.size();
+    uint64_t pos = kMagic.size();
     bool ended = false;
-    while (pos < region.size()) {
-      if (region.substr(pos) == kMagic) return ok_status();  // the closing magic
-      if (region.size() - pos < 9 || little_endian(region, pos + 1, 8) > region.size() - pos - 9) {
-        cut_at_ = base + pos;  // a record that runs past the file: the recording's end
+    while (pos < size) {
+      if (size - pos == kMagic.size()) {
+        auto tail = file.at(pos, kMagic.size());
+        if (!tail) return tail.error();
+        if (*tail == kMagic) return ok_status();  // the closing magic
+      }
+      if (size - pos < 9) {
+        cut_at_ = pos;  // a record that runs past the file: the recording's end
         return ok_status();
       }
-      const auto op = static_cast<uint8_t>(region[pos]);
-      const std::string_view body = region.substr(pos + 9, little_endian(region, pos + 1, 8));
-      const uint64_t at = base + pos;
-      pos += 9 + body.size();
+      auto header = file.at(pos, 9);
+      if (!header) return header.error();
+      const auto op = static_cast<uint8_t>((*header)[0]);
+      const uint64_t length = little_endian(*header, 1, 8);
+      if (length > size - pos - 9) {
+        cut_at_ = pos;
+        return ok_status();
+      }
+      const uint64_t at = pos;
+      pos += 9 + length;
       if (op == kDataEnd) ended = true;  // the summary after it repeats the schemas and channels
       if (op == kSchema || op == kChannel || (!ended && (op == kMessage || op == kChunk)))
-        GYROCAL_TRY(visit(op, body, at));
+        GYROCAL_TRY(visit(op, at, length));
     }
     // The whole records end where the file does, with no data end: its writing stopped there.
-    if (!ended) unended_at_ = base + pos;
+    if (!ended) unended_at_ = pos;
     return ok_status();
   }
 
@@ -211,21 +225,31 @@ class Scanner {
     uint64_t size = 0;
     uint32_t crc = 0;
     ChunkCompression compression = ChunkCompression::kNone;
-    std::string_view records;  // as stored
+    uint64_t records_at = 0, stored = 0;  // where its records are in the file, as stored
   };
 
-  Result<ChunkFields> chunk_fields(std::string_view body, uint64_t at) const {
-    Fields f(body);
-    (void)f.integer(8);  // start time
-    (void)f.integer(8);  // end time
-    ChunkFields out;
-    out.size = f.integer(8);
-    out.crc = static_cast<uint32_t>(f.integer(4));
-    const std::string_view compression = f.prefixed(4);
-    out.records = f.prefixed(8);
-    if (!f.ok())
+  // The fields of the chunk record at `at` (its body `length` bytes) before its records.
+  Result<ChunkFields> chunk_fields(FileWindow& file, uint64_t at, uint64_t length) const {
+    const auto past = [&] {
       return bad_input(
           fmt::format("{}: the chunk at byte {}: its fields run past its length", path_, at));
+    };
+    // Start and end times, the records' size and CRC, the compression's name and its length.
+    constexpr uint64_t kFixed = 8 + 8 + 8 + 4 + 4;
+    if (length < kFixed) return past();
+    auto head = file.at(at + 9, kFixed);
+    if (!head) return head.error();
+    ChunkFields out;
+    out.size = little_endian(*head, 16, 8);
+    out.crc = static_cast<uint32_t>(little_endian(*head, 24, 4));
+    const uint64_t name_length = little_endian(*head, 28, 4);
+    if (name_length > length - kFixed || length - kFixed - name_length < 8) return past();
+    auto named = file.at(at + 9 + kFixed, name_length + 8);
+    if (!named) return named.error();
+    const std::string_view compression = named->substr(0, name_length);
+    out.stored = little_endian(*named, name_length, 8);
+    out.records_at = at + 9 + kFixed + name_length + 8;
+    if (out.stored > length - kFixed - name_length - 8) return past();
     const std::optional<ChunkCompression> method = compression_named(compression);
     if (!method)
       return bad_input(
@@ -255,7 +279,6 @@ class Scanner {
   std::map<uint16_t, Schema> schemas_;
   std::map<uint16_t, McapChannel> channels_;
   std::vector<std::string> notes_;
-  ChunkBuffer buffer_;  // each chunk's records, read before the next is decompressed
   uint64_t damaged_ = 0, orphans_ = 0;
   std::optional<uint64_t> cut_at_;      // where the last whole record ends, when the file is cut
   std::optional<uint64_t> unended_at_;  // the file's end, when no data end came before it
@@ -265,29 +288,33 @@ class Scanner {
 // counts from its statistics: where the writer closed the file, what it holds without a pass
 // through its chunks. None where there is no footer, no summary, no statistics, or the
 // summary's CRC is not its bytes'.
-std::optional<std::vector<McapChannel>> summary_channels(std::string_view all,
-                                                         const std::string& path) {
+std::optional<std::vector<McapChannel>> summary_channels(FileWindow& file) {
   constexpr size_t kFooterBytes = 9 + 20;
-  if (all.size() < 2 * kMagic.size() + kFooterBytes || all.substr(all.size() - 8) != kMagic)
+  const uint64_t size = file.size();
+  if (size < 2 * kMagic.size() + kFooterBytes) return std::nullopt;
+  const uint64_t footer = size - kMagic.size() - kFooterBytes;
+  auto tail = file.at(footer, kFooterBytes + kMagic.size());
+  if (!tail || tail->substr(kFooterBytes) != kMagic) return std::nullopt;
+  if (static_cast<uint8_t>((*tail)[0]) != kFooter || little_endian(*tail, 1, 8) != 20)
     return std::nullopt;
-  const size_t footer = all.size() - kMagic.size() - kFooterBytes;
-  if (static_cast<uint8_t>(all[footer]) != kFooter || little_endian(all, footer + 1, 8) != 20)
-    return std::nullopt;
-  const uint64_t start = little_endian(all, footer + 9, 8);
-  const uint64_t offsets = little_endian(all, footer + 17, 8);
-  const auto crc = static_cast<uint32_t>(little_endian(all, footer + 25, 4));
+  const uint64_t start = little_endian(*tail, 9, 8);
+  const uint64_t offsets = little_endian(*tail, 17, 8);
+  const auto crc = static_cast<uint32_t>(little_endian(*tail, 25, 4));
   if (start < kMagic.size() || start >= footer) return std::nullopt;
-  if (crc != 0) {
-    // Of every byte from the summary's start through the footer's summary offset field.
-    const std::string_view covered = all.substr(start, footer + 25 - start);
-    if (crc32_z(0, reinterpret_cast<const Bytef*>(covered.data()), covered.size()) != crc)
-      return std::nullopt;
-  }
-  const size_t end = offsets > start && offsets <= footer ? offsets : footer;
+  // Every byte from the summary's start through the footer's summary offset field.
+  auto covered = file.at(start, footer + 25 - start);
+  if (!covered) return std::nullopt;
+  if (crc != 0 &&
+      crc32_z(0, reinterpret_cast<const Bytef*>(covered->data()), covered->size()) != crc)
+    return std::nullopt;
+  // Offsets from here on are into `all`, which starts at the summary.
+  const std::string_view all = *covered;
+  const uint64_t base = start;
+  const uint64_t end = (offsets > start && offsets <= footer ? offsets : footer) - base;
   const Scanner::Visit none;
-  Scanner scanner(path, none);
+  Scanner scanner(file.path(), none);
   std::optional<std::map<uint16_t, uint64_t>> counts;
-  for (size_t pos = start; pos < end;) {
+  for (uint64_t pos = 0; pos < end;) {
     if (end - pos < 9) return std::nullopt;
     const auto op = static_cast<uint8_t>(all[pos]);
     const uint64_t length = little_endian(all, pos + 1, 8);
@@ -328,27 +355,31 @@ bool is_mcap(std::string_view head) {
 }
 
 Result<Mcap> Mcap::read(const std::string& path, McapIndex index) {
-  auto bytes = read_file(path);
-  if (!bytes) return bytes.error();
-  return parse(std::move(*bytes), path, index);
+  auto file = FileWindow::open(path);
+  if (!file) return file.error();
+  return from(std::move(*file), index);
 }
 
 Result<Mcap> Mcap::parse(std::string bytes, const std::string& path, McapIndex index) {
-  if (!is_mcap(bytes)) return bad_input(path + ": not an MCAP file (no MCAP magic)");
+  return from(FileWindow(std::move(bytes), path), index);
+}
+
+Result<Mcap> Mcap::from(FileWindow file, McapIndex index) {
+  auto head = file.at(0, std::min<uint64_t>(file.size(), kMagic.size()));
+  if (!head) return head.error();
+  if (!is_mcap(*head)) return bad_input(file.path() + ": not an MCAP file (no MCAP magic)");
   Mcap mcap;
-  mcap.bytes_ = std::move(bytes);
-  mcap.path_ = path;
+  mcap.file_ = std::move(file);
   if (index == McapIndex::kSummary) {
-    if (auto channels = summary_channels(mcap.bytes_, path)) {
+    if (auto channels = summary_channels(mcap.file_)) {
       mcap.channels_ = std::move(*channels);
       mcap.unread_ = true;
       return mcap;
     }
   }
   const Scanner::Visit none;
-  Scanner scanner(path, none);
-  GYROCAL_TRY(
-      scanner.file_records(std::string_view(mcap.bytes_).substr(kMagic.size()), kMagic.size()));
+  Scanner scanner(mcap.file_.path(), none);
+  GYROCAL_TRY(scanner.file_records(mcap.file_));
   for (auto& [id, c] : scanner.channels()) mcap.channels_.push_back(std::move(c));
   mcap.notes_ = scanner.notes();
   return mcap;
@@ -361,8 +392,8 @@ Status Mcap::for_each(
     if (c.topic == topic) visit(ns, data);
   };
   // The chunks' CRCs are checked once: by the parse that read them, else here.
-  Scanner scanner(path_, filtered, /*check_crc=*/unread_);
-  GYROCAL_TRY(scanner.file_records(std::string_view(bytes_).substr(kMagic.size()), kMagic.size()));
+  Scanner scanner(file_.path(), filtered, /*check_crc=*/unread_);
+  GYROCAL_TRY(scanner.file_records(file_));
   if (unread_) notes_ = scanner.notes();
   return ok_status();
 }

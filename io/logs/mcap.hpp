@@ -1,7 +1,9 @@
 // An MCAP file (.mcap, ROS 2's default bag storage since Iron), read by the MCAP
 // specification (mcap.dev/spec): records of an opcode and a length; schemas, channels and
 // messages, in chunks uncompressed, zstd or lz4. Every record is read in file order, so a file
-// whose writing was cut off (no summary, no closing magic) is read as far as it goes.
+// whose writing was cut off (no summary, no closing magic) is read as far as it goes. A file is
+// read where the records are (io/files/file_window.hpp), never whole: its chunks a few at a
+// time, on the cores (io/logs/chunk_pipeline.hpp).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "core/base/result.hpp"
+#include "io/files/file_window.hpp"
 
 namespace gyrocal {
 
@@ -38,14 +41,17 @@ class Mcap {
 
   const std::vector<McapChannel>& channels() const { return channels_; }
   // Every message of `topic`, in file order: its log time (ns) and its bytes. An error for a
-  // damaged chunk the parse did not read.
+  // damaged chunk the parse did not read, or a file that can no longer be read. Not for two
+  // threads at once (the file's window is one).
   Status for_each(const std::string& topic,
                   const std::function<void(uint64_t log_ns, std::string_view data)>& visit) const;
   // What the reader let pass; from the summary, once for_each has read the records.
   const std::vector<std::string>& notes() const { return notes_; }
 
  private:
-  std::string bytes_, path_;
+  static Result<Mcap> from(FileWindow file, McapIndex index);
+
+  mutable FileWindow file_;
   std::vector<McapChannel> channels_;
   mutable std::vector<std::string> notes_;
   bool unread_ = false;  // the channels are the summary's: the records are for_each's to check

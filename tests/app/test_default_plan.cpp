@@ -84,24 +84,34 @@ TEST(DefaultPlan, TheSeedPlanByNameIsNotTrustworthyAndTheReasonNamesTheBiases) {
 // The simulator's gyro wanders as a random walk across the whole bench (2e-4 °/s/√s, the
 // plan's figure): with it in the model, the 95 % intervals cover the truth 95 % of the time
 // per group, and the p-values are uniform, with a precise fixture, the default one and a
-// crooked one (0.3°). Without the walk the biases covered 87 % and, at placement 0, 22 % of
-// p-values fell below 0.1; with Gaussian tilts in the p-value's bootstrap, the crooked
-// fixture's p-values leaned high (core/fit/tilt_draw.hpp); with χ² at σ_p² bounded at 0, the
-// precise fixture's leaned high (core/fit/variance_component.hpp, Bound); with the speed
-// ripple's leak left in the plain means over windows of no whole number of its periods (the
-// static window before each rotating step makes them 0.5 s short of one), the p-values leaned
-// low (core/checks/line_free_mean.hpp).
-TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
+// crooked one (0.3°), each a test of its own so that they run side by side. Without the walk the
+// biases covered 87 % and, at placement 0, 22 % of p-values fell below 0.1; with Gaussian tilts in
+// the p-value's bootstrap, the crooked fixture's p-values leaned high (core/fit/tilt_draw.hpp);
+// with χ² at σ_p² bounded at 0, the precise fixture's leaned high (core/fit/variance_component.hpp,
+// Bound); with the speed ripple's leak left in the plain means over windows of no whole number of
+// its periods (the static window before each rotating step makes them 0.5 s short of one), the
+// p-values leaned low (core/checks/line_free_mean.hpp). One fixture of the bias walk's Monte Carlo:
+// the bench's placement error, and the band its 200 runs' coverage must fall in.
+struct BiasWalkFixture {
+  const char* name;
+  const char* bench;  // appended to the sim source
+  double coverage_low, coverage_high;
+};
+
+class BiasWalk : public ::testing::TestWithParam<BiasWalkFixture> {};
+
+TEST_P(BiasWalk, IntervalsCoverAndPValuesAreUniform) {
 #if GYROCAL_SANITIZED
-  GTEST_SKIP() << "a Monte Carlo of 600 runs: release builds only";
+  GTEST_SKIP() << "a Monte Carlo of 200 whole runs: release builds only";
 #endif
+  const BiasWalkFixture& fixture = GetParam();
   constexpr int kCoverageRuns = 200;
   testing::TempDir dir;
   const ParamVector truth = SimConfig{}.truth.to_vector();
-  std::array<int, 3> covered{}, counted{}, covered_precise{}, covered_crooked{};
-  std::vector<double> p_default, p_precise, p_crooked;
+  std::array<int, 3> covered{}, counted{};
+  std::vector<double> p_values;
   for (int seed = 5001; seed < 5001 + kCoverageRuns; ++seed) {
-    auto fit = run_on_sim(dir, "default", seed);
+    auto fit = run_on_sim(dir, "default", seed, fixture.bench);
     ASSERT_TRUE(fit.ok()) << fit.error().message;
     ASSERT_TRUE(fit->bias_drift.modelled);
     for (int k = 0; k < kParamCount; ++k) {
@@ -109,42 +119,26 @@ TEST(DefaultPlan, IntervalsCoverAndPValuesAreUniformWithTheBiasWalk) {
       ++counted[g];
       covered[g] += std::abs(fit->params.to_vector()[k] - truth[k]) <= fit->ci95[k];
     }
-    if (fit->p_value) p_default.push_back(*fit->p_value);
-    auto precise = run_on_sim(dir, "default", seed, ",placement_deg=0");
-    ASSERT_TRUE(precise.ok()) << precise.error().message;
-    for (int k = 0; k < kParamCount; ++k)
-      covered_precise[static_cast<size_t>(param_block(k))] +=
-          std::abs(precise->params.to_vector()[k] - truth[k]) <= precise->ci95[k];
-    if (precise->p_value) p_precise.push_back(*precise->p_value);
-    auto crooked = run_on_sim(dir, "default", seed, ",placement_deg=0.3");
-    ASSERT_TRUE(crooked.ok()) << crooked.error().message;
-    for (int k = 0; k < kParamCount; ++k)
-      covered_crooked[static_cast<size_t>(param_block(k))] +=
-          std::abs(crooked->params.to_vector()[k] - truth[k]) <= crooked->ci95[k];
-    if (crooked->p_value) p_crooked.push_back(*crooked->p_value);
+    if (fit->p_value) p_values.push_back(*fit->p_value);
   }
   for (size_t g = 0; g < 3; ++g) {
     const double coverage = static_cast<double>(covered[g]) / counted[g];
-    const ParamBlock block = kParamBlocks[g];
-    // 200 runs: a group's coverage has a sampling error of 1–1.5 % (its parameters move
-    // together); over 1000 runs (docs/model.md) every group covers 95 ± 1 %.
-    EXPECT_GE(coverage, 0.93) << plural_name(block);
-    EXPECT_LE(coverage, 0.97) << plural_name(block);
-    // At 0.3°, 400 runs (docs/model.md) cover 95.0 ± 0.1 %; these 200 are within their
-    // sampling error of that.
-    // At placement 0, 800 runs (docs/model.md) cover 96.2 / 96.0 / 94.9 %; 200 runs move
-    // by ±2 % about that (these: 92.2 % for the biases, the next 200 seeds 94.5 %).
-    const double precise = static_cast<double>(covered_precise[g]) / counted[g];
-    EXPECT_GE(precise, 0.92) << plural_name(block) << " at placement 0";
-    EXPECT_LE(precise, 0.98) << plural_name(block) << " at placement 0";
-    const double crooked = static_cast<double>(covered_crooked[g]) / counted[g];
-    EXPECT_GE(crooked, 0.92) << plural_name(block) << " at 0.3°";
-    EXPECT_LE(crooked, 0.98) << plural_name(block) << " at 0.3°";
+    EXPECT_GE(coverage, fixture.coverage_low) << plural_name(kParamBlocks[g]);
+    EXPECT_LE(coverage, fixture.coverage_high) << plural_name(kParamBlocks[g]);
   }
-  EXPECT_LT(testing::ks_uniform_distance(p_precise), testing::ks_critical_1pct(p_precise.size()));
-  EXPECT_LT(testing::ks_uniform_distance(p_default), testing::ks_critical_1pct(p_default.size()));
-  EXPECT_LT(testing::ks_uniform_distance(p_crooked), testing::ks_critical_1pct(p_crooked.size()));
+  EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
 }
+
+// 200 runs: a group's coverage has a sampling error of 1–1.5 % (its parameters move together).
+// Over 1000 runs (docs/model.md) the default fixture's groups cover 95 ± 1 %; at 0.3°, 400
+// runs cover 95.0 ± 0.1 %; at placement 0, 800 runs cover 96.2 / 96.0 / 94.9 %, and 200 runs
+// move by ±2 % about that (these: 92.2 % for the biases, the next 200 seeds 94.5 %).
+INSTANTIATE_TEST_SUITE_P(
+    DefaultPlan, BiasWalk,
+    ::testing::Values(BiasWalkFixture{"default", "", 0.93, 0.97},
+                      BiasWalkFixture{"precise", ",placement_deg=0", 0.92, 0.98},
+                      BiasWalkFixture{"crooked", ",placement_deg=0.3", 0.92, 0.98}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace gyrocal

@@ -62,7 +62,8 @@ int ros1_bag(const uint8_t* data, size_t size) {
   return 0;
 }
 
-// An MCAP file's bytes: parsed, listed and read as every topic's samples.
+// An MCAP file's bytes: parsed, read from memory and from a file alike, listed and read as
+// every topic's samples.
 int mcap(const uint8_t* data, size_t size) {
   const std::string bytes(reinterpret_cast<const char*>(data), size);
   // From the summary, whatever it claims: reading the records ends in messages or an error.
@@ -79,6 +80,14 @@ int mcap(const uint8_t* data, size_t size) {
     FUZZ_CHECK(seen == count);
   }
   const std::string path = scratch_file("log.mcap", bytes);
+  // Read from the file where its records are (io/files/file_window.hpp): what memory gives.
+  auto from_file = Mcap::read(path);
+  FUZZ_CHECK(from_file.ok() && from_file->channels().size() == file->channels().size());
+  for (const auto& [topic, count] : counted) {
+    size_t seen = 0;
+    FUZZ_CHECK(from_file->for_each(topic, [&](uint64_t, std::string_view) { ++seen; }).ok());
+    FUZZ_CHECK(seen == count);
+  }
   auto listing = list_log(path);
   FUZZ_CHECK(listing.ok());
   for (const LogTopicInfo& t : listing->topics)
