@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,10 @@ struct BiasWalkFixture {
   const char* bench;  // appended to the sim source
   double coverage_low, coverage_high;
 };
+
+void PrintTo(const BiasWalkFixture& fixture, std::ostream* out) {
+  *out << fixture.name;
+}
 
 class BiasWalk : public ::testing::TestWithParam<BiasWalkFixture> {};
 
