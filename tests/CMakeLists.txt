@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The sanitizer build checks memory, not statistics: its Monte Carlo tests draw a smoke set
+# (tests/support/smoke_set.hpp).
+add_compile_definitions(GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
 
 # Unit tests, laid out as the sources are: tests/core, tests/io, tests/app.
 set(GYROCAL_UNIT_TESTS
@@ -63,10 +66,6 @@ endforeach()
 foreach(name test_ulog test_ros1_bag test_mcap test_mcap_writer test_rosbag2_sqlite)
   target_compile_definitions(${name} PRIVATE
     GYROCAL_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
-endforeach()
-# The sanitizer build checks memory, not statistics: its Monte Carlo tests may draw fewer runs.
-foreach(name test_plan_advisor test_default_plan test_sim_presets)
-  target_compile_definitions(${name} PRIVATE GYROCAL_SANITIZED=$<BOOL:${GYROCAL_SANITIZE}>)
 endforeach()
 
 # End-to-end tests (tests/e2e): the real binary and, for the header, the real C and C++

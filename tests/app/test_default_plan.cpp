@@ -13,16 +13,13 @@
 #include "app/procedure/procedure.hpp"
 #include "io/sources/sim_config.hpp"
 #include "tests/support/monte_carlo.hpp"
+#include "tests/support/smoke_set.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
 namespace {
 
-#if GYROCAL_SANITIZED
-constexpr int kRuns = 20;
-#else
-constexpr int kRuns = 100;
-#endif
+constexpr int kRuns = testing::runs_for_build(100, 4);
 
 // One whole procedure on the simulator's default bench: every step captured, then the fit.
 Result<FitReport> run_on_sim(const testing::TempDir& dir, const std::string& plan, int seed,
@@ -106,9 +103,7 @@ void PrintTo(const BiasWalkFixture& fixture, std::ostream* out) {
 class BiasWalk : public ::testing::TestWithParam<BiasWalkFixture> {};
 
 TEST_P(BiasWalk, IntervalsCoverAndPValuesAreUniform) {
-#if GYROCAL_SANITIZED
-  GTEST_SKIP() << "a Monte Carlo of 200 whole runs: release builds only";
-#endif
+  if (testing::kSanitized) GTEST_SKIP() << "a Monte Carlo of 200 whole runs: release builds only";
   const BiasWalkFixture& fixture = GetParam();
   constexpr int kCoverageRuns = 200;
   testing::TempDir dir;

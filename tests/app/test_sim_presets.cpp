@@ -24,16 +24,13 @@
 #include "io/sources/sim_config.hpp"
 #include "io/sources/sim_presets.hpp"
 #include "io/sources/source_spec.hpp"
+#include "tests/support/smoke_set.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
 namespace {
 
-#if GYROCAL_SANITIZED
-constexpr int kRuns = 1;  // a smoke set: the sanitizers check memory, not statistics
-#else
-constexpr int kRuns = 40;
-#endif
+constexpr int kRuns = testing::runs_for_build(40, 1);  // tests/support/smoke_set.hpp
 constexpr int kMinRunsForCoverage = 20;
 constexpr double kTachometerPct = 0.05;
 

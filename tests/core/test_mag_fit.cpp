@@ -15,6 +15,7 @@
 #include "core/model/plan.hpp"
 #include "tests/support/mag_circles.hpp"
 #include "tests/support/monte_carlo.hpp"
+#include "tests/support/smoke_set.hpp"
 
 namespace gyrocal {
 namespace {
@@ -34,7 +35,7 @@ TEST(MagFit, ReadingAndCalibrationAreInverse) {
 TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
   std::mt19937_64 rng(31);
   const MagCalibration t = mag_truth();
-  constexpr int kRuns = 400;
+  constexpr int kRuns = testing::runs_for_build(400, 100);
   std::array<int, 3> covered{}, counted{};
   std::vector<double> p_values;
   auto count = [&](size_t group, double value, double truth_value, double std) {
@@ -56,7 +57,9 @@ TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
   }
   const char* groups[] = {"hard iron", "field", "soft iron"};
   for (size_t g = 0; g < 3; ++g)
-    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.02) << groups[g];
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95,
+                testing::tolerance_at(0.02, 400, kRuns))
+        << groups[g];
   EXPECT_LT(testing::ks_uniform_distance(p_values), testing::ks_critical_1pct(p_values.size()));
 }
 
@@ -68,7 +71,7 @@ TEST(MagFit, IntervalsCoverTheTruthAndPValuesAreUniform) {
 TEST(MagFit, ThousandsOfReadingsAStepLeaveTheEstimateUnbiased) {
   std::mt19937_64 rng(12);
   const MagCalibration t = mag_truth();
-  constexpr int kRuns = 40;
+  constexpr int kRuns = testing::runs_for_build(40, 10);
   Eigen::Vector4d mean_z = Eigen::Vector4d::Zero();
   for (int r = 0; r < kRuns; ++r) {
     std::vector<MagCircle> circles = observe_circles(t, rng, 1.4, 3000);

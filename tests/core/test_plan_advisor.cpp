@@ -14,6 +14,7 @@
 #include "core/model/geometry.hpp"
 #include "io/sources/sim_source.hpp"
 #include "tests/support/fit_bench.hpp"
+#include "tests/support/smoke_set.hpp"
 
 namespace gyrocal {
 namespace {
@@ -304,15 +305,10 @@ void expect_spread_as_predicted(const Plan& plan, double noise, double placement
         << predicted->std_error[k];
 }
 
-// 800 runs: a spread's sampling error is 2.5 %, so 10 % is four of them. The sanitizer build,
-// which checks memory rather than statistics and runs ten times slower, draws 200 against 20 %.
-#if GYROCAL_SANITIZED
-constexpr int kRuns = 200;
-constexpr double kTolerance = 0.20;
-#else
-constexpr int kRuns = 800;
-constexpr double kTolerance = 0.10;
-#endif
+// 800 runs: a spread's sampling error is 2.5 %, so 10 % is four of them. The sanitizer build's
+// smoke set draws 50 against four of its own, 40 %.
+constexpr int kRuns = testing::runs_for_build(800, 50);
+const double kTolerance = testing::tolerance_at(0.10, 800, kRuns);
 
 TEST(PlanAdvisorMonteCarlo, TheSeedPlansFitsScatterAsPredicted) {
   expect_spread_as_predicted(seed_plan(), 0.03, 0.1, kRuns, kTolerance);

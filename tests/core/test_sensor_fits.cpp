@@ -11,6 +11,7 @@
 
 #include "core/model/geometry.hpp"
 #include "tests/support/mag_circles.hpp"
+#include "tests/support/smoke_set.hpp"
 
 namespace gyrocal {
 namespace {
@@ -28,7 +29,7 @@ TEST(SensorFits, TheMagnetometersEstimatedNoiseKeepsItsIntervalsHonest) {
   std::mt19937_64 rng(77);
   const MagCalibration t = testing::mag_truth();
   const Plan plan = default_plan();
-  constexpr int kRuns = 400;
+  constexpr int kRuns = testing::runs_for_build(400, 100);
   constexpr double kNoise = 0.3;
   std::array<int, 3> covered{}, counted{};
   double noise_ratio_sum = 0;
@@ -56,7 +57,9 @@ TEST(SensorFits, TheMagnetometersEstimatedNoiseKeepsItsIntervalsHonest) {
   }
   const char* groups[] = {"hard iron", "field", "soft iron"};
   for (size_t g = 0; g < 3; ++g)
-    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.02) << groups[g];
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95,
+                testing::tolerance_at(0.02, 400, kRuns))
+        << groups[g];
   // σ̂ on dof residuals has a relative standard error of 1/√(2·dof): its mean over the runs is
   // the noise within four of that over √runs.
   EXPECT_NEAR(noise_ratio_sum / kRuns, 1.0, 4 / std::sqrt(2.0 * dof * kRuns));
@@ -189,7 +192,8 @@ TEST(SensorFits, TheKeptTemperatureSlopeKeepsTheAccelerometersIntervalsHonest) {
     return p.to_vector();
   }();
   std::array<int, 3> covered{}, counted{};
-  for (int run = 0; run < 400; ++run) {
+  constexpr int kRuns = testing::runs_for_build(400, 100);
+  for (int run = 0; run < kRuns; ++run) {
     SensorInputs in = poses_of(plan, 2e-4, rng);
     for (size_t i = 0; i < in.poses.size(); ++i) {
       in.poses[i].temp_c = 24 + 0.3 * static_cast<double>(i);
@@ -207,7 +211,9 @@ TEST(SensorFits, TheKeptTemperatureSlopeKeepsTheAccelerometersIntervalsHonest) {
     }
   }
   for (size_t g = 0; g < 3; ++g)
-    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95, 0.025) << g;
+    EXPECT_NEAR(static_cast<double>(covered[g]) / counted[g], 0.95,
+                testing::tolerance_at(0.025, 400, kRuns))
+        << g;
 }
 
 TEST(SensorFits, ASessionWithoutTheChannelSaysSo) {

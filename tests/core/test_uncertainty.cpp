@@ -17,6 +17,7 @@
 #include "core/model/plan.hpp"
 #include "tests/support/fit_bench.hpp"
 #include "tests/support/monte_carlo.hpp"
+#include "tests/support/smoke_set.hpp"
 
 namespace gyrocal {
 namespace {
@@ -66,18 +67,24 @@ MonteCarlo run_monte_carlo(const Plan& plan, double placement_deg, double prior_
   return mc;
 }
 
+// The full Monte Carlo's draws; the sanitizer build's smoke set draws a quarter
+// (tests/support/smoke_set.hpp), judged at its own sampling error.
+constexpr int kFullDraws = 160;
+constexpr int kDraws = testing::runs_for_build(kFullDraws, 40);
+double at_draws(double tolerance) {
+  return testing::tolerance_at(tolerance, kFullDraws, kDraws);
+}
+
 void expect_calibrated(const MonteCarlo& mc, const std::string& bench) {
   for (const auto& [name, g] :
        {std::pair{"gain", &mc.gain}, std::pair{"alpha", &mc.alpha}, std::pair{"bias", &mc.bias}}) {
-    EXPECT_NEAR(g->coverage(), 0.95, 0.03) << bench << ": " << name;
-    EXPECT_GT(g->rms_z(), 0.85) << bench << ": " << name << " std over-stated";
-    EXPECT_LT(g->rms_z(), 1.15) << bench << ": " << name << " std under-stated";
+    EXPECT_NEAR(g->coverage(), 0.95, at_draws(0.03)) << bench << ": " << name;
+    EXPECT_GT(g->rms_z(), 1 - at_draws(0.15)) << bench << ": " << name << " std over-stated";
+    EXPECT_LT(g->rms_z(), 1 + at_draws(0.15)) << bench << ": " << name << " std under-stated";
   }
   EXPECT_LT(ks_uniform_distance(mc.p_values), ks_critical_1pct(mc.p_values.size()))
       << bench << ": p-values not uniform";
 }
-
-constexpr int kDraws = 160;
 
 TEST(Uncertainty, PreciseFixtureGetsCaptureNoiseSizedErrors) {
   const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.0, 0.1, kDraws);
@@ -88,13 +95,13 @@ TEST(Uncertainty, PreciseFixtureGetsCaptureNoiseSizedErrors) {
 TEST(Uncertainty, ExpectedFixtureIsCalibrated) {
   const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.1, 0.1, kDraws);
   expect_calibrated(mc, "placement 0.1");
-  EXPECT_NEAR(mc.mean_placement_deg, 0.1, 0.015);
+  EXPECT_NEAR(mc.mean_placement_deg, 0.1, at_draws(0.015));
 }
 
 TEST(Uncertainty, CrookedFixtureIsCalibratedAndNotCondemned) {
   const MonteCarlo mc = run_monte_carlo(seed_plan(), 0.3, 0.1, kDraws);
   expect_calibrated(mc, "placement 0.3");
-  EXPECT_NEAR(mc.mean_placement_deg, 0.3, 0.04);
+  EXPECT_NEAR(mc.mean_placement_deg, 0.3, at_draws(0.04));
   const auto condemned =
       std::count_if(mc.p_values.begin(), mc.p_values.end(), [](double p) { return p < 0.001; });
   EXPECT_LE(condemned, 2);
@@ -109,7 +116,8 @@ TEST(Uncertainty, FlippedPlanIsCalibrated) {
 TEST(Uncertainty, ThePlacementStdErrorMatchesItsSpread) {
   std::vector<double> estimates;
   double sum_reported = 0;
-  for (unsigned seed = 1; seed <= 120; ++seed) {
+  constexpr int kSeeds = testing::runs_for_build(120, 30);
+  for (unsigned seed = 1; seed <= kSeeds; ++seed) {
     Bench bench;
     bench.seed = 5000 + seed;
     bench.placement_deg = 0.2;
@@ -123,8 +131,8 @@ TEST(Uncertainty, ThePlacementStdErrorMatchesItsSpread) {
   for (double e : estimates) mean += e / estimates.size();
   for (double e : estimates) var += (e - mean) * (e - mean) / (estimates.size() - 1);
   const double reported = sum_reported / estimates.size();
-  EXPECT_NEAR(mean, 0.2, 0.01);
-  EXPECT_NEAR(reported / std::sqrt(var), 1.0, 0.2);
+  EXPECT_NEAR(mean, 0.2, testing::tolerance_at(0.01, 120, kSeeds));
+  EXPECT_NEAR(reported / std::sqrt(var), 1.0, testing::tolerance_at(0.2, 120, kSeeds));
 }
 
 TEST(Uncertainty, ValidationZScoresIncludeTheParametersUncertainty) {
@@ -135,7 +143,8 @@ TEST(Uncertainty, ValidationZScoresIncludeTheParametersUncertainty) {
     if (s.id.rfind("flip-", 0) == 0) s.role = StepRole::kValidate;
   double sum_z2 = 0;
   int n = 0;
-  for (unsigned seed = 1; seed <= 100; ++seed) {
+  constexpr int kSeeds = testing::runs_for_build(100, 25);
+  for (unsigned seed = 1; seed <= kSeeds; ++seed) {
     Bench bench;
     bench.seed = 9000 + seed;
     bench.placement_deg = 0.05;
@@ -147,7 +156,7 @@ TEST(Uncertainty, ValidationZScoresIncludeTheParametersUncertainty) {
         n += 3;
       }
   }
-  EXPECT_NEAR(std::sqrt(sum_z2 / n), 1.0, 0.1);
+  EXPECT_NEAR(std::sqrt(sum_z2 / n), 1.0, testing::tolerance_at(0.1, 100, kSeeds));
 }
 
 TEST(Uncertainty, HuberCovarianceIsNotInflatedByOneOutlier) {

@@ -25,6 +25,7 @@
 #include "tests/support/cli_support.hpp"
 #include "tests/support/fit_bench.hpp"
 #include "tests/support/fit_json.hpp"
+#include "tests/support/smoke_set.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace gyrocal {
@@ -55,7 +56,7 @@ std::string flipped_plan_file(const TempDir& dir, double duration_s = 20) {
 }
 
 TEST(Cli, RunRecoversTheSimulatedTruthOverSeeds) {
-  for (int seed : {1, 2, 3, 4}) {
+  for (int seed = 1; seed <= testing::runs_for_build(4, 1); ++seed) {
     TempDir dir;
     const auto r = gyrocal("run --source sim,seed=" + std::to_string(seed) + " --session " +
                            dir / "s" + " --json");
