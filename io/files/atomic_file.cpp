@@ -190,10 +190,7 @@ Error file_error(const std::string& what, int error_number) {
   }
 }
 
-Result<std::string> read_file(const std::string& path) {
-  auto failed = [&](const char* what) { return file_error(std::string(what) + " " + path, errno); };
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return failed("cannot open");
+Result<std::string> read_open_file(int fd, const std::string& path) {
   std::string content;
   struct stat st {};
   if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode)) {
@@ -205,14 +202,17 @@ Result<std::string> read_file(const std::string& path) {
   for (;;) {
     const ssize_t n = ::read(fd, buffer, sizeof buffer);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      auto e = failed("cannot read");
-      ::close(fd);
-      return e;
-    }
+    if (n < 0) return file_error("cannot read " + path, errno);
     if (n == 0) break;
     content.append(buffer, static_cast<size_t>(n));
   }
+  return content;
+}
+
+Result<std::string> read_file(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return file_error("cannot open " + path, errno);
+  auto content = read_open_file(fd, path);
   ::close(fd);
   return content;
 }

@@ -31,5 +31,8 @@ Status make_directories(const std::string& path);
 // (exit 1), and the message says so.
 Error file_error(const std::string& what, int error_number);
 Result<std::string> read_file(const std::string& path);
+// The rest of an open file's bytes (a pipe's, which come once), `path` named in the error; the
+// descriptor stays the caller's.
+Result<std::string> read_open_file(int fd, const std::string& path);
 
 }  // namespace gyrocal

@@ -16,6 +16,12 @@ namespace gyrocal {
 namespace {
 // What one refill reads at least: the records of a log that follow one another come with it.
 constexpr uint64_t kBlock = uint64_t{1} << 20;
+
+Status within(const std::string& path, uint64_t size, uint64_t offset, uint64_t length) {
+  if (offset <= size && length <= size - offset) return ok_status();
+  return bad_input(fmt::format("{}: bytes {}–{} asked for, past the file's {}", path, offset,
+                               offset + length, size));
+}
 }  // namespace
 
 Result<FileWindow> FileWindow::open(const std::string& path) {
@@ -24,21 +30,10 @@ Result<FileWindow> FileWindow::open(const std::string& path) {
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     // A pipe's bytes come once: read from this opening, not another.
-    std::string bytes;
-    char block[1 << 16];
-    for (;;) {
-      const ssize_t n = ::read(fd, block, sizeof block);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) {
-        const int error = errno;
-        ::close(fd);
-        return file_error("cannot read " + path, error);
-      }
-      if (n == 0) break;
-      bytes.append(block, static_cast<size_t>(n));
-    }
+    auto bytes = read_open_file(fd, path);
     ::close(fd);
-    return FileWindow(std::move(bytes), path);
+    if (!bytes) return bytes.error();
+    return FileWindow(std::move(*bytes), path);
   }
   FileWindow window;
   window.path_ = path;
@@ -91,9 +86,7 @@ Result<uint64_t> FileWindow::fill(char* into, uint64_t offset, uint64_t length,
 }
 
 Result<std::string_view> FileWindow::at(uint64_t offset, uint64_t length) {
-  if (offset > size_ || length > size_ - offset)
-    return bad_input(fmt::format("{}: bytes {}–{} asked for, past the file's {}", path_, offset,
-                                 offset + length, size_));
+  GYROCAL_TRY(within(path_, size_, offset, length));
   if (fd_ < 0) return std::string_view(memory_).substr(offset, length);
   if (offset < buffer_at_ || offset + length > buffer_at_ + buffered_) {
     const uint64_t want = std::max(length, std::min(kBlock, size_ - offset));
@@ -113,9 +106,7 @@ Result<std::string_view> FileWindow::at(uint64_t offset, uint64_t length) {
 
 Result<std::string_view> FileWindow::read(uint64_t offset, uint64_t length,
                                           const Room& room) const {
-  if (offset > size_ || length > size_ - offset)
-    return bad_input(fmt::format("{}: bytes {}–{} asked for, past the file's {}", path_, offset,
-                                 offset + length, size_));
+  GYROCAL_TRY(within(path_, size_, offset, length));
   if (fd_ < 0) return std::string_view(memory_).substr(offset, length);
   char* into = room(length);
   auto got = fill(into, offset, length, length);

@@ -309,8 +309,7 @@ std::optional<std::vector<McapChannel>> summary_channels(FileWindow& file) {
     return std::nullopt;
   // Offsets from here on are into `all`, which starts at the summary.
   const std::string_view all = *covered;
-  const uint64_t base = start;
-  const uint64_t end = (offsets > start && offsets <= footer ? offsets : footer) - base;
+  const uint64_t end = (offsets > start && offsets <= footer ? offsets : footer) - start;
   const Scanner::Visit none;
   Scanner scanner(file.path(), none);
   std::optional<std::map<uint16_t, uint64_t>> counts;

@@ -119,8 +119,8 @@ TEST(RateLog, NoTimeColumnAndAColumnMapWithUnits) {
   // Timed by the row index, a blank line or a comment moves every later row's time: the parts
   // cannot know where their rows start, and the reader reads the record itself.
   const size_t middle = text.find('\n', text.size() / 2) + 1;
-  write_text(dir / "untimed_blank.csv", text.substr(0, middle) + "\n# a pause\n" +
-                                            text.substr(middle));
+  write_text(dir / "untimed_blank.csv",
+             text.substr(0, middle) + "\n# a pause\n" + text.substr(middle));
   EXPECT_EQ(expect_parts_read_as_the_reader(dir / "untimed_blank.csv", rate), 0u);
 
   text = "stamp_ms,wx,wy,wz\n";
